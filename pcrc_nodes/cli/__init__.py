@@ -1,0 +1,1 @@
+"""The `pcrc` command line."""

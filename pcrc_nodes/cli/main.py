@@ -1,0 +1,84 @@
+"""`pcrc`: the command-line entry point. Subcommand groups live in their own modules and are
+imported only when used, so `pcrc evaluate` does not pay for rclpy."""
+
+from __future__ import annotations
+
+import importlib
+import importlib.util
+import sys
+from typing import Any
+
+import click
+
+from pcrc_nodes import __version__
+from pcrc_nodes.errors import PcrcError
+
+__all__ = ["main"]
+
+#: name -> (module, attribute, one-line help). Each module holds one click command or group.
+_COMMANDS: dict[str, tuple[str, str, str]] = {
+    "evaluate": (
+        "pcrc_nodes.cli.evaluate",
+        "evaluate",
+        "Offline what-if evaluation of logged data.",
+    ),
+    "orientation": (
+        "pcrc_nodes.cli.orientation",
+        "orientation",
+        "Train/evaluate hand-orientation classifiers.",
+    ),
+    "topic": ("pcrc_nodes.cli.topic", "topic", "List, echo and measure topics (like ros2 topic)."),
+    "node": ("pcrc_nodes.cli.node", "node", "List the nodes in the graph (like ros2 node)."),
+    "bag": ("pcrc_nodes.cli.bag", "bag", "Record, play and inspect rosbag2 bags."),
+    "up": ("pcrc_nodes.cli.up", "up", "Launch a cell's node suite as separate processes."),
+    "sim": ("pcrc_nodes.cli.sim", "sim", "Run a simulated cell (publishes what real drivers do)."),
+    "report": ("pcrc_nodes.cli.report", "report", "Write figures and an HTML page from a bag."),
+    "demo": ("pcrc_nodes.cli.demo", "demo", "The main job: ANBOT exp2 live, recorded, reported."),
+    "bench": ("pcrc_nodes.cli.bench", "bench", "Run the benchmarks and print the table."),
+}
+
+
+def register(name: str, module: str, attr: str, help_text: str) -> None:
+    """Add a lazily imported subcommand (used by modules that extend the CLI)."""
+    _COMMANDS[name] = (module, attr, help_text)
+
+
+class _LazyGroup(click.Group):
+    def list_commands(self, ctx: click.Context) -> list[str]:
+        # Only the subcommands whose module is present in this installation.
+        return sorted(n for n, (m, _, _) in _COMMANDS.items() if importlib.util.find_spec(m))
+
+    def get_command(self, ctx: click.Context, cmd_name: str) -> click.Command | None:
+        entry = _COMMANDS.get(cmd_name)
+        if entry is None or importlib.util.find_spec(entry[0]) is None:
+            return None
+        module, attr, _ = entry
+        cmd = getattr(importlib.import_module(module), attr)
+        assert isinstance(cmd, click.Command)
+        return cmd
+
+    def format_commands(self, ctx: click.Context, formatter: click.HelpFormatter) -> None:
+        rows = [(name, _COMMANDS[name][2]) for name in self.list_commands(ctx)]
+        with formatter.section("Commands"):
+            formatter.write_dl(rows)
+
+
+@click.group(cls=_LazyGroup)
+@click.version_option(__version__, prog_name="pcrc")
+def cli() -> None:
+    """pcrc: robot confidence and confidence-based role change for pHRC on ROS 2."""
+
+
+def main(argv: list[str] | None = None) -> Any:
+    """Run the CLI; pcrc's own errors print one clear message and exit 2."""
+    try:
+        return cli.main(args=argv, prog_name="pcrc", standalone_mode=False)
+    except click.exceptions.Abort:
+        click.echo("aborted", err=True)
+        sys.exit(130)
+    except click.ClickException as e:
+        e.show()
+        sys.exit(e.exit_code)
+    except PcrcError as e:
+        click.echo(f"pcrc: error: {e}", err=True)
+        sys.exit(2)

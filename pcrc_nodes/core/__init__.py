@@ -1,0 +1,1 @@
+"""The pure core of pcrc: algorithms with no ROS dependency, unit-tested without DDS."""

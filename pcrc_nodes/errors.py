@@ -1,0 +1,17 @@
+"""Errors raised by pcrc: every one says what was wrong, where, and what was expected."""
+
+from __future__ import annotations
+
+__all__ = ["ConfigError", "InputError", "PcrcError"]
+
+
+class PcrcError(Exception):
+    """Base class of every error pcrc raises on purpose."""
+
+
+class ConfigError(PcrcError):
+    """A configuration file or parameter is invalid (names file, key, value, expectation)."""
+
+
+class InputError(PcrcError):
+    """Input data (CSV, bag, message) is malformed (names row/column or field)."""
