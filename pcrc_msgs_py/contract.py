@@ -1,0 +1,262 @@
+"""The topic table: every topic pcrc reads or writes, with type, QoS, rate, units and roles.
+
+Topic names are relative (no leading slash) so a cell's namespace (``--ros-args -r __ns:=/cell1``)
+moves the whole graph; ``/diagnostics`` and ``/clock`` stay global as in every ROS 2 system.
+The README's contract table is generated from this module (``python -m pcrc_msgs_py.contract``).
+"""
+
+from __future__ import annotations
+
+from enum import StrEnum
+from typing import NamedTuple
+
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+__all__ = ["TOPICS", "QosKind", "Topic", "markdown_table", "qos_profile", "topic"]
+
+
+class QosKind(StrEnum):
+    """The QoS classes pcrc uses."""
+
+    #: reliable, keep last 50: driver inputs and pcrc's own streams
+    STREAM = "reliable, keep-last 50"
+    #: reliable + transient-local, keep last 1: late joiners learn the current state at once
+    LATCHED = "reliable, transient-local, keep-last 1"
+    #: best effort, keep last 5: high-rate sensor frames where the newest matters
+    SENSOR = "best-effort, keep-last 5"
+
+
+def qos_profile(kind: QosKind) -> QoSProfile:
+    """The rclpy QoS profile of a QoS class."""
+    if kind is QosKind.LATCHED:
+        return QoSProfile(
+            history=HistoryPolicy.KEEP_LAST,
+            depth=1,
+            reliability=ReliabilityPolicy.RELIABLE,
+            durability=DurabilityPolicy.TRANSIENT_LOCAL,
+        )
+    if kind is QosKind.SENSOR:
+        return QoSProfile(
+            history=HistoryPolicy.KEEP_LAST, depth=5, reliability=ReliabilityPolicy.BEST_EFFORT
+        )
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST, depth=50, reliability=ReliabilityPolicy.RELIABLE
+    )
+
+
+class Topic(NamedTuple):
+    """One row of the contract."""
+
+    name: str
+    type: str
+    qos: QosKind
+    rate: str
+    units: str
+    producer: str
+    consumers: str
+    meaning: str
+
+
+TOPICS: dict[str, Topic] = {
+    t.name: t
+    for t in (
+        # ---- inputs, as real drivers publish them ----
+        Topic(
+            "joint_states",
+            "sensor_msgs/msg/JointState",
+            QosKind.STREAM,
+            "125 Hz",
+            "rad, rad/s",
+            "UR driver / sim",
+            "manipulability_extractor",
+            "UR-10 joint positions (names shoulder_pan_joint ... wrist_3_joint, any order)",
+        ),
+        Topic(
+            "handlebar/wrench",
+            "geometry_msgs/msg/WrenchStamped",
+            QosKind.STREAM,
+            "100 Hz",
+            "N, N m",
+            "load cell / sim",
+            "force_extractor",
+            "operator force on the handlebar; |force| is the force observation",
+        ),
+        Topic(
+            "nozzle/pose",
+            "geometry_msgs/msg/PoseStamped",
+            QosKind.STREAM,
+            "50 Hz",
+            "m, quaternion",
+            "robot driver / sim",
+            "blasting_extractor",
+            "nozzle pose in the wall frame; the nozzle axis is the pose's +z",
+        ),
+        Topic(
+            "switches",
+            "sensor_msgs/msg/Joy",
+            QosKind.STREAM,
+            "20 Hz",
+            "buttons 0/1, axes",
+            "enabling-switch I/O / sim",
+            "switch_extractor",
+            "3-position enabling switches Bm, Bb (mapping in the switch node's parameters)",
+        ),
+        Topic(
+            "hoist/odom",
+            "nav_msgs/msg/Odometry",
+            QosKind.STREAM,
+            "50 Hz",
+            "m, m/s",
+            "hoist base / sim",
+            "hoist_extractor",
+            "hoist odometry: speed and acceleration",
+        ),
+        Topic(
+            "hoist/range_left",
+            "sensor_msgs/msg/Range",
+            QosKind.STREAM,
+            "20 Hz",
+            "m",
+            "leg range sensor / sim",
+            "hoist_extractor",
+            "left leg to nearest wall",
+        ),
+        Topic(
+            "hoist/range_right",
+            "sensor_msgs/msg/Range",
+            QosKind.STREAM,
+            "20 Hz",
+            "m",
+            "leg range sensor / sim",
+            "hoist_extractor",
+            "right leg to nearest wall",
+        ),
+        Topic(
+            "hoist/impact",
+            "sensor_msgs/msg/Joy",
+            QosKind.STREAM,
+            "20 Hz",
+            "buttons[0] 0/1",
+            "bumper I/O / sim",
+            "hoist_extractor",
+            "impact sensor (digital input 0)",
+        ),
+        Topic(
+            "hoist/handle_wrench",
+            "geometry_msgs/msg/WrenchStamped",
+            QosKind.STREAM,
+            "50 Hz",
+            "N",
+            "handlebar load cell / sim",
+            "hoist_extractor",
+            "operator force on the hoist handlebar",
+        ),
+        # ---- pcrc's own streams ----
+        Topic(
+            "pcrc/signals",
+            "sensor_msgs/msg/JointState",
+            QosKind.STREAM,
+            "input rate",
+            "per signal (see config)",
+            "extractors, teleop sim",
+            "performance_tracker",
+            "model signals: name[i] = signal name, position[i] = value, stamp = source stamp",
+        ),
+        Topic(
+            "pcrc/performance",
+            "sensor_msgs/msg/JointState",
+            QosKind.STREAM,
+            "10 Hz",
+            "phi in [0, 1]",
+            "performance_tracker (one per component)",
+            "confidence_aggregator",
+            "name[0] = component, position[0] = phi, velocity[0] = flow this tick,"
+            " effort[0] = 1 if any term enabled",
+        ),
+        Topic(
+            "pcrc/confidence",
+            "sensor_msgs/msg/JointState",
+            QosKind.STREAM,
+            "10 Hz",
+            "C in [0, 1]",
+            "confidence_aggregator",
+            "role_change_arbiter",
+            "name = ['C', 'phi.<component>'...], position = values",
+        ),
+        Topic(
+            "pcrc/control_value",
+            "sensor_msgs/msg/JointState",
+            QosKind.STREAM,
+            "10 Hz",
+            "Omega and terms",
+            "role_change_arbiter",
+            "reports, echo",
+            "name = C, C_bar, C_dot_bar, C_ddot_bar, omega1, omega2, omega3, Omega",
+        ),
+        Topic(
+            "pcrc/authority",
+            "diagnostic_msgs/msg/DiagnosticArray",
+            QosKind.LATCHED,
+            "10 Hz + on change",
+            "HUMAN / ROBOT",
+            "role_change_arbiter",
+            "robot driver, command mux",
+            "status[0]: message = HUMAN|ROBOT, hardware_id = source node,"
+            " values seq, Omega, reason",
+        ),
+        Topic(
+            "pcrc/robot_in_control",
+            "std_msgs/msg/Bool",
+            QosKind.LATCHED,
+            "10 Hz + on change",
+            "bool",
+            "role_change_arbiter",
+            "twist_mux-style lock",
+            "true while the robot holds control (a mux lock input)",
+        ),
+        Topic(
+            "/diagnostics",
+            "diagnostic_msgs/msg/DiagnosticArray",
+            QosKind.STREAM,
+            "1 Hz",
+            "counters",
+            "every pcrc node",
+            "operators, echo",
+            "per-node health: accepted/rejected counts, staleness, state",
+        ),
+        Topic(
+            "/clock",
+            "rosgraph_msgs/msg/Clock",
+            QosKind.STREAM,
+            "sim rate",
+            "s",
+            "sim / bag play --clock",
+            "every node with use_sim_time",
+            "simulated time",
+        ),
+    )
+}
+
+
+def topic(name: str) -> Topic:
+    """The contract row of ``name``; KeyError lists the known topics."""
+    try:
+        return TOPICS[name]
+    except KeyError:
+        raise KeyError(f"{name!r} is not in the pcrc contract; known: {sorted(TOPICS)}") from None
+
+
+def markdown_table() -> str:
+    """The contract as a Markdown table (pasted into the README)."""
+    head = "| topic | type | QoS | rate | units | producer | consumers | meaning |"
+    rows = [head, "|" + "---|" * 8]
+    for t in TOPICS.values():
+        rows.append(
+            f"| `{t.name}` | `{t.type}` | {t.qos.value} | {t.rate} | {t.units} | {t.producer}"
+            f" | {t.consumers} | {t.meaning} |"
+        )
+    return "\n".join(rows)
+
+
+if __name__ == "__main__":
+    print(markdown_table())
