@@ -1,0 +1,194 @@
+"""Domain values carried by standard messages, and their converters.
+
+pcrc's numeric streams (signals, performance, confidence, control value) travel as
+``sensor_msgs/JointState``: stamped, numeric, any length, readable with ``topic echo``:
+``name[i]`` names the value in ``position[i]``. Driver inputs are decoded into small frozen
+values here, validated once (NaN, wrong sizes, bad stamps are rejected with a reason).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from builtin_interfaces.msg import Time as TimeMsg
+from geometry_msgs.msg import PoseStamped, WrenchStamped
+from nav_msgs.msg import Odometry
+from sensor_msgs.msg import JointState, Joy, Range
+
+from pcrc_msgs_py.errors import MessageError
+
+__all__ = [
+    "NamedValues",
+    "Pose",
+    "Twist2",
+    "from_named_values",
+    "joint_positions",
+    "joy_buttons",
+    "ns_to_stamp",
+    "odometry_velocity",
+    "pose_from_msg",
+    "range_value",
+    "stamp_to_ns",
+    "to_named_values",
+    "wrench_force",
+]
+
+_NS = 1_000_000_000
+
+
+def stamp_to_ns(stamp: TimeMsg) -> int:
+    """A header stamp in integer nanoseconds."""
+    return int(stamp.sec) * _NS + int(stamp.nanosec)
+
+
+def ns_to_stamp(ns: int) -> TimeMsg:
+    """Integer nanoseconds as a header stamp (rejects negative times)."""
+    if ns < 0:
+        raise MessageError("negative_stamp", f"{ns} ns")
+    return TimeMsg(sec=ns // _NS, nanosec=ns % _NS)
+
+
+def _check_stamp(ns: int) -> int:
+    if ns <= 0:
+        raise MessageError("zero_or_negative_stamp", f"stamp {ns} ns")
+    return ns
+
+
+def _finite(values: Sequence[float], what: str) -> None:
+    for i, v in enumerate(values):
+        if not math.isfinite(v):
+            raise MessageError("non_finite", f"{what}[{i}] = {v}")
+
+
+@dataclass(frozen=True, slots=True)
+class NamedValues:
+    """Stamped named numbers (signals, performance, confidence, control value)."""
+
+    stamp_ns: int
+    names: tuple[str, ...]
+    values: tuple[float, ...]
+    rates: tuple[float, ...] = ()
+    flags: tuple[float, ...] = ()
+    frame: str = ""
+
+    def as_dict(self) -> dict[str, float]:
+        """name -> value."""
+        return dict(zip(self.names, self.values, strict=True))
+
+
+def to_named_values(v: NamedValues) -> JointState:
+    """Encode as JointState (position = values, velocity = rates, effort = flags)."""
+    msg = JointState()
+    msg.header.stamp = ns_to_stamp(v.stamp_ns)
+    msg.header.frame_id = v.frame
+    msg.name = list(v.names)
+    msg.position = [float(x) for x in v.values]
+    msg.velocity = [float(x) for x in v.rates]
+    msg.effort = [float(x) for x in v.flags]
+    return msg
+
+
+def from_named_values(msg: JointState) -> NamedValues:
+    """Decode and validate a named-values JointState."""
+    names = tuple(str(n) for n in msg.name)
+    values = tuple(float(x) for x in msg.position)
+    if len(names) != len(values):
+        raise MessageError("size_mismatch", f"{len(names)} names, {len(values)} values")
+    if len(set(names)) != len(names):
+        raise MessageError("duplicate_name", ", ".join(names))
+    rates = tuple(float(x) for x in msg.velocity)
+    flags = tuple(float(x) for x in msg.effort)
+    for extra, what in ((rates, "velocity"), (flags, "effort")):
+        if extra and len(extra) != len(names):
+            raise MessageError("size_mismatch", f"{what} has {len(extra)} entries")
+    _finite(values, "position")
+    _finite(rates, "velocity")
+    _finite(flags, "effort")
+    return NamedValues(
+        stamp_ns=_check_stamp(stamp_to_ns(msg.header.stamp)),
+        names=names,
+        values=values,
+        rates=rates,
+        flags=flags,
+        frame=str(msg.header.frame_id),
+    )
+
+
+def joint_positions(msg: JointState, joints: Sequence[str]) -> tuple[int, np.ndarray]:
+    """(stamp ns, positions in the order of ``joints``) from a driver's JointState."""
+    names = list(msg.name)
+    pos = list(msg.position)
+    if len(names) != len(pos):
+        raise MessageError("size_mismatch", f"{len(names)} names, {len(pos)} positions")
+    index = {n: i for i, n in enumerate(names)}
+    missing = [j for j in joints if j not in index]
+    if missing:
+        raise MessageError("missing_joint", ", ".join(missing))
+    q = np.array([pos[index[j]] for j in joints], dtype=float)
+    _finite(q.tolist(), "position")
+    return _check_stamp(stamp_to_ns(msg.header.stamp)), q
+
+
+def wrench_force(msg: WrenchStamped) -> tuple[int, np.ndarray]:
+    """(stamp ns, force vector N) from a load cell's WrenchStamped."""
+    f = msg.wrench.force
+    v = np.array([f.x, f.y, f.z], dtype=float)
+    _finite(v.tolist(), "force")
+    return _check_stamp(stamp_to_ns(msg.header.stamp)), v
+
+
+@dataclass(frozen=True, slots=True)
+class Pose:
+    """A position (m) and unit quaternion (x, y, z, w)."""
+
+    position: tuple[float, float, float]
+    orientation: tuple[float, float, float, float]
+
+
+def pose_from_msg(msg: PoseStamped) -> tuple[int, Pose]:
+    """(stamp ns, pose) from a PoseStamped; rejects a non-unit quaternion."""
+    p, o = msg.pose.position, msg.pose.orientation
+    pos = (float(p.x), float(p.y), float(p.z))
+    quat = (float(o.x), float(o.y), float(o.z), float(o.w))
+    _finite(pos + quat, "pose")
+    norm = math.sqrt(sum(q * q for q in quat))
+    if abs(norm - 1.0) > 1e-3:
+        raise MessageError("bad_quaternion", f"|q| = {norm:.4f}")
+    return _check_stamp(stamp_to_ns(msg.header.stamp)), Pose(pos, quat)
+
+
+def joy_buttons(msg: Joy) -> tuple[int, tuple[int, ...], tuple[float, ...]]:
+    """(stamp ns, buttons, axes) from a Joy message."""
+    axes = tuple(float(a) for a in msg.axes)
+    _finite(axes, "axes")
+    return _check_stamp(stamp_to_ns(msg.header.stamp)), tuple(int(b) for b in msg.buttons), axes
+
+
+@dataclass(frozen=True, slots=True)
+class Twist2:
+    """Planar velocity (m/s) from odometry."""
+
+    vx: float
+    vy: float
+
+
+def odometry_velocity(msg: Odometry) -> tuple[int, Twist2]:
+    """(stamp ns, planar velocity) from Odometry (twist in the child frame)."""
+    t = msg.twist.twist.linear
+    vals = (float(t.x), float(t.y))
+    _finite(vals, "twist")
+    return _check_stamp(stamp_to_ns(msg.header.stamp)), Twist2(*vals)
+
+
+def range_value(msg: Range) -> tuple[int, float]:
+    """(stamp ns, range m); out-of-limits readings clamp to the sensor's limits as REP 117 says
+    only for +-inf; NaN is rejected."""
+    r = float(msg.range)
+    if math.isnan(r):
+        raise MessageError("non_finite", "range = nan")
+    if math.isinf(r):  # REP 117: +inf = nothing within max range, -inf = closer than min
+        r = float(msg.max_range) if r > 0 else float(msg.min_range)
+    return _check_stamp(stamp_to_ns(msg.header.stamp)), r

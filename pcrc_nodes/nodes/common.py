@@ -1,0 +1,132 @@
+"""What every pcrc node shares: typed parameter declaration, rejection counting on
+``/diagnostics``, tick-grid arithmetic, and a clean ``main``."""
+
+from __future__ import annotations
+
+import signal
+import sys
+from collections import Counter
+from collections.abc import Callable, Sequence
+from typing import Any, TypeVar
+
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.clock import Clock, ClockType
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+
+from pcrc_msgs_py.contract import QosKind, qos_profile
+from pcrc_msgs_py.values import ns_to_stamp
+
+__all__ = ["Health", "declare", "run_node", "steady_ns"]
+
+T = TypeVar("T", bool, int, float, str)
+
+_STEADY = Clock(clock_type=ClockType.STEADY_TIME)
+
+
+def steady_ns() -> int:
+    """Local steady (monotonic) time in ns: for watchdogs, never for model time."""
+    return int(_STEADY.now().nanoseconds)
+
+
+def declare(
+    node: Node,
+    name: str,
+    default: T,
+    description: str,
+    *,
+    low: float | None = None,
+    high: float | None = None,
+    read_only: bool = True,
+) -> T:
+    """Declare a parameter with a descriptor (type, range, read-only) and return its value."""
+    desc = ParameterDescriptor(description=description, read_only=read_only)
+    if low is not None and high is not None:
+        if isinstance(default, bool):
+            pass
+        elif isinstance(default, int):
+            desc.integer_range = [IntegerRange(from_value=int(low), to_value=int(high), step=0)]
+        elif isinstance(default, float):
+            desc.floating_point_range = [
+                FloatingPointRange(from_value=float(low), to_value=float(high), step=0.0)
+            ]
+    value = node.declare_parameter(name, default, desc).value
+    if isinstance(default, float) and isinstance(value, int):
+        value = float(value)
+    if type(value) is not type(default):
+        raise ValueError(
+            f"parameter {node.get_fully_qualified_name()}.{name}: expected"
+            f" {type(default).__name__}, got {value!r}"
+        )
+    return value  # type: ignore[no-any-return]
+
+
+class Health:
+    """Counts accepted and rejected inputs by reason and publishes them on /diagnostics."""
+
+    def __init__(self, node: Node, period_s: float = 1.0) -> None:
+        self.node = node
+        self.accepted: Counter[str] = Counter()
+        self.rejected: Counter[str] = Counter()
+        self.state: dict[str, str] = {}
+        self.level = DiagnosticStatus.OK
+        self._pub = node.create_publisher(
+            DiagnosticArray, "/diagnostics", qos_profile(QosKind.STREAM)
+        )
+        self._timer = node.create_timer(period_s, self.publish, clock=_STEADY)
+
+    def accept(self, what: str) -> None:
+        """Count one valid input."""
+        self.accepted[what] += 1
+
+    def reject(self, what: str, reason: str, detail: str = "") -> None:
+        """Count one rejected input (and log it, throttled)."""
+        self.rejected[f"{what}.{reason}"] += 1
+        self.node.get_logger().warning(
+            f"rejected {what}: {reason} {detail}".rstrip(), throttle_duration_sec=5.0
+        )
+
+    def publish(self) -> None:
+        """Publish the counters."""
+        st = DiagnosticStatus()
+        st.name = self.node.get_fully_qualified_name()
+        st.hardware_id = "pcrc"
+        st.level = self.level if not self.rejected else max(self.level, DiagnosticStatus.WARN)
+        st.message = "rejecting input" if self.rejected else "ok"
+        vals = [
+            KeyValue(key=f"accepted.{k}", value=str(v)) for k, v in sorted(self.accepted.items())
+        ]
+        vals += [
+            KeyValue(key=f"rejected.{k}", value=str(v)) for k, v in sorted(self.rejected.items())
+        ]
+        vals += [KeyValue(key=k, value=v) for k, v in sorted(self.state.items())]
+        st.values = vals
+        arr = DiagnosticArray()
+        arr.header.stamp = ns_to_stamp(max(0, self.node.get_clock().now().nanoseconds))
+        arr.status = [st]
+        self._pub.publish(arr)
+
+
+def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> int:
+    """Init rclpy, spin the node until Ctrl-C / SIGTERM, shut down cleanly; exit code."""
+    argv = list(sys.argv if args is None else args)
+    rclpy.init(args=argv)
+    node: Any = None
+    try:
+        signal.signal(signal.SIGTERM, lambda *_: rclpy.try_shutdown())
+        node = factory()
+        ex = SingleThreadedExecutor()
+        ex.add_node(node)
+        ex.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except ValueError as e:  # bad parameters / configuration: say so and stop
+        print(f"pcrc node: error: {e}", file=sys.stderr)
+        return 2
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
