@@ -168,8 +168,8 @@ class ArbiterNode(Node):
         )
 
     def _publish(self, authority: Authority, reason: str) -> None:
-        now = self.get_clock().now().nanoseconds
-        self.last_stamp = max(self.last_stamp, now)
+        # The stamp is the time of the newest data the decision reflects (the tick), so it never
+        # goes backwards, also for watchdog decisions between ticks.
         self.seq += 1
         self.pub_auth.publish(to_diagnostic_array(self._msg(authority, reason)))
         self.pub_lock.publish(Bool(data=authority is not Authority.HUMAN))

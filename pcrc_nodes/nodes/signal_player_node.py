@@ -46,10 +46,19 @@ class SignalPlayerNode(Node):
             self,
             "start_delay",
             1.0,
-            "s (wall) to wait for subscribers before playing",
+            "s (wall) to wait after the subscribers matched",
             low=0.0,
             high=60.0,
         )
+        self.min_subscribers = declare(
+            self,
+            "min_subscribers",
+            1,
+            "subscriptions on pcrc/signals to wait for",
+            low=0,
+            high=1000,
+        )
+        self.matched_at: int | None = None
         try:
             case = load_case_study(case_path)
             names = sorted(Pipeline(case).signals)
@@ -68,7 +77,6 @@ class SignalPlayerNode(Node):
         )
         self.i = 0
         self.t_begin_steady: int | None = None
-        self.created = steady_ns()
         self.done = False
         self.create_timer(0.002, self._step, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
@@ -79,7 +87,11 @@ class SignalPlayerNode(Node):
         now = steady_ns()
         if self.t_begin_steady is None:
             self._send_clock(self.stamps[0] - 1)  # sim time starts just before the first sample
-            if now - self.created < round(self.start_delay * _NS):
+            if self.matched_at is None:
+                if self.pub.get_subscription_count() < self.min_subscribers:
+                    return
+                self.matched_at = now
+            if now - self.matched_at < round(self.start_delay * _NS):
                 return
             self.t_begin_steady = now
         sim = self.stamps[0] + round((now - self.t_begin_steady) * self.rate)

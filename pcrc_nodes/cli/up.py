@@ -1,0 +1,74 @@
+"""`pcrc up CELL`: start a cell's node suite, each node its own process, with a status line."""
+
+from __future__ import annotations
+
+import sys
+import time
+from datetime import datetime
+from pathlib import Path
+
+import click
+
+from pcrc_nodes.errors import PcrcError
+from pcrc_nodes.launch.cell import ROOT, load_cell
+from pcrc_nodes.launch.status import StatusListener
+from pcrc_nodes.launch.supervisor import NodeDiedError, Supervisor
+
+__all__ = ["up"]
+
+
+@click.command()
+@click.argument("cell")
+@click.option("--duration", type=float, default=None, help="Stop after this many seconds.")
+@click.option(
+    "--log-dir",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=None,
+    help="Where each node's log goes (default out/logs/<cell>-<time>).",
+)
+@click.option("--status/--no-status", default=True, help="Show the live status line.")
+def up(cell: str, duration: float | None, log_dir: Path | None, status: bool) -> None:
+    """Bring up CELL (a name from config/cells or a path): every node as a separate process.
+    Ctrl-C stops them all; exits non-zero naming the node if one dies."""
+    spec, path = load_cell(cell)
+    stamp = datetime.now().strftime("%Y%m%d-%H%M%S")
+    logs = log_dir or ROOT / "out" / "logs" / f"{spec.cell}-{stamp}"
+    sup = Supervisor(spec, path.parent, logs)
+    click.echo(
+        f"pcrc up {spec.cell}: {len(sup.procs)} nodes in {spec.namespace or '/'}; logs {logs}"
+    )
+    tty = sys.stdout.isatty()
+
+    def changed(t: float, authority: str, reason: str) -> None:
+        click.echo(("\n" if tty else "") + f"[{t:9.2f} s] role change -> {authority} ({reason})")
+
+    listener = StatusListener(spec.namespace, on_change=changed) if status else None
+    sup.start()
+    t_end = None if duration is None else time.monotonic() + duration
+    last_print = 0.0
+    try:
+        while t_end is None or time.monotonic() < t_end:
+            for event in sup.poll():
+                click.echo(("\n" if tty else "") + event)
+            if listener is not None:
+                listener.spin_once(0.1)
+                now = time.monotonic()
+                if now - last_print >= (0.2 if tty else 2.0):
+                    last_print = now
+                    line = f"{sup.running()}/{len(sup.procs)} up | {listener.status.line()}"
+                    click.echo(("\r" + line[:150].ljust(150)) if tty else line, nl=not tty)
+            else:
+                time.sleep(0.1)
+    except KeyboardInterrupt:
+        click.echo("\nstopping...")
+    except NodeDiedError as e:
+        sup.stop()
+        if listener is not None:
+            listener.close()
+        raise PcrcError(str(e)) from None
+    codes = sup.stop()
+    if listener is not None:
+        listener.close()
+    click.echo(
+        ("\n" if tty else "") + "stopped: " + ", ".join(f"{k}={v}" for k, v in codes.items())
+    )

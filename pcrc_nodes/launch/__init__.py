@@ -1,0 +1,1 @@
+"""`pcrc up`: cell descriptions and the process supervisor that runs them."""

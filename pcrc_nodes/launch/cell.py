@@ -1,0 +1,167 @@
+"""Cell descriptions (``config/cells/*.yaml``): which nodes, with which parameters, in which
+namespace. Validated on load; a bad cell never starts a half-working graph."""
+
+from __future__ import annotations
+
+import shutil
+import sys
+from pathlib import Path
+from typing import Annotated, Literal
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+
+from pcrc_nodes.core.model.casestudy import load_case_study
+from pcrc_nodes.errors import ConfigError
+
+__all__ = [
+    "ROOT",
+    "Cell",
+    "NodeSpec",
+    "RestartPolicy",
+    "find_executable",
+    "load_cell",
+    "node_command",
+    "resolve",
+]
+
+#: The project root (where config/ lives); relative paths in cells resolve against the
+#: current directory first, then here.
+ROOT = Path(__file__).resolve().parents[2]
+
+ParamValue = bool | int | float | str | list[float] | list[int] | list[str]
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class RestartPolicy(_Strict):
+    """What to do when a node dies."""
+
+    policy: Literal["never", "on-failure"] = "never"
+    max_restarts: Annotated[int, Field(ge=0, le=100)] = 3
+
+
+class NodeSpec(_Strict):
+    """One node process."""
+
+    name: Annotated[str, Field(pattern=r"^[A-Za-z][A-Za-z0-9_]*$")]
+    executable: str
+    parameters: dict[str, ParamValue] = Field(default_factory=dict)
+    parameter_files: list[str] = Field(default_factory=list)
+    remappings: dict[str, str] = Field(default_factory=dict)
+    case_study: bool = True  # pass the cell's case_study parameter
+
+    @field_validator("executable")
+    @classmethod
+    def _exists(cls, v: str) -> str:
+        if find_executable(v) is None:
+            raise ValueError(f"executable {v!r} is neither beside this Python nor on PATH")
+        return v
+
+
+class Cell(_Strict):
+    """A whole cell: namespace, case study, nodes."""
+
+    cell: str
+    description: str = ""
+    namespace: Annotated[str, Field(pattern=r"^(/[A-Za-z][A-Za-z0-9_]*)*$")] = ""
+    case_study: str
+    use_sim_time: bool = True
+    parameter_files: list[str] = Field(default_factory=list)
+    restart: RestartPolicy = Field(default_factory=RestartPolicy)
+    nodes: list[NodeSpec]
+
+    @field_validator("nodes")
+    @classmethod
+    def _unique(cls, v: list[NodeSpec]) -> list[NodeSpec]:
+        names = [n.name for n in v]
+        dupes = sorted({n for n in names if names.count(n) > 1})
+        if dupes:
+            raise ValueError(f"node names must be unique, repeated: {dupes}")
+        if not v:
+            raise ValueError("a cell needs at least one node")
+        return v
+
+
+def find_executable(name: str) -> str | None:
+    """A console script beside the running interpreter (the venv), else on PATH."""
+    here = Path(sys.executable).parent / name
+    if here.exists():
+        return str(here)
+    return shutil.which(name)
+
+
+def resolve(path: str, base: Path | None = None) -> Path:
+    """A config path: absolute, else relative to ``base``, the cwd, or the project root."""
+    p = Path(path)
+    if p.is_absolute():
+        return p
+    for root in (base, Path.cwd(), ROOT):
+        if root is not None and (root / p).exists():
+            return (root / p).resolve()
+    return (ROOT / p).resolve()
+
+
+def load_cell(name_or_path: str) -> tuple[Cell, Path]:
+    """Load a cell by path or by name (``config/cells/<name>.yaml``); validates every file it
+    names (case study, parameter files) before anything starts."""
+    p = Path(name_or_path)
+    if not p.suffix:
+        p = ROOT / "config" / "cells" / f"{name_or_path}.yaml"
+    if not p.exists():
+        known = sorted(f.stem for f in (ROOT / "config" / "cells").glob("*.yaml"))
+        raise ConfigError(f"{name_or_path}: no such cell; shipped cells: {', '.join(known)}")
+    try:
+        data = yaml.safe_load(p.read_text(encoding="utf-8"))
+    except yaml.YAMLError as e:
+        raise ConfigError(f"{p}: not valid YAML: {e}") from None
+    try:
+        cell = Cell.model_validate(data)
+    except ValidationError as e:
+        lines = [
+            f"{p}: {'.'.join(str(x) for x in err['loc'])}: {err['msg'].removeprefix('Value error, ')}"
+            for err in e.errors()
+        ]
+        raise ConfigError("\n".join(lines)) from None
+    load_case_study(resolve(cell.case_study, p.parent))
+    for f in [*cell.parameter_files, *(f for n in cell.nodes for f in n.parameter_files)]:
+        fp = resolve(f, p.parent)
+        try:
+            params = yaml.safe_load(fp.read_text(encoding="utf-8"))
+        except (OSError, yaml.YAMLError) as e:
+            raise ConfigError(f"{p}: parameter file {f}: {e}") from None
+        if not isinstance(params, dict) or not all(
+            isinstance(v, dict) and "ros__parameters" in v for v in params.values()
+        ):
+            raise ConfigError(
+                f"{fp}: not a ROS 2 parameter file (expected 'node_name: ros__parameters: ...')"
+            )
+    return cell, p
+
+
+def node_command(cell: Cell, spec: NodeSpec, base: Path) -> list[str]:
+    """The command line that starts ``spec`` as its own process."""
+    exe = find_executable(spec.executable) or spec.executable
+    cmd = [exe, "--ros-args", "-r", f"__node:={spec.name}"]
+    if cell.namespace:
+        cmd += ["-r", f"__ns:={cell.namespace}"]
+    for f in [*cell.parameter_files, *spec.parameter_files]:
+        cmd += ["--params-file", str(resolve(f, base))]
+    if spec.case_study:
+        cmd += ["-p", f"case_study:={resolve(cell.case_study, base)}"]
+    cmd += ["-p", f"use_sim_time:={'true' if cell.use_sim_time else 'false'}"]
+    for k, v in spec.parameters.items():
+        cmd += ["-p", f"{k}:={_param(v)}"]
+    for src, dst in spec.remappings.items():
+        cmd += ["-r", f"{src}:={dst}"]
+    return cmd
+
+
+def _param(v: ParamValue) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, list):
+        return "[" + ",".join(_param(x) for x in v) + "]"  # type: ignore[arg-type]
+    return str(v)

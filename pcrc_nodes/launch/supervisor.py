@@ -1,0 +1,127 @@
+"""Runs a cell's nodes as separate OS processes: start, watch, restart by policy, stop."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import signal
+import subprocess
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from pcrc_nodes.errors import PcrcError
+from pcrc_nodes.launch.cell import Cell, node_command
+
+__all__ = ["NodeDiedError", "Proc", "Supervisor"]
+
+
+class NodeDiedError(PcrcError):
+    """A node exited and the cell's policy does not restart it."""
+
+    def __init__(self, name: str, code: int, log: Path) -> None:
+        tail = ""
+        if log.exists():
+            tail = "\n".join(log.read_text(errors="replace").splitlines()[-8:])
+        super().__init__(f"node {name!r} exited with code {code} (log {log}):\n{tail}")
+        self.name = name
+        self.code = code
+
+
+@dataclass
+class Proc:
+    """One supervised process."""
+
+    name: str
+    cmd: list[str]
+    log: Path
+    popen: subprocess.Popen[bytes] | None = None
+    restarts: int = 0
+    started_at: float = 0.0
+    history: list[int] = field(default_factory=list)
+
+
+class Supervisor:
+    """Starts every node of ``cell`` in its own process, logs each to ``log_dir``."""
+
+    def __init__(
+        self,
+        cell: Cell,
+        base: Path,
+        log_dir: Path,
+        extra: list[tuple[str, list[str]]] | None = None,
+        env: dict[str, str] | None = None,
+    ) -> None:
+        self.cell = cell
+        self.log_dir = log_dir
+        self.env = dict(os.environ if env is None else env)
+        self.procs = [
+            Proc(n.name, node_command(cell, n, base), log_dir / f"{n.name}.log") for n in cell.nodes
+        ]
+        self.procs += [Proc(name, cmd, log_dir / f"{name}.log") for name, cmd in extra or []]
+        self.events: list[str] = []
+
+    def _spawn(self, p: Proc) -> None:
+        self.log_dir.mkdir(parents=True, exist_ok=True)
+        fh = p.log.open("ab")
+        p.popen = subprocess.Popen(
+            p.cmd, stdout=fh, stderr=subprocess.STDOUT, env=self.env, start_new_session=True
+        )
+        fh.close()
+        p.started_at = time.monotonic()
+
+    def start(self) -> None:
+        """Start every process."""
+        for p in self.procs:
+            self._spawn(p)
+
+    def running(self) -> int:
+        """How many processes are alive."""
+        return sum(1 for p in self.procs if p.popen is not None and p.popen.poll() is None)
+
+    def pid(self, name: str) -> int:
+        """The current pid of node ``name``."""
+        for p in self.procs:
+            if p.name == name and p.popen is not None:
+                return p.popen.pid
+        raise KeyError(name)
+
+    def poll(self) -> list[str]:
+        """Check every process; restart by policy, else raise NodeDiedError. Returns new events."""
+        new: list[str] = []
+        for p in self.procs:
+            if p.popen is None:
+                continue
+            code = p.popen.poll()
+            if code is None:
+                continue
+            p.history.append(code)
+            pol = self.cell.restart
+            if pol.policy == "on-failure" and code != 0 and p.restarts < pol.max_restarts:
+                p.restarts += 1
+                msg = f"node {p.name} exited with {code}; restart {p.restarts}/{pol.max_restarts}"
+                new.append(msg)
+                self._spawn(p)
+                continue
+            p.popen = None
+            raise NodeDiedError(p.name, code, p.log)
+        self.events += new
+        return new
+
+    def stop(self, timeout: float = 5.0) -> dict[str, int | None]:
+        """SIGINT every process, then SIGKILL what is left after ``timeout``; exit codes."""
+        live = [p for p in self.procs if p.popen is not None and p.popen.poll() is None]
+        for p in live:
+            assert p.popen is not None
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(p.popen.pid, signal.SIGINT)
+        deadline = time.monotonic() + timeout
+        for p in live:
+            assert p.popen is not None
+            try:
+                p.popen.wait(max(0.0, deadline - time.monotonic()))
+            except subprocess.TimeoutExpired:
+                with contextlib.suppress(ProcessLookupError):
+                    os.killpg(p.popen.pid, signal.SIGKILL)
+                p.popen.wait()
+        return {p.name: (p.popen.returncode if p.popen else None) for p in self.procs}

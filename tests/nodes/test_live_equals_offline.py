@@ -1,0 +1,149 @@
+"""Live over DDS equals offline: the same samples through real node processes and through
+`pcrc evaluate` give the same control value and authority at every tick."""
+
+from __future__ import annotations
+
+import math
+import random
+from pathlib import Path
+
+import pytest
+import yaml
+from diagnostic_msgs.msg import DiagnosticArray
+from sensor_msgs.msg import JointState
+
+from pcrc_msgs_py.authority import from_diagnostic_array
+from pcrc_msgs_py.contract import qos_profile, topic
+from pcrc_msgs_py.values import from_named_values
+from pcrc_nodes.core.evaluate import evaluate_samples, read_signals_csv
+from pcrc_nodes.core.model.casestudy import load_case_study
+from pcrc_nodes.core.model.pipeline import Pipeline
+from pcrc_nodes.launch.cell import ROOT, load_cell
+from pcrc_nodes.launch.supervisor import Supervisor
+from tests.nodes.graph import collector, isolated_env
+
+pytestmark = [pytest.mark.dds, pytest.mark.slow]
+
+OFFSET = 10.0  # the player's time_offset (s)
+
+
+def _c4_csv(path: Path) -> None:
+    rnd = random.Random(4)
+    lines = ["t,path_error,bm,bb"]
+    for k in range(0, 50 * 20):
+        t = k * 0.02
+        e = 0.01 + (0.09 if 5.0 < t < 10.0 else 0.0) + 0.004 * math.sin(2 * t) + rnd.gauss(0, 0.002)
+        bb = 0 if 14.0 < t < 15.0 else 1
+        lines.append(f"{t:.2f},{abs(e):.5f},1,{bb}")
+    path.write_text("\n".join(lines) + "\n")
+
+
+def _c2_csv(path: Path) -> None:
+    rnd = random.Random(2)
+    lines = ["t,velocity,acceleration,handle_force,distance_left,distance_right,impact"]
+    for k in range(0, 50 * 16):
+        t = k * 0.02
+        v = 1.0 + (1.3 if 4.0 < t < 7.0 else 0.0) + rnd.gauss(0, 0.05)
+        a = rnd.gauss(0, 0.5) + (3.5 if 4.0 < t < 4.6 else 0.0)
+        f = 8.0 + rnd.gauss(0, 1.0)
+        dl = 0.6 - (0.5 if 9.0 < t < 11.0 else 0.0)
+        imp = 1 if 13.0 < t < 13.1 else 0
+        lines.append(f"{t:.2f},{v:.4f},{a:.4f},{f:.3f},{dl:.3f},0.700,{imp}")
+    path.write_text("\n".join(lines) + "\n")
+
+
+def _cell(tmp: Path, case_study: str, csv: Path) -> Path:
+    case = load_case_study(ROOT / case_study)
+    nodes = [
+        {"name": f"tracker_{c}", "executable": "pcrc-tracker", "parameters": {"component": c}}
+        for c in case.components
+    ]
+    nodes += [
+        {"name": "aggregator", "executable": "pcrc-aggregator"},
+        {"name": "arbiter", "executable": "pcrc-arbiter", "parameters": {"require_switch": False}},
+        {
+            "name": "player",
+            "executable": "pcrc-signal-player",
+            "parameters": {
+                "csv": str(csv),
+                "rate": 4.0,
+                "time_offset": OFFSET,
+                "tail": 1.0,
+                "start_delay": 2.0,
+            },
+        },
+    ]
+    cell = {
+        "cell": "live_test",
+        "namespace": "/live",
+        "case_study": str(ROOT / case_study),
+        "nodes": nodes,
+    }
+    path = tmp / "cell.yaml"
+    path.write_text(yaml.safe_dump(cell))
+    return path
+
+
+@pytest.mark.parametrize(
+    ("case_study", "make_csv"),
+    [("config/anbot_role_change.yaml", _c4_csv), ("config/smart_hoist.yaml", _c2_csv)],
+    ids=["C4", "C2"],
+)
+def test_live_graph_reproduces_offline_decisions(tmp_path: Path, case_study: str, make_csv) -> None:
+    """Every tick's Omega and authority from the live processes equals pcrc evaluate's."""
+    csv = tmp_path / "signals.csv"
+    make_csv(csv)
+    case = load_case_study(ROOT / case_study)
+    offline = evaluate_samples(case, read_signals_csv(csv, Pipeline(case).signals))
+    assert {r.authority.value for r in offline} == {"HUMAN", "ROBOT"}, "input must exercise both"
+
+    cell, path = load_cell(str(_cell(tmp_path, case_study, csv)))
+    env = isolated_env()
+    sup = Supervisor(cell, path.parent, tmp_path / "logs", env=env)
+    with collector(env) as col:
+        col.node.get_logger()  # the collector joins before the graph starts
+        cv = col.listen(
+            JointState, "/live/pcrc/control_value", qos_profile(topic("pcrc/control_value").qos)
+        )
+        auth = col.listen(
+            DiagnosticArray, "/live/pcrc/authority", qos_profile(topic("pcrc/authority").qos)
+        )
+        sup.start()
+        try:
+            last_ns = round((offline[-1].t + OFFSET) * 1e9)
+
+            def finished() -> bool:
+                sup.poll()
+                return bool(cv) and from_named_values(cv[-1]).stamp_ns >= last_ns
+
+            assert col.spin_until(finished, timeout=90.0), (
+                f"live graph produced {len(cv)} of {len(offline)} ticks; logs in {tmp_path / 'logs'}"
+            )
+        finally:
+            sup.stop()
+
+    live = {from_named_values(m).stamp_ns: from_named_values(m).as_dict() for m in cv}
+    matched = 0
+    for r in offline:
+        key = round((r.t + OFFSET) * 1e9)
+        if key not in live:
+            continue
+        got = live[key]
+        assert got["Omega"] == pytest.approx(r.state.Omega, abs=1e-6), f"Omega at t = {r.t:.1f}"
+        assert got["C"] == pytest.approx(r.state.C, abs=1e-9)
+        assert (got["Omega"] >= 0) == (r.authority.value == "HUMAN")
+        matched += 1
+    missing = [r.t for r in offline if round((r.t + OFFSET) * 1e9) not in live]
+    assert matched >= len(offline) - 1, (
+        f"{matched} of {len(offline)} ticks matched; missing {missing}"
+    )
+
+    # The published authority follows the model once the graph is up (start-up is fail-safe).
+    decisions = [from_diagnostic_array(m) for m in auth]
+    assert decisions[0].authority == "ROBOT"
+    offline_by_ns = {round((r.t + OFFSET) * 1e9): r.authority.value for r in offline}
+    tick_msgs = [
+        d for d in decisions if d.stamp_ns in offline_by_ns and d.reason.startswith("model")
+    ]
+    assert len(tick_msgs) >= len(offline) - 2
+    assert all(d.authority == offline_by_ns[d.stamp_ns] for d in tick_msgs)
