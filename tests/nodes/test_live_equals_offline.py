@@ -30,7 +30,7 @@ OFFSET = 10.0  # the player's time_offset (s)
 def _c4_csv(path: Path) -> None:
     rnd = random.Random(4)
     lines = ["t,path_error,bm,bb"]
-    for k in range(0, 50 * 20):
+    for k in range(50 * 20):
         t = k * 0.02
         e = 0.01 + (0.09 if 5.0 < t < 10.0 else 0.0) + 0.004 * math.sin(2 * t) + rnd.gauss(0, 0.002)
         bb = 0 if 14.0 < t < 15.0 else 1
@@ -41,7 +41,7 @@ def _c4_csv(path: Path) -> None:
 def _c2_csv(path: Path) -> None:
     rnd = random.Random(2)
     lines = ["t,velocity,acceleration,handle_force,distance_left,distance_right,impact"]
-    for k in range(0, 50 * 16):
+    for k in range(50 * 16):
         t = k * 0.02
         v = 1.0 + (1.3 if 4.0 < t < 7.0 else 0.0) + rnd.gauss(0, 0.05)
         a = rnd.gauss(0, 0.5) + (3.5 if 4.0 < t < 4.6 else 0.0)
