@@ -129,7 +129,7 @@ def summarise(results: Iterable[TickResult]) -> Summary:
     return Summary(
         duration=res[-1].t - res[0].t,
         min_confidence=low.state.C,
-        min_confidence_t=low.t - res[0].t,
+        min_confidence_t=low.t,
         initial_authority=res[0].authority,
         changes=tuple(changes),
         robot_time=robot,
