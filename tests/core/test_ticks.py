@@ -1,0 +1,55 @@
+"""Tick grid and held signals: which ticks are due, which sample each tick holds."""
+
+from __future__ import annotations
+
+from pcrc_nodes.core.ticks import HeldSignals, TickGrid
+
+MS = 1_000_000
+
+
+def test_due_ticks_wait_for_the_delay() -> None:
+    """Tick T is due once the clock passes T + delay."""
+    g = TickGrid(100 * MS, 50 * MS)
+    assert g.due(1_049 * MS, None, 1_000 * MS) == ([], 0)
+    assert g.due(1_050 * MS, None, 1_000 * MS) == ([1_000 * MS], 0)
+    assert g.due(1_360 * MS, 1_000 * MS, 1_000 * MS) == ([1_100 * MS, 1_200 * MS, 1_300 * MS], 0)
+
+
+def test_first_tick_is_the_first_grid_point_with_every_signal() -> None:
+    """Signals starting off-grid start ticking at the next grid point."""
+    g = TickGrid(100 * MS)
+    ticks, _ = g.due(1_300 * MS, None, 1_020 * MS)
+    assert ticks[0] == 1_100 * MS
+
+
+def test_catch_up_is_bounded() -> None:
+    """A clock jump forward skips old ticks instead of replaying thousands."""
+    g = TickGrid(100 * MS, max_catch_up=5)
+    ticks, skipped = g.due(10_000 * MS, 0, 0)
+    assert len(ticks) == 5 and skipped == 95 and ticks[-1] == 10_000 * MS
+
+
+def test_clock_going_back_yields_nothing() -> None:
+    """No tick is computed twice when the clock jumps back."""
+    g = TickGrid(100 * MS)
+    assert g.due(500 * MS, 900 * MS, 0) == ([], 0)
+
+
+def test_held_value_is_latest_at_or_before_tick_regardless_of_arrival() -> None:
+    """A sample stamped after the tick is not used for it, even if it arrived first."""
+    h = HeldSignals(["a"], keep_ns=1_000 * MS)
+    assert h.add("a", 100 * MS, 1.0)
+    assert h.add("a", 210 * MS, 3.0)
+    assert h.held(200 * MS) == {"a": (100 * MS, 1.0)}
+    assert h.held(50 * MS) is None
+    assert not h.add("a", 150 * MS, 2.0), "out-of-order samples are refused"
+
+
+def test_prune_keeps_what_future_ticks_need() -> None:
+    """Pruning keeps the latest sample at or before the edge."""
+    h = HeldSignals(["a"], keep_ns=0)
+    for k in range(10):
+        h.add("a", k * 100 * MS, float(k))
+    h.prune(550 * MS)
+    assert h.held(550 * MS) == {"a": (500 * MS, 5.0)}
+    assert h.held(499 * MS) is None
