@@ -1,0 +1,244 @@
+"""Blasting geometry on a wall: blasting point, blasting angle, path variation, path error.
+
+A wall is a plane with 2-D coordinates ``(u, v)`` (m) along two orthonormal in-plane axes;
+its normal ``u x v`` points out of the wall, towards the robot. The nozzle axis is the +z
+axis of the nozzle pose; the blasting point is where it meets the wall. The blasting angle is
+the angle between the axis and the wall: 0 deg parallel, 90 deg perpendicular (thesis 4.3.1).
+The path variation p (4.31) is the angle between successive blasting-point velocities, and the
+path error a (5.18) is the distance from the blasting point to the expected path polyline.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from pcrc_nodes.core.model.windows import path_variation_deg
+
+__all__ = [
+    "ExpectedPath",
+    "Nearest",
+    "PathVariation",
+    "WallPlane",
+    "blasting_angle_deg",
+    "blasting_point",
+    "matrix_from_quat_xyzw",
+    "nozzle_axis",
+]
+
+FloatArray = NDArray[np.float64]
+
+#: Below this cosine the nozzle axis counts as parallel to the wall (no blasting point).
+_PARALLEL = 1e-9
+
+
+def _vec(x: ArrayLike, n: int, what: str) -> FloatArray:
+    a = np.asarray(x, dtype=float)
+    if a.shape != (n,) or not np.all(np.isfinite(a)):
+        raise ValueError(f"{what}: expected {n} finite numbers, got {a.tolist()!r}")
+    return a
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class WallPlane:
+    """A wall plane through ``origin`` spanned by the unit axes ``u`` (along) and ``v`` (up)."""
+
+    origin: FloatArray = field(default_factory=lambda: np.zeros(3))
+    u: FloatArray = field(default_factory=lambda: np.array([1.0, 0.0, 0.0]))
+    v: FloatArray = field(default_factory=lambda: np.array([0.0, 0.0, 1.0]))
+
+    def __post_init__(self) -> None:
+        o, u, v = (
+            _vec(x, 3, n) for x, n in ((self.origin, "origin"), (self.u, "u"), (self.v, "v"))
+        )
+        if abs(np.linalg.norm(u) - 1) > 1e-6 or abs(np.linalg.norm(v) - 1) > 1e-6:
+            raise ValueError("wall axes u and v must be unit vectors")
+        if abs(float(u @ v)) > 1e-6:
+            raise ValueError("wall axes u and v must be orthogonal")
+        object.__setattr__(self, "origin", o)
+        object.__setattr__(self, "u", u)
+        object.__setattr__(self, "v", v)
+
+    @property
+    def normal(self) -> FloatArray:
+        """Unit normal ``u x v``, pointing out of the wall."""
+        return np.cross(self.u, self.v)
+
+    def to_wall(self, p: ArrayLike) -> FloatArray:
+        """2-D wall coordinates ``(u, v)`` of a 3-D point (projected onto the plane)."""
+        d = np.asarray(p, dtype=float) - self.origin
+        return np.array([d @ self.u, d @ self.v])
+
+    def to_world(self, uv: ArrayLike) -> FloatArray:
+        """3-D point of the wall at 2-D coordinates ``uv``."""
+        a = np.asarray(uv, dtype=float)
+        return np.asarray(self.origin + a[..., :1] * self.u + a[..., 1:2] * self.v)
+
+    def distance(self, p: ArrayLike) -> float:
+        """Signed distance of a 3-D point from the wall (> 0 in front of it)."""
+        return float((np.asarray(p, dtype=float) - self.origin) @ self.normal)
+
+
+def matrix_from_quat_xyzw(q: ArrayLike) -> FloatArray:
+    """Rotation matrix of a quaternion (x, y, z, w); it is normalised first."""
+    x, y, z, w = _vec(q, 4, "quaternion")
+    n = math.sqrt(x * x + y * y + z * z + w * w)
+    if n < 1e-9:
+        raise ValueError("quaternion has zero norm")
+    x, y, z, w = x / n, y / n, z / n, w / n
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+
+
+def nozzle_axis(orientation_xyzw: ArrayLike) -> FloatArray:
+    """The nozzle axis: the +z axis of the nozzle orientation."""
+    return matrix_from_quat_xyzw(orientation_xyzw)[:, 2]
+
+
+def blasting_point(position: ArrayLike, axis: ArrayLike, wall: WallPlane) -> FloatArray | None:
+    """Wall coordinates where the ray ``position + t axis`` (t >= 0) meets the wall, or None
+    when the axis is parallel to the wall or points away from it."""
+    p = _vec(position, 3, "nozzle position")
+    d = _vec(axis, 3, "nozzle axis")
+    n = wall.normal
+    denom = float(d @ n)
+    if abs(denom) < _PARALLEL * max(1.0, float(np.linalg.norm(d))):
+        return None
+    t = float((wall.origin - p) @ n) / denom
+    if t < 0:
+        return None
+    return wall.to_wall(p + t * d)
+
+
+def blasting_angle_deg(axis: ArrayLike, wall: WallPlane) -> float:
+    """Angle (deg) between the nozzle axis and the wall: 0 parallel, 90 perpendicular."""
+    d = _vec(axis, 3, "nozzle axis")
+    nd = float(np.linalg.norm(d))
+    if nd < 1e-12:
+        raise ValueError("nozzle axis has zero length")
+    s = min(1.0, abs(float(d @ wall.normal)) / nd)
+    return math.degrees(math.asin(s))
+
+
+class PathVariation:
+    """Path variation p (4.31) from successive blasting points, fed one sample at a time.
+
+    The velocity is the change of the blasting point between samples over their time step.
+    A point moving slower than ``min_speed`` (m/s) counts as still: p = 0 and the last moving
+    velocity is kept, so jitter of a resting point does not read as a change of direction,
+    while stopping and setting off in a new direction does.
+    """
+
+    def __init__(self, min_speed: float = 0.02) -> None:
+        if not min_speed >= 0:
+            raise ValueError(f"min_speed must be >= 0, got {min_speed}")
+        self.min_speed = min_speed
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the previous point and velocity."""
+        self._t: float | None = None
+        self._point: FloatArray | None = None
+        self._velocity: FloatArray | None = None
+
+    def update(self, t: float, point: ArrayLike | None) -> float:
+        """Add the blasting point at time ``t`` (None: no point) and return p in degrees."""
+        if point is None:
+            self.reset()
+            return 0.0
+        b = np.asarray(point, dtype=float)
+        p = 0.0
+        if self._t is not None and self._point is not None and t > self._t:
+            v = (b - self._point) / (t - self._t)
+            if float(np.linalg.norm(v)) >= self.min_speed:
+                if self._velocity is not None:
+                    p = path_variation_deg(v, self._velocity)
+                self._velocity = v
+        self._t, self._point = t, b
+        return p
+
+
+class Nearest:
+    """The nearest point of an expected path: distance, section, arc length and the point."""
+
+    __slots__ = ("distance", "point", "s", "section")
+
+    def __init__(self, distance: float, section: int, s: float, point: FloatArray) -> None:
+        self.distance = distance
+        self.section = section
+        self.s = s
+        self.point = point
+
+    def __repr__(self) -> str:
+        return f"Nearest(distance={self.distance:.4f}, section={self.section}, s={self.s:.3f})"
+
+
+class ExpectedPath:
+    """An expected 2-D path (polyline) whose segments are labelled with sections 1..n."""
+
+    def __init__(self, vertices: ArrayLike, sections: Sequence[int] | None = None) -> None:
+        pts = np.asarray(vertices, dtype=float)
+        if pts.ndim != 2 or pts.shape[1] != 2 or len(pts) < 2 or not np.all(np.isfinite(pts)):
+            raise ValueError("an expected path needs at least two finite 2-D vertices")
+        n_seg = len(pts) - 1
+        secs = list(sections) if sections is not None else [1] * n_seg
+        if len(secs) != n_seg:
+            raise ValueError(f"{n_seg} segments but {len(secs)} section labels")
+        self.vertices = pts
+        self.sections = np.asarray(secs, dtype=int)
+        self._a = pts[:-1]
+        self._d = pts[1:] - pts[:-1]
+        self._len2 = np.einsum("ij,ij->i", self._d, self._d)
+        if np.any(self._len2 <= 0):
+            raise ValueError("an expected path has a zero-length segment")
+        seg_len = np.sqrt(self._len2)
+        self._s0 = np.concatenate([[0.0], np.cumsum(seg_len)[:-1]])
+        self.length = float(seg_len.sum())
+
+    @classmethod
+    def rectangle_loop(
+        cls, left: float, bottom: float, width: float, height: float
+    ) -> ExpectedPath:
+        """A closed rectangular loop starting at the top-left corner, clockwise as seen from
+        the robot: sections 1 top, 2 right, 3 bottom, 4 left (thesis ch. 5.3)."""
+        x0, x1, y0, y1 = left, left + width, bottom, bottom + height
+        return cls([(x0, y1), (x1, y1), (x1, y0), (x0, y0), (x0, y1)], [1, 2, 3, 4])
+
+    def nearest(self, point: ArrayLike) -> Nearest:
+        """The nearest point of the path to a 2-D point."""
+        p = _vec(point, 2, "point")
+        t = np.clip(np.einsum("ij,ij->i", p - self._a, self._d) / self._len2, 0.0, 1.0)
+        proj = self._a + t[:, None] * self._d
+        dist = np.linalg.norm(proj - p, axis=1)
+        i = int(np.argmin(dist))
+        s = float(self._s0[i] + t[i] * math.sqrt(float(self._len2[i])))
+        return Nearest(float(dist[i]), int(self.sections[i]), s, proj[i])
+
+    def distance(self, point: ArrayLike) -> float:
+        """Distance (m) from a 2-D point to the path."""
+        return self.nearest(point).distance
+
+    def section(self, point: ArrayLike) -> int:
+        """The section (1..n) of the path segment nearest a 2-D point."""
+        return self.nearest(point).section
+
+    def at(self, s: float) -> FloatArray:
+        """The point at arc length ``s`` (clamped to the path)."""
+        s = min(max(s, 0.0), self.length)
+        i = int(np.searchsorted(self._s0, s, side="right") - 1)
+        seg = math.sqrt(float(self._len2[i]))
+        return np.asarray(self._a[i] + (s - self._s0[i]) / seg * self._d[i])
+
+    def section_at(self, s: float) -> int:
+        """The section at arc length ``s``."""
+        s = min(max(s, 0.0), self.length)
+        return int(self.sections[int(np.searchsorted(self._s0, s, side="right") - 1)])
