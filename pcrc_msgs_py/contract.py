@@ -18,8 +18,9 @@ __all__ = ["TOPICS", "QosKind", "Topic", "markdown_table", "qos_profile", "topic
 class QosKind(StrEnum):
     """The QoS classes pcrc uses."""
 
-    #: reliable, keep last 50: driver inputs and pcrc's own streams
-    STREAM = "reliable, keep-last 50"
+    #: reliable, keep last 1000: driver inputs and pcrc's own streams (deep enough that a
+    #: briefly starved reader loses nothing, even in a replay at many times real time)
+    STREAM = "reliable, keep-last 1000"
     #: reliable + transient-local, keep last 1: late joiners learn the current state at once
     LATCHED = "reliable, transient-local, keep-last 1"
     #: best effort, keep last 5: high-rate sensor frames where the newest matters
@@ -40,7 +41,7 @@ def qos_profile(kind: QosKind) -> QoSProfile:
             history=HistoryPolicy.KEEP_LAST, depth=5, reliability=ReliabilityPolicy.BEST_EFFORT
         )
     return QoSProfile(
-        history=HistoryPolicy.KEEP_LAST, depth=50, reliability=ReliabilityPolicy.RELIABLE
+        history=HistoryPolicy.KEEP_LAST, depth=1000, reliability=ReliabilityPolicy.RELIABLE
     )
 
 

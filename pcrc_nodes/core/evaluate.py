@@ -46,7 +46,7 @@ def read_signals_csv(path: str | Path, signals: Iterable[str]) -> Samples:
     p = Path(path)
     wanted = sorted(set(signals))
     try:
-        fh = p.open(newline="", encoding="utf-8")
+        fh = p.open(newline="", encoding="utf-8-sig")  # tolerate a spreadsheet BOM
     except OSError as e:
         raise InputError(f"{p}: cannot read: {e.strerror}") from None
     with fh:

@@ -9,13 +9,19 @@ it stays latched until fresh data *and* a full release-and-press.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from enum import IntEnum
 
 from pcrc_nodes.core.model.control import Authority
 
-__all__ = ["AuthorityGate", "EnablingSwitch", "GateDecision", "SwitchPosition"]
+__all__ = [
+    "AuthorityGate",
+    "EnablingSwitch",
+    "GateDecision",
+    "SwitchPosition",
+    "switch_position",
+]
 
 
 class SwitchPosition(IntEnum):
@@ -24,6 +30,16 @@ class SwitchPosition(IntEnum):
     RELEASED = 0
     ENABLE = 1  # middle position: the only one that enables
     PANIC = 2  # fully squeezed
+
+
+def switch_position(buttons: Sequence[int], enable: int, panic: int) -> SwitchPosition:
+    """Joy buttons -> 3-position state: the panic contact wins, then the enable contact."""
+    need = max(enable, panic)
+    if len(buttons) <= need:
+        raise ValueError(f"{len(buttons)} buttons, need index {need}")
+    if panic >= 0 and buttons[panic]:
+        return SwitchPosition.PANIC
+    return SwitchPosition.ENABLE if buttons[enable] else SwitchPosition.RELEASED
 
 
 class EnablingSwitch:

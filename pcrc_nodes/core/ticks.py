@@ -1,9 +1,11 @@
 """Tick-grid arithmetic and held-signal buffers for the live trackers.
 
 A live tracker ticks on the grid ``k * t_step`` of the ROS clock. Tick ``T`` is computed once
-the clock has passed ``T + delay``, from each signal's latest sample stamped at or before ``T``
-(not merely the latest to arrive), so the result does not depend on delivery order and equals
-the offline evaluation of the same samples.
+every signal has delivered a sample stamped at or after ``T`` (each stream arrives in stamp
+order, so nothing older can still come), or, for liveness when a stream stops, once the clock
+has passed ``T + delay``. It uses each signal's latest sample stamped at or before ``T`` (not
+merely the latest to arrive), so the result depends neither on delivery order nor on how the
+processes are scheduled, and equals the offline evaluation of the same samples.
 """
 
 from __future__ import annotations
@@ -31,10 +33,16 @@ class TickGrid:
         """The first tick at or after ``t_ns``."""
         return -(-t_ns // self.step_ns) * self.step_ns
 
-    def due(self, now_ns: int, last_ns: int | None, first_ns: int) -> tuple[list[int], int]:
+    def due(
+        self, now_ns: int, last_ns: int | None, first_ns: int, watermark_ns: int | None = None
+    ) -> tuple[list[int], int]:
         """Ticks due at clock ``now_ns`` after tick ``last_ns`` (None before the first), never
-        before ``first_ns``; returns (ticks, how many were skipped past ``max_catch_up``)."""
+        before ``first_ns``: those at or before ``watermark_ns`` (every input has data up to
+        there) or before ``now_ns - delay``. Returns (ticks, how many were skipped past
+        ``max_catch_up``)."""
         newest = (now_ns - self.delay_ns) // self.step_ns * self.step_ns
+        if watermark_ns is not None:
+            newest = max(newest, watermark_ns // self.step_ns * self.step_ns)
         start = self.ceil(first_ns) if last_ns is None else last_ns + self.step_ns
         start = max(start, self.ceil(first_ns))
         if newest < start:
@@ -60,6 +68,12 @@ class HeldSignals:
             return False
         buf.append((stamp_ns, value))
         return True
+
+    def watermark_ns(self) -> int | None:
+        """The newest time every signal has data up to (None until each has some)."""
+        if any(not b for b in self._s.values()):
+            return None
+        return min(b[-1][0] for b in self._s.values())
 
     def first_common_ns(self) -> int | None:
         """The earliest time at which every signal has a sample (None until then)."""

@@ -23,11 +23,11 @@ from pcrc_msgs_py.errors import MessageError
 from pcrc_msgs_py.values import NamedValues, from_named_values, joy_buttons, to_named_values
 from pcrc_nodes.core.model.casestudy import load_case_study
 from pcrc_nodes.core.model.control import Authority, ControlState, ControlValue
-from pcrc_nodes.core.safety import AuthorityGate, SwitchPosition
+from pcrc_nodes.core.safety import AuthorityGate, SwitchPosition, switch_position
 from pcrc_nodes.errors import PcrcError
 from pcrc_nodes.nodes.common import Health, declare, run_node, steady_ns
 
-__all__ = ["ArbiterConfig", "ArbiterNode", "main", "switch_position"]
+__all__ = ["ArbiterConfig", "ArbiterNode", "main"]
 
 _NS = 1_000_000_000
 
@@ -43,16 +43,6 @@ class ArbiterConfig:
     enable_button: int
     panic_button: int
     watchdog_period: float
-
-
-def switch_position(buttons: tuple[int, ...], enable: int, panic: int) -> SwitchPosition:
-    """Map Joy buttons to a 3-position state: panic contact wins, then the enable contact."""
-    need = max(enable, panic)
-    if len(buttons) <= need:
-        raise MessageError("too_few_buttons", f"{len(buttons)} buttons, need index {need}")
-    if panic >= 0 and buttons[panic]:
-        return SwitchPosition.PANIC
-    return SwitchPosition.ENABLE if buttons[enable] else SwitchPosition.RELEASED
 
 
 class ArbiterNode(Node):
@@ -220,9 +210,13 @@ class ArbiterNode(Node):
     def _on_switches(self, msg: Joy) -> None:
         try:
             _, buttons, _ = joy_buttons(msg)
-            pos = switch_position(buttons, self.cfg.enable_button, self.cfg.panic_button)
         except MessageError as e:
             self.health.reject("switches", e.reason, e.detail)
+            return
+        try:
+            pos = switch_position(buttons, self.cfg.enable_button, self.cfg.panic_button)
+        except ValueError as e:
+            self.health.reject("switches", "too_few_buttons", str(e))
             return
         self.health.accept("switches")
         self.gate.switch_position(pos, steady_ns())

@@ -16,10 +16,10 @@ from rclpy.clock import Clock, ClockType
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 
-from pcrc_msgs_py.contract import QosKind, qos_profile
-from pcrc_msgs_py.values import ns_to_stamp
+from pcrc_msgs_py.contract import QosKind, qos_profile, topic
+from pcrc_msgs_py.values import NamedValues, ns_to_stamp, to_named_values
 
-__all__ = ["Health", "declare", "run_node", "steady_ns"]
+__all__ = ["Health", "SignalPublisher", "declare", "run_node", "steady_ns"]
 
 T = TypeVar("T", bool, int, float, str)
 
@@ -107,6 +107,27 @@ class Health:
         arr.header.stamp = ns_to_stamp(max(0, self.node.get_clock().now().nanoseconds))
         arr.status = [st]
         self._pub.publish(arr)
+
+
+class SignalPublisher:
+    """Publishes extractor output on ``pcrc/signals``: one message per stamp, in order."""
+
+    def __init__(self, node: Node) -> None:
+        from sensor_msgs.msg import JointState
+
+        t = topic("pcrc/signals")
+        self._pub = node.create_publisher(JointState, t.name, qos_profile(t.qos))
+
+    def publish(self, samples: Sequence[tuple[int, str, float]]) -> None:
+        """Group ``(stamp, name, value)`` samples by stamp and publish each group."""
+        groups: dict[int, tuple[list[str], list[float]]] = {}
+        for stamp, name, value in samples:
+            names, values = groups.setdefault(stamp, ([], []))
+            names.append(name)
+            values.append(value)
+        for stamp in sorted(groups):
+            names, values = groups[stamp]
+            self._pub.publish(to_named_values(NamedValues(stamp, tuple(names), tuple(values))))
 
 
 def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> int:

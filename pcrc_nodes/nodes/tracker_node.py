@@ -44,7 +44,13 @@ class TrackerNode(Node):
             case_study=declare(self, "case_study", "", "case-study YAML (config/*.yaml)"),
             component=declare(self, "component", "", "task component this tracker holds"),
             tick_delay=declare(
-                self, "tick_delay", 0.05, "s after a tick before it is computed", low=0.0, high=1.0
+                self,
+                "tick_delay",
+                2.0,
+                "s of ROS time after a tick before it is computed even if an input has not yet"
+                " delivered data up to it (normally a tick is computed as soon as every input has)",
+                low=0.0,
+                high=10.0,
             ),
             stale_after=declare(
                 self,
@@ -108,6 +114,7 @@ class TrackerNode(Node):
                 self.health.accept(name)
             else:
                 self.health.reject(name, "stamp_not_increasing", str(nv.stamp_ns))
+        self._tick()  # ticks complete as soon as every input has data up to them
 
     def _tick(self) -> None:
         first = self.held.first_common_ns()
@@ -115,7 +122,7 @@ class TrackerNode(Node):
             self.health.state["state"] = "waiting for " + ", ".join(sorted(self.place.signals))
             return
         now = self.get_clock().now().nanoseconds
-        ticks, skipped = self.grid.due(now, self.last_tick, first)
+        ticks, skipped = self.grid.due(now, self.last_tick, first, self.held.watermark_ns())
         if skipped:
             self.health.reject("clock", "ticks_skipped", str(skipped))
         for t_ns in ticks:

@@ -18,7 +18,8 @@ from pcrc_msgs_py.values import from_named_values
 from pcrc_nodes.core.evaluate import evaluate_samples, read_signals_csv
 from pcrc_nodes.core.model.casestudy import load_case_study
 from pcrc_nodes.core.model.pipeline import Pipeline
-from pcrc_nodes.launch.cell import ROOT, load_cell
+from pcrc_nodes.launch.cell import ROOT, NodeSpec, load_cell, node_command
+from pcrc_nodes.launch.ready import chain_ready
 from pcrc_nodes.launch.supervisor import Supervisor
 from tests.nodes.graph import collector, isolated_env
 
@@ -52,7 +53,22 @@ def _c2_csv(path: Path) -> None:
     path.write_text("\n".join(lines) + "\n")
 
 
-def _cell(tmp: Path, case_study: str, csv: Path) -> Path:
+def _player(csv: Path, components: int) -> NodeSpec:
+    return NodeSpec(
+        name="player",
+        executable="pcrc-signal-player",
+        parameters={
+            "csv": str(csv),
+            "rate": 4.0,
+            "time_offset": OFFSET,
+            "tail": 1.0,
+            "min_subscribers": components,
+            "start_delay": 0.5,
+        },
+    )
+
+
+def _cell(tmp: Path, case_study: str) -> Path:
     case = load_case_study(ROOT / case_study)
     nodes = [
         {"name": f"tracker_{c}", "executable": "pcrc-tracker", "parameters": {"component": c}}
@@ -61,20 +77,10 @@ def _cell(tmp: Path, case_study: str, csv: Path) -> Path:
     nodes += [
         {"name": "aggregator", "executable": "pcrc-aggregator"},
         {"name": "arbiter", "executable": "pcrc-arbiter", "parameters": {"require_switch": False}},
-        {
-            "name": "player",
-            "executable": "pcrc-signal-player",
-            "parameters": {
-                "csv": str(csv),
-                "rate": 4.0,
-                "time_offset": OFFSET,
-                "tail": 1.0,
-                "start_delay": 2.0,
-            },
-        },
     ]
     cell = {
         "cell": "live_test",
+        "restart": {"policy": "never"},
         "namespace": "/live",
         "case_study": str(ROOT / case_study),
         "nodes": nodes,
@@ -97,9 +103,17 @@ def test_live_graph_reproduces_offline_decisions(tmp_path: Path, case_study: str
     offline = evaluate_samples(case, read_signals_csv(csv, Pipeline(case).signals))
     assert {r.authority.value for r in offline} == {"HUMAN", "ROBOT"}, "input must exercise both"
 
-    cell, path = load_cell(str(_cell(tmp_path, case_study, csv)))
+    cell, path = load_cell(str(_cell(tmp_path, case_study)))
     env = isolated_env()
+    player = ("player", node_command(cell, _player(csv, len(case.components)), path.parent))
     sup = Supervisor(cell, path.parent, tmp_path / "logs", env=env)
+    feed = Supervisor(
+        cell.model_copy(update={"nodes": []}),
+        path.parent,
+        tmp_path / "logs",
+        extra=[player],
+        env=env,
+    )
     with collector(env) as col:
         col.node.get_logger()  # the collector joins before the graph starts
         cv = col.listen(
@@ -110,16 +124,22 @@ def test_live_graph_reproduces_offline_decisions(tmp_path: Path, case_study: str
         )
         sup.start()
         try:
+            assert col.spin_until(
+                lambda: chain_ready(col.node, "/live", len(case.components)), 30.0
+            )
+            feed.start()
             last_ns = round((offline[-1].t + OFFSET) * 1e9)
 
             def finished() -> bool:
                 sup.poll()
+                feed.poll()
                 return bool(cv) and from_named_values(cv[-1]).stamp_ns >= last_ns
 
             assert col.spin_until(finished, timeout=90.0), (
                 f"live graph produced {len(cv)} of {len(offline)} ticks; logs in {tmp_path / 'logs'}"
             )
         finally:
+            feed.stop()
             sup.stop()
 
     live = {from_named_values(m).stamp_ns: from_named_values(m).as_dict() for m in cv}
@@ -145,5 +165,12 @@ def test_live_graph_reproduces_offline_decisions(tmp_path: Path, case_study: str
     tick_msgs = [
         d for d in decisions if d.stamp_ns in offline_by_ns and d.reason.startswith("model")
     ]
-    assert len(tick_msgs) >= len(offline) - 2
+    # Authority is latched with depth 1, so a slow listener may miss a message between two
+    # ticks; every one it gets must agree, and the runs of HUMAN / ROBOT must be the same.
+    assert len(tick_msgs) >= 0.9 * len(offline)
     assert all(d.authority == offline_by_ns[d.stamp_ns] for d in tick_msgs)
+    assert _runs([d.authority for d in tick_msgs]) == _runs([r.authority.value for r in offline])
+
+
+def _runs(seq: list[str]) -> list[str]:
+    return [a for k, a in enumerate(seq) if k == 0 or seq[k - 1] != a]

@@ -288,7 +288,8 @@ def parse_case_study(data: Any, source: str = "<config>") -> CaseStudy:
             given = err.get("input")
             shown = "" if isinstance(given, dict) else f" (got {given!r})"
             msg = err["msg"].removeprefix("Value error, ")
-            lines.append(f"{source}: {loc}: {msg}{shown}")
+            where = "" if not err["loc"] else f"{loc}: "  # model-level checks name the key
+            lines.append(f"{source}: {where}{msg}{shown}")
         raise ConfigError("\n".join(lines)) from None
 
 

@@ -1,0 +1,188 @@
+"""Observation extractors: driver-level samples in, model signals out (pure, no ROS).
+
+Each extractor is fed one decoded driver sample at a time (stamps in integer ns, increasing)
+and returns the signal samples it produces as ``(stamp_ns, name, value)``. Pointwise signals
+(manipulability, |F|, blasting angle, path error) carry the driver sample's stamp. The path
+variation p is stateful, so it is computed on the model's tick grid from the sample held at
+each tick (the latest at or before it) and stamped with the tick, exactly as the offline
+evaluation does; it is emitted as soon as a later sample shows the tick is complete.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from pcrc_nodes.core.blasting import (
+    ExpectedPath,
+    PathVariation,
+    WallPlane,
+    blasting_angle_deg,
+    blasting_point,
+    matrix_from_quat_xyzw,
+)
+from pcrc_nodes.core.kinematics import UR10
+from pcrc_nodes.core.safety import SwitchPosition, switch_position
+
+__all__ = [
+    "BlastingExtractor",
+    "ForceExtractor",
+    "HoistExtractor",
+    "ManipulabilityExtractor",
+    "SignalSample",
+    "SwitchExtractor",
+    "TickHold",
+]
+
+#: (stamp ns, signal name, value)
+SignalSample = tuple[int, str, float]
+
+_NS = 1_000_000_000
+#: Path error reported while the nozzle axis misses the wall (no blasting point), m.
+NO_POINT_ERROR = 1.0
+
+
+class TickHold:
+    """Finds, for each tick ``k * step_ns``, the last sample at or before it, as samples
+    arrive in stamp order."""
+
+    def __init__(self, step_ns: int) -> None:
+        if step_ns <= 0:
+            raise ValueError(f"tick step must be > 0 ns, got {step_ns}")
+        self.step_ns = step_ns
+        self._prev: tuple[int, object] | None = None
+
+    def feed(self, stamp_ns: int, value: object) -> list[tuple[int, object]]:
+        """Add a sample; returns ``(tick, held value)`` for every tick it completes."""
+        out: list[tuple[int, object]] = []
+        if self._prev is not None:
+            p_stamp, p_value = self._prev
+            first = -(-p_stamp // self.step_ns) * self.step_ns  # first tick >= previous stamp
+            tick = first
+            while tick < stamp_ns:
+                out.append((tick, p_value))
+                tick += self.step_ns
+        if stamp_ns % self.step_ns == 0:
+            out.append((stamp_ns, value))  # this sample is itself the held one of its tick
+            self._prev = (stamp_ns + 1, value)  # do not emit its tick again
+        else:
+            self._prev = (stamp_ns, value)
+        return out
+
+
+@dataclass
+class ManipulabilityExtractor:
+    """w = sqrt(det(J J^T)) of the UR-10 from joint positions (4.11)."""
+
+    robot: UR10 = field(default_factory=UR10)
+    name: str = "manipulability"
+
+    def feed(self, stamp_ns: int, q: ArrayLike) -> list[SignalSample]:
+        """One joint-state sample (positions in JOINT_NAMES order)."""
+        return [(stamp_ns, self.name, self.robot.manipulability(q))]
+
+
+@dataclass
+class ForceExtractor:
+    """Magnitude of a force vector (N)."""
+
+    name: str = "force"
+
+    def feed(self, stamp_ns: int, force: ArrayLike) -> list[SignalSample]:
+        """One wrench sample."""
+        return [(stamp_ns, self.name, float(np.linalg.norm(np.asarray(force, dtype=float))))]
+
+
+class BlastingExtractor:
+    """Blasting angle, path error and section from each nozzle pose; path variation p on the
+    tick grid."""
+
+    def __init__(
+        self, wall: WallPlane, path: ExpectedPath, step_ns: int, min_speed: float = 0.02
+    ) -> None:
+        self.wall = wall
+        self.path = path
+        self.hold = TickHold(step_ns)
+        self.pv = PathVariation(min_speed)
+
+    def point(
+        self, position: ArrayLike, orientation_xyzw: ArrayLike
+    ) -> tuple[np.ndarray | None, float]:
+        """(blasting point on the wall or None, blasting angle in degrees)."""
+        axis = matrix_from_quat_xyzw(orientation_xyzw)[:, 2]
+        return blasting_point(position, axis, self.wall), blasting_angle_deg(axis, self.wall)
+
+    def feed(
+        self, stamp_ns: int, position: ArrayLike, orientation_xyzw: ArrayLike
+    ) -> list[SignalSample]:
+        """One nozzle-pose sample."""
+        b, angle = self.point(position, orientation_xyzw)
+        out: list[SignalSample] = []
+        for tick, held in self.hold.feed(stamp_ns, b):
+            out.append((tick, "path_variation", self.pv.update(tick / _NS, held)))  # type: ignore[arg-type]
+        if b is None:
+            err, section = NO_POINT_ERROR, 0
+        else:
+            near = self.path.nearest(b)
+            err, section = near.distance, near.section
+        out += [
+            (stamp_ns, "blasting_angle", angle),
+            (stamp_ns, "path_error", err),
+            (stamp_ns, "section", float(section)),
+        ]
+        return out
+
+
+@dataclass
+class SwitchExtractor:
+    """Enable signals (1 only in the middle position) from Joy buttons, per switch."""
+
+    #: signal name -> (enable button, panic button or -1)
+    mapping: dict[str, tuple[int, int]]
+
+    def feed(self, stamp_ns: int, buttons: Sequence[int]) -> list[SignalSample]:
+        """One Joy sample."""
+        return [
+            (
+                stamp_ns,
+                name,
+                1.0 if switch_position(buttons, e, p) is SwitchPosition.ENABLE else 0.0,
+            )
+            for name, (e, p) in self.mapping.items()
+        ]
+
+
+class HoistExtractor:
+    """Hoist signals: speed and acceleration magnitude from odometry, leg ranges, impact and
+    handlebar force."""
+
+    def __init__(self) -> None:
+        self._last: tuple[int, float] | None = None
+
+    def odometry(self, stamp_ns: int, vx: float, vy: float) -> list[SignalSample]:
+        """Speed (m/s) and acceleration (m/s^2, finite difference of speed)."""
+        v = math.hypot(vx, vy)
+        a = 0.0
+        if self._last is not None and stamp_ns > self._last[0]:
+            a = (v - self._last[1]) / ((stamp_ns - self._last[0]) / _NS)
+        self._last = (stamp_ns, v)
+        return [(stamp_ns, "velocity", v), (stamp_ns, "acceleration", a)]
+
+    @staticmethod
+    def range(stamp_ns: int, side: str, metres: float) -> list[SignalSample]:
+        """A leg range (side = 'left' or 'right')."""
+        return [(stamp_ns, f"distance_{side}", metres)]
+
+    @staticmethod
+    def impact(stamp_ns: int, triggered: bool) -> list[SignalSample]:
+        """The impact input."""
+        return [(stamp_ns, "impact", 1.0 if triggered else 0.0)]
+
+    @staticmethod
+    def handle(stamp_ns: int, force: ArrayLike) -> list[SignalSample]:
+        """Handlebar force magnitude."""
+        return [(stamp_ns, "handle_force", float(np.linalg.norm(np.asarray(force, dtype=float))))]

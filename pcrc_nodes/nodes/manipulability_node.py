@@ -1,0 +1,53 @@
+"""manipulability_extractor: UR-10 manipulability w from ``joint_states`` (Pinocchio, the
+``ur10_robot.urdf`` of example-robot-data) onto ``pcrc/signals``."""
+
+from __future__ import annotations
+
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+
+from pcrc_msgs_py.contract import qos_profile, topic
+from pcrc_msgs_py.errors import MessageError
+from pcrc_msgs_py.values import joint_positions
+from pcrc_nodes.core.extract import ManipulabilityExtractor
+from pcrc_nodes.core.kinematics import JOINT_NAMES, UR10
+from pcrc_nodes.nodes.common import Health, SignalPublisher, declare, run_node
+
+__all__ = ["ManipulabilityNode", "main"]
+
+
+class ManipulabilityNode(Node):
+    """joint_states -> manipulability."""
+
+    def __init__(self, **kwargs: object) -> None:
+        super().__init__("manipulability_extractor", **kwargs)  # type: ignore[arg-type]
+        frame = declare(self, "tool_frame", "tool0", "URDF frame whose Jacobian is used")
+        self.joints = tuple(
+            declare(self, "joints", list(JOINT_NAMES), "joint names in URDF order")  # type: ignore[arg-type]
+        )
+        try:
+            self.extractor = ManipulabilityExtractor(UR10(frame=frame))
+        except ValueError as e:
+            raise ValueError(f"parameter tool_frame: {e}") from None
+        self.health = Health(self)
+        self.out = SignalPublisher(self)
+        t = topic("joint_states")
+        self.create_subscription(JointState, t.name, self._on_joints, qos_profile(t.qos))
+
+    def _on_joints(self, msg: JointState) -> None:
+        try:
+            stamp, q = joint_positions(msg, self.joints)
+        except MessageError as e:
+            self.health.reject("joint_states", e.reason, e.detail)
+            return
+        self.health.accept("joint_states")
+        self.out.publish(self.extractor.feed(stamp, q))
+
+
+def main(args: list[str] | None = None) -> int:
+    """Console script ``pcrc-manipulability``."""
+    return run_node(ManipulabilityNode, args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,58 @@
+"""switch_extractor: enabling-switch signals (1 only in the middle position) from ``switches``
+(sensor_msgs/Joy). Default wiring: Bm enable/panic = buttons 0/1, Bb = buttons 2/3."""
+
+from __future__ import annotations
+
+from rclpy.node import Node
+from sensor_msgs.msg import Joy
+
+from pcrc_msgs_py.contract import qos_profile, topic
+from pcrc_msgs_py.errors import MessageError
+from pcrc_msgs_py.values import joy_buttons
+from pcrc_nodes.core.extract import SwitchExtractor
+from pcrc_nodes.nodes.common import Health, SignalPublisher, declare, run_node
+
+__all__ = ["SwitchNode", "main"]
+
+
+class SwitchNode(Node):
+    """switches -> bm, bb."""
+
+    def __init__(self, **kwargs: object) -> None:
+        super().__init__("switch_extractor", **kwargs)  # type: ignore[arg-type]
+        names = declare(self, "signals", ["bm", "bb"], "signal name per switch")
+        enable = declare(self, "enable_buttons", [0, 2], "Joy button of each enabling contact")
+        panic = declare(
+            self, "panic_buttons", [1, 3], "Joy button of each panic contact (-1: none)"
+        )
+        if not len(names) == len(enable) == len(panic):  # type: ignore[arg-type]
+            raise ValueError("signals, enable_buttons and panic_buttons must have equal lengths")
+        self.extractor = SwitchExtractor(
+            {n: (int(e), int(p)) for n, e, p in zip(names, enable, panic, strict=True)}  # type: ignore[call-overload]
+        )
+        self.health = Health(self)
+        self.out = SignalPublisher(self)
+        t = topic("switches")
+        self.create_subscription(Joy, t.name, self._on_joy, qos_profile(t.qos))
+
+    def _on_joy(self, msg: Joy) -> None:
+        try:
+            stamp, buttons, _ = joy_buttons(msg)
+            samples = self.extractor.feed(stamp, buttons)
+        except MessageError as e:
+            self.health.reject("switches", e.reason, e.detail)
+            return
+        except ValueError as e:
+            self.health.reject("switches", "too_few_buttons", str(e))
+            return
+        self.health.accept("switches")
+        self.out.publish(samples)
+
+
+def main(args: list[str] | None = None) -> int:
+    """Console script ``pcrc-switches``."""
+    return run_node(SwitchNode, args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
