@@ -1,0 +1,243 @@
+"""The thesis's evaluation protocol for hand orientation (3.2.3), on any :class:`Study`.
+
+Scenario 1: train on LF-Sx, test on LR-Sx. Scenario 2: train on the LF of every other subject,
+test on LR-Sx. Training sets draw 200 frames per mark (thesis 3.2.2). SVM hyperparameters are
+chosen by grouped cross-validation on the training set only (grasps in scenario 1, subjects in
+scenario 2). Bayes runs the recursive update (3.1) through each test grasp.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Iterable, Sequence
+from enum import StrEnum
+from typing import Any, NamedTuple
+
+import numpy as np
+from numpy.typing import NDArray
+
+from pcrc_nodes.core.grip.classify import (
+    OrientationBayes,
+    OrientationSVM,
+    exact_accuracy,
+    select_svm,
+    within1_accuracy,
+)
+from pcrc_nodes.core.grip.dataset import OrientationSet, Study, sample_per_position
+
+__all__ = [
+    "THESIS",
+    "Result",
+    "Scenario",
+    "Variant",
+    "build",
+    "evaluate",
+    "summarise",
+    "time_per_classification",
+]
+
+
+class Variant(StrEnum):
+    """The four classifiers of the thesis's tables."""
+
+    SVM = "svm"
+    SVM_PCA = "svm+pca"
+    BAYES = "bayes"
+    BAYES_PCA = "bayes+pca"
+
+    @property
+    def pca(self) -> bool:
+        """Whether the variant projects onto the PCA components first."""
+        return self in (Variant.SVM_PCA, Variant.BAYES_PCA)
+
+    @property
+    def is_svm(self) -> bool:
+        """Whether the variant is an SVM."""
+        return self in (Variant.SVM, Variant.SVM_PCA)
+
+
+class Scenario(StrEnum):
+    """Scenario 1 (same subject) and scenario 2 (leave one subject out)."""
+
+    S1 = "1"
+    S2 = "2"
+
+
+#: Thesis tables 3.3 and 3.6: (exact %, within-1 %, ms per classification).
+THESIS: dict[Scenario, dict[Variant, tuple[float, float, float]]] = {
+    Scenario.S1: {
+        Variant.SVM: (69.83, 93.79, 0.32),
+        Variant.SVM_PCA: (70.06, 93.67, 0.05),
+        Variant.BAYES: (49.56, 77.35, 0.78),
+        Variant.BAYES_PCA: (48.04, 67.80, 0.15),
+    },
+    Scenario.S2: {
+        Variant.SVM: (62.00, 89.13, 1.49),
+        Variant.SVM_PCA: (61.68, 89.21, 0.37),
+        Variant.BAYES: (33.52, 63.79, 1.44),
+        Variant.BAYES_PCA: (7.59, 20.16, 0.26),
+    },
+}
+
+
+class Result(NamedTuple):
+    """One classifier on one test subject."""
+
+    scenario: Scenario
+    subject: int
+    variant: Variant
+    exact: float  # fraction
+    within1: float  # fraction
+    ms_single: float  # mean time of one single-frame classification
+    ms_batch: float  # amortised time per frame when classifying the whole test set at once
+    n_inputs: int  # inputs the classifier sees (160, or PCA components)
+    n_support: int  # support vectors (0 for Bayes)
+    params: str  # chosen hyperparameters
+
+
+Model = OrientationSVM | OrientationBayes
+
+
+def build(
+    variant: Variant, train: OrientationSet, groups: NDArray[Any], tune: bool = True
+) -> tuple[Model, str]:
+    """Fit ``variant`` on ``train``; SVMs choose C and gamma by grouped CV when ``tune``."""
+    X = train.X.astype(np.float64)
+    if not variant.is_svm:
+        return OrientationBayes(pca=variant.pca).fit(X, train.y), ""
+    if not tune:
+        return OrientationSVM(pca=variant.pca).fit(X, train.y), "C=10 g=1"
+    model, best = select_svm(X, train.y, groups, pca=variant.pca)
+    return model, f"C={best['C']:g} g={best['gamma_scale']:g}"
+
+
+def time_per_classification(
+    model: Model,
+    X: NDArray[np.float64],
+    n: int = 200,
+    clock: Callable[[], float] = time.perf_counter,
+) -> tuple[float, float]:
+    """Mean ms of ``n`` single-frame classifications, and p99 ms."""
+    rows = X[np.linspace(0, len(X) - 1, min(n, len(X))).astype(int)]
+    times = np.empty(len(rows))
+    if isinstance(model, OrientationBayes):
+        phi = model.prior()
+        for i, x in enumerate(rows):
+            t0 = clock()
+            phi = model.update(phi, x)
+            times[i] = clock() - t0
+    else:
+        for i, x in enumerate(rows):
+            one = x[None, :]
+            t0 = clock()
+            model.predict_fast(one)
+            times[i] = clock() - t0
+    return float(times.mean() * 1e3), float(np.percentile(times, 99) * 1e3)
+
+
+def _run(
+    scenario: Scenario,
+    subject: int,
+    variant: Variant,
+    train: OrientationSet,
+    groups: NDArray[Any],
+    test: OrientationSet,
+    tune: bool,
+    clock: Callable[[], float],
+) -> Result:
+    model, params = build(variant, train, groups, tune)
+    Xt = test.X.astype(np.float64)
+    t0 = clock()
+    if isinstance(model, OrientationBayes):
+        y = model.predict_sequence(Xt, test.grasp)
+    else:
+        y = model.predict_fast(Xt)
+    batch = (clock() - t0) / len(Xt) * 1e3
+    single, _ = time_per_classification(model, Xt, clock=clock)
+    return Result(
+        scenario,
+        subject,
+        variant,
+        exact_accuracy(test.y, y),
+        within1_accuracy(test.y, y),
+        single,
+        batch,
+        model.n_components_,
+        int(getattr(model, "n_support_vectors_", 0)),
+        params,
+    )
+
+
+def evaluate(
+    study: Study,
+    scenarios: Iterable[Scenario] = (Scenario.S1, Scenario.S2),
+    variants: Sequence[Variant] = tuple(Variant),
+    subjects: Sequence[int] | None = None,
+    per_position: int = 200,
+    tune: bool = True,
+    seed: int = 0,
+    progress: Callable[[str], None] | None = None,
+    clock: Callable[[], float] = time.perf_counter,
+) -> list[Result]:
+    """Run the protocol; ``subjects`` are the test subjects (all by default)."""
+    everyone = [s.number for s in study.subjects]
+    tests = list(subjects) if subjects is not None else everyone
+    out: list[Result] = []
+    for scenario in scenarios:
+        for sx in tests:
+            rng = np.random.default_rng([seed, int(scenario.value), sx])
+            pool = (
+                study.lf[sx]
+                if scenario is Scenario.S1
+                else study.lf_of(s for s in everyone if s != sx)
+            )
+            train = sample_per_position(pool, per_position, rng)
+            groups = train.grasp if scenario is Scenario.S1 else train.subject
+            for v in variants:
+                out.append(_run(scenario, sx, v, train, groups, study.lr[sx], tune, clock))
+                if progress is not None:
+                    progress(f"scenario {scenario.value} S{sx} {v.value}")
+    return out
+
+
+class Summary(NamedTuple):
+    """Mean and standard deviation over subjects of one scenario and variant."""
+
+    scenario: Scenario
+    variant: Variant
+    exact: float
+    exact_sd: float
+    within1: float
+    within1_sd: float
+    ms_single: float
+    ms_batch: float
+    n_inputs: float
+    n_support: float
+
+
+def summarise(results: Iterable[Result]) -> list[Summary]:
+    """One row per (scenario, variant), in table order."""
+    rows = list(results)
+    out = []
+    for sc in Scenario:
+        for v in Variant:
+            r = [x for x in rows if x.scenario is sc and x.variant is v]
+            if not r:
+                continue
+            e = np.array([x.exact for x in r])
+            w = np.array([x.within1 for x in r])
+            out.append(
+                Summary(
+                    sc,
+                    v,
+                    float(e.mean()),
+                    float(e.std()),
+                    float(w.mean()),
+                    float(w.std()),
+                    float(np.mean([x.ms_single for x in r])),
+                    float(np.mean([x.ms_batch for x in r])),
+                    float(np.mean([x.n_inputs for x in r])),
+                    float(np.mean([x.n_support for x in r])),
+                )
+            )
+    return out
