@@ -107,15 +107,21 @@ def arm() -> UR10:
     return UR10(base=BASE)
 
 
-def _nozzle_rotation(yaw: float, pitch: float) -> FloatArray:
-    """Nozzle orientation whose axis points into the wall, turned by ``yaw`` to the right
-    and ``pitch`` downwards; its x axis stays horizontal."""
-    z = np.array(
-        [math.sin(yaw) * math.cos(pitch), math.cos(yaw) * math.cos(pitch), -math.sin(pitch)]
+def _nozzle_rotations(yaw: FloatArray, pitch: FloatArray) -> FloatArray:
+    """Nozzle orientations (N x 3 x 3) whose axis points into the wall, turned by ``yaw`` to
+    the right and ``pitch`` downwards; their x axes stay horizontal."""
+    cy, sy, cp, sp = np.cos(yaw), np.sin(yaw), np.cos(pitch), np.sin(pitch)
+    z = np.stack([sy * cp, cy * cp, -sp], axis=-1)
+    x = np.stack([cy, -sy, np.zeros_like(yaw)], axis=-1)  # z x up, normalised
+    y = np.stack(
+        [
+            z[..., 1] * x[..., 2] - z[..., 2] * x[..., 1],
+            z[..., 2] * x[..., 0] - z[..., 0] * x[..., 2],
+            z[..., 0] * x[..., 1] - z[..., 1] * x[..., 0],
+        ],
+        axis=-1,
     )
-    x = np.cross(z, [0.0, 0.0, 1.0])
-    x /= np.linalg.norm(x)
-    return np.column_stack([x, np.cross(z, x), z])
+    return np.stack([x, y, z], axis=-1)
 
 
 @dataclass(frozen=True, slots=True)
@@ -238,17 +244,16 @@ def _offset_path(
     corners = np.concatenate(
         [[0.0], np.cumsum(np.linalg.norm(np.diff(loop.vertices, axis=0), axis=1))]
     )
-    pts = []
-    for s in s_all:
-        o = float(np.interp(s, ks, ko))
-        if z0 <= s <= z1:
-            o += amp * math.sin(2 * math.pi * (s - z0) / wavelength)
-        i = min(int(np.searchsorted(corners, s, side="right") - 1), len(corners) - 2)
-        d = loop.vertices[i + 1] - loop.vertices[i]
-        d = d / np.linalg.norm(d)
-        normal = np.array([-d[1], d[0]])  # left of travel: outward for a clockwise loop
-        pts.append(loop.at(float(s)) + o * normal)
-    arr = np.array(pts)
+    o = np.interp(s_all, ks, ko)
+    zig_on = (s_all >= z0) & (s_all <= z1)
+    o = o + np.where(zig_on, amp * np.sin(2 * math.pi * (s_all - z0) / wavelength), 0.0)
+    i = np.minimum(np.searchsorted(corners, s_all, side="right") - 1, len(corners) - 2)
+    d = np.diff(loop.vertices, axis=0)
+    d = d / np.linalg.norm(d, axis=1)[:, None]
+    normal = np.column_stack([-d[:, 1], d[:, 0]])  # left of travel: outward, clockwise loop
+    on_loop = loop.vertices[i] + (s_all - corners[i])[:, None] * d[i]
+    pts = on_loop + o[:, None] * normal[i]
+    arr = pts
     keep = np.concatenate([[True], np.linalg.norm(np.diff(arr, axis=0), axis=1) > 1e-9])
     arr = arr[keep]
     return ExpectedPath(arr)
@@ -260,8 +265,8 @@ EXP2_KNOTS: list[tuple[float, float]] = [
     (0.0, 0.0),
     (0.04, 0.0),
     (0.14, 0.15),  # section 1: out of the boundary ...
-    (0.46, 0.15),
-    (0.56, 0.055),  # ... back to its edge (confidence creeps up, the robot keeps control)
+    (0.52, 0.15),
+    (0.62, 0.055),  # ... back to its edge (confidence creeps up, the robot keeps control)
     (0.80, 0.055),
     (0.88, 0.13),  # section 2: out again
     (1.28, 0.13),
@@ -271,8 +276,8 @@ EXP2_KNOTS: list[tuple[float, float]] = [
     (1.59, 0.035),
     (1.64, 0.0),
     (1.92, 0.0),
-    (1.97, 0.035),
-    (1.99, 0.035),
+    (1.97, 0.03),
+    (1.99, 0.03),
     (2.04, 0.0),
     (2.28, 0.0),
     (2.34, 0.15),  # section 4: out, then back on the path to the end
@@ -300,11 +305,26 @@ def exp2_path() -> ExpectedPath:
     return _offset_path(EXP2_KNOTS, (0.5 * (lo + hi), EXP2_ZIG_AMP, *EXP2_ZIG_SPAN))
 
 
+def _aim_poses(
+    aim: FloatArray, yaw: FloatArray, pitch: FloatArray, standoff: FloatArray
+) -> FloatArray:
+    """Nozzle poses (N x 4 x 4) aiming at wall points ``aim`` from ``standoff`` m off the wall."""
+    R = _nozzle_rotations(np.asarray(yaw, dtype=float), np.asarray(pitch, dtype=float))
+    d = R[..., 2]
+    target = WALL.to_world(np.asarray(aim, dtype=float))
+    T = np.zeros((*R.shape[:-2], 4, 4))
+    T[..., :3, :3] = R
+    T[..., :3, 3] = target - (np.asarray(standoff, dtype=float) / d[..., 1])[..., None] * d
+    T[..., 3, 3] = 1.0
+    return T
+
+
 def _aim_to_pose(aim: FloatArray, yaw: float, pitch: float, standoff: float) -> FloatArray:
-    R = _nozzle_rotation(yaw, pitch)
-    d = R[:, 2]
-    target = WALL.to_world(aim)
-    return pose_matrix(R, target - (standoff / d[1]) * d)
+    """One nozzle pose (4 x 4) aiming at ``aim``."""
+    poses = _aim_poses(
+        np.asarray(aim)[None], np.array([yaw]), np.array([pitch]), np.array([standoff])
+    )
+    return np.asarray(poses[0], dtype=float)
 
 
 def _reach(aim: FloatArray) -> tuple[FloatArray, FloatArray]:
@@ -379,8 +399,8 @@ def _simulate_plan(name: str, seed: int, plan: _Plan, wander_sd: float) -> Scena
     robot = arm()
     q = Q_SEED.copy()
     qs = np.empty((len(tj), 6))
-    for j, i in enumerate(idx):
-        T = _aim_to_pose(aim[i], float(yaw[i]), float(pitch[i]), float(standoff[i]))
+    targets = _aim_poses(aim[idx], yaw[idx], pitch[idx], standoff[idx])
+    for j, T in enumerate(targets):
         q_new = robot.ik(T, q).q
         w = robot.manipulability(q_new)
         if w < _W_SLOW:
