@@ -1,0 +1,44 @@
+"""`pcrc sim CELL --scenario NAME`: run a simulated cell (publishes what real drivers do)."""
+
+from __future__ import annotations
+
+import click
+
+from pcrc_nodes.nodes.common import run_node
+from pcrc_nodes.nodes.sim_node import CELLS, SimNode
+
+__all__ = ["sim"]
+
+
+@click.command(context_settings={"ignore_unknown_options": True})
+@click.argument("cell", type=click.Choice(sorted(CELLS)))
+@click.option("--scenario", "-s", required=True, help="Scenario of the cell (e.g. exp2).")
+@click.option("--seed", type=int, default=0, show_default=True)
+@click.option("--rate", type=float, default=1.0, show_default=True, help="x real time.")
+@click.option("--namespace", "-n", default="", help="Namespace to publish in (e.g. /anbot).")
+@click.argument("ros_args", nargs=-1, type=click.UNPROCESSED)
+def sim(
+    cell: str, scenario: str, seed: int, rate: float, namespace: str, ros_args: tuple[str, ...]
+) -> None:
+    """Publish a seeded simulated scenario of CELL with /clock (extra --ros-args pass through).
+
+    Scenarios: anbot normal, singularity, exp1, exp2; hoist normal, hurried, collision;
+    maze expert, novice."""
+    args = [
+        "pcrc-sim",
+        "--ros-args",
+        "-p",
+        f"cell:={cell}",
+        "-p",
+        f"scenario:={scenario}",
+        "-p",
+        f"seed:={seed}",
+        "-p",
+        f"rate:={rate}",
+    ]
+    if namespace:
+        args += ["-r", f"__ns:={namespace}"]
+    extra = list(ros_args)
+    if extra and extra[0] == "--ros-args":
+        extra = extra[1:]
+    raise SystemExit(run_node(SimNode, args + extra))
