@@ -376,7 +376,7 @@ def _simulate_plan(name: str, seed: int, plan: _Plan, wander_sd: float) -> Scena
             [np.interp(tt, plan.t, plan.points[:, 0]), np.interp(tt, plan.t, plan.points[:, 1])]
         )
 
-    tremor = ou_noise(rng, len(t), dt, 0.6, 0.05, 2)  # hand tremor, m/s^2
+    tremor = ou_noise(rng, len(t), dt, 0.35, 0.05, 2)  # hand tremor, m/s^2
     aim, _ = second_order_follow(
         ref, t, plan.points[0], delay=_react(rng), wn=4.0, zeta=0.8, disturbance=tremor
     )
@@ -472,7 +472,7 @@ def simulate(name: str = "normal", seed: int = 0) -> Scenario:
     if name == "singularity":
         return _simulate_plan(name, seed, _raster_plan(rng, 6, singular=True), 0.004)
     if name == "exp1":
-        return _simulate_plan(name, seed, _loop_plan(rng, EXPECTED_LOOP, 0.045), 0.006)
+        return _simulate_plan(name, seed, _loop_plan(rng, EXPECTED_LOOP, 0.045), 0.01)
     return _simulate_plan(name, seed, _loop_plan(rng, exp2_path(), 0.055), 0.004)
 
 
