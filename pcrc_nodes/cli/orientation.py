@@ -278,3 +278,63 @@ def _subject_table(sc: Scenario, results: list[Result]) -> Table:
         params = " | ".join(rows[v].params for v in (Variant.SVM, Variant.SVM_PCA) if v in rows)
         t.add_row(f"S{sx}", *cells, params)
     return t
+
+
+@orientation.command()
+@click.option(
+    "--sessions", default=20, show_default=True, help="Seeded Jexo sessions (seeds 0..N-1)."
+)
+@click.option("--duration", default=60.0, show_default=True, help="Seconds per session.")
+@click.option(
+    "--kind",
+    type=click.Choice(["mixed", "unexpected", "switching"]),
+    default="mixed",
+    show_default=True,
+    help="Experiment 1 disturbances, experiment 2 path switches, or both.",
+)
+def reactions(sessions: int, duration: float, kind: str) -> None:
+    """Grip-reaction detection on simulated Jexo sessions: precision, recall, lead/lag, increase."""
+    from pcrc_nodes.core.grip.jexo import EventKind
+    from pcrc_nodes.core.grip.reaction import evaluate_sessions
+
+    console = Console()
+    sc, found, truth = evaluate_sessions(range(sessions), duration=duration, kind=kind)
+    console.print(
+        f"{sessions} simulated Jexo sessions x {duration:g} s ({kind}); {sc.n_true} true events,"
+        f" {sc.n_detected} detected."
+    )
+    t = Table(title="Grip-reaction detection (kind must match)")
+    for col in ("", "precision", "recall", "detection precision", "detection recall"):
+        t.add_column(col, justify="right")
+    t.add_row(
+        "all",
+        f"{sc.precision:.3f}",
+        f"{sc.recall:.3f}",
+        f"{sc.detection_precision:.3f}",
+        f"{sc.detection_recall:.3f}",
+    )
+    console.print(t)
+    t = Table(
+        title="Per kind (thesis: F_G leads by ~200 ms / lags by ~300 ms; 737.63 % / 443.02 %)"
+    )
+    for col in (
+        "kind",
+        "true",
+        "detected as",
+        "mean lead ms (F_H - F_G)",
+        "increase % mean ±sd [min, max]",
+    ):
+        t.add_column(col, justify="right")
+    for k in EventKind:
+        mine = [e for e in found if e.kind is k]
+        inc = np.array([e.increase_pct for e in mine]) if mine else np.zeros(1)
+        lead = [e.lead_s * 1e3 for e in mine if e.lead_s is not None]
+        t.add_row(
+            k.value,
+            str(sum(te.kind is k for te in truth)),
+            str(len(mine)),
+            f"{np.mean(lead):+.0f}" if lead else "-",
+            f"{inc.mean():.1f} ±{inc.std():.1f} [{inc.min():.1f}, {inc.max():.1f}]",
+        )
+    t.add_row("unclassified", "-", str(sum(e.kind is None for e in found)), "-", "-")
+    console.print(t)

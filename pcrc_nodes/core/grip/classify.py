@@ -336,7 +336,7 @@ def select_svm(
     groups: ArrayLike,
     pca: bool = False,
     C_grid: tuple[float, ...] = (3.0, 30.0),
-    gamma_scale: tuple[float, ...] = (0.5, 2.0),
+    gamma_scale: tuple[float, ...] = (0.25, 1.0),
     n_splits: int = 3,
     n_jobs: int | None = 2,
 ) -> tuple[OrientationSVM, dict[str, Any]]:
