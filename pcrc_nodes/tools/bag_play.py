@@ -202,13 +202,20 @@ class BagPlayer:
             ) and (self._stepped >= target)
 
     def publisher(self, topic: str) -> Publisher:
-        """The publisher of a played topic (e.g. to wait until subscribers have matched)."""
-        return self._publishers[self._norm(topic)]
+        """The publisher of a played topic or of ``/clock`` (e.g. to check matched readers)."""
+        name = self._norm(topic)
+        if name == "/clock" and self._clock_pub is not None:
+            return self._clock_pub
+        return self._publishers[name]
 
-    def wait_for_subscribers(self, count: int = 1, timeout: float = 10.0) -> bool:
-        """Wait until every played topic has ``count`` matched subscriptions (False on timeout)."""
+    def wait_for_subscribers(
+        self, count: int = 1, timeout: float = 10.0, topics: Sequence[str] | None = None
+    ) -> bool:
+        """Wait until each of ``topics`` (default: every played topic) has ``count`` matched
+        subscriptions; False on timeout."""
         deadline = time.monotonic() + timeout
-        pubs = list(self._publishers.values())
+        names = self._publishers if topics is None else topics
+        pubs = [self.publisher(t) for t in names]
         while not all(p.get_subscription_count() >= count for p in pubs):
             if time.monotonic() >= deadline:
                 return False

@@ -1,0 +1,192 @@
+"""DDS isolation for tests: a ROS_DOMAIN_ID of the test's own, localhost discovery, a private
+initialised `rclpy.Context`, and bounded waits.
+
+Domains are claimed with an exclusive ``flock`` on a file per domain id (1..100), so parallel
+pytest runs (and xdist workers) that use these helpers never share a domain; the claim is
+released when the context manager exits or the process dies.
+
+Use::
+
+    from tests.helpers.dds import ros_context, wait_for
+
+    def test_x(ros_ctx):  # fixture (import it into your conftest: ``from tests.helpers.dds
+        ...               # import ros_ctx, ros_domain_id  # noqa: F401``)
+
+    with ros_context() as ctx:               # or the context manager
+        env = subprocess_env()               # the same domain for child processes
+"""
+
+from __future__ import annotations
+
+import fcntl
+import os
+import tempfile
+import threading
+import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from pathlib import Path
+
+import pytest
+import rclpy
+from rclpy.context import Context
+from rclpy.executors import Executor
+from rclpy.signals import SignalHandlerOptions
+
+__all__ = [
+    "DOMAIN_IDS",
+    "claim_domain",
+    "ros_context",
+    "ros_ctx",
+    "ros_domain",
+    "ros_domain_id",
+    "spinning",
+    "subprocess_env",
+    "wait_for",
+]
+
+#: domain ids handed out to tests (0 stays free for people's own graphs)
+DOMAIN_IDS = range(1, 101)
+_LOCK_DIR = Path(tempfile.gettempdir()) / "pcrc-ros-domains"
+_DDS_VARS = (
+    "ROS_DOMAIN_ID",
+    "ROS_AUTOMATIC_DISCOVERY_RANGE",
+    "ROS_LOCALHOST_ONLY",
+    "ROS_STATIC_PEERS",
+)
+
+
+@contextmanager
+def claim_domain() -> Iterator[int]:
+    """Claim a domain id no other process using these helpers holds, for the block's length."""
+    _LOCK_DIR.mkdir(parents=True, exist_ok=True)
+    worker = os.environ.get("PYTEST_XDIST_WORKER", "gw0").lstrip("gw") or "0"
+    first = (os.getpid() * 7 + int(worker) * 13) % len(DOMAIN_IDS)
+    ids = [DOMAIN_IDS[(first + k) % len(DOMAIN_IDS)] for k in range(len(DOMAIN_IDS))]
+    for domain in ids:
+        fd = os.open(_LOCK_DIR / f"{domain}.lock", os.O_CREAT | os.O_RDWR, 0o666)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            os.close(fd)
+            continue
+        try:
+            yield domain
+        finally:
+            fcntl.flock(fd, fcntl.LOCK_UN)
+            os.close(fd)
+        return
+    raise RuntimeError(f"every ROS domain in {DOMAIN_IDS} is claimed (see {_LOCK_DIR})")
+
+
+def subprocess_env(domain: int | None = None, base: dict[str, str] | None = None) -> dict[str, str]:
+    """An environment for child processes on ``domain`` (default: the current one) with
+    discovery limited to this host."""
+    env = dict(os.environ if base is None else base)
+    if domain is None:
+        domain = int(env["ROS_DOMAIN_ID"])
+    env["ROS_DOMAIN_ID"] = str(domain)
+    env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    env.pop("ROS_LOCALHOST_ONLY", None)
+    env.pop("ROS_STATIC_PEERS", None)
+    env["PYTHONUNBUFFERED"] = "1"
+    return env
+
+
+@contextmanager
+def ros_domain() -> Iterator[int]:
+    """Claim a domain and put it (with localhost discovery) in ``os.environ``; restored after.
+
+    rclpy reads the environment at ``init``, so contexts created inside, and child processes
+    started with the inherited environment, all join this domain.
+    """
+    saved = {k: os.environ.get(k) for k in _DDS_VARS}
+    with claim_domain() as domain:
+        os.environ.update(subprocess_env(domain, {}))
+        os.environ.pop("PYTHONUNBUFFERED", None)
+        try:
+            yield domain
+        finally:
+            for k, v in saved.items():
+                if v is None:
+                    os.environ.pop(k, None)
+                else:
+                    os.environ[k] = v
+
+
+@contextmanager
+def ros_context(domain: int | None = None) -> Iterator[Context]:
+    """An initialised private `Context` on ``domain`` (default: a freshly claimed one);
+    shut down after. No rclpy signal handlers are installed."""
+    with ros_domain() if domain is None else _nothing(domain) as dom:
+        ctx = Context()
+        rclpy.init(context=ctx, domain_id=dom, signal_handler_options=SignalHandlerOptions.NO)
+        try:
+            yield ctx
+        finally:
+            rclpy.try_shutdown(context=ctx)
+
+
+@contextmanager
+def _nothing(value: int) -> Iterator[int]:
+    yield value
+
+
+def wait_for(
+    predicate: Callable[[], bool],
+    timeout: float,
+    spin: Executor | Callable[[float], object] | None = None,
+    period: float = 0.02,
+) -> bool:
+    """True as soon as ``predicate()`` holds, False once ``timeout`` seconds pass.
+
+    ``spin`` runs between checks: an executor (``spin_once``), a callable taking a timeout in
+    seconds, or None to just wait (when other threads do the work).
+    """
+    deadline = time.monotonic() + timeout
+    idle = threading.Event()
+    while True:
+        if predicate():
+            return True
+        left = deadline - time.monotonic()
+        if left <= 0:
+            return bool(predicate())
+        step = min(period, left)
+        if spin is None:
+            idle.wait(step)
+        elif isinstance(spin, Executor):
+            spin.spin_once(timeout_sec=step)
+        else:
+            spin(step)
+
+
+@contextmanager
+def spinning(executor: Executor) -> Iterator[Executor]:
+    """Spin ``executor`` in a background thread for the block's length (stopped after)."""
+    halt = threading.Event()
+
+    def _run() -> None:
+        while not halt.is_set() and executor.context.ok():
+            executor.spin_once(timeout_sec=0.02)
+
+    thread = threading.Thread(target=_run, name="test-spin", daemon=True)
+    thread.start()
+    try:
+        yield executor
+    finally:
+        halt.set()
+        thread.join(timeout=5.0)
+
+
+@pytest.fixture
+def ros_domain_id() -> Iterator[int]:
+    """A claimed domain id, set in the environment for the test's length."""
+    with ros_domain() as domain:
+        yield domain
+
+
+@pytest.fixture
+def ros_ctx(ros_domain_id: int) -> Iterator[Context]:
+    """An initialised private rclpy `Context` on the test's own domain."""
+    with ros_context(ros_domain_id) as ctx:
+        yield ctx
