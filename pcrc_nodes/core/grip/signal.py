@@ -1,0 +1,115 @@
+"""Grasp state, and grip-derived task-component signals (an extension beyond the thesis).
+
+The thesis reads the grip (ch. 3) but leaves feeding it into the confidence model to future
+work. Two signals do that here, for ``config/anbot_grit_blasting_grip.yaml``:
+
+* ``reflex_rate`` -- reflexive grip reactions (unexpected robot behaviour) per minute over the
+  last ``window_s``: an operator who keeps flinching is not at ease with the robot;
+* ``grasp_lost`` -- 1 while the movement switch Bm is held but the hand is off the handlebar
+  for longer than ``lost_after_s`` (the switch may be jammed or held by the other hand).
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+from numpy.typing import NDArray
+
+from pcrc_nodes.core.grip.jexo import EventKind
+from pcrc_nodes.core.grip.reaction import ReactionEvent
+from pcrc_nodes.core.grip.sensor import GRASP_LEVEL
+
+__all__ = ["GraspDetector", "GripSignals", "GripValues"]
+
+
+@dataclass(frozen=True, slots=True)
+class _GraspConfig:
+    on_cells: int = 3  # cells above 25 to call it a grasp ...
+    on_sum: float = 250.0  # ... with at least this tared sum
+    off_sum: float = 120.0  # released when the tared sum falls below this
+    off_frames: int = 5  # ... for this many frames in a row (0.1 s at 50 Hz)
+
+
+class GraspDetector:
+    """Grasp on / off from tared frames, with hysteresis (SPEC 1.1: sum and cells > 25)."""
+
+    def __init__(
+        self, on_cells: int = 3, on_sum: float = 250.0, off_sum: float = 120.0, off_frames: int = 5
+    ) -> None:
+        if not off_sum < on_sum:
+            raise ValueError(f"off_sum {off_sum} must be below on_sum {on_sum}")
+        self.config = _GraspConfig(on_cells, on_sum, off_sum, off_frames)
+        self.grasped = False
+        self._low = 0
+
+    def update(self, frame: NDArray[np.integer] | NDArray[np.floating], tare_sum: float) -> bool:
+        """Feed one raw frame (10 x 16 or 160); returns whether the bar is grasped."""
+        c = self.config
+        f = np.asarray(frame)
+        total = float(f.sum()) - tare_sum
+        if not self.grasped:
+            if int((f > GRASP_LEVEL).sum()) >= c.on_cells and total >= c.on_sum:
+                self.grasped, self._low = True, 0
+        elif total < c.off_sum:
+            self._low += 1
+            if self._low >= c.off_frames:
+                self.grasped = False
+        else:
+            self._low = 0
+        return self.grasped
+
+
+class GripValues(NamedTuple):
+    """The grip signals at one instant."""
+
+    reflex_rate: float  # unexpected-behaviour reactions per minute
+    grasp_lost: float  # 1.0 or 0.0
+
+
+class GripSignals:
+    """Turns reaction events, grasp state and the Bm switch into the two signals."""
+
+    def __init__(self, window_s: float = 60.0, lost_after_s: float = 0.3) -> None:
+        if not window_s > 0 or lost_after_s < 0:
+            raise ValueError(
+                f"window_s must be > 0 and lost_after_s >= 0, got {window_s}, {lost_after_s}"
+            )
+        self.window_s = window_s
+        self.lost_after_s = lost_after_s
+        self._reflexes: deque[float] = deque()
+        self._off_since: float | None = None
+        self._grasped = False
+        self._bm = False
+
+    def add_event(self, event: ReactionEvent) -> None:
+        """Count a decided reaction (only unexpected-behaviour ones raise the rate)."""
+        if event.kind is EventKind.UNEXPECTED:
+            self._reflexes.append(event.t_grip)
+
+    def set_grasp(self, t: float, grasped: bool) -> None:
+        """The hand's grasp state at ``t``."""
+        if grasped:
+            self._off_since = None
+        elif self._grasped or self._off_since is None:
+            self._off_since = t
+        self._grasped = grasped
+
+    def set_switch(self, bm: bool) -> None:
+        """The movement switch Bm (held = True)."""
+        self._bm = bm
+
+    def values(self, t: float) -> GripValues:
+        """The signals at ``t``."""
+        while self._reflexes and self._reflexes[0] < t - self.window_s:
+            self._reflexes.popleft()
+        n = sum(1 for r in self._reflexes if r <= t)
+        lost = (
+            self._bm
+            and not self._grasped
+            and self._off_since is not None
+            and t - self._off_since >= self.lost_after_s
+        )
+        return GripValues(n * 60.0 / self.window_s, 1.0 if lost else 0.0)
