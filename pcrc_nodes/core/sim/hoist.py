@@ -1,16 +1,19 @@
-"""Smart Hoist cell: a patient lifter pushed by a carer from one room to the next.
+"""Smart Hoist cell: a patient lifter pushed by a carer from one room to the other.
 
-World frame ``map`` (m): room A is x 0-4, y 0-4; room B is x 4.2-8.2, y 0-4; the 0.2 m wall
-between them has a 1.2 m doorway at y 1.5-2.7. The hoist is a 0.7 m wide base (legs 0.35 m
-either side of its centre, footprint radius 0.4 m) that follows the carer's push: a delayed,
-damped second-order response to the carer's intended route, with hand noise. Touching a wall
+World frame ``map`` (m): room A is x 0-4, y 0-4 and room B x 4.2-8.2, y 0-4, side by side
+behind a solid 0.2 m wall; a 1.6 m corridor runs along both (y 4.2-5.8). Each room opens onto
+the corridor through a 1.1 m doorway in its 0.2 m top wall (A at x 2.4-3.5, B at x 5.0-6.1).
+The carer's route leaves the bed in room A, goes out through door A, along the corridor and in
+through door B to the chair, slowing down for each turn. The hoist is a 0.7 m wide base (legs
+0.35 m either side of its centre, footprint radius 0.4 m) that follows the carer's push: a
+delayed, damped second-order response to the intended route, with hand noise. Touching a wall
 triggers the impact sensor and stops the hoist; the carer pauses, backs off and carries on.
 
 Streams:
 
 - ``odom`` 50 Hz: ``x``, ``y`` (m), ``yaw`` (rad), ``vx``, ``vy`` (m/s, body frame as in
   ``nav_msgs/Odometry``), ``wz`` (rad/s). No acceleration: the driver does not publish one,
-  the extractor differentiates the velocity.
+  the extractor differentiates the speed.
 - ``range_left``, ``range_right`` 20 Hz: ``range`` (m), sideways from each leg to the first
   wall, capped at 3 m;
 - ``impact`` 20 Hz: ``impact`` (0/1, the bumper switch);
@@ -26,27 +29,36 @@ import numpy as np
 
 from pcrc_nodes.core.sim.common import FloatArray, Scenario, Track, ou_noise, rate_times, tick_times
 
-__all__ = ["ROUTE", "SCENARIOS", "WALLS", "hoist_signals", "simulate"]
+__all__ = ["DOORS", "ROUTE", "SCENARIOS", "WALLS", "hoist_signals", "simulate"]
 
 SCENARIOS = ("normal", "hurried", "collision")
 
-#: Wall segments ((x0, y0), (x1, y1)) of the two rooms.
+#: Wall segments ((x0, y0), (x1, y1)): outer walls, the wall between the rooms, the rooms'
+#: top walls with their doorways (and the doorways' jambs).
 WALLS = np.array(
     [
         [[0.0, 0.0], [8.2, 0.0]],
-        [[8.2, 0.0], [8.2, 4.0]],
-        [[8.2, 4.0], [0.0, 4.0]],
-        [[0.0, 4.0], [0.0, 0.0]],
-        [[4.0, 0.0], [4.0, 1.5]],
-        [[4.2, 0.0], [4.2, 1.5]],
-        [[4.0, 1.5], [4.2, 1.5]],
-        [[4.0, 2.7], [4.0, 4.0]],
-        [[4.2, 2.7], [4.2, 4.0]],
-        [[4.0, 2.7], [4.2, 2.7]],
+        [[8.2, 0.0], [8.2, 5.8]],
+        [[8.2, 5.8], [0.0, 5.8]],
+        [[0.0, 5.8], [0.0, 0.0]],
+        [[4.0, 0.0], [4.0, 4.0]],
+        [[4.2, 0.0], [4.2, 4.0]],
+        [[0.0, 4.0], [2.4, 4.0]],
+        [[0.0, 4.2], [2.4, 4.2]],
+        [[2.4, 4.0], [2.4, 4.2]],
+        [[3.5, 4.0], [5.0, 4.0]],
+        [[3.5, 4.2], [5.0, 4.2]],
+        [[3.5, 4.0], [3.5, 4.2]],
+        [[5.0, 4.0], [5.0, 4.2]],
+        [[6.1, 4.0], [8.2, 4.0]],
+        [[6.1, 4.2], [8.2, 4.2]],
+        [[6.1, 4.0], [6.1, 4.2]],
     ]
 )
-#: The carer's route: from the bed in room A through the doorway to the chair in room B.
-ROUTE = np.array([[1.0, 1.0], [2.6, 2.1], [5.6, 2.1], [7.0, 3.1]])
+#: Centres of the two doorways.
+DOORS = np.array([[2.95, 4.1], [5.55, 4.1]])
+#: The carer's route: bed in room A, out through door A, the corridor, in through door B, chair.
+ROUTE = np.array([[1.2, 1.2], [2.95, 2.5], [2.95, 5.0], [5.55, 5.0], [5.55, 2.5], [6.9, 1.3]])
 
 _RATE = 200.0
 _LEG = 0.35
@@ -74,22 +86,30 @@ def _ray(origin: FloatArray, direction: FloatArray) -> float:
 
 def _clearance(p: FloatArray) -> tuple[float, FloatArray]:
     """Distance from the footprint's edge to the nearest wall, and the push-out direction."""
-    best, away = math.inf, np.zeros(2)
-    for a, b in WALLS:
-        d = b - a
-        t = min(1.0, max(0.0, float((p - a) @ d) / float(d @ d)))
-        q = a + t * d
-        dist = float(np.linalg.norm(p - q))
-        if dist < best:
-            best, away = dist, (p - q) / max(dist, 1e-9)
-    return best - _RADIUS, away
+    a, b = WALLS[:, 0], WALLS[:, 1]
+    d = b - a
+    t = np.clip(np.einsum("ij,ij->i", p - a, d) / np.einsum("ij,ij->i", d, d), 0.0, 1.0)
+    q = a + t[:, None] * d
+    dist = np.linalg.norm(p - q, axis=1)
+    i = int(np.argmin(dist))
+    return float(dist[i]) - _RADIUS, (p - q[i]) / max(float(dist[i]), 1e-9)
 
 
-def _route_reference(speed: float) -> tuple[FloatArray, FloatArray]:
-    """Times and points of the route walked at ``speed``."""
+def _route_reference(cruise: float, turn: float, ease: float) -> tuple[FloatArray, FloatArray]:
+    """Times and points of the route walked at ``cruise`` m/s, slowing to ``turn`` m/s at
+    each bend (the carer eases off over the last and first ``ease`` m of a straight)."""
     seg = np.linalg.norm(np.diff(ROUTE, axis=0), axis=1)
-    t = np.concatenate([[0.0], np.cumsum(seg / speed)])
-    return t, ROUTE
+    bends = np.cumsum(seg)[:-1]
+    s = np.linspace(0.0, float(seg.sum()), int(seg.sum() / 0.01) + 1)
+    to_bend = np.min(np.abs(s[:, None] - bends[None, :]), axis=1)
+    to_end = np.minimum(s, s[-1] - s)
+    v = np.minimum(cruise, turn + (cruise - turn) * np.minimum(to_bend, to_end) / ease)
+    v = np.maximum(v, 0.15)
+    t = np.concatenate([[0.0], np.cumsum(np.diff(s) / (0.5 * (v[1:] + v[:-1])))])
+    pts = np.column_stack(
+        [np.interp(s, np.concatenate([[0.0], np.cumsum(seg)]), ROUTE[:, k]) for k in range(2)]
+    )
+    return t, pts
 
 
 def simulate(name: str = "normal", seed: int = 0) -> Scenario:
@@ -99,9 +119,10 @@ def simulate(name: str = "normal", seed: int = 0) -> Scenario:
     rng = np.random.default_rng([seed, 200 + SCENARIOS.index(name)])
     hurried = name == "hurried"
     speed = float(rng.uniform(1.9, 2.2)) if hurried else float(rng.uniform(0.6, 0.75))
-    wn, zeta = (3.2, 0.75) if hurried else (1.6, 0.9)
+    turn, ease = (0.8, 0.5) if hurried else (0.3, 1.2)
+    wn, zeta = (3.2, 0.75) if hurried else (2.2, 0.9)
     delay = float(rng.uniform(0.2, 0.4))
-    t_ref, pts = _route_reference(speed)
+    t_ref, pts = _route_reference(speed, turn, ease)
     start = 1.5
     t_ref = t_ref + start
     settle = 4.0 if not hurried else 2.5
@@ -109,8 +130,8 @@ def simulate(name: str = "normal", seed: int = 0) -> Scenario:
     t = rate_times(duration, _RATE)
     dt = 1.0 / _RATE
     push = ou_noise(rng, len(t), dt, 0.25, 0.5, 2)
-    # collision: the carer cuts the doorway's lower jamb, hits it, pauses and corrects
-    offset = np.array([0.0, -0.75]) if name == "collision" else np.zeros(2)
+    # collision: the carer lines up badly for door B, hits its jamb, pauses and corrects
+    offset = np.array([-0.45, 0.0]) if name == "collision" else np.zeros(2)
     x = pts[0].copy()
     v = np.zeros(2)
     clock = 0.0  # the carer's progress along the route (s); frozen while they pause
@@ -123,9 +144,9 @@ def simulate(name: str = "normal", seed: int = 0) -> Scenario:
             clock += dt
         tr = clock - delay
         ref = np.array([np.interp(tr, t_ref, pts[:, 0]), np.interp(tr, t_ref, pts[:, 1])])
-        near_door = abs(ref[0] - 4.1) < 1.6
-        if near_door and not corrected:
-            ref = ref + offset * min(1.0, 1.6 - abs(ref[0] - 4.1))
+        to_door = float(np.linalg.norm(ref - DOORS[1]))
+        if to_door < 1.6 and not corrected:
+            ref = ref + offset * min(1.0, 1.6 - to_door)
         acc = wn * wn * (ref - x) - 2.0 * zeta * wn * v + push[i]
         v = v + acc * dt
         x = x + v * dt
@@ -191,7 +212,13 @@ def simulate(name: str = "normal", seed: int = 0) -> Scenario:
         "impact": Track(tr20, {"impact": imp[ir].astype(np.int64)}),
         "handle_wrench": Track(to, {"force": force, "torque": torque}),
     }
-    meta: dict[str, object] = {"frame": "map", "route": ROUTE, "walls": WALLS, "speed": speed}
+    meta: dict[str, object] = {
+        "frame": "map",
+        "route": ROUTE,
+        "walls": WALLS,
+        "doors": DOORS,
+        "speed": speed,
+    }
     return Scenario("hoist", name, seed, duration, tracks, meta)
 
 

@@ -56,11 +56,17 @@ def test_streams_and_rates(name: str) -> None:
 
 
 @pytest.mark.parametrize("name", hoist.SCENARIOS)
-def test_route_goes_through_the_doorway(name: str) -> None:
-    """Every run starts in room A and ends in room B."""
+def test_route_goes_through_both_doorways(name: str) -> None:
+    """Every run starts in room A, crosses into the corridor through door A and back into
+    room B through door B, and ends in room B."""
     od = scenario(name).tracks["odom"].values
-    assert od["x"][0] < 4.0 < 4.2 < od["x"][-1]
-    assert np.all((od["y"] > 0.0) & (od["y"] < 4.0))
+    x, y = od["x"], od["y"]
+    assert x[0] < 4.0 < 4.2 < x[-1]
+    assert y[0] < 4.0 and y[-1] < 4.0
+    assert np.all((x > 0.0) & (x < 8.2) & (y > 0.0) & (y < 5.8))
+    crossing = np.flatnonzero(np.diff(np.sign(y - 4.1)) != 0)
+    for door in hoist.DOORS:
+        assert np.any(np.abs(x[crossing] - door[0]) < 0.55), door
 
 
 def test_normal_is_calm_and_hurried_is_not() -> None:
