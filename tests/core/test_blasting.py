@@ -174,3 +174,42 @@ def test_bad_expected_paths_are_rejected(
     """Too few vertices, zero-length segments and wrong label counts are errors."""
     with pytest.raises(ValueError, match=match):
         ExpectedPath(vertices, sections)
+
+
+@given(
+    st.floats(-1.0, 2.0),
+    st.floats(-1.5, -0.1),
+    st.floats(-1.0, 3.0),
+    st.floats(-75.0, 75.0),
+    st.floats(-75.0, 75.0),
+)
+def test_blasting_point_lies_on_the_axis(
+    x: float, y: float, z: float, yaw: float, pitch: float
+) -> None:
+    """For any nozzle in front of the wall aiming at it, the point is on the wall and on the
+    axis, and the angle is 90 deg minus the angle to the normal."""
+    p = np.array([x, y, z])
+    d = _axis(yaw, pitch)
+    b = blasting_point(p, d, WALL)
+    assert b is not None
+    hit = WALL.to_world(b)
+    assert WALL.distance(hit) == pytest.approx(0.0, abs=1e-9)
+    along = hit - p
+    np.testing.assert_allclose(np.cross(along, d), 0.0, atol=1e-9)
+    off_normal = math.degrees(math.acos(min(1.0, abs(float(d @ WALL.normal)))))
+    assert blasting_angle_deg(d, WALL) == pytest.approx(90.0 - off_normal, abs=1e-6)
+
+
+@given(st.floats(0.0, 2.8), st.floats(-0.2, 0.2))
+def test_path_error_of_an_offset_point_is_the_offset(s: float, offset: float) -> None:
+    """A point displaced along the outward normal of a side, away from the corners, is
+    exactly that far from the loop."""
+    loop = ExpectedPath.rectangle_loop(0.2, 0.6, 0.8, 0.6)
+    corners = (0.0, 0.8, 1.4, 2.2, 2.8)
+    if min(abs(s - c) for c in corners) < abs(offset) + 0.01:
+        return
+    side = loop.section_at(s)
+    normal = {1: (0.0, 1.0), 2: (1.0, 0.0), 3: (0.0, -1.0), 4: (-1.0, 0.0)}[side]
+    point = loop.at(s) + offset * np.array(normal)
+    assert loop.distance(point) == pytest.approx(abs(offset), abs=1e-9)
+    assert loop.section(point) == side

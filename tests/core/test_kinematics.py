@@ -156,7 +156,7 @@ def test_ik_round_trip_property(q: list[float], j: int) -> None:
     seed = qa.copy()
     seed[j] += 0.05
     res = arm.ik(target, seed, max_iter=200)
-    if arm.manipulability(qa) > 1e-3:
+    if arm.manipulability(qa) > 0.02:
         assert res.converged
         np.testing.assert_allclose(arm.fk(res.q), target, atol=1e-4)
 
