@@ -32,6 +32,7 @@ _COMMANDS: dict[str, tuple[str, str, str]] = {
     "bag": ("pcrc_nodes.cli.bag", "bag", "Record, play and inspect rosbag2 bags."),
     "up": ("pcrc_nodes.cli.up", "up", "Launch a cell's node suite as separate processes."),
     "sim": ("pcrc_nodes.cli.sim", "sim", "Run a simulated cell (publishes what real drivers do)."),
+    "scenarios": ("pcrc_nodes.cli.scenarios", "scenarios", "Record and check the shipped bags."),
     "report": ("pcrc_nodes.cli.report", "report", "Write figures and an HTML page from a bag."),
     "demo": ("pcrc_nodes.cli.demo", "demo", "The main job: ANBOT exp2 live, recorded, reported."),
     "bench": ("pcrc_nodes.cli.bench", "bench", "Run the benchmarks and print the table."),

@@ -50,6 +50,9 @@ class PacedPlayer(Node):
             low=0.0,
             high=60.0,
         )
+        self.exit_when_done = declare(
+            self, "exit_when_done", False, "shut the process down once everything is played"
+        )
         self.clock_period = round(
             1e9
             / declare(
@@ -107,3 +110,5 @@ class PacedPlayer(Node):
             self.done = True
             self._send_clock(pacer.sim_time(elapsed))
             self.finished()
+            if self.exit_when_done:
+                self.context.try_shutdown()

@@ -1,0 +1,153 @@
+"""A live session: a cell's node suite as processes, driven by its simulator, recorded to a
+bag. The main job (`pcrc demo`) and the shipped recordings (`pcrc scenarios record`) use it."""
+
+from __future__ import annotations
+
+import os
+import random
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from pcrc_nodes.launch.cell import Cell, NodeSpec, load_cell, node_command
+from pcrc_nodes.launch.ready import chain_ready
+from pcrc_nodes.launch.status import CellStatus, StatusListener
+from pcrc_nodes.launch.supervisor import Supervisor
+
+__all__ = ["SCENARIO_CELLS", "LiveResult", "run_live"]
+
+#: scenario key -> (pcrc cell, simulator cell, scenario)
+SCENARIO_CELLS: dict[str, tuple[str, str, str]] = {
+    "anbot_exp1": ("anbot_role_change", "anbot", "exp1"),
+    "anbot_exp2": ("anbot_role_change", "anbot", "exp2"),
+    "anbot_normal": ("anbot_grit_blasting", "anbot", "normal"),
+    "anbot_singularity": ("anbot_grit_blasting", "anbot", "singularity"),
+    "hoist_normal": ("smart_hoist", "hoist", "normal"),
+    "hoist_hurried": ("smart_hoist", "hoist", "hurried"),
+    "hoist_collision": ("smart_hoist", "hoist", "collision"),
+    "maze_expert": ("teleop_maze", "maze", "expert"),
+    "maze_novice": ("teleop_maze", "maze", "novice"),
+}
+
+
+@dataclass
+class LiveResult:
+    """What a live session produced."""
+
+    bag: Path | None
+    status: CellStatus
+    changes: list[tuple[float, str, str]] = field(default_factory=list)
+    wall_seconds: float = 0.0
+    messages: int = 0
+    logs: Path | None = None
+
+
+def isolate_domain() -> str:
+    """Use a DDS domain of our own (unless ROS_DOMAIN_ID is set) and localhost discovery."""
+    os.environ.setdefault("ROS_DOMAIN_ID", str(random.SystemRandom().randint(1, 100)))
+    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    return os.environ["ROS_DOMAIN_ID"]
+
+
+def _components(cell: Cell) -> int:
+    return sum(1 for n in cell.nodes if n.executable == "pcrc-tracker")
+
+
+def run_live(
+    key: str,
+    *,
+    bag: Path | None,
+    logs: Path,
+    rate: float = 2.0,
+    seed: int = 0,
+    storage: str = "mcap",
+    on_change: Callable[[float, str, str], None] | None = None,
+    on_tick: Callable[[CellStatus, float], None] | None = None,
+    timeout: float = 600.0,
+) -> LiveResult:
+    """Run scenario ``key`` (see SCENARIO_CELLS) live; record to ``bag`` if given."""
+    from pcrc_nodes.nodes.sim_node import simulate
+
+    cell_name, sim_cell, scenario = SCENARIO_CELLS[key]
+    isolate_domain()
+    cell, path = load_cell(cell_name)
+    duration = simulate(sim_cell, scenario, seed).duration
+    sim = NodeSpec(
+        name="simulator",
+        executable="pcrc-sim",
+        case_study=False,
+        parameters={
+            "cell": sim_cell,
+            "scenario": scenario,
+            "seed": seed,
+            "rate": rate,
+            "min_subscribers": 1,
+            "start_delay": 1.0,
+            "exit_when_done": True,
+            "tail": 1.5,
+            "use_sim_time": False,
+        },
+    )
+    result = LiveResult(bag=bag, status=CellStatus(), logs=logs)
+
+    def changed(t: float, authority: str, reason: str) -> None:
+        result.changes.append((t, authority, reason))
+        if on_change is not None:
+            on_change(t, authority, reason)
+
+    sup = Supervisor(cell, path.parent, logs)
+    feeder = Supervisor(
+        cell.model_copy(update={"nodes": []}),
+        path.parent,
+        logs,
+        extra=[("simulator", node_command(cell, sim, path.parent))],
+    )
+    listener = StatusListener(cell.namespace, on_change=changed)
+    recorder = None
+    t_wall = time.monotonic()
+    sup.start()
+    try:
+        if bag is not None:
+            from pcrc_nodes.tools.bag_record import BagRecorder
+
+            recorder = BagRecorder(
+                bag,
+                all_topics=True,
+                exclude=r"^/clock$|/rosout$|/parameter_events$",
+                storage=storage,
+            ).start()
+        deadline = time.monotonic() + 60.0
+        while not chain_ready(listener.node, cell.namespace, _components(cell)):
+            if time.monotonic() > deadline:
+                raise TimeoutError(f"cell {cell.cell} did not come up within 60 s; logs in {logs}")
+            sup.poll()
+            listener.spin_once(0.1)
+        feeder.start()
+        t_start = None
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            sup.poll()
+            listener.spin_once(0.05)
+            st = listener.status
+            if t_start is None and st.t == st.t:  # first control value: sim time origin
+                t_start = st.t
+            if on_tick is not None and t_start is not None:
+                on_tick(st, min(1.0, (st.t - t_start) / duration))
+            if feeder.running() == 0:
+                break
+        else:
+            raise TimeoutError(f"scenario {key} did not finish within {timeout} s")
+        # let the last ticks through the chain
+        end = time.monotonic() + 1.0
+        while time.monotonic() < end:
+            listener.spin_once(0.05)
+    finally:
+        feeder.stop()
+        if recorder is not None:
+            result.messages = recorder.stop().messages
+        sup.stop()
+        result.status = listener.status
+        listener.close()
+    result.wall_seconds = time.monotonic() - t_wall
+    return result

@@ -1,0 +1,66 @@
+"""Replay a recorded bag through the core, in process: the deterministic half of CI's replay."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from pcrc_nodes.bags.reader import BagContents
+from pcrc_nodes.core.blasting import ExpectedPath, WallPlane
+from pcrc_nodes.core.model.casestudy import CaseStudy
+from pcrc_nodes.core.model.pipeline import Pipeline, TickResult
+from pcrc_nodes.core.replay import Extractors, grid_signals
+from pcrc_nodes.errors import ConfigError
+from pcrc_nodes.launch.cell import ROOT
+
+__all__ = ["anbot_geometry", "extractors_for", "replay", "replay_signals"]
+
+_NS = 1_000_000_000
+
+
+def anbot_geometry(params_file: Path | None = None) -> tuple[WallPlane, ExpectedPath]:
+    """The wall and expected path of the blasting extractor's ROS parameter file."""
+    path = params_file or ROOT / "config" / "params" / "anbot.yaml"
+    data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    try:
+        p = data["/**/blasting"]["ros__parameters"]
+        wall = WallPlane(
+            np.asarray(p["wall_origin"], float),
+            np.asarray(p["wall_u"], float),
+            np.asarray(p["wall_v"], float),
+        )
+        expected = ExpectedPath(
+            np.asarray(p["path_vertices"], float).reshape(-1, 2), p["path_sections"]
+        )
+    except (KeyError, TypeError, ValueError) as e:
+        raise ConfigError(f"{path}: /**/blasting parameters: {e}") from None
+    return wall, expected
+
+
+def extractors_for(bag: BagContents, step_ns: int) -> tuple[Extractors, bool]:
+    """The cell's extractors for the streams in ``bag`` and whether recorded pcrc/signals are
+    model input (only for cells that publish model signals directly, like the maze)."""
+    streams = bag.streams
+    if "nozzle/pose" in streams or "joint_states" in streams:
+        wall, expected = anbot_geometry()
+        return Extractors.anbot(wall, expected, step_ns), False
+    if "hoist/odom" in streams:
+        return Extractors.smart_hoist(), False
+    return Extractors(), True
+
+
+def replay_signals(bag: BagContents, case: CaseStudy) -> tuple[list[float], list[dict[str, float]]]:
+    """The case study's signals extracted from the bag's driver data, on the live tick grid."""
+    step_ns = round(case.role_change.t_step * _NS)
+    extractors, signals = extractors_for(bag, step_ns)
+    names = sorted(Pipeline(case).signals)
+    return grid_signals(extractors.run(bag.driver_samples(signals=signals)), names, step_ns)
+
+
+def replay(bag: BagContents, case: CaseStudy) -> list[TickResult]:
+    """The model's decisions for the bag's driver data, on the live tick grid."""
+    pipe = Pipeline(case)
+    times, rows = replay_signals(bag, case)
+    return [pipe.step(t, row) for t, row in zip(times, rows, strict=True)]

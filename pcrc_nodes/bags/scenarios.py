@@ -1,0 +1,106 @@
+"""The shipped recordings in ``bags/``: record them through the live graph, replay and check."""
+
+from __future__ import annotations
+
+import shutil
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+from pcrc_nodes.bags.compress import compress_bag
+from pcrc_nodes.bags.expect import check, expectations, load_expectations, write_expectations
+from pcrc_nodes.bags.live import SCENARIO_CELLS, LiveResult, run_live
+from pcrc_nodes.bags.reader import BagContents, read_bag
+from pcrc_nodes.bags.replay import replay
+from pcrc_nodes.core.model.casestudy import CaseStudy, load_case_study
+from pcrc_nodes.core.model.pipeline import TickResult
+from pcrc_nodes.launch.cell import ROOT, load_cell, resolve
+
+__all__ = ["BAGS", "CheckResult", "case_for", "check_bag", "live_agreement", "record_scenario"]
+
+BAGS = ROOT / "bags"
+_NS = 1_000_000_000
+
+
+def case_for(key: str) -> CaseStudy:
+    """The case study a scenario's cell runs."""
+    cell, path = load_cell(SCENARIO_CELLS[key][0])
+    return load_case_study(resolve(cell.case_study, path.parent))
+
+
+def live_agreement(bag: BagContents, results: list[TickResult]) -> tuple[int, float]:
+    """(ticks compared, largest |Omega difference|) between the live decisions recorded in the
+    bag and an in-process replay."""
+    live = {}
+    for m in bag.outputs.get("pcrc/control_value", []):
+        stamp = int(m.header.stamp.sec) * _NS + int(m.header.stamp.nanosec)
+        live[stamp] = dict(zip(m.name, m.position, strict=True))
+    diffs = [
+        abs(live[k]["Omega"] - r.state.Omega) for r in results if (k := round(r.t * _NS)) in live
+    ]
+    return len(diffs), max(diffs, default=float("nan"))
+
+
+def record_scenario(
+    key: str, *, rate: float = 2.0, seed: int = 0, out: Path = BAGS
+) -> tuple[Path, LiveResult]:
+    """Record scenario ``key`` live into ``out/<key>`` (compressed MCAP) with its expectations
+    beside it; refuses to write them if the live run and the in-process replay disagree."""
+    out.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f"pcrc-{key}-"))
+    try:
+        live = run_live(key, bag=tmp / "raw", logs=tmp / "logs", rate=rate, seed=seed)
+        dst = out / key
+        compress_bag(tmp / "raw", dst)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    bag = read_bag(dst)
+    case = case_for(key)
+    results = replay(bag, case)
+    n, worst = live_agreement(bag, results)
+    if n < 0.9 * len(results) or not worst <= 1e-6:
+        raise RuntimeError(
+            f"{key}: live and in-process disagree ({n} of {len(results)} ticks compared,"
+            f" max |dOmega| = {worst}); not writing expectations"
+        )
+    cell_name, sim_cell, scenario = SCENARIO_CELLS[key]
+    data = expectations(
+        results,
+        scenario=key,
+        cell=cell_name,
+        simulator=f"{sim_cell}/{scenario}",
+        seed=seed,
+        case_study=f"config/{Path(case.name).name}.yaml",
+        live_ticks_compared=n,
+    )
+    write_expectations(out / f"{key}.expect.yaml", data)
+    return dst, live
+
+
+@dataclass(frozen=True)
+class CheckResult:
+    """The in-process replay of one shipped bag against its expectations."""
+
+    key: str
+    ticks: int
+    duration: float
+    seconds: float
+    problems: list[str]
+
+
+def check_bag(key: str, bags: Path = BAGS) -> CheckResult:
+    """Replay ``bags/<key>`` in process and compare with its expectations (exactly)."""
+    import time
+
+    t0 = time.perf_counter()
+    expected = load_expectations(bags / f"{key}.expect.yaml")
+    case = load_case_study(ROOT / expected["case_study"])
+    results = replay(read_bag(bags / key), case)
+    problems = check(results, expected, slack_ticks=0)
+    return CheckResult(
+        key,
+        len(results),
+        results[-1].t - results[0].t if results else 0.0,
+        time.perf_counter() - t0,
+        problems,
+    )

@@ -1,0 +1,29 @@
+"""`pcrc report BAG -o DIR`."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+__all__ = ["report"]
+
+
+@click.command()
+@click.argument("bag", type=click.Path(exists=True, path_type=Path))
+@click.option("-o", "--output", type=click.Path(file_okay=False, path_type=Path), required=True)
+@click.option(
+    "--config",
+    type=click.Path(exists=True, dir_okay=False, path_type=Path),
+    default=None,
+    help="Case study (default: from the bag's expectations or streams).",
+)
+def report(bag: Path, output: Path, config: Path | None) -> None:
+    """Write figures (PNG) and an HTML page for BAG into DIR."""
+    from pcrc_nodes.report.build import build_report
+
+    r = build_report(bag, output, config)
+    click.echo(f"{r.ticks} ticks; figures: {', '.join(f.name for f in r.figures)}")
+    for line in r.summary.lines():
+        click.echo(line)
+    click.echo(f"open {r.index}")
