@@ -235,6 +235,48 @@ TOPICS: dict[str, Topic] = {
             "every node with use_sim_time",
             "simulated time",
         ),
+        # ---- grip perception (thesis ch. 3; layout and fields in pcrc_msgs_py/grip.py) ----
+        Topic(
+            "grip/frame",
+            "sensor_msgs/msg/Image",
+            QosKind.SENSOR,
+            "50 Hz",
+            "raw P 0..127",
+            "grip_publisher",
+            "orientation_node",
+            "TMMAS 10x16 mono8: rows along the bar, columns around it, column 1 on mark 1",
+        ),
+        Topic(
+            "grip/sum",
+            "sensor_msgs/msg/JointState",
+            QosKind.STREAM,
+            "50 Hz",
+            "P sums, count, 0/1",
+            "grip_publisher",
+            "reaction_node",
+            "name = F_G (tared sum), F_G_raw, cells_over_25, grasped",
+        ),
+        Topic(
+            "grip/orientation",
+            "sensor_msgs/msg/JointState",
+            QosKind.STREAM,
+            "50 Hz while grasped",
+            "mark, deg, probability",
+            "orientation_node",
+            "reports, echo",
+            "name = position (1..17), angle_deg, confidence, p1..p17",
+        ),
+        Topic(
+            "grip/reaction",
+            "sensor_msgs/msg/JointState",
+            QosKind.STREAM,
+            "per event",
+            "s, %",
+            "reaction_node",
+            "reports, echo",
+            "frame_id = kind; name = kind (+1 unexpected, -1 human), lead_s, increase_pct,"
+            " baseline, peak, has_force",
+        ),
     )
 }
 
