@@ -16,16 +16,16 @@ from pcrc_nodes.core.model.control import Authority
 from pcrc_nodes.core.model.pipeline import Pipeline, TickResult, summarise
 from pcrc_nodes.core.sim import anbot
 from pcrc_nodes.core.sim.common import Scenario
+from tests.core.sim.cache import anbot_scenario
 
 CONFIG = Path(__file__).resolve().parents[3] / "config"
 C1 = CONFIG / "anbot_grit_blasting.yaml"
 C4 = CONFIG / "anbot_role_change.yaml"
 
 
-@cache
 def scenario(name: str, seed: int = 0) -> Scenario:
     """Each scenario is simulated once per test session."""
-    return anbot.simulate(name, seed)
+    return anbot_scenario(name, seed)
 
 
 @cache

@@ -18,6 +18,7 @@ from pcrc_nodes.core.extract import (
 )
 from pcrc_nodes.core.sim import anbot, hoist
 from pcrc_nodes.core.sim.common import Track
+from tests.core.sim.cache import anbot_scenario, hoist_scenario
 
 _NS = 1_000_000_000
 _STEP = _NS // 10
@@ -45,7 +46,7 @@ def _held(samples: Iterable[SignalSample], ticks: np.ndarray) -> dict[str, np.nd
 @pytest.mark.parametrize("name", ["exp2", "normal"])
 def test_anbot_signals_match_the_live_extractors(name: str) -> None:
     """manipulability, force, blasting angle, path error, path variation and switches."""
-    sc = anbot.simulate(name, 0)
+    sc = anbot_scenario(name)
     times, rows = anbot.anbot_signals(sc)
     ticks = np.round(times * _NS).astype(np.int64)
     tr = sc.tracks
@@ -91,7 +92,7 @@ def test_anbot_signals_match_the_live_extractors(name: str) -> None:
 
 def test_hoist_signals_match_the_live_extractor() -> None:
     """velocity, acceleration, handle force, leg distances and impact."""
-    sc = hoist.simulate("collision", 0)
+    sc = hoist_scenario("collision")
     times, rows = hoist.hoist_signals(sc)
     ticks = np.round(times * _NS).astype(np.int64)
     tr = sc.tracks

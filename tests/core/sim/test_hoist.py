@@ -13,14 +13,14 @@ from pcrc_nodes.core.model.casestudy import load_case_study
 from pcrc_nodes.core.model.pipeline import Pipeline, TickResult
 from pcrc_nodes.core.sim import hoist
 from pcrc_nodes.core.sim.common import Scenario
+from tests.core.sim.cache import hoist_scenario
 
 C2 = Path(__file__).resolve().parents[3] / "config" / "smart_hoist.yaml"
 
 
-@cache
 def scenario(name: str, seed: int = 0) -> Scenario:
     """Each scenario is simulated once."""
-    return hoist.simulate(name, seed)
+    return hoist_scenario(name, seed)
 
 
 @cache
