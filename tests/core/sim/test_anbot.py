@@ -203,3 +203,14 @@ def test_exp2_pattern_holds_for_other_operators(seed: int) -> None:
         (Authority.ROBOT, 4),
         (Authority.HUMAN, 4),
     ]
+
+
+@pytest.mark.parametrize("name", anbot.SCENARIOS)
+def test_streams_are_finite_and_quaternions_unit(name: str) -> None:
+    """Every value is finite (a driver never publishes NaN) and orientations are unit."""
+    sc = scenario(name)
+    for tr in sc.tracks.values():
+        for v in tr.values.values():
+            assert np.all(np.isfinite(v))
+    q = sc.tracks["nozzle_pose"].values["orientation"]
+    np.testing.assert_allclose(np.linalg.norm(q, axis=1), 1.0, atol=1e-9)
