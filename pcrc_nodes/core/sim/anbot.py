@@ -13,6 +13,13 @@ stand-off follow from the aim point with operator noise; switches are pressed an
 after reaction delays; the handlebar wrench is the admittance force that produces the motion
 plus grip noise. Joint states come from IK seeded along the path.
 
+Scenarios: ``normal`` (nine horizontal passes over the section, the nozzle panned against
+the direction of travel so it swings through perpendicular at each turn-around); ``singularity``
+(six passes, then the operator stretches the arm far beyond the section's right edge; the
+robot's admittance control slows below w = 0.09 and stops at w = 0.04, so w falls to about
+0.05); ``exp1`` (the expected loop :data:`EXPECTED_LOOP`, both switches held) and ``exp2``
+(the deviating 3.88 m path :func:`exp2_path`) of the role-change experiments (ch. 5.3).
+
 Streams (rates as a UR driver, F/T sensor and Joy would publish them):
 
 - ``joint_states`` 125 Hz: ``position`` (N x 6, rad), ``velocity`` (N x 6, rad/s), joints in
