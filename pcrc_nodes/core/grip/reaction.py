@@ -134,7 +134,18 @@ class ReactionDetector:
         self._last_onset = t0
 
     def _decide(self, t: float) -> list[ReactionEvent]:
-        ready = [t0 for t0 in self._pending if t >= t0 + self.config.decide_s]
+        # Decide once the grip is ``decide_s`` past the onset and the force stream has covered
+        # the search window (streams may arrive out of step); a force stream lagging by more
+        # than 2 s more is not waited for.
+        c = self.config
+        tg = self._g[-1][0] if self._g else -np.inf
+        th = self._h[-1][0] if self._h else None
+        ready = [
+            t0
+            for t0 in self._pending
+            if tg >= t0 + c.decide_s
+            and (th is None or th >= t0 + c.force_search_s or tg >= t0 + c.decide_s + 2.0)
+        ]
         if not ready:
             return []
         self._pending = [t0 for t0 in self._pending if t0 not in ready]

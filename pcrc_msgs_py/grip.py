@@ -1,0 +1,185 @@
+"""Grip values on the wire: the TMMAS frame, grip sum, hand orientation, reaction events.
+
+* ``grip/frame`` -- ``sensor_msgs/Image``, 10 x 16 ``mono8``: row r = ring r along the bar
+  (height 10), column c = column c + 1 around it (width 16), column 0 on mark 1, going the way
+  the marks are numbered; the uncovered slit (mark 17) lies between column 15 and column 0.
+  Cell values are the raw 0..127 readings.
+* ``grip/sum`` -- ``JointState`` named values ``F_G`` (tared sum), ``F_G_raw``, ``cells_over_25``
+  and ``grasped`` (0/1).
+* ``grip/orientation`` -- ``JointState``: ``position`` (mark 1..17), ``angle_deg`` (0 at mark 1),
+  ``confidence`` (probability of that mark) then ``p1`` .. ``p17``.
+* ``grip/reaction`` -- ``JointState``, one per event, stamped at the grip onset;
+  ``header.frame_id`` = the kind (``unexpected`` / ``human_initiated`` / ``unclassified``);
+  values ``kind`` (+1 unexpected, -1 human-initiated, 0 unclassified), ``lead_s`` (F_H onset
+  minus F_G onset; NaN-free: 0 with ``has_force`` = 0), ``increase_pct``, ``baseline``,
+  ``peak``, ``has_force``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+from sensor_msgs.msg import Image, JointState
+
+from pcrc_msgs_py.errors import MessageError
+from pcrc_msgs_py.values import (
+    NamedValues,
+    from_named_values,
+    ns_to_stamp,
+    stamp_to_ns,
+    to_named_values,
+)
+
+__all__ = [
+    "FRAME_ENCODING",
+    "Orientation",
+    "Reaction",
+    "frame_from_image",
+    "frame_to_image",
+    "grip_sum_from_msg",
+    "grip_sum_to_msg",
+    "orientation_from_msg",
+    "orientation_to_msg",
+    "reaction_from_msg",
+    "reaction_to_msg",
+]
+
+FRAME_ENCODING = "mono8"
+ROWS, COLS, P_MAX = 10, 16, 127
+_KIND_CODE = {"unexpected": 1.0, "human_initiated": -1.0, "unclassified": 0.0}
+
+
+def frame_to_image(stamp_ns: int, frame: NDArray[np.uint8], frame_id: str = "handlebar") -> Image:
+    """A 10 x 16 frame as a mono8 Image."""
+    f = np.asarray(frame)
+    if f.shape != (ROWS, COLS):
+        raise MessageError("bad_shape", f"frame is {f.shape}, expected ({ROWS}, {COLS})")
+    m = Image()
+    m.header.stamp = ns_to_stamp(stamp_ns)
+    m.header.frame_id = frame_id
+    m.height, m.width, m.step = ROWS, COLS, COLS
+    m.encoding = FRAME_ENCODING
+    m.is_bigendian = 0
+    m.data = np.ascontiguousarray(f, dtype=np.uint8).tobytes()
+    return m
+
+
+def frame_from_image(msg: Image) -> tuple[int, NDArray[np.uint8]]:
+    """(stamp ns, 10 x 16 uint8 frame) from an Image; rejects other shapes and encodings."""
+    if msg.encoding != FRAME_ENCODING:
+        raise MessageError("bad_encoding", f"{msg.encoding!r}, expected {FRAME_ENCODING!r}")
+    if (msg.height, msg.width) != (ROWS, COLS):
+        raise MessageError("bad_shape", f"{msg.height} x {msg.width}, expected {ROWS} x {COLS}")
+    if msg.step != COLS or len(msg.data) != ROWS * COLS:
+        raise MessageError("bad_size", f"step {msg.step}, {len(msg.data)} bytes")
+    f = np.frombuffer(bytes(msg.data), dtype=np.uint8).reshape(ROWS, COLS)
+    if int(f.max()) > P_MAX:
+        raise MessageError("out_of_range", f"cell value {int(f.max())} > {P_MAX}")
+    ns = stamp_to_ns(msg.header.stamp)
+    if ns <= 0:
+        raise MessageError("zero_or_negative_stamp", f"stamp {ns} ns")
+    return ns, f.copy()
+
+
+def grip_sum_to_msg(stamp_ns: int, f_g: float, raw: float, cells: int, grasped: bool) -> JointState:
+    """The grip sum as named values."""
+    return to_named_values(
+        NamedValues(
+            stamp_ns,
+            ("F_G", "F_G_raw", "cells_over_25", "grasped"),
+            (float(f_g), float(raw), float(cells), 1.0 if grasped else 0.0),
+        )
+    )
+
+
+def grip_sum_from_msg(msg: JointState) -> tuple[int, float, bool]:
+    """(stamp ns, tared F_G, grasped) from ``grip/sum``."""
+    v = from_named_values(msg)
+    d = v.as_dict()
+    if "F_G" not in d:
+        raise MessageError("missing_name", "F_G")
+    return v.stamp_ns, d["F_G"], d.get("grasped", 0.0) >= 0.5
+
+
+@dataclass(frozen=True, slots=True)
+class Orientation:
+    """A hand-orientation estimate."""
+
+    stamp_ns: int
+    position: int  # mark 1..17
+    angle_deg: float
+    probabilities: tuple[float, ...]  # 17 values, mark 1 first
+
+
+def orientation_to_msg(o: Orientation) -> JointState:
+    """Encode an orientation estimate."""
+    if len(o.probabilities) != 17:
+        raise MessageError("bad_size", f"{len(o.probabilities)} probabilities, expected 17")
+    names = ("position", "angle_deg", "confidence", *(f"p{k}" for k in range(1, 18)))
+    conf = o.probabilities[o.position - 1]
+    values = (float(o.position), o.angle_deg, conf, *o.probabilities)
+    return to_named_values(NamedValues(o.stamp_ns, names, values, frame="handlebar"))
+
+
+def orientation_from_msg(msg: JointState) -> Orientation:
+    """Decode ``grip/orientation``."""
+    v = from_named_values(msg)
+    d = v.as_dict()
+    try:
+        probs = tuple(d[f"p{k}"] for k in range(1, 18))
+        pos = round(d["position"])
+        angle = d["angle_deg"]
+    except KeyError as e:
+        raise MessageError("missing_name", str(e)) from None
+    if not 1 <= pos <= 17:
+        raise MessageError("out_of_range", f"position {pos}")
+    return Orientation(v.stamp_ns, pos, angle, probs)
+
+
+@dataclass(frozen=True, slots=True)
+class Reaction:
+    """A grip-reaction event."""
+
+    stamp_ns: int  # grip onset
+    kind: str  # unexpected | human_initiated | unclassified
+    lead_s: float | None
+    increase_pct: float
+    baseline: float
+    peak: float
+
+
+def reaction_to_msg(r: Reaction) -> JointState:
+    """Encode a reaction event."""
+    if r.kind not in _KIND_CODE:
+        raise MessageError("bad_kind", r.kind)
+    names = ("kind", "lead_s", "increase_pct", "baseline", "peak", "has_force")
+    values = (
+        _KIND_CODE[r.kind],
+        0.0 if r.lead_s is None else float(r.lead_s),
+        float(r.increase_pct),
+        float(r.baseline),
+        float(r.peak),
+        0.0 if r.lead_s is None else 1.0,
+    )
+    return to_named_values(NamedValues(r.stamp_ns, names, values, frame=r.kind))
+
+
+def reaction_from_msg(msg: JointState) -> Reaction:
+    """Decode ``grip/reaction``."""
+    v = from_named_values(msg)
+    d = v.as_dict()
+    try:
+        kind = {c: k for k, c in _KIND_CODE.items()}[d["kind"]]
+        has = d["has_force"] >= 0.5
+        return Reaction(
+            v.stamp_ns,
+            kind,
+            d["lead_s"] if has else None,
+            d["increase_pct"],
+            d["baseline"],
+            d["peak"],
+        )
+    except KeyError as e:
+        raise MessageError("missing_name", str(e)) from None

@@ -1,0 +1,165 @@
+"""orientation_node: hand orientation around the handlebar from ``grip/frame`` (thesis 3.2).
+
+Detects grasp on / off (tared sum and cells above 25) and, while grasped, publishes on
+``grip/orientation`` the mark 1..17, the angle around the bar and every mark's probability.
+With ``fuse`` the per-frame probabilities are fused over the grasp by the recursive update
+(3.1) (a Bayes model's own sensor model; an SVM's soft votes as the likelihood).
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+from rclpy.node import Node
+from sensor_msgs.msg import Image, JointState
+
+from pcrc_msgs_py.contract import qos_profile, topic
+from pcrc_msgs_py.errors import MessageError
+from pcrc_msgs_py.grip import Orientation, frame_from_image, orientation_to_msg
+from pcrc_nodes.core.grip.classify import OrientationBayes, OrientationSVM
+from pcrc_nodes.core.grip.dataset import make_study, sample_per_position
+from pcrc_nodes.core.grip.persist import load_model
+from pcrc_nodes.core.grip.sensor import N_POSITIONS, position_to_deg
+from pcrc_nodes.core.grip.signal import GraspDetector
+from pcrc_nodes.nodes.common import Health, declare, run_node
+from pcrc_nodes.nodes.grip_publisher import load_tare
+
+__all__ = ["OrientationConfig", "OrientationNode", "main"]
+
+Model = OrientationSVM | OrientationBayes
+
+
+@dataclass(frozen=True, slots=True)
+class OrientationConfig:
+    """The node's parameters, read once."""
+
+    model: str
+    fuse: bool
+    floor: float
+    tare_file: str
+    tare_sum: float
+    rate_hz: float
+    train_subjects: int
+    seed: int
+
+
+def default_model(subjects: int, seed: int) -> OrientationSVM:
+    """SVM + PCA on generated LF data of ``subjects`` subjects (40 frames a mark each)."""
+    study = make_study(subjects, seed, frames=60)
+    rng = np.random.default_rng(seed)
+    train = sample_per_position(study.lf_of(range(1, subjects + 1)), 40 * subjects, rng)
+    return OrientationSVM(pca=True).fit(train.X.astype(np.float64), train.y)
+
+
+class OrientationNode(Node):
+    """grip/frame -> grip/orientation while grasped."""
+
+    def __init__(self, model: Model | None = None, **kwargs: object) -> None:
+        super().__init__("orientation_node", **kwargs)  # type: ignore[arg-type]
+        self.config = c = OrientationConfig(
+            model=declare(
+                self, "model", "", "model file from `pcrc orientation train` (empty: train one)"
+            ),
+            fuse=declare(
+                self, "fuse", True, "fuse frames over a grasp by the recursive update (3.1)"
+            ),
+            floor=declare(
+                self,
+                "floor",
+                1e-3,
+                "lowest probability a mark keeps when fusing",
+                low=0.0,
+                high=0.05,
+            ),
+            tare_file=declare(
+                self, "tare_file", "", "tare written by grip_publisher (overrides tare_sum)"
+            ),
+            tare_sum=declare(
+                self, "tare_sum", 735.0, "unloaded sum of the bar", low=0.0, high=20320.0
+            ),
+            rate_hz=declare(self, "rate_hz", 50.0, "processing rate", low=1.0, high=1000.0),
+            train_subjects=declare(
+                self, "train_subjects", 10, "subjects for the default model", low=1, high=50
+            ),
+            seed=declare(
+                self, "seed", 0, "seed of the default model's data", low=0, high=2**31 - 1
+            ),
+        )
+        if model is not None:
+            self.model: Model = model
+        elif c.model:
+            self.model = load_model(c.model)[0]
+        else:
+            self.model = default_model(c.train_subjects, c.seed)
+        if list(self.model.classes_) != list(range(1, N_POSITIONS + 1)):
+            raise ValueError(f"model {c.model!r} does not classify the 17 marks")
+        tare = load_tare(c.tare_file) if c.tare_file else None
+        self.tare_sum = float(tare.sum()) if tare is not None else c.tare_sum
+        self.grasp = GraspDetector()
+        self.phi: NDArray[np.float64] | None = None
+        self.inbox: deque[tuple[int, NDArray[np.uint8]]] = deque(maxlen=500)
+        self.last_stamp = 0
+        self.health = Health(self)
+        ti, to = topic("grip/frame"), topic("grip/orientation")
+        self.pub = self.create_publisher(JointState, to.name, qos_profile(to.qos))
+        self.create_subscription(Image, ti.name, self._on_frame, qos_profile(ti.qos))
+        self.create_timer(1.0 / c.rate_hz, self._tick)
+
+    def _on_frame(self, msg: Image) -> None:
+        try:
+            stamp, frame = frame_from_image(msg)
+        except MessageError as e:
+            self.health.reject("frame", e.reason, e.detail)
+            return
+        if stamp <= self.last_stamp:
+            self.health.reject("frame", "out_of_order", f"{stamp} after {self.last_stamp}")
+            return
+        self.last_stamp = stamp
+        self.health.accept("frame")
+        self.inbox.append((stamp, frame))
+
+    def _tick(self) -> None:
+        while self.inbox:
+            stamp, frame = self.inbox.popleft()
+            if not self.grasp.update(frame, self.tare_sum):
+                self.phi = None
+                self.health.state["grasped"] = "false"
+                continue
+            self.health.state["grasped"] = "true"
+            self.pub.publish(orientation_to_msg(self._classify(stamp, frame)))
+
+    def _classify(self, stamp: int, frame: NDArray[np.uint8]) -> Orientation:
+        x = frame.reshape(-1).astype(np.float64)
+        c = self.config
+        if isinstance(self.model, OrientationBayes):
+            if c.fuse:
+                phi = self.model.prior() if self.phi is None else self.phi
+                self.phi = p = self.model.update(phi, x)
+            else:
+                p = self.model.predict_proba(x[None, :])[0]
+        else:
+            p = self.model.predict_proba(x[None, :])[0]
+            if c.fuse:
+                prior = np.full(p.size, 1.0 / p.size) if self.phi is None else self.phi
+                post = prior * p
+                post = np.maximum(post / post.sum(), c.floor)
+                self.phi = p = post / post.sum()
+        k = int(np.argmax(p))
+        # Angle: the circular mean of the marks around the winner, weighted by probability.
+        idx = (np.arange(-2, 3) + k) % N_POSITIONS
+        ang = 2 * np.pi * idx / N_POSITIONS
+        mean = float(np.arctan2((p[idx] * np.sin(ang)).sum(), (p[idx] * np.cos(ang)).sum()))
+        u = (mean * N_POSITIONS / (2 * np.pi)) % N_POSITIONS
+        return Orientation(stamp, k + 1, position_to_deg(u), tuple(float(v) for v in p))
+
+
+def main(args: list[str] | None = None) -> int:
+    """Run the orientation node (``python -m pcrc_nodes.nodes.orientation_node``)."""
+    return run_node(OrientationNode, args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

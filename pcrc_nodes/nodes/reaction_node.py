@@ -1,0 +1,193 @@
+"""reaction_node: grip reactions to unexpected events (thesis 3.3) and the grip signals.
+
+Inputs: ``grip/sum`` (F_G, grasp state), ``handlebar/wrench`` (F_H, the load cell) and
+``pcrc/signals`` (the movement switch ``bm``). Each decided event goes out on ``grip/reaction``
+with its kind, lead/lag and increase; ``reflex_rate`` and ``grasp_lost`` go out on
+``pcrc/signals`` for the grip component of ``config/anbot_grit_blasting_grip.yaml``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from geometry_msgs.msg import WrenchStamped
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+
+from pcrc_msgs_py.contract import qos_profile, topic
+from pcrc_msgs_py.errors import MessageError
+from pcrc_msgs_py.grip import Reaction, grip_sum_from_msg, reaction_to_msg
+from pcrc_msgs_py.values import from_named_values, wrench_force
+from pcrc_nodes.core.grip.reaction import DetectorConfig, ReactionDetector, ReactionEvent
+from pcrc_nodes.core.grip.signal import GripSignals
+from pcrc_nodes.nodes.common import Health, SignalPublisher, declare, run_node
+
+__all__ = ["ReactionConfig", "ReactionNode", "main"]
+
+_NS = 1e-9
+
+
+@dataclass(frozen=True, slots=True)
+class ReactionConfig:
+    """The node's parameters, read once."""
+
+    detector: DetectorConfig
+    window_s: float
+    lost_after_s: float
+    switch_signal: str
+    rate_hz: float
+
+
+class ReactionNode(Node):
+    """grip/sum + handlebar/wrench (+ bm) -> grip/reaction, pcrc/signals."""
+
+    def __init__(self, **kwargs: object) -> None:
+        super().__init__("reaction_node", **kwargs)  # type: ignore[arg-type]
+        d = DetectorConfig()
+        self.config = c = ReactionConfig(
+            detector=DetectorConfig(
+                min_increase_pct=declare(
+                    self,
+                    "min_increase_pct",
+                    d.min_increase_pct,
+                    "a large grip increase (%)",
+                    low=0.0,
+                    high=1e5,
+                ),
+                trigger_ratio=declare(
+                    self,
+                    "trigger_ratio",
+                    d.trigger_ratio,
+                    "onset: F_G over this x baseline",
+                    low=1.0,
+                    high=100.0,
+                ),
+                trigger_abs=declare(
+                    self,
+                    "trigger_abs",
+                    d.trigger_abs,
+                    "onset: and this far above it",
+                    low=0.0,
+                    high=1e5,
+                ),
+                decide_s=declare(
+                    self,
+                    "decide_s",
+                    d.decide_s,
+                    "decide this long after the onset (s)",
+                    low=0.1,
+                    high=10.0,
+                ),
+                force_rise_n=declare(
+                    self,
+                    "force_rise_n",
+                    d.force_rise_n,
+                    "F_H onset threshold (N)",
+                    low=0.1,
+                    high=1000.0,
+                ),
+            ),
+            window_s=declare(
+                self, "reflex_window_s", 60.0, "window of reflex_rate (s)", low=1.0, high=3600.0
+            ),
+            lost_after_s=declare(
+                self,
+                "lost_after_s",
+                0.3,
+                "grasp off this long under Bm = lost (s)",
+                low=0.0,
+                high=10.0,
+            ),
+            switch_signal=declare(self, "switch_signal", "bm", "signal on pcrc/signals holding Bm"),
+            rate_hz=declare(self, "rate_hz", 20.0, "processing rate", low=1.0, high=1000.0),
+        )
+        self.detector = ReactionDetector(c.detector)
+        self.signals = GripSignals(c.window_s, c.lost_after_s)
+        self.grip_in: list[tuple[int, float, bool]] = []
+        self.force_in: list[tuple[int, tuple[float, float, float]]] = []
+        self.latest = 0
+        self.health = Health(self)
+        self.out = SignalPublisher(self)
+        tr = topic("grip/reaction")
+        self.pub = self.create_publisher(JointState, tr.name, qos_profile(tr.qos))
+        for name, typ, cb in (
+            ("grip/sum", JointState, self._on_sum),
+            ("handlebar/wrench", WrenchStamped, self._on_wrench),
+            ("pcrc/signals", JointState, self._on_signals),
+        ):
+            t = topic(name)
+            self.create_subscription(typ, t.name, cb, qos_profile(t.qos))
+        self.create_timer(1.0 / c.rate_hz, self._tick)
+
+    def _on_sum(self, msg: JointState) -> None:
+        try:
+            self.grip_in.append(grip_sum_from_msg(msg))
+        except MessageError as e:
+            self.health.reject("grip_sum", e.reason, e.detail)
+
+    def _on_wrench(self, msg: WrenchStamped) -> None:
+        try:
+            stamp, f = wrench_force(msg)
+        except MessageError as e:
+            self.health.reject("wrench", e.reason, e.detail)
+            return
+        self.force_in.append((stamp, (float(f[0]), float(f[1]), float(f[2]))))
+
+    def _on_signals(self, msg: JointState) -> None:
+        try:
+            v = from_named_values(msg).as_dict()
+        except MessageError as e:
+            self.health.reject("signals", e.reason, e.detail)
+            return
+        if self.config.switch_signal in v:
+            self.signals.set_switch(v[self.config.switch_signal] >= 0.5)
+
+    def _tick(self) -> None:
+        samples = sorted(
+            [(s, 0, (g, grasped)) for s, g, grasped in self.grip_in]
+            + [(s, 1, f) for s, f in self.force_in],
+            key=lambda x: (x[0], x[1]),
+        )
+        self.grip_in, self.force_in = [], []
+        if not samples:
+            return
+        for stamp, which, payload in samples:
+            t = stamp * _NS
+            try:
+                if which == 0:
+                    g, grasped = payload  # type: ignore[misc]
+                    self.signals.set_grasp(t, bool(grasped))
+                    events = self.detector.push_grip(t, float(g))
+                    self.health.accept("grip_sum")
+                else:
+                    events = self.detector.push_force(t, payload)  # type: ignore[arg-type]
+                    self.health.accept("wrench")
+            except ValueError as e:
+                self.health.reject("grip_sum" if which == 0 else "wrench", "out_of_order", str(e))
+                continue
+            self.latest = max(self.latest, stamp)
+            for e in events:
+                self._publish(e)
+        v = self.signals.values(self.latest * _NS)
+        self.out.publish(
+            [(self.latest, "reflex_rate", v.reflex_rate), (self.latest, "grasp_lost", v.grasp_lost)]
+        )
+
+    def _publish(self, e: ReactionEvent) -> None:
+        self.signals.add_event(e)
+        kind = e.kind.value if e.kind is not None else "unclassified"
+        self.pub.publish(
+            reaction_to_msg(
+                Reaction(round(e.t_grip / _NS), kind, e.lead_s, e.increase_pct, e.baseline, e.peak)
+            )
+        )
+        self.health.state["last_event"] = kind
+
+
+def main(args: list[str] | None = None) -> int:
+    """Run the reaction node (``python -m pcrc_nodes.nodes.reaction_node``)."""
+    return run_node(ReactionNode, args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,200 @@
+"""Grip nodes over DDS: publisher frames and tare, orientation while grasped, reaction events."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Iterator
+from pathlib import Path
+
+import numpy as np
+import pytest
+import rclpy
+from geometry_msgs.msg import WrenchStamped
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from sensor_msgs.msg import Image, JointState
+from std_srvs.srv import Trigger
+
+from pcrc_msgs_py.contract import qos_profile, topic
+from pcrc_msgs_py.errors import MessageError
+from pcrc_msgs_py.grip import (
+    Orientation,
+    Reaction,
+    frame_from_image,
+    frame_to_image,
+    grip_sum_to_msg,
+    orientation_from_msg,
+    orientation_to_msg,
+    reaction_from_msg,
+    reaction_to_msg,
+)
+from pcrc_msgs_py.values import ns_to_stamp
+from pcrc_nodes.core.grip.classify import OrientationSVM
+from pcrc_nodes.core.grip.dataset import make_study
+from pcrc_nodes.core.grip.jexo import simulate
+from pcrc_nodes.nodes.grip_publisher import GripPublisher, load_tare
+from pcrc_nodes.nodes.orientation_node import OrientationNode
+from pcrc_nodes.nodes.reaction_node import ReactionNode
+from tests.nodes.graph import isolated_env
+
+pytestmark = pytest.mark.dds
+CONFIG = Path(__file__).resolve().parents[2] / "config" / "grip.yaml"
+
+
+@pytest.fixture
+def context() -> Iterator[Context]:
+    env = isolated_env()
+    ctx = Context()
+    rclpy.init(context=ctx, domain_id=int(env["ROS_DOMAIN_ID"]))
+    yield ctx
+    rclpy.try_shutdown(context=ctx)
+
+
+def _spin(ex: SingleThreadedExecutor, done: Callable[[], bool], timeout: float) -> bool:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline and not done():
+        ex.spin_once(timeout_sec=0.02)
+    return done()
+
+
+def test_frame_and_values_round_trip():
+    """Image, orientation and reaction conversions round-trip; bad frames are refused."""
+    f = np.arange(160, dtype=np.uint8).reshape(10, 16) % 128
+    stamp, back = frame_from_image(frame_to_image(123, f))
+    assert stamp == 123 and np.array_equal(back, f)
+    bad = frame_to_image(5, f)
+    bad.encoding = "rgb8"
+    with pytest.raises(MessageError, match="bad_encoding"):
+        frame_from_image(bad)
+    o = Orientation(7, 3, 42.4, tuple(np.full(17, 1 / 17)))
+    assert orientation_from_msg(orientation_to_msg(o)) == o
+    r = Reaction(9, "human_initiated", -0.3, 400.0, 100.0, 500.0)
+    assert reaction_from_msg(reaction_to_msg(r)) == r
+    r2 = Reaction(9, "unclassified", None, 150.0, 100.0, 250.0)
+    assert reaction_from_msg(reaction_to_msg(r2)) == r2
+
+
+def test_publisher_frames_tare_persisted(context: Context, tmp_path: Path) -> None:
+    """Frames arrive as 10x16 mono8 with the grip sum; a tare is saved and reloaded."""
+    tare_file = tmp_path / "tare.txt"
+    params = [Parameter("tare_file", value=str(tare_file)), Parameter("rate_hz", value=200.0)]
+    node = GripPublisher(
+        context=context,
+        parameter_overrides=params,
+        cli_args=["--ros-args", "--params-file", str(CONFIG)],
+    )
+    probe = Node("probe", context=context)
+    frames: list[Image] = []
+    sums: list[JointState] = []
+    tf, ts = topic("grip/frame"), topic("grip/sum")
+    probe.create_subscription(Image, tf.name, frames.append, qos_profile(tf.qos))
+    probe.create_subscription(JointState, ts.name, sums.append, qos_profile(ts.qos))
+    client = probe.create_client(Trigger, "grip/tare")
+    ex = SingleThreadedExecutor(context=context)
+    ex.add_node(node)
+    ex.add_node(probe)
+    try:
+        assert _spin(ex, lambda: len(frames) >= 10 and len(sums) >= 10, 10.0)
+        stamp, f = frame_from_image(frames[-1])
+        assert f.shape == (10, 16) and stamp > 0
+        assert sums[-1].name == ["F_G", "F_G_raw", "cells_over_25", "grasped"]
+        assert _spin(ex, client.service_is_ready, 5.0)
+        # The model source starts unloaded for 1 s: tare then.
+        future = client.call_async(Trigger.Request())
+        assert _spin(ex, future.done, 5.0)
+        assert future.result().success, future.result().message
+        tare = load_tare(tare_file)
+        assert tare is not None and tare.shape == (10, 16) and tare.sum() < 800
+    finally:
+        ex.shutdown()
+        node.destroy_node()
+        probe.destroy_node()
+    again = GripPublisher(context=context, parameter_overrides=params)
+    try:
+        assert again.tare_sum == pytest.approx(float(tare.sum()))
+    finally:
+        again.destroy_node()
+
+
+def test_orientation_published_while_grasped(context: Context, tmp_path: Path) -> None:
+    """A grasp at mark 5 gives orientation messages near mark 5; nothing while unloaded."""
+    study = make_study(1, seed=0, frames=30)
+    model = OrientationSVM(pca=True).fit(study.lf[1].X.astype(float), study.lf[1].y)
+    node = OrientationNode(model=model, context=context)
+    probe = Node("probe2", context=context)
+    got: list[JointState] = []
+    ti, to = topic("grip/frame"), topic("grip/orientation")
+    pub = probe.create_publisher(Image, ti.name, qos_profile(ti.qos))
+    probe.create_subscription(JointState, to.name, got.append, qos_profile(to.qos))
+    ex = SingleThreadedExecutor(context=context)
+    ex.add_node(node)
+    ex.add_node(probe)
+    lr = study.lr[1]
+    rows = np.flatnonzero(lr.grasp == lr.grasp[0])
+    unloaded = study.sensor.unloaded(10, np.random.default_rng(0))
+    try:
+        assert _spin(ex, lambda: pub.get_subscription_count() > 0, 5.0)
+        for i, f in enumerate(unloaded):
+            pub.publish(frame_to_image(1_000_000 * (i + 1), f))
+            ex.spin_once(timeout_sec=0.01)
+        for i, r in enumerate(rows):
+            pub.publish(frame_to_image(1_000_000 * (i + 100), lr.X[r].reshape(10, 16)))
+            ex.spin_once(timeout_sec=0.01)
+        assert _spin(ex, lambda: len(got) >= len(rows) // 2, 10.0)
+        o = orientation_from_msg(got[-1])
+        assert abs(o.position - int(lr.y[rows[0]])) % 17 in (0, 1, 16)
+        assert sum(o.probabilities) == pytest.approx(1.0)
+        assert o.stamp_ns >= 100 * 1_000_000  # no message for the unloaded frames
+    finally:
+        ex.shutdown()
+        node.destroy_node()
+        probe.destroy_node()
+
+
+def test_reaction_events_and_grip_signals(context: Context) -> None:
+    """A simulated Jexo session through the node: events with kinds and the grip signals."""
+    s = simulate(2, duration=20.0)
+    node = ReactionNode(context=context, cli_args=["--ros-args", "--params-file", str(CONFIG)])
+    probe = Node("probe3", context=context)
+    events: list[JointState] = []
+    signals: list[JointState] = []
+    tr, tsig = topic("grip/reaction"), topic("pcrc/signals")
+    probe.create_subscription(JointState, tr.name, events.append, qos_profile(tr.qos))
+    probe.create_subscription(JointState, tsig.name, signals.append, qos_profile(tsig.qos))
+    ps = probe.create_publisher(
+        JointState, topic("grip/sum").name, qos_profile(topic("grip/sum").qos)
+    )
+    pw = probe.create_publisher(
+        WrenchStamped, topic("handlebar/wrench").name, qos_profile(topic("handlebar/wrench").qos)
+    )
+    ex = SingleThreadedExecutor(context=context)
+    ex.add_node(node)
+    ex.add_node(probe)
+    try:
+        assert _spin(
+            ex, lambda: ps.get_subscription_count() > 0 and pw.get_subscription_count() > 0, 5.0
+        )
+        j = 0
+        for i, tg in enumerate(s.t_grip):
+            ns = round(tg * 1e9) + 1
+            ps.publish(grip_sum_to_msg(ns, s.f_g[i], s.f_g[i], 0, True))
+            while j < len(s.t) and s.t[j] <= tg:
+                w = WrenchStamped()
+                w.header.stamp = ns_to_stamp(round(s.t[j] * 1e9) + 1)
+                w.wrench.force.x, w.wrench.force.y, w.wrench.force.z = (float(v) for v in s.f_h[j])
+                pw.publish(w)
+                j += 1
+            ex.spin_once(timeout_sec=0.0)
+        n_true = sum(1 for e in s.events if e.t < 18.5)
+        assert _spin(ex, lambda: len(events) >= n_true, 15.0), (len(events), n_true)
+        kinds = [reaction_from_msg(m).kind for m in events[:n_true]]
+        truth = [e.kind.value for e in s.events[:n_true]]
+        assert kinds == truth
+        names = {n for m in signals for n in m.name}
+        assert {"reflex_rate", "grasp_lost"} <= names
+    finally:
+        ex.shutdown()
+        node.destroy_node()
+        probe.destroy_node()
