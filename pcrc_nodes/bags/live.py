@@ -82,7 +82,7 @@ def run_live(
             "scenario": scenario,
             "seed": seed,
             "rate": rate,
-            "min_subscribers": 1,
+            "min_subscribers": 1 if bag is not None else 0,
             "start_delay": 1.0,
             "exit_when_done": True,
             "tail": 1.5,
@@ -116,9 +116,14 @@ def run_live(
                 all_topics=True,
                 exclude=r"^/clock$|/rosout$|/parameter_events$",
                 storage=storage,
+                use_sim_time=True,
             ).start()
         deadline = time.monotonic() + 60.0
-        while not chain_ready(listener.node, cell.namespace, _components(cell)):
+        names = {n.name for n in cell.nodes}
+        while not (
+            chain_ready(listener.node, cell.namespace, _components(cell))
+            and names <= set(listener.node.get_node_names())
+        ):
             if time.monotonic() > deadline:
                 raise TimeoutError(f"cell {cell.cell} did not come up within 60 s; logs in {logs}")
             sup.poll()

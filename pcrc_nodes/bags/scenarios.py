@@ -48,12 +48,9 @@ def record_scenario(
     beside it; refuses to write them if the live run and the in-process replay disagree."""
     out.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f"pcrc-{key}-"))
-    try:
-        live = run_live(key, bag=tmp / "raw", logs=tmp / "logs", rate=rate, seed=seed)
-        dst = out / key
-        compress_bag(tmp / "raw", dst)
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
+    live = run_live(key, bag=tmp / "raw", logs=tmp / "logs", rate=rate, seed=seed)
+    dst = out / key
+    compress_bag(tmp / "raw", dst)
     bag = read_bag(dst)
     case = case_for(key)
     results = replay(bag, case)
@@ -61,8 +58,9 @@ def record_scenario(
     if n < 0.9 * len(results) or not worst <= 1e-6:
         raise RuntimeError(
             f"{key}: live and in-process disagree ({n} of {len(results)} ticks compared,"
-            f" max |dOmega| = {worst}); not writing expectations"
+            f" max |dOmega| = {worst}); not writing expectations; node logs in {tmp / 'logs'}"
         )
+    shutil.rmtree(tmp, ignore_errors=True)
     cell_name, sim_cell, scenario = SCENARIO_CELLS[key]
     data = expectations(
         results,

@@ -83,3 +83,7 @@ def main(argv: list[str] | None = None) -> Any:
     except PcrcError as e:
         click.echo(f"pcrc: error: {e}", err=True)
         sys.exit(2)
+
+
+if __name__ == "__main__":
+    main()

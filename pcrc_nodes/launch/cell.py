@@ -125,7 +125,10 @@ def load_cell(name_or_path: str) -> tuple[Cell, Path]:
             for err in e.errors()
         ]
         raise ConfigError("\n".join(lines)) from None
-    load_case_study(resolve(cell.case_study, p.parent))
+    try:
+        load_case_study(resolve(cell.case_study, p.parent))
+    except ConfigError as e:
+        raise ConfigError(f"{p}: case_study: {e}") from None
     for f in [*cell.parameter_files, *(f for n in cell.nodes for f in n.parameter_files)]:
         fp = resolve(f, p.parent)
         try:
@@ -136,7 +139,8 @@ def load_cell(name_or_path: str) -> tuple[Cell, Path]:
             isinstance(v, dict) and "ros__parameters" in v for v in params.values()
         ):
             raise ConfigError(
-                f"{fp}: not a ROS 2 parameter file (expected 'node_name: ros__parameters: ...')"
+                f"{p}: parameter_files: {fp} is not a ROS 2 parameter file"
+                " (expected 'node_name: ros__parameters: ...')"
             )
     return cell, p
 

@@ -86,6 +86,14 @@ class Supervisor:
                 return p.popen.pid
         raise KeyError(name)
 
+    def wait_any(self, timeout: float) -> None:
+        """Block until some process exits or ``timeout`` s pass (a bounded wait, no polling)."""
+        live = [p.popen for p in self.procs if p.popen is not None and p.popen.poll() is None]
+        if not live:
+            return
+        with contextlib.suppress(subprocess.TimeoutExpired):
+            live[0].wait(timeout)
+
     def poll(self) -> list[str]:
         """Check every process; restart by policy, else raise NodeDiedError. Returns new events."""
         new: list[str] = []

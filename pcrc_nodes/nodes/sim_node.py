@@ -146,7 +146,8 @@ class SimNode(PacedPlayer):
         self.pubs[track_name].publish(self.enc[track_name][2](stamp_ns, sample))
 
     def subscribers(self) -> int:
-        return max(int(p.get_subscription_count()) for p in self.pubs.values())
+        # every track's topic must be heard (e.g. by a recorder) before the scenario starts
+        return min(int(p.get_subscription_count()) for p in self.pubs.values())
 
     def finished(self) -> None:
         self.get_logger().info("scenario finished")

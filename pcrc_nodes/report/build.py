@@ -17,7 +17,7 @@ from pcrc_nodes.errors import InputError
 from pcrc_nodes.launch.cell import ROOT
 from pcrc_nodes.report.figures import components_figure, control_figure, wall_figure
 
-__all__ = ["Report", "build_report", "guess_case_study"]
+__all__ = ["Report", "build_report", "guess_case_study", "wall_track"]
 
 _NS = 1_000_000_000
 _WALL_SIZE = (1.2, 1.8)
@@ -56,7 +56,7 @@ def guess_case_study(bag: Path, contents: BagContents) -> Path:
     return ROOT / "config" / "teleop_maze.yaml"
 
 
-def _wall_track(contents: BagContents, times: list[float]) -> tuple[np.ndarray, list[int]] | None:
+def wall_track(contents: BagContents, times: list[float]) -> tuple[np.ndarray, list[int]] | None:
     poses = contents.driver.get("nozzle/pose")
     if not poses:
         return None
@@ -93,7 +93,7 @@ def build_report(bag: str | Path, out: str | Path, config: str | Path | None = N
     results: list[TickResult] = [pipe.step(t, r) for t, r in zip(times, rows, strict=True)]
     out_dir = Path(out)
     out_dir.mkdir(parents=True, exist_ok=True)
-    wall = _wall_track(contents, times)
+    wall = wall_track(contents, times)
     sections = wall[1] if wall is not None and case.name == "anbot_role_change" else None
     figs = [
         components_figure(case, results, rows, out_dir / "components.png", sections),

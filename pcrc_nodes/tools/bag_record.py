@@ -14,6 +14,7 @@ from types import TracebackType
 from typing import NamedTuple, Self
 
 from rclpy.context import Context
+from rclpy.parameter import Parameter
 from rclpy.topic_endpoint_info import TopicEndpointInfo
 from rosbags.interfaces import Connection
 from rosbags.rosbag2 import StoragePlugin, Writer, WriterError
@@ -78,10 +79,14 @@ class BagRecorder:
         node_name: str = "pcrc_bag_recorder",
         discovery_period: float = 0.1,
         on_event: Callable[[str], None] | None = None,
+        use_sim_time: bool = False,
     ) -> None:
         if not topics and not all_topics:
             raise BagError("nothing to record: name topics or ask for all topics")
         self.output = Path(output)
+        #: stamp messages with the ROS clock (/clock) instead of wall time, as
+        #: ``ros2 bag record --use-sim-time`` does, so a replay's bag time is sim time
+        self.use_sim_time = use_sim_time
         self.topics = tuple(topics)
         self.all_topics = all_topics
         self.exclude = re.compile(exclude) if exclude else None
@@ -121,6 +126,8 @@ class BagRecorder:
             ros_session(self._node_name, context=self._context)
         )
         node = self._session.node
+        if self.use_sim_time:
+            node.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
         self._wanted = {node.resolve_topic_name(t) for t in self.topics}
         opened = threading.Event()
         self._thread = threading.Thread(
@@ -254,7 +261,7 @@ class BagRecorder:
             cls,
             name,
             lambda raw, c=conn: self._on_message(c, raw),
-            adapted_qos(infos, depth=100),
+            adapted_qos(infos, depth=1000),
             raw=True,
         )
         self._on_event(f"recording {name} [{type_name}]")

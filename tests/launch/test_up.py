@@ -1,0 +1,143 @@
+"""`pcrc up`: separate processes, a dying node is named, restart by policy, clean stop."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import yaml
+
+from pcrc_nodes.launch.cell import ROOT, load_cell
+from pcrc_nodes.launch.supervisor import NodeDiedError, Supervisor
+from tests.nodes.graph import collector, isolated_env
+
+pytestmark = pytest.mark.dds
+
+C4 = str(ROOT / "config" / "anbot_role_change.yaml")
+
+
+def _cell(tmp: Path, nodes: list[dict], policy: str = "never", restarts: int = 0) -> Path:
+    p = tmp / "cell.yaml"
+    p.write_text(
+        yaml.safe_dump(
+            {
+                "cell": "t",
+                "namespace": "/t",
+                "case_study": C4,
+                "restart": {"policy": policy, "max_restarts": restarts},
+                "nodes": nodes,
+            }
+        )
+    )
+    return p
+
+
+def _wait(sup: Supervisor, timeout: float) -> NodeDiedError | None:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        try:
+            sup.poll()
+        except NodeDiedError as e:
+            return e
+        if sup.running() == 0:
+            return None
+        sup.wait_any(0.05)
+    return None
+
+
+BAD = {"name": "tracker_x", "executable": "pcrc-tracker", "parameters": {"component": "x"}}
+GOOD = {"name": "arbiter", "executable": "pcrc-arbiter"}
+
+
+def test_dead_node_is_named_with_its_log(tmp_path: Path) -> None:
+    """A node that exits (bad parameter) raises NodeDiedError naming it and quoting its log."""
+    cell, path = load_cell(str(_cell(tmp_path, [GOOD, BAD])))
+    sup = Supervisor(cell, path.parent, tmp_path / "logs", env=isolated_env())
+    sup.start()
+    try:
+        err = _wait(sup, 30.0)
+    finally:
+        sup.stop()
+    assert err is not None and err.name == "tracker_x" and err.code == 2
+    assert "component = 'x'" in str(err)
+
+
+def test_restart_policy_restarts_then_gives_up(tmp_path: Path) -> None:
+    """on-failure with max_restarts 2: two restarts are reported, the third death is fatal."""
+    cell, path = load_cell(str(_cell(tmp_path, [BAD], "on-failure", 2)))
+    sup = Supervisor(cell, path.parent, tmp_path / "logs", env=isolated_env())
+    sup.start()
+    try:
+        err = _wait(sup, 60.0)
+    finally:
+        sup.stop()
+    assert err is not None and err.name == "tracker_x"
+    assert [e for e in sup.events if "restart" in e] == [
+        "node tracker_x exited with 2; restart 1/2",
+        "node tracker_x exited with 2; restart 2/2",
+    ]
+
+
+def test_pcrc_up_cli_exits_nonzero_naming_the_node(tmp_path: Path) -> None:
+    """The CLI reports the dead node and exits 2."""
+    p = _cell(tmp_path, [GOOD, BAD])
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "pcrc_nodes.cli.main",
+            "up",
+            str(p),
+            "--no-status",
+            "--log-dir",
+            str(tmp_path / "logs"),
+            "--duration",
+            "60",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=90,
+        env=isolated_env(),
+    )
+    assert r.returncode == 2
+    assert "tracker_x" in r.stderr
+
+
+def test_pcrc_up_stops_every_node_on_sigint(tmp_path: Path) -> None:
+    """Ctrl-C stops all nodes cleanly (exit codes 0) and the launcher exits 0."""
+    p = _cell(tmp_path, [GOOD, {"name": "aggregator", "executable": "pcrc-aggregator"}])
+    env = isolated_env()
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "pcrc_nodes.cli.main",
+            "up",
+            str(p),
+            "--no-status",
+            "--log-dir",
+            str(tmp_path / "logs"),
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=env,
+    )
+    try:
+        with collector(env) as col:  # wait until both nodes are in the graph
+            up = col.spin_until(
+                lambda: {"arbiter", "aggregator"} <= set(col.node.get_node_names()), 30.0
+            )
+        assert up, "nodes did not come up"
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=30)
+    finally:
+        if proc.poll() is None:
+            os.kill(proc.pid, signal.SIGKILL)
+    assert proc.returncode == 0, err
+    assert "arbiter=0" in out and "aggregator=0" in out
