@@ -245,8 +245,9 @@ def _summary_table(sc: Scenario, results: list[Result]) -> Table:
         if sc is Scenario.S1
         else "Scenario 2: train LF of all other subjects, test LR-Sx"
     )
-    t = Table(title=title + " (mean over subjects; thesis in brackets)")
-    for col in ("classifier", "exact %", "within-1 %", "ms single", "ms batch", "inputs", "SVs"):
+    t = Table(title=title + " (mean over subjects; thesis in brackets; p99: median of subjects)")
+    cols = ("classifier", "exact %", "within-1 %", "ms single", "p99", "ms batch", "inputs", "SVs")
+    for col in cols:
         t.add_column(col, justify="left" if col == "classifier" else "right")
     for s in summarise(r for r in results if r.scenario is sc):
         e, w, ms = THESIS[sc][s.variant]
@@ -255,6 +256,7 @@ def _summary_table(sc: Scenario, results: list[Result]) -> Table:
             f"{s.exact * 100:.2f} ±{s.exact_sd * 100:.1f} [{e:.2f}]",
             f"{s.within1 * 100:.2f} ±{s.within1_sd * 100:.1f} [{w:.2f}]",
             f"{s.ms_single:.4f} [{ms:.2f}]",
+            f"{s.ms_p99:.3f}",
             f"{s.ms_batch:.4f}",
             f"{s.n_inputs:.0f}",
             f"{s.n_support:.0f}" if s.variant.is_svm else "-",

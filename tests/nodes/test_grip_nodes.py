@@ -198,3 +198,41 @@ def test_reaction_events_and_grip_signals(context: Context) -> None:
         ex.shutdown()
         node.destroy_node()
         probe.destroy_node()
+
+
+def test_bad_input_is_counted_not_fatal(context: Context) -> None:
+    """Wrong encoding, shape, stamps and NaN forces are rejected and counted."""
+    study = make_study(1, seed=0, frames=10)
+    model = OrientationSVM(pca=True).fit(study.lf[1].X.astype(float), study.lf[1].y)
+    orient = OrientationNode(model=model, context=context)
+    react = ReactionNode(context=context)
+    try:
+        f = np.zeros((10, 16), dtype=np.uint8)
+        wrong = frame_to_image(10, f)
+        wrong.encoding = "mono16"
+        small = frame_to_image(10, f)
+        small.height = 9
+        hot = frame_to_image(10, f)
+        hot.data = bytes([200] * 160)
+        for m in (wrong, small, hot, frame_to_image(20, f), frame_to_image(20, f)):
+            orient._on_frame(m)
+        orient._tick()
+        assert orient.health.accepted["frame"] == 1
+        assert set(orient.health.rejected) == {
+            "frame.bad_encoding",
+            "frame.bad_shape",
+            "frame.out_of_range",
+            "frame.out_of_order",
+        }
+        w = WrenchStamped()
+        w.header.stamp = ns_to_stamp(5)
+        w.wrench.force.x = float("nan")
+        react._on_wrench(w)
+        bad_sum = grip_sum_to_msg(5, 1.0, 1.0, 0, False)
+        bad_sum.name = ["x", "y", "z", "w"]
+        react._on_sum(bad_sum)
+        react._tick()
+        assert set(react.health.rejected) == {"wrench.non_finite", "grip_sum.missing_name"}
+    finally:
+        orient.destroy_node()
+        react.destroy_node()

@@ -89,6 +89,7 @@ class Result(NamedTuple):
     exact: float  # fraction
     within1: float  # fraction
     ms_single: float  # mean time of one single-frame classification
+    ms_p99: float  # 99th percentile of the single-frame times
     ms_batch: float  # amortised time per frame when classifying the whole test set at once
     n_inputs: int  # inputs the classifier sees (160, or PCA components)
     n_support: int  # support vectors (0 for Bayes)
@@ -153,7 +154,7 @@ def _run(
     else:
         y = model.predict_fast(Xt)
     batch = (clock() - t0) / len(Xt) * 1e3
-    single, _ = time_per_classification(model, Xt, clock=clock)
+    single, p99 = time_per_classification(model, Xt, clock=clock)
     return Result(
         scenario,
         subject,
@@ -161,6 +162,7 @@ def _run(
         exact_accuracy(test.y, y),
         within1_accuracy(test.y, y),
         single,
+        p99,
         batch,
         model.n_components_,
         int(getattr(model, "n_support_vectors_", 0)),
@@ -210,6 +212,7 @@ class Summary(NamedTuple):
     within1: float
     within1_sd: float
     ms_single: float
+    ms_p99: float
     ms_batch: float
     n_inputs: float
     n_support: float
@@ -235,6 +238,7 @@ def summarise(results: Iterable[Result]) -> list[Summary]:
                     float(w.mean()),
                     float(w.std()),
                     float(np.mean([x.ms_single for x in r])),
+                    float(np.percentile([x.ms_p99 for x in r], 50)),
                     float(np.mean([x.ms_batch for x in r])),
                     float(np.mean([x.n_inputs for x in r])),
                     float(np.mean([x.n_support for x in r])),
