@@ -191,7 +191,10 @@ class FluidPlace:
         if self.t_last is None:
             flow = 0.0  # t = 0: phi = phi_0; a one-shot condition already true counts as paid
         else:
-            flow = rate * (t - self.t_last) / self.t_ref + once
+            scale = (t - self.t_last) / self.t_ref
+            if abs(scale - round(scale)) < 1e-9:  # ticks on a grid: 0.0999999... is one step
+                scale = float(round(scale))
+            flow = rate * scale + once
             self.phi = min(1.0, max(0.0, self.phi + flow))
         self.t_last = t
         self.last_flow = flow
