@@ -54,6 +54,37 @@ def _components(cell: Cell) -> int:
     return sum(1 for n in cell.nodes if n.executable == "pcrc-tracker")
 
 
+def _start_when_recorded(
+    listener: StatusListener,
+    recorder: object,
+    namespace: str,
+    sim_cell: str,
+    scenario: str,
+    seed: int,
+    logs: Path,
+) -> None:
+    from std_srvs.srv import Trigger
+
+    from pcrc_msgs_py.contract import topic
+    from pcrc_nodes.core.replay import STREAM_OF_TRACK
+    from pcrc_nodes.nodes.sim_node import simulate
+
+    ns = namespace.rstrip("/")
+    tracks = simulate(sim_cell, scenario, seed).tracks
+    wanted = {f"{ns}/{topic(STREAM_OF_TRACK[t]).name}" for t in tracks}
+    client = listener.node.create_client(Trigger, f"{ns}/simulator/start")
+    deadline = time.monotonic() + 60.0
+    while not (wanted <= set(recorder.recording) and client.service_is_ready()):  # type: ignore[attr-defined]
+        if time.monotonic() > deadline:
+            raise TimeoutError(f"recorder/simulator not ready within 60 s; logs in {logs}")
+        listener.spin_once(0.05)
+    future = client.call_async(Trigger.Request())
+    while not future.done():
+        if time.monotonic() > deadline:
+            raise TimeoutError("simulator did not answer ~/start")
+        listener.spin_once(0.05)
+
+
 def run_live(
     key: str,
     *,
@@ -82,7 +113,8 @@ def run_live(
             "scenario": scenario,
             "seed": seed,
             "rate": rate,
-            "min_subscribers": 1 if bag is not None else 0,
+            "min_subscribers": 0,
+            "start_paused": bag is not None,
             "start_delay": 1.0,
             "exit_when_done": True,
             "tail": 1.5,
@@ -129,6 +161,8 @@ def run_live(
             sup.poll()
             listener.spin_once(0.1)
         feeder.start()
+        if recorder is not None:  # start the scenario once the recorder hears every stream
+            _start_when_recorded(listener, recorder, cell.namespace, sim_cell, scenario, seed, logs)
         t_start = None
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:

@@ -9,6 +9,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock as ClockMsg
+from std_srvs.srv import Trigger
 
 from pcrc_msgs_py.values import ns_to_stamp
 from pcrc_nodes.core.pacing import Pacer
@@ -60,6 +61,11 @@ class PacedPlayer(Node):
             )
         )
         self._last_clock = 0
+        self.start_paused = declare(
+            self, "start_paused", False, "wait for a call of the ~/start service before playing"
+        )
+        self._go = not self.start_paused
+        self.create_service(Trigger, "~/start", self._on_start)
         self.clock_pub = self.create_publisher(
             ClockMsg, "/clock", QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
         )
@@ -72,6 +78,12 @@ class PacedPlayer(Node):
         """Begin (after the subscriber wait) playing samples with these stamps."""
         self._pacer = Pacer(stamps_ns, self.rate, round(self.tail * _NS))
         self.create_timer(0.002, self._step, clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    def _on_start(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
+        response.success = not self._go
+        response.message = "playing" if response.success else "already playing"
+        self._go = True
+        return response
 
     def emit(self, i: int, stamp_ns: int) -> None:
         """Publish sample ``i``."""
@@ -94,7 +106,7 @@ class PacedPlayer(Node):
         if self._t0 is None:
             self._send_clock(pacer.stamps[0] - 1)  # sim time starts just before the first sample
             if self._matched is None:
-                if self.subscribers() < self.min_subscribers:
+                if not self._go or self.subscribers() < self.min_subscribers:
                     return
                 self._matched = now
             if now - self._matched < round(self.start_delay * _NS):
