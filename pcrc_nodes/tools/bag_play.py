@@ -307,7 +307,9 @@ class BagPlayer:
                     self._bag_now = max(self._bag_now, stamp)
                     self._publish_clock(self._bag_now)
                     return True
-                now = self._now()
+                # /clock never runs ahead of the message about to be published, so it stays
+                # monotonic and ends exactly at the last message's stamp
+                now = min(self._now(), stamp)
                 if not self._paused and now >= stamp:
                     if period_ns is not None:
                         self._tick_clock(now, period_ns)

@@ -15,6 +15,7 @@ from typing import NamedTuple, Self
 
 from rclpy.context import Context
 from rclpy.parameter import Parameter
+from rclpy.qos import HistoryPolicy, QoSProfile
 from rclpy.topic_endpoint_info import TopicEndpointInfo
 from rosbags.interfaces import Connection
 from rosbags.rosbag2 import StoragePlugin, Writer, WriterError
@@ -48,6 +49,13 @@ class RecordSummary(NamedTuple):
 def default_bag_name(now: datetime | None = None) -> str:
     """rosbag2's default output name, ``rosbag2_YYYY_MM_DD-HH_MM_SS``."""
     return (now or datetime.now()).strftime("rosbag2_%Y_%m_%d-%H_%M_%S")
+
+
+def _keep_all(qos: QoSProfile) -> QoSProfile:
+    """Keep-all reader history: a full keep-last reader makes Fast DDS reject samples and repair
+    them only at heartbeat pace, which stalls bursts (measured 55 of 3000 msg/s delivered)."""
+    qos.history = HistoryPolicy.KEEP_ALL
+    return qos
 
 
 def _rihs01(info: TopicEndpointInfo) -> str | None:
@@ -261,7 +269,7 @@ class BagRecorder:
             cls,
             name,
             lambda raw, c=conn: self._on_message(c, raw),
-            adapted_qos(infos, depth=1000),
+            _keep_all(adapted_qos(infos)),
             raw=True,
         )
         self._on_event(f"recording {name} [{type_name}]")

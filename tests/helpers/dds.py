@@ -84,6 +84,10 @@ def subprocess_env(domain: int | None = None, base: dict[str, str] | None = None
     discovery limited to this host."""
     env = dict(os.environ if base is None else base)
     if domain is None:
+        if "ROS_DOMAIN_ID" not in env:
+            raise RuntimeError(
+                "no DDS domain claimed: use ros_domain() / the ros_domain_id fixture"
+            )
         domain = int(env["ROS_DOMAIN_ID"])
     env["ROS_DOMAIN_ID"] = str(domain)
     env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
