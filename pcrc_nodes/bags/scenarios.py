@@ -49,18 +49,17 @@ def record_scenario(
     out.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f"pcrc-{key}-"))
     live = run_live(key, bag=tmp / "raw", logs=tmp / "logs", rate=rate, seed=seed)
-    dst = out / key
-    compress_bag(tmp / "raw", dst)
-    bag = read_bag(dst)
+    staged = tmp / key
+    compress_bag(tmp / "raw", staged)
+    bag = read_bag(staged)
     case = case_for(key)
     results = replay(bag, case)
     n, worst = live_agreement(bag, results)
     if n < 0.9 * len(results) or not worst <= 1e-6:
         raise RuntimeError(
             f"{key}: live and in-process disagree ({n} of {len(results)} ticks compared,"
-            f" max |dOmega| = {worst}); not writing expectations; node logs in {tmp / 'logs'}"
+            f" max |dOmega| = {worst}); bags/ left as it was; node logs in {tmp / 'logs'}"
         )
-    shutil.rmtree(tmp, ignore_errors=True)
     cell_name, sim_cell, scenario = SCENARIO_CELLS[key]
     data = expectations(
         results,
@@ -71,7 +70,11 @@ def record_scenario(
         case_study=f"config/{Path(case.name).name}.yaml",
         live_ticks_compared=n,
     )
+    dst = out / key  # only now replace the shipped bag and its expectations, together
+    shutil.rmtree(dst, ignore_errors=True)
+    shutil.move(str(staged), dst)
     write_expectations(out / f"{key}.expect.yaml", data)
+    shutil.rmtree(tmp, ignore_errors=True)
     return dst, live
 
 

@@ -23,7 +23,13 @@ def list_() -> None:
 
 @scenarios.command()
 @click.argument("keys", nargs=-1)
-@click.option("--rate", type=float, default=2.0, show_default=True, help="x real time.")
+@click.option(
+    "--rate",
+    type=float,
+    default=1.0,
+    show_default=True,
+    help="x real time (a loaded machine records more faithfully at 1).",
+)
 def record(keys: tuple[str, ...], rate: float) -> None:
     """Record KEYS (default: all) into bags/ with their expectations."""
     from pcrc_nodes.bags.scenarios import record_scenario

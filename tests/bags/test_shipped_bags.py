@@ -179,3 +179,26 @@ def test_live_replay_over_dds_reproduces_role_changes(tmp_path: Path, key: str) 
     assert len(states) >= expected["ticks"] - 1
     assert check(states, expected, slack_ticks=1) == []
     assert ControlValue  # the live arbiter computed these with the same class
+
+
+@pytest.mark.skipif("anbot_exp2" not in SHIPPED, reason="bag not recorded")
+def test_pcrc_evaluate_accepts_a_bag(tmp_path: Path) -> None:
+    """`pcrc evaluate CONFIG BAG` writes the same decisions as the in-process replay."""
+    from pcrc_nodes.cli.main import main
+
+    out = tmp_path / "out.csv"
+    main(
+        [
+            "evaluate",
+            str(BAGS.parent / "config" / "anbot_role_change.yaml"),
+            str(BAGS / "anbot_exp2"),
+            "-o",
+            str(out),
+        ]
+    )
+    lines = out.read_text().splitlines()
+    expected = load_expectations(BAGS / "anbot_exp2.expect.yaml")
+    assert len(lines) == expected["ticks"] + 1
+    auth = [line.rsplit(",", 1)[1] for line in lines[1:]]
+    changes = [k for k in range(1, len(auth)) if auth[k] != auth[k - 1]]
+    assert len(changes) == len(expected["role_changes"])

@@ -3,10 +3,9 @@
 from __future__ import annotations
 
 import os
-import random
 import time
 from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from contextlib import ExitStack, contextmanager
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -16,16 +15,22 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 
+from tests.helpers.dds import claim_domain, subprocess_env
+
 __all__ = ["Collector", "isolated_env", "wait_until"]
 
 
+#: domain claims held until the test process exits (released by the OS with their locks)
+_HELD: list[ExitStack] = []
+
+
 def isolated_env() -> dict[str, str]:
-    """An environment with a DDS domain of its own, discovery limited to this host."""
-    env = dict(os.environ)
-    env["ROS_DOMAIN_ID"] = str(random.SystemRandom().randint(1, 100))
-    env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-    env.pop("ROS_LOCALHOST_ONLY", None)
-    return env
+    """An environment with a DDS domain of its own (claimed with the shared lock files of
+    tests/helpers/dds.py, so parallel runs never share one), discovery limited to this host."""
+    stack = ExitStack()
+    domain = stack.enter_context(claim_domain())
+    _HELD.append(stack)
+    return subprocess_env(domain, dict(os.environ))
 
 
 @dataclass
