@@ -94,7 +94,7 @@ def echo(
 
     options = EchoOptions(
         topic=topic_name,
-        count=1 if once else count,
+        limit=1 if once else count,
         field=field,
         timeout=timeout,
         reliability=qos_reliability,

@@ -18,7 +18,7 @@ class TopicSummary(NamedTuple):
 
     name: str
     type: str
-    count: int
+    messages: int
     serialization_format: str
 
 
@@ -121,7 +121,7 @@ def format_bag_info(info: BagInfo) -> str:
         f"Messages:          {info.messages}",
     ]
     rows = [
-        f"Topic: {t.name} | Type: {t.type} | Count: {t.count} | "
+        f"Topic: {t.name} | Type: {t.type} | Count: {t.messages} | "
         f"Serialization Format: {t.serialization_format}"
         for t in info.topics
     ]

@@ -3,6 +3,7 @@ rosbags (MCAP by default, sqlite3 on request), usable in-process through `BagRec
 
 from __future__ import annotations
 
+import functools
 import re
 import threading
 from collections.abc import Callable, Sequence
@@ -11,7 +12,7 @@ from datetime import datetime
 from enum import StrEnum
 from pathlib import Path
 from types import TracebackType
-from typing import NamedTuple, Self
+from typing import Literal, NamedTuple, Self
 
 from rclpy.context import Context
 from rclpy.parameter import Parameter
@@ -27,7 +28,7 @@ from pcrc_nodes.tools.types import get_message, qos_to_bag, typestore_for
 __all__ = ["BagRecorder", "RecordSummary", "Storage", "default_bag_name"]
 
 #: rosbag2 metadata version written: 8 is what ROS 2 Jazzy's rosbag2 writes and reads.
-BAG_VERSION = 8
+BAG_VERSION: Literal[8] = 8
 
 
 class Storage(StrEnum):
@@ -268,7 +269,7 @@ class BagRecorder:
         self._session.node.create_subscription(
             cls,
             name,
-            lambda raw, c=conn: self._on_message(c, raw),
+            functools.partial(self._on_message, conn),
             _keep_all(adapted_qos(infos)),
             raw=True,
         )

@@ -21,10 +21,10 @@ class EchoOptions(NamedTuple):
 
     topic: str
     #: stop after this many messages (``--once`` is 1); None echoes until stopped
-    count: int | None = None
+    limit: int | None = None
     #: dotted path of the field to print instead of the whole message
     field: str | None = None
-    #: seconds to wait for the topic to appear and, with ``count``, for the messages
+    #: seconds to wait for the topic to appear and, with ``limit``, for the messages
     timeout: float | None = 10.0
     reliability: str = "auto"
     durability: str = "auto"
@@ -44,7 +44,7 @@ def echo(
     message as YAML followed by ``---``; return how many were printed.
 
     Raises `TopicNotFoundError` if the topic has no publisher within the timeout, or if
-    ``count`` messages do not arrive within it; `FieldError` for a bad ``field``.
+    ``limit`` messages do not arrive within it; `FieldError` for a bad ``field``.
     """
     stop = stop if stop is not None else threading.Event()
     found = wait_for_topic(session, options.topic, options.timeout, stop=stop)
@@ -62,19 +62,19 @@ def echo(
     printed = 0
     deadline = (
         time.monotonic() + options.timeout
-        if options.count is not None and options.timeout is not None
+        if options.limit is not None and options.timeout is not None
         else None
     )
     try:
-        while not stop.is_set() and (options.count is None or printed < options.count):
+        while not stop.is_set() and (options.limit is None or printed < options.limit):
             left = None if deadline is None else deadline - time.monotonic()
             if left is not None and left <= 0:
                 raise TopicNotFoundError(
                     f"no message on {found.name!r} within {options.timeout:g} s "
-                    f"({printed} of {options.count} received)"
+                    f"({printed} of {options.limit} received)"
                 )
             spin_until(session.executor, lambda: bool(inbox), left, stop=stop)
-            while inbox and (options.count is None or printed < options.count):
+            while inbox and (options.limit is None or printed < options.limit):
                 msg = inbox.popleft()
                 value = get_field(msg, options.field) if options.field else msg
                 text = message_to_yaml(

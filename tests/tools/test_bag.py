@@ -96,7 +96,7 @@ def test_record_info_play_round_trip(ros_ctx: Context, tmp_path: Path, storage: 
 
     info = read_bag_info(tmp_path / "bag")
     assert info.storage == storage and info.messages == 35
-    assert {(t.name, t.type, t.count) for t in info.topics} == {
+    assert {(t.name, t.type, t.messages) for t in info.topics} == {
         ("/rt_joints", "sensor_msgs/msg/JointState", 30),
         ("/rt_note", "std_msgs/msg/String", 5),
     }
