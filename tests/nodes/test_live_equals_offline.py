@@ -17,7 +17,7 @@ from pcrc_msgs_py.contract import qos_profile, topic
 from pcrc_msgs_py.values import from_named_values
 from pcrc_nodes.core.evaluate import evaluate_samples, read_signals_csv
 from pcrc_nodes.core.model.casestudy import load_case_study
-from pcrc_nodes.core.model.pipeline import Pipeline
+from pcrc_nodes.core.model.pipeline import Pipeline, summarise
 from pcrc_nodes.launch.cell import ROOT, NodeSpec, load_cell, node_command
 from pcrc_nodes.launch.ready import chain_ready
 from pcrc_nodes.launch.supervisor import Supervisor
@@ -53,8 +53,9 @@ def _c2_csv(path: Path) -> None:
     path.write_text("\n".join(lines) + "\n")
 
 
-def _player(csv: Path, components: int) -> NodeSpec:
+def _player(csv: Path, components: int, clock: str = "/clock") -> NodeSpec:
     return NodeSpec(
+        remappings={"/clock": clock},
         name="player",
         executable="pcrc-signal-player",
         parameters={
@@ -68,7 +69,9 @@ def _player(csv: Path, components: int) -> NodeSpec:
     )
 
 
-def _cell(tmp: Path, case_study: str) -> Path:
+def _cell(tmp: Path, case_study: str, namespace: str = "/live", clock: str = "/clock") -> Path:
+    """A cell of trackers, aggregator and arbiter; ``clock`` remaps /clock (a cell of its own
+    sim time beside another one)."""
     case = load_case_study(ROOT / case_study)
     nodes = [
         {"name": f"tracker_{c}", "executable": "pcrc-tracker", "parameters": {"component": c}}
@@ -78,14 +81,16 @@ def _cell(tmp: Path, case_study: str) -> Path:
         {"name": "aggregator", "executable": "pcrc-aggregator"},
         {"name": "arbiter", "executable": "pcrc-arbiter", "parameters": {"require_switch": False}},
     ]
+    for n in nodes:
+        n["remappings"] = {"/clock": clock}
     cell = {
         "cell": "live_test",
         "restart": {"policy": "never"},
-        "namespace": "/live",
+        "namespace": namespace,
         "case_study": str(ROOT / case_study),
         "nodes": nodes,
     }
-    path = tmp / "cell.yaml"
+    path = tmp / f"cell{namespace.replace('/', '_')}.yaml"
     path.write_text(yaml.safe_dump(cell))
     return path
 
@@ -174,3 +179,81 @@ def test_live_graph_reproduces_offline_decisions(tmp_path: Path, case_study: str
 
 def _runs(seq: list[str]) -> list[str]:
     return [a for k, a in enumerate(seq) if k == 0 or seq[k - 1] != a]
+
+
+def _c4_csv_late(path: Path) -> None:
+    """C4 samples whose excursion comes later than _c4_csv's (11-15 s)."""
+    lines = ["t,path_error,bm,bb"]
+    for k in range(50 * 20):
+        t = k * 0.02
+        e = 0.01 + (0.09 if 11.0 < t < 15.0 else 0.0)
+        lines.append(f"{t:.2f},{e:.5f},1,1")
+    path.write_text("\n".join(lines) + "\n")
+
+
+def test_two_cells_side_by_side_do_not_mix(tmp_path: Path) -> None:
+    """Two C4 cells in one graph (namespaces /cell_a, /cell_b) fed different streams each
+    reproduce their own offline decisions."""
+    case_study = "config/anbot_role_change.yaml"
+    case = load_case_study(ROOT / case_study)
+    env = isolated_env()
+    runs = {}
+    for ns, make in (("/cell_a", _c4_csv), ("/cell_b", _c4_csv_late)):
+        csv = tmp_path / f"{ns[1:]}.csv"
+        make(csv)
+        clock = f"{ns}/clock"  # each simulated cell has its own sim time
+        cell, path = load_cell(str(_cell(tmp_path, case_study, ns, clock)))
+        offline = evaluate_samples(case, read_signals_csv(csv, Pipeline(case).signals))
+        player = ("player", node_command(cell, _player(csv, 1, clock), path.parent))
+        runs[ns] = (
+            offline,
+            Supervisor(cell, path.parent, tmp_path / f"logs{ns}", env=env),
+            Supervisor(
+                cell.model_copy(update={"nodes": []}),
+                path.parent,
+                tmp_path / f"logs{ns}",
+                extra=[player],
+                env=env,
+            ),
+        )
+    assert _runs([r.authority.value for r in runs["/cell_a"][0]]) != [] and (
+        [c.t for c in summarise(runs["/cell_a"][0]).changes]
+        != [c.t for c in summarise(runs["/cell_b"][0]).changes]
+    ), "the two streams must lead to different decisions"
+    with collector(env) as col:
+        cvs = {
+            ns: col.listen(
+                JointState, f"{ns}/pcrc/control_value", qos_profile(topic("pcrc/control_value").qos)
+            )
+            for ns in runs
+        }
+        for _, sup, _ in runs.values():
+            sup.start()
+        try:
+            assert col.spin_until(lambda: all(chain_ready(col.node, ns, 1) for ns in runs), 30.0)
+            for _, _, feed in runs.values():
+                feed.start()
+            last = {ns: round((r[0][-1].t + OFFSET) * 1e9) for ns, r in runs.items()}
+
+            def done() -> bool:
+                for _, sup, feed in runs.values():
+                    sup.poll()
+                    feed.poll()
+                return all(
+                    cvs[ns] and from_named_values(cvs[ns][-1]).stamp_ns >= last[ns] for ns in runs
+                )
+
+            assert col.spin_until(done, 90.0)
+        finally:
+            for _, sup, feed in runs.values():
+                feed.stop()
+                sup.stop()
+    for ns, (offline, _, _) in runs.items():
+        live = {
+            from_named_values(m).stamp_ns: from_named_values(m).as_dict()["Omega"] for m in cvs[ns]
+        }
+        pairs = [
+            (live[k], r.state.Omega) for r in offline if (k := round((r.t + OFFSET) * 1e9)) in live
+        ]
+        assert len(pairs) >= len(offline) - 1, ns
+        assert all(abs(a - b) < 1e-6 for a, b in pairs), ns
