@@ -204,3 +204,19 @@ def test_latched_qos_offer_is_recorded_in_metadata(tmp_path: Path) -> None:
     entries = [Stamped("/auth", "std_msgs/msg/String", T0, String(data="robot"))]
     bag = write_bag(tmp_path / "bag", entries, qos={"/auth": [qos_to_bag(latched)]})
     assert read_bag_info(bag).topics[0].name == "/auth"
+
+
+def test_loop_plays_the_bag_again(ros_ctx: Context, tmp_path: Path) -> None:
+    """With loop the bag starts over after its last message, until stopped."""
+    entries = [e for e in _entries(n=4, span_s=0.3) if e.topic == "/joints"]
+    bag = write_bag(tmp_path / "bag", entries)
+    with ros_session("loop_listener", context=ros_ctx) as ls:
+        lis = _Listener(ls, {"/joints": JointState})
+        player = BagPlayer(bag, loop=True, rate=3.0, start_paused=True, context=ros_ctx)
+        with spinning(ls.executor), player:
+            assert player.wait_for_subscribers(1, 15.0)
+            player.resume()
+            assert wait_for(lambda: len(lis.got["/joints"]) >= 9, 30.0)
+            assert not player.finished.is_set()
+    msgs = [e.msg for e in entries]
+    assert lis.got["/joints"][:8] == msgs + msgs
