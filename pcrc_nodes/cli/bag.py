@@ -36,6 +36,7 @@ def bag() -> None:
 )
 @click.option("-d", "--duration", type=float, help="Stop after this many seconds.")
 @click.option("--max-messages", type=click.IntRange(min=1), help="Stop after this many messages.")
+@click.option("--use-sim-time", is_flag=True, help="Stamp messages with /clock, not wall time.")
 def record(
     topics: tuple[str, ...],
     output: Path | None,
@@ -45,6 +46,7 @@ def record(
     storage: str,
     duration: float | None,
     max_messages: int | None,
+    use_sim_time: bool,
 ) -> None:
     """Record TOPICS (or --all) into a new bag; Ctrl-C or SIGTERM stops and closes it cleanly.
 
@@ -63,6 +65,7 @@ def record(
         storage=storage,
         max_messages=max_messages,
         on_event=_err,
+        use_sim_time=use_sim_time,
     )
     stop = threading.Event()
     with stop_on_signals(stop):

@@ -220,3 +220,24 @@ def test_loop_plays_the_bag_again(ros_ctx: Context, tmp_path: Path) -> None:
             assert not player.finished.is_set()
     msgs = [e.msg for e in entries]
     assert lis.got["/joints"][:8] == msgs + msgs
+
+
+def test_sim_time_recording_of_a_clocked_replay(ros_ctx: Context, tmp_path: Path) -> None:
+    """A use_sim_time recorder stamps a --clock replay with bag time, not wall time."""
+    entries = [e for e in _entries() if e.topic == "/joints"]
+    bag = write_bag(tmp_path / "bag", entries)
+    rec = BagRecorder(tmp_path / "again", ["/joints"], context=ros_ctx, use_sim_time=True)
+    player = BagPlayer(bag, rate=4.0, clock_hz=100.0, start_paused=True, context=ros_ctx)
+    with player:
+        rec.start()
+        try:
+            assert wait_for(lambda: rec.recording == ["/joints"], 15.0)
+            assert player.wait_for_subscribers(1, 15.0, topics=["/joints", "/clock"])
+            player.resume()
+            assert player.wait(30.0)
+            assert wait_for(lambda: rec.message_count == 21, 10.0)
+        finally:
+            rec.stop()
+    again = read_bag(tmp_path / "again")
+    assert [e.msg for e in again] == [e.msg for e in entries]
+    assert all(T0 <= e.stamp <= T0 + 2_000_000_000 for e in again)
