@@ -113,8 +113,12 @@ def _split(topic: str) -> tuple[str, str] | None:
     return None
 
 
-def read_bag(path: str | Path) -> BagContents:
-    """Read a pcrc bag; InputError names what is wrong with it."""
+def read_bag(path: str | Path, *, outputs: bool = True) -> BagContents:
+    """Read a pcrc bag; InputError names what is wrong with it.
+
+    ``outputs=False`` skips the recorded decisions (a replay recomputes them), and recorded
+    ``pcrc/signals`` are only decoded for cells without driver streams (the maze), which
+    together halve the decoding of an ANBOT bag."""
     p = Path(path)
     if not p.exists():
         raise InputError(f"{p}: no such bag")
@@ -127,12 +131,17 @@ def read_bag(path: str | Path) -> BagContents:
     try:
         out.duration_ns = int(reader.duration)
         conns = []
+        names = {s[1] for c in reader.connections if (s := _split(c.topic)) is not None}
+        drivers = names & (set(_DRIVER) - {"pcrc/signals"})
         for c in reader.connections:
             split = _split(c.topic)
             if split is None:
                 continue
             ns, name = split
-            if name in _DRIVER or name in _OUTPUTS:
+            wanted = (name in _DRIVER and not (name == "pcrc/signals" and drivers)) or (
+                outputs and name in _OUTPUTS
+            )
+            if wanted:
                 conns.append(c)
                 out.namespace = out.namespace or ns
         for conn, _t, raw in reader.messages(connections=conns):

@@ -96,7 +96,7 @@ def check_bag(key: str, bags: Path = BAGS) -> CheckResult:
     t0 = time.perf_counter()
     expected = load_expectations(bags / f"{key}.expect.yaml")
     case = load_case_study(ROOT / expected["case_study"])
-    results = replay(read_bag(bags / key), case)
+    results = replay(read_bag(bags / key, outputs=False), case)
     problems = check(results, expected, slack_ticks=0)
     return CheckResult(
         key,
