@@ -1,9 +1,9 @@
 """DDS isolation for tests: a ROS_DOMAIN_ID of the test's own, localhost discovery, a private
 initialised `rclpy.Context`, and bounded waits.
 
-Domains are claimed with an exclusive ``flock`` on a file per domain id (1..100), so parallel
-pytest runs (and xdist workers) that use these helpers never share a domain; the claim is
-released when the context manager exits or the process dies.
+Domains are claimed with `pcrc_nodes.tools.domains.claim_domain` (an exclusive ``flock`` on a
+file per domain id, 1..100), so parallel pytest runs, xdist workers and benchmarks never share
+a domain; the claim is released when the context manager exits or the process dies.
 
 Use::
 
@@ -18,20 +18,19 @@ Use::
 
 from __future__ import annotations
 
-import fcntl
 import os
-import tempfile
 import threading
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from pathlib import Path
 
 import pytest
 import rclpy
 from rclpy.context import Context
 from rclpy.executors import Executor
 from rclpy.signals import SignalHandlerOptions
+
+from pcrc_nodes.tools.domains import DOMAIN_IDS, claim_domain
 
 __all__ = [
     "DOMAIN_IDS",
@@ -45,38 +44,12 @@ __all__ = [
     "wait_for",
 ]
 
-#: domain ids handed out to tests (0 stays free for people's own graphs)
-DOMAIN_IDS = range(1, 101)
-_LOCK_DIR = Path(tempfile.gettempdir()) / "pcrc-ros-domains"
 _DDS_VARS = (
     "ROS_DOMAIN_ID",
     "ROS_AUTOMATIC_DISCOVERY_RANGE",
     "ROS_LOCALHOST_ONLY",
     "ROS_STATIC_PEERS",
 )
-
-
-@contextmanager
-def claim_domain() -> Iterator[int]:
-    """Claim a domain id no other process using these helpers holds, for the block's length."""
-    _LOCK_DIR.mkdir(parents=True, exist_ok=True)
-    worker = os.environ.get("PYTEST_XDIST_WORKER", "gw0").lstrip("gw") or "0"
-    first = (os.getpid() * 7 + int(worker) * 13) % len(DOMAIN_IDS)
-    ids = [DOMAIN_IDS[(first + k) % len(DOMAIN_IDS)] for k in range(len(DOMAIN_IDS))]
-    for domain in ids:
-        fd = os.open(_LOCK_DIR / f"{domain}.lock", os.O_CREAT | os.O_RDWR, 0o666)
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            os.close(fd)
-            continue
-        try:
-            yield domain
-        finally:
-            fcntl.flock(fd, fcntl.LOCK_UN)
-            os.close(fd)
-        return
-    raise RuntimeError(f"every ROS domain in {DOMAIN_IDS} is claimed (see {_LOCK_DIR})")
 
 
 def subprocess_env(domain: int | None = None, base: dict[str, str] | None = None) -> dict[str, str]:
