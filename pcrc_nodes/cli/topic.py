@@ -1,4 +1,4 @@
-"""`pcrc topic list | echo | hz`: ros2 topic's everyday verbs, on rclpy alone."""
+"""`pcrc topic list | info | echo | hz`: ros2 topic's everyday verbs, on rclpy alone."""
 
 from __future__ import annotations
 
@@ -57,6 +57,38 @@ def list_(show_types: bool, include_hidden_topics: bool, spin_time: float) -> No
         discover(session, spin_time)
         for row in topic_names_and_types(session.node, include_hidden=include_hidden_topics):
             click.echo(f"{row.name} [{row.type}]" if show_types else row.name)
+
+
+@topic.command()
+@click.argument("topic_name", metavar="TOPIC")
+@click.option("-v", "--verbose", is_flag=True, help="Each endpoint's node and QoS.")
+@click.option(
+    "--spin-time",
+    type=float,
+    default=2.0,
+    show_default=True,
+    help="Longest wait for the topic to be discovered.",
+)
+def info(topic_name: str, verbose: bool, spin_time: float) -> None:
+    """Print TOPIC's type and its publisher and subscription counts (like ros2 topic info)."""
+    from pcrc_nodes.tools.graph import describe_topic, resolve_topic
+
+    with tool_session("topic_info") as (session, stop):
+        name = resolve_topic(session.node, topic_name)
+        node = session.node
+
+        def known() -> bool:
+            # endpoints can be discovered before the node that owns them is named
+            ends = [
+                *node.get_publishers_info_by_topic(name),
+                *node.get_subscriptions_info_by_topic(name),
+            ]
+            return bool(ends) and not any(
+                e.node_name.startswith("_NODE_NAME_UNKNOWN") for e in ends
+            )
+
+        spin_until(session.executor, known, spin_time, stop=stop)
+        click.echo(describe_topic(session.node, topic_name, verbose=verbose))
 
 
 @topic.command()

@@ -27,6 +27,7 @@ __all__ = [
     "RosSession",
     "TopicType",
     "adapted_qos",
+    "describe_topic",
     "node_names",
     "resolve_topic",
     "ros_session",
@@ -228,3 +229,42 @@ def adapted_qos(
     else:
         dur = DURABILITY[durability]
     return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth, reliability=rel, durability=dur)
+
+
+def _policy(value: object) -> str:
+    name = getattr(value, "name", str(value))
+    return str(name).upper()
+
+
+def describe_topic(node: Node, topic: str, *, verbose: bool = False) -> str:
+    """``ros2 topic info [-v]``: the topic's type and its publisher and subscription counts,
+    with each endpoint's node and QoS when ``verbose``."""
+    name = resolve_topic(node, topic)
+    pubs = node.get_publishers_info_by_topic(name)
+    subs = node.get_subscriptions_info_by_topic(name)
+    types = sorted({i.topic_type for i in [*pubs, *subs]})
+    lines = [f"Type: {', '.join(types)}", f"Publisher count: {len(pubs)}"]
+    if verbose:
+        lines += ["", *_endpoints(pubs)]
+    lines.append(f"Subscription count: {len(subs)}")
+    if verbose:
+        lines += ["", *_endpoints(subs)]
+    return "\n".join(lines)
+
+
+def _endpoints(infos: Sequence[TopicEndpointInfo]) -> list[str]:
+    out = []
+    for i in infos:
+        q = i.qos_profile
+        out += [
+            f"Node name: {i.node_name}",
+            f"Node namespace: {i.node_namespace}",
+            f"Topic type: {i.topic_type}",
+            f"Endpoint type: {_policy(i.endpoint_type)}",
+            "QoS profile:",
+            f"  Reliability: {_policy(q.reliability)}",
+            f"  History (Depth): {_policy(q.history)} ({q.depth})",
+            f"  Durability: {_policy(q.durability)}",
+            "",
+        ]
+    return out

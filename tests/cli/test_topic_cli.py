@@ -61,6 +61,18 @@ def test_echo_once_prints_a_latched_publishers_last_message(talker: RosSession) 
     assert res.stdout == "data: robot in control\n---\n"
 
 
+def test_topic_info_shows_counts_and_qos(talker: RosSession) -> None:
+    """topic info counts the publishers; -v shows their node and offered durability."""
+    topic = _name("info")
+    talker.node.create_publisher(String, topic, LATCHED)
+    res = run_pcrc(["topic", "info", topic, "-v", "--spin-time", "20"])
+    assert res.returncode == 0, res.stderr
+    assert res.stdout.startswith("Type: std_msgs/msg/String\nPublisher count: 1\n")
+    assert "Node name: foreign_talker" in res.stdout
+    assert "Durability: TRANSIENT_LOCAL" in res.stdout
+    assert "Subscription count: 0" in res.stdout
+
+
 def test_echo_field_prints_only_that_field(talker: RosSession) -> None:
     """--field follows a dotted path; arrays print as YAML lists, scalars bare."""
     topic = _name("field")
