@@ -1,0 +1,146 @@
+"""DDS isolation for the benchmarks: a claimed ROS_DOMAIN_ID, localhost discovery, a private
+rclpy Context, bounded spins, and child processes that are always stopped."""
+
+from __future__ import annotations
+
+import fcntl
+import os
+import signal
+import subprocess
+import tempfile
+import time
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager, suppress
+from pathlib import Path
+from typing import Any
+
+__all__ = ["Procs", "claim_domain", "ros_env", "spin_until"]
+
+#: the same lock files as tests/helpers/dds.py, so benchmarks and tests never share a domain
+_LOCK_DIR = Path(tempfile.gettempdir()) / "pcrc-ros-domains"
+_DDS_VARS = (
+    "ROS_DOMAIN_ID",
+    "ROS_AUTOMATIC_DISCOVERY_RANGE",
+    "ROS_LOCALHOST_ONLY",
+    "ROS_STATIC_PEERS",
+    "FASTDDS_BUILTIN_TRANSPORTS",
+)
+
+
+@contextmanager
+def claim_domain() -> Iterator[int]:
+    """A domain id (1..100) no other process using these locks holds, for the block."""
+    _LOCK_DIR.mkdir(parents=True, exist_ok=True)
+    first = (os.getpid() * 11) % 100
+    for k in range(100):
+        domain = 1 + (first + k) % 100
+        fd = os.open(_LOCK_DIR / f"{domain}.lock", os.O_CREAT | os.O_RDWR, 0o666)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            os.close(fd)
+            continue
+        try:
+            yield domain
+        finally:
+            fcntl.flock(fd, fcntl.LOCK_UN)
+            os.close(fd)
+        return
+    raise RuntimeError(f"every ROS domain 1..100 is claimed (see {_LOCK_DIR})")
+
+
+@contextmanager
+def ros_env(**extra: str) -> Iterator[int]:
+    """Claim a domain and set it (localhost discovery unless ``extra`` says otherwise) in
+    ``os.environ`` for the block; child processes inherit it. Restored after."""
+    saved = {k: os.environ.get(k) for k in (*_DDS_VARS, *extra)}
+    with claim_domain() as domain:
+        os.environ["ROS_DOMAIN_ID"] = str(domain)
+        os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+        for k in ("ROS_LOCALHOST_ONLY", "ROS_STATIC_PEERS", "FASTDDS_BUILTIN_TRANSPORTS"):
+            os.environ.pop(k, None)
+        os.environ.update(extra)
+        try:
+            yield domain
+        finally:
+            for k, v in saved.items():
+                if v is None:
+                    os.environ.pop(k, None)
+                else:
+                    os.environ[k] = v
+
+
+@contextmanager
+def context(domain: int) -> Iterator[Any]:
+    """An initialised private rclpy Context on ``domain`` (no signal handlers)."""
+    import rclpy
+    from rclpy.context import Context
+    from rclpy.signals import SignalHandlerOptions
+
+    ctx = Context()
+    rclpy.init(context=ctx, domain_id=domain, signal_handler_options=SignalHandlerOptions.NO)
+    try:
+        yield ctx
+    finally:
+        rclpy.try_shutdown(context=ctx)
+
+
+def spin_until(executor: Any, done: Callable[[], bool], timeout: float) -> bool:
+    """Spin ``executor`` until ``done()`` or ``timeout`` s; True if done."""
+    deadline = time.monotonic() + timeout
+    while not done():
+        left = deadline - time.monotonic()
+        if left <= 0:
+            return done()
+        executor.spin_once(timeout_sec=min(0.01, left))
+    return True
+
+
+class Procs:
+    """Child processes started by one benchmark, each in its own process group; ``stop``
+    ends exactly these (SIGINT, then SIGKILL after a grace period)."""
+
+    def __init__(self, log_dir: Path) -> None:
+        self.log_dir = log_dir
+        self.log_dir.mkdir(parents=True, exist_ok=True)
+        self.procs: list[tuple[str, subprocess.Popen[bytes]]] = []
+
+    def start(self, name: str, cmd: Sequence[str], env: dict[str, str] | None = None) -> int:
+        """Start ``cmd``; its output goes to ``<log_dir>/<name>.log``. Returns the pid."""
+        log = (self.log_dir / f"{name}.log").open("wb")
+        p = subprocess.Popen(
+            list(cmd),
+            stdout=log,
+            stderr=subprocess.STDOUT,
+            env=dict(os.environ if env is None else env) | {"PYTHONUNBUFFERED": "1"},
+            start_new_session=True,
+        )
+        log.close()
+        self.procs.append((name, p))
+        return p.pid
+
+    def dead(self) -> list[str]:
+        """Names of the processes that have exited."""
+        return [n for n, p in self.procs if p.poll() is not None]
+
+    def stop(self, grace: float = 5.0) -> None:
+        """Stop every process this object started."""
+        for _, p in self.procs:
+            if p.poll() is None:
+                with suppress(ProcessLookupError):
+                    os.killpg(p.pid, signal.SIGINT)
+        deadline = time.monotonic() + grace
+        for _, p in self.procs:
+            try:
+                p.wait(timeout=max(0.1, deadline - time.monotonic()))
+            except subprocess.TimeoutExpired:
+                with suppress(ProcessLookupError):
+                    os.killpg(p.pid, signal.SIGKILL)
+                p.wait(timeout=5.0)
+        self.procs.clear()
+
+    def __enter__(self) -> Procs:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.stop()

@@ -1,0 +1,262 @@
+"""Scale: the cost of a tracker tick against the number of task components (a synthetic case
+study, 1 to 1000 components), and how many namespaced C4 cells (``anbot_role_change``, each
+with its own simulator and its own remapped ``/clock``) one machine carries at real rate
+before ticks slip (lateness of ``control_value`` stamps behind the cell's sim clock)."""
+
+from __future__ import annotations
+
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+from benchmarks.dds import context, ros_env, spin_until
+from benchmarks.table import Level, Row, percentiles, pick
+
+__all__ = ["run", "synthetic_case"]
+
+NAME = "scale"
+_T_STEP_MS = 100.0
+#: a cell slips when control values fall this far behind its sim clock (p99), or ticks go
+#: missing; the 1-cell lateness is one driver period (the watermark waits for the next sample)
+SLIP_MS = 100.0
+
+
+def synthetic_case(n: int) -> Any:
+    """A case study of ``n`` components, each with its own signal, a constant reward, an
+    instantaneous logistic penalty and a windowed (2 s mean-change) one; the first critical."""
+    from pcrc_nodes.core.model.casestudy import parse_case_study
+
+    comps = {}
+    for i in range(n):
+        comps[f"c{i}"] = {
+            "critical": i == 0,
+            "rewards": [{"shape": "constant", "tau": 0.01}],
+            "penalties": [
+                {"shape": "logistic", "input": f"x{i}", "tau": 0.1, "c": 0.5, "s": 20.0},
+                {
+                    "shape": "logistic",
+                    "input": f"x{i}",
+                    "feature": "mean_change",
+                    "horizon": 2.0,
+                    "tau": 0.1,
+                    "c": 0.01,
+                    "s": 500.0,
+                },
+            ],
+        }
+    data = {
+        "name": f"synthetic_{n}",
+        "signals": {f"x{i}": {"unit": ""} for i in range(n)},
+        "components": comps,
+        "confidence": {"weights": {f"c{i}": 1.0 / max(1, n - 1) for i in range(1, n)}},
+        "role_change": {"c_thresh": 0.7, "alpha": -0.366, "beta": -7.33},
+    }
+    return parse_case_study(data, source=f"<synthetic {n}>")
+
+
+def tick_cost(n: int, ticks: int) -> dict[str, float]:
+    """Median and p99 ms of Pipeline.step with ``n`` components, and of one FluidPlace.step."""
+    import numpy as np
+
+    from pcrc_nodes.core.model.pipeline import Pipeline
+
+    case = synthetic_case(n)
+    pipe = Pipeline(case)
+    rng = np.random.default_rng(0)
+    xs = rng.uniform(0.3, 0.7, size=(ticks, n))
+    names = [f"x{i}" for i in range(n)]
+    times = []
+    for k in range(ticks):
+        sig = dict(zip(names, xs[k].tolist(), strict=True))
+        t0 = time.perf_counter_ns()
+        pipe.step(k * 0.1, sig)
+        times.append((time.perf_counter_ns() - t0) / 1e6)
+    place = case.fluid_place("c0")
+    one = []
+    for k in range(ticks):
+        sig = {"x0": float(xs[k, 0])}
+        t0 = time.perf_counter_ns()
+        place.step(k * 0.1, sig)
+        one.append((time.perf_counter_ns() - t0) / 1e6)
+    p50, p99 = percentiles(times)
+    return {"p50_ms": p50, "p99_ms": p99, "place_p50_ms": percentiles(one)[0]}
+
+
+def run(level: Level, command: str) -> list[Row]:
+    """Rows for the component sweep and the cell count."""
+    rows: list[Row] = []
+    for n in (1, 10, 100, 1000):
+        ticks = pick(level, 10, 40, 100) if n == 1000 else pick(level, 20, 100, 300)
+        r = tick_cost(n, ticks)
+        rows.append(
+            Row(
+                name=f"tick cost {n} components",
+                values=r | {"per_component_us": r["p50_ms"] * 1e3 / n},
+                unit="ms",
+                goal=f"p99 < t_step ({_T_STEP_MS:g} ms)",
+                met=r["p99_ms"] < _T_STEP_MS,
+                command=command,
+                note="Pipeline.step over every component + confidence + control value;"
+                " place_p50_ms = one FluidPlace.step (what one tracker process ticks)",
+            )
+        )
+    rows += cells(level, command)
+    return rows
+
+
+def cells(level: Level, command: str) -> list[Row]:
+    """1, 2, 4, 8 (quick: 1, 2; smoke: 1) cells at rate 1.0; stop at the first that slips."""
+    counts: tuple[int, ...] = pick(level, (1,), (1, 2), (1, 2, 4, 8))
+    window = pick(level, 3.0, 8.0, 15.0)
+    rows: list[Row] = []
+    carried = 0
+    for k in counts:
+        res = _cells_at(k, window)
+        late = [x for v in res["late_ms"].values() for x in v]
+        p50, p99 = percentiles(late)
+        expected = window * 10.0 * 0.8
+        missing = sum(1 for v in res["late_ms"].values() if len(v) < expected)
+        slipped = not res["ready"] or p99 > SLIP_MS or missing > 0
+        if not slipped:
+            carried = k
+        rows.append(
+            Row(
+                name=f"cells {k} x C4 at real rate",
+                values={
+                    "late_p50_ms": p50,
+                    "late_p99_ms": p99,
+                    "cells_short_of_ticks": float(missing),
+                    "ticks": float(len(late)),
+                    "slipped": 1.0 if slipped else 0.0,
+                },
+                unit="ms behind sim clock",
+                goal=f"no slip (p99 <= {SLIP_MS:g} ms, every tick)",
+                met=not slipped,
+                command=command,
+                note=f"{k} namespaced anbot_role_change cells + simulators (6 processes each),"
+                f" {window:g} s window; ready {'yes' if res['ready'] else 'NO'}"
+                f" after {res['ready_s']:.1f} s",
+            )
+        )
+        if slipped:
+            break
+    rows.append(
+        Row(
+            name="cells carried at real rate",
+            values={"cells": float(carried), "tried_up_to": float(counts[-1])},
+            unit="cells",
+            goal="report",
+            met=None,
+            command=command,
+            note="largest count tried without slip (bounded sweep)",
+        )
+    )
+    return rows
+
+
+def _cells_at(k: int, window: float) -> dict[str, Any]:
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.node import Node
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    from rosgraph_msgs.msg import Clock as ClockMsg
+    from sensor_msgs.msg import JointState
+
+    from pcrc_msgs_py.contract import qos_profile, topic
+    from pcrc_msgs_py.values import stamp_to_ns
+    from pcrc_nodes.launch.cell import NodeSpec, load_cell, node_command
+    from pcrc_nodes.launch.ready import chain_ready
+    from pcrc_nodes.launch.supervisor import Supervisor
+
+    logs = Path(tempfile.mkdtemp(prefix=f"pcrc-bench-cells{k}-"))
+    base_cell, path = load_cell("anbot_role_change")
+    sups: list[Any] = []
+    feeders: list[Any] = []
+    namespaces = [f"/bench{i}" for i in range(k)]
+    late: dict[str, list[float]] = {ns: [] for ns in namespaces}
+    clock: dict[str, int] = dict.fromkeys(namespaces, 0)
+    with ros_env() as domain, context(domain) as ctx:
+        node = Node("bench_scale", context=ctx)
+        ex = SingleThreadedExecutor(context=ctx)
+        ex.add_node(node)
+        for ns in namespaces:
+            remap = {"/clock": f"{ns}/clock"}
+            cell = base_cell.model_copy(
+                update={
+                    "namespace": ns,
+                    "nodes": [
+                        n.model_copy(update={"remappings": {**n.remappings, **remap}})
+                        for n in base_cell.nodes
+                    ],
+                }
+            )
+            sim = NodeSpec(
+                name="simulator",
+                executable="pcrc-sim",
+                case_study=False,
+                parameters={
+                    "cell": "anbot",
+                    "scenario": "exp2",
+                    "seed": 0,
+                    "rate": 1.0,
+                    "min_subscribers": 0,
+                    "start_paused": False,
+                    "start_delay": 0.5,
+                    "exit_when_done": True,
+                    "use_sim_time": False,
+                },
+                remappings=remap,
+            )
+            sups.append(Supervisor(cell, path.parent, logs / ns.strip("/")))
+            feeders.append(
+                Supervisor(
+                    cell.model_copy(update={"nodes": []}),
+                    path.parent,
+                    logs / ns.strip("/"),
+                    extra=[("simulator", node_command(cell, sim, path.parent))],
+                )
+            )
+
+            def on_clock(m: Any, ns: str = ns) -> None:
+                clock[ns] = max(clock[ns], stamp_to_ns(m.clock))
+
+            def on_cv(m: Any, ns: str = ns) -> None:
+                if clock[ns]:
+                    late[ns].append((clock[ns] - stamp_to_ns(m.header.stamp)) / 1e6)
+
+            node.create_subscription(
+                ClockMsg,
+                f"{ns}/clock",
+                on_clock,
+                QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE),
+            )
+            node.create_subscription(
+                JointState,
+                f"{ns}/{topic('pcrc/control_value').name}",
+                on_cv,
+                qos_profile(topic("pcrc/control_value").qos),
+            )
+        t0 = time.monotonic()
+        try:
+            for s in sups:
+                s.start()
+            ready = spin_until(
+                ex, lambda: all(chain_ready(node, ns, 1) for ns in namespaces), 30.0 + 15.0 * k
+            )
+            ready_s = time.monotonic() - t0
+            if ready:
+                for f in feeders:
+                    f.start()
+                # wait for the first control value of every cell, then measure a window
+                spin_until(ex, lambda: all(late[ns] for ns in namespaces), 30.0)
+                for ns in namespaces:
+                    late[ns].clear()
+                spin_until(ex, lambda: False, window)
+        finally:
+            for f in feeders:
+                f.stop()
+            for s in sups:
+                s.stop()
+            ex.shutdown()
+            node.destroy_node()
+    return {"ready": ready, "ready_s": ready_s, "late_ms": late}

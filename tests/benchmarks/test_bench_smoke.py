@@ -1,0 +1,92 @@
+"""Smoke test of the benchmark runner: every benchmark in a tiny configuration gives its rows
+with numeric values and the command that made them (no timing is asserted)."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import pytest
+
+from benchmarks.runner import BENCHMARKS, run_all
+from benchmarks.table import Level, Row
+
+#: the rows each benchmark must give (name prefixes), whatever the machine measured
+EXPECTED: dict[str, list[str]] = {
+    "orientation": [
+        "orientation svm",
+        "orientation svm+pca",
+        "orientation bayes",
+        "orientation bayes+pca",
+    ],
+    "hops": ["hop bare rclpy", "hop tracker", "hop aggregator", "hop arbiter"],
+    "e2e": ["e2e signals->authority"],
+    "replay": ["replay "],
+    "load": ["live ANBOT C1 suite"],
+    "scale": [
+        "tick cost 1 components",
+        "tick cost 10 components",
+        "tick cost 100 components",
+        "tick cost 1000 components",
+        "cells 1 x C4",
+        "cells carried",
+    ],
+    "netns": ["e2e 1 host, UDPv4 only", "e2e 2 hosts"],
+}
+
+
+def _check_rows(name: str, rows: list[Row]) -> None:
+    for prefix in EXPECTED[name]:
+        assert any(r.name.startswith(prefix) for r in rows), f"{name}: no row {prefix!r}"
+    for r in rows:
+        assert not r.note.startswith("error:"), f"{r.name}: {r.note}"
+        assert r.values, f"{r.name}: no values"
+        for k, v in r.values.items():
+            assert isinstance(v, float), f"{r.name}.{k} = {v!r} is not a float"
+            assert math.isfinite(v), f"{r.name}.{k} = {v}"
+        assert r.unit and r.goal and r.command
+        assert r.met is None or isinstance(r.met, bool)
+
+
+def test_every_benchmark_is_listed() -> None:
+    """The smoke test covers every benchmark the runner knows."""
+    assert set(EXPECTED) == set(BENCHMARKS)
+
+
+@pytest.mark.parametrize("name", ["orientation", "replay"])
+def test_core_benchmark_rows(name: str) -> None:
+    """The benchmarks without DDS give every row with numeric values."""
+    table = run_all([name], Level.SMOKE)
+    _check_rows(name, table.rows)
+
+
+@pytest.mark.dds
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["hops", "e2e", "load", "scale", "netns"])
+def test_dds_benchmark_rows(name: str) -> None:
+    """The benchmarks over DDS (own domain, processes stopped) give every row with numbers."""
+    table = run_all([name], Level.SMOKE)
+    _check_rows(name, table.rows)
+
+
+def test_table_json_and_markdown(tmp_path: Path) -> None:
+    """The table writes JSON with every field of a row and renders as Markdown and rich."""
+    from benchmarks.table import Table
+
+    t = Table(command="python -m benchmarks --quick")
+    t.add([Row("x", {"p50_ms": 0.1}, "ms", "< 1 ms", True, "python -m benchmarks --only x")])
+    out = tmp_path / "b.json"
+    t.write(out)
+    data = json.loads(out.read_text(encoding="utf-8"))
+    assert data["rows"][0] | {} == {
+        "name": "x",
+        "values": {"p50_ms": 0.1},
+        "unit": "ms",
+        "goal": "< 1 ms",
+        "met": True,
+        "command": "python -m benchmarks --only x",
+        "note": "",
+    }
+    assert "| x | p50_ms 0.1 | ms | < 1 ms | yes |" in t.markdown()
+    assert t.render().row_count == 1
