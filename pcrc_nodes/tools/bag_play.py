@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import threading
 import time
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Sequence
 from contextlib import ExitStack
 from pathlib import Path
 from types import TracebackType
@@ -261,32 +261,31 @@ class BagPlayer:
             return self._bag_now
         return self._bag_now + int((time.monotonic_ns() - self._wall_anchor) * self.rate)
 
-    def _messages(self) -> Iterator[tuple[Connection, int, bytes]]:
-        assert self._reader is not None
-        while True:
-            yield from self._reader.messages(self._connections)
-            if not self.loop or not self._connections:
-                return
-
     def _play(self) -> None:
         assert self._reader is not None
+        reader = self._reader
         with self._cond:
             self._wall_anchor = time.monotonic_ns()
             self._publish_clock(self._bag_now)
         last = self._bag_now
         try:
-            for conn, stamp, raw in self._messages():
-                if stamp < last:  # looped: start the bag's time again
+            passes = 0
+            while passes == 0 or (self.loop and self._connections):
+                if passes > 0:  # looping: the bag's time starts again (at least 0.1 s apart)
                     with self._cond:
-                        self._bag_now, self._wall_anchor = stamp, time.monotonic_ns()
-                last = stamp
-                if not self._wait_until(stamp):
-                    return
-                self._publishers[conn.topic].publish(bytes(raw))
-                self.published[conn.topic] += 1
-                with self._cond:
-                    self._stepped += 1
-                    self._cond.notify_all()
+                        if reader.duration <= 1:
+                            self._cond.wait_for(lambda: self._halt, 0.1)
+                        self._bag_now, self._wall_anchor = reader.start_time, time.monotonic_ns()
+                passes += 1
+                for conn, stamp, raw in reader.messages(self._connections):
+                    last = stamp
+                    if not self._wait_until(stamp):
+                        return
+                    self._publishers[conn.topic].publish(bytes(raw))
+                    self.published[conn.topic] += 1
+                    with self._cond:
+                        self._stepped += 1
+                        self._cond.notify_all()
             with self._cond:
                 self._publish_clock(last)
         finally:
