@@ -140,7 +140,13 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
         node = factory()
         ex = SingleThreadedExecutor()
         ex.add_node(node)
-        ex.spin()
+        try:
+            ex.spin()
+        except RuntimeError:
+            # A signal can land inside rclpy's message conversion while shutting down; that is
+            # a clean stop, anything else is a real error.
+            if rclpy.ok():
+                raise
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except ValueError as e:  # bad parameters / configuration: say so and stop

@@ -106,6 +106,7 @@ class ReactionNode(Node):
         self.grip_in: list[tuple[int, float, bool]] = []
         self.force_in: list[tuple[int, tuple[float, float, float]]] = []
         self.latest = 0
+        self._published = -1
         self.health = Health(self)
         self.out = SignalPublisher(self)
         tr = topic("grip/reaction")
@@ -168,6 +169,9 @@ class ReactionNode(Node):
             self.latest = max(self.latest, stamp)
             for e in events:
                 self._publish(e)
+        if self.latest <= self._published:
+            return  # nothing newer was accepted: never publish a stamp twice
+        self._published = self.latest
         v = self.signals.values(self.latest * _NS)
         self.out.publish(
             [(self.latest, "reflex_rate", v.reflex_rate), (self.latest, "grasp_lost", v.grasp_lost)]
