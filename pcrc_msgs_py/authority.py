@@ -3,8 +3,9 @@
 Authority travels as ``diagnostic_msgs/DiagnosticArray`` on ``pcrc/authority`` (reliable,
 transient-local): ``status[0].message`` is ``HUMAN`` or ``ROBOT``, ``hardware_id`` the source
 node, and ``values`` carry ``seq`` (increasing per source), ``Omega``, ``model`` (the model's own
-decision before the safety gate) and ``reason``. A ``std_msgs/Bool`` lock on
-``pcrc/robot_in_control`` mirrors it for command muxes.
+decision before the safety gate), ``reason`` and ``epoch`` (the source's start, system-clock ns:
+a restarted arbiter has a newer epoch and starts its sequence again). A ``std_msgs/Bool`` lock
+on ``pcrc/robot_in_control`` mirrors it for command muxes.
 """
 
 from __future__ import annotations
@@ -34,6 +35,7 @@ class AuthorityMsg:
     Omega: float
     model: str  # the model's decision, before the safety gate
     reason: str
+    epoch: int = 0  # the source's start (system clock ns); 0: not sent
 
     @property
     def robot_in_control(self) -> bool:
@@ -53,6 +55,7 @@ def to_diagnostic_array(m: AuthorityMsg) -> DiagnosticArray:
         KeyValue(key="Omega", value=repr(float(m.Omega))),
         KeyValue(key="model", value=m.model),
         KeyValue(key="reason", value=m.reason),
+        KeyValue(key="epoch", value=str(m.epoch)),
     ]
     arr = DiagnosticArray()
     arr.header.stamp = ns_to_stamp(m.stamp_ns)
@@ -71,6 +74,7 @@ def from_diagnostic_array(arr: DiagnosticArray) -> AuthorityMsg:
     try:
         seq = int(kv["seq"])
         omega = float(kv["Omega"])
+        epoch = int(kv.get("epoch", "0"))
     except (KeyError, ValueError) as e:
         raise MessageError("bad_fields", str(e)) from None
     if math.isnan(omega):
@@ -83,6 +87,7 @@ def from_diagnostic_array(arr: DiagnosticArray) -> AuthorityMsg:
         Omega=omega,
         model=kv.get("model", ""),
         reason=kv.get("reason", ""),
+        epoch=epoch,
     )
 
 
@@ -90,7 +95,8 @@ def from_diagnostic_array(arr: DiagnosticArray) -> AuthorityMsg:
 class AuthorityConsumer:
     """What a robot driver or mux runs on each authority message: accepts only fresh, in-order
     messages from the expected source, and falls back to robot-in-control when none has been
-    accepted for ``timeout_ns`` (a killed arbiter leaves the consumer safe)."""
+    accepted for ``timeout_ns`` (a killed arbiter leaves the consumer safe). A newer ``epoch``
+    is the source restarted: its sequence and stamps start again; older epochs are rejected."""
 
     source: str | None = None
     timeout_ns: int = 500_000_000
@@ -109,7 +115,10 @@ class AuthorityConsumer:
         if self.source is not None and m.source != self.source:
             self._reject("wrong_source")
             return None
-        if self.last is not None:
+        if self.last is not None and m.epoch < self.last.epoch:
+            self._reject("old_epoch")
+            return None
+        if self.last is not None and m.epoch == self.last.epoch:
             if m.seq == self.last.seq:
                 self._reject("repeated")
                 return None

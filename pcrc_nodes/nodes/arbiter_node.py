@@ -108,6 +108,8 @@ class ArbiterNode(Node):
         self.gate = AuthorityGate(budgets, self.cfg.require_switch)
         self.t_step_ns = round(case.role_change.t_step * _NS)
         self.source = self.get_fully_qualified_name()
+        # a restart is a new epoch: consumers then accept the sequence starting again at 1
+        self.epoch = int(Clock(clock_type=ClockType.SYSTEM_TIME).now().nanoseconds)
         self.seq = 0
         self.model = Authority.ROBOT
         self.last_state: ControlState | None = None
@@ -155,6 +157,7 @@ class ArbiterNode(Node):
             Omega=omega,
             model=self.model.value,
             reason=reason,
+            epoch=getattr(self, "epoch", 0),
         )
 
     def _publish(self, authority: Authority, reason: str) -> None:
