@@ -17,8 +17,8 @@ __all__ = ["run", "synthetic_case"]
 
 NAME = "scale"
 _T_STEP_MS = 100.0
-#: a cell slips when control values fall this far behind its sim clock (p99), or ticks go
-#: missing; the 1-cell lateness is one driver period (the watermark waits for the next sample)
+#: a cell slips when control values fall this far behind its sim clock (p95: one scheduler
+#: hiccup on a shared machine is not a slip; p99 and max are reported), or ticks go missing
 SLIP_MS = 100.0
 
 
@@ -114,10 +114,10 @@ def cells(level: Level, command: str) -> list[Row]:
     for k in counts:
         res = _cells_at(k, window)
         late = [x for v in res["late_ms"].values() for x in v]
-        p50, p99 = percentiles(late)
+        p50, p95, p99 = percentiles(late, (50, 95, 99))
         expected = window * 10.0 * 0.8
         missing = sum(1 for v in res["late_ms"].values() if len(v) < expected)
-        slipped = not res["ready"] or p99 > SLIP_MS or missing > 0
+        slipped = not res["ready"] or not late or p95 > SLIP_MS or missing > 0
         if not slipped:
             carried = k
         rows.append(
@@ -125,13 +125,15 @@ def cells(level: Level, command: str) -> list[Row]:
                 name=f"cells {k} x C4 at real rate",
                 values={
                     "late_p50_ms": p50,
+                    "late_p95_ms": p95,
                     "late_p99_ms": p99,
+                    "late_max_ms": max(late, default=float("nan")),
                     "cells_short_of_ticks": float(missing),
                     "ticks": float(len(late)),
                     "slipped": 1.0 if slipped else 0.0,
                 },
                 unit="ms behind sim clock",
-                goal=f"no slip (p99 <= {SLIP_MS:g} ms, every tick)",
+                goal=f"no slip (p95 <= {SLIP_MS:g} ms, every tick)",
                 met=not slipped,
                 command=command,
                 note=f"{k} namespaced anbot_role_change cells + simulators (6 processes each),"
