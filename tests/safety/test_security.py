@@ -1,13 +1,16 @@
 """DDS-Security: the Fast DDS in the PyPI wheels is built without it. The evidence, pinned:
 the library rclpy actually loads has no security plugins; ROS 2 security in Enforce mode fails
 closed (no node starts); Permissive mode silently runs unsecured; and on an open domain any
-participant can publish ``pcrc/authority`` under the arbiter's name, so the network itself must
-be closed (see the README's deployment guidance)."""
+participant can publish ``pcrc/authority`` under the arbiter's name. What the wheels do offer is
+Fast DDS's TLS-over-TCP transport: with peer verification only holders of a certificate from the
+cell's CA are heard (authentication and encryption per participant, no per-topic permissions)."""
 
 from __future__ import annotations
 
+import ast
 import json
 import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -23,6 +26,7 @@ from pcrc_msgs_py.authority import AuthorityConsumer, AuthorityMsg, to_diagnosti
 from pcrc_msgs_py.contract import qos_profile, topic
 from pcrc_nodes.nodes.common import steady_ns
 from tests.helpers.dds import claim_domain, subprocess_env
+from tests.helpers.processes import child
 
 #: rclpy creates a node (so the middleware is loaded) and reports the outcome and which Fast
 #: DDS and rmw libraries the process mapped
@@ -174,3 +178,177 @@ def test_an_unauthenticated_participant_can_impersonate_the_arbiter() -> None:
                 rclpy.try_shutdown(context=c)
     assert consumer.accepted == 2
     assert not consumer.robot_in_control(steady_ns())  # the forger handed control to the human
+
+
+# ---------------------------------------------------------------- what does work: mutual TLS
+
+_TLS_PROFILE = """<?xml version="1.0" encoding="UTF-8" ?>
+<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <profiles>
+    <transport_descriptors>
+      <transport_descriptor>
+        <transport_id>pcrc_tls</transport_id>
+        <type>TCPv4</type>
+        {listen}
+        <tls>
+          <private_key_file>{key}</private_key_file>
+          <cert_chain_file>{cert}</cert_chain_file>
+          <tmp_dh_file>{dh}</tmp_dh_file>
+          <verify_file>{ca}</verify_file>
+          <verify_mode><verify>VERIFY_PEER</verify><verify>VERIFY_FAIL_IF_NO_PEER_CERT</verify></verify_mode>
+          <options><option>DEFAULT_WORKAROUNDS</option><option>NO_SSLV2</option><option>NO_SSLV3</option><option>SINGLE_DH_USE</option></options>
+        </tls>
+      </transport_descriptor>
+    </transport_descriptors>
+    <participant profile_name="pcrc_tls" is_default_profile="true">
+      <rtps>
+        <userTransports><transport_id>pcrc_tls</transport_id></userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <builtin><initialPeersList><locator><tcpv4><address>127.0.0.1</address><physical_port>{port}</physical_port></tcpv4></locator></initialPeersList></builtin>
+      </rtps>
+    </participant>
+  </profiles>
+</dds>
+"""
+
+_TLS_SUB = r"""
+import sys, time, rclpy
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from std_msgs.msg import String
+ctx = Context(); rclpy.init(context=ctx)
+n = rclpy.create_node("robot_driver", context=ctx)
+got = {}
+n.create_subscription(String, "chat", lambda m: got.__setitem__(m.data, got.get(m.data, 0) + 1), 10)
+ex = SingleThreadedExecutor(context=ctx); ex.add_node(n)
+end = time.monotonic() + 40.0
+while time.monotonic() < end and got.get("certified", 0) < 30:
+    ex.spin_once(timeout_sec=0.05)
+print("GOT " + repr(sorted(got.items())), flush=True)
+"""
+
+_TLS_PUB = r"""
+import sys, rclpy
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from std_msgs.msg import String
+ctx = Context(); rclpy.init(context=ctx)
+n = rclpy.create_node("pub_" + sys.argv[1], context=ctx)
+p = n.create_publisher(String, "chat", 10)
+n.create_timer(0.05, lambda: p.publish(String(data=sys.argv[1])))
+ex = SingleThreadedExecutor(context=ctx); ex.add_node(n)
+try:
+    ex.spin()
+except KeyboardInterrupt:
+    pass
+"""
+
+
+def _openssl(*args: str) -> None:
+    subprocess.run(["openssl", *args], check=True, capture_output=True, timeout=60)
+
+
+def _cert(d: Path, name: str, ca: str) -> None:
+    _openssl(
+        "req",
+        "-newkey",
+        "rsa:2048",
+        "-nodes",
+        "-keyout",
+        f"{d}/{name}.key",
+        "-out",
+        f"{d}/{name}.csr",
+        "-subj",
+        f"/CN={name}",
+    )
+    _openssl(
+        "x509",
+        "-req",
+        "-in",
+        f"{d}/{name}.csr",
+        "-CA",
+        f"{d}/{ca}.pem",
+        "-CAkey",
+        f"{d}/{ca}.key",
+        "-CAcreateserial",
+        "-out",
+        f"{d}/{name}.pem",
+        "-days",
+        "2",
+    )
+
+
+def _free_port() -> int:
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+@pytest.mark.dds
+@pytest.mark.skipif(shutil.which("openssl") is None, reason="needs the openssl CLI for certs")
+def test_mutual_tls_transport_keeps_uncertified_participants_out(tmp_path: Path) -> None:
+    """Fast DDS's TLS-over-TCP transport (built into these wheels) with peer verification: a
+    publisher holding a certificate of the cell's CA is heard; one with another CA's
+    certificate fails the handshake, and a default (UDP/SHM) participant never matches."""
+    d = tmp_path
+    for ca in ("cell_ca", "rogue_ca"):
+        _openssl(
+            "req",
+            "-x509",
+            "-newkey",
+            "rsa:2048",
+            "-nodes",
+            "-keyout",
+            f"{d}/{ca}.key",
+            "-out",
+            f"{d}/{ca}.pem",
+            "-days",
+            "2",
+            "-subj",
+            f"/CN={ca}",
+        )
+    _cert(d, "driver", "cell_ca")
+    _cert(d, "certified", "cell_ca")
+    _cert(d, "rogue", "rogue_ca")
+    _openssl("dhparam", "-out", f"{d}/dh.pem", "1024")
+    port = _free_port()
+
+    def profile(name: str, ca: str, listen: bool) -> str:
+        path = d / f"{name}.xml"
+        path.write_text(
+            _TLS_PROFILE.format(
+                listen=f"<listening_ports><port>{port}</port></listening_ports>" if listen else "",
+                key=d / f"{name}.key",
+                cert=d / f"{name}.pem",
+                dh=d / "dh.pem",
+                ca=d / f"{ca}.pem",
+                port=port,
+            )
+        )
+        return str(path)
+
+    with claim_domain() as domain:
+        base = subprocess_env(domain, dict(os.environ))
+        # ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST makes the rmw add its own UDP/SHM transports
+        # beside the profile's, which lets every participant in: a TLS cell must not set it
+        base.pop("ROS_AUTOMATIC_DISCOVERY_RANGE")
+        env = {
+            n: {**base, "FASTRTPS_DEFAULT_PROFILES_FILE": profile(n, ca, n == "driver")}
+            for n, ca in (("driver", "cell_ca"), ("certified", "cell_ca"), ("rogue", "rogue_ca"))
+        }
+        plain = {**base, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
+        py = [sys.executable, "-c"]
+        with (
+            child([*py, _TLS_SUB], env=env["driver"]) as sub,
+            child([*py, _TLS_PUB, "certified"], env=env["certified"]),
+            child([*py, _TLS_PUB, "rogue"], env=env["rogue"]) as rogue,
+            child([*py, _TLS_PUB, "plain"], env=plain),
+        ):
+            assert sub.wait_for_line(r"^GOT ", 60.0, stream="stdout"), sub.err[-2000:]
+    got = dict(ast.literal_eval(sub.out.split("GOT ", 1)[1].strip()))
+    print(f"mutual TLS: received {got}")
+    assert got.get("certified", 0) >= 30
+    assert "rogue" not in got and "plain" not in got
+    assert "Handshake failed" in rogue.out + rogue.err  # refused at the TLS handshake
