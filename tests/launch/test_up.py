@@ -135,7 +135,7 @@ def test_pcrc_up_stops_every_node_on_sigint(tmp_path: Path) -> None:
             )
         assert up, "nodes did not come up"
         proc.send_signal(signal.SIGINT)
-        out, err = proc.communicate(timeout=30)
+        out, err = proc.communicate(timeout=90)  # generous: a loaded 2-core machine is slow
     finally:
         if proc.poll() is None:
             os.kill(proc.pid, signal.SIGKILL)

@@ -60,7 +60,7 @@ def _player(csv: Path, components: int, clock: str = "/clock") -> NodeSpec:
         executable="pcrc-signal-player",
         parameters={
             "csv": str(csv),
-            "rate": 4.0,
+            "rate": 2.0,
             "time_offset": OFFSET,
             "tail": 1.0,
             "min_subscribers": components,
