@@ -84,6 +84,19 @@ def run(level: Level, command: str) -> list[Row]:
             tick.wait(1.0)
         stop.set()
         th.join(60.0)
+    rows = [_suite_row(cpu, rss, names, window, error, command)]
+    rows.append(wakeup_cost(level, command))
+    return rows
+
+
+def _suite_row(
+    cpu: dict[int, list[float]],
+    rss: dict[int, float],
+    names: dict[int, str],
+    window: float,
+    error: list[BaseException],
+    command: str,
+) -> Row:
     nodes = [pid for pid in cpu if names[pid] != "pcrc-sim"]
     sims = [pid for pid in cpu if names[pid] == "pcrc-sim"]
 
@@ -93,25 +106,23 @@ def run(level: Level, command: str) -> list[Row]:
 
     total = mean_cpu(nodes)
     per = sorted(((names[p], mean_cpu([p])) for p in nodes), key=lambda x: -x[1])
-    return [
-        Row(
-            name="live ANBOT C1 suite CPU+RSS",
-            values={
-                "cpu_pct_one_core": total,
-                "rss_mb": sum(rss[p] for p in nodes),
-                "processes": float(len(nodes)),
-                "sim_cpu_pct": mean_cpu(sims),
-                "window_s": window,
-            },
-            unit="% of one core / MiB",
-            goal=f"cpu < {GOAL_CPU:g} % of one core",
-            met=not error and bool(nodes) and total < GOAL_CPU,
-            command=command,
-            note=f"run_live({KEY!r}, bag=None, rate=1.0); node processes only (simulator"
-            f" apart); per node: {', '.join(f'{n} {c:.1f}%' for n, c in per)}"
-            + (f"; error: {error[0]!r}" if error else ""),
-        )
-    ]
+    return Row(
+        name="live ANBOT C1 suite CPU+RSS",
+        values={
+            "cpu_pct_one_core": total,
+            "rss_mb": sum(rss[p] for p in nodes),
+            "processes": float(len(nodes)),
+            "sim_cpu_pct": mean_cpu(sims),
+            "window_s": window,
+        },
+        unit="% of one core / MiB",
+        goal=f"cpu < {GOAL_CPU:g} % of one core",
+        met=not error and bool(nodes) and total < GOAL_CPU,
+        command=command,
+        note=f"run_live({KEY!r}, bag=None, rate=1.0); node processes only (simulator"
+        f" apart); per node: {', '.join(f'{n} {c:.1f}%' for n, c in per)}"
+        + (f"; error: {error[0]!r}" if error else ""),
+    )
 
 
 def _label(cmd: str) -> str:
@@ -120,3 +131,76 @@ def _label(cmd: str) -> str:
         if base.startswith("pcrc-"):
             return base
     return cmd.split()[0].rsplit("/", 1)[-1] if cmd else "?"
+
+
+def wakeup_cost(level: Level, command: str) -> Row:
+    """CPU of one tracker process (its own domain): idle, fed only ``/clock`` at 100 Hz
+    (use_sim_time), and fed 300 Hz of signals on the wall clock: what each wake-up costs."""
+    secs = pick(level, 1.5, 3.0, 6.0)
+    phases = {"idle": (False, 0.0), "clock_100hz": (True, 0.0), "signals_300hz": (False, 300.0)}
+    cpu = {name: _tracker_cpu(clock, hz, secs) for name, (clock, hz) in phases.items()}
+    per_clock_ms = (cpu["clock_100hz"] - cpu["idle"]) / 100.0 * 10.0
+    per_signal_ms = (cpu["signals_300hz"] - cpu["idle"]) / 300.0 * 10.0
+    return Row(
+        name="tracker process CPU by input",
+        values={
+            "idle_pct": cpu["idle"],
+            "clock_100hz_pct": cpu["clock_100hz"],
+            "signals_300hz_pct": cpu["signals_300hz"],
+            "ms_per_clock_msg": per_clock_ms,
+            "ms_per_signal_msg": per_signal_ms,
+        },
+        unit="% of one core / ms CPU",
+        goal="explains the suite's CPU",
+        met=None,
+        command=command,
+        note=f"one pcrc-tracker process (C4 case study), {secs:g} s per phase, psutil",
+    )
+
+
+def _tracker_cpu(clock: bool, hz: float, secs: float) -> float:
+    import psutil
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.node import Node
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    from rosgraph_msgs.msg import Clock
+    from sensor_msgs.msg import JointState
+
+    from benchmarks.dds import Procs, context, spin_until
+    from benchmarks.e2e import node_commands
+    from pcrc_msgs_py.contract import qos_profile, topic
+    from pcrc_msgs_py.values import NamedValues, ns_to_stamp, to_named_values
+
+    logs = Path(tempfile.mkdtemp(prefix="pcrc-bench-wake-"))
+    _, cmd = node_commands()[0]
+    cmd = [c if c != "use_sim_time:=false" else f"use_sim_time:={str(clock).lower()}" for c in cmd]
+    with ros_env() as domain, Procs(logs) as procs, context(domain) as ctx:
+        proc = psutil.Process(procs.start("tracker", cmd))
+        node = Node("bench_wake", context=ctx)
+        ex = SingleThreadedExecutor(context=ctx)
+        ex.add_node(node)
+        cp = node.create_publisher(
+            Clock, "/clock", QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+        )
+        sp = node.create_publisher(
+            JointState, topic("pcrc/signals").name, qos_profile(topic("pcrc/signals").qos)
+        )
+        spin_until(ex, lambda: sp.get_subscription_count() > 0, 30.0)
+        spin_until(ex, lambda: False, 1.0)  # let the process finish starting up
+        proc.cpu_percent(None)
+        pace = threading.Event()
+        t0 = time.monotonic()
+        next_clock = next_sig = t0
+        while (now := time.monotonic()) - t0 < secs:
+            if clock and now >= next_clock:
+                cp.publish(Clock(clock=ns_to_stamp(time.time_ns())))
+                next_clock += 0.01
+            if hz and now >= next_sig:
+                nv = NamedValues(time.time_ns(), ("path_error", "bm", "bb"), (0.01, 1.0, 1.0))
+                sp.publish(to_named_values(nv))
+                next_sig += 1.0 / hz
+            pace.wait(0.0005)
+        out = float(proc.cpu_percent(None))
+        ex.shutdown()
+        node.destroy_node()
+    return out

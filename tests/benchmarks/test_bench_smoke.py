@@ -23,7 +23,7 @@ EXPECTED: dict[str, list[str]] = {
     "hops": ["hop bare rclpy", "hop tracker", "hop aggregator", "hop arbiter"],
     "e2e": ["e2e signals->authority"],
     "replay": ["replay "],
-    "load": ["live ANBOT C1 suite"],
+    "load": ["live ANBOT C1 suite", "tracker process CPU by input"],
     "scale": [
         "tick cost 1 components",
         "tick cost 10 components",
