@@ -7,6 +7,7 @@ replay does not depend on when the recorder received each message.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -103,6 +104,7 @@ class BagContents:
                 yield stamp, stream, f
 
 
+@functools.lru_cache(maxsize=256)
 def _split(topic: str) -> tuple[str, str] | None:
     """(namespace, contract name) for a recorded topic, or None if it is not pcrc's."""
     for name in sorted(TOPICS, key=len, reverse=True):

@@ -50,6 +50,7 @@ class WallPlane:
     origin: FloatArray = field(default_factory=lambda: np.zeros(3))
     u: FloatArray = field(default_factory=lambda: np.array([1.0, 0.0, 0.0]))
     v: FloatArray = field(default_factory=lambda: np.array([0.0, 0.0, 1.0]))
+    _normal: FloatArray = field(init=False, repr=False, default_factory=lambda: np.zeros(3))
 
     def __post_init__(self) -> None:
         o, u, v = (
@@ -62,11 +63,16 @@ class WallPlane:
         object.__setattr__(self, "origin", o)
         object.__setattr__(self, "u", u)
         object.__setattr__(self, "v", v)
+        n = np.array(
+            [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]]
+        )
+        object.__setattr__(self, "_normal", n)
 
     @property
     def normal(self) -> FloatArray:
-        """Unit normal ``u x v``, pointing out of the wall."""
-        return np.cross(self.u, self.v)
+        """Unit normal ``u x v``, pointing out of the wall (computed once: it is on the hot path
+        of every pose sample)."""
+        return self._normal
 
     def to_wall(self, p: ArrayLike) -> FloatArray:
         """2-D wall coordinates ``(u, v)`` of a 3-D point (projected onto the plane)."""

@@ -10,6 +10,8 @@ processes are scheduled, and equals the offline evaluation of the same samples.
 
 from __future__ import annotations
 
+import bisect
+import math
 from collections import deque
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
@@ -85,14 +87,12 @@ class HeldSignals:
         """Each signal's latest (stamp, value) at or before ``t_ns``; None if one has none."""
         out: dict[str, tuple[int, float]] = {}
         for name, buf in self._s.items():
-            found = None
-            for stamp, value in reversed(buf):
-                if stamp <= t_ns:
-                    found = (stamp, value)
-                    break
-            if found is None:
+            # stamps increase: bisect for the last one at or before t (buffers can be long
+            # when one stream runs far ahead of another, e.g. in a replay)
+            i = bisect.bisect_right(buf, (t_ns, math.inf)) - 1
+            if i < 0:
                 return None
-            out[name] = found
+            out[name] = buf[i]
         return out
 
     def prune(self, before_ns: int) -> None:
