@@ -3,21 +3,19 @@ rclpy Context, bounded spins, and child processes that are always stopped."""
 
 from __future__ import annotations
 
-import fcntl
 import os
 import signal
 import subprocess
-import tempfile
 import time
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager, suppress
 from pathlib import Path
 from typing import Any
 
+from pcrc_nodes.tools.domains import claim_domain  # the lock files the tests use too
+
 __all__ = ["Procs", "claim_domain", "ros_env", "spin_until"]
 
-#: the same lock files as tests/helpers/dds.py, so benchmarks and tests never share a domain
-_LOCK_DIR = Path(tempfile.gettempdir()) / "pcrc-ros-domains"
 _DDS_VARS = (
     "ROS_DOMAIN_ID",
     "ROS_AUTOMATIC_DISCOVERY_RANGE",
@@ -25,28 +23,6 @@ _DDS_VARS = (
     "ROS_STATIC_PEERS",
     "FASTDDS_BUILTIN_TRANSPORTS",
 )
-
-
-@contextmanager
-def claim_domain() -> Iterator[int]:
-    """A domain id (1..100) no other process using these locks holds, for the block."""
-    _LOCK_DIR.mkdir(parents=True, exist_ok=True)
-    first = (os.getpid() * 11) % 100
-    for k in range(100):
-        domain = 1 + (first + k) % 100
-        fd = os.open(_LOCK_DIR / f"{domain}.lock", os.O_CREAT | os.O_RDWR, 0o666)
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            os.close(fd)
-            continue
-        try:
-            yield domain
-        finally:
-            fcntl.flock(fd, fcntl.LOCK_UN)
-            os.close(fd)
-        return
-    raise RuntimeError(f"every ROS domain 1..100 is claimed (see {_LOCK_DIR})")
 
 
 @contextmanager

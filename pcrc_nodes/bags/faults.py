@@ -6,13 +6,13 @@ stamps are unchanged)."""
 
 from __future__ import annotations
 
-import shutil
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
-from rosbags.rosbag2 import CompressionFormat, CompressionMode, Reader, StoragePlugin, Writer
+from rosbags.rosbag2 import Reader
 
+from pcrc_nodes.bags.compress import write_rows
 from pcrc_nodes.bags.reader import BagContents
 from pcrc_nodes.core.faults import (
     FaultSpec,
@@ -71,8 +71,6 @@ def write_faulted_bag(
     """Write a copy of bag ``src`` to ``dst`` (MCAP, zstd) with ``spec`` applied to ``topics``
     (default: every topic) in log time; other topics are copied unchanged. Returns the faults
     per topic."""
-    if dst.exists():
-        shutil.rmtree(dst)
     with Reader(src) as r:
         wanted = {c.topic for c in r.connections} if topics is None else set(topics)
         missing = wanted - {c.topic for c in r.connections}
@@ -93,22 +91,5 @@ def write_faulted_bag(
             )
             out += [(d.arrival_ns, msgs[d.sample][1], msgs[d.sample][2]) for d in deliveries]
         out.sort(key=lambda row: row[0])
-        w = Writer(dst, version=9, storage_plugin=StoragePlugin.MCAP)
-        w.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
-        w.open()
-        try:
-            conns = {
-                c.id: w.add_connection(
-                    c.topic,
-                    c.msgtype,
-                    msgdef=c.msgdef.data,
-                    rihs01=c.digest,
-                    offered_qos_profiles=getattr(c.ext, "offered_qos_profiles", []),
-                )
-                for c in r.connections
-            }
-            for t, cid, raw in out:
-                w.write(conns[cid], t, raw)
-        finally:
-            w.close()
+        write_rows(r, dst, out)
     return stats
