@@ -57,7 +57,12 @@ class PacedPlayer(Node):
         self.clock_period = round(
             1e9
             / declare(
-                self, "clock_rate", 100.0, "Hz (wall) of /clock messages", low=1.0, high=1000.0
+                self,
+                "clock_rate",
+                25.0,
+                "Hz (wall) of /clock messages (every node wakes for each one)",
+                low=1.0,
+                high=1000.0,
             )
         )
         self._last_clock = 0
