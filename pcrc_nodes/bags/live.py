@@ -4,9 +4,9 @@ bag. The main job (`pcrc demo`) and the shipped recordings (`pcrc scenarios reco
 from __future__ import annotations
 
 import os
-import random
 import time
 from collections.abc import Callable
+from contextlib import ExitStack
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -14,6 +14,7 @@ from pcrc_nodes.launch.cell import Cell, NodeSpec, load_cell, node_command
 from pcrc_nodes.launch.ready import chain_ready
 from pcrc_nodes.launch.status import CellStatus, StatusListener
 from pcrc_nodes.launch.supervisor import Supervisor
+from pcrc_nodes.tools.domains import claim_domain
 
 __all__ = ["SCENARIO_CELLS", "LiveResult", "run_live"]
 
@@ -43,9 +44,17 @@ class LiveResult:
     logs: Path | None = None
 
 
+#: the domain claim of this process (held until it exits)
+_CLAIM: list[ExitStack] = []
+
+
 def isolate_domain() -> str:
-    """Use a DDS domain of our own (unless ROS_DOMAIN_ID is set) and localhost discovery."""
-    os.environ.setdefault("ROS_DOMAIN_ID", str(random.SystemRandom().randint(1, 100)))
+    """Use a DDS domain of our own (unless ROS_DOMAIN_ID is set) and localhost discovery; the
+    domain is claimed with the lock files tests and benchmarks use, so runs never cross."""
+    if "ROS_DOMAIN_ID" not in os.environ:
+        stack = ExitStack()
+        os.environ["ROS_DOMAIN_ID"] = str(stack.enter_context(claim_domain()))
+        _CLAIM.append(stack)
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     return os.environ["ROS_DOMAIN_ID"]
 

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import contextlib
+import ctypes
+import ctypes.util
 import os
 import signal
 import subprocess
@@ -14,6 +16,16 @@ from pcrc_nodes.errors import PcrcError
 from pcrc_nodes.launch.cell import Cell, node_command
 
 __all__ = ["NodeDiedError", "Proc", "Supervisor"]
+
+
+def _die_with_parent() -> None:
+    """In the child: get SIGTERM when the supervisor dies, even by SIGKILL (Linux
+    PR_SET_PDEATHSIG), so a killed launcher never leaves orphan nodes behind."""
+    try:
+        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6", use_errno=True)
+        libc.prctl(1, signal.SIGTERM)  # 1 = PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass  # not Linux: Ctrl-C and stop() still stop every child
 
 
 class NodeDiedError(PcrcError):
@@ -65,7 +77,12 @@ class Supervisor:
         self.log_dir.mkdir(parents=True, exist_ok=True)
         fh = p.log.open("ab")
         p.popen = subprocess.Popen(
-            p.cmd, stdout=fh, stderr=subprocess.STDOUT, env=self.env, start_new_session=True
+            p.cmd,
+            stdout=fh,
+            stderr=subprocess.STDOUT,
+            env=self.env,
+            start_new_session=True,
+            preexec_fn=_die_with_parent,
         )
         fh.close()
         p.started_at = time.monotonic()

@@ -141,3 +141,40 @@ def test_pcrc_up_stops_every_node_on_sigint(tmp_path: Path) -> None:
             os.kill(proc.pid, signal.SIGKILL)
     assert proc.returncode == 0, err
     assert "arbiter=0" in out and "aggregator=0" in out
+
+
+def test_killed_launcher_leaves_no_orphan_nodes(tmp_path: Path) -> None:
+    """SIGKILL of `pcrc up` takes its node processes down with it (parent-death signal)."""
+    import psutil
+
+    p = _cell(tmp_path, [GOOD, {"name": "aggregator", "executable": "pcrc-aggregator"}])
+    env = isolated_env()
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "pcrc_nodes.cli.main",
+            "up",
+            str(p),
+            "--no-status",
+            "--log-dir",
+            str(tmp_path / "logs"),
+        ],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        env=env,
+    )
+    try:
+        with collector(env) as col:
+            assert col.spin_until(
+                lambda: {"arbiter", "aggregator"} <= set(col.node.get_node_names()), 60.0
+            )
+        children = psutil.Process(proc.pid).children(recursive=True)
+        assert len(children) >= 2
+    finally:
+        proc.kill()
+        proc.wait(30)
+    _gone, alive = psutil.wait_procs(children, timeout=30)
+    for c in alive:
+        c.kill()
+    assert not alive, f"orphans left: {[c.pid for c in alive]}"
