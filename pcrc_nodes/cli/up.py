@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import signal
 import sys
 import time
 from datetime import datetime
@@ -43,6 +44,10 @@ def up(cell: str, duration: float | None, log_dir: Path | None, status: bool) ->
         click.echo(("\n" if tty else "") + f"[{t:9.2f} s] role change -> {authority} ({reason})")
 
     listener = StatusListener(spec.namespace, on_change=changed) if status else None
+    # Ctrl-C and SIGTERM stop the cell, also when started with SIGINT ignored (a background
+    # job of a non-interactive shell inherits SIG_IGN, and Python keeps it).
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    signal.signal(signal.SIGTERM, signal.default_int_handler)
     sup.start()
     t_end = None if duration is None else time.monotonic() + duration
     last_print = 0.0

@@ -134,18 +134,23 @@ class Supervisor:
         return new
 
     def stop(self, timeout: float = 5.0) -> dict[str, int | None]:
-        """SIGINT every process, then SIGKILL what is left after ``timeout``; exit codes."""
+        """Stop every process like ros2 launch: SIGINT, then SIGTERM after ``timeout`` / 2
+        (a child started with SIGINT ignored still stops), then SIGKILL after ``timeout``."""
         live = [p for p in self.procs if p.popen is not None and p.popen.poll() is None]
+        start = time.monotonic()
+        for sig, until in ((signal.SIGINT, timeout / 2), (signal.SIGTERM, timeout)):
+            for p in live:
+                assert p.popen is not None
+                if p.popen.poll() is None:
+                    with contextlib.suppress(ProcessLookupError):
+                        os.killpg(p.popen.pid, sig)
+            for p in live:
+                assert p.popen is not None
+                with contextlib.suppress(subprocess.TimeoutExpired):
+                    p.popen.wait(max(0.0, start + until - time.monotonic()))
         for p in live:
             assert p.popen is not None
-            with contextlib.suppress(ProcessLookupError):
-                os.killpg(p.popen.pid, signal.SIGINT)
-        deadline = time.monotonic() + timeout
-        for p in live:
-            assert p.popen is not None
-            try:
-                p.popen.wait(max(0.0, deadline - time.monotonic()))
-            except subprocess.TimeoutExpired:
+            if p.popen.poll() is None:
                 with contextlib.suppress(ProcessLookupError):
                     os.killpg(p.popen.pid, signal.SIGKILL)
                 p.popen.wait()

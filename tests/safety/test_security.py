@@ -347,7 +347,9 @@ def test_mutual_tls_transport_keeps_uncertified_participants_out(tmp_path: Path)
             child([*py, _TLS_PUB, "plain"], env=plain),
         ):
             assert sub.wait_for_line(r"^GOT ", 60.0, stream="stdout"), sub.err[-2000:]
-    got = dict(ast.literal_eval(sub.out.split("GOT ", 1)[1].strip()))
+    # Fast DDS may log (in colour) to the same stream: take only the GOT line itself.
+    line = next(x for x in sub.out.splitlines() if x.startswith("GOT "))
+    got = dict(ast.literal_eval(line[len("GOT ") :].strip()))
     print(f"mutual TLS: received {got}")
     assert got.get("certified", 0) >= 30
     assert "rogue" not in got and "plain" not in got
