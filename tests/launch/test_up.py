@@ -108,32 +108,36 @@ def test_pcrc_up_cli_exits_nonzero_naming_the_node(tmp_path: Path) -> None:
     assert "tracker_x" in r.stderr
 
 
-def test_pcrc_up_stops_every_node_on_sigint(tmp_path: Path) -> None:
-    """Ctrl-C stops all nodes cleanly (exit codes 0) and the launcher exits 0."""
+def _up_two_nodes(tmp_path: Path, out: int) -> subprocess.Popen[str]:
+    """`pcrc up` of an arbiter + aggregator cell, returned once both nodes are in the graph."""
     p = _cell(tmp_path, [GOOD, {"name": "aggregator", "executable": "pcrc-aggregator"}])
     env = isolated_env()
-    proc = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "pcrc_nodes.cli.main",
-            "up",
-            str(p),
-            "--no-status",
-            "--log-dir",
-            str(tmp_path / "logs"),
-        ],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        env=env,
-    )
+    cmd = [
+        sys.executable,
+        "-m",
+        "pcrc_nodes.cli.main",
+        "up",
+        str(p),
+        "--no-status",
+        "--log-dir",
+        str(tmp_path / "logs"),
+    ]
+    proc = subprocess.Popen(cmd, stdout=out, stderr=out, text=True, env=env)
+    with collector(env) as col:
+        up = col.spin_until(
+            lambda: {"arbiter", "aggregator"} <= set(col.node.get_node_names()), 60.0
+        )
+    if not up:
+        proc.kill()
+        proc.wait(30)
+        raise AssertionError("nodes did not come up")
+    return proc
+
+
+def test_pcrc_up_stops_every_node_on_sigint(tmp_path: Path) -> None:
+    """Ctrl-C stops all nodes cleanly (exit codes 0) and the launcher exits 0."""
+    proc = _up_two_nodes(tmp_path, subprocess.PIPE)
     try:
-        with collector(env) as col:  # wait until both nodes are in the graph
-            up = col.spin_until(
-                lambda: {"arbiter", "aggregator"} <= set(col.node.get_node_names()), 30.0
-            )
-        assert up, "nodes did not come up"
         proc.send_signal(signal.SIGINT)
         out, err = proc.communicate(timeout=90)  # generous: a loaded 2-core machine is slow
     finally:
@@ -147,28 +151,8 @@ def test_killed_launcher_leaves_no_orphan_nodes(tmp_path: Path) -> None:
     """SIGKILL of `pcrc up` takes its node processes down with it (parent-death signal)."""
     import psutil
 
-    p = _cell(tmp_path, [GOOD, {"name": "aggregator", "executable": "pcrc-aggregator"}])
-    env = isolated_env()
-    proc = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "pcrc_nodes.cli.main",
-            "up",
-            str(p),
-            "--no-status",
-            "--log-dir",
-            str(tmp_path / "logs"),
-        ],
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
-        env=env,
-    )
+    proc = _up_two_nodes(tmp_path, subprocess.DEVNULL)
     try:
-        with collector(env) as col:
-            assert col.spin_until(
-                lambda: {"arbiter", "aggregator"} <= set(col.node.get_node_names()), 60.0
-            )
         children = psutil.Process(proc.pid).children(recursive=True)
         assert len(children) >= 2
     finally:
