@@ -12,38 +12,12 @@ from contextlib import contextmanager, suppress
 from pathlib import Path
 from typing import Any
 
-from pcrc_nodes.tools.domains import claim_domain  # the lock files the tests use too
+from pcrc_nodes.tools.domains import claim_domain, claimed_environment
 
 __all__ = ["Procs", "claim_domain", "ros_env", "spin_until"]
 
-_DDS_VARS = (
-    "ROS_DOMAIN_ID",
-    "ROS_AUTOMATIC_DISCOVERY_RANGE",
-    "ROS_LOCALHOST_ONLY",
-    "ROS_STATIC_PEERS",
-    "FASTDDS_BUILTIN_TRANSPORTS",
-)
-
-
-@contextmanager
-def ros_env(**extra: str) -> Iterator[int]:
-    """Claim a domain and set it (localhost discovery unless ``extra`` says otherwise) in
-    ``os.environ`` for the block; child processes inherit it. Restored after."""
-    saved = {k: os.environ.get(k) for k in (*_DDS_VARS, *extra)}
-    with claim_domain() as domain:
-        os.environ["ROS_DOMAIN_ID"] = str(domain)
-        os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-        for k in ("ROS_LOCALHOST_ONLY", "ROS_STATIC_PEERS", "FASTDDS_BUILTIN_TRANSPORTS"):
-            os.environ.pop(k, None)
-        os.environ.update(extra)
-        try:
-            yield domain
-        finally:
-            for k, v in saved.items():
-                if v is None:
-                    os.environ.pop(k, None)
-                else:
-                    os.environ[k] = v
+#: claim a domain and set it in os.environ for the block (shared with tests and demos)
+ros_env = claimed_environment
 
 
 @contextmanager

@@ -13,7 +13,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
-__all__ = ["DOMAIN_IDS", "LOCK_DIR", "claim_domain"]
+__all__ = ["DDS_VARS", "DOMAIN_IDS", "LOCK_DIR", "claim_domain", "claimed_environment"]
 
 #: domain ids handed out (0 stays free for people's own graphs)
 DOMAIN_IDS = range(1, 101)
@@ -42,3 +42,35 @@ def claim_domain() -> Iterator[int]:
             os.close(fd)
         return
     raise RuntimeError(f"every ROS domain in {DOMAIN_IDS} is claimed (see {LOCK_DIR})")
+
+
+#: environment variables that decide which DDS participants meet
+DDS_VARS = (
+    "ROS_DOMAIN_ID",
+    "ROS_AUTOMATIC_DISCOVERY_RANGE",
+    "ROS_LOCALHOST_ONLY",
+    "ROS_STATIC_PEERS",
+    "FASTDDS_BUILTIN_TRANSPORTS",
+)
+
+
+@contextmanager
+def claimed_environment(**extra: str) -> Iterator[int]:
+    """Claim a domain and put it, with localhost discovery (unless ``extra`` says otherwise),
+    in ``os.environ`` for the block; rclpy contexts created inside and child processes started
+    with the inherited environment all join it. The environment is restored after."""
+    saved = {k: os.environ.get(k) for k in (*DDS_VARS, *extra)}
+    with claim_domain() as domain:
+        for k in DDS_VARS:
+            os.environ.pop(k, None)
+        os.environ["ROS_DOMAIN_ID"] = str(domain)
+        os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+        os.environ.update(extra)
+        try:
+            yield domain
+        finally:
+            for k, v in saved.items():
+                if v is None:
+                    os.environ.pop(k, None)
+                else:
+                    os.environ[k] = v

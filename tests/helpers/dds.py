@@ -30,7 +30,7 @@ from rclpy.context import Context
 from rclpy.executors import Executor
 from rclpy.signals import SignalHandlerOptions
 
-from pcrc_nodes.tools.domains import DOMAIN_IDS, claim_domain
+from pcrc_nodes.tools.domains import DOMAIN_IDS, claim_domain, claimed_environment
 
 __all__ = [
     "DOMAIN_IDS",
@@ -43,13 +43,6 @@ __all__ = [
     "subprocess_env",
     "wait_for",
 ]
-
-_DDS_VARS = (
-    "ROS_DOMAIN_ID",
-    "ROS_AUTOMATIC_DISCOVERY_RANGE",
-    "ROS_LOCALHOST_ONLY",
-    "ROS_STATIC_PEERS",
-)
 
 
 def subprocess_env(domain: int | None = None, base: dict[str, str] | None = None) -> dict[str, str]:
@@ -70,25 +63,8 @@ def subprocess_env(domain: int | None = None, base: dict[str, str] | None = None
     return env
 
 
-@contextmanager
-def ros_domain() -> Iterator[int]:
-    """Claim a domain and put it (with localhost discovery) in ``os.environ``; restored after.
-
-    rclpy reads the environment at ``init``, so contexts created inside, and child processes
-    started with the inherited environment, all join this domain.
-    """
-    saved = {k: os.environ.get(k) for k in _DDS_VARS}
-    with claim_domain() as domain:
-        os.environ.update(subprocess_env(domain, {}))
-        os.environ.pop("PYTHONUNBUFFERED", None)
-        try:
-            yield domain
-        finally:
-            for k, v in saved.items():
-                if v is None:
-                    os.environ.pop(k, None)
-                else:
-                    os.environ[k] = v
+#: claim a domain and put it (localhost discovery) in ``os.environ``; restored after
+ros_domain = claimed_environment
 
 
 @contextmanager
