@@ -205,7 +205,10 @@ def test_killed_arbiter_is_restarted_robot_first_and_the_suite_resumes(
                 os.kill(old_pid, signal.SIGKILL)
                 assert feed.spin_until(lambda: consumer.robot_in_control(steady_ns()), 3.0)
                 t_safe = steady_ns()
-                assert t_safe - last_rx <= TIMEOUT_NS + 100 * MS
+                # measured from the consumer's own last accepted message (messages still in
+                # flight at the kill arrive after last_rx); the slack is the test's spin period
+                last_accepted = consumer._last_rx_ns or last_rx
+                assert t_safe - last_accepted <= TIMEOUT_NS + 100 * MS
                 assert t_safe - t_kill <= TIMEOUT_NS + 100 * MS
 
                 # (a) the Supervisor restarts it by the cell's policy
