@@ -88,7 +88,7 @@ def probe(n: int, ready_timeout: float = 60.0) -> dict[str, Any]:
 
     from pcrc_msgs_py.contract import qos_profile, topic
     from pcrc_msgs_py.values import NamedValues, stamp_to_ns, to_named_values
-    from pcrc_nodes.launch.ready import chain_ready
+    from pcrc_nodes.launch.ready import ChainReadiness
 
     domain = int(os.environ["ROS_DOMAIN_ID"])
     with context(domain) as ctx:
@@ -119,11 +119,12 @@ def probe(n: int, ready_timeout: float = 60.0) -> dict[str, Any]:
             on_cv,
             qos_profile(topic("pcrc/control_value").qos),
         )
+        readiness = ChainReadiness(node, "", 1)
         t_ready = time.monotonic()
         ok = spin_until(
             ex,
             lambda: (
-                chain_ready(node, "", 1)
+                readiness.ready()
                 and pub.get_subscription_count() > 0
                 and node.count_publishers(topic("pcrc/authority").name) > 0
             ),

@@ -167,7 +167,7 @@ def _cells_at(k: int, window: float) -> dict[str, Any]:
     from pcrc_msgs_py.contract import qos_profile, topic
     from pcrc_msgs_py.values import stamp_to_ns
     from pcrc_nodes.launch.cell import NodeSpec, load_cell, node_command
-    from pcrc_nodes.launch.ready import chain_ready
+    from pcrc_nodes.launch.ready import ChainReadiness
     from pcrc_nodes.launch.supervisor import Supervisor
 
     logs = Path(tempfile.mkdtemp(prefix=f"pcrc-bench-cells{k}-"))
@@ -238,13 +238,12 @@ def _cells_at(k: int, window: float) -> dict[str, Any]:
                 on_cv,
                 qos_profile(topic("pcrc/control_value").qos),
             )
+        readiness = ChainReadiness(node, namespaces, 1)
         t0 = time.monotonic()
         try:
             for s in sups:
                 s.start()
-            ready = spin_until(
-                ex, lambda: all(chain_ready(node, ns, 1) for ns in namespaces), 30.0 + 15.0 * k
-            )
+            ready = spin_until(ex, readiness.ready, 30.0 + 15.0 * k)
             ready_s = time.monotonic() - t0
             if ready:
                 for f in feeders:

@@ -10,8 +10,8 @@ from contextlib import ExitStack
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from pcrc_nodes.launch.cell import Cell, NodeSpec, load_cell, node_command
-from pcrc_nodes.launch.ready import chain_ready
+from pcrc_nodes.launch.cell import NodeSpec, load_cell, node_command
+from pcrc_nodes.launch.ready import ChainReadiness
 from pcrc_nodes.launch.status import CellStatus, StatusListener
 from pcrc_nodes.launch.supervisor import Supervisor
 from pcrc_nodes.tools.domains import claim_domain
@@ -57,10 +57,6 @@ def isolate_domain() -> str:
         _CLAIM.append(stack)
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     return os.environ["ROS_DOMAIN_ID"]
-
-
-def _components(cell: Cell) -> int:
-    return sum(1 for n in cell.nodes if n.executable == "pcrc-tracker")
 
 
 def _start_when_recorded(
@@ -145,6 +141,7 @@ def run_live(
         extra=[("simulator", node_command(cell, sim, path.parent))],
     )
     listener = StatusListener(cell.namespace, on_change=changed)
+    ready = ChainReadiness.for_cell(listener.node, cell)
     recorder = None
     t_wall = time.monotonic()
     sup.start()
@@ -161,12 +158,12 @@ def run_live(
             ).start()
         deadline = time.monotonic() + 60.0
         names = {n.name for n in cell.nodes}
-        while not (
-            chain_ready(listener.node, cell.namespace, _components(cell))
-            and names <= set(listener.node.get_node_names())
-        ):
+        while not (ready.ready() and names <= set(listener.node.get_node_names())):
             if time.monotonic() > deadline:
-                raise TimeoutError(f"cell {cell.cell} did not come up within 60 s; logs in {logs}")
+                raise TimeoutError(
+                    f"cell {cell.cell} did not come up within 60 s ({'; '.join(ready.pending())});"
+                    f" logs in {logs}"
+                )
             sup.poll()
             listener.spin_once(0.1)
         feeder.start()

@@ -12,6 +12,7 @@ import click
 
 from pcrc_nodes.errors import PcrcError
 from pcrc_nodes.launch.cell import ROOT, load_cell
+from pcrc_nodes.launch.ready import ChainReadiness
 from pcrc_nodes.launch.status import StatusListener
 from pcrc_nodes.launch.supervisor import NodeDiedError, Supervisor
 
@@ -44,11 +45,13 @@ def up(cell: str, duration: float | None, log_dir: Path | None, status: bool) ->
         click.echo(("\n" if tty else "") + f"[{t:9.2f} s] role change -> {authority} ({reason})")
 
     listener = StatusListener(spec.namespace, on_change=changed) if status else None
+    ready = ChainReadiness.for_cell(listener.node, spec) if listener is not None else None
     # Ctrl-C and SIGTERM stop the cell, also when started with SIGINT ignored (a background
     # job of a non-interactive shell inherits SIG_IGN, and Python keeps it).
     signal.signal(signal.SIGINT, signal.default_int_handler)
     signal.signal(signal.SIGTERM, signal.default_int_handler)
     sup.start()
+    t_start = time.monotonic()
     t_end = None if duration is None else time.monotonic() + duration
     last_print = 0.0
     try:
@@ -58,6 +61,13 @@ def up(cell: str, duration: float | None, log_dir: Path | None, status: bool) ->
             if listener is not None:
                 listener.spin_once(0.1)
                 now = time.monotonic()
+                if ready is not None and ready.ready():
+                    click.echo(
+                        ("\n" if tty else "")
+                        + f"chain matched (every writer sees its readers) after {now - t_start:.1f} s"
+                    )
+                    ready.destroy()
+                    ready = None
                 if now - last_print >= (0.2 if tty else 2.0):
                     last_print = now
                     line = f"{sup.running()}/{len(sup.procs)} up | {listener.status.line()}"

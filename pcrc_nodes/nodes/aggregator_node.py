@@ -39,9 +39,7 @@ class AggregatorNode(Node):
         self.pending: OrderedDict[int, dict[str, float]] = OrderedDict()
         self.last_done: int | None = None
         self.health = Health(self)
-        self.pub = self.create_publisher(
-            JointState, topic("pcrc/confidence").name, qos_profile(topic("pcrc/confidence").qos)
-        )
+        self.pub = self.health.publisher(JointState, "pcrc/confidence")
         self.create_subscription(
             JointState,
             topic("pcrc/performance").name,

@@ -118,17 +118,9 @@ class ArbiterNode(Node):
         self.last_pub_steady = 0
         self.health = Health(self)
         latched = qos_profile(topic("pcrc/authority").qos)
-        self.pub_auth = self.create_publisher(
-            DiagnosticArray,
-            topic("pcrc/authority").name,
-            latched,
-        )
+        self.pub_auth = self.health.publisher(DiagnosticArray, "pcrc/authority")
         self.pub_lock = self.create_publisher(Bool, topic("pcrc/robot_in_control").name, latched)
-        self.pub_cv = self.create_publisher(
-            JointState,
-            topic("pcrc/control_value").name,
-            qos_profile(topic("pcrc/control_value").qos),
-        )
+        self.pub_cv = self.health.publisher(JointState, "pcrc/control_value")
         self.create_subscription(
             JointState,
             topic("pcrc/confidence").name,

@@ -53,7 +53,7 @@ class BlastingNode(Node):
         self.extractor = BlastingExtractor(wall, path, round(t_step * 1e9), min_speed)
         self.last_stamp = -1
         self.health = Health(self)
-        self.out = SignalPublisher(self)
+        self.out = SignalPublisher(self.health)
         t = topic("nozzle/pose")
         self.create_subscription(PoseStamped, t.name, self._on_pose, qos_profile(t.qos))
 

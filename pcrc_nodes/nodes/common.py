@@ -13,13 +13,15 @@ import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.clock import Clock, ClockType
+from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.publisher import Publisher
 
 from pcrc_msgs_py.contract import QosKind, qos_profile, topic
 from pcrc_msgs_py.values import NamedValues, ns_to_stamp, to_named_values
 
-__all__ = ["Health", "SignalPublisher", "declare", "run_node", "steady_ns"]
+__all__ = ["MATCHED_KEY", "Health", "SignalPublisher", "declare", "run_node", "steady_ns"]
 
 T = TypeVar("T", bool, int, float, str)
 
@@ -63,8 +65,17 @@ def declare(
     return value  # type: ignore[no-any-return]
 
 
+#: Diagnostics key prefix for a publisher's matched subscriptions (``matched:<resolved topic>``).
+MATCHED_KEY = "matched:"
+
+
 class Health:
-    """Counts accepted and rejected inputs by reason and publishes them on /diagnostics."""
+    """Counts accepted and rejected inputs by reason and publishes them on /diagnostics.
+
+    Publishers made with :meth:`publisher` also report how many subscriptions their DDS writer
+    has matched (``matched:<topic>``), re-published the moment that changes: a third party
+    cannot see pairwise matching in the ROS graph, and this is what readiness waits for.
+    """
 
     def __init__(self, node: Node, period_s: float = 1.0) -> None:
         self.node = node
@@ -76,6 +87,19 @@ class Health:
             DiagnosticArray, "/diagnostics", qos_profile(QosKind.STREAM)
         )
         self._timer = node.create_timer(period_s, self.publish, clock=_STEADY)
+        self._watched: list[Publisher] = []
+
+    def publisher(self, msg_type: Any, key: str) -> Publisher:
+        """A publisher on contract topic ``key`` (its QoS) whose matches are reported."""
+        t = topic(key)
+        pub = self.node.create_publisher(
+            msg_type,
+            t.name,
+            qos_profile(t.qos),
+            event_callbacks=PublisherEventCallbacks(matched=lambda _status: self.publish()),
+        )
+        self._watched.append(pub)
+        return pub
 
     def accept(self, what: str) -> None:
         """Count one valid input."""
@@ -102,6 +126,10 @@ class Health:
             KeyValue(key=f"rejected.{k}", value=str(v)) for k, v in sorted(self.rejected.items())
         ]
         vals += [KeyValue(key=k, value=v) for k, v in sorted(self.state.items())]
+        vals += [
+            KeyValue(key=f"{MATCHED_KEY}{p.topic_name}", value=str(p.get_subscription_count()))
+            for p in self._watched
+        ]
         st.values = vals
         arr = DiagnosticArray()
         arr.header.stamp = ns_to_stamp(max(0, self.node.get_clock().now().nanoseconds))
@@ -112,11 +140,10 @@ class Health:
 class SignalPublisher:
     """Publishes extractor output on ``pcrc/signals``: one message per stamp, in order."""
 
-    def __init__(self, node: Node) -> None:
+    def __init__(self, health: Health) -> None:
         from sensor_msgs.msg import JointState
 
-        t = topic("pcrc/signals")
-        self._pub = node.create_publisher(JointState, t.name, qos_profile(t.qos))
+        self._pub = health.publisher(JointState, "pcrc/signals")
 
     def publish(self, samples: Sequence[tuple[int, str, float]]) -> None:
         """Group ``(stamp, name, value)`` samples by stamp and publish each group."""

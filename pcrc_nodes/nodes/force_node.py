@@ -22,7 +22,7 @@ class ForceNode(Node):
         name = declare(self, "signal", "force", "signal name to publish the magnitude as")
         self.extractor = ForceExtractor(name)
         self.health = Health(self)
-        self.out = SignalPublisher(self)
+        self.out = SignalPublisher(self.health)
         t = topic("handlebar/wrench")
         self.create_subscription(WrenchStamped, t.name, self._on_wrench, qos_profile(t.qos))
 

@@ -24,7 +24,7 @@ class HoistNode(Node):
         super().__init__("hoist_extractor", **kwargs)  # type: ignore[arg-type]
         self.extractor = HoistExtractor()
         self.health = Health(self)
-        self.out = SignalPublisher(self)
+        self.out = SignalPublisher(self.health)
         self.last: dict[str, int] = {}
         subs = (
             ("hoist/odom", Odometry, self._on_odom),

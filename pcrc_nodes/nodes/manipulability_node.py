@@ -30,7 +30,7 @@ class ManipulabilityNode(Node):
         except ValueError as e:
             raise ValueError(f"parameter tool_frame: {e}") from None
         self.health = Health(self)
-        self.out = SignalPublisher(self)
+        self.out = SignalPublisher(self.health)
         t = topic("joint_states")
         self.create_subscription(JointState, t.name, self._on_joints, qos_profile(t.qos))
 

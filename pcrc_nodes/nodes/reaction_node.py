@@ -108,7 +108,7 @@ class ReactionNode(Node):
         self.latest = 0
         self._published = -1
         self.health = Health(self)
-        self.out = SignalPublisher(self)
+        self.out = SignalPublisher(self.health)
         tr = topic("grip/reaction")
         self.pub = self.create_publisher(JointState, tr.name, qos_profile(tr.qos))
         for name, typ, cb in (

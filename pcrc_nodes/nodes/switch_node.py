@@ -31,7 +31,7 @@ class SwitchNode(Node):
             {n: (int(e), int(p)) for n, e, p in zip(names, enable, panic, strict=True)}  # type: ignore[call-overload]
         )
         self.health = Health(self)
-        self.out = SignalPublisher(self)
+        self.out = SignalPublisher(self.health)
         t = topic("switches")
         self.create_subscription(Joy, t.name, self._on_joy, qos_profile(t.qos))
 

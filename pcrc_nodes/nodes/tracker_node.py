@@ -86,9 +86,7 @@ class TrackerNode(Node):
         self.last_tick: int | None = None
         self.health = Health(self)
         self.health.state["component"] = self.cfg.component
-        self.pub = self.create_publisher(
-            JointState, topic("pcrc/performance").name, qos_profile(topic("pcrc/performance").qos)
-        )
+        self.pub = self.health.publisher(JointState, "pcrc/performance")
         self.create_subscription(
             JointState,
             topic("pcrc/signals").name,

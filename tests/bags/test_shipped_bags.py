@@ -20,7 +20,7 @@ from pcrc_nodes.bags.scenarios import BAGS, case_for, check_bag
 from pcrc_nodes.core.model.control import ControlState, ControlValue
 from pcrc_nodes.core.model.pipeline import TickResult, summarise
 from pcrc_nodes.launch.cell import load_cell
-from pcrc_nodes.launch.ready import chain_ready
+from pcrc_nodes.launch.ready import ChainReadiness
 from pcrc_nodes.launch.supervisor import Supervisor
 from pcrc_nodes.report.build import wall_track
 from pcrc_nodes.report.patterns import exp2_claims
@@ -128,12 +128,12 @@ def test_live_replay_over_dds_reproduces_role_changes(tmp_path: Path, key: str) 
         cv = col.listen(
             JointState, f"{ns}/pcrc/control_value", qos_profile(topic("pcrc/control_value").qos)
         )
+        ready = ChainReadiness(col.node, ns, 1)
         sup.start()
         try:
             assert col.spin_until(
                 lambda: (
-                    chain_ready(col.node, ns, 1)
-                    and {n.name for n in cell.nodes} <= set(col.node.get_node_names())
+                    ready.ready() and {n.name for n in cell.nodes} <= set(col.node.get_node_names())
                 ),
                 60.0,
             )

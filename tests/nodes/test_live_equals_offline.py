@@ -19,7 +19,7 @@ from pcrc_nodes.core.evaluate import evaluate_samples, read_signals_csv
 from pcrc_nodes.core.model.casestudy import load_case_study
 from pcrc_nodes.core.model.pipeline import Pipeline, summarise
 from pcrc_nodes.launch.cell import ROOT, NodeSpec, load_cell, node_command
-from pcrc_nodes.launch.ready import chain_ready
+from pcrc_nodes.launch.ready import ChainReadiness
 from pcrc_nodes.launch.supervisor import Supervisor
 from tests.nodes.graph import collector, isolated_env
 
@@ -127,11 +127,10 @@ def test_live_graph_reproduces_offline_decisions(tmp_path: Path, case_study: str
         auth = col.listen(
             DiagnosticArray, "/live/pcrc/authority", qos_profile(topic("pcrc/authority").qos)
         )
+        ready = ChainReadiness(col.node, "/live", len(case.components))
         sup.start()
         try:
-            assert col.spin_until(
-                lambda: chain_ready(col.node, "/live", len(case.components)), 30.0
-            )
+            assert col.spin_until(ready.ready, 30.0), ready.pending()
             feed.start()
             last_ns = round((offline[-1].t + OFFSET) * 1e9)
 
@@ -159,9 +158,7 @@ def test_live_graph_reproduces_offline_decisions(tmp_path: Path, case_study: str
         assert (got["Omega"] >= 0) == (r.authority.value == "HUMAN")
         matched += 1
     missing = [r.t for r in offline if round((r.t + OFFSET) * 1e9) not in live]
-    assert matched >= len(offline) - 1, (
-        f"{matched} of {len(offline)} ticks matched; missing {missing}"
-    )
+    assert matched == len(offline), f"{matched} of {len(offline)} ticks matched; missing {missing}"
 
     # The published authority follows the model once the graph is up (start-up is fail-safe).
     decisions = [from_diagnostic_array(m) for m in auth]
@@ -227,10 +224,11 @@ def test_two_cells_side_by_side_do_not_mix(tmp_path: Path) -> None:
             )
             for ns in runs
         }
+        ready = ChainReadiness(col.node, list(runs), 1)
         for _, sup, _ in runs.values():
             sup.start()
         try:
-            assert col.spin_until(lambda: all(chain_ready(col.node, ns, 1) for ns in runs), 30.0)
+            assert col.spin_until(ready.ready, 30.0), ready.pending()
             for _, _, feed in runs.values():
                 feed.start()
             last = {ns: round((r[0][-1].t + OFFSET) * 1e9) for ns, r in runs.items()}
@@ -255,5 +253,5 @@ def test_two_cells_side_by_side_do_not_mix(tmp_path: Path) -> None:
         pairs = [
             (live[k], r.state.Omega) for r in offline if (k := round((r.t + OFFSET) * 1e9)) in live
         ]
-        assert len(pairs) >= len(offline) - 1, ns
+        assert len(pairs) == len(offline), ns
         assert all(abs(a - b) < 1e-6 for a, b in pairs), ns

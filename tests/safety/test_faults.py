@@ -41,7 +41,7 @@ from pcrc_nodes.core.model.control import Authority, ControlState
 from pcrc_nodes.core.model.pipeline import TickResult
 from pcrc_nodes.core.safety import AuthorityGate
 from pcrc_nodes.launch.cell import ROOT, load_cell
-from pcrc_nodes.launch.ready import chain_ready
+from pcrc_nodes.launch.ready import ChainReadiness
 from pcrc_nodes.launch.supervisor import Supervisor
 from pcrc_nodes.nodes.aggregator_node import AggregatorNode
 from pcrc_nodes.nodes.arbiter_node import ArbiterNode
@@ -285,11 +285,12 @@ def test_faulted_bag_live_over_dds_keeps_the_role_changes(tmp_path: Path) -> Non
                 qos_profile(topic("pcrc/control_value").qos),
             )
             diags = col.listen(DiagnosticArray, "/diagnostics", qos_profile(QosKind.STREAM))
+            ready = ChainReadiness(col.node, ns, 1)
             sup.start()
             try:
                 assert col.spin_until(
                     lambda: (
-                        chain_ready(col.node, ns, 1)
+                        ready.ready()
                         and {n.name for n in cell.nodes} <= set(col.node.get_node_names())
                     ),
                     60.0,

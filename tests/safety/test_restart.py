@@ -27,7 +27,7 @@ from pcrc_msgs_py.contract import qos_profile, topic
 from pcrc_msgs_py.drivers import joy_msg, switch_buttons
 from pcrc_msgs_py.values import NamedValues, ns_to_stamp, to_named_values
 from pcrc_nodes.launch.cell import Cell, NodeSpec, load_cell
-from pcrc_nodes.launch.ready import chain_ready
+from pcrc_nodes.launch.ready import ChainReadiness
 from pcrc_nodes.launch.supervisor import Supervisor
 from pcrc_nodes.nodes.common import steady_ns
 from tests.helpers.dds import claim_domain, subprocess_env
@@ -70,6 +70,7 @@ class Feed:
     consumer: AuthorityConsumer
     auth: list[tuple[int, AuthorityMsg]] = field(default_factory=list)
     position: int = 0  # the switch: 0 released, 1 middle
+    signals_paused: bool = False  # /clock (and the switch) go on, pcrc/signals stop
     acks: int = 0
     sim_ns: int = 100 * NS
     _next: int = 0
@@ -112,6 +113,8 @@ class Feed:
             self.joy.publish(joy_msg(self.sim_ns, switch_buttons([self.position, 1])))
         else:
             names, values = (*names, "bm", "bb"), (*values, 1.0, 1.0)
+        if self.signals_paused:
+            return
         self.signals.publish(to_named_values(NamedValues(self.sim_ns, names, values)))
 
     def until_human(self, timeout: float, sup: Supervisor) -> bool:
@@ -181,13 +184,12 @@ def test_killed_arbiter_is_restarted_robot_first_and_the_suite_resumes(
         with collector(env) as col:
             consumer = AuthorityConsumer(source=f"{ns}/arbiter", timeout_ns=TIMEOUT_NS)
             feed = Feed(col, ns, switch, consumer)
+            ready = ChainReadiness(col.node, ns, 1)
             sup.start()
             try:
                 names = {n.name for n in cell.nodes}
                 assert feed.spin_until(
-                    lambda: (
-                        chain_ready(col.node, ns, 1) and names <= set(col.node.get_node_names())
-                    ),
+                    lambda: ready.ready() and names <= set(col.node.get_node_names()),
                     60.0,
                     sup,
                 ), f"cell not up; logs {tmp_path / 'logs'}"
@@ -201,6 +203,10 @@ def test_killed_arbiter_is_restarted_robot_first_and_the_suite_resumes(
                 last_rx = feed.auth[-1][0]
 
                 # (d) killed, not (yet) restarted: the consumer's own timeout makes it safe
+                # no fresh data until the restarted arbiter has been heard: otherwise it can
+                # reach HUMAN before discovery matches us, and the latched topic then only
+                # shows its latest message
+                feed.signals_paused = True
                 t_kill = steady_ns()
                 os.kill(old_pid, signal.SIGKILL)
                 assert feed.spin_until(lambda: consumer.robot_in_control(steady_ns()), 3.0)
@@ -223,6 +229,7 @@ def test_killed_arbiter_is_restarted_robot_first_and_the_suite_resumes(
                 assert feed.spin_until(lambda: bool(new()), 20.0, sup), sup.events
                 t_first = steady_ns()
                 first = new()[0]
+                feed.signals_paused = False
                 # seq 1 is the start-up message; by the time discovery matches, the latched
                 # (transient-local) sample may be a later watchdog repeat, still ROBOT
                 assert first.authority == "ROBOT", first
