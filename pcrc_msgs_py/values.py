@@ -58,6 +58,8 @@ def _check_stamp(ns: int) -> int:
 
 
 def _finite(values: Sequence[float], what: str) -> None:
+    if all(map(math.isfinite, values)):  # the common case, without a Python loop
+        return
     for i, v in enumerate(values):
         if not math.isfinite(v):
             raise MessageError("non_finite", f"{what}[{i}] = {v}")
@@ -93,27 +95,29 @@ def to_named_values(v: NamedValues) -> JointState:
 
 def from_named_values(msg: JointState) -> NamedValues:
     """Decode and validate a named-values JointState."""
-    names = tuple(str(n) for n in msg.name)
-    values = tuple(float(x) for x in msg.position)
+    # rosidl fields are typed by their setters: names are str, the arrays hold floats
+    names = tuple(msg.name)
+    values = tuple(msg.position)
     if len(names) != len(values):
         raise MessageError("size_mismatch", f"{len(names)} names, {len(values)} values")
     if len(set(names)) != len(names):
         raise MessageError("duplicate_name", ", ".join(names))
-    rates = tuple(float(x) for x in msg.velocity)
-    flags = tuple(float(x) for x in msg.effort)
+    rates = tuple(msg.velocity)
+    flags = tuple(msg.effort)
     for extra, what in ((rates, "velocity"), (flags, "effort")):
         if extra and len(extra) != len(names):
             raise MessageError("size_mismatch", f"{what} has {len(extra)} entries")
     _finite(values, "position")
     _finite(rates, "velocity")
     _finite(flags, "effort")
+    header = msg.header
     return NamedValues(
-        stamp_ns=_check_stamp(stamp_to_ns(msg.header.stamp)),
+        stamp_ns=_check_stamp(stamp_to_ns(header.stamp)),
         names=names,
         values=values,
         rates=rates,
         flags=flags,
-        frame=str(msg.header.frame_id),
+        frame=header.frame_id,
     )
 
 

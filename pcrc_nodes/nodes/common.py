@@ -157,6 +157,29 @@ class SignalPublisher:
             self._pub.publish(to_named_values(NamedValues(stamp, tuple(names), tuple(values))))
 
 
+#: ``PCRC_EXECUTOR`` values: rclpy's C++ events executor (default) or the Python one.
+EXECUTORS = ("events", "single")
+
+
+def make_executor() -> Any:
+    """The executor a pcrc node spins in, from ``PCRC_EXECUTOR`` (events | single).
+
+    The events executor (rclpy >= 7.1.4) dispatches in C++: a tracker spends about half the CPU
+    per received message of the SingleThreadedExecutor's Python wait loop (see ``benchmarks/
+    load.py``), and the live C1 suite about half in total. ``single`` is the fallback.
+    """
+    import os
+
+    choice = os.environ.get("PCRC_EXECUTOR", EXECUTORS[0])
+    if choice not in EXECUTORS:
+        raise ValueError(f"PCRC_EXECUTOR = {choice!r}: expected one of {', '.join(EXECUTORS)}")
+    if choice == "events":
+        from rclpy.experimental import EventsExecutor
+
+        return EventsExecutor()
+    return SingleThreadedExecutor()
+
+
 def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> int:
     """Init rclpy, spin the node until Ctrl-C / SIGTERM, shut down cleanly; exit code."""
     argv = list(sys.argv if args is None else args)
@@ -165,10 +188,13 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
     try:
         signal.signal(signal.SIGTERM, lambda *_: rclpy.try_shutdown())
         node = factory()
-        ex = SingleThreadedExecutor()
+        ex = make_executor()
         ex.add_node(node)
         try:
-            ex.spin()
+            # spin_once in a loop, not spin(): the events executor's spin() in rclpy 7.1.5
+            # keeps the GIL and ignores shutdown; each spin_once returns within 1 s
+            while rclpy.ok():
+                ex.spin_once(timeout_sec=1.0)
         except RuntimeError:
             # A signal can land inside rclpy's message conversion while shutting down; that is
             # a clean stop, anything else is a real error.

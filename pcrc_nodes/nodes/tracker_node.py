@@ -93,7 +93,7 @@ class TrackerNode(Node):
             self._on_signals,
             qos_profile(topic("pcrc/signals").qos),
         )
-        self.create_timer(self.t_step / 2.0, self._tick)
+        self.create_timer(self.t_step / 2.0, self._on_timer)
 
     def _on_signals(self, msg: JointState) -> None:
         try:
@@ -112,14 +112,16 @@ class TrackerNode(Node):
                 self.health.accept(name)
             else:
                 self.health.reject(name, "stamp_not_increasing", str(nv.stamp_ns))
-        self._tick()  # ticks complete as soon as every input has data up to them
+        self._tick(now)  # ticks complete as soon as every input has data up to them
 
-    def _tick(self) -> None:
+    def _on_timer(self) -> None:
+        self._tick(self.get_clock().now().nanoseconds)
+
+    def _tick(self, now: int) -> None:
         first = self.held.first_common_ns()
         if first is None:
             self.health.state["state"] = "waiting for " + ", ".join(sorted(self.place.signals))
             return
-        now = self.get_clock().now().nanoseconds
         ticks, skipped = self.grid.due(now, self.last_tick, first, self.held.watermark_ns())
         if skipped:
             self.health.reject("clock", "ticks_skipped", str(skipped))

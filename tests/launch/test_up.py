@@ -67,6 +67,20 @@ def test_dead_node_is_named_with_its_log(tmp_path: Path) -> None:
     assert "component = 'x'" in str(err)
 
 
+def test_unknown_executor_is_a_named_configuration_error(tmp_path: Path) -> None:
+    """PCRC_EXECUTOR must be events or single: anything else stops the node with exit 2."""
+    cell, path = load_cell(str(_cell(tmp_path, [GOOD])))
+    env = {**isolated_env(), "PCRC_EXECUTOR": "multi"}
+    sup = Supervisor(cell, path.parent, tmp_path / "logs", env=env)
+    sup.start()
+    try:
+        err = _wait(sup, 30.0)
+    finally:
+        sup.stop()
+    assert err is not None and err.name == "arbiter" and err.code == 2
+    assert "PCRC_EXECUTOR = 'multi': expected one of events, single" in str(err)
+
+
 def test_restart_policy_restarts_then_gives_up(tmp_path: Path) -> None:
     """on-failure with max_restarts 2: two restarts are reported, the third death is fatal."""
     cell, path = load_cell(str(_cell(tmp_path, [BAD], "on-failure", 2)))

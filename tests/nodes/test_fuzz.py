@@ -77,7 +77,7 @@ def test_tracker_survives_any_signals_message(context: Context) -> None:
         @given(joint_states())
         def feed(m: JointState) -> None:
             node._on_signals(m)
-            node._tick()
+            node._on_timer()
 
         feed()
         assert sum(node.health.rejected.values()) > 0

@@ -96,12 +96,19 @@ def _cell(tmp: Path, case_study: str, namespace: str = "/live", clock: str = "/c
 
 
 @pytest.mark.parametrize(
-    ("case_study", "make_csv"),
-    [("config/anbot_role_change.yaml", _c4_csv), ("config/smart_hoist.yaml", _c2_csv)],
-    ids=["C4", "C2"],
+    ("case_study", "make_csv", "executor"),
+    [
+        ("config/anbot_role_change.yaml", _c4_csv, "events"),
+        ("config/smart_hoist.yaml", _c2_csv, "events"),
+        ("config/anbot_role_change.yaml", _c4_csv, "single"),
+    ],
+    ids=["C4", "C2", "C4-single-threaded-executor"],
 )
-def test_live_graph_reproduces_offline_decisions(tmp_path: Path, case_study: str, make_csv) -> None:
-    """Every tick's Omega and authority from the live processes equals pcrc evaluate's."""
+def test_live_graph_reproduces_offline_decisions(
+    tmp_path: Path, case_study: str, make_csv, executor: str
+) -> None:
+    """Every tick's Omega and authority from the live processes equals pcrc evaluate's, with
+    the default (events) executor and the Python fallback (PCRC_EXECUTOR=single)."""
     csv = tmp_path / "signals.csv"
     make_csv(csv)
     case = load_case_study(ROOT / case_study)
@@ -109,7 +116,7 @@ def test_live_graph_reproduces_offline_decisions(tmp_path: Path, case_study: str
     assert {r.authority.value for r in offline} == {"HUMAN", "ROBOT"}, "input must exercise both"
 
     cell, path = load_cell(str(_cell(tmp_path, case_study)))
-    env = isolated_env()
+    env = {**isolated_env(), "PCRC_EXECUTOR": executor}
     player = ("player", node_command(cell, _player(csv, len(case.components)), path.parent))
     sup = Supervisor(cell, path.parent, tmp_path / "logs", env=env)
     feed = Supervisor(
