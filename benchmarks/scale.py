@@ -138,7 +138,8 @@ def cells(level: Level, command: str) -> list[Row]:
                 command=command,
                 note=f"{k} namespaced anbot_role_change cells + simulators (6 processes each),"
                 f" {window:g} s window; ready {'yes' if res['ready'] else 'NO'}"
-                f" after {res['ready_s']:.1f} s",
+                f" after {res['ready_s']:.1f} s"
+                + (f" (still pending: {'; '.join(res['pending'][:4])})" if res["pending"] else ""),
             )
         )
         if slipped:
@@ -245,6 +246,7 @@ def _cells_at(k: int, window: float) -> dict[str, Any]:
                 s.start()
             ready = spin_until(ex, readiness.ready, 30.0 + 15.0 * k)
             ready_s = time.monotonic() - t0
+            pending = readiness.pending()
             if ready:
                 for f in feeders:
                     f.start()
@@ -260,4 +262,4 @@ def _cells_at(k: int, window: float) -> dict[str, Any]:
                 s.stop()
             ex.shutdown()
             node.destroy_node()
-    return {"ready": ready, "ready_s": ready_s, "late_ms": late}
+    return {"ready": ready, "ready_s": ready_s, "late_ms": late, "pending": pending}
