@@ -54,29 +54,27 @@ BAD = {"name": "tracker_x", "executable": "pcrc-tracker", "parameters": {"compon
 GOOD = {"name": "arbiter", "executable": "pcrc-arbiter"}
 
 
-def test_dead_node_is_named_with_its_log(tmp_path: Path) -> None:
-    """A node that exits (bad parameter) raises NodeDiedError naming it and quoting its log."""
-    cell, path = load_cell(str(_cell(tmp_path, [GOOD, BAD])))
-    sup = Supervisor(cell, path.parent, tmp_path / "logs", env=isolated_env())
+def _first_death(tmp_path: Path, nodes: list[dict], **env: str) -> NodeDiedError | None:
+    """Start a cell of ``nodes`` (extra environment ``env``); the first node death, if any."""
+    cell, path = load_cell(str(_cell(tmp_path, nodes)))
+    sup = Supervisor(cell, path.parent, tmp_path / "logs", env={**isolated_env(), **env})
     sup.start()
     try:
-        err = _wait(sup, 30.0)
+        return _wait(sup, 30.0)
     finally:
         sup.stop()
+
+
+def test_dead_node_is_named_with_its_log(tmp_path: Path) -> None:
+    """A node that exits (bad parameter) raises NodeDiedError naming it and quoting its log."""
+    err = _first_death(tmp_path, [GOOD, BAD])
     assert err is not None and err.name == "tracker_x" and err.code == 2
     assert "component = 'x'" in str(err)
 
 
 def test_unknown_executor_is_a_named_configuration_error(tmp_path: Path) -> None:
     """PCRC_EXECUTOR must be events or single: anything else stops the node with exit 2."""
-    cell, path = load_cell(str(_cell(tmp_path, [GOOD])))
-    env = {**isolated_env(), "PCRC_EXECUTOR": "multi"}
-    sup = Supervisor(cell, path.parent, tmp_path / "logs", env=env)
-    sup.start()
-    try:
-        err = _wait(sup, 30.0)
-    finally:
-        sup.stop()
+    err = _first_death(tmp_path, [GOOD], PCRC_EXECUTOR="multi")
     assert err is not None and err.name == "arbiter" and err.code == 2
     assert "PCRC_EXECUTOR = 'multi': expected one of events, single" in str(err)
 
