@@ -12,6 +12,8 @@ has.
 
 from __future__ import annotations
 
+import time
+
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.node import Node
 
@@ -50,12 +52,18 @@ class ChainReadiness:
     The answer needs the node to be spun (the caller's spin loop delivers diagnostics).
     """
 
+    #: a report older than this (s, steady) no longer counts: every node re-reports each second,
+    #: so an old one is from a node that died (its name may still be in the graph until its
+    #: DDS lease runs out)
+    max_age_s: float = 3.0
+
     def __init__(self, node: Node, namespaces: str | list[str], components: int) -> None:
         self.node = node
         self.namespaces = [namespaces] if isinstance(namespaces, str) else list(namespaces)
         self.components = components
         #: reporting node -> topic -> matched subscriptions (latest diagnostics)
         self.matched: dict[str, dict[str, int]] = {}
+        self._heard: dict[str, float] = {}  # reporting node -> time.monotonic() of its report
         self._sub = node.create_subscription(
             DiagnosticArray, "/diagnostics", self._on_diagnostics, qos_profile(QosKind.STREAM)
         )
@@ -75,11 +83,13 @@ class ChainReadiness:
             }
             if got:
                 self.matched[st.name] = got
+                self._heard[st.name] = time.monotonic()
 
     def pending(self) -> list[str]:
         """What is not matched yet (empty when ready), one line per hop."""
         alive = set(self.node.get_fully_qualified_node_names())
-        reports = {n: m for n, m in self.matched.items() if n in alive}
+        recent = time.monotonic() - self.max_age_s
+        reports = {n: m for n, m in self.matched.items() if n in alive and self._heard[n] >= recent}
         out: list[str] = []
         for ns in self.namespaces:
             prefix = ns.rstrip("/") + "/"
