@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import os
 import signal
 import sys
 from collections import Counter
@@ -168,8 +169,6 @@ def make_executor() -> Any:
     per received message of the SingleThreadedExecutor's Python wait loop (see ``benchmarks/
     load.py``), and the live C1 suite about half in total. ``single`` is the fallback.
     """
-    import os
-
     choice = os.environ.get("PCRC_EXECUTOR", EXECUTORS[0])
     if choice not in EXECUTORS:
         raise ValueError(f"PCRC_EXECUTOR = {choice!r}: expected one of {', '.join(EXECUTORS)}")

@@ -95,22 +95,17 @@ def test_restart_policy_restarts_then_gives_up(tmp_path: Path) -> None:
     ]
 
 
+def _up_command(cell: Path, logs: Path, *extra: str) -> list[str]:
+    """`pcrc up CELL --no-status --log-dir LOGS ...` as a subprocess command."""
+    up = [sys.executable, "-m", "pcrc_nodes.cli.main", "up"]
+    return [*up, str(cell), "--no-status", "--log-dir", str(logs), *extra]
+
+
 def test_pcrc_up_cli_exits_nonzero_naming_the_node(tmp_path: Path) -> None:
     """The CLI reports the dead node and exits 2."""
     p = _cell(tmp_path, [GOOD, BAD])
     r = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "pcrc_nodes.cli.main",
-            "up",
-            str(p),
-            "--no-status",
-            "--log-dir",
-            str(tmp_path / "logs"),
-            "--duration",
-            "60",
-        ],
+        _up_command(p, tmp_path / "logs", "--duration", "60"),
         capture_output=True,
         text=True,
         timeout=90,
@@ -124,17 +119,9 @@ def _up_two_nodes(tmp_path: Path, out: int) -> subprocess.Popen[str]:
     """`pcrc up` of an arbiter + aggregator cell, returned once both nodes are in the graph."""
     p = _cell(tmp_path, [GOOD, {"name": "aggregator", "executable": "pcrc-aggregator"}])
     env = isolated_env()
-    cmd = [
-        sys.executable,
-        "-m",
-        "pcrc_nodes.cli.main",
-        "up",
-        str(p),
-        "--no-status",
-        "--log-dir",
-        str(tmp_path / "logs"),
-    ]
-    proc = subprocess.Popen(cmd, stdout=out, stderr=out, text=True, env=env)
+    proc = subprocess.Popen(
+        _up_command(p, tmp_path / "logs"), stdout=out, stderr=out, text=True, env=env
+    )
     with collector(env) as col:
         up = col.spin_until(
             lambda: {"arbiter", "aggregator"} <= set(col.node.get_node_names()), 60.0
