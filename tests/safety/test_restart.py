@@ -155,6 +155,15 @@ def _cell(switch: bool) -> tuple[Cell, Path]:
     assert cell.restart.policy == "on-failure" and cell.restart.max_restarts >= 1
     keep = {"tracker_a", "aggregator", "arbiter"} | ({"switches"} if switch else set())
     nodes = [n for n in cell.nodes if n.name in keep]
+    # While the test holds its signals back (kill -> restarted arbiter heard), the tracker must
+    # not complete the last fresh ticks by its clock fallback (after tick_delay): those would
+    # hand the new arbiter fresh confidence before the test hears its start-up message.
+    nodes = [
+        n.model_copy(update={"parameters": {**n.parameters, "tick_delay": 10.0}})
+        if n.name == "tracker_a"
+        else n
+        for n in nodes
+    ]
     if not switch:
         nodes = [
             n.model_copy(update={"parameters": {**n.parameters, "require_switch": False}})
