@@ -1,33 +1,41 @@
-"""`pcrc orientation train|evaluate`: hand-orientation classifiers on TMMAS frames (thesis 3.2).
+"""`pcrc orientation`: hand-orientation classifiers on TMMAS frames (thesis 3.2), and grip reactions.
 
-The data are synthetic: the TMMAS sensor model and seeded subjects of ``pcrc_nodes.core.grip``
-(or an array file of frames you recorded).
+Every command runs on your own frames (``--data FILE.npz``, the README's schema, cut from a bag
+with ``extract``) or, without it, on the synthetic TMMAS sensor model's seeded subjects, which
+each output says.
 """
 
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
 from pathlib import Path
 
 import click
 import numpy as np
+from numpy.typing import NDArray
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
-from pcrc_nodes.core.grip.dataset import OrientationSet, make_study, sample_per_position
+from pcrc_nodes.core.grip.classify import exact_accuracy, within1_accuracy
+from pcrc_nodes.core.grip.data import LF, LR, LabDataset, constant_frames, read_npz, write_npz
+from pcrc_nodes.core.grip.dataset import make_study, sample_per_position
+from pcrc_nodes.core.grip.errors import DataError
 from pcrc_nodes.core.grip.evaluate import (
     THESIS,
     Result,
     Scenario,
     Variant,
     build,
+    confusion,
+    evaluate_lab,
+    per_class,
     summarise,
     time_per_classification,
 )
 from pcrc_nodes.core.grip.evaluate import evaluate as run_protocol
 from pcrc_nodes.core.grip.persist import load_model, save_model
-from pcrc_nodes.errors import InputError
 
 __all__ = ["orientation"]
 
@@ -50,38 +58,36 @@ def orientation() -> None:
     """Train and evaluate hand-orientation classifiers (SVM, Bayes; with/without PCA)."""
 
 
-def _read_arrays(path: Path) -> OrientationSet:
-    """An .npz with X (n, 160) or (n, 10, 16) and y (marks 1..17); optional grasp groups."""
-    try:
-        with np.load(path) as f:
-            X = np.asarray(f["X"])
-            y = np.asarray(f["y"], dtype=np.int64)
-            grasp = np.asarray(f["grasp"], dtype=np.int64) if "grasp" in f else None
-    except (OSError, ValueError) as e:
-        raise InputError(f"{path}: cannot read arrays: {e}") from None
-    except KeyError as e:
-        raise InputError(f"{path}: missing array {e} (need 'X' and 'y')") from None
-    X = X.reshape(len(X), -1)
-    if X.shape[1] != 160 or len(y) != len(X):
-        raise InputError(f"{path}: X must be (n, 160) and y (n,), got {X.shape} and {y.shape}")
-    if not np.all((y >= 1) & (y <= 17)):
-        raise InputError(f"{path}: y must hold marks 1..17")
-    n = len(y)
-    groups = grasp if grasp is not None else np.arange(n) * 3 // max(n, 1)
-    return OrientationSet(
-        X.astype(np.uint8), y, np.asarray(y - 1, dtype=float), groups, np.zeros(n, np.int64)
-    )
+def _read_lab(path: Path, scale: float | None) -> LabDataset:
+    """A lab's .npz (README schema), validated; warnings go to stderr."""
+    ds = read_npz(path, scale)
+    for w in ds.warnings:
+        click.echo(f"warning: {w}", err=True)
+    return ds
+
+
+_DATA = click.option(
+    "--data",
+    type=click.Path(exists=True, dir_okay=False, path_type=Path),
+    help="Your frames: an .npz with X, y, grasp, subject[, set] (README schema).",
+)
+_SCALE = click.option(
+    "--scale",
+    type=float,
+    default=None,
+    help="Convert X explicitly: P = round(X * SCALE) must be integers 0..127 (default: X is raw P).",
+)
+_CONFUSION = "confusion matrix PNG (row: true mark, column: predicted; rows normalised)"
 
 
 @orientation.command()
 @click.option("--variant", type=click.Choice(_VARIANTS), default="svm+pca", show_default=True)
+@_DATA
+@_SCALE
 @click.option(
-    "--data",
-    type=click.Path(exists=True, dir_okay=False, path_type=Path),
-    help="Train on an .npz (X, y[, grasp]) instead of generated LF data.",
-)
-@click.option(
-    "--subjects", default="1", show_default=True, help="Generated LF-S… subjects, e.g. 1 or 2-10."
+    "--subjects",
+    default=None,
+    help="Subjects to train on, e.g. 1 or 2-10 (generated: default 1; --data: default all).",
 )
 @click.option(
     "--n-subjects", default=10, show_default=True, help="Subjects in the generated study."
@@ -93,34 +99,44 @@ def _read_arrays(path: Path) -> OrientationSet:
 def train(
     variant: str,
     data: Path | None,
-    subjects: str,
+    scale: float | None,
+    subjects: str | None,
     n_subjects: int,
     seed: int,
     per_position: int,
     no_tune: bool,
     output: Path,
 ) -> None:
-    """Train one classifier and save it with its metadata."""
+    """Train one classifier and save it (arrays + JSON, no pickle).
+
+    With --data: the file's LF frames when it has a `set` array, else all its frames."""
     console = Console(stderr=True)
     v = Variant(variant)
     with _progress(console) as bar:
         task = bar.add_task("generating / reading data", total=3)
         if data is not None:
-            pool = _read_arrays(data)
-            source = str(data)
-            groups_of = "grasp"
+            lab = _read_lab(data, scale)
+            pool = lab.part(LF)
+            if subjects is not None:
+                have = sorted(int(x) for x in np.unique(pool.subject))
+                chosen = _parse_subject_ids(subjects, have)
+                pool = pool.take(np.isin(pool.subject, chosen))
+            source = str(data) + (f" (scale {scale:g})" if scale is not None else "")
+            if np.unique(pool.y).size < 2:
+                raise DataError(f"{data}: the training frames hold fewer than 2 marks")
         else:
-            chosen = _parse_subjects(subjects, n_subjects)
+            chosen = _parse_subjects(subjects or "1", n_subjects)
             study = make_study(n_subjects, seed)
             pool = study.lf_of(chosen)
-            source = f"generated LF-S{''.join(map(str, chosen))} (seed {seed})"
-            groups_of = "subject" if len(chosen) > 1 else "grasp"
+            source = f"generated LF-S{''.join(map(str, chosen))} (seed {seed}, synthetic)"
         bar.advance(task)
         train_set = sample_per_position(pool, per_position, np.random.default_rng(seed))
-        groups = train_set.subject if groups_of == "subject" else train_set.grasp
+        by_subject = np.unique(train_set.subject).size > 1
+        groups = train_set.subject if by_subject else train_set.grasp
+        tune = not no_tune and np.unique(groups).size >= 2
         bar.update(task, description=f"fitting {v.value}")
         t0 = time.perf_counter()
-        model, params = build(v, train_set, groups, tune=not no_tune)
+        model, params = build(v, train_set, groups, tune=tune)
         fit_s = time.perf_counter() - t0
         bar.advance(task)
         bar.update(task, description="timing")
@@ -132,7 +148,9 @@ def train(
         {
             "variant": v.value,
             "source": source,
+            "synthetic": data is None,
             "frames": train_set.n,
+            "subjects": sorted(int(x) for x in np.unique(train_set.subject)),
             "params": params,
             "inputs": model.n_components_,
             "support_vectors": int(getattr(model, "n_support_vectors_", 0)),
@@ -148,23 +166,147 @@ def train(
 
 
 @orientation.command()
-@click.argument("model", type=click.Path(exists=True, dir_okay=False, path_type=Path))
+@click.argument(
+    "model_arg",
+    metavar="[MODEL]",
+    required=False,
+    type=click.Path(exists=True, dir_okay=False, path_type=Path),
+)
+@click.option(
+    "--model", type=click.Path(exists=True, dir_okay=False, path_type=Path), help="Model file."
+)
+@_DATA
+@_SCALE
 @click.option("--subject", default=1, show_default=True, help="Generated LR-S… test subject.")
 @click.option("--n-subjects", default=10, show_default=True)
 @click.option("--seed", default=0, show_default=True)
-def test(model: Path, subject: int, n_subjects: int, seed: int) -> None:
-    """Classify a generated LR set with a saved MODEL (refused on version mismatch)."""
-    from pcrc_nodes.core.grip.classify import OrientationBayes, exact_accuracy, within1_accuracy
+@click.option(
+    "--confusion",
+    "confusion_png",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=Path("out/orientation/test_confusion.png"),
+    show_default=True,
+    help=_CONFUSION,
+)
+def test(
+    model_arg: Path | None,
+    model: Path | None,
+    data: Path | None,
+    scale: float | None,
+    subject: int,
+    n_subjects: int,
+    seed: int,
+    confusion_png: Path,
+) -> None:
+    """Classify frames with a saved model: exact and within-1, per class and per subject.
 
-    m, meta = load_model(model)
-    study = make_study(n_subjects, seed)
-    te = study.lr[subject]
+    With --data: the file's LR frames when it has a `set` array, else all its frames."""
+    from pcrc_nodes.core.grip.classify import OrientationBayes
+
+    path = model or model_arg
+    if path is None:
+        raise click.UsageError("give the model file: --model MODEL")
+    m, meta = load_model(path)
+    if data is not None:
+        te = _read_lab(data, scale).part(LR)
+        what = str(data)
+    else:
+        te = make_study(n_subjects, seed).lr[subject]
+        what = f"generated LR-S{subject} (synthetic)"
     X = te.X.astype(np.float64)
     y = m.predict_sequence(X, te.grasp) if isinstance(m, OrientationBayes) else m.predict_fast(X)
     click.echo(
-        f"{meta['variant']} ({meta['source']}) on LR-S{subject}: exact"
+        f"{meta['variant']} ({meta['source']}) on {what}, {te.n} frames: exact"
         f" {exact_accuracy(te.y, y):.2%}, within-1 {within1_accuracy(te.y, y):.2%}"
     )
+    console = Console()
+    console.print(_class_table([(str(meta["variant"]), te.y, y)], "Per class (true mark)"))
+    t = Table(title="Per subject")
+    for col in ("subject", "frames", "exact %", "within-1 %"):
+        t.add_column(col, justify="right")
+    for sx in np.unique(te.subject):
+        k = te.subject == sx
+        t.add_row(
+            f"S{sx}",
+            str(int(k.sum())),
+            f"{exact_accuracy(te.y[k], y[k]) * 100:.1f}",
+            f"{within1_accuracy(te.y[k], y[k]) * 100:.1f}",
+        )
+    console.print(t)
+    _confusion_png(confusion_png, [[(f"{meta['variant']} on {what}", te.y, y)]])
+    click.echo(f"confusion matrix -> {confusion_png}")
+
+
+def _class_table(
+    cols: Sequence[tuple[str, NDArray[np.int64], NDArray[np.int64]]], title: str
+) -> Table:
+    t = Table(title=title + ": exact % / within-1 % (frames)")
+    t.add_column("mark", justify="right")
+    for name, *_ in cols:
+        t.add_column(name, justify="right")
+    marks = sorted({int(k) for _, yt, _ in cols for k in np.unique(yt)})
+    scores = [{c.mark: c for c in per_class(yt, yp)} for _, yt, yp in cols]
+    for k in marks:
+        cells = [
+            f"{s[k].exact * 100:.1f} / {s[k].within1 * 100:.1f} ({s[k].n})" if k in s else "-"
+            for s in scores
+        ]
+        t.add_row(str(k), *cells)
+    return t
+
+
+def _confusion_png(
+    path: Path, grid: Sequence[Sequence[tuple[str, NDArray[np.int64], NDArray[np.int64]]]]
+) -> None:
+    """Confusion matrices, one panel per (row, column) of ``grid``, rows normalised."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows, cols = len(grid), max(len(r) for r in grid)
+    fig, axes = plt.subplots(
+        rows, cols, figsize=(3.2 * cols + 1.0, 3.3 * rows), squeeze=False, layout="constrained"
+    )
+    for i, row in enumerate(grid):
+        for j in range(cols):
+            ax = axes[i][j]
+            if j >= len(row):
+                ax.axis("off")
+                continue
+            name, yt, yp = row[j]
+            c = confusion(yt, yp).astype(float)
+            n = c.sum(axis=1, keepdims=True)
+            frac = np.divide(c, n, out=np.zeros_like(c), where=n > 0)
+            im = ax.imshow(frac, vmin=0.0, vmax=1.0, cmap="viridis")
+            ax.set_title(
+                f"{name}\nexact {exact_accuracy(yt, yp):.0%}, within-1"
+                f" {within1_accuracy(yt, yp):.0%}",
+                fontsize=8,
+            )
+            ticks = np.arange(0, 17, 2)
+            ax.set_xticks(ticks, [str(k + 1) for k in ticks], fontsize=6)
+            ax.set_yticks(ticks, [str(k + 1) for k in ticks], fontsize=6)
+            ax.set_xlabel("predicted mark", fontsize=7)
+            ax.set_ylabel("true mark", fontsize=7)
+    fig.colorbar(im, ax=axes, shrink=0.6, label="fraction of the true mark's frames")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def _parse_subject_ids(text: str, have: Sequence[int]) -> list[int]:
+    out: list[int] = []
+    for part in text.split(","):
+        lo, _, hi = part.strip().partition("-")
+        try:
+            a, b = int(lo), int(hi or lo)
+        except ValueError:
+            raise click.BadParameter(f"{text!r}: expected e.g. '1', '2-10' or '1,3,5'") from None
+        out += [s for s in range(a, b + 1) if s in have]
+    if not out:
+        raise click.BadParameter(f"{text!r}: none of the file's subjects {list(have)}")
+    return sorted(set(out))
 
 
 def _parse_subjects(text: str, n: int) -> list[int]:
@@ -182,61 +324,200 @@ def _parse_subjects(text: str, n: int) -> list[int]:
 
 
 @orientation.command()
-@click.option(
-    "--subjects", "n_subjects", default=10, show_default=True, help="Subjects (test each)."
-)
+@_DATA
+@_SCALE
+@click.option("--subjects", "n_subjects", default=10, show_default=True, help="Generated subjects.")
 @click.option("--quick", is_flag=True, help="4 subjects, 100 frames a grasp, no C/gamma search.")
 @click.option(
     "--scenario", type=click.Choice(["1", "2", "both"]), default="both", show_default=True
 )
+@click.option(
+    "--variant",
+    "variants",
+    type=click.Choice(_VARIANTS),
+    multiple=True,
+    help="Classifiers to run (repeatable; default all four).",
+)
 @click.option("--seed", default=0, show_default=True)
 @click.option("--no-tune", is_flag=True, help="Skip the cross-validated C/gamma search.")
-@click.option("--frames", default=200, show_default=True, help="Frames per recorded grasp.")
+@click.option("--frames", default=200, show_default=True, help="Generated frames per grasp.")
 @click.option("--per-position", default=200, show_default=True, help="Training frames per mark.")
 @click.option("--per-subject/--no-per-subject", default=True, show_default=True)
+@click.option("--per-class/--no-per-class", default=True, show_default=True)
+@click.option(
+    "--confusion",
+    "confusion_png",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=Path("out/orientation/evaluate_confusion.png"),
+    show_default=True,
+    help=_CONFUSION,
+)
 def evaluate(
+    data: Path | None,
+    scale: float | None,
     n_subjects: int,
     quick: bool,
     scenario: str,
+    variants: tuple[str, ...],
     seed: int,
     no_tune: bool,
     frames: int,
     per_position: int,
     per_subject: bool,
+    per_class: bool,
+    confusion_png: Path,
 ) -> None:
-    """Scenario 1 (LF-Sx -> LR-Sx) and 2 (leave one subject out) tables beside the thesis's."""
+    """Scenario 1 (same subject) and 2 (leave one subject out) beside the thesis's tables.
+
+    With --data: LF frames train and LR frames test when the file has a `set` array; without
+    it, scenario 1 holds out whole grasps (3 folds) and scenario 2 whole subjects."""
     console = Console()
+    chosen = [Variant(v) for v in variants] or list(Variant)
     if quick:
         n_subjects, no_tune = min(n_subjects, 4), True
         frames, per_position = min(frames, 100), min(per_position, 100)
-    if n_subjects < 2 and scenario != "1":
-        raise click.BadParameter("scenario 2 needs at least 2 subjects", param_hint="--subjects")
     scenarios = [Scenario.S1, Scenario.S2] if scenario == "both" else [Scenario(scenario)]
     t0 = time.perf_counter()
-    study = make_study(n_subjects, seed, frames=frames)
-    total = len(scenarios) * n_subjects * len(Variant)
+    if data is not None:
+        lab = _read_lab(data, scale)
+        lf, lr = lab.part(LF), lab.part(LR)
+        if lab.set_ is None:
+            lr = lf
+        n_subj = int(np.unique(lab.data.subject).size)
+        if Scenario.S2 in scenarios and n_subj < 2:
+            raise click.BadParameter(
+                f"{data} holds 1 subject: scenario 2 needs 2 or more", param_hint="--scenario"
+            )
+        total = len(scenarios) * int(np.unique(lr.subject).size) * len(chosen)
+    else:
+        if n_subjects < 2 and scenario != "1":
+            raise click.BadParameter(
+                "scenario 2 needs at least 2 subjects", param_hint="--subjects"
+            )
+        study = make_study(n_subjects, seed, frames=frames)
+        total = len(scenarios) * n_subjects * len(chosen)
     with _progress(Console(stderr=True)) as bar:
         task = bar.add_task("evaluating", total=total)
-        results = run_protocol(
-            study,
-            scenarios,
-            per_position=per_position,
-            tune=not no_tune,
-            seed=seed,
-            progress=lambda msg: bar.update(task, advance=1, description=msg),
+
+        def step(msg: str) -> None:
+            bar.update(task, advance=1, description=msg)
+
+        if data is not None:
+            results = evaluate_lab(
+                lf,
+                lr,
+                scenarios,
+                chosen,
+                per_position,
+                tune=not no_tune,
+                seed=seed,
+                progress=step,
+            )
+        else:
+            results = run_protocol(
+                study,
+                scenarios,
+                chosen,
+                per_position=per_position,
+                tune=not no_tune,
+                seed=seed,
+                progress=step,
+            )
+    tuning = "fixed (C=10, gamma=scale)" if no_tune else "by grouped 3-fold CV on the training set"
+    if data is not None:
+        split = (
+            "LF frames train, LR frames test"
+            if lab.set_ is not None
+            else "no LF/LR sets: scenario 1 holds out whole grasps (3 folds)"
         )
-    console.print(
-        f"Synthetic TMMAS data (pcrc sensor model, seed {seed}): {n_subjects} subjects,"
-        f" LF {3 * 17} grasps x {frames} frames, LR 17 random grasps x {frames} frames;"
-        f" {per_position} training frames per mark; SVM C/gamma "
-        + ("fixed (C=10, gamma=scale)" if no_tune else "by grouped 3-fold CV on the training set")
-        + f"; {time.perf_counter() - t0:.0f} s."
-    )
+        console.print(
+            f"Your data {data}: {lab.data.n} frames, {n_subj} subjects,"
+            f" {np.unique(lab.data.grasp).size} grasps, {np.unique(lab.data.y).size} marks;"
+            f" {split}; {per_position} training frames per mark; SVM C/gamma {tuning};"
+            f" {time.perf_counter() - t0:.0f} s."
+        )
+    else:
+        console.print(
+            f"Synthetic TMMAS data (pcrc sensor model, seed {seed}): {n_subjects} subjects,"
+            f" LF {3 * 17} grasps x {frames} frames, LR 17 random grasps x {frames} frames;"
+            f" {per_position} training frames per mark; SVM C/gamma {tuning};"
+            f" {time.perf_counter() - t0:.0f} s."
+        )
     for sc in scenarios:
         console.print(_summary_table(sc, results))
     if per_subject:
         for sc in scenarios:
             console.print(_subject_table(sc, results))
+    pooled = {
+        (sc, v): _pool([r for r in results if r.scenario is sc and r.variant is v])
+        for sc in scenarios
+        for v in chosen
+    }
+    if per_class:
+        for sc in scenarios:
+            cols = [(v.value, *pooled[sc, v]) for v in chosen]
+            console.print(_class_table(cols, f"Scenario {sc.value} per class, all subjects"))
+    grid = [[(f"S{sc.value} {v.value}", *pooled[sc, v]) for v in chosen] for sc in scenarios]
+    _confusion_png(confusion_png, grid)
+    click.echo(f"confusion matrices -> {confusion_png}")
+
+
+def _pool(rows: list[Result]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    yt = np.concatenate([r.y_true for r in rows if r.y_true is not None])
+    yp = np.concatenate([r.y_pred for r in rows if r.y_pred is not None])
+    return yt, yp
+
+
+@orientation.command()
+@click.argument("bag", type=click.Path(exists=True, path_type=Path))
+@click.option(
+    "--labels",
+    type=click.Path(exists=True, dir_okay=False, path_type=Path),
+    required=True,
+    help="CSV: start_s,end_s,position,grasp,subject[,set] (seconds from the first frame).",
+)
+@click.option("--topic", default=None, help="Image topic (default: the one ending in grip/frame).")
+@click.option("-o", "--output", type=click.Path(dir_okay=False, path_type=Path), required=True)
+def extract(bag: Path, labels: Path, topic: str | None, output: Path) -> None:
+    """Cut labelled frames from a recorded bag of grip/frame into an .npz (README schema)."""
+    from pcrc_nodes.core.grip.extract import extract as cut
+
+    ex = cut(bag, labels, topic)
+    for k, v in sorted(ex.rejected.items()):
+        click.echo(f"warning: {bag}: {v} malformed frames rejected ({k})", err=True)
+    flat = int(constant_frames(ex.data.X).sum())
+    if flat:
+        click.echo(f"warning: {flat} labelled frames are constant (dead sensor?)", err=True)
+    write_npz(output, ex.data, ex.set_)
+    ds = ex.data
+    click.echo(
+        f"{ds.n} of {ex.frames_in_bag} frames labelled ({len(ex.per_row)} ranges, frames per"
+        f" range {min(ex.per_row)}..{max(ex.per_row)}): {np.unique(ds.y).size} marks,"
+        f" {np.unique(ds.grasp).size} grasps, {np.unique(ds.subject).size} subjects"
+        + (
+            ""
+            if ex.set_ is None
+            else f", LF {int((ex.set_ == LF).sum())} / LR {int((ex.set_ == LR).sum())}"
+        )
+        + f" -> {output}"
+    )
+
+
+@orientation.command()
+@click.option("--subjects", "n_subjects", default=3, show_default=True)
+@click.option("--frames", default=50, show_default=True, help="Frames per grasp.")
+@click.option("--seed", default=0, show_default=True)
+@click.option("-o", "--output", type=click.Path(dir_okay=False, path_type=Path), required=True)
+def generate(n_subjects: int, frames: int, seed: int, output: Path) -> None:
+    """Write a synthetic study (sensor model) in the README's .npz schema, LF and LR sets."""
+    from pcrc_nodes.core.grip.dataset import concat
+
+    study = make_study(n_subjects, seed, frames=frames)
+    lf = study.lf_of(range(1, n_subjects + 1))
+    lr = concat(study.lr[s] for s in range(1, n_subjects + 1))
+    sets = np.concatenate([np.full(lf.n, LF), np.full(lr.n, LR)]).astype(np.int64)
+    write_npz(output, concat([lf, lr]), sets)
+    click.echo(f"synthetic: {lf.n} LF + {lr.n} LR frames, {n_subjects} subjects -> {output}")
 
 
 def _summary_table(sc: Scenario, results: list[Result]) -> Table:

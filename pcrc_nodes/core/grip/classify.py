@@ -59,6 +59,9 @@ class _Projected(ClassifierMixin, BaseEstimator):  # type: ignore[misc]
 
     pca: bool
     variance: float
+    #: PCA mean and projection (inputs x components); None without PCA
+    mean_: F64 | None
+    projection_: F64 | None
 
     def _fit_input(self, X: ArrayLike, y: ArrayLike) -> tuple[F64, NDArray[np.intp]]:
         Xv, yv = validate_data(self, X, y, dtype=np.float64)
@@ -71,6 +74,8 @@ class _Projected(ClassifierMixin, BaseEstimator):  # type: ignore[misc]
             Xv = (Xv - self.mean_) @ self.projection_
         else:
             self.pca_ = None
+            self.mean_ = None
+            self.projection_ = None
         self.n_components_ = int(Xv.shape[1])
         return np.asarray(Xv, dtype=np.float64), codes
 
@@ -79,9 +84,9 @@ class _Projected(ClassifierMixin, BaseEstimator):  # type: ignore[misc]
         if check:
             X = validate_data(self, X, dtype=np.float64, reset=False)
         Xv = np.asarray(X, dtype=np.float64)
-        if self.pca_ is not None:
+        if self.projection_ is not None and self.mean_ is not None:
             Xv = (Xv - self.mean_) @ self.projection_
-        return Xv
+        return np.asarray(Xv, dtype=np.float64)
 
 
 class OrientationSVM(_Projected):
@@ -146,7 +151,7 @@ class OrientationSVM(_Projected):
         """Per-class scores (n, n_classes): one-vs-one votes plus a bounded confidence, as
         ``SVC``'s "ovr" shape; with two classes (n,), > 0 favouring ``classes_[1]``."""
         Z = self._project(X)
-        if self.svc_ is None:
+        if self.classes_.size == 1:
             return np.zeros(Z.shape[0])
         dec = self._decision(Z)
         return -dec.ravel() if self.classes_.size == 2 else self._scores(dec)
@@ -183,7 +188,7 @@ class OrientationSVM(_Projected):
         """The mark of each frame: most one-vs-one votes, ties broken by confidence (as
         ``SVC(break_ties=True)``)."""
         Z = self._project(X)
-        if self.svc_ is None:
+        if self.classes_.size == 1:
             return np.repeat(self.classes_, Z.shape[0])
         return np.asarray(self.classes_[np.argmax(self._scores(self._decision(Z)), axis=1)])
 
@@ -198,7 +203,7 @@ class OrientationSVM(_Projected):
         """Softmax of the per-class scores: a ranking with a probability's shape (not Platt
         calibrated, which would cost five extra fits), as the orientation node publishes."""
         Z = self._project(X)
-        if self.svc_ is None:
+        if self.classes_.size == 1:
             return np.ones((Z.shape[0], 1))
         s = self._scores(self._decision(Z))
         p = np.exp(s - s.max(axis=1, keepdims=True))

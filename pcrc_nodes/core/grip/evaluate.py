@@ -14,7 +14,7 @@ from enum import StrEnum
 from typing import Any, NamedTuple
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from pcrc_nodes.core.grip.classify import (
     OrientationBayes,
@@ -24,14 +24,20 @@ from pcrc_nodes.core.grip.classify import (
     within1_accuracy,
 )
 from pcrc_nodes.core.grip.dataset import OrientationSet, Study, sample_per_position
+from pcrc_nodes.core.grip.errors import DataError
+from pcrc_nodes.core.grip.sensor import N_POSITIONS
 
 __all__ = [
     "THESIS",
+    "ClassScore",
     "Result",
     "Scenario",
     "Variant",
     "build",
+    "confusion",
     "evaluate",
+    "evaluate_lab",
+    "per_class",
     "summarise",
     "time_per_classification",
 ]
@@ -94,6 +100,8 @@ class Result(NamedTuple):
     n_inputs: int  # inputs the classifier sees (160, or PCA components)
     n_support: int  # support vectors (0 for Bayes)
     params: str  # chosen hyperparameters
+    y_true: NDArray[np.int64] | None = None  # the test frames' marks
+    y_pred: NDArray[np.int64] | None = None  # what the classifier said
 
 
 Model = OrientationSVM | OrientationBayes
@@ -167,6 +175,8 @@ def _run(
         model.n_components_,
         int(getattr(model, "n_support_vectors_", 0)),
         params,
+        np.asarray(test.y, dtype=np.int64),
+        np.asarray(y, dtype=np.int64),
     )
 
 
@@ -245,3 +255,129 @@ def summarise(results: Iterable[Result]) -> list[Summary]:
                 )
             )
     return out
+
+
+# -- a lab's own data --------------------------------------------------------------------------
+
+
+def _cv_groups(train: OrientationSet, by_subject: bool) -> NDArray[Any]:
+    """CV groups for the C/gamma search: subjects when there are several, else grasps."""
+    if by_subject and np.unique(train.subject).size >= 2:
+        return train.subject
+    return train.grasp
+
+
+def _can_tune(groups: NDArray[Any]) -> bool:
+    return int(np.unique(groups).size) >= 2
+
+
+def _merge(parts: list[Result]) -> Result:
+    """Pool the folds of one subject into one result (times averaged, frames pooled)."""
+    yt = np.concatenate([r.y_true for r in parts if r.y_true is not None])
+    yp = np.concatenate([r.y_pred for r in parts if r.y_pred is not None])
+    first = parts[0]
+    return first._replace(
+        exact=exact_accuracy(yt, yp),
+        within1=within1_accuracy(yt, yp),
+        ms_single=float(np.mean([r.ms_single for r in parts])),
+        ms_p99=float(np.max([r.ms_p99 for r in parts])),
+        ms_batch=float(np.mean([r.ms_batch for r in parts])),
+        n_inputs=round(float(np.mean([r.n_inputs for r in parts]))),
+        n_support=round(float(np.mean([r.n_support for r in parts]))),
+        params=" ".join(sorted({r.params for r in parts})),
+        y_true=yt,
+        y_pred=yp,
+    )
+
+
+def evaluate_lab(
+    lf: OrientationSet,
+    lr: OrientationSet,
+    scenarios: Iterable[Scenario] = (Scenario.S1, Scenario.S2),
+    variants: Sequence[Variant] = tuple(Variant),
+    per_position: int = 200,
+    tune: bool = True,
+    seed: int = 0,
+    folds: int = 3,
+    progress: Callable[[str], None] | None = None,
+    clock: Callable[[], float] = time.perf_counter,
+) -> list[Result]:
+    """The protocol on recorded data: ``lf`` frames train, ``lr`` frames test, per subject.
+
+    When ``lf`` and ``lr`` are the same frames (a file without LF/LR sets), scenario 1 holds out
+    whole grasps instead: each of ``folds`` grasp folds of subject Sx is tested by a model
+    trained on Sx's other grasps. Scenario 2 trains on every other subject, tests on Sx."""
+    same = lf is lr
+    subjects = sorted(int(s) for s in np.unique(lr.subject))
+    out: list[Result] = []
+    for scenario in scenarios:
+        if scenario is Scenario.S2 and np.unique(lf.subject).size < 2:
+            raise DataError("scenario 2 (leave one subject out) needs frames of 2 or more subjects")
+        for sx in subjects:
+            rng = np.random.default_rng([seed, int(scenario.value), sx])
+            test_all = lr.take(lr.subject == sx)
+            if scenario is Scenario.S2:
+                splits = [(lf.take(lf.subject != sx), test_all)]
+            elif not same:
+                splits = [(lf.take(lf.subject == sx), test_all)]
+            else:
+                grasps = np.unique(test_all.grasp)
+                if grasps.size < 2:
+                    raise DataError(
+                        f"scenario 1 on subject {sx}: {grasps.size} grasp, need 2 or more"
+                        " (whole grasps are held out)"
+                    )
+                k = min(folds, grasps.size)
+                fold_of = {g: i % k for i, g in enumerate(rng.permutation(grasps))}
+                f = np.array([fold_of[g] for g in test_all.grasp])
+                splits = [(test_all.take(f != i), test_all.take(f == i)) for i in range(k)]
+            for v in variants:
+                parts = []
+                for pool, test in splits:
+                    if pool.n == 0:
+                        raise DataError(
+                            f"scenario {scenario.value}, subject {sx}: no training frames"
+                        )
+                    if np.unique(pool.y).size < 2:
+                        raise DataError(
+                            f"scenario {scenario.value}, subject {sx}: the training frames hold"
+                            f" one mark only ({int(pool.y[0])})"
+                        )
+                    train = sample_per_position(pool, per_position, rng)
+                    groups = _cv_groups(train, scenario is Scenario.S2)
+                    t = tune and _can_tune(groups)
+                    parts.append(_run(scenario, sx, v, train, groups, test, t, clock))
+                out.append(_merge(parts))
+                if progress is not None:
+                    progress(f"scenario {scenario.value} S{sx} {v.value}")
+    return out
+
+
+class ClassScore(NamedTuple):
+    """Exact and within-1 accuracy of the frames of one true mark."""
+
+    mark: int
+    n: int
+    exact: float
+    within1: float
+
+
+def per_class(y_true: ArrayLike, y_pred: ArrayLike) -> list[ClassScore]:
+    """Accuracy per true mark (marks that occur in ``y_true``)."""
+    yt, yp = np.asarray(y_true), np.asarray(y_pred)
+    out = []
+    for k in np.unique(yt):
+        m = yt == k
+        out.append(
+            ClassScore(
+                int(k), int(m.sum()), exact_accuracy(yt[m], yp[m]), within1_accuracy(yt[m], yp[m])
+            )
+        )
+    return out
+
+
+def confusion(y_true: ArrayLike, y_pred: ArrayLike, n: int = N_POSITIONS) -> NDArray[np.int64]:
+    """Counts (n, n): row = true mark, column = predicted mark (marks 1..n)."""
+    c = np.zeros((n, n), dtype=np.int64)
+    np.add.at(c, (np.asarray(y_true) - 1, np.asarray(y_pred) - 1), 1)
+    return c

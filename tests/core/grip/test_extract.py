@@ -1,0 +1,56 @@
+"""Labelled frames cut from a recorded bag by a labels CSV."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pcrc_nodes.core.grip.errors import DataError
+from pcrc_nodes.core.grip.extract import extract, read_labels
+from tests.helpers.grip_lab import record_session
+
+
+def test_extract_returns_exactly_the_labelled_frames(tmp_path: Path) -> None:
+    """Every labelled frame comes back with its mark, grasp, subject and set; gaps are left out."""
+    bag, labels, truth, sets = record_session(tmp_path, subjects=2, frames=4)
+    ex = extract(bag, labels)
+    assert np.array_equal(ex.data.X, truth.X)
+    assert np.array_equal(ex.data.y, truth.y)
+    assert np.array_equal(ex.data.grasp, truth.grasp)
+    assert np.array_equal(ex.data.subject, truth.subject)
+    assert ex.set_ is not None and np.array_equal(ex.set_, sets)
+    assert ex.frames_in_bag == truth.n + 3 * len(ex.per_row) and set(ex.per_row) == {4}
+    assert ex.rejected == {}
+
+
+@pytest.mark.parametrize(
+    ("text", "match"),
+    [
+        ("start_s,end_s,position,grasp\n0,1,2,3\n", "missing column.*subject"),
+        ("start_s,end_s,position,grasp,subject\n0,1,18,1,1\n", r":2: position = 18"),
+        ("start_s,end_s,position,grasp,subject\n2,1,3,1,1\n", r":2: need 0 <= start_s < end_s"),
+        ("start_s,end_s,position,grasp,subject\n0,x,3,1,1\n", r"end_s = 'x' is not a number"),
+        ("start_s,end_s,position,grasp,subject\n0,2,3,1,1\n1,3,4,2,1\n", r":3: range 1..3 s over"),
+        ("start_s,end_s,position,grasp,subject,set\n0,2,3,1,1,XX\n", "expected LF or LR"),
+        ("start_s,end_s,position,grasp,subject\n0,2,3.5,1,1\n", "must be an integer"),
+    ],
+)
+def test_bad_labels_name_line_and_column(tmp_path: Path, text: str, match: str) -> None:
+    """A bad labels CSV is refused with the file, line and column of the problem."""
+    p = tmp_path / "labels.csv"
+    p.write_text(text)
+    with pytest.raises(DataError, match=match):
+        read_labels(p)
+
+
+def test_range_without_frames_and_missing_topic(tmp_path: Path) -> None:
+    """A label range past the bag's end, or a bag without frames, is a clear error."""
+    bag, labels, _, _ = record_session(tmp_path, subjects=1, frames=2)
+    late = tmp_path / "late.csv"
+    late.write_text("start_s,end_s,position,grasp,subject\n500,501,3,1,1\n")
+    with pytest.raises(DataError, match=r"no frames in the range of line\(s\) 2"):
+        extract(bag, late)
+    with pytest.raises(DataError, match="no sensor_msgs/msg/Image topic '/other'"):
+        extract(bag, labels, topic="/other")
