@@ -254,7 +254,18 @@ TOPICS: dict[str, Topic] = {
             "P sums, count, 0/1",
             "grip_publisher",
             "reaction_node",
-            "name = F_G (tared sum), F_G_raw, cells_over_25, grasped",
+            "name = F_G (tared sum), F_G_raw, cells_over_25, grasped, sensor_ok (0: dead sensor,"
+            " grasped 0)",
+        ),
+        Topic(
+            "grip/tare_sum",
+            "sensor_msgs/msg/JointState",
+            QosKind.LATCHED,
+            "on tare",
+            "P sum, frames",
+            "grip_publisher",
+            "orientation_node",
+            "name = tare_sum (unloaded bar), frames averaged; frame_id = service | file | auto",
         ),
         Topic(
             "grip/orientation",

@@ -4,8 +4,11 @@
   (height 10), column c = column c + 1 around it (width 16), column 0 on mark 1, going the way
   the marks are numbered; the uncovered slit (mark 17) lies between column 15 and column 0.
   Cell values are the raw 0..127 readings.
-* ``grip/sum`` -- ``JointState`` named values ``F_G`` (tared sum), ``F_G_raw``, ``cells_over_25``
-  and ``grasped`` (0/1).
+* ``grip/sum`` -- ``JointState`` named values ``F_G`` (tared sum), ``F_G_raw``, ``cells_over_25``,
+  ``grasped`` (0/1) and ``sensor_ok`` (0 while the sensor is dead: constant or frozen frames;
+  ``grasped`` is then 0 and a consumer must not read ``F_G`` as a grip).
+* ``grip/tare_sum`` -- ``JointState``, latched: ``tare_sum`` (the unloaded bar's sum) and ``frames``
+  (frames averaged); ``header.frame_id`` = how it was set (``service``, ``file``, ``auto``).
 * ``grip/orientation`` -- ``JointState``: ``position`` (mark 1..17), ``angle_deg`` (0 at mark 1),
   ``confidence`` (probability of that mark) then ``p1`` .. ``p17``.
 * ``grip/reaction`` -- ``JointState``, one per event, stamped at the grip onset;
@@ -36,6 +39,7 @@ __all__ = [
     "FRAME_ENCODING",
     "Orientation",
     "Reaction",
+    "Tare",
     "frame_from_image",
     "frame_to_image",
     "grip_sum_from_msg",
@@ -44,6 +48,8 @@ __all__ = [
     "orientation_to_msg",
     "reaction_from_msg",
     "reaction_to_msg",
+    "tare_from_msg",
+    "tare_to_msg",
 ]
 
 FRAME_ENCODING = "mono8"
@@ -83,24 +89,67 @@ def frame_from_image(msg: Image) -> tuple[int, NDArray[np.uint8]]:
     return ns, f.copy()
 
 
-def grip_sum_to_msg(stamp_ns: int, f_g: float, raw: float, cells: int, grasped: bool) -> JointState:
+def grip_sum_to_msg(
+    stamp_ns: int, f_g: float, raw: float, cells: int, grasped: bool, sensor_ok: bool = True
+) -> JointState:
     """The grip sum as named values."""
     return to_named_values(
         NamedValues(
             stamp_ns,
-            ("F_G", "F_G_raw", "cells_over_25", "grasped"),
-            (float(f_g), float(raw), float(cells), 1.0 if grasped else 0.0),
+            ("F_G", "F_G_raw", "cells_over_25", "grasped", "sensor_ok"),
+            (
+                float(f_g),
+                float(raw),
+                float(cells),
+                1.0 if grasped and sensor_ok else 0.0,
+                1.0 if sensor_ok else 0.0,
+            ),
         )
     )
 
 
 def grip_sum_from_msg(msg: JointState) -> tuple[int, float, bool]:
-    """(stamp ns, tared F_G, grasped) from ``grip/sum``."""
+    """(stamp ns, tared F_G, grasped) from ``grip/sum``; MessageError ``sensor_dead`` when the
+    publisher flagged the sensor dead (its F_G is no grip)."""
     v = from_named_values(msg)
     d = v.as_dict()
     if "F_G" not in d:
         raise MessageError("missing_name", "F_G")
+    if d.get("sensor_ok", 1.0) < 0.5:
+        raise MessageError("sensor_dead", "the grip publisher reports a dead sensor")
     return v.stamp_ns, d["F_G"], d.get("grasped", 0.0) >= 0.5
+
+
+@dataclass(frozen=True, slots=True)
+class Tare:
+    """The unloaded bar's sum, shared on ``grip/tare_sum``."""
+
+    stamp_ns: int
+    tare_sum: float
+    frames: int
+    source: str  # service | file | auto
+
+
+def tare_to_msg(t: Tare) -> JointState:
+    """Encode a tare."""
+    if not (np.isfinite(t.tare_sum) and t.tare_sum >= 0):
+        raise MessageError("out_of_range", f"tare_sum {t.tare_sum}")
+    return to_named_values(
+        NamedValues(
+            t.stamp_ns, ("tare_sum", "frames"), (t.tare_sum, float(t.frames)), frame=t.source
+        )
+    )
+
+
+def tare_from_msg(msg: JointState) -> Tare:
+    """Decode ``grip/tare_sum``."""
+    v = from_named_values(msg)
+    d = v.as_dict()
+    if "tare_sum" not in d:
+        raise MessageError("missing_name", "tare_sum")
+    if not 0.0 <= d["tare_sum"] <= ROWS * COLS * P_MAX:
+        raise MessageError("out_of_range", f"tare_sum {d['tare_sum']}")
+    return Tare(v.stamp_ns, d["tare_sum"], round(d.get("frames", 0.0)), msg.header.frame_id)
 
 
 @dataclass(frozen=True, slots=True)

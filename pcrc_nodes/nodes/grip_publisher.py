@@ -1,9 +1,14 @@
 """grip_publisher: the TMMAS 10 x 16 frame (``grip/frame``) and grip sum (``grip/sum``) at 50 Hz,
-from a pluggable source, with a tare service (``grip/tare``, std_srvs/Trigger) persisted to a file.
+from a pluggable source, with a tare service (``grip/tare``, std_srvs/Trigger) persisted to a file
+and shared, latched, on ``grip/tare_sum``.
 
-Sources: ``model`` (the seeded sensor model: grasp, hold, release, again), ``file`` (an .npz of
-recorded frames), or your hardware: pass any object with ``next_frame() -> (10, 16) uint8`` as
-``GripPublisher(source=...)`` (see ``pcrc_nodes.core.grip.source``).
+Sources (parameter ``source``): ``model`` (the seeded synthetic sensor model: grasp, hold,
+release, again; says so in a warning and on /diagnostics), ``file`` (an .npz of recorded frames)
+or ``plugin``: your hardware reader, ``plugin:=module:Class`` with keyword arguments as a JSON
+object in ``plugin_args``; any object with ``next_frame() -> (10, 16)`` raw values 0..127 fits
+(see ``pcrc_nodes.core.grip.source``). Every frame is checked; bad ones are counted, not sent.
+A sensor whose frames stay constant or frozen longer than ``dead_after_s`` is reported dead on
+/diagnostics (ERROR) and ``grip/sum`` (``sensor_ok`` 0), and nothing is counted as grasped.
 """
 
 from __future__ import annotations
@@ -13,16 +18,25 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from diagnostic_msgs.msg import DiagnosticStatus
 from numpy.typing import NDArray
 from rclpy.node import Node
 from sensor_msgs.msg import Image, JointState
 from std_srvs.srv import Trigger
 
 from pcrc_msgs_py.contract import qos_profile, topic
-from pcrc_msgs_py.grip import frame_to_image, grip_sum_to_msg
+from pcrc_msgs_py.grip import Tare, frame_to_image, grip_sum_to_msg, tare_to_msg
+from pcrc_nodes.core.grip.errors import DataError, PluginError
 from pcrc_nodes.core.grip.sensor import GRASP_LEVEL
-from pcrc_nodes.core.grip.signal import GraspDetector
-from pcrc_nodes.core.grip.source import ArraySource, FrameSource, ModelSource
+from pcrc_nodes.core.grip.signal import GraspDetector, SensorWatch
+from pcrc_nodes.core.grip.source import (
+    ArraySource,
+    FrameError,
+    FrameSource,
+    ModelSource,
+    check_frame,
+    load_plugin,
+)
 from pcrc_nodes.nodes.common import Health, declare, run_node
 
 __all__ = ["GripPublisher", "GripPublisherConfig", "load_tare", "main", "save_tare"]
@@ -36,9 +50,14 @@ class GripPublisherConfig:
     seed: int
     file: str
     loop: bool
+    scale: float
+    plugin: str
+    plugin_args: str
     rate_hz: float
     tare_file: str
     tare_frames: int
+    auto_tare: bool
+    dead_after_s: float
     frame_id: str
 
 
@@ -68,10 +87,22 @@ class GripPublisher(Node):
     def __init__(self, source: FrameSource | None = None, **kwargs: object) -> None:
         super().__init__("grip_publisher", **kwargs)  # type: ignore[arg-type]
         self.config = GripPublisherConfig(
-            source=declare(self, "source", "model", "frame source: model | file"),
+            source=declare(self, "source", "model", "frame source: model | file | plugin"),
             seed=declare(self, "seed", 0, "sensor-model seed", low=0, high=2**31 - 1),
             file=declare(self, "file", "", ".npz with frames (n, 10, 16) when source = file"),
             loop=declare(self, "loop", True, "replay the file from the start when it ends"),
+            scale=declare(
+                self,
+                "scale",
+                0.0,
+                "file values x scale = raw P (0: the file holds raw P)",
+                low=0.0,
+                high=1e6,
+            ),
+            plugin=declare(
+                self, "plugin", "", "module:Class of your FrameSource (source = plugin)"
+            ),
+            plugin_args=declare(self, "plugin_args", "", "JSON object: the plugin's keyword args"),
             rate_hz=declare(
                 self, "rate_hz", 50.0, "frame rate (TMMAS: 50 Hz)", low=1.0, high=1000.0
             ),
@@ -81,56 +112,168 @@ class GripPublisher(Node):
             tare_frames=declare(
                 self, "tare_frames", 25, "frames averaged by a tare", low=1, high=1000
             ),
+            auto_tare=declare(
+                self,
+                "auto_tare",
+                True,
+                "without a tare, tare once on the first tare_frames frames if none has a cell > 25",
+            ),
+            dead_after_s=declare(
+                self,
+                "dead_after_s",
+                0.5,
+                "constant/frozen frames this long = dead sensor (s)",
+                low=0.02,
+                high=60.0,
+            ),
             frame_id=declare(self, "frame_id", "handlebar", "header.frame_id of the frames"),
         )
         c = self.config
-        if source is not None:
-            self.source: FrameSource = source
-        elif c.source == "model":
-            self.source = ModelSource(c.seed)
-        elif c.source == "file":
-            self.source = ArraySource(c.file, c.loop)
-        else:
-            raise ValueError(f"parameter source = {c.source!r}: expected 'model' or 'file'")
+        self.health = Health(self)
+        self.synthetic = False
+        try:
+            if source is not None:
+                self.source: FrameSource = source
+            elif c.source == "model":
+                self.source = ModelSource(c.seed)
+                self.synthetic = True
+            elif c.source == "file":
+                self.source = ArraySource(c.file, c.loop, c.scale or None)
+            elif c.source == "plugin":
+                self.source = load_plugin(c.plugin, c.plugin_args)
+            else:
+                raise ValueError(
+                    f"parameter source = {c.source!r}: expected 'model', 'file' or 'plugin'"
+                )
+        except (DataError, PluginError) as e:
+            raise ValueError(str(e)) from None
+        if self.synthetic:
+            self.get_logger().warning(
+                "source = model: publishing SYNTHETIC frames from the TMMAS sensor model (seed"
+                f" {c.seed}); set source:=file or source:=plugin for a real sensor"
+            )
+        self.health.state["source"] = (
+            f"plugin {c.plugin}" if c.source == "plugin" and source is None else c.source
+        )
+        self.health.state["synthetic_source"] = str(self.synthetic).lower()
         self.tare = load_tare(c.tare_file) if c.tare_file else None
         self.tare_sum = float(self.tare.sum()) if self.tare is not None else 0.0
+        self.tare_how = "file" if self.tare is not None else "none"
         self.recent: deque[NDArray[np.uint8]] = deque(maxlen=c.tare_frames)
         self.grasp = GraspDetector()
-        self.health = Health(self)
+        self.watch = SensorWatch(c.dead_after_s)
+        self.sensor_alive = True
         tf, ts = topic("grip/frame"), topic("grip/sum")
         self.pub_frame = self.create_publisher(Image, tf.name, qos_profile(tf.qos))
         self.pub_sum = self.create_publisher(JointState, ts.name, qos_profile(ts.qos))
+        self.pub_tare = self.health.publisher(JointState, "grip/tare_sum")
         self.create_service(Trigger, "grip/tare", self._on_tare)
         self.create_timer(1.0 / c.rate_hz, self._tick)
-        self.health.state["tared"] = str(self.tare is not None).lower()
+        if self.tare is not None:
+            self._share_tare(c.tare_frames)
+        self._update_health()
+
+    def _update_health(self) -> None:
+        h = self.health
+        h.state["tared"] = self.tare_how
+        h.state["sensor"] = (
+            "ok"
+            if self.sensor_alive
+            else f"dead: {self.watch.state.reason} frames for {self.watch.state.for_s:.2f} s"
+        )
+        level = DiagnosticStatus.OK
+        if self.synthetic or self.tare is None:
+            level = DiagnosticStatus.WARN
+        if not self.sensor_alive:
+            level = DiagnosticStatus.ERROR
+        h.level = level
+
+    def _share_tare(self, frames: int) -> None:
+        stamp = max(1, self.get_clock().now().nanoseconds)
+        self.pub_tare.publish(tare_to_msg(Tare(stamp, self.tare_sum, frames, self.tare_how)))
 
     def _tick(self) -> None:
-        frame = np.asarray(self.source.next_frame(), dtype=np.uint8)
-        if frame.shape != (10, 16):
-            self.health.reject("source", "bad_shape", str(frame.shape))
+        try:
+            raw_frame = self.source.next_frame()
+        except Exception as e:  # a lab's reader: count and report whatever it raised
+            self.health.reject("source", "read_error", f"{type(e).__name__}: {e}")
+            return
+        try:
+            frame = check_frame(raw_frame)
+        except FrameError as e:
+            self.health.reject("source", e.reason, e.detail)
             return
         stamp = self.get_clock().now().nanoseconds
         if stamp <= 0:  # sim time before the first /clock
             return
-        self.recent.append(frame)
+        state = self.watch.update(stamp * 1e-9, frame)
+        if state.alive != self.sensor_alive:
+            self.sensor_alive = state.alive
+            if not state.alive:
+                self.grasp.reset()
+                self.get_logger().error(
+                    f"TMMAS looks dead: {state.reason} frames for {state.for_s:.2f} s"
+                    " (unplugged, shorted or a stuck reader); nothing counts as grasped"
+                )
+            else:
+                self.get_logger().info("TMMAS frames are live again")
+            self._update_health()
+            self.health.publish()
         raw = float(frame.sum())
-        grasped = self.grasp.update(frame, self.tare_sum)
+        if state.reason == "constant":  # no hand makes every cell equal: never a grasp
+            self.grasp.reset()
+        grasped = (
+            self.sensor_alive
+            and state.reason != "constant"
+            and self.grasp.update(frame, self.tare_sum)
+        )
+        if self.sensor_alive and not grasped:
+            self.recent.append(frame)
+            self._maybe_auto_tare()
         cells = int((frame > GRASP_LEVEL).sum())
         self.pub_frame.publish(frame_to_image(stamp, frame, self.config.frame_id))
-        self.pub_sum.publish(grip_sum_to_msg(stamp, raw - self.tare_sum, raw, cells, grasped))
+        self.pub_sum.publish(
+            grip_sum_to_msg(
+                stamp, raw - self.tare_sum, raw, cells, grasped, sensor_ok=self.sensor_alive
+            )
+        )
         self.health.accept("frame")
+
+    def _maybe_auto_tare(self) -> None:
+        c = self.config
+        if self.tare is not None or not c.auto_tare or len(self.recent) < c.tare_frames:
+            return
+        stack = np.stack(self.recent)
+        if int((stack > GRASP_LEVEL).sum()) > 0:
+            self.recent.clear()  # someone touches the bar: wait for clearly unloaded frames
+            return
+        self.tare = np.mean(stack, axis=0)
+        self.tare_sum, self.tare_how = float(self.tare.sum()), "auto"
+        self.get_logger().warning(
+            f"auto-tared on the first {len(stack)} unloaded frames: unloaded sum"
+            f" {self.tare_sum:.1f}; call the grip/tare service to tare explicitly"
+        )
+        self._share_tare(len(stack))
+        self._update_health()
 
     def _on_tare(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
         """Tare on the last frames; refused while the bar is grasped or before any frame."""
-        if self.grasp.grasped or not self.recent:
+        if self.grasp.grasped or not self.recent or not self.sensor_alive:
             response.success = False
-            response.message = "bar is grasped" if self.recent else "no frames yet"
+            response.message = (
+                "sensor is dead"
+                if not self.sensor_alive
+                else "bar is grasped"
+                if self.recent
+                else "no frames yet"
+            )
             return response
         tare = np.mean(np.stack(self.recent), axis=0)
-        self.tare, self.tare_sum = tare, float(tare.sum())
+        self.tare, self.tare_sum, self.tare_how = tare, float(tare.sum()), "service"
         if self.config.tare_file:
             save_tare(self.config.tare_file, tare)
-        self.health.state["tared"] = "true"
+        self._share_tare(len(self.recent))
+        self._update_health()
         response.success = True
         response.message = f"tared on {len(self.recent)} frames: unloaded sum {self.tare_sum:.1f}"
         return response

@@ -4,6 +4,12 @@ Detects grasp on / off (tared sum and cells above 25) and, while grasped, publis
 ``grip/orientation`` the mark 1..17, the angle around the bar and every mark's probability.
 With ``fuse`` the per-frame probabilities are fused over the grasp by the recursive update
 (3.1) (a Bayes model's own sensor model; an SVM's soft votes as the likelihood).
+
+The tare follows ``grip/tare_sum`` live (latched, from the grip publisher), else ``tare_file`` or
+``tare_sum``; with none of them no frame is classified (the grasp cannot be told). An empty
+``model`` trains a SYNTHETIC model on generated data: logged as a warning and flagged
+``synthetic_model`` on /diagnostics. Constant or frozen frames (a dead sensor) are never
+counted as grasped.
 """
 
 from __future__ import annotations
@@ -12,18 +18,20 @@ from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
+from diagnostic_msgs.msg import DiagnosticStatus
 from numpy.typing import NDArray
 from rclpy.node import Node
 from sensor_msgs.msg import Image, JointState
 
 from pcrc_msgs_py.contract import qos_profile, topic
 from pcrc_msgs_py.errors import MessageError
-from pcrc_msgs_py.grip import Orientation, frame_from_image, orientation_to_msg
+from pcrc_msgs_py.grip import Orientation, frame_from_image, orientation_to_msg, tare_from_msg
 from pcrc_nodes.core.grip.classify import OrientationBayes, OrientationSVM
 from pcrc_nodes.core.grip.dataset import make_study, sample_per_position
+from pcrc_nodes.core.grip.errors import ModelError
 from pcrc_nodes.core.grip.persist import load_model
 from pcrc_nodes.core.grip.sensor import N_POSITIONS, position_to_deg
-from pcrc_nodes.core.grip.signal import GraspDetector
+from pcrc_nodes.core.grip.signal import GraspDetector, SensorWatch
 from pcrc_nodes.nodes.common import Health, declare, run_node
 from pcrc_nodes.nodes.grip_publisher import load_tare
 
@@ -44,6 +52,7 @@ class OrientationConfig:
     rate_hz: float
     train_subjects: int
     seed: int
+    dead_after_s: float
 
 
 def default_model(subjects: int, seed: int) -> OrientationSVM:
@@ -78,7 +87,12 @@ class OrientationNode(Node):
                 self, "tare_file", "", "tare written by grip_publisher (overrides tare_sum)"
             ),
             tare_sum=declare(
-                self, "tare_sum", 735.0, "unloaded sum of the bar", low=0.0, high=20320.0
+                self,
+                "tare_sum",
+                -1.0,
+                "unloaded sum of the bar when there is no tare topic or file (-1: none)",
+                low=-1.0,
+                high=20320.0,
             ),
             rate_hz=declare(self, "rate_hz", 50.0, "processing rate", low=1.0, high=1000.0),
             train_subjects=declare(
@@ -87,26 +101,83 @@ class OrientationNode(Node):
             seed=declare(
                 self, "seed", 0, "seed of the default model's data", low=0, high=2**31 - 1
             ),
+            dead_after_s=declare(
+                self,
+                "dead_after_s",
+                0.5,
+                "constant/frozen frames this long = dead sensor (s)",
+                low=0.02,
+                high=60.0,
+            ),
         )
+        self.health = Health(self)
+        self.synthetic = False
         if model is not None:
             self.model: Model = model
         elif c.model:
-            self.model = load_model(c.model)[0]
+            try:
+                self.model = load_model(c.model)[0]
+            except ModelError as e:
+                raise ValueError(str(e)) from None
         else:
+            self.get_logger().warning(
+                "no model parameter: training a SYNTHETIC model on generated data of"
+                f" {c.train_subjects} simulated subjects; its marks mean nothing for a real hand"
+                " (train yours with `pcrc orientation train --data`)"
+            )
             self.model = default_model(c.train_subjects, c.seed)
+            self.synthetic = True
         if list(self.model.classes_) != list(range(1, N_POSITIONS + 1)):
             raise ValueError(f"model {c.model!r} does not classify the 17 marks")
         tare = load_tare(c.tare_file) if c.tare_file else None
-        self.tare_sum = float(tare.sum()) if tare is not None else c.tare_sum
+        self.tare_sum: float | None = None
+        self.tare_how = "none"
+        if tare is not None:
+            self.tare_sum, self.tare_how = float(tare.sum()), f"file {c.tare_file}"
+        elif c.tare_sum >= 0:
+            self.tare_sum, self.tare_how = c.tare_sum, "parameter"
+        else:
+            self.get_logger().warning(
+                "no tare yet: waiting for grip/tare_sum (or set tare_file / tare_sum);"
+                " frames are not classified until then"
+            )
         self.grasp = GraspDetector()
+        self.watch = SensorWatch(c.dead_after_s)
         self.phi: NDArray[np.float64] | None = None
         self.inbox: deque[tuple[int, NDArray[np.uint8]]] = deque(maxlen=500)
         self.last_stamp = 0
-        self.health = Health(self)
-        ti, to = topic("grip/frame"), topic("grip/orientation")
+        ti, to, tt = topic("grip/frame"), topic("grip/orientation"), topic("grip/tare_sum")
         self.pub = self.create_publisher(JointState, to.name, qos_profile(to.qos))
         self.create_subscription(Image, ti.name, self._on_frame, qos_profile(ti.qos))
+        self.create_subscription(JointState, tt.name, self._on_tare, qos_profile(tt.qos))
         self.create_timer(1.0 / c.rate_hz, self._tick)
+        self._update_health()
+
+    def _update_health(self) -> None:
+        h = self.health
+        h.state["synthetic_model"] = str(self.synthetic).lower()
+        h.state["tare"] = (
+            "none" if self.tare_sum is None else f"{self.tare_sum:.1f} ({self.tare_how})"
+        )
+        st = self.watch.state
+        h.state["sensor"] = "ok" if st.alive else f"dead: {st.reason} frames for {st.for_s:.2f} s"
+        level = DiagnosticStatus.OK
+        if self.synthetic or self.tare_sum is None:
+            level = DiagnosticStatus.WARN
+        if not st.alive:
+            level = DiagnosticStatus.ERROR
+        h.level = level
+
+    def _on_tare(self, msg: JointState) -> None:
+        try:
+            t = tare_from_msg(msg)
+        except MessageError as e:
+            self.health.reject("tare", e.reason, e.detail)
+            return
+        self.health.accept("tare")
+        self.tare_sum, self.tare_how = t.tare_sum, f"topic, {t.source}"
+        self.get_logger().info(f"tare from grip/tare_sum: {t.tare_sum:.1f} ({t.source})")
+        self._update_health()
 
     def _on_frame(self, msg: Image) -> None:
         try:
@@ -124,6 +195,20 @@ class OrientationNode(Node):
     def _tick(self) -> None:
         while self.inbox:
             stamp, frame = self.inbox.popleft()
+            was_alive = self.watch.state.alive
+            state = self.watch.update(stamp * 1e-9, frame)
+            alive = state.alive
+            if alive != was_alive:
+                self._update_health()
+                if not alive:
+                    self.get_logger().error(
+                        "TMMAS looks dead (constant or frozen frames): nothing counts as grasped"
+                    )
+            if not alive or state.reason == "constant" or self.tare_sum is None:
+                self.grasp.reset()
+                self.phi = None
+                self.health.state["grasped"] = "false"
+                continue
             if not self.grasp.update(frame, self.tare_sum):
                 self.phi = None
                 self.health.state["grasped"] = "false"

@@ -1,7 +1,8 @@
 """reaction_node: grip reactions to unexpected events (thesis 3.3) and the grip signals.
 
 Inputs: ``grip/sum`` (F_G, grasp state), ``handlebar/wrench`` (F_H, the load cell) and
-``pcrc/signals`` (the movement switch ``bm``). Each decided event goes out on ``grip/reaction``
+``pcrc/signals`` (the movement switch ``bm``). Samples the grip publisher flags ``sensor_ok`` = 0
+(a dead sensor) are counted as rejected and read as "not grasped", never as a grip. Each decided event goes out on ``grip/reaction``
 with its kind, lead/lag and increase; ``reflex_rate`` and ``grasp_lost`` go out on
 ``pcrc/signals`` for the grip component of ``config/anbot_grit_blasting_grip.yaml``.
 """
@@ -17,7 +18,7 @@ from sensor_msgs.msg import JointState
 from pcrc_msgs_py.contract import qos_profile, topic
 from pcrc_msgs_py.errors import MessageError
 from pcrc_msgs_py.grip import Reaction, grip_sum_from_msg, reaction_to_msg
-from pcrc_msgs_py.values import from_named_values, wrench_force
+from pcrc_msgs_py.values import from_named_values, stamp_to_ns, wrench_force
 from pcrc_nodes.core.grip.reaction import DetectorConfig, ReactionDetector, ReactionEvent
 from pcrc_nodes.core.grip.signal import GripSignals
 from pcrc_nodes.nodes.common import Health, SignalPublisher, declare, run_node
@@ -125,6 +126,8 @@ class ReactionNode(Node):
             self.grip_in.append(grip_sum_from_msg(msg))
         except MessageError as e:
             self.health.reject("grip_sum", e.reason, e.detail)
+            if e.reason == "sensor_dead":  # no grip reading, and certainly no grasp
+                self.grip_in.append((stamp_to_ns(msg.header.stamp), float("nan"), False))
 
     def _on_wrench(self, msg: WrenchStamped) -> None:
         try:
@@ -158,6 +161,8 @@ class ReactionNode(Node):
                 if which == 0:
                     g, grasped = payload  # type: ignore[misc]
                     self.signals.set_grasp(t, bool(grasped))
+                    if g != g:  # NaN: a dead-sensor sample, already counted as rejected
+                        continue
                     events = self.detector.push_grip(t, float(g))
                     self.health.accept("grip_sum")
                 else:

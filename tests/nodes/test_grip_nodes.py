@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import time
+from collections import deque
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
@@ -99,7 +100,7 @@ def test_publisher_frames_tare_persisted(context: Context, tmp_path: Path) -> No
         assert _spin(ex, lambda: len(frames) >= 10 and len(sums) >= 10, 10.0)
         stamp, f = frame_from_image(frames[-1])
         assert f.shape == (10, 16) and stamp > 0
-        assert sums[-1].name == ["F_G", "F_G_raw", "cells_over_25", "grasped"]
+        assert sums[-1].name == ["F_G", "F_G_raw", "cells_over_25", "grasped", "sensor_ok"]
         assert _spin(ex, client.service_is_ready, 5.0)
         # The model source starts unloaded for 1 s: tare then.
         future = client.call_async(Trigger.Request())
@@ -122,7 +123,8 @@ def test_orientation_published_while_grasped(context: Context, tmp_path: Path) -
     """A grasp at mark 5 gives orientation messages near mark 5; nothing while unloaded."""
     study = make_study(1, seed=0, frames=30)
     model = OrientationSVM(pca=True).fit(study.lf[1].X.astype(float), study.lf[1].y)
-    node = OrientationNode(model=model, context=context)
+    params = [Parameter("tare_sum", value=float(study.sensor.bias.sum()))]
+    node = OrientationNode(model=model, context=context, parameter_overrides=params)
     probe = Node("probe2", context=context)
     got: list[JointState] = []
     ti, to = topic("grip/frame"), topic("grip/orientation")
@@ -229,10 +231,16 @@ def test_bad_input_is_counted_not_fatal(context: Context) -> None:
         w.wrench.force.x = float("nan")
         react._on_wrench(w)
         bad_sum = grip_sum_to_msg(5, 1.0, 1.0, 0, False)
-        bad_sum.name = ["x", "y", "z", "w"]
+        bad_sum.name = ["x", "y", "z", "w", "v"]
         react._on_sum(bad_sum)
+        react._on_sum(grip_sum_to_msg(6, 900.0, 900.0, 160, True, sensor_ok=False))
         react._tick()
-        assert set(react.health.rejected) == {"wrench.non_finite", "grip_sum.missing_name"}
+        assert set(react.health.rejected) == {
+            "wrench.non_finite",
+            "grip_sum.missing_name",
+            "grip_sum.sensor_dead",
+        }
+        assert react.detector._g == deque()  # the dead sensor's F_G never reaches the detector
     finally:
         orient.destroy_node()
         react.destroy_node()

@@ -22,7 +22,7 @@ from pcrc_nodes.core.grip.jexo import EventKind
 from pcrc_nodes.core.grip.reaction import ReactionEvent
 from pcrc_nodes.core.grip.sensor import GRASP_LEVEL
 
-__all__ = ["GraspDetector", "GripSignals", "GripValues"]
+__all__ = ["GraspDetector", "GripSignals", "GripValues", "SensorState", "SensorWatch"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -45,6 +45,10 @@ class GraspDetector:
         self.grasped = False
         self._low = 0
 
+    def reset(self) -> None:
+        """Forget the grasp (e.g. while the sensor is dead)."""
+        self.grasped, self._low = False, 0
+
     def update(self, frame: NDArray[np.integer] | NDArray[np.floating], tare_sum: float) -> bool:
         """Feed one raw frame (10 x 16 or 160); returns whether the bar is grasped."""
         c = self.config
@@ -60,6 +64,54 @@ class GraspDetector:
         else:
             self._low = 0
         return self.grasped
+
+
+class SensorState(NamedTuple):
+    """The dead-sensor verdict after a frame."""
+
+    alive: bool
+    reason: str  # "" while alive; "constant" (every cell equal) or "frozen" (frame repeated)
+    for_s: float  # how long the suspicious frames have lasted
+
+
+class SensorWatch:
+    """Dead-sensor check from frame stamps: frames that are constant (every cell equal: unplugged
+    reads all zeros, a short all 127) or repeat the previous frame exactly (a stuck reader) for
+    longer than ``budget_s`` make the sensor dead until a live frame arrives.
+
+    A wrapped TMMAS always shows wrapping bias and cell noise, so neither happens on a working
+    bar. While dead, nothing may be counted as grasped (the caller resets its grasp state).
+    """
+
+    def __init__(self, budget_s: float = 0.5) -> None:
+        if not budget_s > 0:
+            raise ValueError(f"dead-sensor budget must be > 0 s, got {budget_s}")
+        self.budget_s = budget_s
+        self._since: float | None = None
+        self._reason = ""
+        self._last: NDArray[np.integer] | None = None
+        self.state = SensorState(True, "", 0.0)
+
+    def update(self, t: float, frame: NDArray[np.integer] | NDArray[np.floating]) -> SensorState:
+        """Feed one frame stamped ``t`` (s); the verdict after it."""
+        f = np.asarray(frame).reshape(-1)
+        if bool(np.all(f == f[0])):
+            reason = "constant"
+        elif self._last is not None and np.array_equal(f, self._last):
+            reason = "frozen"
+        else:
+            reason = ""
+        self._last = f.copy()
+        if not reason:
+            self._since, self._reason = None, ""
+            self.state = SensorState(True, "", 0.0)
+            return self.state
+        if self._since is None or reason != self._reason:
+            self._since = t if self._since is None else self._since
+            self._reason = reason
+        dur = t - self._since
+        self.state = SensorState(dur < self.budget_s, reason, dur)
+        return self.state
 
 
 class GripValues(NamedTuple):
