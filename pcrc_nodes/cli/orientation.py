@@ -35,6 +35,7 @@ from pcrc_nodes.core.grip.evaluate import (
     time_per_classification,
 )
 from pcrc_nodes.core.grip.evaluate import evaluate as run_protocol
+from pcrc_nodes.core.grip.jexo import PRESETS, JexoParams, preset
 from pcrc_nodes.core.grip.persist import load_model, save_model
 
 __all__ = ["orientation"]
@@ -575,16 +576,41 @@ def _subject_table(sc: Scenario, results: list[Result]) -> Table:
     show_default=True,
     help="Experiment 1 disturbances, experiment 2 path switches, or both.",
 )
-def reactions(sessions: int, duration: float, kind: str) -> None:
-    """Grip-reaction detection on simulated Jexo sessions: precision, recall, lead/lag, increase."""
+@click.option(
+    "--preset",
+    "preset_name",
+    type=click.Choice(sorted(PRESETS)),
+    default="thesis",
+    show_default=True,
+    help="The injected human timings and grip increases of the simulator.",
+)
+@click.option(
+    "--sweep",
+    "do_sweep",
+    is_flag=True,
+    help="Vary the injected lead/lag and increases; print injected -> recovered per setting.",
+)
+def reactions(sessions: int, duration: float, kind: str, preset_name: str, do_sweep: bool) -> None:
+    """Grip-reaction detection on simulated Jexo sessions, scored against what was injected."""
     from pcrc_nodes.core.grip.jexo import EventKind
-    from pcrc_nodes.core.grip.reaction import evaluate_sessions
+    from pcrc_nodes.core.grip.reaction import evaluate_sessions, recover, summarise_recovery
 
     console = Console()
-    sc, found, truth = evaluate_sessions(range(sessions), duration=duration, kind=kind)
+    params = preset(preset_name)
+    if do_sweep:
+        _sweep(console, params, sessions, duration)
+        return
+    sc, found, truth = evaluate_sessions(
+        range(sessions), duration=duration, kind=kind, params=params
+    )
     console.print(
-        f"{sessions} simulated Jexo sessions x {duration:g} s ({kind}); {sc.n_true} true events,"
-        f" {sc.n_detected} detected."
+        f"{sessions} SIMULATED Jexo sessions x {duration:g} s ({kind}), preset {preset_name!r}:"
+        f" the lead/lag and increases below are INJECTED into the simulated human"
+        f" (unexpected: reflex {params.reflex_s[0] * 1e3:.0f} ms, push"
+        f" {params.voluntary_s[0] * 1e3:.0f} ms after the disturbance; human-initiated: grip"
+        f" {params.follow_s[0] * 1e3:.0f} ms after the push; increases"
+        f" {params.unexpected_pct[0]:g} / {params.human_pct[0]:g} %), and recovered by the"
+        f" detector. {sc.n_true} true events, {sc.n_detected} detected."
     )
     t = Table(title="Grip-reaction detection (kind must match)")
     for col in ("", "precision", "recall", "detection precision", "detection recall"):
@@ -597,27 +623,111 @@ def reactions(sessions: int, duration: float, kind: str) -> None:
         f"{sc.detection_recall:.3f}",
     )
     console.print(t)
-    t = Table(
-        title="Per kind (thesis: F_G leads by ~200 ms / lags by ~300 ms; 737.63 % / 443.02 %)"
-    )
+    t = Table(title="Injected -> recovered, per kind (means over the correctly classified events)")
     for col in (
         "kind",
         "true",
         "detected as",
-        "mean lead ms (F_H - F_G)",
-        "increase % mean ±sd [min, max]",
+        "lead ms injected -> recovered",
+        "lead error ms mean ±sd (mean |e|)",
+        "increase % injected -> recovered",
+        "increase error pp mean ±sd",
     ):
         t.add_column(col, justify="right")
+    summ = {r.kind: r for r in summarise_recovery(recover(found, truth))}
     for k in EventKind:
-        mine = [e for e in found if e.kind is k]
-        inc = np.array([e.increase_pct for e in mine]) if mine else np.zeros(1)
-        lead = [e.lead_s * 1e3 for e in mine if e.lead_s is not None]
+        r = summ.get(k)
         t.add_row(
             k.value,
             str(sum(te.kind is k for te in truth)),
-            str(len(mine)),
-            f"{np.mean(lead):+.0f}" if lead else "-",
-            f"{inc.mean():.1f} ±{inc.std():.1f} [{inc.min():.1f}, {inc.max():.1f}]",
+            str(sum(e.kind is k for e in found)),
+            f"{r.injected_lead_ms:+.0f} -> {r.recovered_lead_ms:+.0f}" if r else "-",
+            f"{r.lead_error_ms:+.0f} ±{r.lead_error_sd_ms:.0f} ({r.lead_abs_error_ms:.0f})"
+            if r
+            else "-",
+            f"{r.injected_pct:.0f} -> {r.recovered_pct:.0f}" if r else "-",
+            f"{r.pct_error:+.0f} ±{r.pct_error_sd:.0f}" if r else "-",
         )
-    t.add_row("unclassified", "-", str(sum(e.kind is None for e in found)), "-", "-")
+    t.add_row("unclassified", "-", str(sum(e.kind is None for e in found)), "-", "-", "-", "-")
+    console.print(t)
+
+
+#: The sweep: lead of the grip over F_H for unexpected events (s), lag of the grip behind F_H for
+#: human-initiated ones (s), and a factor on both increase distributions.
+SWEEP = [
+    (0.1, 0.2, 0.5),
+    (0.1, 0.2, 1.0),
+    (0.2, 0.3, 0.5),
+    (0.2, 0.3, 1.0),
+    (0.3, 0.4, 0.5),
+    (0.3, 0.4, 1.0),
+]
+
+
+def _sweep(console: Console, base: JexoParams, sessions: int, duration: float) -> None:
+    from pcrc_nodes.core.grip.jexo import EventKind
+    from pcrc_nodes.core.grip.reaction import sweep
+
+    settings = []
+    for lead, lag, scale in SWEEP:
+        settings.append(
+            base._replace(
+                voluntary_s=(base.reflex_s[0] + lead, base.voluntary_s[1]),
+                follow_s=(lag, base.follow_s[1]),
+                unexpected_pct=tuple(v * scale for v in base.unexpected_pct),  # type: ignore[arg-type]
+                human_pct=tuple(v * scale for v in base.human_pct),  # type: ignore[arg-type]
+            )
+        )
+    with _progress(Console(stderr=True)) as bar:
+        task = bar.add_task("sweep", total=len(settings))
+        rows = sweep(
+            settings,
+            range(sessions),
+            duration,
+            progress=lambda m: bar.update(task, advance=1, description=m),
+        )
+    console.print(
+        f"Sweep of the INJECTED parameters: {sessions} simulated mixed sessions x {duration:g} s"
+        " per setting (seeds 0..N-1); recovered = the detector's output, error = recovered -"
+        " injected (mean ±sd over correctly classified events)."
+    )
+    t = Table(title="Injected -> recovered")
+    for col in (
+        "setting",
+        "recall",
+        "unexpected lead ms",
+        "error",
+        "human lead ms",
+        "error",
+        "unexpected incr. %",
+        "error pp",
+        "human incr. %",
+        "error pp",
+    ):
+        t.add_column(col, justify="right")
+    for (lead, lag, scale), row in zip(SWEEP, rows, strict=True):
+        by = {r.kind: r for r in row.summaries}
+        u, h = by.get(EventKind.UNEXPECTED), by.get(EventKind.HUMAN)
+
+        def cells(r: object, which: str) -> list[str]:
+            if r is None:
+                return ["-", "-"]
+            if which == "lead":
+                return [
+                    f"{r.injected_lead_ms:+.0f} -> {r.recovered_lead_ms:+.0f}",  # type: ignore[attr-defined]
+                    f"{r.lead_error_ms:+.0f} ±{r.lead_error_sd_ms:.0f}",  # type: ignore[attr-defined]
+                ]
+            return [
+                f"{r.injected_pct:.0f} -> {r.recovered_pct:.0f}",  # type: ignore[attr-defined]
+                f"{r.pct_error:+.0f} ±{r.pct_error_sd:.0f}",  # type: ignore[attr-defined]
+            ]
+
+        t.add_row(
+            f"lead {lead * 1e3:.0f} / lag {lag * 1e3:.0f} ms, x{scale:g}",
+            f"{row.score.recall:.3f}",
+            *cells(u, "lead"),
+            *cells(h, "lead"),
+            *cells(u, "pct"),
+            *cells(h, "pct"),
+        )
     console.print(t)

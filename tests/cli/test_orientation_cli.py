@@ -218,3 +218,13 @@ def test_evaluate_generated_prints_both_tables_beside_thesis(tmp_path: Path) -> 
     assert "Scenario 1" in out and "Scenario 2" in out
     assert "[69.83]" in out and "[7.59]" in out  # thesis SVM S1, Bayes+PCA S2
     assert "per subject" in out and "Synthetic" in out
+
+
+def test_reactions_say_injected_and_sweep() -> None:
+    """reactions label the preset's values as injected; --sweep prints injected -> recovered."""
+    out = _run(["reactions", "--sessions", "1", "--duration", "15"])
+    assert "preset 'thesis'" in out and "INJECTED" in out
+    assert "lead ms injected -> recovered" in out
+    out = _run(["reactions", "--sweep", "--sessions", "1", "--duration", "12"])
+    assert "Injected -> recovered" in out
+    assert out.count("lag ") == 6  # one row per injected setting

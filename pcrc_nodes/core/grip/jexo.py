@@ -8,6 +8,11 @@ on the path. Experiment 1: random perpendicular disturbances (unexpected robot b
 grip tightens reflexively ~130 ms later and the corrective push follows ~200 ms after that.
 Experiment 2: the human switches paths; the push comes first and the grip follows ~300 ms later.
 F_G is the tared sum of TMMAS frames rendered by the sensor model at 50 Hz.
+
+**These timings and increases are injected, not measured.** The human model is given them
+(:data:`PRESETS`, ``"thesis"``: the thesis's ~200 / ~300 ms and Table 3.7's increases), and every
+:class:`TrueEvent` records the onsets and increase it was given, so a detector's output can be
+scored against them ("injected -> recovered"), never presented as a finding about people.
 """
 
 from __future__ import annotations
@@ -21,11 +26,13 @@ from numpy.typing import NDArray
 from pcrc_nodes.core.grip.sensor import RATE_HZ, Grasp, Hand, Sensor
 
 __all__ = [
+    "PRESETS",
     "EventKind",
     "JexoParams",
     "Session",
     "TrueEvent",
     "guidance_force",
+    "preset",
     "simulate",
 ]
 
@@ -63,12 +70,35 @@ class JexoParams(NamedTuple):
     disturbance_s: tuple[float, float] = (0.25, 0.5)
 
 
+#: Named sets of injected human timings and grip increases. ``thesis``: reflex 130 ms after the
+#: disturbance and the corrective push 350 ms after it (grip leads F_H by ~220 ms, thesis ~200);
+#: the grip follows a path-switching push by 300 ms (thesis ~300); increases drawn from Table 3.7's
+#: mean, sd, min and max.
+PRESETS: dict[str, JexoParams] = {"thesis": JexoParams()}
+
+
+def preset(name: str) -> JexoParams:
+    """The named injected parameters; ValueError lists the names."""
+    try:
+        return PRESETS[name]
+    except KeyError:
+        raise ValueError(f"preset {name!r}: known presets {sorted(PRESETS)}") from None
+
+
 class TrueEvent(NamedTuple):
-    """A ground-truth event: when it started (disturbance or push), its kind, its size."""
+    """A ground-truth event: when it started (disturbance or push), its kind, its size, and the
+    onsets the simulator injected (NaN when not known)."""
 
     t: float
     kind: EventKind
-    increase_pct: float
+    increase_pct: float  # injected peak grip increase over the light base grip, %
+    t_grip: float = float("nan")  # injected grip onset (s)
+    t_force: float = float("nan")  # injected onset of the human's push on the handlebar (s)
+
+    @property
+    def lead_s(self) -> float:
+        """The injected lead of the grip over F_H: t_force - t_grip (> 0: grip first)."""
+        return self.t_force - self.t_grip
 
 
 class Session(NamedTuple):
@@ -170,12 +200,15 @@ def simulate(
             side = float(rng.choice([-1.0, 1.0]))
             push = ts + max(0.2, float(rng.normal(*params.voluntary_s)))
             dist.append((ts, ts + dur, mag, side, push))
-            grip_onsets.append((ts + max(0.05, float(rng.normal(*params.reflex_s))), pct))
+            tg = ts + max(0.05, float(rng.normal(*params.reflex_s)))
+            tf = push
         else:
             pct = _pct(rng, params.human_pct)
             switches.append(ts)
-            grip_onsets.append((ts + max(0.15, rng.normal(*params.follow_s)), pct))
-        events.append(TrueEvent(ts, k, pct))
+            tg = ts + max(0.15, float(rng.normal(*params.follow_s)))
+            tf = ts
+        grip_onsets.append((tg, pct))
+        events.append(TrueEvent(ts, k, pct, tg, tf))
 
     # Human's everyday force: cooperation along the path, slow wander, small adjustments.
     wander = np.clip(np.cumsum(rng.normal(0, 0.08, (n, 2)), axis=0), -2.0, 2.0)

@@ -11,23 +11,29 @@ tightening, ~200 ms before F_H); if F_H rose first, the human initiated a change
 from __future__ import annotations
 
 from collections import deque
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from pcrc_nodes.core.grip.jexo import EventKind, TrueEvent
+from pcrc_nodes.core.grip.jexo import EventKind, JexoParams, TrueEvent
 
 __all__ = [
     "DetectorConfig",
     "ReactionDetector",
     "ReactionEvent",
+    "Recovery",
+    "RecoverySummary",
     "Score",
+    "SweepRow",
     "detect",
     "evaluate_sessions",
+    "recover",
     "score",
+    "summarise_recovery",
+    "sweep",
 ]
 
 
@@ -239,32 +245,42 @@ class Score(NamedTuple):
     lead_human_ms: float  # mean lead (negative: F_H first) of human-initiated events
 
 
-def score(
-    events: Iterable[ReactionEvent],
-    truth: Iterable[TrueEvent],
-    window: tuple[float, float] = (-0.3, 0.8),
-) -> Score:
-    """Match each detection to the nearest unmatched true event starting within ``window``."""
+def _match(
+    events: Iterable[ReactionEvent], truth: Iterable[TrueEvent], window: tuple[float, float]
+) -> tuple[list[tuple[ReactionEvent, TrueEvent]], int, int]:
+    """(detection, true event) pairs: each detection to the nearest unmatched true event
+    starting within ``window`` of it; and the numbers of detections and true events."""
     det = sorted(events, key=lambda e: e.t)
     tru = sorted(truth, key=lambda e: e.t)
     used = [False] * len(tru)
-    matched = correct = 0
-    leads: dict[EventKind, list[float]] = {EventKind.UNEXPECTED: [], EventKind.HUMAN: []}
+    pairs = []
     for e in det:
         best, best_d = -1, np.inf
         for k, te in enumerate(tru):
             d = e.t - te.t
             if not used[k] and window[0] <= d <= window[1] and abs(d) < best_d:
                 best, best_d = k, abs(d)
-        if best < 0:
-            continue
-        used[best] = True
-        matched += 1
-        if e.kind is tru[best].kind:
+        if best >= 0:
+            used[best] = True
+            pairs.append((e, tru[best]))
+    return pairs, len(det), len(tru)
+
+
+def score(
+    events: Iterable[ReactionEvent],
+    truth: Iterable[TrueEvent],
+    window: tuple[float, float] = (-0.3, 0.8),
+) -> Score:
+    """Match each detection to the nearest unmatched true event starting within ``window``."""
+    pairs, nd, nt = _match(events, truth, window)
+    matched = len(pairs)
+    correct = 0
+    leads: dict[EventKind, list[float]] = {EventKind.UNEXPECTED: [], EventKind.HUMAN: []}
+    for e, te in pairs:
+        if e.kind is te.kind:
             correct += 1
             if e.lead_s is not None:
                 leads[e.kind].append(e.lead_s * 1e3)
-    nd, nt = len(det), len(tru)
     return Score(
         nt,
         nd,
@@ -286,8 +302,10 @@ def evaluate_sessions(
     duration: float = 60.0,
     kind: str = "mixed",
     config: DetectorConfig = DetectorConfig(),
+    params: JexoParams | None = None,
 ) -> tuple[Score, list[ReactionEvent], list[TrueEvent]]:
-    """Simulate seeded Jexo sessions, detect, and score them all together.
+    """Simulate seeded Jexo sessions (injected ``params``, default the ``thesis`` preset),
+    detect, and score them all together.
 
     Sessions are laid end to end (each shifted by its index x (duration + 100 s)), so events
     of different sessions can never match each other.
@@ -297,10 +315,130 @@ def evaluate_sessions(
     found: list[ReactionEvent] = []
     truth: list[TrueEvent] = []
     for k, seed in enumerate(seeds):
-        s = simulate(seed, duration=duration, kind=kind)
+        s = simulate(seed, duration=duration, kind=kind, params=params)
         off = k * (duration + 100.0)
         for e in detect(s.t_grip, s.f_g, s.t, s.f_h, config):
             tf = None if e.t_force is None else e.t_force + off
             found.append(e._replace(t_grip=e.t_grip + off, t_force=tf))
-        truth += [te._replace(t=te.t + off) for te in s.events]
+        truth += [
+            te._replace(t=te.t + off, t_grip=te.t_grip + off, t_force=te.t_force + off)
+            for te in s.events
+        ]
     return score(found, truth), found, truth
+
+
+class Recovery(NamedTuple):
+    """One correctly classified event: what the simulator injected and what was recovered."""
+
+    kind: EventKind
+    injected_lead_s: float  # t_force - t_grip the simulator used
+    recovered_lead_s: float | None  # the detector's, None without a force onset
+    injected_pct: float  # the increase the simulator was given
+    recovered_pct: float  # the detector's peak-over-baseline increase
+    grip_onset_error_s: float  # detected minus injected grip onset
+    force_onset_error_s: float | None  # detected minus injected F_H onset
+
+    @property
+    def lead_error_s(self) -> float | None:
+        """Recovered minus injected lead."""
+        if self.recovered_lead_s is None:
+            return None
+        return self.recovered_lead_s - self.injected_lead_s
+
+    @property
+    def pct_error(self) -> float:
+        """Recovered minus injected increase, percentage points."""
+        return self.recovered_pct - self.injected_pct
+
+
+def recover(
+    events: Iterable[ReactionEvent],
+    truth: Iterable[TrueEvent],
+    window: tuple[float, float] = (-0.3, 0.8),
+) -> list[Recovery]:
+    """Per-event errors of the matched, correctly classified events against the ground truth."""
+    pairs, _, _ = _match(events, truth, window)
+    out = []
+    for e, te in pairs:
+        if e.kind is not te.kind:
+            continue
+        out.append(
+            Recovery(
+                te.kind,
+                te.lead_s,
+                e.lead_s,
+                te.increase_pct,
+                e.increase_pct,
+                e.t_grip - te.t_grip,
+                None if e.t_force is None else e.t_force - te.t_force,
+            )
+        )
+    return out
+
+
+class RecoverySummary(NamedTuple):
+    """Injected -> recovered over the events of one kind (means, ms and %)."""
+
+    kind: EventKind
+    n: int
+    injected_lead_ms: float
+    recovered_lead_ms: float
+    lead_error_ms: float  # mean of recovered - injected
+    lead_error_sd_ms: float
+    lead_abs_error_ms: float  # mean |recovered - injected|
+    injected_pct: float
+    recovered_pct: float
+    pct_error: float  # mean recovered - injected, percentage points
+    pct_error_sd: float
+
+
+def summarise_recovery(rows: Sequence[Recovery]) -> list[RecoverySummary]:
+    """One summary per kind present in ``rows``."""
+    out = []
+    for k in EventKind:
+        r = [x for x in rows if x.kind is k and x.lead_error_s is not None]
+        if not r:
+            continue
+        le = np.array([x.lead_error_s for x in r], dtype=float) * 1e3
+        pe = np.array([x.pct_error for x in r])
+        out.append(
+            RecoverySummary(
+                k,
+                len(r),
+                float(np.mean([x.injected_lead_s for x in r]) * 1e3),
+                float(np.mean([x.recovered_lead_s for x in r]) * 1e3),
+                float(le.mean()),
+                float(le.std()),
+                float(np.abs(le).mean()),
+                float(np.mean([x.injected_pct for x in r])),
+                float(np.mean([x.recovered_pct for x in r])),
+                float(pe.mean()),
+                float(pe.std()),
+            )
+        )
+    return out
+
+
+class SweepRow(NamedTuple):
+    """One injected setting of the sweep and what the detector recovered."""
+
+    params: JexoParams
+    score: Score
+    summaries: tuple[RecoverySummary, ...]
+
+
+def sweep(
+    settings: Sequence[JexoParams],
+    seeds: Sequence[int],
+    duration: float = 60.0,
+    config: DetectorConfig = DetectorConfig(),
+    progress: Callable[[str], None] | None = None,
+) -> list[SweepRow]:
+    """Run the detector on mixed sessions under each injected setting."""
+    rows = []
+    for i, p in enumerate(settings):
+        sc, found, truth = evaluate_sessions(seeds, duration, "mixed", config, p)
+        rows.append(SweepRow(p, sc, tuple(summarise_recovery(recover(found, truth)))))
+        if progress is not None:
+            progress(f"setting {i + 1}/{len(settings)}")
+    return rows
