@@ -474,15 +474,48 @@ def _pool(rows: list[Result]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
 @click.option(
     "--labels",
     type=click.Path(exists=True, dir_okay=False, path_type=Path),
-    required=True,
     help="CSV: start_s,end_s,position,grasp,subject[,set] (seconds from the first frame).",
 )
 @click.option("--topic", default=None, help="Image topic (default: the one ending in grip/frame).")
-@click.option("-o", "--output", type=click.Path(dir_okay=False, path_type=Path), required=True)
-def extract(bag: Path, labels: Path, topic: str | None, output: Path) -> None:
+@click.option(
+    "--suggest",
+    is_flag=True,
+    help="Print a labels CSV skeleton: the detected grasps' time ranges, to fill in.",
+)
+@click.option(
+    "--min-grasp-s", default=0.5, show_default=True, help="--suggest: shortest grasp kept (s)."
+)
+@click.option(
+    "--trim-s", default=0.1, show_default=True, help="--suggest: cut from each end of a grasp (s)."
+)
+@click.option("-o", "--output", type=click.Path(dir_okay=False, path_type=Path))
+def extract(
+    bag: Path,
+    labels: Path | None,
+    topic: str | None,
+    suggest: bool,
+    min_grasp_s: float,
+    trim_s: float,
+    output: Path | None,
+) -> None:
     """Cut labelled frames from a recorded bag of grip/frame into an .npz (README schema)."""
     from pcrc_nodes.core.grip.extract import extract as cut
+    from pcrc_nodes.core.grip.extract import read_frames, suggest_ranges
 
+    if suggest:
+        stamps, frames, _, name = read_frames(bag, topic)
+        ranges = suggest_ranges(stamps, frames, min_s=min_grasp_s, trim_s=trim_s)
+        span = (stamps[-1] - stamps[0]) * 1e-9
+        click.echo(f"# {bag} {name}: {len(frames)} frames over {span:.2f} s; {len(ranges)} grasps")
+        click.echo(
+            "# fill in position (1..17), subject and set (LF/LR); delete what is not a grasp"
+        )
+        click.echo("start_s,end_s,position,grasp,subject,set")
+        for k, (a, b) in enumerate(ranges, 1):
+            click.echo(f"{a:.3f},{b:.3f},,{k},,")
+        return
+    if labels is None or output is None:
+        raise click.UsageError("give --labels LABELS.csv and -o FILE.npz (or --suggest)")
     ex = cut(bag, labels, topic)
     for k, v in sorted(ex.rejected.items()):
         click.echo(f"warning: {bag}: {v} malformed frames rejected ({k})", err=True)
@@ -491,16 +524,16 @@ def extract(bag: Path, labels: Path, topic: str | None, output: Path) -> None:
         click.echo(f"warning: {flat} labelled frames are constant (dead sensor?)", err=True)
     write_npz(output, ex.data, ex.set_)
     ds = ex.data
+    sets = (
+        ""
+        if ex.set_ is None
+        else f", LF {int((ex.set_ == LF).sum())} / LR {int((ex.set_ == LR).sum())}"
+    )
     click.echo(
         f"{ds.n} of {ex.frames_in_bag} frames labelled ({len(ex.per_row)} ranges, frames per"
         f" range {min(ex.per_row)}..{max(ex.per_row)}): {np.unique(ds.y).size} marks,"
-        f" {np.unique(ds.grasp).size} grasps, {np.unique(ds.subject).size} subjects"
-        + (
-            ""
-            if ex.set_ is None
-            else f", LF {int((ex.set_ == LF).sum())} / LR {int((ex.set_ == LR).sum())}"
-        )
-        + f" -> {output}"
+        f" {np.unique(ds.grasp).size} grasps, {np.unique(ds.subject).size} subjects{sets}"
+        f" -> {output}"
     )
 
 

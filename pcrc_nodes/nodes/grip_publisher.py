@@ -163,8 +163,9 @@ class GripPublisher(Node):
         self.grasp = GraspDetector()
         self.watch = SensorWatch(c.dead_after_s)
         self.sensor_alive = True
-        tf, ts = topic("grip/frame"), topic("grip/sum")
-        self.pub_frame = self.create_publisher(Image, tf.name, qos_profile(tf.qos))
+        ts = topic("grip/sum")
+        # frames report their matched readers on /diagnostics: a recorder knows when it hears them
+        self.pub_frame = self.health.publisher(Image, "grip/frame")
         self.pub_sum = self.create_publisher(JointState, ts.name, qos_profile(ts.qos))
         self.pub_tare = self.health.publisher(JointState, "grip/tare_sum")
         self.create_service(Trigger, "grip/tare", self._on_tare)

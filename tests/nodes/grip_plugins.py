@@ -5,7 +5,14 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["NotASource", "ScriptedSource", "ShortedSource", "scripted_frames"]
+__all__ = [
+    "NotASource",
+    "ScriptedSource",
+    "SessionSource",
+    "ShortedSource",
+    "scripted_frames",
+    "session_script",
+]
 
 
 def scripted_frames(seed: int, n: int = 40) -> NDArray[np.uint8]:
@@ -40,3 +47,50 @@ class ShortedSource:
 
 class NotASource:
     """A class without ``next_frame``: refused at start."""
+
+
+def session_script(
+    subjects: int = 2, frames: int = 8
+) -> list[tuple[NDArray[np.uint8], int, int, int]]:
+    """A lab protocol: each subject grasps every mark once; (frames, mark, grasp, subject)."""
+    from pcrc_nodes.core.grip.dataset import make_study
+
+    study = make_study(subjects, seed=3, frames=frames, regrasps=1, lr_grasps=1)
+    out = []
+    for s in range(1, subjects + 1):
+        lf = study.lf[s]
+        for g in np.unique(lf.grasp):
+            rows = lf.grasp == g
+            out.append((lf.X[rows].reshape(-1, 10, 16), int(lf.y[rows][0]), int(g), s))
+    return out
+
+
+class SessionSource:
+    """Plays ``session_script`` once ``start_file`` exists, with unloaded frames between grasps
+    and around the session; writes ``done_file`` when the last grasp and its tail are out."""
+
+    def __init__(self, start_file: str, done_file: str, subjects: int = 2, frames: int = 8) -> None:
+        from pathlib import Path
+
+        from pcrc_nodes.core.grip.sensor import Sensor
+
+        self.start, self.done = Path(start_file), Path(done_file)
+        self.sensor = Sensor(3)
+        self.rng = np.random.default_rng(5)
+        self.queue: list[NDArray[np.uint8]] = []
+        for f, *_ in session_script(subjects, frames):
+            self.queue += list(self.sensor.unloaded(8, self.rng)) + list(f)
+        self.queue += list(self.sensor.unloaded(20, self.rng))
+        self.playing = False
+
+    def next_frame(self) -> NDArray[np.uint8]:
+        """Unloaded until started, then the session, then unloaded again."""
+        if not self.playing and self.start.exists():
+            self.playing = True
+            self.queue = list(self.sensor.unloaded(20, self.rng)) + self.queue
+        if self.playing and self.queue:
+            f = self.queue.pop(0)
+            if not self.queue:
+                self.done.write_text("done")
+            return f
+        return self.sensor.unloaded(1, self.rng)[0]

@@ -244,3 +244,94 @@ def test_missing_model_is_flagged_synthetic(context: Context) -> None:
         ex.shutdown()
         node.destroy_node()
         probe.destroy_node()
+
+
+def test_record_suggest_label_extract_train_evaluate(tmp_path: Path) -> None:
+    """The README's path for a lab, live: a plugin reader in the publisher process, `pcrc bag
+    record`, `extract --suggest` to find the grasps, the labels filled in, extract, scenarios
+    1 and 2, train and test."""
+    from click.testing import CliRunner
+
+    from pcrc_nodes.cli.main import cli
+    from tests.helpers.processes import PCRC
+    from tests.nodes.grip_plugins import session_script
+
+    env = isolated_env()
+    env["PYTHONPATH"] = str(ROOT) + os.pathsep + env.get("PYTHONPATH", "")
+    start, done, bag = tmp_path / "start", tmp_path / "done", tmp_path / "session1"
+    args = f'{{"start_file": "{start}", "done_file": "{done}"}}'
+    publisher = [
+        sys.executable,
+        "-m",
+        "pcrc_nodes.nodes.grip_publisher",
+        "--ros-args",
+        "-p",
+        "source:=plugin",
+        "-p",
+        "plugin:=tests.nodes.grip_plugins:SessionSource",
+        "-p",
+        f"plugin_args:='{args}'",
+        "-p",
+        "rate_hz:=100.0",
+    ]
+    recorder = [*PCRC, "bag", "record", "-o", str(bag), "--topics", "/grip/frame"]
+    with collector(env) as col, child(publisher, env=env) as pub, child(recorder, env=env) as rec:
+        diags = col.listen(DiagnosticArray, "/diagnostics", qos_profile(topic("/diagnostics").qos))
+
+        def heard() -> bool:  # the publisher's frame writer has matched the recorder
+            vals = [_values(d, "grip_publisher") for d in diags]
+            return any(v and int(v.get("matched:/grip/frame", 0)) >= 1 for v in vals)
+
+        assert col.spin_until(heard, 60.0), (pub.err[-1500:], rec.err[-1500:])
+        start.write_text("go")
+        assert col.spin_until(done.exists, 60.0), pub.err[-1500:]
+        tf = topic("grip/frame")
+        tail = col.listen(Image, tf.name, qos_profile(tf.qos))
+        assert col.spin_until(lambda: len(tail) >= 30, 30.0)  # frames flow on past the end
+        assert rec.stop() == 0, rec.err[-1500:]
+
+    run = CliRunner(env={"COLUMNS": "200"})
+
+    def pcrc(*a: str) -> str:
+        r = run.invoke(cli, ["orientation", *a], catch_exceptions=False)
+        assert r.exit_code == 0, r.output
+        return r.output
+
+    script = session_script()
+    skeleton = [
+        ln
+        for ln in pcrc(
+            "extract", str(bag), "--suggest", "--min-grasp-s", "0.05", "--trim-s", "0"
+        ).splitlines()
+        if ln and not ln.startswith("#")
+    ]
+    assert skeleton[0] == "start_s,end_s,position,grasp,subject,set"
+    assert len(skeleton) - 1 == len(script)  # every grasp found, nothing else
+    rows = ["start_s,end_s,position,grasp,subject"]
+    for line, (_, mark, _g, subject) in zip(skeleton[1:], script, strict=True):
+        a, b, _, k, _, _ = line.split(",")
+        rows.append(f"{a},{b},{mark},{k},{subject}")
+    labels = tmp_path / "labels.csv"
+    labels.write_text("\n".join(rows) + "\n")
+    data, model = tmp_path / "lab.npz", tmp_path / "model.npz"
+    out = pcrc("extract", str(bag), "--labels", str(labels), "-o", str(data))
+    assert "17 marks, 34 grasps, 2 subjects" in out
+    for sc in ("1", "2"):
+        out = pcrc(
+            "evaluate",
+            "--data",
+            str(data),
+            "--scenario",
+            sc,
+            "--no-tune",
+            "--variant",
+            "svm",
+            "--confusion",
+            str(tmp_path / f"s{sc}.png"),
+        )
+        assert f"Scenario {sc} per subject" in out
+    pcrc("train", "--data", str(data), "--no-tune", "-o", str(model))
+    out = pcrc(
+        "test", "--model", str(model), "--data", str(data), "--confusion", str(tmp_path / "t.png")
+    )
+    assert "within-1" in out and "Per subject" in out

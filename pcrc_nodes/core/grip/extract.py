@@ -32,7 +32,7 @@ from pcrc_nodes.core.grip.dataset import OrientationSet
 from pcrc_nodes.core.grip.errors import DataError
 from pcrc_nodes.core.grip.sensor import COLS, N_POSITIONS, P_MAX, ROWS
 
-__all__ = ["Extracted", "LabelRow", "extract", "read_frames", "read_labels"]
+__all__ = ["Extracted", "LabelRow", "extract", "read_frames", "read_labels", "suggest_ranges"]
 
 _COLUMNS = ("start_s", "end_s", "position", "grasp", "subject")
 
@@ -220,3 +220,41 @@ def extract(bag: str | Path, labels: str | Path, topic: str | None = None) -> Ex
     has_set = [r.set_ is not None for r in rows]
     set_arr = np.concatenate(sets).astype(np.int64) if all(has_set) else None
     return Extracted(data, set_arr, len(frames), rejected, tuple(counts))
+
+
+def suggest_ranges(
+    stamps: NDArray[np.int64],
+    frames: NDArray[np.uint8],
+    min_s: float = 0.5,
+    trim_s: float = 0.0,
+    on_sum: float = 250.0,
+    on_cells: int = 0,
+    max_gap: int = 2,
+) -> list[tuple[float, float]]:
+    """Time ranges (s from the first frame) in which the bar is loaded, to start a labels CSV.
+
+    The tare is the mean sum of the 10 % lowest-sum frames (the bar unloaded). A frame is loaded
+    when its tared sum reaches ``on_sum`` (and, if ``on_cells`` > 0, that many cells exceed 25:
+    off by default, since a broad, soft grasp can stay under 25 everywhere);
+    runs of loaded frames with gaps of at most ``max_gap`` frames form one grasp, from its first
+    loaded frame to just after its last. ``trim_s`` is cut from each end (the onset and release),
+    and ranges shorter than ``min_s`` are dropped."""
+    from pcrc_nodes.core.grip.sensor import GRASP_LEVEL
+
+    flat = frames.reshape(len(frames), -1)
+    sums = flat.sum(axis=1).astype(np.float64)
+    tare = float(np.sort(sums)[: max(1, len(sums) // 10)].mean())
+    loaded = ((sums - tare) >= on_sum) & ((flat > GRASP_LEVEL).sum(axis=1) >= on_cells)
+    t = (stamps - stamps[0]) * 1e-9
+    period = float(np.median(np.diff(t))) if len(t) > 1 else 0.02
+    idx = np.flatnonzero(loaded)
+    out: list[tuple[float, float]] = []
+    if idx.size:
+        breaks = np.flatnonzero(np.diff(idx) > max_gap + 1)
+        starts = np.concatenate([[idx[0]], idx[breaks + 1]])
+        ends = np.concatenate([idx[breaks], [idx[-1]]])
+        for a, b in zip(starts, ends, strict=True):
+            lo, hi = float(t[a]) + trim_s, float(t[b]) + period / 2 - trim_s
+            if hi - lo >= min_s:
+                out.append((lo - period / 2 if trim_s == 0 else lo, hi))
+    return out

@@ -54,3 +54,16 @@ def test_range_without_frames_and_missing_topic(tmp_path: Path) -> None:
         extract(bag, late)
     with pytest.raises(DataError, match="no sensor_msgs/msg/Image topic '/other'"):
         extract(bag, labels, topic="/other")
+
+
+def test_suggest_ranges_finds_each_grasp(tmp_path: Path) -> None:
+    """--suggest's ranges: one per recorded grasp, each covering that grasp's frames only."""
+    from pcrc_nodes.core.grip.extract import read_frames, suggest_ranges
+
+    bag, labels, _, _ = record_session(tmp_path, subjects=1, frames=6, gap=6)
+    stamps, frames, _, _ = read_frames(bag)
+    found = suggest_ranges(stamps, frames, min_s=0.05)
+    truth = [(r.start_s, r.end_s) for r in read_labels(labels)]
+    assert len(found) == len(truth)
+    for (a, b), (ta, tb) in zip(found, truth, strict=True):
+        assert abs(a - ta) < 1e-6 and abs(b - tb) < 1e-6
