@@ -265,7 +265,7 @@ TOPICS: dict[str, Topic] = {
             "P sum, frames",
             "grip_publisher",
             "orientation_node",
-            "name = tare_sum (unloaded bar), frames averaged; frame_id = service | file | auto",
+            "name = tare_sum (unloaded bar), frames averaged; frame_id = service, file or auto",
         ),
         Topic(
             "grip/orientation",

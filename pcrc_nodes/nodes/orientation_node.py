@@ -116,9 +116,14 @@ class OrientationNode(Node):
             self.model: Model = model
         elif c.model:
             try:
-                self.model = load_model(c.model)[0]
+                self.model, meta = load_model(c.model)
             except ModelError as e:
                 raise ValueError(str(e)) from None
+            if meta.get("synthetic", False):
+                self.get_logger().warning(
+                    f"model {c.model} was trained on SYNTHETIC data ({meta.get('source')})"
+                )
+                self.synthetic = True
         else:
             self.get_logger().warning(
                 "no model parameter: training a SYNTHETIC model on generated data of"

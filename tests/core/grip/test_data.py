@@ -106,3 +106,22 @@ def test_validate_frames_shapes() -> None:
         validate_frames(np.zeros((2, 16, 10)), "x")
     with pytest.raises(DataError, match="no frames"):
         validate_frames(np.zeros((0, 160)), "x")
+
+
+def test_array_source_is_strict_too(tmp_path: Path) -> None:
+    """The publisher's file source refuses NaN and volts, and takes volts with a scale."""
+    from pcrc_nodes.core.grip.source import ArraySource
+
+    frames = np.random.default_rng(0).integers(2, 30, (5, 10, 16))
+    np.savez(tmp_path / "ok.npz", frames=frames)
+    assert np.array_equal(ArraySource(tmp_path / "ok.npz").next_frame(), frames[0])
+    bad = frames.astype(float)
+    bad[2, 3, 4] = np.nan
+    np.savez(tmp_path / "nan.npz", frames=bad)
+    with pytest.raises(DataError, match="non-finite"):
+        ArraySource(tmp_path / "nan.npz")
+    np.savez(tmp_path / "volts.npz", frames=frames * (3.3 / 127))
+    with pytest.raises(DataError, match="not integers"):
+        ArraySource(tmp_path / "volts.npz")
+    src = ArraySource(tmp_path / "volts.npz", scale=127 / 3.3)
+    assert np.array_equal(src.next_frame(), frames[0])
