@@ -267,7 +267,7 @@ def _confusion_png(
 
     rows, cols = len(grid), max(len(r) for r in grid)
     fig, axes = plt.subplots(
-        rows, cols, figsize=(3.2 * cols + 1.0, 3.3 * rows), squeeze=False, layout="constrained"
+        rows, cols, figsize=(3.2 * cols + 1.0, 3.6 * rows), squeeze=False, layout="constrained"
     )
     for i, row in enumerate(grid):
         for j in range(cols):

@@ -223,8 +223,10 @@ class GripPublisher(Node):
         raw = float(frame.sum())
         if state.reason == "constant":  # no hand makes every cell equal: never a grasp
             self.grasp.reset()
+        # without a tare the grasp cannot be told: never reported as grasped
         grasped = (
             self.sensor_alive
+            and self.tare is not None
             and state.reason != "constant"
             and self.grasp.update(frame, self.tare_sum)
         )
