@@ -307,10 +307,10 @@ def test_record_suggest_label_extract_train_evaluate(tmp_path: Path) -> None:
     ]
     assert skeleton[0] == "start_s,end_s,position,grasp,subject,set"
     assert len(skeleton) - 1 == len(script)  # every grasp found, nothing else
-    rows = ["start_s,end_s,position,grasp,subject"]
+    rows = [skeleton[0]]  # the skeleton filled in, its empty set column left as it is
     for line, (_, mark, _g, subject) in zip(skeleton[1:], script, strict=True):
         a, b, _, k, _, _ = line.split(",")
-        rows.append(f"{a},{b},{mark},{k},{subject}")
+        rows.append(f"{a},{b},{mark},{k},{subject},")
     labels = tmp_path / "labels.csv"
     labels.write_text("\n".join(rows) + "\n")
     data, model = tmp_path / "lab.npz", tmp_path / "model.npz"

@@ -11,7 +11,8 @@ Labels CSV (UTF-8, header required, ``#`` starts a comment line)::
 * ``position`` -- the mark 1..17 the hand is on (for LR, the mark nearest the hand's marker);
 * ``grasp`` -- an integer id of the grasp (one id per regrasp);
 * ``subject`` -- an integer id of the subject;
-* ``set`` -- optional: ``LF`` (aligned, for training) or ``LR`` (random, for testing).
+* ``set`` -- optional: ``LF`` (aligned, for training) or ``LR`` (random, for testing), on every
+  row or on none (an empty column is none).
 
 Frames outside every row (reaching for the bar, releasing it) are left out. The result is the
 ``.npz`` schema of :mod:`pcrc_nodes.core.grip.data`.
@@ -107,15 +108,19 @@ def read_labels(path: str | Path) -> list[LabelRow]:
         if not 1 <= pos <= N_POSITIONS:
             raise DataError(f"{p}:{line}: position = {pos} must be a mark 1..17")
         set_: int | None = None
-        if "set" in col:
+        if "set" in col and cells[col["set"]].strip():
             raw = cells[col["set"]].strip().upper()
             codes = {"LF": LF, "LR": LR, "1": LF, "2": LR}
             if raw not in codes:
-                raise DataError(f"{p}:{line}: set = {raw!r}, expected LF or LR")
+                raise DataError(f"{p}:{line}: set = {raw!r}, expected LF or LR (or empty)")
             set_ = codes[raw]
         rows.append(LabelRow(start, end, pos, integer("grasp"), integer("subject"), set_, line))
     if not rows:
         raise DataError(f"{p}: no label rows after the header")
+    given = [r for r in rows if r.set_ is not None]
+    if given and len(given) != len(rows):
+        blank = next(r.line for r in rows if r.set_ is None)
+        raise DataError(f"{p}:{blank}: set is empty here but given on other lines: all or none")
     ordered = sorted(rows, key=lambda r: r.start_s)
     for a, b in itertools.pairwise(ordered):
         if b.start_s < a.end_s:

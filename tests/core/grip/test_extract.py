@@ -35,6 +35,10 @@ def test_extract_returns_exactly_the_labelled_frames(tmp_path: Path) -> None:
         ("start_s,end_s,position,grasp,subject\n0,2,3,1,1\n1,3,4,2,1\n", r":3: range 1..3 s over"),
         ("start_s,end_s,position,grasp,subject,set\n0,2,3,1,1,XX\n", "expected LF or LR"),
         ("start_s,end_s,position,grasp,subject\n0,2,3.5,1,1\n", "must be an integer"),
+        (
+            "start_s,end_s,position,grasp,subject,set\n0,1,3,1,1,LF\n1,2,4,2,1,\n",
+            ":3: set is empty",
+        ),
     ],
 )
 def test_bad_labels_name_line_and_column(tmp_path: Path, text: str, match: str) -> None:
