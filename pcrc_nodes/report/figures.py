@@ -15,6 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pcrc_nodes.core.model.casestudy import CaseStudy
+from pcrc_nodes.core.model.control import Authority
 from pcrc_nodes.core.model.pipeline import TickResult
 
 __all__ = ["SECTION_COLOURS", "components_figure", "control_figure", "wall_figure"]
@@ -100,7 +101,7 @@ def control_figure(
     """Confidence, its windowed statistics, omega1..3 and Omega with robot-control spans."""
     t = np.array([r.t for r in results]) - results[0].t
     st = [r.state for r in results]
-    robot = np.array([s.Omega < 0 for s in st])
+    robot = np.array([s.authority is Authority.ROBOT for s in st])  # dwell included
     fig, axes = plt.subplots(
         5, 1, figsize=(10, 11), sharex=True, gridspec_kw={"height_ratios": [3, 2, 2, 3, 0.8]}
     )

@@ -3,7 +3,13 @@
 from __future__ import annotations
 
 from pcrc_nodes.core.model.confidence import ConfidenceModel
-from pcrc_nodes.core.model.control import Authority, ControlParams, ControlState, ControlValue
+from pcrc_nodes.core.model.control import (
+    Authority,
+    ControlParams,
+    ControlState,
+    ControlValue,
+    MinimumDwell,
+)
 from pcrc_nodes.core.model.fluid import Condition, FluidPlace, Term
 from pcrc_nodes.core.model.shapes import Bell, Constant, Logistic, OneShot, Shape
 
@@ -18,6 +24,7 @@ __all__ = [
     "ControlValue",
     "FluidPlace",
     "Logistic",
+    "MinimumDwell",
     "OneShot",
     "Shape",
     "Term",

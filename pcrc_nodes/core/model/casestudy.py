@@ -145,6 +145,8 @@ class RoleChangeSpec(_Strict):
     beta_at: Annotated[float, Field(gt=0.0, le=1.0)] | None = None
     t_step: Annotated[float, Field(gt=0.0, allow_inf_nan=False)] = 0.1
     horizon: Annotated[float, Field(gt=0.0, allow_inf_nan=False)] = 2.0
+    #: s of model time between two changes of the model's decision (0: the printed model)
+    min_dwell: Annotated[float, Field(ge=0.0, allow_inf_nan=False)] = 0.0
 
     @model_validator(mode="after")
     def _gains(self) -> RoleChangeSpec:
@@ -181,6 +183,7 @@ class RoleChangeSpec(_Strict):
             beta=beta,
             t_step=self.t_step,
             horizon=self.horizon,
+            min_dwell=self.min_dwell,
         )
 
 

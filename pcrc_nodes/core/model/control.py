@@ -4,6 +4,10 @@ omega1 = 2 w1max / (1 + exp(alpha Cddotbar)) - w1max      (5.17)
 omega2 = 2 w2max / (1 + exp(beta  Cdotbar )) - w2max      (5.11)
 omega3 = kA (exp(kB Cbar) - 1) - w3max                    (5.4)
 Omega  = omega1 + omega2 + omega3;  Omega >= 0 -> HUMAN   (5.1, 5.2)
+
+An optional minimum dwell (``role_change.min_dwell``, an extension beyond the thesis) lets the
+model's decision change only once at least ``min_dwell`` seconds of model time have passed since
+its last change; until then the previous decision holds. 0 (the default) is the printed model.
 """
 
 from __future__ import annotations
@@ -18,12 +22,16 @@ __all__ = [
     "ControlParams",
     "ControlState",
     "ControlValue",
+    "MinimumDwell",
     "gain_for",
     "solve_k",
 ]
 
 #: "reaches 95 % of its maximum": the fraction used to derive alpha and beta.
 _REACH = 0.95
+
+#: Model-time slack (s) of the dwell comparison, so tick grids like 0.1 k compare exactly.
+_DWELL_EPS = 1e-9
 
 
 class Authority(StrEnum):
@@ -87,8 +95,11 @@ class ControlParams:
     beta: float = -7.33
     t_step: float = 0.1
     horizon: float = 2.0
+    min_dwell: float = 0.0
 
     def __post_init__(self) -> None:
+        if not (math.isfinite(self.min_dwell) and self.min_dwell >= 0):
+            raise ValueError(f"min_dwell = {self.min_dwell}, expected a finite value >= 0")
         for name in ("w1max", "w2max", "w3max", "t_step", "horizon"):
             v = getattr(self, name)
             if not (math.isfinite(v) and v > 0):
@@ -135,11 +146,58 @@ class ControlState:
     omega2: float
     omega3: float
     Omega: float
+    #: the previous decision, kept by the minimum dwell against Omega's sign; None: not held
+    held: Authority | None = None
+
+    @property
+    def omega_authority(self) -> Authority:
+        """Omega >= 0: the human has control; Omega < 0: the robot (5.1), before any dwell."""
+        return Authority.HUMAN if self.Omega >= 0.0 else Authority.ROBOT
 
     @property
     def authority(self) -> Authority:
-        """Omega >= 0: the human has control; Omega < 0: the robot (5.1)."""
-        return Authority.HUMAN if self.Omega >= 0.0 else Authority.ROBOT
+        """The model's decision: Omega's sign (5.1), unless the minimum dwell holds the last one."""
+        return self.held if self.held is not None else self.omega_authority
+
+
+class MinimumDwell:
+    """The minimum dwell between changes of the model's decision (model time, seconds).
+
+    The first decision is free; after that the decision may change only once at least
+    ``min_dwell`` has passed since its last change, otherwise the previous one holds. A change
+    held back is taken at the first sample after the dwell at which it is still wanted. With
+    ``min_dwell`` = 0 nothing is ever held.
+    """
+
+    def __init__(self, min_dwell: float) -> None:
+        if not (math.isfinite(min_dwell) and min_dwell >= 0):
+            raise ValueError(f"min_dwell = {min_dwell}, expected a finite value >= 0")
+        self.min_dwell = min_dwell
+        self.decision: Authority | None = None
+        self.changed_at: float | None = None
+
+    def reset(self) -> None:
+        """Forget the last decision (start-up)."""
+        self.decision = None
+        self.changed_at = None
+
+    def hold(self, t: float, wanted: Authority) -> Authority | None:
+        """Feed the undwelled decision at ``t``; the decision the dwell holds against it, or None."""
+        prev = self.decision
+        if prev is None or wanted is prev:
+            self.decision = wanted
+            return None
+        since = self.changed_at
+        if since is not None and t - since < self.min_dwell - _DWELL_EPS:
+            return prev
+        self.decision = wanted
+        self.changed_at = t
+        return None
+
+    def decide(self, t: float, wanted: Authority) -> Authority:
+        """Feed the undwelled decision at ``t``; the decision after the dwell."""
+        held = self.hold(t, wanted)
+        return wanted if held is None else held
 
 
 def _sigmoid_term(wmax: float, gain: float, x: float) -> float:
@@ -150,18 +208,21 @@ def _sigmoid_term(wmax: float, gain: float, x: float) -> float:
 
 
 class ControlValue:
-    """Omega over the last n_C confidence samples, the current one included."""
+    """Omega over the last n_C confidence samples, the current one included, and the model's
+    decision under the minimum dwell."""
 
     def __init__(self, params: ControlParams) -> None:
         self.params = params
         self.kA, self.kB = params.k
         self._t: deque[float] = deque(maxlen=params.n_c)
         self._c: deque[float] = deque(maxlen=params.n_c)
+        self.dwell = MinimumDwell(params.min_dwell)
 
     def reset(self) -> None:
-        """Forget the horizon (start-up)."""
+        """Forget the horizon and the last decision (start-up)."""
         self._t.clear()
         self._c.clear()
+        self.dwell.reset()
 
     def update(self, t: float, C: float) -> ControlState:
         """Add confidence ``C`` sampled at ``t`` (s) and return the new control state."""
@@ -182,6 +243,8 @@ class ControlValue:
         omega1 = _sigmoid_term(p.w1max, p.alpha, c_ddot_bar)
         omega2 = _sigmoid_term(p.w2max, p.beta, c_dot_bar)
         omega3 = self.kA * math.expm1(self.kB * c_bar) - p.w3max
+        Omega = omega1 + omega2 + omega3
+        held = self.dwell.hold(t, Authority.HUMAN if Omega >= 0.0 else Authority.ROBOT)
         return ControlState(
             t=t,
             C=C,
@@ -191,5 +254,6 @@ class ControlValue:
             omega1=omega1,
             omega2=omega2,
             omega3=omega3,
-            Omega=omega1 + omega2 + omega3,
+            Omega=Omega,
+            held=held,
         )
