@@ -1,0 +1,392 @@
+"""command_mux (``pcrc-mux``): forwards commands only from the source whose role holds authority.
+
+Subscribes ``pcrc/authority`` (judged by ``AuthorityConsumer``: source, sequence, epoch) and N
+command topics of one type, each with a role (HUMAN or ROBOT); publishes ``output_topic``: the
+authorised source's fresh commands as they arrive, or a stop at ``output_rate`` whenever nothing
+may be forwarded. The rules live in :mod:`pcrc_nodes.core.mux`; this node converts and publishes.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from builtin_interfaces.msg import Duration, Time
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import Twist, TwistStamped
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+
+from pcrc_msgs_py.authority import AuthorityConsumer
+from pcrc_msgs_py.contract import QosKind, qos_profile, topic
+from pcrc_nodes.core.model.control import Authority
+from pcrc_nodes.core.mux import CommandMux, MuxSource, MuxTiming, Verdict
+from pcrc_nodes.nodes.common import Health, declare, run_node, steady_ns
+
+__all__ = ["MSG_TYPES", "MuxConfig", "MuxNode", "build_consumer", "main", "offer_authority"]
+
+_NS = 1_000_000_000
+
+#: ``msg_type`` values and their ROS types.
+MSG_TYPES: dict[str, Any] = {
+    "twist_stamped": TwistStamped,
+    "twist": Twist,
+    "float64_multi_array": Float64MultiArray,
+    "joint_trajectory": JointTrajectory,
+}
+
+#: Commands go out reliable, like the topics of ros2_control's controllers and MoveIt Servo.
+OUTPUT_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+
+
+@dataclass(frozen=True, slots=True)
+class MuxConfig:
+    """The mux's parameters, converted once."""
+
+    msg_type: str
+    sources: tuple[MuxSource, ...]
+    source_topics: tuple[str, ...]
+    output_topic: str
+    output_rate: float
+    command_timeout: float
+    authority_timeout: float
+    authority_source: str
+    switch_hold: float
+    stop_size: int
+    joint_names: tuple[str, ...]
+    frame_id: str
+    joint_states_topic: str
+
+    @property
+    def timing(self) -> MuxTiming:
+        """The core's time rules in ns."""
+        return MuxTiming(
+            command_timeout_ns=round(self.command_timeout * _NS),
+            authority_timeout_ns=round(self.authority_timeout * _NS),
+            switch_hold_ns=round(self.switch_hold * _NS),
+            output_period_ns=round(_NS / self.output_rate),
+        )
+
+
+def _strings(node: Node, name: str, description: str) -> tuple[str, ...]:
+    """Declare a read-only string-array parameter (default empty) and return its value."""
+    desc = ParameterDescriptor(description=description, read_only=True)
+    p = node.declare_parameter(name, Parameter.Type.STRING_ARRAY, desc)
+    value = p.value
+    if value is None:
+        return ()
+    if not isinstance(value, list | tuple) or not all(isinstance(v, str) for v in value):
+        raise ValueError(
+            f"parameter {node.get_fully_qualified_name()}.{name}: expected a list of strings,"
+            f" got {value!r}"
+        )
+    return tuple(value)
+
+
+def parse_sources(
+    names: Sequence[str], topics: Sequence[str], roles: Sequence[str]
+) -> tuple[MuxSource, ...]:
+    """The parallel arrays ``sources`` / ``source_topics`` / ``source_roles`` as sources;
+    ValueError names the parameter and the value."""
+    if not names:
+        raise ValueError("parameter sources: at least one source is needed, got []")
+    if len(topics) != len(names):
+        raise ValueError(
+            f"parameter source_topics: {len(topics)} topics {list(topics)} for"
+            f" {len(names)} sources {list(names)}"
+        )
+    if len(roles) != len(names):
+        raise ValueError(
+            f"parameter source_roles: {len(roles)} roles {list(roles)} for"
+            f" {len(names)} sources {list(names)}"
+        )
+    known = [a.value for a in Authority]
+    out = []
+    for name, role in zip(names, roles, strict=True):
+        if role not in known:
+            raise ValueError(
+                f"parameter source_roles: {role!r} for source {name!r}, expected {known}"
+            )
+        if not name:
+            raise ValueError(f"parameter sources: empty source name in {list(names)}")
+        out.append(MuxSource(name, Authority(role)))
+    if len(set(names)) != len(names):
+        raise ValueError(f"parameter sources: names must be unique, got {list(names)}")
+    if any(not t for t in topics):
+        raise ValueError(f"parameter source_topics: empty topic name in {list(topics)}")
+    return tuple(out)
+
+
+def build_consumer(node: Node, source: str, timeout_s: float) -> AuthorityConsumer:
+    """The one place the mux's ``AuthorityConsumer`` is built (where a key would be wired in).
+
+    ``source`` '' accepts any arbiter; a relative name is resolved in the mux's namespace."""
+    if source and not source.startswith("/"):
+        ns = node.get_namespace().rstrip("/")
+        source = f"{ns}/{source}"
+    return AuthorityConsumer(source=source or None, timeout_ns=round(timeout_s * _NS))
+
+
+def offer_authority(
+    consumer: AuthorityConsumer, mux: CommandMux, arr: DiagnosticArray, now_ns: int
+) -> bool:
+    """An authority message through the consumer into the mux; True: publish a stop now."""
+    m = consumer.offer(arr, now_ns)
+    if m is None:
+        return mux.take_stop()
+    return mux.authority(Authority.HUMAN if not m.robot_in_control else Authority.ROBOT, now_ns)
+
+
+def _finite(values: Sequence[float]) -> bool:
+    return all(math.isfinite(v) for v in values)
+
+
+def _twist_ok(t: Twist) -> str | None:
+    v = (t.linear.x, t.linear.y, t.linear.z, t.angular.x, t.angular.y, t.angular.z)
+    return None if _finite(v) else "non_finite"
+
+
+def _check(msg_type: str, stop_size: int) -> Callable[[Any], str | None]:
+    """The validity check of one command type: None, or the rejection reason."""
+    if msg_type == "twist":
+        return _twist_ok
+    if msg_type == "twist_stamped":
+        return lambda m: _twist_ok(m.twist)
+
+    def array(m: Float64MultiArray) -> str | None:
+        if len(m.data) != stop_size:
+            return "wrong_size"
+        return None if _finite(m.data) else "non_finite"
+
+    def trajectory(m: JointTrajectory) -> str | None:
+        n = len(m.joint_names)
+        if n == 0 or len(set(m.joint_names)) != n:
+            return "bad_joint_names"
+        for p in m.points:
+            for field in (p.positions, p.velocities, p.accelerations, p.effort):
+                if len(field) not in (0, n):
+                    return "wrong_size"
+                if not _finite(field):
+                    return "non_finite"
+        return None
+
+    return array if msg_type == "float64_multi_array" else trajectory
+
+
+class MuxNode(Node):
+    """Authority-gated command mux: N sources with roles, one output, a stop when in doubt."""
+
+    def __init__(self, **kwargs: object) -> None:
+        super().__init__("command_mux", **kwargs)  # type: ignore[arg-type]
+        msg_type = declare(self, "msg_type", "twist_stamped", f"one of {', '.join(MSG_TYPES)}")
+        if msg_type not in MSG_TYPES:
+            raise ValueError(f"parameter msg_type: {msg_type!r}, expected one of {list(MSG_TYPES)}")
+        names = _strings(self, "sources", "command source names")
+        topics = _strings(self, "source_topics", "command topic per source")
+        roles = _strings(self, "source_roles", "role per source: HUMAN or ROBOT")
+        self.cfg = MuxConfig(
+            msg_type=msg_type,
+            sources=parse_sources(names, topics, roles),
+            source_topics=topics,
+            output_topic=declare(self, "output_topic", "cmd_out", "the mux's output topic"),
+            output_rate=declare(
+                self,
+                "output_rate",
+                125.0,
+                "Hz of stops while nothing may be forwarded",
+                low=1.0,
+                high=2000.0,
+            ),
+            command_timeout=declare(
+                self,
+                "command_timeout",
+                0.1,
+                "s (steady clock): a source whose newest command is older is stale",
+                low=0.001,
+                high=60.0,
+            ),
+            authority_timeout=declare(
+                self,
+                "authority_timeout",
+                0.5,
+                "s (steady clock) without an accepted authority message before a stop",
+                low=0.01,
+                high=60.0,
+            ),
+            authority_source=declare(
+                self, "authority_source", "", "expected arbiter node name ('' = any)"
+            ),
+            switch_hold=declare(
+                self,
+                "switch_hold",
+                0.2,
+                "s of stop after an authority change before the new source is forwarded",
+                low=0.0,
+                high=60.0,
+            ),
+            stop_size=declare(
+                self,
+                "stop_size",
+                6,
+                "joints in a Float64MultiArray stop (zero velocities)",
+                low=1,
+                high=1000,
+            ),
+            joint_names=_strings(self, "joint_names", "joints of a JointTrajectory stop"),
+            frame_id=declare(self, "frame_id", "", "header.frame_id of a TwistStamped stop"),
+            joint_states_topic=declare(
+                self,
+                "joint_states_topic",
+                "joint_states",
+                "JointState topic a JointTrajectory stop holds the measured positions of",
+            ),
+        )
+        if msg_type == "joint_trajectory" and not self.cfg.joint_names:
+            raise ValueError(
+                "parameter joint_names: a joint_trajectory mux needs the joints, got []"
+            )
+        self.mux = CommandMux(self.cfg.sources, self.cfg.timing)
+        self.consumer = build_consumer(self, self.cfg.authority_source, self.cfg.authority_timeout)
+        self.health = Health(self)
+        self._type = MSG_TYPES[msg_type]
+        self._check = _check(msg_type, self.cfg.stop_size)
+        self._hold: dict[str, float] = {}  # measured joint positions (JointTrajectory stops)
+        self._last_state_ns = 0
+        self.pub = self.create_publisher(self._type, self.cfg.output_topic, OUTPUT_QOS)
+        self.create_subscription(
+            DiagnosticArray,
+            topic("pcrc/authority").name,
+            self._on_authority,
+            qos_profile(topic("pcrc/authority").qos),
+        )
+        for i, (src, name) in enumerate(zip(self.cfg.sources, topics, strict=True)):
+            self.create_subscription(
+                self._type,
+                name,
+                lambda msg, i=i, src=src: self._on_command(i, src.name, msg),
+                qos_profile(QosKind.SENSOR),  # best effort: matches any command publisher
+            )
+        if msg_type == "joint_trajectory":
+            self.create_subscription(
+                JointState,
+                self.cfg.joint_states_topic,
+                self._on_joint_states,
+                qos_profile(QosKind.SENSOR),
+            )
+        self.create_timer(
+            1.0 / self.cfg.output_rate, self._tick, clock=Clock(clock_type=ClockType.STEADY_TIME)
+        )
+        self._refresh_state(steady_ns())
+        self._stop(steady_ns())  # nothing is authorised yet
+
+    # -- callbacks ---------------------------------------------------------------------------
+
+    def _on_authority(self, arr: DiagnosticArray) -> None:
+        now = steady_ns()
+        before = dict(self.consumer.rejected)
+        if offer_authority(self.consumer, self.mux, arr, now):
+            self._stop(now)
+        grew = [k for k, v in self.consumer.rejected.items() if v != before.get(k, 0)]
+        if grew:
+            self.health.reject("authority", grew[0])
+        else:
+            self.health.accept("authority")
+
+    def _on_command(self, index: int, name: str, msg: Any) -> None:
+        reason = self._check(msg)
+        if reason is not None:
+            self.health.reject(f"command.{name}", reason)
+            return
+        now = steady_ns()
+        verdict = self.mux.command(index, now)
+        if self.mux.take_stop():
+            self._stop(now)
+        if verdict is Verdict.FORWARDED:
+            self.pub.publish(msg)
+
+    def _on_joint_states(self, msg: JointState) -> None:
+        if len(msg.name) != len(msg.position) or not _finite(msg.position):
+            self.health.reject("joint_states", "bad_message")
+            return
+        self._hold.update(zip(msg.name, msg.position, strict=True))
+
+    def _tick(self) -> None:
+        now = steady_ns()
+        if self.mux.tick(now):
+            self._publish_stop()
+        if now - self._last_state_ns > _NS // 2:
+            self._refresh_state(now)
+
+    # -- output ------------------------------------------------------------------------------
+
+    def _stop(self, now: int) -> None:
+        """A stop outside the output timer (a switch); counted by the core's take_stop."""
+        self._publish_stop()
+        self._refresh_state(now)
+
+    def _publish_stop(self) -> None:
+        self.pub.publish(self.stop_message())
+
+    def stop_message(self) -> Any:
+        """The safe output of this mux's type: zero twist / zero velocities / hold position."""
+        kind = self.cfg.msg_type
+        if kind == "twist":
+            return Twist()
+        if kind == "twist_stamped":
+            m = TwistStamped()
+            m.header.stamp = self.get_clock().now().to_msg()
+            m.header.frame_id = self.cfg.frame_id
+            return m
+        if kind == "float64_multi_array":
+            return Float64MultiArray(data=[0.0] * self.cfg.stop_size)
+        # joint_trajectory_controller's own hold (its set_hold_position): one point at the
+        # measured positions with zero velocities, stamp 0 = start now; an empty trajectory
+        # (cancel, as JTC's topic interface documents) until a joint state has arrived
+        traj = JointTrajectory(joint_names=list(self.cfg.joint_names))
+        traj.header.stamp = Time()
+        if all(j in self._hold for j in self.cfg.joint_names):
+            n = len(self.cfg.joint_names)
+            traj.points = [
+                JointTrajectoryPoint(
+                    positions=[self._hold[j] for j in self.cfg.joint_names],
+                    velocities=[0.0] * n,
+                    accelerations=[0.0] * n,
+                    time_from_start=Duration(),
+                )
+            ]
+        return traj
+
+    def _refresh_state(self, now: int) -> None:
+        self._last_state_ns = now
+        st, status = self.health.state, self.mux.status
+        active = self.mux.active(now)
+        st["active"] = "" if active is None else self.cfg.sources[active].name
+        role = self.mux.valid_authority(now)
+        st["authority"] = "none" if role is None else role.value
+        st["reason"] = self.mux.reason(now)
+        st["stops"] = str(status.stops)
+        st["switches"] = str(status.switches)
+        for i, s in enumerate(self.cfg.sources):
+            st[f"forwarded.{s.name}"] = str(status.forwarded[i])
+            st[f"blocked.{s.name}"] = str(status.blocked[i])
+        for why, n in status.blocked_by.items():
+            st[f"blocked_by.{why}"] = str(n)
+        for why, n in self.consumer.rejected.items():
+            st[f"authority_rejected.{why}"] = str(n)
+
+
+def main(args: list[str] | None = None) -> int:
+    """Console script ``pcrc-mux``."""
+    return run_node(MuxNode, args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
