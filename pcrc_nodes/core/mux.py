@@ -129,6 +129,11 @@ class CommandMux:
             return True
         return False
 
+    def switching(self, now_ns: int) -> bool:
+        """True if the authorised role at ``now_ns`` differs from the one last applied (the
+        next event there will be a switch); changes nothing."""
+        return self.valid_authority(now_ns) is not self._role
+
     def take_stop(self) -> bool:
         """True once after a switch of the authorised role: publish a stop now (counted)."""
         if not self._stop_due:

@@ -284,8 +284,7 @@ class MuxNode(Node):
         self.create_timer(
             1.0 / self.cfg.output_rate, self._tick, clock=Clock(clock_type=ClockType.STEADY_TIME)
         )
-        self._refresh_state(steady_ns())
-        self._stop(steady_ns())  # nothing is authorised yet
+        self._refresh_state(steady_ns())  # nothing is authorised yet: the first tick stops
 
     # -- callbacks ---------------------------------------------------------------------------
 
@@ -320,17 +319,23 @@ class MuxNode(Node):
 
     def _tick(self) -> None:
         now = steady_ns()
+        switched = self.mux.switching(now)
         if self.mux.tick(now):
             self._publish_stop()
+        if switched:  # the authority lapsed: report it at once
+            self._refresh_state(now)
+            self.health.publish()
         if now - self._last_state_ns > _NS // 2:
             self._refresh_state(now)
 
     # -- output ------------------------------------------------------------------------------
 
     def _stop(self, now: int) -> None:
-        """A stop outside the output timer (a switch); counted by the core's take_stop."""
+        """A stop outside the output timer (a switch, counted by the core's take_stop); the
+        switch is reported on /diagnostics at once."""
         self._publish_stop()
         self._refresh_state(now)
+        self.health.publish()
 
     def _publish_stop(self) -> None:
         self.pub.publish(self.stop_message())
@@ -379,6 +384,9 @@ class MuxNode(Node):
             st[f"blocked.{s.name}"] = str(status.blocked[i])
         for why, n in status.blocked_by.items():
             st[f"blocked_by.{why}"] = str(n)
+        last = self.consumer.last
+        st["authority_epoch"] = "" if last is None else str(last.epoch)
+        st["authority_seq"] = "" if last is None else str(last.seq)
         for why, n in self.consumer.rejected.items():
             st[f"authority_rejected.{why}"] = str(n)
 

@@ -1,0 +1,145 @@
+"""The mux node (pcrc_nodes/nodes/mux_node.py): its stop per message type, parameter errors,
+rejected commands, authority through the consumer, and what it reports on /diagnostics.
+Built in-process on a domain of its own; callbacks are called directly (no timing)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator
+from typing import Any
+
+import pytest
+import rclpy
+from geometry_msgs.msg import Twist, TwistStamped
+from rclpy.context import Context
+from rclpy.parameter import Parameter
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+
+from pcrc_msgs_py.authority import AuthorityMsg, to_diagnostic_array
+from pcrc_nodes.nodes.common import steady_ns
+from pcrc_nodes.nodes.mux_node import MuxNode
+from tests.nodes.graph import isolated_env
+
+JOINTS = ["shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint"]
+
+
+@pytest.fixture
+def context() -> Iterator[Context]:
+    env = isolated_env()
+    ctx = Context()
+    rclpy.init(context=ctx, domain_id=int(env["ROS_DOMAIN_ID"]))
+    yield ctx
+    rclpy.try_shutdown(context=ctx)
+
+
+def make(context: Context, **kw: Any) -> MuxNode:
+    params = {
+        "sources": ["operator", "planner"],
+        "source_topics": ["cmd/operator", "cmd/planner"],
+        "source_roles": ["HUMAN", "ROBOT"],
+        "switch_hold": 0.0,
+        **kw,
+    }
+    return MuxNode(
+        context=context, parameter_overrides=[Parameter(k, value=v) for k, v in params.items()]
+    )
+
+
+def authority(seq: int, who: str, epoch: int = 1, source: str = "/arbiter") -> Any:
+    return to_diagnostic_array(AuthorityMsg(seq, seq, source, who, 1.0, who, "test", epoch))
+
+
+def test_stop_is_a_zero_twist_with_frame(context: Context) -> None:
+    """twist_stamped: zero twist in the configured frame; twist: zero twist."""
+    node = make(context, msg_type="twist_stamped", frame_id="tool0")
+    stop = node.stop_message()
+    assert isinstance(stop, TwistStamped) and stop.header.frame_id == "tool0"
+    assert stop.twist == Twist()
+    node.destroy_node()
+    node = make(context, msg_type="twist")
+    assert node.stop_message() == Twist()
+    node.destroy_node()
+
+
+def test_stop_is_zero_velocities_of_stop_size(context: Context) -> None:
+    """float64_multi_array: stop_size zeros (a forward velocity controller's stop)."""
+    node = make(context, msg_type="float64_multi_array", stop_size=6)
+    assert list(node.stop_message().data) == [0.0] * 6
+    node.destroy_node()
+
+
+def test_trajectory_stop_holds_the_measured_positions(context: Context) -> None:
+    """joint_trajectory: empty until a joint state arrived, then one point at the measured
+    positions (in joint_names order) with zero velocities, starting now (stamp 0)."""
+    node = make(context, msg_type="joint_trajectory", joint_names=JOINTS)
+    first = node.stop_message()
+    assert list(first.joint_names) == JOINTS and list(first.points) == []
+    node._on_joint_states(
+        JointState(name=[*reversed(JOINTS), "wrist_1_joint"], position=[3.0, 2.0, 1.0, 9.0])
+    )
+    stop = node.stop_message()
+    assert (stop.header.stamp.sec, stop.header.stamp.nanosec) == (0, 0)
+    (p,) = stop.points
+    assert list(p.positions) == [1.0, 2.0, 3.0] and list(p.velocities) == [0.0] * 3
+    node.destroy_node()
+
+
+def test_trajectory_mux_needs_joint_names(context: Context) -> None:
+    """A joint_trajectory mux without joint_names is a parameter error naming the key."""
+    with pytest.raises(ValueError, match="joint_names"):
+        make(context, msg_type="joint_trajectory")
+
+
+def test_unknown_msg_type_is_refused(context: Context) -> None:
+    """msg_type outside the four types: the error names the parameter and the value."""
+    with pytest.raises(ValueError, match="msg_type: 'pose'"):
+        make(context, msg_type="pose")
+
+
+def test_bad_commands_are_counted_and_never_forwarded(context: Context) -> None:
+    """NaN, wrong size, bad joints: rejected by reason on /diagnostics, the core never sees
+    them (so garbage alone cannot keep a source fresh)."""
+    node = make(context, msg_type="float64_multi_array", stop_size=3)
+    node._on_command(0, "operator", Float64MultiArray(data=[0.0, math.nan, 0.0]))
+    node._on_command(0, "operator", Float64MultiArray(data=[0.0, 0.0]))
+    assert node.health.rejected == {
+        "command.operator.non_finite": 1,
+        "command.operator.wrong_size": 1,
+    }
+    assert node.mux.status.forwarded == [0, 0] and node.mux.status.blocked == [0, 0]
+    node.destroy_node()
+    node = make(context, msg_type="joint_trajectory", joint_names=JOINTS)
+    bad = JointTrajectory(joint_names=JOINTS, points=[JointTrajectoryPoint(positions=[0.0])])
+    node._on_command(1, "planner", bad)
+    node._on_command(1, "planner", JointTrajectory(joint_names=["a", "a"]))
+    assert node.health.rejected == {
+        "command.planner.wrong_size": 1,
+        "command.planner.bad_joint_names": 1,
+    }
+    node.destroy_node()
+
+
+def test_authority_through_the_consumer_and_counters(context: Context) -> None:
+    """Only accepted authority moves the mux; foreign and repeated messages are counted;
+    forwarded and blocked counts per source and the active source are reported."""
+    node = make(context, msg_type="twist", authority_source="arbiter")
+    sent: list[Any] = []
+    node.pub.publish = sent.append  # type: ignore[method-assign]
+    node._on_authority(authority(1, "HUMAN", source="/intruder"))
+    assert node.mux.valid_authority(steady_ns()) is None
+    node._on_authority(authority(1, "HUMAN"))  # '/arbiter': 'arbiter' in the root namespace
+    node._on_authority(authority(1, "HUMAN"))  # repeated
+    assert node.health.rejected == {"authority.wrong_source": 1, "authority.repeated": 1}
+    assert sent == [Twist()]  # the switch to HUMAN: a stop at once
+    cmd = Twist()
+    cmd.linear.x = 0.1
+    node._on_command(0, "operator", cmd)
+    node._on_command(1, "planner", cmd)
+    assert sent[-1] is cmd and len(sent) == 2
+    node._refresh_state(steady_ns())
+    st = node.health.state
+    assert (st["forwarded.operator"], st["blocked.planner"], st["active"]) == ("1", "1", "operator")
+    assert st["authority"] == "HUMAN" and st["stops"] == "1"  # the switch's
+    node.destroy_node()

@@ -1,0 +1,172 @@
+"""The mux in a live C4 cell (real processes): it forwards only the authorised source, and a
+SIGKILL of the arbiter gives a stop on its output within the authority timeout plus one output
+period; nothing is forwarded again until the restarted arbiter's new epoch has arrived."""
+
+from __future__ import annotations
+
+import os
+import signal
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import pytest
+from diagnostic_msgs.msg import DiagnosticArray
+from std_msgs.msg import Float64MultiArray
+
+from pcrc_msgs_py.authority import AuthorityConsumer
+from pcrc_msgs_py.contract import QosKind, qos_profile
+from pcrc_nodes.launch.cell import NodeSpec
+from pcrc_nodes.launch.ready import ChainReadiness
+from pcrc_nodes.launch.supervisor import Supervisor
+from pcrc_nodes.nodes.common import steady_ns
+from pcrc_nodes.nodes.mux_node import OUTPUT_QOS
+from tests.helpers.dds import claim_domain, subprocess_env
+from tests.nodes.graph import collector
+from tests.safety.test_restart import TIMEOUT_NS, Feed, _cell
+
+MS = 1_000_000
+PERIOD_NS = 8 * MS  # 125 Hz output and commands
+OPERATOR, PLANNER = 1.0, 2.0  # data[0] of each source's commands; a stop is all zeros
+#: the measuring process's own slack: its spin and the stop's delivery (test_restart's precedent)
+SLACK_NS = 50 * MS
+
+MUX = NodeSpec(
+    name="mux",
+    executable="pcrc-mux",
+    case_study=False,
+    parameters={
+        "msg_type": "float64_multi_array",
+        "sources": ["operator", "planner"],
+        "source_topics": ["cmd/operator", "cmd/planner"],
+        "source_roles": ["HUMAN", "ROBOT"],
+        "output_topic": "cmd_out",
+        "output_rate": 125.0,
+        "authority_source": "arbiter",
+        "authority_timeout": TIMEOUT_NS / 1e9,
+        "switch_hold": 0.2,
+        "stop_size": 3,
+    },
+)
+
+
+@dataclass
+class Commands:
+    """Both sources at 125 Hz from the test process; the mux output with its arrival."""
+
+    out: list[tuple[int, float, float]] = field(default_factory=list)  # (rx, source, counter)
+    sent: int = 0
+    epochs: list[tuple[int, str]] = field(default_factory=list)  # the mux's report: (rx, epoch)
+
+    def on_diagnostics(self, arr: DiagnosticArray, name: str) -> None:
+        for st in arr.status:
+            if st.name == name:
+                kv = {v.key: v.value for v in st.values}
+                self.epochs.append((steady_ns(), kv.get("authority_epoch", "")))
+
+    def stops_between(self, t0: int, t1: int) -> list[int]:
+        return [t for t, src, _ in self.out if t0 <= t < t1 and src == 0.0]
+
+    def forwarded_between(self, t0: int, t1: int) -> list[tuple[int, float]]:
+        return [(t, src) for t, src, _ in self.out if t0 <= t < t1 and src != 0.0]
+
+
+@pytest.mark.dds
+@pytest.mark.slow
+def test_killed_arbiter_stops_the_mux_until_a_new_epoch(tmp_path: Path) -> None:
+    """C4 cell + pcrc-mux: operator forwarded under HUMAN, never the planner; SIGKILL of the
+    arbiter: a stop within 0.5 s + one period of the last authority message, stops only, until
+    the restarted arbiter (new epoch, ROBOT) is heard; then the planner after switch_hold."""
+    cell, path = _cell(switch=False)
+    cell = cell.model_copy(update={"nodes": [*cell.nodes, MUX]})
+    ns = cell.namespace
+    with claim_domain() as domain:
+        env = subprocess_env(domain, dict(os.environ))
+        sup = Supervisor(cell, path.parent, tmp_path / "logs", env=env)
+        with collector(env) as col:
+            consumer = AuthorityConsumer(source=f"{ns}/arbiter", timeout_ns=TIMEOUT_NS)
+            feed = Feed(col, ns, False, consumer)
+            cmds = Commands()
+            node = col.node
+            pubs = {
+                src: node.create_publisher(Float64MultiArray, f"{ns}/cmd/{name}", OUTPUT_QOS)
+                for src, name in ((OPERATOR, "operator"), (PLANNER, "planner"))
+            }
+
+            def send() -> None:
+                cmds.sent += 1
+                for src, pub in pubs.items():
+                    pub.publish(Float64MultiArray(data=[src, float(cmds.sent), 0.0]))
+
+            node.create_timer(PERIOD_NS / 1e9, send)
+            node.create_subscription(
+                Float64MultiArray,
+                f"{ns}/cmd_out",
+                lambda m: cmds.out.append((steady_ns(), m.data[0], m.data[1])),
+                OUTPUT_QOS,
+            )
+            node.create_subscription(
+                DiagnosticArray,
+                "/diagnostics",
+                lambda a: cmds.on_diagnostics(a, f"{ns}/mux"),
+                qos_profile(QosKind.STREAM),
+            )
+            ready = ChainReadiness(col.node, ns, 1)
+            sup.start()
+            try:
+                names = {n.name for n in cell.nodes}
+                assert feed.spin_until(
+                    lambda: (
+                        ready.ready()
+                        and names <= set(col.node.get_node_names())
+                        and node.count_subscribers(f"{ns}/cmd/planner") > 0
+                        and bool(cmds.out)
+                    ),
+                    60.0,
+                    sup,
+                ), f"cell not up; logs {tmp_path / 'logs'}"
+                assert feed.until_human(30.0, sup), feed.auth[-3:]
+                t_human = steady_ns()
+                assert feed.spin_until(
+                    lambda: bool(cmds.forwarded_between(t_human, steady_ns())), 5.0, sup
+                ), cmds.out[-5:]
+                feed.spin_until(lambda: False, 1.0, sup)
+                old_pid, old_epoch = sup.pid("arbiter"), consumer.last.epoch  # type: ignore[union-attr]
+                # after the hold, under HUMAN: the operator only, never the planner
+                steady = cmds.forwarded_between(t_human + 300 * MS, steady_ns())
+                assert steady and {src for _, src in steady} == {OPERATOR}, steady[-5:]
+
+                feed.signals_paused = True  # as in test_restart: no fresh data until heard
+                t_kill = steady_ns()
+                os.kill(old_pid, signal.SIGKILL)
+                # the mux's own report of the restarted arbiter's epoch (published at the switch)
+                new = lambda: [t for t, e in cmds.epochs if e and int(e) > old_epoch]  # noqa: E731
+                assert feed.spin_until(lambda: bool(new()), 30.0, sup), sup.events
+                t_new = new()[0]
+                feed.spin_until(lambda: False, 1.0, sup)
+                feed.signals_paused = False
+                t_end = steady_ns()
+            finally:
+                codes = sup.stop()
+    last_auth = max(t for t, m in feed.auth if m.epoch == old_epoch)
+    assert last_auth <= t_kill + 20 * MS  # messages in flight at the kill
+    stops = cmds.stops_between(last_auth + TIMEOUT_NS, t_new)
+    assert stops, "no stop after the authority lapsed"
+    first_stop = stops[0]
+    lapse = first_stop - last_auth
+    assert lapse <= TIMEOUT_NS + PERIOD_NS + SLACK_NS, f"{lapse / MS:.1f} ms"
+    # between the lapse and the new epoch: stops only, at the output rate
+    assert not cmds.forwarded_between(first_stop, t_new)
+    assert len(stops) >= 0.5 * (t_new - first_stop) / PERIOD_NS
+    # nothing forwarded until the mux accepted the new epoch; then the planner (the restarted
+    # arbiter starts with ROBOT) after the hold
+    resumed = cmds.forwarded_between(first_stop, t_end)
+    assert resumed, "nothing forwarded after the restart"
+    assert resumed[0][0] >= t_new and resumed[0][1] == PLANNER
+    print(
+        f"mux: last authority {(last_auth - t_kill) / MS:+.0f} ms from the kill; first stop"
+        f" {lapse / MS:.1f} ms after it (timeout {TIMEOUT_NS / MS:.0f} ms + period"
+        f" {PERIOD_NS / MS:.0f} ms); {len(stops)} stops until the new epoch"
+        f" ({(t_new - t_kill) / MS:.0f} ms after the kill); planner forwarded"
+        f" {(resumed[0][0] - t_new) / MS:.0f} ms after the new epoch (switch_hold 200 ms);"
+        f" exit codes {codes}"
+    )
