@@ -22,6 +22,7 @@ BENCHMARKS: dict[str, str] = {
     "orientation": "benchmarks.orientation",
     "hops": "benchmarks.hops",
     "e2e": "benchmarks.e2e",
+    "mux": "benchmarks.mux",
     "replay": "benchmarks.replay",
     "load": "benchmarks.load",
     "scale": "benchmarks.scale",
