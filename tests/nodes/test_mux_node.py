@@ -5,11 +5,13 @@ Built in-process on a domain of its own; callbacks are called directly (no timin
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Iterator
 from typing import Any
 
 import pytest
 import rclpy
+import yaml
 from geometry_msgs.msg import Twist, TwistStamped
 from rclpy.context import Context
 from rclpy.parameter import Parameter
@@ -18,8 +20,9 @@ from std_msgs.msg import Float64MultiArray
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from pcrc_msgs_py.authority import AuthorityMsg, to_diagnostic_array
+from pcrc_nodes.launch.cell import ROOT, NodeSpec
 from pcrc_nodes.nodes.common import steady_ns
-from pcrc_nodes.nodes.mux_node import MuxNode
+from pcrc_nodes.nodes.mux_node import MSG_TYPES, MuxNode, parse_sources
 from tests.nodes.graph import isolated_env
 
 JOINTS = ["shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint"]
@@ -143,3 +146,16 @@ def test_authority_through_the_consumer_and_counters(context: Context) -> None:
     assert (st["forwarded.operator"], st["blocked.planner"], st["active"]) == ("1", "1", "operator")
     assert st["authority"] == "HUMAN" and st["stops"] == "1"  # the switch's
     node.destroy_node()
+
+
+def test_readme_cell_snippet_is_a_valid_mux_node() -> None:
+    """The README's example mux entry parses as a cell node and its parameters build sources."""
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    section = text[text.index("## Command mux (pcrc-mux)") : text.index("## Safety")]
+    (snippet,) = re.findall(r"```yaml\n(.*?)```", section, flags=re.S)
+    (entry,) = yaml.safe_load(snippet)
+    spec = NodeSpec.model_validate(entry)
+    prm = spec.parameters
+    assert spec.executable == "pcrc-mux" and prm["msg_type"] in MSG_TYPES
+    sources = parse_sources(prm["sources"], prm["source_topics"], prm["source_roles"])  # type: ignore[arg-type]
+    assert [s.role.value for s in sources] == ["HUMAN", "ROBOT"]
