@@ -276,9 +276,13 @@ def _hop_cost(ctx: Any, n: int) -> tuple[float, float, float, float]:
         if not spin_until(ex, lambda: mux.mux.valid_authority(_steady()) is not None, 5.0):
             raise RuntimeError("hop stage: the mux never accepted the authority")
 
+        stage_deadline = time.monotonic() + 60.0 + n * 0.01  # the stage's deadline
+
         def pingpong(pub: Any, box: list[int], count: int) -> list[float]:
             res: list[float] = []
             for k in range(count):
+                if time.monotonic() > stage_deadline:
+                    break
                 msg = Float64MultiArray(data=[OPERATOR, float(k), 0.0, 0.0, 0.0, 0.0])
                 before = len(box)
                 t0 = time.perf_counter_ns()
