@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 from pcrc_msgs_py.authority import AuthorityConsumer, AuthorityMsg, to_diagnostic_array
 from pcrc_nodes.core.model.control import Authority
 from pcrc_nodes.core.mux import CommandMux, MuxSource, MuxTiming, Verdict
-from pcrc_nodes.nodes.mux_node import offer_authority, parse_sources
+from pcrc_nodes.nodes.mux_node import offer_authority
 
 MS = 1_000_000
 H, R = Authority.HUMAN, Authority.ROBOT
@@ -145,24 +145,6 @@ def test_timing_and_sources_are_validated() -> None:
         CommandMux((), TIMING)
     with pytest.raises(ValueError, match="unique"):
         CommandMux((MuxSource("a", H), MuxSource("a", R)), TIMING)
-
-
-@pytest.mark.parametrize(
-    ("names", "topics", "roles", "match"),
-    [
-        ([], [], [], "sources: at least one"),
-        (["a"], ["x", "y"], ["HUMAN"], "source_topics: 2 topics"),
-        (["a", "b"], ["x", "y"], ["HUMAN"], "source_roles: 1 roles"),
-        (["a"], ["x"], ["human"], "source_roles: 'human'"),
-        (["a", "a"], ["x", "y"], ["HUMAN", "ROBOT"], "sources: names must be unique"),
-    ],
-)
-def test_parameter_arrays_are_validated(
-    names: list[str], topics: list[str], roles: list[str], match: str
-) -> None:
-    """The parallel parameter arrays: the error names the parameter and the value."""
-    with pytest.raises(ValueError, match=match):
-        parse_sources(names, topics, roles)
 
 
 # --- properties over interleavings ----------------------------------------------------------

@@ -159,3 +159,21 @@ def test_readme_cell_snippet_is_a_valid_mux_node() -> None:
     assert spec.executable == "pcrc-mux" and prm["msg_type"] in MSG_TYPES
     sources = parse_sources(prm["sources"], prm["source_topics"], prm["source_roles"])  # type: ignore[arg-type]
     assert [s.role.value for s in sources] == ["HUMAN", "ROBOT"]
+
+
+@pytest.mark.parametrize(
+    ("names", "topics", "roles", "match"),
+    [
+        ([], [], [], "sources: at least one"),
+        (["a"], ["x", "y"], ["HUMAN"], "source_topics: 2 topics"),
+        (["a", "b"], ["x", "y"], ["HUMAN"], "source_roles: 1 roles"),
+        (["a"], ["x"], ["human"], "source_roles: 'human'"),
+        (["a", "a"], ["x", "y"], ["HUMAN", "ROBOT"], "sources: names must be unique"),
+    ],
+)
+def test_parameter_arrays_are_validated(
+    names: list[str], topics: list[str], roles: list[str], match: str
+) -> None:
+    """The parallel parameter arrays: the error names the parameter and the value."""
+    with pytest.raises(ValueError, match=match):
+        parse_sources(names, topics, roles)
