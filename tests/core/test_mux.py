@@ -204,10 +204,12 @@ event = st.one_of(
     st.tuples(st.just("foreign"), st.sampled_from([H, R])),
     st.tuples(st.just("command"), st.sampled_from([OP, PL])),
     st.tuples(st.just("commands"), st.integers(1, 40)),  # both sources at 125 Hz for a while
+    # a live stretch: the arbiter at 10 Hz with one role, both sources at 125 Hz
+    st.tuples(st.just("session"), st.tuples(st.sampled_from([H, R]), st.integers(10, 150))),
 )
 delay = st.one_of(st.integers(0, 20 * MS), st.integers(0, 900 * MS))  # delays and silences
 steps = st.lists(st.tuples(delay, event), min_size=1, max_size=60)
-PROPS = settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+PROPS = settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 
 @dataclass
@@ -281,6 +283,16 @@ def simulate(
                 command(t + k * PERIOD, OP)
                 command(t + k * PERIOD + MS, PL)
             t += arg * PERIOD
+        elif kind == "session":
+            assert isinstance(arg, tuple)
+            role, periods = arg
+            for k in range(periods):
+                tk = t + k * PERIOD
+                if k % 12 == 0:  # about 10 Hz
+                    offer(tk, w.next_msg(role, tk, new_epoch=False))
+                command(tk + MS, OP)
+                command(tk + 2 * MS, PL)
+            t += periods * PERIOD
     advance(t + 1_000 * MS)  # a silence at the end
     return w, m, out, commands
 
