@@ -15,6 +15,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import PublisherEventCallbacks
+from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.publisher import Publisher
@@ -55,7 +56,11 @@ def declare(
             desc.floating_point_range = [
                 FloatingPointRange(from_value=float(low), to_value=float(high), step=0.0)
             ]
-    value = node.declare_parameter(name, default, desc).value
+    try:
+        value = node.declare_parameter(name, default, desc).value
+    except (InvalidParameterTypeException, InvalidParameterValueException) as e:
+        # an override of the wrong type or out of range: a clear error, not a traceback
+        raise ValueError(f"parameter {node.get_fully_qualified_name()}.{name}: {e}") from None
     if isinstance(default, float) and isinstance(value, int):
         value = float(value)
     if type(value) is not type(default):

@@ -18,6 +18,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Twist, TwistStamped
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock, ClockType
+from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile, ReliabilityPolicy
@@ -79,8 +80,10 @@ class MuxConfig:
 def _strings(node: Node, name: str, description: str) -> tuple[str, ...]:
     """Declare a read-only string-array parameter (default empty) and return its value."""
     desc = ParameterDescriptor(description=description, read_only=True)
-    p = node.declare_parameter(name, Parameter.Type.STRING_ARRAY, desc)
-    value = p.value
+    try:
+        value = node.declare_parameter(name, Parameter.Type.STRING_ARRAY, desc).value
+    except (InvalidParameterTypeException, InvalidParameterValueException) as e:
+        raise ValueError(f"parameter {node.get_fully_qualified_name()}.{name}: {e}") from None
     if value is None:
         return ()
     if not isinstance(value, list | tuple) or not all(isinstance(v, str) for v in value):

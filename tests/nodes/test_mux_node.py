@@ -177,3 +177,19 @@ def test_parameter_arrays_are_validated(
     """The parallel parameter arrays: the error names the parameter and the value."""
     with pytest.raises(ValueError, match=match):
         parse_sources(names, topics, roles)
+
+
+@pytest.mark.parametrize(
+    ("key", "value", "match"),
+    [
+        ("output_rate", 0.0, r"output_rate: .*out of range"),
+        ("switch_hold", "soon", r"switch_hold: .*expecting type 'DOUBLE'"),
+        ("sources", [1, 2], r"sources: .*expecting type 'STRING_ARRAY'"),
+    ],
+)
+def test_out_of_range_or_mistyped_parameters_are_clear_errors(
+    context: Context, key: str, value: object, match: str
+) -> None:
+    """An override out of its descriptor's range or of the wrong type: ValueError naming it."""
+    with pytest.raises(ValueError, match=match):
+        make(context, **{key: value})
