@@ -3,6 +3,7 @@ over interleavings of authority messages, commands, delays and silences."""
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field
 
 import pytest
@@ -157,7 +158,8 @@ PERIOD = 8 * MS
 class World:
     """The genuine arbiter, the traffic the mux hears, and the ground truth to judge it by."""
 
-    epoch: int = 1_000
+    #: system-clock ns, as the arbiter stamps its epoch (a restart: a later one)
+    epoch: int = field(default_factory=time.time_ns)
     seq: int = 0
     stamp: int = 0
     sent: list[AuthorityMsg] = field(default_factory=list)
@@ -165,7 +167,7 @@ class World:
 
     def next_msg(self, role: Authority, t: int, new_epoch: bool) -> AuthorityMsg:
         if new_epoch:
-            self.epoch += 1
+            self.epoch += 1_000_000_000
             self.seq = 0
         self.seq += 1
         self.stamp = max(self.stamp, t)
@@ -273,7 +275,9 @@ def simulate(
             )
         elif kind == "foreign":
             assert isinstance(arg, Authority)
-            offer(t, AuthorityMsg(t, 10**9, "/intruder", arg.value, 0.0, arg.value, "", 10**12))
+            offer(
+                t, AuthorityMsg(t, 10**9, "/intruder", arg.value, 0.0, arg.value, "", w.epoch + 1)
+            )
         elif kind == "command":
             assert isinstance(arg, int)
             command(t, arg)
