@@ -36,6 +36,7 @@ _COMMANDS: dict[str, tuple[str, str, str]] = {
     "report": ("pcrc_nodes.cli.report", "report", "Write figures and an HTML page from a bag."),
     "demo": ("pcrc_nodes.cli.demo", "demo", "The main job: ANBOT exp2 live, recorded, reported."),
     "bench": ("pcrc_nodes.cli.bench", "bench", "Run the benchmarks and print the table."),
+    "view": ("pcrc_nodes.cli.view", "view", "Serve the live graph to Foxglove (WebSocket)."),
 }
 
 

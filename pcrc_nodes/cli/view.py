@@ -1,0 +1,105 @@
+"""`pcrc view [NAMESPACE]`: serve the live graph to Foxglove over a WebSocket (own process)."""
+
+from __future__ import annotations
+
+import os
+import queue
+import sys
+import threading
+import time
+from pathlib import Path
+
+import click
+
+__all__ = ["view"]
+
+
+@click.command()
+@click.argument("namespace", required=False, default="")
+@click.option("--host", default="127.0.0.1", show_default=True, help="Address to listen on.")
+@click.option(
+    "--port",
+    type=click.IntRange(0, 65535),
+    default=8765,
+    show_default=True,
+    help="WebSocket port (0: any free port, printed).",
+)
+@click.option(
+    "--frame-rate",
+    type=click.FloatRange(min=0.1),
+    default=10.0,
+    show_default=True,
+    help="Forward Image topics (the grip frames) at most this often, Hz.",
+)
+@click.option(
+    "--tf-rate",
+    type=click.FloatRange(min=0.1),
+    default=20.0,
+    show_default=True,
+    help="Send frame transforms and the 3-D scene at most this often, Hz.",
+)
+@click.option(
+    "--params-file",
+    type=click.Path(exists=True, dir_okay=False, path_type=Path),
+    default=None,
+    help="Parameter file whose 'blasting' node gives the wall and path "
+    "(default: the ANBOT cell's, as config/params/anbot.yaml).",
+)
+@click.option("--duration", type=float, default=None, help="Stop after this many seconds.")
+def view(
+    namespace: str,
+    host: str,
+    port: int,
+    frame_rate: float,
+    tf_rate: float,
+    params_file: Path | None,
+    duration: float | None,
+) -> None:
+    """Bridge a cell (all topics under NAMESPACE, plus /diagnostics) to Foxglove.
+
+    Open Foxglove, connect to ws://HOST:PORT and load a layout of config/foxglove/. Runs in its
+    own process, so it never takes CPU from the cell's nodes; Ctrl-C stops it.
+    """
+    from pcrc_nodes.errors import PcrcError
+    from pcrc_nodes.tools.graph import ros_session, stop_on_signals
+    from pcrc_nodes.view.bridge import Bridge, ViewConfig, _Listener, start_server
+    from pcrc_nodes.view.scene import CellGeometry
+
+    if namespace and not namespace.startswith("/"):
+        namespace = "/" + namespace
+    geometry = CellGeometry.from_params_file(params_file) if params_file else None
+    config = ViewConfig(namespace, host, port, frame_rate, tf_rate, geometry=geometry)
+    requests: queue.SimpleQueue[tuple[str, int, int]] = queue.SimpleQueue()
+    server = start_server(config, _Listener(requests))  # BindError -> exit 2, graph untouched
+    stop = threading.Event()
+    try:
+        with (
+            stop_on_signals(stop),
+            ros_session(f"_pcrc_view_{os.getpid()}") as session,
+        ):
+            bridge = Bridge(session.node, config, requests)
+            click.echo(
+                f"pcrc view: serving {namespace or 'every topic'} on "
+                f"ws://{host}:{server.port} (Foxglove: open connection, then a layout from "
+                "config/foxglove/)",
+                err=True,
+            )
+            end = None if duration is None else time.monotonic() + duration
+            seen: set[int] = set()
+            connected: set[int] = set()
+            while not stop.is_set() and (end is None or time.monotonic() < end):
+                session.executor.spin_once(timeout_sec=0.2)
+                for c in bridge.clients_seen - seen:
+                    click.echo(f"pcrc view: client {c} subscribed", err=True)
+                seen |= bridge.clients_seen
+                now_connected = bridge.subscribed_clients()
+                for c in connected - now_connected:
+                    click.echo(f"pcrc view: client {c} left (its subscriptions dropped)", err=True)
+                connected = now_connected
+            bridge.close()
+    except PcrcError:
+        raise
+    finally:
+        server.stop()
+    click.echo("pcrc view: stopped", err=True)
+    sys.stdout.flush()

@@ -1,0 +1,431 @@
+"""The bridge: the live ROS graph as Foxglove WebSocket channels, with frames and a 3-D scene.
+
+Conventions of the standard foxglove_bridge: each ROS topic is a channel named like the topic,
+with its ros2msg schema and the raw CDR payloads (subscribed with ``raw=True``: nothing is
+decoded on the way); channels appear and disappear with the graph's publishers; a ROS topic is
+subscribed only while a Foxglove client subscribes its channel. Image topics (the best-effort
+``grip/frame``) are forwarded at most ``frame_rate`` times a second.
+
+Derived channels, since the wheels ship no ``tf2_msgs``: ``<ns>/view/tf`` (``foxglove.
+FrameTransforms``: wall -> base_link -> every UR-10 link from ``joint_states`` through
+Pinocchio, wall -> nozzle from ``nozzle/pose``) and ``<ns>/view/scene`` (``foxglove.
+SceneUpdate``: wall, expected path, arm, blasting point), at most ``tf_rate`` a second. The wall
+and the path are also published to ROS as a latched ``visualization_msgs/MarkerArray`` on
+``<ns>/view/markers``, for a lab's own RViz.
+
+The server (Rust, its own threads) starts before any ROS object exists, so a refused bind
+never touches the graph; its listener callbacks only queue requests, which a ROS timer
+applies, so every ROS call stays on the executor's thread.
+"""
+
+from __future__ import annotations
+
+import queue
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any, NamedTuple
+
+import foxglove
+import numpy as np
+from foxglove.channels import FrameTransformsChannel, SceneUpdateChannel
+from foxglove.messages import FrameTransform, FrameTransforms, Quaternion, Vector3
+from foxglove.websocket import ChannelView, Client
+from geometry_msgs.msg import Point, PoseStamped
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import deserialize_message
+from sensor_msgs.msg import JointState
+from std_msgs.msg import ColorRGBA
+from visualization_msgs.msg import Marker, MarkerArray
+
+from pcrc_nodes.core.blasting import blasting_point, matrix_from_quat_xyzw
+from pcrc_nodes.tools.graph import adapted_qos
+from pcrc_nodes.view.errors import BindError
+from pcrc_nodes.view.frames import (
+    BASE_FRAME,
+    WORLD_FRAME,
+    RobotFrames,
+    Transform,
+    transform_from_matrix,
+)
+from pcrc_nodes.view.scene import CellGeometry, scene_update, timestamp
+from pcrc_nodes.view.schemas import ros2msg_schema
+
+__all__ = ["Bridge", "ViewConfig", "start_server"]
+
+_IMAGE = "sensor_msgs/msg/Image"
+
+
+class ViewConfig(NamedTuple):
+    """What ``pcrc view`` bridges and how."""
+
+    namespace: str = ""
+    host: str = "127.0.0.1"
+    port: int = 8765
+    #: Image topics (the grip frames) are forwarded at most this often, Hz
+    frame_rate: float = 10.0
+    #: frame transforms and the scene are sent at most this often, Hz
+    tf_rate: float = 20.0
+    #: how often the graph is re-read for new and vanished topics, s
+    discovery_period: float = 1.0
+    geometry: CellGeometry | None = None
+
+
+def start_server(config: ViewConfig, listener: Any, name: str = "pcrc view") -> Any:
+    """Start the Foxglove WebSocket server; a refused bind raises `BindError` naming the
+    address and what to do, instead of the SDK's bare exception."""
+    try:
+        return foxglove.start_server(
+            name=name, host=config.host, port=config.port, server_listener=listener
+        )
+    except Exception as e:  # the SDK raises RuntimeError with the OS reason
+        reason = str(e).strip() or type(e).__name__
+        raise BindError(
+            f"cannot serve Foxglove on {config.host}:{config.port}: {reason} "
+            "(is another pcrc view or foxglove_bridge using the port? choose another with --port)"
+        ) from None
+
+
+class _Listener:
+    """Foxglove server callbacks (called on the server's threads): queue, never touch ROS."""
+
+    def __init__(self, requests: queue.SimpleQueue[tuple[str, int, int]]) -> None:
+        self._requests = requests
+
+    def on_subscribe(self, client: Client, channel: ChannelView) -> None:
+        self._requests.put(("subscribe", client.id, channel.id))
+
+    def on_unsubscribe(self, client: Client, channel: ChannelView) -> None:
+        # also called for every channel of a client that disconnects, cleanly or not
+        self._requests.put(("unsubscribe", client.id, channel.id))
+
+
+@dataclass
+class _Bridged:
+    """One ROS topic and its channel."""
+
+    topic: str
+    type: str
+    channel: Any
+    min_period: float = 0.0
+    last_sent: float = -1e18
+    sub: Any = None
+    forwarded: int = 0
+    dropped: int = 0
+    clients: set[int] = field(default_factory=set)
+
+
+class Bridge:
+    """The ROS side of ``pcrc view``: discovery, raw subscriptions, derived frames and scene.
+
+    Build it with the node (rclpy) and the listener's queue; `Bridge.listener()` gives the
+    object to hand to `start_server` first.
+    """
+
+    def __init__(
+        self,
+        node: Node,
+        config: ViewConfig,
+        requests: queue.SimpleQueue[tuple[str, int, int]],
+        log: Callable[[str], None] | None = None,
+    ) -> None:
+        self.node = node
+        self.config = config
+        self._requests = requests
+        self._log = log or (lambda s: print(f"pcrc view: {s}", file=sys.stderr, flush=True))
+        ns = config.namespace.rstrip("/")
+        self._ns = ns
+        self._bridged: dict[str, _Bridged] = {}
+        self._by_channel: dict[int, _Bridged] = {}
+        self.geometry = config.geometry or CellGeometry.anbot()
+        self.robot = RobotFrames(self.geometry.base)
+        self._joint_topic = f"{ns}/joint_states"
+        self._pose_topic = f"{ns}/nozzle/pose"
+        self._tf_channel: Any = None
+        self._scene_channel: Any = None
+        self._derived_clients: dict[int, set[int]] = {}
+        self._last_tf = -1e18
+        self._nozzle: Transform | None = None
+        self._nozzle_T: np.ndarray | None = None
+        self._link_poses: dict[str, np.ndarray] | None = None
+        self.clients_seen: set[int] = set()
+        self.errors = 0
+        self._markers = node.create_publisher(
+            MarkerArray,
+            f"{ns}/view/markers",
+            QoSProfile(
+                depth=1,
+                reliability=ReliabilityPolicy.RELIABLE,
+                durability=DurabilityPolicy.TRANSIENT_LOCAL,
+            ),
+        )
+        self._markers.publish(self.marker_array())
+        node.create_timer(config.discovery_period, self.discover)
+        node.create_timer(0.05, self.apply_requests)
+        self.discover()
+
+    # -- graph -------------------------------------------------------------------------------
+
+    def _wanted(self, name: str) -> bool:
+        if not self._ns:
+            return True
+        return name.startswith(self._ns + "/") or name == "/diagnostics"
+
+    def discover(self) -> None:
+        """Advertise a channel for each new topic with publishers, drop the vanished ones."""
+        present: dict[str, str] = {}
+        for name, types in self.node.get_topic_names_and_types():
+            if len(types) != 1 or not self._wanted(name):
+                continue
+            if any(p.startswith("_") for p in name.split("/")):
+                continue
+            if not self.node.get_publishers_info_by_topic(name):
+                continue
+            present[name] = types[0]
+        for name in list(self._bridged):
+            b = self._bridged[name]
+            if present.get(name) != b.type:
+                self._close(b)
+        for name, type_name in present.items():
+            if name not in self._bridged:
+                self._open(name, type_name)
+        self._derived(self._joint_topic in present)
+
+    def _open(self, name: str, type_name: str) -> None:
+        try:
+            schema = ros2msg_schema(type_name)
+        except Exception as e:  # a type nobody here can describe: say so once, skip it
+            self._log(f"not bridging {name} [{type_name}]: {e}")
+            self._bridged[name] = _Bridged(name, type_name, None)
+            return
+        channel = foxglove.Channel(
+            name,
+            message_encoding="cdr",
+            schema=foxglove.Schema(name=type_name, encoding="ros2msg", data=schema.encode()),
+        )
+        period = 1.0 / self.config.frame_rate if type_name == _IMAGE else 0.0
+        b = _Bridged(name, type_name, channel, min_period=period)
+        self._bridged[name] = b
+        self._by_channel[channel.id()] = b
+
+    def _close(self, b: _Bridged) -> None:
+        if b.sub is not None:
+            self.node.destroy_subscription(b.sub)
+            b.sub = None
+        if b.channel is not None:
+            self._by_channel.pop(b.channel.id(), None)
+            b.channel.close()
+        self._bridged.pop(b.topic, None)
+
+    def _derived(self, robot_present: bool) -> None:
+        if robot_present and self._tf_channel is None:
+            self._tf_channel = FrameTransformsChannel(f"{self._ns}/view/tf")
+            self._scene_channel = SceneUpdateChannel(f"{self._ns}/view/scene")
+        elif not robot_present and self._tf_channel is not None:
+            for ch in (self._tf_channel, self._scene_channel):
+                self._derived_clients.pop(ch.id(), None)
+                ch.close()
+            self._tf_channel = self._scene_channel = None
+        self._reconcile()
+
+    # -- client requests ---------------------------------------------------------------------
+
+    def apply_requests(self) -> None:
+        """Apply the queued subscribe / unsubscribe requests of the clients."""
+        changed = False
+        while True:
+            try:
+                op, client, channel_id = self._requests.get_nowait()
+            except queue.Empty:
+                break
+            changed = True
+            if op == "subscribe" and client not in self.clients_seen:
+                self.clients_seen.add(client)
+            b = self._by_channel.get(channel_id)
+            clients = (
+                b.clients if b is not None else self._derived_clients.setdefault(channel_id, set())
+            )
+            if op == "subscribe":
+                clients.add(client)
+            else:
+                clients.discard(client)
+        if changed:
+            self._reconcile()
+
+    def _derived_wanted(self) -> bool:
+        return any(self._derived_clients.get(ch.id()) for ch in self._channels_derived())
+
+    def _channels_derived(self) -> list[Any]:
+        return [c for c in (self._tf_channel, self._scene_channel) if c is not None]
+
+    def _reconcile(self) -> None:
+        """Hold a ROS subscription exactly for the topics some client needs."""
+        derived = self._derived_wanted()
+        for b in list(self._bridged.values()):
+            if b.channel is None:
+                continue
+            need = bool(b.clients) or (derived and b.topic in (self._joint_topic, self._pose_topic))
+            if need and b.sub is None:
+                qos = adapted_qos(self.node.get_publishers_info_by_topic(b.topic), depth=10)
+                b.sub = self.node.create_subscription(
+                    _MSG_CLASSES.get(b.type) or _message_class(b.type),
+                    b.topic,
+                    lambda data, b=b: self._on_raw(b, data),
+                    qos,
+                    raw=True,
+                )
+            elif not need and b.sub is not None:
+                self.node.destroy_subscription(b.sub)
+                b.sub = None
+
+    # -- data --------------------------------------------------------------------------------
+
+    def _on_raw(self, b: _Bridged, data: bytes) -> None:
+        try:
+            self._forward(b, data)
+        except Exception as e:  # a bad message never stops the bridge: counted, said once
+            self.errors += 1
+            if self.errors == 1:
+                self._log(f"dropped a message of {b.topic}: {type(e).__name__}: {e}")
+
+    def _forward(self, b: _Bridged, data: bytes) -> None:
+        now = time.monotonic()
+        if b.clients:
+            if now - b.last_sent >= b.min_period:
+                b.last_sent = now
+                b.channel.log(data, log_time=time.time_ns())
+                b.forwarded += 1
+            else:
+                b.dropped += 1
+        if b.topic == self._joint_topic and self._derived_wanted():
+            if now - self._last_tf >= 1.0 / self.config.tf_rate:
+                self._last_tf = now
+                self._send_frames(data)
+        elif b.topic == self._pose_topic and self._derived_wanted():
+            self._on_pose(data)
+
+    def _on_pose(self, data: bytes) -> None:
+        msg = deserialize_message(data, PoseStamped)
+        p, o = msg.pose.position, msg.pose.orientation
+        pos = np.array([p.x, p.y, p.z])
+        quat = np.array([o.x, o.y, o.z, o.w])
+        if not (np.all(np.isfinite(pos)) and np.all(np.isfinite(quat))) or not quat.any():
+            self.errors += 1
+            return
+        quat = quat / np.linalg.norm(quat)
+        T = np.eye(4)
+        T[:3, :3] = matrix_from_quat_xyzw(quat)
+        T[:3, 3] = pos
+        self._nozzle_T = T
+        parent = msg.header.frame_id or WORLD_FRAME
+        self._nozzle = Transform(parent, "nozzle", tuple(pos.tolist()), tuple(quat.tolist()))  # type: ignore[arg-type]
+
+    def frames_for(self, msg: JointState) -> list[Transform] | None:
+        """The transforms of one joint state (None, counted, if it lacks a UR-10 joint)."""
+        try:
+            q = self.robot.joint_vector(list(msg.name), list(msg.position))
+        except ValueError:
+            self.errors += 1
+            return None
+        self._link_poses = self.robot.link_poses(q)
+        out = [self.robot.base_transform()]
+        out += [transform_from_matrix(BASE_FRAME, n, T) for n, T in self._link_poses.items()]
+        if self._nozzle is not None:
+            out.append(self._nozzle)
+        return out
+
+    def _send_frames(self, data: bytes) -> None:
+        msg = deserialize_message(data, JointState)
+        frames = self.frames_for(msg)
+        if frames is None:
+            return
+        stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        log_time = time.time_ns()
+        ts = timestamp(stamp)
+        if self._tf_channel is not None:
+            self._tf_channel.log(
+                FrameTransforms(
+                    transforms=[
+                        FrameTransform(
+                            timestamp=ts,
+                            parent_frame_id=f.parent,
+                            child_frame_id=f.child,
+                            translation=Vector3(
+                                x=f.translation[0], y=f.translation[1], z=f.translation[2]
+                            ),
+                            rotation=Quaternion(
+                                x=f.rotation[0], y=f.rotation[1], z=f.rotation[2], w=f.rotation[3]
+                            ),
+                        )
+                        for f in frames
+                    ]
+                ),
+                log_time=log_time,
+            )
+        if self._scene_channel is not None:
+            point = nozzle = None
+            if self._nozzle_T is not None:
+                nozzle = self._nozzle_T[:3, 3]
+                uv = blasting_point(nozzle, self._nozzle_T[:3, 2], self.geometry.wall)
+                point = None if uv is None else self.geometry.wall.to_world(uv)
+            self._scene_channel.log(
+                scene_update(self.geometry, stamp, self._link_poses, point, nozzle),
+                log_time=log_time,
+            )
+
+    # -- ROS markers -------------------------------------------------------------------------
+
+    def marker_array(self) -> MarkerArray:
+        """The wall (a cube) and the expected path (a line strip) in the wall frame."""
+        g = self.geometry
+        centre, q = g.wall_pose()
+        wall = Marker()
+        wall.header.frame_id = WORLD_FRAME
+        wall.ns, wall.id, wall.type, wall.action = "pcrc_view", 0, Marker.CUBE, Marker.ADD
+        wall.pose.position.x, wall.pose.position.y, wall.pose.position.z = map(float, centre)
+        o = wall.pose.orientation
+        o.x, o.y, o.z, o.w = map(float, q)
+        wall.scale.x, wall.scale.y, wall.scale.z = float(g.size[0]), float(g.size[1]), 0.04
+        wall.color = ColorRGBA(r=0.85, g=0.8, b=0.7, a=0.6)
+        path = Marker()
+        path.header.frame_id = WORLD_FRAME
+        path.ns, path.id, path.type, path.action = "pcrc_view", 1, Marker.LINE_STRIP, Marker.ADD
+        path.pose.orientation.w = 1.0
+        path.scale.x = 0.015
+        path.color = ColorRGBA(r=0.12, g=0.35, b=0.95, a=1.0)
+        path.points = [Point(x=float(x), y=float(y), z=float(z)) for x, y, z in g.path_points()]
+        return MarkerArray(markers=[wall, path])
+
+    def subscribed_clients(self) -> set[int]:
+        """The clients holding at least one subscription."""
+        out: set[int] = set()
+        for b in self._bridged.values():
+            out |= b.clients
+        for clients in self._derived_clients.values():
+            out |= clients
+        return out
+
+    def stats(self) -> dict[str, tuple[int, int]]:
+        """Per bridged topic: messages forwarded and dropped by the throttle."""
+        return {b.topic: (b.forwarded, b.dropped) for b in self._bridged.values()}
+
+    def close(self) -> None:
+        """Close every channel (clients see them unadvertised) and drop the subscriptions."""
+        for b in list(self._bridged.values()):
+            self._close(b)
+        for ch in self._channels_derived():
+            ch.close()
+        self._tf_channel = self._scene_channel = None
+
+
+_MSG_CLASSES: dict[str, Any] = {}
+
+
+def _message_class(type_name: str) -> Any:
+    from pcrc_nodes.tools.types import get_message
+
+    cls = get_message(type_name)
+    _MSG_CLASSES[type_name] = cls
+    return cls

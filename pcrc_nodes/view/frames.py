@@ -1,0 +1,100 @@
+"""Frame transforms of the UR-10 from joint states, through Pinocchio's forward kinematics.
+
+The wheels ship no ``tf2_msgs``, so no ``/tf`` exists in the graph; the bridge derives the
+transforms itself. The tree is ``wall -> base_link -> <every URDF link>`` (each link directly
+under ``base_link``, its pose the forward kinematics of the shipped URDF), plus
+``wall -> nozzle`` from the nozzle pose, so Foxglove's 3-D panel can place everything.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import NamedTuple
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import ArrayLike, NDArray
+
+from pcrc_nodes.core.kinematics import JOINT_NAMES, UR10, quat_xyzw_from_matrix
+
+__all__ = ["BASE_FRAME", "WORLD_FRAME", "RobotFrames", "Transform", "transform_from_matrix"]
+
+FloatArray = NDArray[np.float64]
+
+#: The root of the tree: the wall frame of the blasting geometry.
+WORLD_FRAME = "wall"
+#: The robot's base link in the URDF.
+BASE_FRAME = "base_link"
+
+
+class Transform(NamedTuple):
+    """One parent -> child transform: translation (m) and rotation quaternion (x, y, z, w)."""
+
+    parent: str
+    child: str
+    translation: tuple[float, float, float]
+    rotation: tuple[float, float, float, float]
+
+
+def transform_from_matrix(parent: str, child: str, T: ArrayLike) -> Transform:
+    """A `Transform` from a 4x4 homogeneous pose of ``child`` in ``parent``."""
+    M = np.asarray(T, dtype=float)
+    p = M[:3, 3]
+    q = quat_xyzw_from_matrix(M[:3, :3])
+    return Transform(
+        parent,
+        child,
+        (float(p[0]), float(p[1]), float(p[2])),
+        (float(q[0]), float(q[1]), float(q[2]), float(q[3])),
+    )
+
+
+class RobotFrames:
+    """Forward kinematics of every link of the shipped UR-10 URDF, placed at ``base`` (the
+    pose of ``base_link`` in the wall frame)."""
+
+    def __init__(self, base: ArrayLike | None = None) -> None:
+        self.arm = UR10()
+        self.base = np.eye(4) if base is None else np.asarray(base, dtype=float)
+        model = self.arm.model
+        self._base_id = model.getFrameId(BASE_FRAME)
+        #: the URDF links below base_link, in model order (shoulder_link ... tool0)
+        self.links: tuple[str, ...] = tuple(
+            f.name
+            for f in model.frames
+            if f.type == pin.FrameType.BODY and f.name not in ("world", BASE_FRAME)
+        )
+        self._ids = [model.getFrameId(n) for n in self.links]
+
+    def joint_vector(self, names: Sequence[str], positions: Sequence[float]) -> FloatArray:
+        """The model's joint vector from a JointState's names and positions (any order);
+        raises ValueError naming a missing joint or a non-finite position."""
+        by_name: Mapping[str, float] = dict(zip(names, positions, strict=False))
+        q = np.empty(len(JOINT_NAMES))
+        for i, j in enumerate(JOINT_NAMES):
+            if j not in by_name:
+                raise ValueError(f"joint state has no {j!r} (names {list(names)!r})")
+            q[i] = float(by_name[j])
+        if not np.all(np.isfinite(q)):
+            raise ValueError(f"joint positions are not finite: {q.tolist()!r}")
+        return q
+
+    def link_poses(self, q: ArrayLike) -> dict[str, FloatArray]:
+        """4x4 pose of every link in the ``base_link`` frame for joint positions ``q`` (rad)."""
+        model, data = self.arm.model, self.arm.data
+        pin.framesForwardKinematics(model, data, np.asarray(q, dtype=float))
+        inv_base = data.oMf[self._base_id].inverse()
+        return {
+            n: np.asarray((inv_base * data.oMf[i]).homogeneous, dtype=float)
+            for n, i in zip(self.links, self._ids, strict=True)
+        }
+
+    def base_transform(self) -> Transform:
+        """``wall -> base_link``: where the robot stands."""
+        return transform_from_matrix(WORLD_FRAME, BASE_FRAME, self.base)
+
+    def transforms(self, q: ArrayLike) -> list[Transform]:
+        """``wall -> base_link`` and ``base_link -> link`` for every link, at ``q``."""
+        out = [self.base_transform()]
+        out += [transform_from_matrix(BASE_FRAME, n, T) for n, T in self.link_poses(q).items()]
+        return out
