@@ -53,7 +53,7 @@ from pcrc_nodes.view.frames import (
 from pcrc_nodes.view.scene import CellGeometry, scene_update, timestamp
 from pcrc_nodes.view.schemas import ros2msg_schema
 
-__all__ = ["Bridge", "ViewConfig", "start_server"]
+__all__ = ["Bridge", "ViewConfig", "marker_array", "start_server"]
 
 _IMAGE = "sensor_msgs/msg/Image"
 
@@ -161,7 +161,7 @@ class Bridge:
                 durability=DurabilityPolicy.TRANSIENT_LOCAL,
             ),
         )
-        self._markers.publish(self.marker_array())
+        self._markers.publish(marker_array(self.geometry))
         node.create_timer(config.discovery_period, self.discover)
         node.create_timer(0.05, self.apply_requests)
         self.discover()
@@ -375,29 +375,6 @@ class Bridge:
                 log_time=log_time,
             )
 
-    # -- ROS markers -------------------------------------------------------------------------
-
-    def marker_array(self) -> MarkerArray:
-        """The wall (a cube) and the expected path (a line strip) in the wall frame."""
-        g = self.geometry
-        centre, q = g.wall_pose()
-        wall = Marker()
-        wall.header.frame_id = WORLD_FRAME
-        wall.ns, wall.id, wall.type, wall.action = "pcrc_view", 0, Marker.CUBE, Marker.ADD
-        wall.pose.position.x, wall.pose.position.y, wall.pose.position.z = map(float, centre)
-        o = wall.pose.orientation
-        o.x, o.y, o.z, o.w = map(float, q)
-        wall.scale.x, wall.scale.y, wall.scale.z = float(g.size[0]), float(g.size[1]), 0.04
-        wall.color = ColorRGBA(r=0.85, g=0.8, b=0.7, a=0.6)
-        path = Marker()
-        path.header.frame_id = WORLD_FRAME
-        path.ns, path.id, path.type, path.action = "pcrc_view", 1, Marker.LINE_STRIP, Marker.ADD
-        path.pose.orientation.w = 1.0
-        path.scale.x = 0.015
-        path.color = ColorRGBA(r=0.12, g=0.35, b=0.95, a=1.0)
-        path.points = [Point(x=float(x), y=float(y), z=float(z)) for x, y, z in g.path_points()]
-        return MarkerArray(markers=[wall, path])
-
     def subscribed_clients(self) -> set[int]:
         """The clients holding at least one subscription."""
         out: set[int] = set()
@@ -429,3 +406,24 @@ def _message_class(type_name: str) -> Any:
     cls = get_message(type_name)
     _MSG_CLASSES[type_name] = cls
     return cls
+
+
+def marker_array(g: CellGeometry) -> MarkerArray:
+    """The wall (a cube) and the expected path (a line strip) in the wall frame, for RViz."""
+    centre, q = g.wall_pose()
+    wall = Marker()
+    wall.header.frame_id = WORLD_FRAME
+    wall.ns, wall.id, wall.type, wall.action = "pcrc_view", 0, Marker.CUBE, Marker.ADD
+    wall.pose.position.x, wall.pose.position.y, wall.pose.position.z = map(float, centre)
+    o = wall.pose.orientation
+    o.x, o.y, o.z, o.w = map(float, q)
+    wall.scale.x, wall.scale.y, wall.scale.z = float(g.size[0]), float(g.size[1]), 0.04
+    wall.color = ColorRGBA(r=0.85, g=0.8, b=0.7, a=0.6)
+    path = Marker()
+    path.header.frame_id = WORLD_FRAME
+    path.ns, path.id, path.type, path.action = "pcrc_view", 1, Marker.LINE_STRIP, Marker.ADD
+    path.pose.orientation.w = 1.0
+    path.scale.x = 0.015
+    path.color = ColorRGBA(r=0.12, g=0.35, b=0.95, a=1.0)
+    path.points = [Point(x=float(x), y=float(y), z=float(z)) for x, y, z in g.path_points()]
+    return MarkerArray(markers=[wall, path])

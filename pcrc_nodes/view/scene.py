@@ -26,9 +26,9 @@ from foxglove.messages import (
     SceneEntity,
     SceneUpdate,
     SpherePrimitive,
+    Timestamp,
     Vector3,
 )
-from foxglove.schemas import Timestamp
 from numpy.typing import NDArray
 
 from pcrc_nodes.core.blasting import ExpectedPath, WallPlane
