@@ -8,10 +8,28 @@ import sys
 import threading
 import time
 from pathlib import Path
+from typing import Any
 
 import click
 
 __all__ = ["view"]
+
+
+def _executor(context: Any) -> Any:
+    """The bridge's executor on ``context``: rclpy's C++ events executor, which halves the
+    cost per received message, or the Python one with ``PCRC_EXECUTOR=single`` (as the nodes)."""
+    from rclpy.executors import SingleThreadedExecutor
+
+    from pcrc_nodes.nodes.common import EXECUTORS
+
+    choice = os.environ.get("PCRC_EXECUTOR", EXECUTORS[0])
+    if choice not in EXECUTORS:
+        raise click.BadParameter(f"PCRC_EXECUTOR = {choice!r}: expected one of {EXECUTORS}")
+    if choice == "events":
+        from rclpy.experimental import EventsExecutor
+
+        return EventsExecutor(context=context)
+    return SingleThreadedExecutor(context=context)
 
 
 @click.command()
@@ -77,6 +95,10 @@ def view(
             stop_on_signals(stop),
             ros_session(f"_pcrc_view_{os.getpid()}") as session,
         ):
+            # the C++ events executor halves rclpy's cost per received message (see README)
+            session.executor.remove_node(session.node)
+            executor = _executor(session.context)
+            executor.add_node(session.node)
             bridge = Bridge(session.node, config, requests)
             click.echo(
                 f"pcrc view: serving {namespace or 'every topic'} on "
@@ -88,7 +110,7 @@ def view(
             seen: set[int] = set()
             connected: set[int] = set()
             while not stop.is_set() and (end is None or time.monotonic() < end):
-                session.executor.spin_once(timeout_sec=0.2)
+                executor.spin_once(timeout_sec=0.2)
                 for c in bridge.clients_seen - seen:
                     click.echo(f"pcrc view: client {c} subscribed", err=True)
                 seen |= bridge.clients_seen
@@ -97,6 +119,9 @@ def view(
                     click.echo(f"pcrc view: client {c} left (its subscriptions dropped)", err=True)
                 connected = now_connected
             bridge.close()
+            executor.remove_node(session.node)
+            executor.shutdown(timeout_sec=1.0)
+            session.executor.add_node(session.node)
     except PcrcError:
         raise
     finally:

@@ -33,6 +33,7 @@ EXPECTED: dict[str, list[str]] = {
         "cells carried",
     ],
     "netns": ["e2e 1 host, UDPv4 only", "e2e 2 hosts"],
+    "view": ["view bridge CPU, layout subscriptions", "view bridge CPU, every channel"],
 }
 
 
@@ -63,7 +64,7 @@ def test_core_benchmark_rows(name: str) -> None:
 
 @pytest.mark.dds
 @pytest.mark.slow
-@pytest.mark.parametrize("name", ["hops", "e2e", "load", "scale", "netns"])
+@pytest.mark.parametrize("name", ["hops", "e2e", "load", "scale", "netns", "view"])
 def test_dds_benchmark_rows(name: str) -> None:
     """The benchmarks over DDS (own domain, processes stopped) give every row with numbers."""
     table = run_all([name], Level.SMOKE)
