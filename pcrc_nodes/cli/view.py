@@ -64,6 +64,19 @@ def _executor(context: Any) -> Any:
     "(default: the ANBOT cell's, as config/params/anbot.yaml).",
 )
 @click.option("--duration", type=float, default=None, help="Stop after this many seconds.")
+@click.option(
+    "--bag",
+    type=click.Path(exists=True, file_okay=False, path_type=Path),
+    default=None,
+    help="Instead of serving: copy this bag to -o with the frames and scene added.",
+)
+@click.option(
+    "-o",
+    "--output",
+    type=click.Path(path_type=Path),
+    default=None,
+    help="MCAP file written by --bag.",
+)
 def view(
     namespace: str,
     host: str,
@@ -72,6 +85,8 @@ def view(
     tf_rate: float,
     params_file: Path | None,
     duration: float | None,
+    bag: Path | None,
+    output: Path | None,
 ) -> None:
     """Bridge a cell (all topics under NAMESPACE, plus /diagnostics) to Foxglove.
 
@@ -86,6 +101,19 @@ def view(
     if namespace and not namespace.startswith("/"):
         namespace = "/" + namespace
     geometry = CellGeometry.from_params_file(params_file) if params_file else None
+    if bag is not None:
+        from pcrc_nodes.view.export import export_bag
+
+        if output is None:
+            raise click.UsageError("--bag needs -o OUT.mcap")
+        res = export_bag(
+            bag, output, namespace=namespace or "/anbot", tf_rate=tf_rate, geometry=geometry
+        )
+        click.echo(
+            f"{res.path}: {res.copied} messages copied, {res.transforms} frame transforms and"
+            f" scenes added (open it in Foxglove with a layout of config/foxglove/)"
+        )
+        return
     config = ViewConfig(namespace, host, port, frame_rate, tf_rate, geometry=geometry)
     requests: queue.SimpleQueue[tuple[str, int, int]] = queue.SimpleQueue()
     server = start_server(config, _Listener(requests))  # BindError -> exit 2, graph untouched

@@ -28,9 +28,7 @@ from dataclasses import dataclass, field
 from typing import Any, NamedTuple
 
 import foxglove
-import numpy as np
 from foxglove.channels import FrameTransformsChannel, SceneUpdateChannel
-from foxglove.messages import FrameTransform, FrameTransforms, Quaternion, Vector3
 from foxglove.websocket import ChannelView, Client
 from geometry_msgs.msg import Point, PoseStamped
 from rclpy.node import Node
@@ -40,17 +38,11 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import Marker, MarkerArray
 
-from pcrc_nodes.core.blasting import blasting_point, matrix_from_quat_xyzw
 from pcrc_nodes.tools.graph import adapted_qos
+from pcrc_nodes.view.derive import Deriver, frame_transforms, stamp_ns
 from pcrc_nodes.view.errors import BindError
-from pcrc_nodes.view.frames import (
-    BASE_FRAME,
-    WORLD_FRAME,
-    RobotFrames,
-    Transform,
-    transform_from_matrix,
-)
-from pcrc_nodes.view.scene import CellGeometry, scene_update, timestamp
+from pcrc_nodes.view.frames import WORLD_FRAME
+from pcrc_nodes.view.scene import CellGeometry
 from pcrc_nodes.view.schemas import ros2msg_schema
 
 __all__ = ["Bridge", "ViewConfig", "marker_array", "start_server"]
@@ -140,16 +132,13 @@ class Bridge:
         self._bridged: dict[str, _Bridged] = {}
         self._by_channel: dict[int, _Bridged] = {}
         self.geometry = config.geometry or CellGeometry.anbot()
-        self.robot = RobotFrames(self.geometry.base)
+        self.deriver = Deriver(self.geometry)
         self._joint_topic = f"{ns}/joint_states"
         self._pose_topic = f"{ns}/nozzle/pose"
         self._tf_channel: Any = None
         self._scene_channel: Any = None
         self._derived_clients: dict[int, set[int]] = {}
         self._last_tf = -1e18
-        self._nozzle: Transform | None = None
-        self._nozzle_T: np.ndarray | None = None
-        self._link_poses: dict[str, np.ndarray] | None = None
         self.clients_seen: set[int] = set()
         self.errors = 0
         self._markers = node.create_publisher(
@@ -307,73 +296,18 @@ class Bridge:
             self._on_pose(data)
 
     def _on_pose(self, data: bytes) -> None:
-        msg = deserialize_message(data, PoseStamped)
-        p, o = msg.pose.position, msg.pose.orientation
-        pos = np.array([p.x, p.y, p.z])
-        quat = np.array([o.x, o.y, o.z, o.w])
-        if not (np.all(np.isfinite(pos)) and np.all(np.isfinite(quat))) or not quat.any():
-            self.errors += 1
-            return
-        quat = quat / np.linalg.norm(quat)
-        T = np.eye(4)
-        T[:3, :3] = matrix_from_quat_xyzw(quat)
-        T[:3, 3] = pos
-        self._nozzle_T = T
-        parent = msg.header.frame_id or WORLD_FRAME
-        self._nozzle = Transform(parent, "nozzle", tuple(pos.tolist()), tuple(quat.tolist()))  # type: ignore[arg-type]
-
-    def frames_for(self, msg: JointState) -> list[Transform] | None:
-        """The transforms of one joint state (None, counted, if it lacks a UR-10 joint)."""
-        try:
-            q = self.robot.joint_vector(list(msg.name), list(msg.position))
-        except ValueError:
-            self.errors += 1
-            return None
-        self._link_poses = self.robot.link_poses(q)
-        out = [self.robot.base_transform()]
-        out += [transform_from_matrix(BASE_FRAME, n, T) for n, T in self._link_poses.items()]
-        if self._nozzle is not None:
-            out.append(self._nozzle)
-        return out
+        self.deriver.on_pose(deserialize_message(data, PoseStamped))
 
     def _send_frames(self, data: bytes) -> None:
         msg = deserialize_message(data, JointState)
-        frames = self.frames_for(msg)
+        frames = self.deriver.frames(msg)
         if frames is None:
             return
-        stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
-        log_time = time.time_ns()
-        ts = timestamp(stamp)
+        stamp, log_time = stamp_ns(msg), time.time_ns()
         if self._tf_channel is not None:
-            self._tf_channel.log(
-                FrameTransforms(
-                    transforms=[
-                        FrameTransform(
-                            timestamp=ts,
-                            parent_frame_id=f.parent,
-                            child_frame_id=f.child,
-                            translation=Vector3(
-                                x=f.translation[0], y=f.translation[1], z=f.translation[2]
-                            ),
-                            rotation=Quaternion(
-                                x=f.rotation[0], y=f.rotation[1], z=f.rotation[2], w=f.rotation[3]
-                            ),
-                        )
-                        for f in frames
-                    ]
-                ),
-                log_time=log_time,
-            )
+            self._tf_channel.log(frame_transforms(stamp, frames), log_time=log_time)
         if self._scene_channel is not None:
-            point = nozzle = None
-            if self._nozzle_T is not None:
-                nozzle = self._nozzle_T[:3, 3]
-                uv = blasting_point(nozzle, self._nozzle_T[:3, 2], self.geometry.wall)
-                point = None if uv is None else self.geometry.wall.to_world(uv)
-            self._scene_channel.log(
-                scene_update(self.geometry, stamp, self._link_poses, point, nozzle),
-                log_time=log_time,
-            )
+            self._scene_channel.log(self.deriver.scene(stamp), log_time=log_time)
 
     def subscribed_clients(self) -> set[int]:
         """The clients holding at least one subscription."""

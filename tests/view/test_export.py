@@ -1,0 +1,85 @@
+"""``pcrc view --bag``: a shipped bag copied unchanged with the derived frames and scene added,
+read back with Foxglove's MCAP reader; tool0 equals the FK of the bag's joint state."""
+
+from __future__ import annotations
+
+from collections import Counter
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
+
+from pcrc_nodes.core.blasting import matrix_from_quat_xyzw
+from pcrc_nodes.core.kinematics import JOINT_NAMES, UR10
+from pcrc_nodes.errors import InputError
+from pcrc_nodes.view.client import decoder_for
+from pcrc_nodes.view.export import export_bag
+
+ROOT = Path(__file__).resolve().parents[2]
+BAG = ROOT / "bags" / "anbot_exp1"
+
+
+def test_export_copies_and_adds_frames(tmp_path: Path) -> None:
+    """Every message of the bag is in the copy (same counts, same CDR bytes decode); the frames
+    come at most 20 times a second of bag time, and their tool0 equals Pinocchio's FK of the joint state."""
+    res = export_bag(BAG, tmp_path / "out.mcap", tf_rate=20.0)
+    meta = yaml.safe_load((BAG / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    assert res.copied == meta["message_count"] and res.rejected == {}
+    counts: Counter[str] = Counter()
+    joints: dict[int, list[float]] = {}
+    tfs = []
+    with (tmp_path / "out.mcap").open("rb") as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        assert reader.get_header().profile == "ros2"
+        summary = reader.get_summary()
+        tf_channel = next(c for c in summary.channels.values() if c.topic == "/anbot/view/tf")
+        schema = summary.schemas[tf_channel.schema_id]
+        decode = decoder_for(
+            {
+                "encoding": tf_channel.message_encoding,
+                "schemaEncoding": schema.encoding,
+                "schemaName": schema.name,
+                "schema": __import__("base64").b64encode(schema.data).decode(),
+            }
+        )
+        for sch, channel, message in reader.iter_messages():
+            counts[channel.topic] += 1
+            if channel.topic == "/anbot/view/tf":
+                tfs.append(decode(message.data))
+            elif channel.topic == "/anbot/joint_states":
+                m = DecoderFactory().decoder_for(channel.message_encoding, sch)(message.data)
+                by = dict(zip(m.name, m.position, strict=True))
+                joints[m.header.stamp.sec * 10**9 + m.header.stamp.nanosec] = [
+                    by[j] for j in JOINT_NAMES
+                ]
+    expected = {
+        t["topic_metadata"]["name"]: t["message_count"] for t in meta["topics_with_message_count"]
+    }
+    assert {k: v for k, v in counts.items() if not k.startswith("/anbot/view/")} == expected
+    duration_s = meta["duration"]["nanoseconds"] / 1e9
+    assert counts["/anbot/view/tf"] == counts["/anbot/view/scene"] == res.transforms
+    # at most 20 a second of bag time; joint states arrive at 125 Hz, so at least half that
+    assert 10.0 * duration_s <= res.transforms <= 20.0 * duration_s + 1
+    arm = UR10()
+    for ft in tfs[::50]:
+        tool = next(t for t in ft.transforms if t.child_frame_id == "tool0")
+        q = joints[tool.timestamp.seconds * 10**9 + tool.timestamp.nanos]
+        T = arm.fk(q)
+        R = matrix_from_quat_xyzw(
+            [tool.rotation.x, tool.rotation.y, tool.rotation.z, tool.rotation.w]
+        )
+        p = [tool.translation.x, tool.translation.y, tool.translation.z]
+        assert np.abs(np.array(p) - T[:3, 3]).max() <= 1e-9
+        assert np.abs(R - T[:3, :3]).max() <= 1e-9
+
+
+def test_export_refuses_missing_bag_and_existing_output(tmp_path: Path) -> None:
+    """A directory that is not a bag, or an output that exists, is a named InputError."""
+    with pytest.raises(InputError, match="cannot open as a rosbag2 bag"):
+        export_bag(tmp_path, tmp_path / "x.mcap")
+    (tmp_path / "y.mcap").write_bytes(b"")
+    with pytest.raises(InputError, match="exists"):
+        export_bag(BAG, tmp_path / "y.mcap")
