@@ -25,7 +25,8 @@ NS = "/anbot"
 def test_refused_bind_and_abrupt_client_leave_the_cell_running(tmp_path: Path) -> None:
     """A second view on a taken port exits 2 naming the address; a client killed mid-stream is
     reported and dropped; the bridge keeps serving a new client; no cell node dies and the
-    control value keeps flowing throughout."""
+    control value keeps flowing throughout; the simulator's topics vanish from the channels
+    when it stops."""
     env = isolated_env()
     cell, path = load_cell("anbot_role_change")
     sup = Supervisor(cell, path.parent, tmp_path / "logs", env=env)
@@ -37,7 +38,7 @@ def test_refused_bind_and_abrupt_client_leave_the_cell_running(tmp_path: Path) -
         try:
             with (
                 child([*PCRC, "view", NS, "--port", "0"], env=env) as view,
-                child([*PCRC, "sim", "anbot", "--scenario", "exp2", "-n", NS], env=env),
+                child([*PCRC, "sim", "anbot", "--scenario", "exp2", "-n", NS], env=env) as sim,
             ):
                 assert view.wait_for_line(r"ws://127\.0\.0\.1:\d+", 60.0), view.err
                 m = re.search(r"ws://127\.0\.0\.1:(\d+)", view.err)
@@ -73,8 +74,20 @@ def test_refused_bind_and_abrupt_client_leave_the_cell_running(tmp_path: Path) -
                 assert again.poll_until(
                     lambda: len(again.messages.get(again.channel(cv_channel)["id"], [])) >= 3, 60.0
                 ), view.err
-                again.close()
                 assert col.spin_until(lambda: len(cv) >= before + 10, 60.0)
+
+                # 4. the simulator stops: its topics and the derived frames are unadvertised
+                joints = f"{NS}/joint_states"
+                assert again.channel(joints) is not None and again.channel(f"{NS}/view/tf")
+                sim.stop()
+                assert again.poll_until(
+                    lambda: (
+                        again.channel(joints) is None and again.channel(f"{NS}/view/tf") is None
+                    ),
+                    60.0,
+                ), sorted(c["topic"] for c in again.channels.values())
+                assert again.channel(cv_channel) is not None  # the cell's own topics stay
+                again.close()
                 assert view.proc.poll() is None, view.err
                 assert "Traceback" not in view.err
             assert sup.poll() == [], "a cell node died"
