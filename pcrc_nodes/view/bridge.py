@@ -20,6 +20,7 @@ applies, so every ROS call stays on the executor's thread.
 
 from __future__ import annotations
 
+import functools
 import queue
 import sys
 import time
@@ -261,7 +262,7 @@ class Bridge:
                 b.sub = self.node.create_subscription(
                     _MSG_CLASSES.get(b.type) or _message_class(b.type),
                     b.topic,
-                    lambda data, b=b: self._on_raw(b, data),
+                    functools.partial(self._on_raw, b),
                     qos,
                     raw=True,
                 )

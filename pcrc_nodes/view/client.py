@@ -21,6 +21,7 @@ from typing import Any, NamedTuple
 
 from websockets.exceptions import ConnectionClosed
 from websockets.sync.client import ClientConnection, connect
+from websockets.typing import Subprotocol
 
 __all__ = ["SUBPROTOCOLS", "FoxgloveClient", "Message", "decoder_for"]
 
@@ -42,7 +43,12 @@ class FoxgloveClient:
     def __init__(self, url: str, timeout: float = 10.0) -> None:
         self._stack = ExitStack()
         self.ws: ClientConnection = self._stack.enter_context(
-            connect(url, subprotocols=list(SUBPROTOCOLS), open_timeout=timeout, max_size=None)
+            connect(
+                url,
+                subprotocols=[Subprotocol(p) for p in SUBPROTOCOLS],
+                open_timeout=timeout,
+                max_size=None,
+            )
         )
         self.subprotocol = self.ws.subprotocol
         self.server_info: dict[str, Any] = {}
