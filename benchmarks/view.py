@@ -1,7 +1,7 @@
 """CPU of ``pcrc view`` beside the live ANBOT suite (C1 cell, ``anbot_normal``, real rate).
 
-Three windows in one run, side by side: the suite alone; the suite with the bridge serving a
-client subscribed to what the shipped layout shows (confidence, control value, authority, lock,
+Four windows in one run, side by side: the suite alone; the suite with the bridge and no
+client; with a client subscribed to what the shipped layout shows (confidence, control value, authority, lock,
 diagnostics, frame transforms and scene); and with a client subscribed to every channel. Each
 window samples every process's CPU (% of one core) with psutil. The bridge is its own process,
 so what it costs shows in its own row and the suite's figure says whether it slowed the cell.
@@ -140,6 +140,8 @@ def run(level: Level, command: str) -> list[Row]:
                 text=True,
             )
             port = _read_port(view, deadline)
+            results["idle"] = sampler.window(window, failed)
+            received["idle"] = 0.0  # no client is connected in this window
             client = FoxgloveClient(f"ws://127.0.0.1:{port}")
             c = client
             c.poll_until(
@@ -213,7 +215,8 @@ def _rows(
     command: str,
 ) -> list[Row]:
     def split(cpu: dict[int, float]) -> tuple[float, float]:
-        view = sum(c for p, c in cpu.items() if names.get(p) == "pcrc view")
+        mine = [c for p, c in cpu.items() if names.get(p) == "pcrc view"]
+        view = sum(mine) if mine else float("nan")  # not found is not zero
         suite = sum(c for p, c in cpu.items() if names.get(p) not in ("pcrc view", "pcrc-sim"))
         return view, suite
 
@@ -224,6 +227,7 @@ def _rows(
         note += f"; error: {error[0]!r}"
     rows = []
     for key, title, goal in (
+        ("idle", "view bridge CPU, no client", "report"),
         ("layout", "view bridge CPU, layout subscriptions", f"<= {GOAL_CPU:g} % of one core"),
         ("all", "view bridge CPU, every channel", "report"),
     ):
@@ -239,7 +243,7 @@ def _rows(
                 },
                 unit="% of one core, msgs/s",
                 goal=goal,
-                met=(not error and view_cpu <= GOAL_CPU) if key == "layout" else None,
+                met=(not error and bool(view_cpu <= GOAL_CPU)) if key == "layout" else None,
                 command=command,
                 note=note,
             )

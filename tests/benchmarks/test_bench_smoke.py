@@ -33,7 +33,11 @@ EXPECTED: dict[str, list[str]] = {
         "cells carried",
     ],
     "netns": ["e2e 1 host, UDPv4 only", "e2e 2 hosts"],
-    "view": ["view bridge CPU, layout subscriptions", "view bridge CPU, every channel"],
+    "view": [
+        "view bridge CPU, no client",
+        "view bridge CPU, layout subscriptions",
+        "view bridge CPU, every channel",
+    ],
 }
 
 
