@@ -95,7 +95,7 @@ def view(
     """
     from pcrc_nodes.errors import PcrcError
     from pcrc_nodes.tools.graph import ros_session, stop_on_signals
-    from pcrc_nodes.view.bridge import Bridge, ViewConfig, _Listener, start_server
+    from pcrc_nodes.view.bridge import Bridge, ServerLog, ViewConfig, _Listener, start_server
     from pcrc_nodes.view.scene import CellGeometry
 
     if namespace and not namespace.startswith("/"):
@@ -115,6 +115,7 @@ def view(
         )
         return
     config = ViewConfig(namespace, host, port, frame_rate, tf_rate, geometry=geometry)
+    ServerLog.install(lambda line: click.echo(f"pcrc view: {line}", err=True))
     requests: queue.SimpleQueue[tuple[str, int, int]] = queue.SimpleQueue()
     server = start_server(config, _Listener(requests))  # BindError -> exit 2, graph untouched
     stop = threading.Event()
@@ -135,17 +136,8 @@ def view(
                 err=True,
             )
             end = None if duration is None else time.monotonic() + duration
-            seen: set[int] = set()
-            connected: set[int] = set()
             while not stop.is_set() and (end is None or time.monotonic() < end):
                 executor.spin_once(timeout_sec=0.2)
-                for c in bridge.clients_seen - seen:
-                    click.echo(f"pcrc view: client {c} subscribed", err=True)
-                seen |= bridge.clients_seen
-                now_connected = bridge.subscribed_clients()
-                for c in connected - now_connected:
-                    click.echo(f"pcrc view: client {c} left (its subscriptions dropped)", err=True)
-                connected = now_connected
             bridge.close()
             executor.remove_node(session.node)
             executor.shutdown(timeout_sec=1.0)

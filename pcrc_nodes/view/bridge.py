@@ -21,7 +21,9 @@ applies, so every ROS call stays on the executor's thread.
 from __future__ import annotations
 
 import functools
+import logging
 import queue
+import re
 import sys
 import time
 from collections.abc import Callable
@@ -79,6 +81,47 @@ def start_server(config: ViewConfig, listener: Any, name: str = "pcrc view") -> 
             f"cannot serve Foxglove on {config.host}:{config.port}: {reason} "
             "(is another pcrc view or foxglove_bridge using the port? choose another with --port)"
         ) from None
+
+
+class ServerLog(logging.Handler):
+    """The SDK server's log (Python logger ``foxglove``) as pcrc view's own one-line messages:
+    who connected, who left and how (a client gone without a closing handshake is said so)."""
+
+    _REGISTERED = re.compile(r"Registered client (\S+)")
+    _ERROR = re.compile(r"Error receiving from client (\S+?): (.+)")
+    _UNREGISTERED = re.compile(r"Unregistered client (\S+)")
+
+    def __init__(self, write: Callable[[str], None]) -> None:
+        super().__init__(logging.INFO)
+        self._write = write
+        self._abrupt: dict[str, str] = {}
+
+    @classmethod
+    def install(cls, write: Callable[[str], None]) -> ServerLog:
+        """Route the ``foxglove`` logger to ``write`` (and nowhere else)."""
+        handler = cls(write)
+        logger = logging.getLogger("foxglove")
+        logger.handlers[:] = [handler]
+        logger.setLevel(logging.INFO)
+        logger.propagate = False
+        foxglove.set_log_level("INFO")
+        return handler
+
+    def emit(self, record: logging.LogRecord) -> None:
+        text = record.getMessage()
+        if m := self._REGISTERED.search(text):
+            self._write(f"client {m[1]} connected")
+        elif m := self._ERROR.search(text):
+            self._abrupt[m[1]] = m[2]
+        elif m := self._UNREGISTERED.search(text):
+            how = self._abrupt.pop(m[1], None)
+            self._write(
+                f"client {m[1]} left"
+                + (f" abruptly ({how})" if how else "")
+                + "; its subscriptions are dropped, the cell is not affected"
+            )
+        elif record.levelno >= logging.WARNING:
+            self._write(f"server: {text}")
 
 
 class _Listener:
@@ -140,7 +183,6 @@ class Bridge:
         self._scene_channel: Any = None
         self._derived_clients: dict[int, set[int]] = {}
         self._last_tf = -1e18
-        self.clients_seen: set[int] = set()
         self.errors = 0
         self._markers = node.create_publisher(
             MarkerArray,
@@ -231,12 +273,13 @@ class Bridge:
             except queue.Empty:
                 break
             changed = True
-            if op == "subscribe" and client not in self.clients_seen:
-                self.clients_seen.add(client)
             b = self._by_channel.get(channel_id)
-            clients = (
-                b.clients if b is not None else self._derived_clients.setdefault(channel_id, set())
-            )
+            if b is not None:
+                clients = b.clients
+            elif channel_id in {c.id() for c in self._channels_derived()}:
+                clients = self._derived_clients.setdefault(channel_id, set())
+            else:  # a channel closed since (its topic vanished): nothing to hold
+                continue
             if op == "subscribe":
                 clients.add(client)
             else:
@@ -309,15 +352,6 @@ class Bridge:
             self._tf_channel.log(frame_transforms(stamp, frames), log_time=log_time)
         if self._scene_channel is not None:
             self._scene_channel.log(self.deriver.scene(stamp), log_time=log_time)
-
-    def subscribed_clients(self) -> set[int]:
-        """The clients holding at least one subscription."""
-        out: set[int] = set()
-        for b in self._bridged.values():
-            out |= b.clients
-        for clients in self._derived_clients.values():
-            out |= clients
-        return out
 
     def stats(self) -> dict[str, tuple[int, int]]:
         """Per bridged topic: messages forwarded and dropped by the throttle."""

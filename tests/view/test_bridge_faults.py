@@ -64,7 +64,7 @@ def test_refused_bind_and_abrupt_client_leave_the_cell_running(tmp_path: Path) -
                 sock = client.ws.socket
                 sock.shutdown(socket.SHUT_RDWR)
                 sock.close()
-                assert view.wait_for_line(r"client \d+ left", 30.0), view.err
+                assert view.wait_for_line(r"client \S+ left abruptly", 30.0), view.err
                 before = len(cv)
 
                 # 3. the bridge serves the next client; the cell went on all along
