@@ -6,14 +6,18 @@ three terms, the authority and who commands (a state-transition panel of ``pcrc/
 ``pcrc/robot_in_control``), the diagnostics, and for the ANBOT cells the 3-D scene (frames and
 scene from ``pcrc view``) and, where the cell has a grip publisher, the TMMAS frame as an image
 through a colour map. Topic names are the live graph's, which are also the shipped bags', so one
-layout opens both. ``python -m pcrc_nodes.view.layouts`` rewrites ``config/foxglove/``.
+layout opens both. The layouts are built with the Foxglove SDK's own layout model
+(``foxglove.layouts``), so panel types and field names are Foxglove's, and serialised by it.
+``python -m pcrc_nodes.view.layouts`` rewrites ``config/foxglove/``.
 """
 
 from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
+
+import foxglove.layouts as fl
 
 from pcrc_nodes.core.model.casestudy import load_case_study
 from pcrc_nodes.launch.cell import ROOT, load_cell, resolve
@@ -23,6 +27,7 @@ __all__ = [
     "LAYOUT_DIR",
     "layout_for_cell",
     "message_paths",
+    "panels",
     "render",
     "shipped_cells",
     "write_all",
@@ -44,43 +49,46 @@ LAYOUT_DIR = ROOT / "config" / "foxglove"
 _COLOURS = ("#4e98e2", "#f5774d", "#61cbff", "#b6d7a8", "#f7df71", "#c27ba0", "#9fc5e8")
 
 
-def _series(topic: str, index: int, label: str, k: int) -> dict[str, Any]:
-    return {
-        "value": f"{topic}.position[{index}]",
-        "enabled": True,
-        "timestampMethod": "receiveTime",
-        "label": label,
-        "color": _COLOURS[k % len(_COLOURS)],
-    }
+def _series(topic: str, index: int, label: str, k: int) -> fl.PlotSeries:
+    return fl.PlotSeries(
+        value=f"{topic}.position[{index}]",
+        enabled=True,
+        timestamp_method="receiveTime",
+        label=label,
+        color=_COLOURS[k % len(_COLOURS)],
+    )
 
 
 def _plot(
-    title: str, series: list[dict[str, Any]], lo: float | None, hi: float | None
-) -> dict[str, Any]:
-    cfg: dict[str, Any] = {
-        "title": title,
-        "paths": series,
-        "showXAxisLabels": True,
-        "showYAxisLabels": True,
-        "showLegend": True,
-        "legendDisplay": "floating",
-        "showPlotValuesInLegend": True,
-        "isSynced": True,
-        "xAxisVal": "timestamp",
-        "sidebarDimension": 240,
-    }
-    if lo is not None:
-        cfg["minYValue"] = lo
-    if hi is not None:
-        cfg["maxYValue"] = hi
-    return cfg
+    title: str, series: list[fl.PlotSeries], lo: float | None, hi: float | None
+) -> fl.PlotPanel:
+    return fl.PlotPanel(
+        title=title,
+        config=fl.PlotConfig(
+            paths=series,
+            min_y_value=lo,
+            max_y_value=hi,
+            show_legend=True,
+            legend_display="floating",
+            show_plot_values_in_legend=True,
+            show_x_axis_labels=True,
+            show_y_axis_labels=True,
+            is_synced=True,
+            x_axis_val="timestamp",
+        ),
+    )
 
 
-def _split(direction: str, first: Any, second: Any, percent: float = 50.0) -> dict[str, Any]:
-    return {"direction": direction, "first": first, "second": second, "splitPercentage": percent}
+def _split(
+    direction: Literal["row", "column"], *items: tuple[float, fl.Content]
+) -> fl.SplitContainer:
+    return fl.SplitContainer(
+        direction=direction,
+        items=[fl.SplitItem(proportion=p, content=c) for p, c in items],
+    )
 
 
-def layout_for_cell(cell_name: str) -> dict[str, Any]:
+def layout_for_cell(cell_name: str) -> fl.Layout:
     """The Foxglove layout of one shipped cell (``config/cells/<cell_name>.yaml``)."""
     cell, path = load_cell(cell_name)
     case = load_case_study(resolve(cell.case_study, path.parent))
@@ -88,139 +96,131 @@ def layout_for_cell(cell_name: str) -> dict[str, Any]:
     conf, cv = f"{ns}/pcrc/confidence", f"{ns}/pcrc/control_value"
     auth, lock = f"{ns}/pcrc/authority", f"{ns}/pcrc/robot_in_control"
     idx = {n: i for i, n in enumerate(CONTROL_VALUE_NAMES)}
-    panels: dict[str, Any] = {
-        "Plot!confidence": _plot(
-            "confidence C, mean C̄ (5.3)",
-            [_series(conf, 0, "C", 0), _series(cv, idx["C_bar"], "C̄", 1)],
-            0.0,
-            1.0,
-        ),
-        "Plot!phi": _plot(
-            "fluid levels φ (4.3)",
-            [_series(conf, i + 1, f"φ {c}", i) for i, c in enumerate(case.components)],
-            0.0,
-            1.0,
-        ),
-        "Plot!omega": _plot(
-            "control value Ω and its terms (5.2): Ω ≥ 0 human, < 0 robot",
-            [
-                _series(cv, idx["Omega"], "Ω", 0),
-                _series(cv, idx["omega1"], "ω1", 1),
-                _series(cv, idx["omega2"], "ω2", 2),
-                _series(cv, idx["omega3"], "ω3", 3),
-            ],
-            None,
-            None,
-        ),
-        "StateTransitions!authority": {
-            "title": "authority and who commands",
-            "paths": [
-                {
-                    "value": f"{auth}.status[0].message",
-                    "timestampMethod": "receiveTime",
-                    "label": "authority",
-                },
-                {
-                    "value": f"{lock}.data",
-                    "timestampMethod": "receiveTime",
-                    "label": "robot in control",
-                },
-                {
-                    "value": f'{auth}.status[0].values[:]{{key=="reason"}}.value',
-                    "timestampMethod": "receiveTime",
-                    "label": "reason",
-                },
-            ],
-            "isSynced": True,
-            "showPoints": True,
-        },
-        "DiagnosticSummary!diagnostics": {
-            "topicToRender": "/diagnostics",
-            "minLevel": 0,
-            "pinnedIds": [],
-            "hardwareIdFilter": "",
-            "sortByLevel": True,
-        },
-    }
     plots = _split(
         "column",
-        _split("column", "Plot!confidence", "Plot!phi"),
-        "Plot!omega",
-        66.0,
+        (
+            1.0,
+            _plot(
+                "confidence C, mean C̄ (5.3)",
+                [_series(conf, 0, "C", 0), _series(cv, idx["C_bar"], "C̄", 1)],
+                0.0,
+                1.0,
+            ),
+        ),
+        (
+            1.0,
+            _plot(
+                "fluid levels φ (4.3)",
+                [_series(conf, i + 1, f"φ {c}", i) for i, c in enumerate(case.components)],
+                0.0,
+                1.0,
+            ),
+        ),
+        (
+            1.0,
+            _plot(
+                "control value Ω and its terms (5.2): Ω ≥ 0 human, < 0 robot",
+                [
+                    _series(cv, idx["Omega"], "Ω", 0),
+                    _series(cv, idx["omega1"], "ω1", 1),
+                    _series(cv, idx["omega2"], "ω2", 2),
+                    _series(cv, idx["omega3"], "ω3", 3),
+                ],
+                None,
+                None,
+            ),
+        ),
     )
-    right: Any = _split(
-        "column", "StateTransitions!authority", "DiagnosticSummary!diagnostics", 40.0
+    states = fl.StateTransitionsPanel(
+        title="authority and who commands",
+        config=fl.StateTransitionsConfig(
+            paths=[
+                fl.StateTransitionsSeries(
+                    value=f"{auth}.status[0].message",
+                    label="authority",
+                    timestamp_method="receiveTime",
+                ),
+                fl.StateTransitionsSeries(
+                    value=f"{lock}.data", label="robot in control", timestamp_method="receiveTime"
+                ),
+                fl.StateTransitionsSeries(
+                    value=f'{auth}.status[0].values[:]{{key=="reason"}}.value',
+                    label="reason",
+                    timestamp_method="receiveTime",
+                ),
+            ],
+            is_synced=True,
+            show_points=True,
+        ),
     )
-    anbot = any(n.executable in ("pcrc-blasting", "pcrc-manipulability") for n in cell.nodes)
-    if anbot:
-        panels["3D!scene"] = {
-            "followTf": "wall",
-            "followMode": "follow-pose",
-            "scene": {"enableStats": False, "backgroundColor": "#1f1f24"},
-            "cameraState": {
-                "distance": 4.0,
-                "perspective": True,
-                "phi": 65.0,
-                "thetaOffset": 20.0,
-                "targetOffset": [0.6, -0.6, 0.9],
-                "target": [0, 0, 0],
-                "targetOrientation": [0, 0, 0, 1],
-                "fovy": 45,
-                "near": 0.01,
-                "far": 100,
-            },
-            "transforms": {"frame:wall": {"visible": True}},
-            "topics": {
-                f"{ns}/view/scene": {"visible": True},
-                f"{ns}/view/markers": {"visible": False},
-            },
-            "layers": {
-                "grid": {
-                    "visible": True,
-                    "layerId": "foxglove.Grid",
-                    "frameId": "wall",
-                    "size": 4,
-                    "divisions": 8,
-                    "position": [0, 0, 0],
-                    "rotation": [0, 0, 0],
-                    "order": 1,
-                }
-            },
-        }
-        right = _split("column", "3D!scene", right, 55.0)
+    diagnostics = fl.DiagnosticsSummaryPanel(
+        title="diagnostics",
+        config=fl.DiagnosticsSummaryConfig(
+            topic_to_render="/diagnostics", min_level=0, sort_by_level=True
+        ),
+    )
+    right: fl.Content = _split("column", (1.5, states), (2.0, diagnostics))
+    if any(n.executable in ("pcrc-blasting", "pcrc-manipulability") for n in cell.nodes):
+        scene = fl.ThreeDeePanel(
+            title="ANBOT: UR-10 links, wall, expected path, blasting point",
+            config=fl.ThreeDeeConfig(
+                follow_tf="wall",
+                follow_mode="follow-pose",
+                camera_state=fl.ThreeDeeCameraState(
+                    distance=4.0,
+                    perspective=True,
+                    phi=65.0,
+                    theta_offset=20.0,
+                    target_offset=(0.6, -0.6, 0.9),
+                ),
+                topics={
+                    f"{ns}/view/scene": fl.BaseRendererSceneUpdateTopicSettings(visible=True),
+                    f"{ns}/view/markers": fl.BaseRendererRosMarkerTopicSettings(visible=False),
+                },
+                layers={
+                    "grid": fl.BaseRendererGridLayerSettings(
+                        visible=True, frame_id="wall", size=4.0, divisions=8.0
+                    )
+                },
+            ),
+        )
+        right = _split("column", (1.2, scene), (1.0, right))
     if any(n.executable == "pcrc-grip-publisher" for n in cell.nodes):
-        panels["Image!grip"] = {
-            "title": "TMMAS grip frame (10 x 16, P 0..127)",
-            "imageMode": {
-                "imageTopic": f"{ns}/grip/frame",
-                "colorMode": "colormap",
-                "colorMap": "turbo",
-                "minValue": 0,
-                "maxValue": 127,
-                "flipVertical": False,
-                "rotation": 0,
-            },
-            "cameraState": {},
-            "scene": {},
-            "transforms": {},
-            "topics": {},
-            "layers": {},
-        }
-        right = _split("column", right, "Image!grip", 75.0)
-    return {
-        "configById": panels,
-        "globalVariables": {},
-        "userNodes": {},
-        "playbackConfig": {"speed": 1.0},
-        "layout": _split("row", plots, right, 55.0),
-    }
+        grip = fl.ImagePanel(
+            title="TMMAS grip frame (10 x 16, P 0..127)",
+            config=fl.ImageConfig(
+                image_mode=fl.ImageModeConfig(
+                    image_topic=f"{ns}/grip/frame",
+                    color_mode="colormap",
+                    color_map="turbo",
+                    min_value=0.0,
+                    max_value=127.0,
+                )
+            ),
+        )
+        right = _split("column", (3.0, right), (1.0, grip))
+    return fl.Layout(content=_split("row", (1.2, plots), (1.0, right)))
 
 
-def message_paths(layout: dict[str, Any]) -> list[str]:
-    """Every message path a layout's panels read (plots and state transitions)."""
+def _panels(content: Any) -> list[Any]:
+    """Every panel of a layout's content tree."""
+    if isinstance(content, fl.SplitContainer):
+        return [p for item in content.items for p in _panels(item.content)]
+    return [content]
+
+
+def panels(layout: fl.Layout) -> list[Any]:
+    """The panels of a layout, depth first."""
+    return _panels(layout.content)
+
+
+def message_paths(layout: fl.Layout) -> list[tuple[str, str]]:
+    """Every (message path, label) the layout's plots and state transitions read."""
     out = []
-    for cfg in layout["configById"].values():
-        out += [p["value"] for p in cfg.get("paths", [])]
+    for panel in panels(layout):
+        config = getattr(panel, "config", None)
+        for series in getattr(config, "paths", None) or []:
+            out.append((series.value, series.label))
     return out
 
 
@@ -229,9 +229,10 @@ def shipped_cells() -> list[str]:
     return sorted(p.stem for p in (ROOT / "config" / "cells").glob("*.yaml"))
 
 
-def render(layout: dict[str, Any]) -> str:
-    """A layout as the JSON text shipped in ``config/foxglove/``."""
-    return json.dumps(layout, indent=2, ensure_ascii=False) + "\n"
+def render(layout: fl.Layout) -> str:
+    """A layout as the JSON text shipped in ``config/foxglove/`` (the SDK's own serialisation,
+    indented for reading and diffs)."""
+    return json.dumps(json.loads(layout.to_json()), indent=2, ensure_ascii=False) + "\n"
 
 
 def write_all(directory: Path = LAYOUT_DIR) -> list[Path]:

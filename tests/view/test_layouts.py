@@ -3,6 +3,7 @@ and state-transition path names a topic and a value that the cell's shipped bags
 
 from __future__ import annotations
 
+import json
 import re
 from pathlib import Path
 
@@ -15,6 +16,7 @@ from pcrc_nodes.view.layouts import (
     LAYOUT_DIR,
     layout_for_cell,
     message_paths,
+    panels,
     render,
     shipped_cells,
 )
@@ -33,15 +35,27 @@ def test_shipped_layout_is_generated(cell: str) -> None:
     )
 
 
+def _types(cell: str) -> set[str]:
+    return {json.loads(p.to_json())["panelType"] for p in panels(layout_for_cell(cell))}
+
+
 def test_anbot_layouts_have_the_panels() -> None:
     """Plots, state transitions, diagnostics and 3-D for ANBOT; the grip image where a grip
-    publisher runs, through a colour map."""
-    grip = layout_for_cell("anbot_grit_blasting_grip")["configById"]
-    kinds = {k.split("!")[0] for k in grip}
-    assert kinds == {"Plot", "StateTransitions", "DiagnosticSummary", "3D", "Image"}
-    assert grip["Image!grip"]["imageMode"]["colorMode"] == "colormap"
-    hoist = {k.split("!")[0] for k in layout_for_cell("smart_hoist")["configById"]}
-    assert hoist == {"Plot", "StateTransitions", "DiagnosticSummary"}
+    publisher runs, through a colour map; the hoist has no robot arm and no grip."""
+    assert _types("anbot_grit_blasting_grip") == {
+        "Plot",
+        "StateTransitions",
+        "DiagnosticsSummary",
+        "ThreeDee",
+        "Image",
+    }
+    grip = next(
+        p
+        for p in panels(layout_for_cell("anbot_grit_blasting_grip"))
+        if p.title and "TMMAS" in p.title
+    )
+    assert grip.config.image_mode.color_mode == "colormap"
+    assert _types("smart_hoist") == {"Plot", "StateTransitions", "DiagnosticsSummary"}
 
 
 @pytest.mark.parametrize("bag", BAGS, ids=[b.name for b in BAGS])
@@ -49,29 +63,23 @@ def test_layout_paths_resolve_in_shipped_bag(bag: Path) -> None:
     """Each path's topic is in the bag, and each position[i] carries the label's value name
     (read with Foxglove's MCAP reader from the bag's first message on the topic)."""
     cell = yaml.safe_load(bag.with_suffix(".expect.yaml").read_text())["cell"]
-    layout = layout_for_cell(cell)
-    labels = {
-        p["value"]: p["label"]
-        for cfg in layout["configById"].values()
-        for p in cfg.get("paths", [])
-    }
+    paths = message_paths(layout_for_cell(cell))
     first: dict[str, object] = {}
     (mcap_file,) = bag.glob("*.mcap")
     with mcap_file.open("rb") as f:
         reader = make_reader(f, decoder_factories=[DecoderFactory()])
         topics = {c.topic for c in reader.get_summary().channels.values()}
-        wanted = {_PATH.match(p)["topic"] for p in message_paths(layout)}
+        wanted = {_PATH.match(p)["topic"] for p, _ in paths}
         assert wanted <= topics, sorted(wanted - topics)
         for _s, channel, _m, decoded in reader.iter_decoded_messages(topics=sorted(wanted)):
             first.setdefault(channel.topic, decoded)
             if len(first) == len(wanted):
                 break
-    for path in message_paths(layout):
+    for path, label in paths:
         m = _PATH.match(path)
         idx = _INDEX.match(m["rest"])
         if idx is None:
             continue
         names = list(first[m["topic"]].name)
-        label = labels[path].replace("φ ", "phi.").replace("C̄", "C_bar").replace("Ω", "Omega")
-        label = label.replace("ω", "omega")
-        assert names[int(idx[1])] == label, (path, names)
+        want = label.replace("φ ", "phi.").replace("C̄", "C_bar").replace("Ω", "Omega")
+        assert names[int(idx[1])] == want.replace("ω", "omega"), (path, names)
