@@ -56,15 +56,29 @@ def test_refused_bind_and_abrupt_client_leave_the_cell_running(tmp_path: Path) -
                 # 2. a subscribed client disappears without a close frame
                 client = FoxgloveClient(f"ws://127.0.0.1:{port}")
                 cv_channel = f"{NS}/pcrc/control_value"
-                assert client.poll_until(lambda: client.channel(cv_channel) is not None, 60.0)
+                joints = f"{NS}/joint_states"  # only the bridge subscribes it in this cell
+                assert client.poll_until(
+                    lambda: (
+                        client.channel(cv_channel) is not None
+                        and client.channel(joints) is not None
+                    ),
+                    60.0,
+                )
                 client.subscribe(c["id"] for c in list(client.channels.values()))
                 assert client.poll_until(
                     lambda: bool(client.messages.get(client.channel(cv_channel)["id"])), 60.0
+                )
+                assert col.spin_until(
+                    lambda: bool(col.node.get_subscriptions_info_by_topic(joints)), 30.0
                 )
                 sock = client.ws.socket
                 sock.shutdown(socket.SHUT_RDWR)
                 sock.close()
                 assert view.wait_for_line(r"client \S+ left abruptly", 30.0), view.err
+                # the ROS subscriptions only that client needed are released
+                assert col.spin_until(
+                    lambda: not col.node.get_subscriptions_info_by_topic(joints), 30.0
+                )
                 before = len(cv)
 
                 # 3. the bridge serves the next client; the cell went on all along
@@ -77,7 +91,6 @@ def test_refused_bind_and_abrupt_client_leave_the_cell_running(tmp_path: Path) -
                 assert col.spin_until(lambda: len(cv) >= before + 10, 60.0)
 
                 # 4. the simulator stops: its topics and the derived frames are unadvertised
-                joints = f"{NS}/joint_states"
                 assert again.channel(joints) is not None and again.channel(f"{NS}/view/tf")
                 sim.stop()
                 assert again.poll_until(
