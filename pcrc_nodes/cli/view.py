@@ -115,6 +115,12 @@ def view(
         )
         return
     config = ViewConfig(namespace, host, port, frame_rate, tf_rate, geometry=geometry)
+    if host not in ("127.0.0.1", "localhost", "::1"):
+        click.echo(
+            f"pcrc view: warning: listening on {host}: the cell's data is readable from other"
+            " hosts, with no authentication (the default 127.0.0.1 keeps it on this machine)",
+            err=True,
+        )
     ServerLog.install(lambda line: click.echo(f"pcrc view: {line}", err=True))
     requests: queue.SimpleQueue[tuple[str, int, int]] = queue.SimpleQueue()
     server = start_server(config, _Listener(requests))  # BindError -> exit 2, graph untouched

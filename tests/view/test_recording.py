@@ -1,5 +1,6 @@
 """Recording compatibility: Foxglove's own MCAP reader (``mcap`` + ``mcap-ros2-support``, not
-written here) opens every shipped bag, finds the ros2 profile, a ros2msg schema per channel, the
+written here) opens every shipped bag (written live by `BagRecorder`, the code of ``pcrc bag
+record``), finds the ros2 profile, a ros2msg schema per channel, the
 metadata rosbag2 writes, and decodes every message; per-topic counts equal metadata.yaml."""
 
 from __future__ import annotations
