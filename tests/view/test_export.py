@@ -11,6 +11,8 @@ import pytest
 import yaml
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
+from rosbags.highlevel import AnyReader
+from rosbags.typesys import Stores, get_typestore
 
 from pcrc_nodes.core.blasting import matrix_from_quat_xyzw
 from pcrc_nodes.core.kinematics import JOINT_NAMES, UR10
@@ -23,7 +25,8 @@ BAG = ROOT / "bags" / "anbot_exp1"
 
 
 def test_export_copies_and_adds_frames(tmp_path: Path) -> None:
-    """Every message of the bag is in the copy (same counts, same CDR bytes decode); the frames
+    """Every message of the bag is in the copy (same counts; the joint states byte for byte at
+    the same log times); the frames
     come at most 20 times a second of bag time, and their tool0 equals Pinocchio's FK of the joint state."""
     res = export_bag(BAG, tmp_path / "out.mcap", tf_rate=20.0)
     meta = yaml.safe_load((BAG / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
@@ -31,6 +34,7 @@ def test_export_copies_and_adds_frames(tmp_path: Path) -> None:
     counts: Counter[str] = Counter()
     joints: dict[int, list[float]] = {}
     tfs = []
+    copied_raw: list[tuple[int, bytes]] = []
     with (tmp_path / "out.mcap").open("rb") as f:
         reader = make_reader(f, decoder_factories=[DecoderFactory()])
         assert reader.get_header().profile == "ros2"
@@ -45,16 +49,12 @@ def test_export_copies_and_adds_frames(tmp_path: Path) -> None:
                 "schema": __import__("base64").b64encode(schema.data).decode(),
             }
         )
-        for sch, channel, message in reader.iter_messages():
+        for _sch, channel, message in reader.iter_messages():
             counts[channel.topic] += 1
             if channel.topic == "/anbot/view/tf":
                 tfs.append(decode(message.data))
             elif channel.topic == "/anbot/joint_states":
-                m = DecoderFactory().decoder_for(channel.message_encoding, sch)(message.data)
-                by = dict(zip(m.name, m.position, strict=True))
-                joints[m.header.stamp.sec * 10**9 + m.header.stamp.nanosec] = [
-                    by[j] for j in JOINT_NAMES
-                ]
+                copied_raw.append((message.log_time, bytes(message.data)))
     expected = {
         t["topic_metadata"]["name"]: t["message_count"] for t in meta["topics_with_message_count"]
     }
@@ -63,6 +63,18 @@ def test_export_copies_and_adds_frames(tmp_path: Path) -> None:
     assert counts["/anbot/view/tf"] == counts["/anbot/view/scene"] == res.transforms
     # at most 20 a second of bag time; joint states arrive at 125 Hz, so at least half that
     assert 10.0 * duration_s <= res.transforms <= 20.0 * duration_s + 1
+    # the joint states, from the original bag (rosbags), by stamp
+    with AnyReader([BAG], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as bag:
+        conns = [c for c in bag.connections if c.topic == "/anbot/joint_states"]
+        original_raw = []
+        for conn, t, raw in bag.messages(connections=conns):
+            original_raw.append((t, bytes(raw)))
+            m = bag.deserialize(raw, conn.msgtype)
+            by = dict(zip(m.name, m.position, strict=True))
+            joints[m.header.stamp.sec * 10**9 + m.header.stamp.nanosec] = [
+                by[j] for j in JOINT_NAMES
+            ]
+    assert copied_raw == original_raw  # same CDR bytes at the same log times
     arm = UR10()
     for ft in tfs[::50]:
         tool = next(t for t in ft.transforms if t.child_frame_id == "tool0")
