@@ -52,6 +52,10 @@ def _port(view) -> int:
     return int(m[1])
 
 
+def _seq(status) -> str:
+    return next(kv.value for kv in status.values if kv.key == "seq")
+
+
 def _stamp(header) -> int:
     return int(header.stamp.sec) * 1_000_000_000 + int(header.stamp.nanosec)
 
@@ -89,8 +93,12 @@ def test_client_decodes_what_the_graph_carries(tmp_path: Path) -> None:
                     f"{NS}/view/tf",
                 ]
 
+                def drain() -> None:  # the collector keeps up with 125 Hz joint states
+                    for _ in range(50):
+                        col.executor.spin_once(timeout_sec=0.0)
+
                 def advertised() -> bool:
-                    col.executor.spin_once(timeout_sec=0.0)
+                    drain()
                     return all(client.channel(t) for t in wanted)
 
                 assert client.poll_until(advertised, 90.0), (
@@ -101,7 +109,7 @@ def test_client_decodes_what_the_graph_carries(tmp_path: Path) -> None:
                 client.subscribe(c["id"] for c in chans.values())
 
                 def enough() -> bool:
-                    col.executor.spin_once(timeout_sec=0.0)
+                    drain()
                     return all(len(client.messages.get(c["id"], [])) >= 5 for c in chans.values())
 
                 assert client.poll_until(enough, 90.0), (
@@ -112,8 +120,19 @@ def test_client_decodes_what_the_graph_carries(tmp_path: Path) -> None:
                 # `pcrc topic echo` of the latched authority names a seq the client also decoded
                 echo = run_pcrc(["topic", "echo", f"{NS}/pcrc/authority", "--once"], env=env)
                 assert echo.returncode == 0, echo.stderr
-                col.spin_until(lambda: False, 0.5)
-                client.poll_until(lambda: False, 0.5)
+                echoed = yaml.safe_load(echo.stdout.split("---")[0])
+                e_status = echoed["status"][0]
+                e_seq = next(kv["value"] for kv in e_status["values"] if kv["key"] == "seq")
+                decode_auth = decoder_for(chans[f"{NS}/pcrc/authority"])
+
+                def heard_echoed() -> bool:
+                    drain()
+                    return any(
+                        _seq(decode_auth(m.payload).status[0]) == e_seq
+                        for m in client.messages[chans[f"{NS}/pcrc/authority"]["id"]][-50:]
+                    )
+
+                assert client.poll_until(heard_echoed, 30.0), e_seq
                 client.close()
         finally:
             sup.stop()
@@ -126,14 +145,11 @@ def test_client_decodes_what_the_graph_carries(tmp_path: Path) -> None:
     got = {t: [dec[t](m.payload) for m in client.messages[c["id"]]] for t, c in chans.items()}
 
     # authority: every decoded message equals the ROS message of the same seq
-    def seq_of(status) -> str:
-        return next(kv.value for kv in status.values if kv.key == "seq")
-
     # (latched with depth 1: the collector may miss one between two ticks, as may the client)
-    ros_auth = {(seq_of(m.status[0]), m.status[0].hardware_id): m for m in auth}
+    ros_auth = {(_seq(m.status[0]), m.status[0].hardware_id): m for m in auth}
     same_auth = 0
     for d in got[f"{NS}/pcrc/authority"]:
-        r = ros_auth.get((seq_of(d.status[0]), d.status[0].hardware_id))
+        r = ros_auth.get((_seq(d.status[0]), d.status[0].hardware_id))
         if r is None:
             continue
         assert d.status[0].message == r.status[0].message
@@ -142,12 +158,13 @@ def test_client_decodes_what_the_graph_carries(tmp_path: Path) -> None:
         ]
         same_auth += 1
     assert same_auth >= 3
-    echoed = yaml.safe_load(echo.stdout.split("---")[0])
-    e_status = echoed["status"][0]
-    e_seq = next(kv["value"] for kv in e_status["values"] if kv["key"] == "seq")
-    decoded_seqs = {seq_of(d.status[0]): d for d in got[f"{NS}/pcrc/authority"]}
+    decoded_seqs = {_seq(d.status[0]): d for d in got[f"{NS}/pcrc/authority"]}
     assert e_seq in decoded_seqs, (e_seq, sorted(decoded_seqs))
-    assert decoded_seqs[e_seq].status[0].message == e_status["message"]
+    d0 = decoded_seqs[e_seq].status[0]
+    assert (d0.message, d0.hardware_id) == (e_status["message"], e_status["hardware_id"])
+    assert [(kv.key, kv.value) for kv in d0.values] == [
+        (kv["key"], kv["value"]) for kv in e_status["values"]
+    ]
 
     # control value: names and values equal the ROS message of the same stamp
     ros_cv = {_stamp(m.header): m for m in cv}
