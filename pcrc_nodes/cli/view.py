@@ -93,9 +93,8 @@ def view(
     Open Foxglove, connect to ws://HOST:PORT and load a layout of config/foxglove/. Runs in its
     own process, so it never takes CPU from the cell's nodes; Ctrl-C stops it.
     """
-    from pcrc_nodes.errors import PcrcError
     from pcrc_nodes.tools.graph import ros_session, stop_on_signals
-    from pcrc_nodes.view.bridge import Bridge, ServerLog, ViewConfig, _Listener, start_server
+    from pcrc_nodes.view.bridge import Bridge, RequestListener, ServerLog, ViewConfig, start_server
     from pcrc_nodes.view.scene import CellGeometry
 
     if namespace and not namespace.startswith("/"):
@@ -123,7 +122,7 @@ def view(
         )
     ServerLog.install(lambda line: click.echo(f"pcrc view: {line}", err=True))
     requests: queue.SimpleQueue[tuple[str, int, int]] = queue.SimpleQueue()
-    server = start_server(config, _Listener(requests))  # BindError -> exit 2, graph untouched
+    server = start_server(config, RequestListener(requests))  # BindError -> exit 2, graph untouched
     stop = threading.Event()
     try:
         with (
@@ -148,8 +147,6 @@ def view(
             executor.remove_node(session.node)
             executor.shutdown(timeout_sec=1.0)
             session.executor.add_node(session.node)
-    except PcrcError:
-        raise
     finally:
         server.stop()
     click.echo("pcrc view: stopped", err=True)

@@ -48,7 +48,14 @@ from pcrc_nodes.view.frames import WORLD_FRAME
 from pcrc_nodes.view.scene import CellGeometry
 from pcrc_nodes.view.schemas import ros2msg_schema
 
-__all__ = ["Bridge", "ViewConfig", "marker_array", "start_server"]
+__all__ = [
+    "Bridge",
+    "RequestListener",
+    "ServerLog",
+    "ViewConfig",
+    "marker_array",
+    "start_server",
+]
 
 _IMAGE = "sensor_msgs/msg/Image"
 
@@ -124,7 +131,7 @@ class ServerLog(logging.Handler):
             self._write(f"server: {text}")
 
 
-class _Listener:
+class RequestListener:
     """Foxglove server callbacks (called on the server's threads): queue, never touch ROS."""
 
     def __init__(self, requests: queue.SimpleQueue[tuple[str, int, int]]) -> None:
@@ -156,8 +163,8 @@ class _Bridged:
 class Bridge:
     """The ROS side of ``pcrc view``: discovery, raw subscriptions, derived frames and scene.
 
-    Build it with the node (rclpy) and the listener's queue; `Bridge.listener()` gives the
-    object to hand to `start_server` first.
+    Start the server first with a `RequestListener` on a queue, then build the bridge with the
+    node (rclpy) and that queue.
     """
 
     def __init__(
@@ -184,19 +191,22 @@ class Bridge:
         self._derived_clients: dict[int, set[int]] = {}
         self._last_tf = -1e18
         self.errors = 0
-        self._markers = node.create_publisher(
-            MarkerArray,
-            f"{ns}/view/markers",
-            QoSProfile(
-                depth=1,
-                reliability=ReliabilityPolicy.RELIABLE,
-                durability=DurabilityPolicy.TRANSIENT_LOCAL,
-            ),
-        )
-        self._markers.publish(marker_array(self.geometry))
-        node.create_timer(config.discovery_period, self.discover)
-        node.create_timer(0.05, self.apply_requests)
+        self._markers: Any = None  # created once the cell shows a robot (joint_states)
+        node.create_timer(config.discovery_period, self._guarded(self.discover))
+        node.create_timer(0.05, self._guarded(self.apply_requests))
         self.discover()
+
+    def _guarded(self, step: Callable[[], None]) -> Callable[[], None]:
+        """A timer callback that reports and counts its failure instead of ending the bridge."""
+
+        def run() -> None:
+            try:
+                step()
+            except Exception as e:  # the cell's graph is not ours: never die of it
+                self.errors += 1
+                self._log(f"{step.__name__} failed ({self.errors} errors): {type(e).__name__}: {e}")
+
+        return run
 
     # -- graph -------------------------------------------------------------------------------
 
@@ -252,6 +262,17 @@ class Bridge:
         self._bridged.pop(b.topic, None)
 
     def _derived(self, robot_present: bool) -> None:
+        if robot_present and self._markers is None:
+            self._markers = self.node.create_publisher(
+                MarkerArray,
+                f"{self._ns}/view/markers",
+                QoSProfile(
+                    depth=1,
+                    reliability=ReliabilityPolicy.RELIABLE,
+                    durability=DurabilityPolicy.TRANSIENT_LOCAL,
+                ),
+            )
+            self._markers.publish(marker_array(self.geometry))
         if robot_present and self._tf_channel is None:
             self._tf_channel = FrameTransformsChannel(f"{self._ns}/view/tf")
             self._scene_channel = SceneUpdateChannel(f"{self._ns}/view/scene")
