@@ -99,7 +99,7 @@ def run(level: Level, command: str) -> list[Row]:
     from pcrc_nodes.bags.live import run_live
     from pcrc_nodes.view.client import FoxgloveClient
 
-    window = pick(level, 4.0, 12.0, 30.0)
+    window = pick(level, 3.0, 12.0, 30.0)
     deadline = time.monotonic() + pick(level, 150.0, 240.0, 360.0)
     logs = Path(tempfile.mkdtemp(prefix="pcrc-bench-view-"))
     stop, started, failed = threading.Event(), threading.Event(), threading.Event()
