@@ -143,7 +143,15 @@ def view(
             end = None if duration is None else time.monotonic() + duration
             while not stop.is_set() and (end is None or time.monotonic() < end):
                 executor.spin_once(timeout_sec=0.2)
+            stats = bridge.stats()
             bridge.close()
+            sent = sum(f for f, _ in stats.values())
+            throttled = sum(d for _, d in stats.values())
+            click.echo(
+                f"pcrc view: forwarded {sent} messages on {len(stats)} channels, {throttled}"
+                f" held back by --frame-rate, {bridge.errors} errors",
+                err=True,
+            )
             executor.remove_node(session.node)
             executor.shutdown(timeout_sec=1.0)
             session.executor.add_node(session.node)
