@@ -112,20 +112,19 @@ def _run(ctx: Any, n: int, rounds: int, command: str) -> list[Row]:
     bare: list[float] = []
     hops: dict[str, list[float]] = {"tracker": [], "aggregator": [], "arbiter": []}
     arbiter_auth: list[float] = []
-    stamp0 = [(clock_ns() // step + 5) * step]
 
     def make_node(which: str) -> tuple[Any, list[int], list[int] | None]:
         box: list[int] = []
         extra: list[int] | None = None
-        params = [Parameter("case_study", value=case), Parameter("use_sim_time", value=False)]
+        params = [
+            Parameter("case_study", value=case),
+            Parameter("use_sim_time", value=False),
+            Parameter("future_tolerance", value=60.0),  # the stamps run ahead of the clock
+        ]
         if which == "tracker":
             node: Any = TrackerNode(
                 context=ctx,
-                parameter_overrides=[
-                    *params,
-                    Parameter("component", value="a"),
-                    Parameter("future_tolerance", value=60.0),
-                ],
+                parameter_overrides=[*params, Parameter("component", value="a")],
             )
             node.pub = _Timed(node.pub, box)
         elif which == "aggregator":
@@ -154,8 +153,9 @@ def _run(ctx: Any, n: int, rounds: int, command: str) -> list[Row]:
         for which, kind in kinds.items():
             node, box, extra = make_node(which)
             wait_matched(pubs[kind])
-            base = (clock_ns() // step + 5) * step if which == "tracker" else stamp0[0]
-            stamp0[0] = base + (per_round + 10) * step
+            # every node is new, so stamps start near the wall clock each round (within the
+            # nodes' future_tolerance of 60 s for the whole round)
+            base = (clock_ns() // step + 5) * step
             if which == "arbiter" and extra is not None:
                 t_before = len(extra)
                 sends: list[int] = []

@@ -7,12 +7,42 @@ The README's contract table is generated from this module (``python -m pcrc_msgs
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from enum import StrEnum
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PoseStamped, WrenchStamped
+from nav_msgs.msg import Odometry
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import Image, JointState, Joy, Range
+from std_msgs.msg import Bool
 
-__all__ = ["TOPICS", "QosKind", "Topic", "markdown_table", "qos_profile", "topic"]
+from pcrc_msgs_py.authority import from_diagnostic_array
+from pcrc_msgs_py.grip import frame_from_image
+from pcrc_msgs_py.values import (
+    decode_joint_state,
+    decode_joy,
+    decode_named_values,
+    odometry_velocity,
+    pose_from_msg,
+    range_value,
+    wrench_force,
+)
+
+__all__ = [
+    "TOPICS",
+    "Decoder",
+    "QosKind",
+    "Topic",
+    "markdown_table",
+    "qos_profile",
+    "topic",
+]
+
+#: A contract decoder: message -> (stamp ns, domain value); raises MessageError with a reason.
+Decoder = Callable[[Any], tuple[int, Any]]
 
 
 class QosKind(StrEnum):
@@ -46,7 +76,7 @@ def qos_profile(kind: QosKind) -> QoSProfile:
 
 
 class Topic(NamedTuple):
-    """One row of the contract."""
+    """One row of the contract, bound to its message class and decoder."""
 
     name: str
     type: str
@@ -56,6 +86,18 @@ class Topic(NamedTuple):
     producer: str
     consumers: str
     meaning: str
+    #: the rclpy message class of ``type``
+    msg_type: Any = None
+    #: message -> (stamp ns, domain value), or None for unstamped topics
+    decode: Decoder | None = None
+    #: one stamp-ordered stream per topic (False: several publishers share the topic, each
+    #: stamp-ordered per name, e.g. the trackers on ``pcrc/performance``)
+    ordered: bool = True
+
+
+def _authority(msg: DiagnosticArray) -> tuple[int, Any]:
+    a = from_diagnostic_array(msg)
+    return a.stamp_ns, a
 
 
 TOPICS: dict[str, Topic] = {
@@ -71,6 +113,8 @@ TOPICS: dict[str, Topic] = {
             "UR driver / sim",
             "manipulability_extractor",
             "UR-10 joint positions (names shoulder_pan_joint ... wrist_3_joint, any order)",
+            msg_type=JointState,
+            decode=decode_joint_state,
         ),
         Topic(
             "handlebar/wrench",
@@ -81,6 +125,8 @@ TOPICS: dict[str, Topic] = {
             "load cell / sim",
             "force_extractor",
             "operator force on the handlebar; |force| is the force observation",
+            msg_type=WrenchStamped,
+            decode=wrench_force,
         ),
         Topic(
             "nozzle/pose",
@@ -91,6 +137,8 @@ TOPICS: dict[str, Topic] = {
             "robot driver / sim",
             "blasting_extractor",
             "nozzle pose in the wall frame; the nozzle axis is the pose's +z",
+            msg_type=PoseStamped,
+            decode=pose_from_msg,
         ),
         Topic(
             "switches",
@@ -101,6 +149,8 @@ TOPICS: dict[str, Topic] = {
             "enabling-switch I/O / sim",
             "switch_extractor",
             "3-position enabling switches Bm, Bb (mapping in the switch node's parameters)",
+            msg_type=Joy,
+            decode=decode_joy,
         ),
         Topic(
             "hoist/odom",
@@ -111,6 +161,8 @@ TOPICS: dict[str, Topic] = {
             "hoist base / sim",
             "hoist_extractor",
             "hoist odometry: speed and acceleration",
+            msg_type=Odometry,
+            decode=odometry_velocity,
         ),
         Topic(
             "hoist/range_left",
@@ -121,6 +173,8 @@ TOPICS: dict[str, Topic] = {
             "leg range sensor / sim",
             "hoist_extractor",
             "left leg to nearest wall",
+            msg_type=Range,
+            decode=range_value,
         ),
         Topic(
             "hoist/range_right",
@@ -131,6 +185,8 @@ TOPICS: dict[str, Topic] = {
             "leg range sensor / sim",
             "hoist_extractor",
             "right leg to nearest wall",
+            msg_type=Range,
+            decode=range_value,
         ),
         Topic(
             "hoist/impact",
@@ -141,6 +197,8 @@ TOPICS: dict[str, Topic] = {
             "bumper I/O / sim",
             "hoist_extractor",
             "impact sensor (digital input 0)",
+            msg_type=Joy,
+            decode=decode_joy,
         ),
         Topic(
             "hoist/handle_wrench",
@@ -151,6 +209,8 @@ TOPICS: dict[str, Topic] = {
             "handlebar load cell / sim",
             "hoist_extractor",
             "operator force on the hoist handlebar",
+            msg_type=WrenchStamped,
+            decode=wrench_force,
         ),
         # ---- pcrc's own streams ----
         Topic(
@@ -162,6 +222,9 @@ TOPICS: dict[str, Topic] = {
             "extractors, teleop sim",
             "performance_tracker",
             "model signals: name[i] = signal name, position[i] = value, stamp = source stamp",
+            msg_type=JointState,
+            decode=decode_named_values,
+            ordered=False,
         ),
         Topic(
             "pcrc/performance",
@@ -173,6 +236,9 @@ TOPICS: dict[str, Topic] = {
             "confidence_aggregator",
             "name[0] = component, position[0] = phi, velocity[0] = flow this tick,"
             " effort[0] = 1 if any term enabled",
+            msg_type=JointState,
+            decode=decode_named_values,
+            ordered=False,
         ),
         Topic(
             "pcrc/confidence",
@@ -183,6 +249,8 @@ TOPICS: dict[str, Topic] = {
             "confidence_aggregator",
             "role_change_arbiter",
             "name = ['C', 'phi.<component>'...], position = values",
+            msg_type=JointState,
+            decode=decode_named_values,
         ),
         Topic(
             "pcrc/control_value",
@@ -193,6 +261,8 @@ TOPICS: dict[str, Topic] = {
             "role_change_arbiter",
             "reports, echo",
             "name = C, C_bar, C_dot_bar, C_ddot_bar, omega1, omega2, omega3, Omega",
+            msg_type=JointState,
+            decode=decode_named_values,
         ),
         Topic(
             "pcrc/authority",
@@ -204,6 +274,8 @@ TOPICS: dict[str, Topic] = {
             "robot driver, command mux",
             "status[0]: message = HUMAN|ROBOT, hardware_id = source node,"
             " values seq, Omega, reason",
+            msg_type=DiagnosticArray,
+            decode=_authority,
         ),
         Topic(
             "pcrc/robot_in_control",
@@ -214,6 +286,7 @@ TOPICS: dict[str, Topic] = {
             "role_change_arbiter",
             "twist_mux-style lock",
             "true while the robot holds control (a mux lock input)",
+            msg_type=Bool,
         ),
         Topic(
             "/diagnostics",
@@ -224,6 +297,8 @@ TOPICS: dict[str, Topic] = {
             "every pcrc node",
             "operators, echo",
             "per-node health: accepted/rejected counts, staleness, state",
+            msg_type=DiagnosticArray,
+            ordered=False,
         ),
         Topic(
             "/clock",
@@ -234,6 +309,7 @@ TOPICS: dict[str, Topic] = {
             "sim / bag play --clock",
             "every node with use_sim_time",
             "simulated time",
+            msg_type=Clock,
         ),
         # ---- grip perception (thesis ch. 3; layout and fields in pcrc_msgs_py/grip.py) ----
         Topic(
@@ -245,6 +321,8 @@ TOPICS: dict[str, Topic] = {
             "grip_publisher",
             "orientation_node",
             "TMMAS 10x16 mono8: rows along the bar, columns around it, column 1 on mark 1",
+            msg_type=Image,
+            decode=frame_from_image,
         ),
         Topic(
             "grip/sum",
@@ -255,6 +333,8 @@ TOPICS: dict[str, Topic] = {
             "grip_publisher",
             "reaction_node",
             "name = F_G (tared sum), F_G_raw, cells_over_25, grasped",
+            msg_type=JointState,
+            decode=decode_named_values,
         ),
         Topic(
             "grip/orientation",
@@ -265,6 +345,8 @@ TOPICS: dict[str, Topic] = {
             "orientation_node",
             "reports, echo",
             "name = position (1..17), angle_deg, confidence, p1..p17",
+            msg_type=JointState,
+            decode=decode_named_values,
         ),
         Topic(
             "grip/reaction",
@@ -276,6 +358,8 @@ TOPICS: dict[str, Topic] = {
             "reports, echo",
             "frame_id = kind; name = kind (+1 unexpected, -1 human), lead_s, increase_pct,"
             " baseline, peak, has_force",
+            msg_type=JointState,
+            decode=decode_named_values,
         ),
     )
 }

@@ -21,9 +21,14 @@ from sensor_msgs.msg import JointState, Joy, Range
 from pcrc_msgs_py.errors import MessageError
 
 __all__ = [
+    "JointPositions",
     "NamedValues",
+    "NamedValuesEncoder",
     "Pose",
     "Twist2",
+    "decode_joint_state",
+    "decode_joy",
+    "decode_named_values",
     "from_named_values",
     "joint_positions",
     "joy_buttons",
@@ -93,6 +98,39 @@ def to_named_values(v: NamedValues) -> JointState:
     return msg
 
 
+class NamedValuesEncoder:
+    """Encodes named values with fixed names into one reused JointState, the same message
+    :func:`to_named_values` builds: a publisher serialises at ``publish``, so re-using the
+    message saves rebuilding (and re-checking) the names on every tick."""
+
+    def __init__(self, names: Sequence[str], frame: str = "") -> None:
+        self.msg = JointState()
+        self.msg.name = list(names)
+        self.msg.header.frame_id = frame
+        self._flags: tuple[float, ...] | None = None
+
+    def encode(
+        self,
+        stamp_ns: int,
+        values: Sequence[float],
+        rates: Sequence[float] = (),
+        flags: tuple[float, ...] = (),
+    ) -> JointState:
+        """The message for one sample (valid until the next call)."""
+        if stamp_ns < 0:
+            raise MessageError("negative_stamp", f"{stamp_ns} ns")
+        m = self.msg
+        st = m.header.stamp
+        st.sec = stamp_ns // _NS
+        st.nanosec = stamp_ns % _NS
+        m.position = [float(x) for x in values]
+        m.velocity = [float(x) for x in rates]
+        if flags != self._flags:
+            m.effort = [float(x) for x in flags]
+            self._flags = flags
+        return m
+
+
 def from_named_values(msg: JointState) -> NamedValues:
     """Decode and validate a named-values JointState."""
     # rosidl fields are typed by their setters: names are str, the arrays hold floats
@@ -121,18 +159,46 @@ def from_named_values(msg: JointState) -> NamedValues:
     )
 
 
-def joint_positions(msg: JointState, joints: Sequence[str]) -> tuple[int, np.ndarray]:
-    """(stamp ns, positions in the order of ``joints``) from a driver's JointState."""
-    names = list(msg.name)
-    pos = list(msg.position)
+def decode_named_values(msg: JointState) -> tuple[int, NamedValues]:
+    """(stamp ns, named values): the contract decoder of pcrc's numeric streams."""
+    v = from_named_values(msg)
+    return v.stamp_ns, v
+
+
+@dataclass(frozen=True, slots=True)
+class JointPositions:
+    """A driver's joint positions by name (``joint_states``)."""
+
+    names: tuple[str, ...]
+    position: tuple[float, ...]
+
+    def select(self, joints: Sequence[str]) -> np.ndarray:
+        """Positions in the order of ``joints``; rejects a missing joint or a non-finite one."""
+        index = {n: i for i, n in enumerate(self.names)}
+        missing = [j for j in joints if j not in index]
+        if missing:
+            raise MessageError("missing_joint", ", ".join(missing))
+        q = np.array([self.position[index[j]] for j in joints], dtype=float)
+        _finite(q.tolist(), "position")
+        return q
+
+
+def decode_joint_state(msg: JointState) -> tuple[int, JointPositions]:
+    """(stamp ns, joint positions by name) from a driver's JointState."""
+    names = tuple(msg.name)
+    pos = tuple(msg.position)
     if len(names) != len(pos):
         raise MessageError("size_mismatch", f"{len(names)} names, {len(pos)} positions")
-    index = {n: i for i, n in enumerate(names)}
-    missing = [j for j in joints if j not in index]
-    if missing:
-        raise MessageError("missing_joint", ", ".join(missing))
-    q = np.array([pos[index[j]] for j in joints], dtype=float)
-    _finite(q.tolist(), "position")
+    return _check_stamp(stamp_to_ns(msg.header.stamp)), JointPositions(names, pos)
+
+
+def joint_positions(msg: JointState, joints: Sequence[str]) -> tuple[int, np.ndarray]:
+    """(stamp ns, positions in the order of ``joints``) from a driver's JointState."""
+    names = tuple(msg.name)
+    pos = tuple(msg.position)
+    if len(names) != len(pos):
+        raise MessageError("size_mismatch", f"{len(names)} names, {len(pos)} positions")
+    q = JointPositions(names, pos).select(joints)
     return _check_stamp(stamp_to_ns(msg.header.stamp)), q
 
 
@@ -169,6 +235,12 @@ def joy_buttons(msg: Joy) -> tuple[int, tuple[int, ...], tuple[float, ...]]:
     axes = tuple(float(a) for a in msg.axes)
     _finite(axes, "axes")
     return _check_stamp(stamp_to_ns(msg.header.stamp)), tuple(int(b) for b in msg.buttons), axes
+
+
+def decode_joy(msg: Joy) -> tuple[int, tuple[int, ...]]:
+    """(stamp ns, buttons) from a Joy message (axes checked, not returned)."""
+    stamp, buttons, _ = joy_buttons(msg)
+    return stamp, buttons
 
 
 @dataclass(frozen=True, slots=True)

@@ -25,7 +25,7 @@ from pcrc_nodes.core.extract import (
 )
 from pcrc_nodes.core.kinematics import UR10
 from pcrc_nodes.core.sim.common import Scenario
-from pcrc_nodes.core.ticks import HeldSignals, TickGrid
+from pcrc_nodes.core.ticks import NEVER, TickEngine
 
 __all__ = [
     "STREAM_OF_TRACK",
@@ -127,32 +127,17 @@ class Extractors:
 def grid_signals(
     samples: Iterable[SignalSample], names: Sequence[str], step_ns: int
 ) -> tuple[list[float], list[dict[str, float]]]:
-    """Hold ``names`` on the tick grid as a live tracker does: ticks from the first grid point
-    where every signal has a sample, each from the latest sample at or before it, up to the
-    last tick every signal has data for. Returns (tick times in s, rows)."""
-    held = HeldSignals(names, keep_ns=0)
-    grid = TickGrid(step_ns, delay_ns=0, max_catch_up=10**9)
-    last: int | None = None
+    """Hold ``names`` on the tick grid as a live tracker does (the same :class:`TickEngine`,
+    ticking on the data alone): ticks from the first grid point where every signal has a
+    sample, each from the latest sample at or before it, up to the last tick every signal has
+    data for. Returns (tick times in s, rows)."""
+    engine: TickEngine[float] = TickEngine(names, step_ns, max_catch_up=10**9)
     times: list[float] = []
     rows: list[dict[str, float]] = []
-
-    def flush() -> None:
-        nonlocal last
-        first, mark = held.first_common_ns(), held.watermark_ns()
-        if first is None or mark is None:
-            return
-        ticks, _ = grid.due(-(10**18), last, first, mark)
-        for t in ticks:
-            h = held.held(t)
-            if h is not None:
-                times.append(t / _NS)
-                rows.append({n: v for n, (_, v) in h.items()})
-            last = t
-        if ticks:
-            held.prune(ticks[-1])
-
-    wanted = set(names)
+    wanted = engine.held.names
     for stamp, name, value in samples:
-        if name in wanted and held.add(name, stamp, value):
-            flush()
+        if name in wanted and engine.add(name, stamp, value):
+            for t, held in engine.due(NEVER)[0]:
+                times.append(t / _NS)
+                rows.append({n: v for n, (_, v) in held.items()})
     return times, rows

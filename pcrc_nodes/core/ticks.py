@@ -1,31 +1,40 @@
-"""Tick-grid arithmetic and held-signal buffers for the live trackers.
+"""The one tick engine: tick-grid arithmetic, held-signal buffers and the loop that turns
+stamped samples into ticks, used by the live tracker, by `pcrc evaluate` and by bag replay.
 
-A live tracker ticks on the grid ``k * t_step`` of the ROS clock. Tick ``T`` is computed once
-every signal has delivered a sample stamped at or after ``T`` (each stream arrives in stamp
-order, so nothing older can still come), or, for liveness when a stream stops, once the clock
-has passed ``T + delay``. It uses each signal's latest sample stamped at or before ``T`` (not
-merely the latest to arrive), so the result depends neither on delivery order nor on how the
-processes are scheduled, and equals the offline evaluation of the same samples.
+Ticks lie on the grid ``origin + k * step`` in integer nanoseconds (the live trackers use
+origin 0, so every tracker of a cell ticks at the same instants; `pcrc evaluate` of a CSV uses
+the first sample's time). Tick ``T`` is computed once every signal has delivered a sample
+stamped at or after ``T`` (each stream arrives in stamp order, so nothing older can still
+come), or, for liveness when a stream stops, once the clock has passed ``T + delay``. It uses
+each signal's latest sample stamped at or before ``T`` (not merely the latest to arrive), so
+the result depends neither on delivery order nor on how the processes are scheduled, and
+equals the offline evaluation of the same samples.
 """
 
 from __future__ import annotations
 
 import bisect
-import math
 from collections import deque
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
+from typing import Generic, TypeVar
 
-__all__ = ["HeldSignals", "TickGrid"]
+__all__ = ["NEVER", "HeldSignals", "TickEngine", "TickGrid", "hold_rows"]
+
+V = TypeVar("V")
+
+#: A clock reading before every stamp: ticks come from the data alone (replay, evaluate).
+NEVER = -(10**18)
 
 
 @dataclass(frozen=True, slots=True)
 class TickGrid:
-    """Ticks at integer multiples of ``step_ns``, each due ``delay_ns`` after its time."""
+    """Ticks at ``origin_ns + k * step_ns``, each due ``delay_ns`` after its time."""
 
     step_ns: int
     delay_ns: int = 0
     max_catch_up: int = 100
+    origin_ns: int = 0
 
     def __post_init__(self) -> None:
         if self.step_ns <= 0 or self.delay_ns < 0 or self.max_catch_up < 1:
@@ -33,7 +42,13 @@ class TickGrid:
 
     def ceil(self, t_ns: int) -> int:
         """The first tick at or after ``t_ns``."""
-        return -(-t_ns // self.step_ns) * self.step_ns
+        o = self.origin_ns
+        return o - (-(t_ns - o) // self.step_ns) * self.step_ns
+
+    def floor(self, t_ns: int) -> int:
+        """The last tick at or before ``t_ns``."""
+        o = self.origin_ns
+        return o + (t_ns - o) // self.step_ns * self.step_ns
 
     def due(
         self, now_ns: int, last_ns: int | None, first_ns: int, watermark_ns: int | None = None
@@ -42,11 +57,11 @@ class TickGrid:
         before ``first_ns``: those at or before ``watermark_ns`` (every input has data up to
         there) or before ``now_ns - delay``. Returns (ticks, how many were skipped past
         ``max_catch_up``)."""
-        newest = (now_ns - self.delay_ns) // self.step_ns * self.step_ns
+        newest = self.floor(now_ns - self.delay_ns)
         if watermark_ns is not None:
-            newest = max(newest, watermark_ns // self.step_ns * self.step_ns)
-        start = self.ceil(first_ns) if last_ns is None else last_ns + self.step_ns
-        start = max(start, self.ceil(first_ns))
+            newest = max(newest, self.floor(watermark_ns))
+        first = self.ceil(first_ns)
+        start = first if last_ns is None else max(last_ns + self.step_ns, first)
         if newest < start:
             return [], 0
         n = (newest - start) // self.step_ns + 1
@@ -55,50 +70,140 @@ class TickGrid:
         return list(range(start, newest + 1, self.step_ns)), skipped
 
 
-class HeldSignals:
+class HeldSignals(Generic[V]):
     """Recent samples of each signal, answering "latest value stamped at or before T"."""
 
     def __init__(self, names: Iterable[str], keep_ns: int) -> None:
         self.names = frozenset(names)
         self.keep_ns = keep_ns
-        self._s: dict[str, deque[tuple[int, float]]] = {n: deque() for n in self.names}
+        self._s: dict[str, deque[tuple[int, V]]] = {n: deque() for n in self.names}
+        self._stamps: dict[str, deque[int]] = {n: deque() for n in self.names}
 
-    def add(self, name: str, stamp_ns: int, value: float) -> bool:
+    def add(self, name: str, stamp_ns: int, value: V) -> bool:
         """Store a sample; False (not stored) when its stamp goes backwards or repeats."""
-        buf = self._s[name]
-        if buf and stamp_ns <= buf[-1][0]:
+        stamps = self._stamps[name]
+        if stamps and stamp_ns <= stamps[-1]:
             return False
-        buf.append((stamp_ns, value))
+        stamps.append(stamp_ns)
+        self._s[name].append((stamp_ns, value))
         return True
 
     def watermark_ns(self) -> int | None:
         """The newest time every signal has data up to (None until each has some)."""
-        if any(not b for b in self._s.values()):
+        if any(not b for b in self._stamps.values()):
             return None
-        return min(b[-1][0] for b in self._s.values())
+        return min(b[-1] for b in self._stamps.values())
 
     def first_common_ns(self) -> int | None:
         """The earliest time at which every signal has a sample (None until then)."""
-        if any(not b for b in self._s.values()):
+        if any(not b for b in self._stamps.values()):
             return None
-        return max(b[0][0] for b in self._s.values())
+        return max(b[0] for b in self._stamps.values())
 
-    def held(self, t_ns: int) -> Mapping[str, tuple[int, float]] | None:
+    def newest_ns(self) -> int | None:
+        """The newest stamp held for any signal (None when nothing is held)."""
+        return max((b[-1] for b in self._stamps.values() if b), default=None)
+
+    def held(self, t_ns: int) -> Mapping[str, tuple[int, V]] | None:
         """Each signal's latest (stamp, value) at or before ``t_ns``; None if one has none."""
-        out: dict[str, tuple[int, float]] = {}
-        for name, buf in self._s.items():
+        out: dict[str, tuple[int, V]] = {}
+        for name, stamps in self._stamps.items():
             # stamps increase: bisect for the last one at or before t (buffers can be long
             # when one stream runs far ahead of another, e.g. in a replay)
-            i = bisect.bisect_right(buf, (t_ns, math.inf)) - 1
+            i = bisect.bisect_right(stamps, t_ns) - 1
             if i < 0:
                 return None
-            out[name] = buf[i]
+            out[name] = self._s[name][i]
         return out
 
     def prune(self, before_ns: int) -> None:
         """Drop samples no longer needed for ticks at or after ``before_ns``, keeping the
         latest one at or before it."""
         edge = before_ns - self.keep_ns
-        for buf in self._s.values():
-            while len(buf) > 1 and buf[1][0] <= edge:
+        for name, stamps in self._stamps.items():
+            buf = self._s[name]
+            while len(stamps) > 1 and stamps[1] <= edge:
+                stamps.popleft()
                 buf.popleft()
+
+    def trim(self, n: int) -> None:
+        """Keep at most the newest ``n`` samples of each signal (a bound while no tick runs)."""
+        for name, stamps in self._stamps.items():
+            buf = self._s[name]
+            while len(stamps) > n:
+                stamps.popleft()
+                buf.popleft()
+
+    def drop_after(self, t_ns: int) -> int:
+        """Forget samples stamped after ``t_ns`` (they failed a later sanity check); returns
+        how many were dropped."""
+        dropped = 0
+        for name, stamps in self._stamps.items():
+            buf = self._s[name]
+            while stamps and stamps[-1] > t_ns:
+                stamps.pop()
+                buf.pop()
+                dropped += 1
+        return dropped
+
+
+class TickEngine(Generic[V]):
+    """Held signals on a tick grid: add samples as they arrive, ask which ticks are due.
+
+    The live tracker asks after every message and on a timer with its ROS clock; replay and
+    `pcrc evaluate` ask with :data:`NEVER`, so only the data decide (watermark ticking).
+    """
+
+    def __init__(
+        self,
+        names: Iterable[str],
+        step_ns: int,
+        *,
+        delay_ns: int = 0,
+        keep_ns: int = 0,
+        origin_ns: int = 0,
+        max_catch_up: int = 100,
+    ) -> None:
+        self.grid = TickGrid(step_ns, delay_ns, max_catch_up, origin_ns)
+        self.held: HeldSignals[V] = HeldSignals(names, keep_ns)
+        #: the last tick computed (None before the first)
+        self.last_ns: int | None = None
+
+    def add(self, name: str, stamp_ns: int, value: V) -> bool:
+        """Hold a sample; False when its stamp does not increase for its signal."""
+        return self.held.add(name, stamp_ns, value)
+
+    def due(self, now_ns: int) -> tuple[list[tuple[int, Mapping[str, tuple[int, V]]]], int]:
+        """The ticks due at clock ``now_ns``, each with every signal's held (stamp, value),
+        and how many ticks were skipped past the catch-up bound. A tick at which some signal
+        has no sample yet is passed over."""
+        held = self.held
+        first = held.first_common_ns()
+        if first is None:
+            return [], 0
+        ticks, skipped = self.grid.due(now_ns, self.last_ns, first, held.watermark_ns())
+        if not ticks:
+            return [], skipped
+        out = []
+        for t in ticks:
+            h = held.held(t)
+            if h is not None:
+                out.append((t, h))
+        self.last_ns = ticks[-1]
+        held.prune(ticks[-1])
+        return out, skipped
+
+
+def hold_rows(stamps_ns: Sequence[int], rows: Sequence[V], step_ns: int) -> Iterator[tuple[int, V]]:
+    """``(t0 + k step, row held at the tick)`` from the first row's stamp ``t0`` to the last
+    stamp, each tick holding the latest row stamped at or before it (one stream: a table)."""
+    if not stamps_ns:
+        return
+    engine: TickEngine[V] = TickEngine(
+        ("row",), step_ns, origin_ns=stamps_ns[0], max_catch_up=2**62
+    )
+    for stamp, row in zip(stamps_ns, rows, strict=True):
+        if engine.add("row", stamp, row):
+            ticks, _ = engine.due(NEVER)
+            for t, held in ticks:
+                yield t, held["row"][1]

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
@@ -15,8 +15,9 @@ from pcrc_msgs_py.authority import from_diagnostic_array
 from pcrc_msgs_py.contract import qos_profile, topic
 from pcrc_msgs_py.errors import MessageError
 from pcrc_msgs_py.values import from_named_values
+from pcrc_nodes.core.health import LAST_REJECTED_KEY
 
-__all__ = ["CellStatus", "StatusListener"]
+__all__ = ["CellStatus", "RejectionWatch", "StatusListener"]
 
 
 @dataclass
@@ -29,13 +30,49 @@ class CellStatus:
     authority: str = "?"
     reason: str = ""
     changes: int = 0
+    #: node -> its latest rejection, for nodes rejecting input since their previous report
+    rejecting: dict[str, str] = field(default_factory=dict)
 
     def line(self) -> str:
-        """One status line."""
-        return (
+        """One status line (with the streams being rejected, if any)."""
+        out = (
             f"t {self.t:8.1f} s | C {self.C:6.3f} | Omega {self.Omega:8.2f} | "
             f"{self.authority:5s} | changes {self.changes} | {self.reason}"
         )
+        if self.rejecting:
+            out += " | rejecting: " + "; ".join(
+                f"{n.rsplit('/', 1)[-1]} {r}" for n, r in sorted(self.rejecting.items())
+            )
+        return out
+
+
+class RejectionWatch:
+    """Which nodes are rejecting input now, from their ``/diagnostics`` reports: a node whose
+    rejection count rose since its previous report shows its latest rejection; one whose
+    count stayed the same (genuine data flowing again) drops out."""
+
+    def __init__(self, namespace: str) -> None:
+        self.prefix = namespace.rstrip("/") + "/"
+        self._totals: dict[str, int] = {}
+        self.rejecting: dict[str, str] = {}
+
+    def report(self, node: str, values: dict[str, str]) -> None:
+        """One node's diagnostics values (key -> value)."""
+        if not node.startswith(self.prefix):
+            return
+        total = 0
+        for k, v in values.items():
+            if k.startswith("rejected."):
+                try:
+                    total += int(v)
+                except ValueError:
+                    continue
+        before = self._totals.get(node)
+        self._totals[node] = total
+        if total > (before if before is not None else 0):
+            self.rejecting[node] = values.get(LAST_REJECTED_KEY, "rejecting input")
+        else:
+            self.rejecting.pop(node, None)
 
 
 class StatusListener:
@@ -50,6 +87,11 @@ class StatusListener:
         self.status = CellStatus()
         self.on_change = on_change
         self._last_auth: str | None = None
+        self.watch = RejectionWatch(namespace or "/")
+        self.status.rejecting = self.watch.rejecting
+        self.node.create_subscription(
+            DiagnosticArray, "/diagnostics", self._diag, qos_profile(topic("/diagnostics").qos)
+        )
         self.node.create_subscription(
             DiagnosticArray,
             topic("pcrc/authority").name,
@@ -75,6 +117,10 @@ class StatusListener:
             if callable(self.on_change):
                 self.on_change(a.stamp_ns / 1e9, a.authority, a.reason)
         self._last_auth = a.authority
+
+    def _diag(self, msg: DiagnosticArray) -> None:
+        for st in msg.status:
+            self.watch.report(str(st.name), {kv.key: kv.value for kv in st.values})
 
     def _cv(self, msg: JointState) -> None:
         try:

@@ -4,6 +4,8 @@ Subscribes ``pcrc/confidence`` (and ``switches`` where the cell has an enabling 
 publishes ``pcrc/control_value`` every tick and ``pcrc/authority`` + ``pcrc/robot_in_control``
 (reliable, transient-local) every tick and at once on any change. A steady-clock watchdog drives
 robot-in-control within one watchdog period of an input exceeding its staleness budget.
+The rules are :class:`pcrc_nodes.core.arbiter_core.ArbiterCore`'s; this node keeps only the
+subscriptions, the steady-clock timer that calls the core, and the publishers.
 """
 
 from __future__ import annotations
@@ -13,23 +15,32 @@ from dataclasses import dataclass
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from sensor_msgs.msg import JointState, Joy
+from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool
 from std_srvs.srv import Trigger
 
 from pcrc_msgs_py.authority import AuthorityMsg, to_diagnostic_array
 from pcrc_msgs_py.contract import qos_profile, topic
-from pcrc_msgs_py.errors import MessageError
-from pcrc_msgs_py.values import NamedValues, from_named_values, joy_buttons, to_named_values
+from pcrc_msgs_py.values import NamedValues, NamedValuesEncoder
+from pcrc_nodes.core.arbiter_core import CONTROL_NAMES, ArbiterCore, Decision
 from pcrc_nodes.core.model.casestudy import load_case_study
-from pcrc_nodes.core.model.control import Authority, ControlState, ControlValue
-from pcrc_nodes.core.safety import AuthorityGate, SwitchPosition, switch_position
+from pcrc_nodes.core.model.control import Authority, ControlValue
+from pcrc_nodes.core.safety import AuthorityGate
 from pcrc_nodes.errors import PcrcError
-from pcrc_nodes.nodes.common import Health, declare, run_node, steady_ns
+from pcrc_nodes.nodes.common import (
+    FUTURE_TOLERANCE_S,
+    Health,
+    declare,
+    run_node,
+    steady_ns,
+    subscribe,
+)
 
 __all__ = ["ArbiterConfig", "ArbiterNode", "main"]
 
 _NS = 1_000_000_000
+#: control_value effort: 1 on Omega (the last value) while the model gives the human control
+_FLAGS = {True: (0.0,) * 7 + (1.0,), False: (0.0,) * 8}
 
 
 @dataclass(frozen=True, slots=True)
@@ -43,6 +54,7 @@ class ArbiterConfig:
     enable_button: int
     panic_button: int
     watchdog_period: float
+    future_tolerance: float
 
 
 class ArbiterNode(Node):
@@ -96,131 +108,125 @@ class ArbiterNode(Node):
                 low=0.001,
                 high=1.0,
             ),
+            future_tolerance=declare(
+                self,
+                "future_tolerance",
+                FUTURE_TOLERANCE_S,
+                "s: inputs stamped further ahead of the ROS clock (of the system clock before"
+                " /clock starts) are rejected",
+                low=0.0,
+                high=60.0,
+            ),
         )
         try:
             case = load_case_study(self.cfg.case_study)
         except PcrcError as e:
             raise ValueError(str(e)) from None
-        self.control = ControlValue(case.role_change.params())
         budgets = {"confidence": round(self.cfg.confidence_budget * _NS)}
         if self.cfg.require_switch:
             budgets["switch"] = round(self.cfg.switch_budget * _NS)
-        self.gate = AuthorityGate(budgets, self.cfg.require_switch)
-        self.t_step_ns = round(case.role_change.t_step * _NS)
+        self.health = Health(self)
+        self.core = ArbiterCore(
+            ControlValue(case.role_change.params()),
+            AuthorityGate(budgets, self.cfg.require_switch),
+            round(case.role_change.t_step * _NS),
+            enable_button=self.cfg.enable_button,
+            panic_button=self.cfg.panic_button,
+            health=self.health.counts,
+        )
         self.source = self.get_fully_qualified_name()
         # a restart is a new epoch: consumers then accept the sequence starting again at 1
         self.epoch = int(Clock(clock_type=ClockType.SYSTEM_TIME).now().nanoseconds)
-        self.seq = 0
-        self.model = Authority.ROBOT
-        self.last_state: ControlState | None = None
-        self.last_stamp = 0
-        self.published: Authority | None = None
-        self.last_pub_steady = 0
-        self.health = Health(self)
         latched = qos_profile(topic("pcrc/authority").qos)
         self.pub_auth = self.health.publisher(DiagnosticArray, "pcrc/authority")
         self.pub_lock = self.create_publisher(Bool, topic("pcrc/robot_in_control").name, latched)
         self.pub_cv = self.health.publisher(JointState, "pcrc/control_value")
-        self.create_subscription(
-            JointState,
-            topic("pcrc/confidence").name,
-            self._on_confidence,
-            qos_profile(topic("pcrc/confidence").qos),
-        )
+        self._locks = {True: Bool(data=True), False: Bool(data=False)}
+        self._cv = NamedValuesEncoder(CONTROL_NAMES)
+        self._on_confidence = subscribe(
+            self,
+            "pcrc/confidence",
+            self._confidence,
+            self.health,
+            future_tolerance=self.cfg.future_tolerance,
+        ).callback
         if self.cfg.require_switch:
-            self.create_subscription(
-                Joy, topic("switches").name, self._on_switches, qos_profile(topic("switches").qos)
-            )
+            self._on_switches = subscribe(
+                self,
+                "switches",
+                self._switches,
+                self.health,
+                future_tolerance=self.cfg.future_tolerance,
+            ).callback
         self.create_service(Trigger, "~/rearm", self._on_rearm)
         self.create_timer(
             self.cfg.watchdog_period, self._watchdog, clock=Clock(clock_type=ClockType.STEADY_TIME)
         )
-        self._publish(
-            self.gate.decide(self.model, steady_ns()).authority, "start-up: robot in control"
-        )
+        self._publish(self.core.start(steady_ns()))
 
-    def _msg(self, authority: Authority, reason: str) -> AuthorityMsg:
-        omega = self.last_state.Omega if self.last_state is not None else 0.0
-        return AuthorityMsg(
-            stamp_ns=self.last_stamp,
-            seq=self.seq,
-            source=getattr(self, "source", ""),
-            authority=authority.value,
-            Omega=omega,
-            model=self.model.value,
-            reason=reason,
-            epoch=getattr(self, "epoch", 0),
-        )
+    @property
+    def gate(self) -> AuthorityGate:
+        """The safety gate (staleness, enabling switch, latch)."""
+        return self.core.gate
 
-    def _publish(self, authority: Authority, reason: str) -> None:
-        # The stamp is the time of the newest data the decision reflects (the tick), so it never
-        # goes backwards, also for watchdog decisions between ticks.
-        self.seq += 1
-        self.pub_auth.publish(to_diagnostic_array(self._msg(authority, reason)))
-        self.pub_lock.publish(Bool(data=authority is not Authority.HUMAN))
-        if authority is not self.published:
-            if self.published is not None:
-                self.get_logger().info(
-                    f"role change -> {authority.value} at t = {self.last_stamp / _NS:.2f} s ({reason})"
-                )
-            self.published = authority
-        self.last_pub_steady = steady_ns()
-        self.health.state["authority"] = authority.value
-        self.health.state["reason"] = reason
+    @property
+    def published(self) -> Authority | None:
+        """The authority last published."""
+        return self.core.published
 
-    def _on_confidence(self, msg: JointState) -> None:
-        try:
-            nv = from_named_values(msg)
-        except MessageError as e:
-            self.health.reject("confidence", e.reason, e.detail)
-            return
-        values = nv.as_dict()
-        C = values.get("C")
-        if C is None or not 0.0 <= C <= 1.0:
-            self.health.reject("confidence", "bad_value", str(C))
-            return
-        if self.last_state is not None and nv.stamp_ns <= round(self.last_state.t * _NS):
-            self.health.reject("confidence", "stamp_not_increasing", str(nv.stamp_ns))
-            return
-        state = self.control.update(nv.stamp_ns / _NS, C)
-        self.last_state = state
-        self.model = state.authority
-        self.health.accept("confidence")
-        self.gate.arrived("confidence", steady_ns())
-        names = ("C", "C_bar", "C_dot_bar", "C_ddot_bar", "omega1", "omega2", "omega3", "Omega")
-        self.pub_cv.publish(
-            to_named_values(
-                NamedValues(
-                    stamp_ns=nv.stamp_ns,
-                    names=names,
-                    values=tuple(getattr(state, n) for n in names),
-                    flags=(0.0,) * 7 + (1.0 if self.model is Authority.HUMAN else 0.0,),
+    def _publish(self, d: Decision) -> None:
+        self.pub_auth.publish(
+            to_diagnostic_array(
+                AuthorityMsg(
+                    stamp_ns=d.stamp_ns,
+                    seq=d.seq,
+                    source=self.source,
+                    authority=d.authority.value,
+                    Omega=d.Omega,
+                    model=d.model.value,
+                    reason=d.reason,
+                    epoch=self.epoch,
                 )
             )
         )
-        self.last_stamp = max(self.last_stamp, nv.stamp_ns)
-        d = self.gate.decide(self.model, steady_ns())
-        self._publish(d.authority, d.reason)
+        self.pub_lock.publish(self._locks[d.authority is not Authority.HUMAN])
+        if d.changed:
+            self.get_logger().info(
+                f"role change -> {d.authority.value} at t = {d.stamp_ns / _NS:.2f} s ({d.reason})"
+            )
 
-    def _on_switches(self, msg: Joy) -> None:
-        try:
-            _, buttons, _ = joy_buttons(msg)
-        except MessageError as e:
-            self.health.reject("switches", e.reason, e.detail)
+    def _confidence(self, stamp_ns: int, nv: NamedValues, now_ns: int) -> None:
+        now = steady_ns()
+        state = self.core.confidence(stamp_ns, nv.as_dict().get("C"), now)
+        if state is None:
             return
-        try:
-            pos = switch_position(buttons, self.cfg.enable_button, self.cfg.panic_button)
-        except ValueError as e:
-            self.health.reject("switches", "too_few_buttons", str(e))
-            return
-        self.health.accept("switches")
-        self.gate.switch_position(pos, steady_ns())
-        if pos is SwitchPosition.PANIC and self.published is Authority.HUMAN:
-            self._publish(Authority.ROBOT, "panic (switch squeezed)")
+        self.pub_cv.publish(
+            self._cv.encode(
+                stamp_ns,
+                (
+                    state.C,
+                    state.C_bar,
+                    state.C_dot_bar,
+                    state.C_ddot_bar,
+                    state.omega1,
+                    state.omega2,
+                    state.omega3,
+                    state.Omega,
+                ),
+                flags=_FLAGS[state.authority is Authority.HUMAN],
+            )
+        )
+        d = self.core.tick(now)
+        if d is not None:
+            self._publish(d)
+
+    def _switches(self, stamp_ns: int, buttons: tuple[int, ...], now_ns: int) -> None:
+        d = self.core.switches(buttons, steady_ns())
+        if d is not None:
+            self._publish(d)
 
     def _on_rearm(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
-        self.gate.rearm()
-        response.success = not self.cfg.require_switch
+        response.success = self.core.rearm()
         response.message = (
             "re-armed: control returns with fresh inputs"
             if response.success
@@ -229,14 +235,9 @@ class ArbiterNode(Node):
         return response
 
     def _watchdog(self) -> None:
-        now = steady_ns()
-        d = self.gate.decide(self.model, now)
-        changed = d.authority is not self.published
-        quiet = now - self.last_pub_steady > self.t_step_ns
-        if changed and d.authority is Authority.ROBOT:
-            self._publish(Authority.ROBOT, d.reason)  # restrict at once; grant only on a tick
-        elif quiet and self.published is not None:
-            self._publish(self.published, d.reason)
+        d = self.core.watchdog(steady_ns())
+        if d is not None:
+            self._publish(d)
 
 
 def main(args: list[str] | None = None) -> int:

@@ -4,15 +4,12 @@ pose and a configured wall plane and expected path."""
 from __future__ import annotations
 
 import numpy as np
-from geometry_msgs.msg import PoseStamped
 from rclpy.node import Node
 
-from pcrc_msgs_py.contract import qos_profile, topic
-from pcrc_msgs_py.errors import MessageError
-from pcrc_msgs_py.values import pose_from_msg
+from pcrc_msgs_py.values import Pose
 from pcrc_nodes.core.blasting import ExpectedPath, WallPlane
 from pcrc_nodes.core.extract import BlastingExtractor
-from pcrc_nodes.nodes.common import Health, SignalPublisher, declare, run_node
+from pcrc_nodes.nodes.common import Health, SignalPublisher, declare, run_node, subscribe
 
 __all__ = ["BlastingNode", "main"]
 
@@ -51,22 +48,11 @@ class BlastingNode(Node):
         except ValueError as e:
             raise ValueError(f"blasting_extractor parameters: {e}") from None
         self.extractor = BlastingExtractor(wall, path, round(t_step * 1e9), min_speed)
-        self.last_stamp = -1
         self.health = Health(self)
         self.out = SignalPublisher(self.health)
-        t = topic("nozzle/pose")
-        self.create_subscription(PoseStamped, t.name, self._on_pose, qos_profile(t.qos))
+        self._on_pose = subscribe(self, "nozzle/pose", self._pose, self.health).callback
 
-    def _on_pose(self, msg: PoseStamped) -> None:
-        try:
-            stamp, pose = pose_from_msg(msg)
-        except MessageError as e:
-            self.health.reject("pose", e.reason, e.detail)
-            return
-        if stamp <= self.last_stamp:
-            self.health.reject("pose", "stamp_not_increasing", str(stamp))
-            return
-        self.last_stamp = stamp
+    def _pose(self, stamp: int, pose: Pose, now_ns: int) -> None:
         self.health.accept("pose")
         self.out.publish(self.extractor.feed(stamp, pose.position, pose.orientation))
 

@@ -1,12 +1,12 @@
-"""What every pcrc node shares: typed parameter declaration, rejection counting on
-``/diagnostics``, tick-grid arithmetic, and a clean ``main``."""
+"""What every pcrc node shares: typed parameter declaration, one ``subscribe`` that decodes,
+checks stamps and counts rejections for every input, rejection counting on ``/diagnostics``,
+and a clean ``main``."""
 
 from __future__ import annotations
 
 import os
 import signal
 import sys
-from collections import Counter
 from collections.abc import Callable, Sequence
 from typing import Any, TypeVar
 
@@ -18,11 +18,26 @@ from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.publisher import Publisher
+from rclpy.subscription import Subscription
 
 from pcrc_msgs_py.contract import QosKind, qos_profile, topic
+from pcrc_msgs_py.errors import MessageError
 from pcrc_msgs_py.values import NamedValues, ns_to_stamp, to_named_values
+from pcrc_nodes.core.health import LAST_REJECTED_KEY, HealthCounts
+from pcrc_nodes.core.stamps import StampGuard
 
-__all__ = ["MATCHED_KEY", "Health", "SignalPublisher", "declare", "run_node", "steady_ns"]
+__all__ = [
+    "FUTURE_TOLERANCE_S",
+    "LAST_REJECTED_KEY",
+    "MATCHED_KEY",
+    "Health",
+    "SignalPublisher",
+    "declare",
+    "now_ns",
+    "run_node",
+    "steady_ns",
+    "subscribe",
+]
 
 T = TypeVar("T", bool, int, float, str)
 
@@ -31,7 +46,15 @@ _STEADY = Clock(clock_type=ClockType.STEADY_TIME)
 
 def steady_ns() -> int:
     """Local steady (monotonic) time in ns: for watchdogs, never for model time."""
-    return int(_STEADY.now().nanoseconds)
+    return now_ns(_STEADY)
+
+
+def now_ns(clock: Clock) -> int:
+    """A clock's time in ns, read without building an rclpy ``Time`` (about 0.5 against
+    4.5 µs: this is read once per received message)."""
+    handle = clock.handle
+    with handle:
+        return int(handle.get_now().nanoseconds)
 
 
 def declare(
@@ -68,10 +91,13 @@ def declare(
 
 #: Diagnostics key prefix for a publisher's matched subscriptions (``matched:<resolved topic>``).
 MATCHED_KEY = "matched:"
+#: Default tolerance (s) for stamps ahead of the clock (the tracker's ``future_tolerance``).
+FUTURE_TOLERANCE_S = 1.0
 
 
 class Health:
-    """Counts accepted and rejected inputs by reason and publishes them on /diagnostics.
+    """Publishes a node's :class:`HealthCounts` (accepted and rejected inputs by reason, its
+    state, the latest rejection) on /diagnostics.
 
     Publishers made with :meth:`publisher` also report how many subscriptions their DDS writer
     has matched (``matched:<topic>``), re-published the moment that changes: a third party
@@ -80,9 +106,10 @@ class Health:
 
     def __init__(self, node: Node, period_s: float = 1.0) -> None:
         self.node = node
-        self.accepted: Counter[str] = Counter()
-        self.rejected: Counter[str] = Counter()
-        self.state: dict[str, str] = {}
+        self.counts = HealthCounts(self._log)
+        self.accepted = self.counts.accepted
+        self.rejected = self.counts.rejected
+        self.state = self.counts.state
         self.level = DiagnosticStatus.OK
         self._pub = node.create_publisher(
             DiagnosticArray, "/diagnostics", qos_profile(QosKind.STREAM)
@@ -104,11 +131,13 @@ class Health:
 
     def accept(self, what: str) -> None:
         """Count one valid input."""
-        self.accepted[what] += 1
+        self.counts.accept(what)
 
     def reject(self, what: str, reason: str, detail: str = "") -> None:
         """Count one rejected input (and log it, throttled)."""
-        self.rejected[f"{what}.{reason}"] += 1
+        self.counts.reject(what, reason, detail)
+
+    def _log(self, what: str, reason: str, detail: str) -> None:
         self.node.get_logger().warning(
             f"rejected {what}: {reason} {detail}".rstrip(), throttle_duration_sec=5.0
         )
@@ -120,6 +149,7 @@ class Health:
         st.hardware_id = "pcrc"
         st.level = self.level if not self.rejected else max(self.level, DiagnosticStatus.WARN)
         st.message = "rejecting input" if self.rejected else "ok"
+        last = self.counts.last_rejection
         vals = [
             KeyValue(key=f"accepted.{k}", value=str(v)) for k, v in sorted(self.accepted.items())
         ]
@@ -127,6 +157,8 @@ class Health:
             KeyValue(key=f"rejected.{k}", value=str(v)) for k, v in sorted(self.rejected.items())
         ]
         vals += [KeyValue(key=k, value=v) for k, v in sorted(self.state.items())]
+        if last:
+            vals.append(KeyValue(key=LAST_REJECTED_KEY, value=last))
         vals += [
             KeyValue(key=f"{MATCHED_KEY}{p.topic_name}", value=str(p.get_subscription_count()))
             for p in self._watched
@@ -136,6 +168,47 @@ class Health:
         arr.header.stamp = ns_to_stamp(max(0, self.node.get_clock().now().nanoseconds))
         arr.status = [st]
         self._pub.publish(arr)
+
+
+def subscribe(
+    node: Node,
+    key: str,
+    on_value: Callable[[int, Any, int], None],
+    health: Health,
+    *,
+    what: str | None = None,
+    future_tolerance: float = FUTURE_TOLERANCE_S,
+) -> Subscription:
+    """Subscribe contract topic ``key`` the same way for every node: decode with the
+    contract's decoder, reject far-future stamps (against the ROS clock, or the system clock
+    while ROS time has not started) and, on single-stream topics, stamps that do not increase;
+    count every rejection by reason under ``what`` (default: the topic's last name part).
+    Accepted values go to ``on_value(stamp_ns, value, now_ns)`` with the ROS time read once;
+    a MessageError it raises is counted as a rejection too."""
+    t = topic(key)
+    decode = t.decode
+    if decode is None:
+        raise ValueError(f"contract topic {key!r} has no decoder")
+    label = what or key.rsplit("/", 1)[-1]
+    guard = StampGuard(round(future_tolerance * 1e9), ordered=t.ordered)
+    clock = node.get_clock()
+    counts = health.counts
+
+    def callback(msg: Any) -> None:
+        try:
+            stamp, value = decode(msg)
+            now = now_ns(clock)
+            reason = guard.check(label, stamp, now)
+            if reason is not None:
+                counts.reject(
+                    label, reason, f"stamp {stamp / 1e9:.3f} s, ROS time {now / 1e9:.3f} s"
+                )
+                return
+            on_value(stamp, value, now)
+        except MessageError as e:
+            counts.reject(label, e.reason, e.detail)
+
+    return node.create_subscription(t.msg_type, t.name, callback, qos_profile(t.qos))
 
 
 class SignalPublisher:

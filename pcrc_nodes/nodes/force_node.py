@@ -2,14 +2,11 @@
 
 from __future__ import annotations
 
-from geometry_msgs.msg import WrenchStamped
+import numpy as np
 from rclpy.node import Node
 
-from pcrc_msgs_py.contract import qos_profile, topic
-from pcrc_msgs_py.errors import MessageError
-from pcrc_msgs_py.values import wrench_force
 from pcrc_nodes.core.extract import ForceExtractor
-from pcrc_nodes.nodes.common import Health, SignalPublisher, declare, run_node
+from pcrc_nodes.nodes.common import Health, SignalPublisher, declare, run_node, subscribe
 
 __all__ = ["ForceNode", "main"]
 
@@ -23,17 +20,11 @@ class ForceNode(Node):
         self.extractor = ForceExtractor(name)
         self.health = Health(self)
         self.out = SignalPublisher(self.health)
-        t = topic("handlebar/wrench")
-        self.create_subscription(WrenchStamped, t.name, self._on_wrench, qos_profile(t.qos))
+        self._on_wrench = subscribe(self, "handlebar/wrench", self._wrench, self.health).callback
 
-    def _on_wrench(self, msg: WrenchStamped) -> None:
-        try:
-            stamp, f = wrench_force(msg)
-        except MessageError as e:
-            self.health.reject("wrench", e.reason, e.detail)
-            return
+    def _wrench(self, stamp: int, force: np.ndarray, now_ns: int) -> None:
         self.health.accept("wrench")
-        self.out.publish(self.extractor.feed(stamp, f))
+        self.out.publish(self.extractor.feed(stamp, force))
 
 
 def main(args: list[str] | None = None) -> int:

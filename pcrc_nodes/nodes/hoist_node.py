@@ -3,16 +3,12 @@ the impact input and the handlebar load cell."""
 
 from __future__ import annotations
 
-from geometry_msgs.msg import WrenchStamped
-from nav_msgs.msg import Odometry
+import numpy as np
 from rclpy.node import Node
-from sensor_msgs.msg import Joy, Range
 
-from pcrc_msgs_py.contract import qos_profile, topic
-from pcrc_msgs_py.errors import MessageError
-from pcrc_msgs_py.values import joy_buttons, odometry_velocity, range_value, wrench_force
+from pcrc_msgs_py.values import Twist2
 from pcrc_nodes.core.extract import HoistExtractor
-from pcrc_nodes.nodes.common import Health, SignalPublisher, run_node
+from pcrc_nodes.nodes.common import Health, SignalPublisher, run_node, subscribe
 
 __all__ = ["HoistNode", "main"]
 
@@ -25,64 +21,34 @@ class HoistNode(Node):
         self.extractor = HoistExtractor()
         self.health = Health(self)
         self.out = SignalPublisher(self.health)
-        self.last: dict[str, int] = {}
-        subs = (
-            ("hoist/odom", Odometry, self._on_odom),
-            ("hoist/range_left", Range, lambda m: self._on_range(m, "left")),
-            ("hoist/range_right", Range, lambda m: self._on_range(m, "right")),
-            ("hoist/impact", Joy, self._on_impact),
-            ("hoist/handle_wrench", WrenchStamped, self._on_wrench),
-        )
-        for name, mtype, cb in subs:
-            t = topic(name)
-            self.create_subscription(mtype, t.name, cb, qos_profile(t.qos))
+        subscribe(self, "hoist/odom", self._on_odom, self.health)
+        subscribe(self, "hoist/range_left", self._on_range_left, self.health)
+        subscribe(self, "hoist/range_right", self._on_range_right, self.health)
+        subscribe(self, "hoist/impact", self._on_impact, self.health)
+        subscribe(self, "hoist/handle_wrench", self._on_wrench, self.health)
 
-    def _fresh(self, what: str, stamp: int) -> bool:
-        if stamp <= self.last.get(what, -1):
-            self.health.reject(what, "stamp_not_increasing", str(stamp))
-            return False
-        self.last[what] = stamp
-        self.health.accept(what)
-        return True
+    def _on_odom(self, stamp: int, v: Twist2, now_ns: int) -> None:
+        self.health.accept("odom")
+        self.out.publish(self.extractor.odometry(stamp, v.vx, v.vy))
 
-    def _on_odom(self, msg: Odometry) -> None:
-        try:
-            stamp, v = odometry_velocity(msg)
-        except MessageError as e:
-            self.health.reject("odom", e.reason, e.detail)
-            return
-        if self._fresh("odom", stamp):
-            self.out.publish(self.extractor.odometry(stamp, v.vx, v.vy))
+    def _on_range_left(self, stamp: int, r: float, now_ns: int) -> None:
+        self.health.accept("range_left")
+        self.out.publish(self.extractor.range(stamp, "left", r))
 
-    def _on_range(self, msg: Range, side: str) -> None:
-        try:
-            stamp, r = range_value(msg)
-        except MessageError as e:
-            self.health.reject(f"range_{side}", e.reason, e.detail)
-            return
-        if self._fresh(f"range_{side}", stamp):
-            self.out.publish(self.extractor.range(stamp, side, r))
+    def _on_range_right(self, stamp: int, r: float, now_ns: int) -> None:
+        self.health.accept("range_right")
+        self.out.publish(self.extractor.range(stamp, "right", r))
 
-    def _on_impact(self, msg: Joy) -> None:
-        try:
-            stamp, buttons, _ = joy_buttons(msg)
-        except MessageError as e:
-            self.health.reject("impact", e.reason, e.detail)
-            return
+    def _on_impact(self, stamp: int, buttons: tuple[int, ...], now_ns: int) -> None:
         if not buttons:
             self.health.reject("impact", "too_few_buttons", "need buttons[0]")
             return
-        if self._fresh("impact", stamp):
-            self.out.publish(self.extractor.impact(stamp, bool(buttons[0])))
+        self.health.accept("impact")
+        self.out.publish(self.extractor.impact(stamp, bool(buttons[0])))
 
-    def _on_wrench(self, msg: WrenchStamped) -> None:
-        try:
-            stamp, f = wrench_force(msg)
-        except MessageError as e:
-            self.health.reject("handle_wrench", e.reason, e.detail)
-            return
-        if self._fresh("handle_wrench", stamp):
-            self.out.publish(self.extractor.handle(stamp, f))
+    def _on_wrench(self, stamp: int, f: np.ndarray, now_ns: int) -> None:
+        self.health.accept("handle_wrench")
+        self.out.publish(self.extractor.handle(stamp, f))
 
 
 def main(args: list[str] | None = None) -> int:

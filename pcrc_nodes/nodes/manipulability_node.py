@@ -4,14 +4,11 @@
 from __future__ import annotations
 
 from rclpy.node import Node
-from sensor_msgs.msg import JointState
 
-from pcrc_msgs_py.contract import qos_profile, topic
-from pcrc_msgs_py.errors import MessageError
-from pcrc_msgs_py.values import joint_positions
+from pcrc_msgs_py.values import JointPositions
 from pcrc_nodes.core.extract import ManipulabilityExtractor
 from pcrc_nodes.core.kinematics import JOINT_NAMES, UR10
-from pcrc_nodes.nodes.common import Health, SignalPublisher, declare, run_node
+from pcrc_nodes.nodes.common import Health, SignalPublisher, declare, run_node, subscribe
 
 __all__ = ["ManipulabilityNode", "main"]
 
@@ -31,15 +28,10 @@ class ManipulabilityNode(Node):
             raise ValueError(f"parameter tool_frame: {e}") from None
         self.health = Health(self)
         self.out = SignalPublisher(self.health)
-        t = topic("joint_states")
-        self.create_subscription(JointState, t.name, self._on_joints, qos_profile(t.qos))
+        self._on_joints = subscribe(self, "joint_states", self._joints, self.health).callback
 
-    def _on_joints(self, msg: JointState) -> None:
-        try:
-            stamp, q = joint_positions(msg, self.joints)
-        except MessageError as e:
-            self.health.reject("joint_states", e.reason, e.detail)
-            return
+    def _joints(self, stamp: int, joints: JointPositions, now_ns: int) -> None:
+        q = joints.select(self.joints)  # a MessageError here is counted by subscribe
         self.health.accept("joint_states")
         self.out.publish(self.extractor.feed(stamp, q))
 

@@ -4,13 +4,9 @@
 from __future__ import annotations
 
 from rclpy.node import Node
-from sensor_msgs.msg import Joy
 
-from pcrc_msgs_py.contract import qos_profile, topic
-from pcrc_msgs_py.errors import MessageError
-from pcrc_msgs_py.values import joy_buttons
 from pcrc_nodes.core.extract import SwitchExtractor
-from pcrc_nodes.nodes.common import Health, SignalPublisher, declare, run_node
+from pcrc_nodes.nodes.common import Health, SignalPublisher, declare, run_node, subscribe
 
 __all__ = ["SwitchNode", "main"]
 
@@ -32,16 +28,11 @@ class SwitchNode(Node):
         )
         self.health = Health(self)
         self.out = SignalPublisher(self.health)
-        t = topic("switches")
-        self.create_subscription(Joy, t.name, self._on_joy, qos_profile(t.qos))
+        self._on_joy = subscribe(self, "switches", self._joy, self.health).callback
 
-    def _on_joy(self, msg: Joy) -> None:
+    def _joy(self, stamp: int, buttons: tuple[int, ...], now_ns: int) -> None:
         try:
-            stamp, buttons, _ = joy_buttons(msg)
             samples = self.extractor.feed(stamp, buttons)
-        except MessageError as e:
-            self.health.reject("switches", e.reason, e.detail)
-            return
         except ValueError as e:
             self.health.reject("switches", "too_few_buttons", str(e))
             return

@@ -12,11 +12,11 @@ from dataclasses import dataclass
 
 from pcrc_nodes.core.model.casestudy import CaseStudy
 from pcrc_nodes.core.model.control import Authority, ControlState, ControlValue
+from pcrc_nodes.core.ticks import hold_rows
 
 __all__ = ["Pipeline", "RoleChange", "Summary", "TickResult", "hold_on_grid", "summarise"]
 
-#: Samples stamped this close (s) before a tick count as "at or before" it.
-_TICK_EPS = 1e-9
+_NS = 1_000_000_000
 
 
 @dataclass(frozen=True, slots=True)
@@ -62,20 +62,11 @@ def hold_on_grid(
     t_step: float,
 ) -> Iterator[tuple[float, Mapping[str, float]]]:
     """Yield ``(t0 + k t_step, held values)`` from the first sample to the last, each value
-    held at its latest sample at or before the tick. ``times`` must increase."""
-    if not times:
-        return
-    t0, t_end = times[0], times[-1]
-    i = 0
-    k = 0
-    while True:
-        tick = t0 + k * t_step
-        if tick > t_end + _TICK_EPS:
-            return
-        while i + 1 < len(times) and times[i + 1] <= tick + _TICK_EPS:
-            i += 1
-        yield tick, rows[i]
-        k += 1
+    held at its latest sample at or before the tick. ``times`` must increase. The grid is the
+    tick engine's (:func:`pcrc_nodes.core.ticks.hold_rows`), in integer nanoseconds."""
+    stamps = [round(t * _NS) for t in times]
+    for t_ns, row in hold_rows(stamps, rows, round(t_step * _NS)):
+        yield t_ns / _NS, row
 
 
 @dataclass(frozen=True, slots=True)

@@ -1,0 +1,173 @@
+"""ArbiterCore tick by tick, without DDS: each step states the authority and reason expected
+next to it (restrict at once, grant only on a tick, staleness, panic, rearm, re-publish)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from pcrc_nodes.core.arbiter_core import ArbiterCore, Decision
+from pcrc_nodes.core.model.casestudy import load_case_study
+from pcrc_nodes.core.model.control import Authority, ControlValue
+from pcrc_nodes.core.safety import AuthorityGate
+
+C4 = load_case_study(Path(__file__).resolve().parents[2] / "config" / "anbot_role_change.yaml")
+MS = 1_000_000
+STEP = 100 * MS
+H, R = Authority.HUMAN, Authority.ROBOT
+MIDDLE, RELEASED, PANIC = (1, 0), (0, 0), (1, 1)  # (enable contact, panic contact)
+
+
+def _core(require_switch: bool = True) -> ArbiterCore:
+    budgets = {"confidence": 500 * MS}
+    if require_switch:
+        budgets["switch"] = 250 * MS
+    return ArbiterCore(
+        ControlValue(C4.role_change.params()),
+        AuthorityGate(budgets, require_switch),
+        STEP,
+        enable_button=0,
+        panic_button=1,
+    )
+
+
+class Run:
+    """Drives a core on one steady clock; confidence ticks carry stamps 0.1 s apart."""
+
+    def __init__(self, core: ArbiterCore) -> None:
+        self.core = core
+        self.now = 0
+        self.stamp = 10_000 * MS
+
+    def at(self, ms: int) -> Run:
+        self.now = ms * MS
+        return self
+
+    def tick(self, C: float = 1.0) -> Decision | None:
+        """A confidence sample, then the tick's decision."""
+        self.stamp += STEP
+        assert self.core.confidence(self.stamp, C, self.now) is not None
+        return self.core.tick(self.now)
+
+    def switch(self, buttons: tuple[int, int]) -> Decision | None:
+        return self.core.switches(buttons, self.now)
+
+    def watchdog(self) -> Decision | None:
+        return self.core.watchdog(self.now)
+
+
+def _is(d: Decision | None, authority: Authority, reason: str) -> bool:
+    return d is not None and d.authority is authority and d.reason.startswith(reason)
+
+
+def test_start_up_release_press_grants_on_a_tick_only() -> None:
+    """Robot at start; the switch's release-and-press arms the gate, yet only a tick grants."""
+    r = Run(_core())
+    assert _is(r.core.start(0), R, "start-up")  # start-up: ROBOT, latched
+    assert r.at(10).switch(RELEASED) is None  # released: gate notes it, no message
+    assert r.at(20).switch(MIDDLE) is None  # pressed to the middle: armed, still no grant
+    assert r.at(30).watchdog() is None  # watchdog never grants, nothing quiet yet
+    assert _is(r.at(40).tick(), H, "model: Omega >= 0")  # a tick with fresh data: HUMAN
+    assert r.core.seq == 2
+
+
+def test_stale_confidence_restricts_at_the_next_watchdog() -> None:
+    """Confidence silent past its 0.5 s budget: the watchdog takes control at once."""
+    r = Run(_core())
+    r.core.start(0)
+    r.at(10).switch(RELEASED)
+    r.at(20).switch(MIDDLE)
+    assert _is(r.at(40).tick(), H, "model")  # HUMAN
+    r.at(240).switch(MIDDLE)  # the switch stays fresh
+    r.at(440).switch(MIDDLE)
+    assert _is(r.at(450).watchdog(), H, "model")  # quiet > one tick: re-publish HUMAN
+    assert r.at(540).watchdog() is None  # 500 ms after the tick: still within budget
+    r.at(600).switch(MIDDLE)
+    assert _is(r.at(541).watchdog(), R, "waiting for fresh confidence")  # stale: ROBOT now
+    assert r.core.gate.latched  # and latched
+
+
+def test_after_a_stale_trip_control_returns_only_after_release_and_press() -> None:
+    """Fresh data alone does not give control back after a fail-safe: release and press."""
+    r = Run(_core())
+    r.core.start(0)
+    r.at(10).switch(RELEASED)
+    r.at(20).switch(MIDDLE)
+    r.at(40).tick()  # HUMAN
+    r.at(200).switch(MIDDLE)
+    assert _is(r.at(300).watchdog(), H, "model")  # re-publish
+    assert _is(r.at(600).watchdog(), R, "waiting for fresh")  # confidence stale: ROBOT
+    r.at(610).switch(MIDDLE)
+    assert _is(r.at(620).tick(), R, "latched after stale confidence")  # fresh, still latched
+    r.at(630).switch(RELEASED)
+    assert _is(r.at(640).tick(), R, "enabling switch released")  # released: ROBOT
+    r.at(650).switch(MIDDLE)
+    assert _is(r.at(660).tick(), H, "model: Omega >= 0")  # release-and-press: HUMAN again
+
+
+def test_panic_restricts_at_once_and_latches() -> None:
+    """Squeezing the switch gives ROBOT in the same call, and middle again never re-enables."""
+    r = Run(_core())
+    r.core.start(0)
+    r.at(10).switch(RELEASED)
+    r.at(20).switch(MIDDLE)
+    r.at(40).tick()  # HUMAN
+    assert _is(r.at(50).switch(PANIC), R, "panic")  # panic: ROBOT at once
+    assert r.at(60).switch(PANIC) is None  # already ROBOT: nothing more to say
+    r.at(70).switch(MIDDLE)
+    assert _is(r.at(80).tick(), R, "latched after panic")  # back to middle: still ROBOT
+    r.at(90).switch(RELEASED)
+    r.at(100).switch(MIDDLE)
+    assert _is(r.at(110).tick(), H, "model")  # released then pressed: HUMAN
+
+
+def test_model_decision_is_gated_and_published_on_every_tick() -> None:
+    """Low confidence turns Omega negative: ROBOT by the model, with the reason."""
+    r = Run(_core())
+    r.core.start(0)
+    r.at(10).switch(RELEASED)
+    r.at(20).switch(MIDDLE)
+    assert _is(r.at(40).tick(1.0), H, "model: Omega >= 0")  # C = 1: HUMAN
+    decisions = []
+    for k in range(5):
+        r.at(60 + 20 * k).switch(MIDDLE)
+        decisions.append(r.at(70 + 20 * k).tick(0.2 - 0.04 * k))  # C falling fast
+    assert all(_is(d, R, "model: Omega < 0") for d in decisions)  # every tick: ROBOT by model
+    assert [d.changed for d in decisions if d] == [True, False, False, False, False]
+    assert all(d is not None and d.model is R and d.Omega < 0 for d in decisions)
+
+
+def test_rearm_for_a_cell_without_switch() -> None:
+    """Without an enabling switch a trip needs ~/rearm; rearm alone never grants."""
+    r = Run(_core(require_switch=False))
+    assert _is(r.core.start(0), R, "start-up")  # start-up: ROBOT
+    assert _is(r.at(10).tick(), H, "model")  # fresh confidence: HUMAN (start-up needs no rearm)
+    assert _is(r.at(600).watchdog(), R, "waiting for fresh confidence")  # stale: ROBOT
+    assert _is(r.at(610).tick(), R, "latched after stale confidence: call ~/rearm")  # latched
+    assert r.core.rearm()  # the operator acknowledges
+    assert r.at(620).watchdog() is None  # the watchdog does not grant
+    assert _is(r.at(630).tick(), H, "model")  # the next tick does: HUMAN
+
+
+def test_rejected_samples_are_counted_and_give_no_tick() -> None:
+    """A C outside [0, 1], a missing C, a repeated stamp: counted, no decision."""
+    core = _core(require_switch=False)
+    core.start(0)
+    assert core.confidence(10_000 * MS, 1.5, 0) is None
+    assert core.confidence(10_000 * MS, None, 0) is None
+    assert core.tick(0) is None  # nothing accepted: no tick
+    assert core.confidence(10_100 * MS, 1.0, 0) is not None
+    assert core.confidence(10_100 * MS, 1.0, 0) is None
+    assert dict(core.health.rejected) == {
+        "confidence.bad_value": 2,
+        "confidence.stamp_not_increasing": 1,
+    }
+
+
+def test_decisions_are_numbered_and_stamped_with_the_newest_tick() -> None:
+    """seq counts every message from 1; a watchdog message carries the last tick's stamp."""
+    r = Run(_core(require_switch=False))
+    assert r.core.start(0).seq == 1  # start-up: seq 1, stamp 0 (no data yet)
+    d = r.at(10).tick()
+    assert d is not None and (d.seq, d.stamp_ns) == (2, r.stamp)
+    w = r.at(200).watchdog()  # quiet for more than a tick: re-publish
+    assert w is not None and (w.seq, w.stamp_ns, w.authority) == (3, r.stamp, H)
