@@ -42,7 +42,15 @@ def node_commands(prefix: Sequence[str] = ()) -> list[tuple[str, list[str]]]:
     def exe(name: str) -> str:
         return find_executable(name) or name
 
-    common = ["-p", f"case_study:={_case()}", "-p", "use_sim_time:=false"]
+    # the probe's stamps run ahead of the wall clock (0.1 s a sample, sent back to back)
+    common = [
+        "-p",
+        f"case_study:={_case()}",
+        "-p",
+        "use_sim_time:=false",
+        "-p",
+        "future_tolerance:=60.0",
+    ]
     return [
         (
             "tracker_a",
@@ -55,8 +63,6 @@ def node_commands(prefix: Sequence[str] = ()) -> list[tuple[str, list[str]]]:
                 *common,
                 "-p",
                 "component:=a",
-                "-p",
-                "future_tolerance:=60.0",
             ],
         ),
         (

@@ -147,6 +147,13 @@ def _run(ctx: Any, n: int, rounds: int, command: str) -> list[Row]:
         "aggregator": "pcrc/performance",
         "arbiter": "pcrc/confidence",
     }
+    callbacks = {
+        "tracker": "_on_signals",
+        "aggregator": "_on_performance",
+        "arbiter": "_on_confidence",
+    }
+    beside: dict[str, list[float]] = {w: [] for w in kinds}
+    work: dict[str, list[float]] = {w: [] for w in kinds}
     per_round = max(1, n // rounds)
     for _ in range(rounds):
         bare += pingpong(bare_pub, lambda k: payload("pcrc/signals", k), bare_box, per_round)
@@ -179,6 +186,20 @@ def _run(ctx: Any, n: int, rounds: int, command: str) -> list[Row]:
                     box,
                     per_round,
                 )
+            # the bare hop again with this node idle in the executor: what the Python executor
+            # spends per wake on one more node's entities, whatever the node does
+            beside[which] += pingpong(
+                bare_pub, lambda k: payload("pcrc/signals", k), bare_box, per_round
+            )
+            # the node's own work per message: its subscription callback called directly
+            # (decode, core, encode and publish), no DDS transit, no executor
+            callback = getattr(node, callbacks[which])
+            later = base + (per_round + 10) * step
+            for k in range(per_round):
+                msg = payload(kind, later + k * step)
+                t0 = time.perf_counter_ns()
+                callback(msg)
+                work[which].append((time.perf_counter_ns() - t0) / 1e3)
             ex.remove_node(node)
             node.destroy_node()
         bare += pingpong(bare_pub, lambda k: payload("pcrc/signals", k), bare_box, per_round)
@@ -208,11 +229,23 @@ def _run(ctx: Any, n: int, rounds: int, command: str) -> list[Row]:
             "added_p50_ms": p50 - b50,
             "n": float(len(lat)),
         }
+        s50, _ = percentiles(beside[which])
+        w50, w99 = percentiles(work[which])
+        vals |= {
+            "bare_beside_node_p50_ms": s50,
+            "ratio_p50_beside": p50 / s50,
+            "callback_p50_us": w50,
+            "callback_p99_us": w99,
+        }
         note = f"in-process, one executor: driver publish -> {which} publish"
         if which == "arbiter":
             a50, a99 = percentiles(arbiter_auth)
             vals |= {"authority_p50_ms": a50, "authority_p99_ms": a99}
             note += " (control_value; authority_* = to the authority publish)"
+        note += (
+            "; bare_beside_node = the bare hop with this node idle in the executor,"
+            " callback_* = the node's callback alone (decode, core, encode, publish)"
+        )
         rows.append(
             Row(
                 name=f"hop {which}",

@@ -39,7 +39,10 @@ class AggregatorCore:
         self.health = health if health is not None else HealthCounts()
 
     def performance(
-        self, stamp_ns: int, names: Sequence[str], values: Sequence[float]
+        self,
+        stamp_ns: int,
+        names: Sequence[str],
+        values: Sequence[float],
     ) -> Confidence | None:
         """One tracker's level for tick ``stamp_ns``; the tick's confidence once complete."""
         health = self.health

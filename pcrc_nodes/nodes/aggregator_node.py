@@ -14,7 +14,13 @@ from pcrc_msgs_py.values import NamedValues, NamedValuesEncoder
 from pcrc_nodes.core.aggregator_core import AggregatorCore
 from pcrc_nodes.core.model.casestudy import load_case_study
 from pcrc_nodes.errors import PcrcError
-from pcrc_nodes.nodes.common import FUTURE_TOLERANCE_S, Health, declare, run_node, subscribe
+from pcrc_nodes.nodes.common import (
+    Health,
+    declare,
+    declare_future_tolerance,
+    run_node,
+    subscribe,
+)
 
 __all__ = ["AggregatorNode", "main"]
 
@@ -25,15 +31,7 @@ class AggregatorNode(Node):
     def __init__(self, **kwargs: object) -> None:
         super().__init__("confidence_aggregator", **kwargs)  # type: ignore[arg-type]
         path = declare(self, "case_study", "", "case-study YAML (config/*.yaml)")
-        tolerance = declare(
-            self,
-            "future_tolerance",
-            FUTURE_TOLERANCE_S,
-            "s: levels stamped further ahead of the ROS clock (of the system clock before"
-            " /clock starts) are rejected",
-            low=0.0,
-            high=60.0,
-        )
+        tolerance = declare_future_tolerance(self)
         try:
             case = load_case_study(path)
         except PcrcError as e:

@@ -28,9 +28,9 @@ from pcrc_nodes.core.model.control import Authority, ControlValue
 from pcrc_nodes.core.safety import AuthorityGate
 from pcrc_nodes.errors import PcrcError
 from pcrc_nodes.nodes.common import (
-    FUTURE_TOLERANCE_S,
     Health,
     declare,
+    declare_future_tolerance,
     run_node,
     steady_ns,
     subscribe,
@@ -108,15 +108,7 @@ class ArbiterNode(Node):
                 low=0.001,
                 high=1.0,
             ),
-            future_tolerance=declare(
-                self,
-                "future_tolerance",
-                FUTURE_TOLERANCE_S,
-                "s: inputs stamped further ahead of the ROS clock (of the system clock before"
-                " /clock starts) are rejected",
-                low=0.0,
-                high=60.0,
-            ),
+            future_tolerance=declare_future_tolerance(self),
         )
         try:
             case = load_case_study(self.cfg.case_study)

@@ -9,7 +9,14 @@ from rclpy.node import Node
 from pcrc_msgs_py.values import Pose
 from pcrc_nodes.core.blasting import ExpectedPath, WallPlane
 from pcrc_nodes.core.extract import BlastingExtractor
-from pcrc_nodes.nodes.common import Health, SignalPublisher, declare, run_node, subscribe
+from pcrc_nodes.nodes.common import (
+    Health,
+    SignalPublisher,
+    declare,
+    declare_future_tolerance,
+    run_node,
+    subscribe,
+)
 
 __all__ = ["BlastingNode", "main"]
 
@@ -50,7 +57,13 @@ class BlastingNode(Node):
         self.extractor = BlastingExtractor(wall, path, round(t_step * 1e9), min_speed)
         self.health = Health(self)
         self.out = SignalPublisher(self.health)
-        self._on_pose = subscribe(self, "nozzle/pose", self._pose, self.health).callback
+        self._on_pose = subscribe(
+            self,
+            "nozzle/pose",
+            self._pose,
+            self.health,
+            future_tolerance=declare_future_tolerance(self),
+        ).callback
 
     def _pose(self, stamp: int, pose: Pose, now_ns: int) -> None:
         self.health.accept("pose")

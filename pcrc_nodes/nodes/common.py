@@ -33,6 +33,7 @@ __all__ = [
     "Health",
     "SignalPublisher",
     "declare",
+    "declare_future_tolerance",
     "now_ns",
     "run_node",
     "steady_ns",
@@ -168,6 +169,19 @@ class Health:
         arr.header.stamp = ns_to_stamp(max(0, self.node.get_clock().now().nanoseconds))
         arr.status = [st]
         self._pub.publish(arr)
+
+
+def declare_future_tolerance(node: Node) -> float:
+    """The ``future_tolerance`` parameter every subscribing node declares (s)."""
+    return declare(
+        node,
+        "future_tolerance",
+        FUTURE_TOLERANCE_S,
+        "s: inputs stamped further ahead of the ROS clock (of the system clock before /clock"
+        " starts) are rejected",
+        low=0.0,
+        high=60.0,
+    )
 
 
 def subscribe(

@@ -6,7 +6,14 @@ import numpy as np
 from rclpy.node import Node
 
 from pcrc_nodes.core.extract import ForceExtractor
-from pcrc_nodes.nodes.common import Health, SignalPublisher, declare, run_node, subscribe
+from pcrc_nodes.nodes.common import (
+    Health,
+    SignalPublisher,
+    declare,
+    declare_future_tolerance,
+    run_node,
+    subscribe,
+)
 
 __all__ = ["ForceNode", "main"]
 
@@ -20,7 +27,13 @@ class ForceNode(Node):
         self.extractor = ForceExtractor(name)
         self.health = Health(self)
         self.out = SignalPublisher(self.health)
-        self._on_wrench = subscribe(self, "handlebar/wrench", self._wrench, self.health).callback
+        self._on_wrench = subscribe(
+            self,
+            "handlebar/wrench",
+            self._wrench,
+            self.health,
+            future_tolerance=declare_future_tolerance(self),
+        ).callback
 
     def _wrench(self, stamp: int, force: np.ndarray, now_ns: int) -> None:
         self.health.accept("wrench")

@@ -8,7 +8,13 @@ from rclpy.node import Node
 
 from pcrc_msgs_py.values import Twist2
 from pcrc_nodes.core.extract import HoistExtractor
-from pcrc_nodes.nodes.common import Health, SignalPublisher, run_node, subscribe
+from pcrc_nodes.nodes.common import (
+    Health,
+    SignalPublisher,
+    declare_future_tolerance,
+    run_node,
+    subscribe,
+)
 
 __all__ = ["HoistNode", "main"]
 
@@ -21,11 +27,14 @@ class HoistNode(Node):
         self.extractor = HoistExtractor()
         self.health = Health(self)
         self.out = SignalPublisher(self.health)
-        subscribe(self, "hoist/odom", self._on_odom, self.health)
-        subscribe(self, "hoist/range_left", self._on_range_left, self.health)
-        subscribe(self, "hoist/range_right", self._on_range_right, self.health)
-        subscribe(self, "hoist/impact", self._on_impact, self.health)
-        subscribe(self, "hoist/handle_wrench", self._on_wrench, self.health)
+        tol = declare_future_tolerance(self)
+        subscribe(self, "hoist/odom", self._on_odom, self.health, future_tolerance=tol)
+        subscribe(self, "hoist/range_left", self._on_range_left, self.health, future_tolerance=tol)
+        subscribe(
+            self, "hoist/range_right", self._on_range_right, self.health, future_tolerance=tol
+        )
+        subscribe(self, "hoist/impact", self._on_impact, self.health, future_tolerance=tol)
+        subscribe(self, "hoist/handle_wrench", self._on_wrench, self.health, future_tolerance=tol)
 
     def _on_odom(self, stamp: int, v: Twist2, now_ns: int) -> None:
         self.health.accept("odom")

@@ -8,7 +8,14 @@ from rclpy.node import Node
 from pcrc_msgs_py.values import JointPositions
 from pcrc_nodes.core.extract import ManipulabilityExtractor
 from pcrc_nodes.core.kinematics import JOINT_NAMES, UR10
-from pcrc_nodes.nodes.common import Health, SignalPublisher, declare, run_node, subscribe
+from pcrc_nodes.nodes.common import (
+    Health,
+    SignalPublisher,
+    declare,
+    declare_future_tolerance,
+    run_node,
+    subscribe,
+)
 
 __all__ = ["ManipulabilityNode", "main"]
 
@@ -28,7 +35,13 @@ class ManipulabilityNode(Node):
             raise ValueError(f"parameter tool_frame: {e}") from None
         self.health = Health(self)
         self.out = SignalPublisher(self.health)
-        self._on_joints = subscribe(self, "joint_states", self._joints, self.health).callback
+        self._on_joints = subscribe(
+            self,
+            "joint_states",
+            self._joints,
+            self.health,
+            future_tolerance=declare_future_tolerance(self),
+        ).callback
 
     def _joints(self, stamp: int, joints: JointPositions, now_ns: int) -> None:
         q = joints.select(self.joints)  # a MessageError here is counted by subscribe

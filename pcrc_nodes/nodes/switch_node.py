@@ -6,7 +6,14 @@ from __future__ import annotations
 from rclpy.node import Node
 
 from pcrc_nodes.core.extract import SwitchExtractor
-from pcrc_nodes.nodes.common import Health, SignalPublisher, declare, run_node, subscribe
+from pcrc_nodes.nodes.common import (
+    Health,
+    SignalPublisher,
+    declare,
+    declare_future_tolerance,
+    run_node,
+    subscribe,
+)
 
 __all__ = ["SwitchNode", "main"]
 
@@ -28,7 +35,13 @@ class SwitchNode(Node):
         )
         self.health = Health(self)
         self.out = SignalPublisher(self.health)
-        self._on_joy = subscribe(self, "switches", self._joy, self.health).callback
+        self._on_joy = subscribe(
+            self,
+            "switches",
+            self._joy,
+            self.health,
+            future_tolerance=declare_future_tolerance(self),
+        ).callback
 
     def _joy(self, stamp: int, buttons: tuple[int, ...], now_ns: int) -> None:
         try:

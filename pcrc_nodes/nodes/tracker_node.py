@@ -18,9 +18,9 @@ from pcrc_nodes.core.ticks import HeldSignals
 from pcrc_nodes.core.tracker_core import Performance, TrackerCore
 from pcrc_nodes.errors import PcrcError
 from pcrc_nodes.nodes.common import (
-    FUTURE_TOLERANCE_S,
     Health,
     declare,
+    declare_future_tolerance,
     now_ns,
     run_node,
     subscribe,
@@ -69,15 +69,7 @@ class TrackerNode(Node):
                 low=0.01,
                 high=60.0,
             ),
-            future_tolerance=declare(
-                self,
-                "future_tolerance",
-                FUTURE_TOLERANCE_S,
-                "s: samples stamped further ahead of the ROS clock (of the system clock before"
-                " /clock starts) are rejected",
-                low=0.0,
-                high=60.0,
-            ),
+            future_tolerance=declare_future_tolerance(self),
         )
         try:
             case = load_case_study(self.cfg.case_study)

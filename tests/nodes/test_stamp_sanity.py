@@ -83,6 +83,12 @@ def test_a_2033_signal_before_clock_does_not_lock_the_tracker_out(context: Conte
         assert node.health.rejected["signals.future_stamp_system_clock"] == 1
         assert node.health.counts.last_rejection.startswith("signals.future_stamp_system_clock")
         assert sum(node.health.rejected.values()) == 1  # nothing genuine was rejected
+        diagnostics: list[Any] = []
+        node.health._pub = type("Pub", (), {"publish": lambda _s, m: diagnostics.append(m)})()
+        node.health.publish()  # what /diagnostics carries
+        values = {kv.key: kv.value for kv in diagnostics[0].status[0].values}
+        assert values["rejected.signals.future_stamp_system_clock"] == "1"
+        assert values["last_rejected"].startswith("signals.future_stamp_system_clock: stamp")
     finally:
         node.destroy_node()
 
