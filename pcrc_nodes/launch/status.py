@@ -34,16 +34,22 @@ class CellStatus:
     rejecting: dict[str, str] = field(default_factory=dict)
 
     def line(self) -> str:
-        """One status line (with the streams being rejected, if any)."""
-        out = (
-            f"t {self.t:8.1f} s | C {self.C:6.3f} | Omega {self.Omega:8.2f} | "
-            f"{self.authority:5s} | changes {self.changes} | {self.reason}"
-        )
+        """One status line; streams being rejected come before the arbiter's reason, as
+        ``node what.reason`` (the detail is on /diagnostics), so a cut line still shows them."""
+        rejecting = ""
         if self.rejecting:
-            out += " | rejecting: " + "; ".join(
-                f"{n.rsplit('/', 1)[-1]} {r}" for n, r in sorted(self.rejecting.items())
+            rejecting = (
+                "rejecting: "
+                + ", ".join(
+                    f"{n.rsplit('/', 1)[-1]} {r.split(': ', 1)[0]}"
+                    for n, r in sorted(self.rejecting.items())
+                )
+                + " | "
             )
-        return out
+        return (
+            f"t {self.t:8.1f} s | C {self.C:6.3f} | Omega {self.Omega:8.2f} | "
+            f"{self.authority:5s} | changes {self.changes} | {rejecting}{self.reason}"
+        )
 
 
 class RejectionWatch:

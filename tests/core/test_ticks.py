@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from pcrc_nodes.core.ticks import HeldSignals, TickGrid
+from pcrc_nodes.core.ticks import NEVER, HeldSignals, TickEngine, TickGrid, hold_rows
 
 MS = 1_000_000
 
@@ -53,3 +53,32 @@ def test_prune_keeps_what_future_ticks_need() -> None:
     h.prune(550 * MS)
     assert h.held(550 * MS) == {"a": (500 * MS, 5.0)}
     assert h.held(499 * MS) is None
+
+
+def test_grid_with_an_origin() -> None:
+    """A grid anchored at t0 (pcrc evaluate of a CSV) ticks at t0 + k step."""
+    g = TickGrid(100 * MS, origin_ns=3_217 * MS)
+    assert g.ceil(3_300 * MS) == 3_317 * MS
+    assert g.floor(3_300 * MS) == 3_217 * MS
+    assert g.due(0, None, 3_217 * MS, 3_450 * MS) == ([3_217 * MS, 3_317 * MS, 3_417 * MS], 0)
+
+
+def test_engine_ticks_on_the_watermark_and_passes_over_gaps() -> None:
+    """Step by step: a tick is due once every signal has data up to it."""
+    e: TickEngine[float] = TickEngine(["a", "b"], 100 * MS)
+    assert e.add("a", 0, 1.0) and e.due(NEVER) == ([], 0)  # b has nothing yet
+    assert e.add("b", 50 * MS, 2.0) and e.due(NEVER) == ([], 0)  # first common tick: 100 ms
+    assert e.add("a", 250 * MS, 3.0) and e.due(NEVER) == ([], 0)  # b only up to 50 ms
+    e.add("b", 210 * MS, 4.0)
+    ticks, _ = e.due(NEVER)  # watermark 210 ms: ticks 100 and 200 ms
+    held = {"a": (0, 1.0), "b": (50 * MS, 2.0)}  # the latest at or before each tick
+    assert ticks == [(100 * MS, held), (200 * MS, held)]
+    assert e.last_ns == 200 * MS
+
+
+def test_hold_rows_is_the_table_grid() -> None:
+    """One stream of rows on t0 + k step, each tick holding the latest row at or before it."""
+    rows = list(
+        hold_rows([5 * MS, 60 * MS, 205 * MS, 305 * MS], ["r0", "r1", "r2", "r3"], 100 * MS)
+    )
+    assert rows == [(5 * MS, "r0"), (105 * MS, "r1"), (205 * MS, "r2"), (305 * MS, "r3")]

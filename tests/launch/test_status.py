@@ -14,7 +14,9 @@ def test_rejection_shows_while_counts_rise_and_clears_after() -> None:
     assert "rejecting" not in st.line()  # nothing rejected
     reason = "signals.future_stamp_system_clock: stamp 1988000000.000 s"
     w.report(tracker, {"rejected.signals.future_stamp_system_clock": "1", "last_rejected": reason})
-    assert st.line().endswith(f"| rejecting: tracker_a {reason}")  # the reason, named
+    st.reason = "model: Omega >= 0"
+    line = st.line()  # the stream and its reason, named before the arbiter's reason
+    assert "| rejecting: tracker_a signals.future_stamp_system_clock | model: Omega" in line
     w.report(tracker, {"rejected.signals.future_stamp_system_clock": "1", "last_rejected": reason})
     assert "rejecting" not in st.line()  # no new rejection: genuine data flow again
     w.report("/other/tracker_a", {"rejected.x.y": "9", "last_rejected": "x.y"})
