@@ -59,7 +59,7 @@ def test_arbiter_model_decisions_equal_the_offline_dwelled_model(
         t_ns = 100 * NS + k * NS // 10
         c = min(1.0, max(0.0, 0.7 + rnd.gauss(0.0, 0.08)))
         node._on_confidence(to_named_values(NamedValues(t_ns, ("C",), (c,))))
-        live.append((t_ns / NS, node.model))
+        live.append((t_ns / NS, node.core.model))
         published.append(node.published)
         expected.append(offline.update(t_ns / NS, c).authority)
     node.destroy_node()
