@@ -6,19 +6,47 @@ node, and ``values`` carry ``seq`` (increasing per source), ``Omega``, ``model``
 decision before the safety gate), ``reason`` and ``epoch`` (the source's start, system-clock ns:
 a restarted arbiter has a newer epoch and starts its sequence again). A ``std_msgs/Bool`` lock
 on ``pcrc/robot_in_control`` mirrors it for command muxes.
+
+With a shared key (a file named by the ``authority_key_file`` parameter or
+``$PCRC_AUTHORITY_KEY_FILE``, never a topic) one more value, ``sig``, carries an HMAC-SHA256 over
+source, epoch, seq, stamp and the decision; a consumer holding the key rejects anything else.
+The Bool lock cannot be signed: a keyed consumer reads the authority message.
 """
 
 from __future__ import annotations
 
+import hashlib
+import hmac
 import math
+import os
+import stat
+import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from sensor_msgs.msg import Joy
 
 from pcrc_msgs_py.errors import MessageError
 from pcrc_msgs_py.values import ns_to_stamp, stamp_to_ns
 
-__all__ = ["AuthorityConsumer", "AuthorityMsg", "from_diagnostic_array", "to_diagnostic_array"]
+__all__ = [
+    "EPOCH_TOLERANCE_NS",
+    "KEY_FILE_ENV",
+    "AuthorityConsumer",
+    "AuthorityMsg",
+    "KeyFileError",
+    "SwitchVerifier",
+    "from_diagnostic_array",
+    "key_file_from",
+    "load_key",
+    "load_key_from",
+    "sign_joy",
+    "signature",
+    "to_diagnostic_array",
+    "verify",
+]
 
 STATUS_NAME = "pcrc/authority"
 _AUTHORITIES = ("HUMAN", "ROBOT")
@@ -36,6 +64,7 @@ class AuthorityMsg:
     model: str  # the model's decision, before the safety gate
     reason: str
     epoch: int = 0  # the source's start (system clock ns); 0: not sent
+    sig: str = field(default="", compare=False)  # hex HMAC-SHA256 (see signature()); "": none
 
     @property
     def robot_in_control(self) -> bool:
@@ -43,8 +72,8 @@ class AuthorityMsg:
         return self.authority != "HUMAN"
 
 
-def to_diagnostic_array(m: AuthorityMsg) -> DiagnosticArray:
-    """Encode an authority decision."""
+def to_diagnostic_array(m: AuthorityMsg, key: bytes | None = None) -> DiagnosticArray:
+    """Encode an authority decision; with ``key``, signed (one more ``values`` key, ``sig``)."""
     st = DiagnosticStatus()
     st.level = DiagnosticStatus.OK if m.authority == "HUMAN" else DiagnosticStatus.WARN
     st.name = STATUS_NAME
@@ -57,6 +86,9 @@ def to_diagnostic_array(m: AuthorityMsg) -> DiagnosticArray:
         KeyValue(key="reason", value=m.reason),
         KeyValue(key="epoch", value=str(m.epoch)),
     ]
+    sig = signature(m, key) if key is not None else m.sig
+    if sig:
+        st.values.append(KeyValue(key=SIG_KEY, value=sig))
     arr = DiagnosticArray()
     arr.header.stamp = ns_to_stamp(m.stamp_ns)
     arr.status = [st]
@@ -88,15 +120,144 @@ def from_diagnostic_array(arr: DiagnosticArray) -> AuthorityMsg:
         model=kv.get("model", ""),
         reason=kv.get("reason", ""),
         epoch=epoch,
+        sig=kv.get(SIG_KEY, ""),
     )
+
+
+#: how far (ns) an epoch may lie in the future of the consumer's system clock (clock skew
+#: between hosts); anything later is a forgery or a broken clock and is rejected
+EPOCH_TOLERANCE_NS = 10_000_000_000
+
+#: the environment variable naming the key file when no parameter does
+KEY_FILE_ENV = "PCRC_AUTHORITY_KEY_FILE"
+
+#: the ``values`` key holding the signature (hex HMAC-SHA256)
+SIG_KEY = "sig"
+
+_MIN_KEY_BYTES = 16
+_MAX_KEY_BYTES = 4096
+
+
+class KeyFileError(ValueError):
+    """The key file is missing, unreadable, too short or readable by others."""
+
+
+def key_file_from(parameter: str = "") -> str:
+    """The key file to use: the parameter if set, else ``$PCRC_AUTHORITY_KEY_FILE``, else ""."""
+    return parameter or os.environ.get(KEY_FILE_ENV, "")
+
+
+def load_key(path: str | os.PathLike[str]) -> bytes:
+    """Read a shared HMAC key: the file's content without surrounding whitespace, at least 16
+    bytes, and the file readable by its owner only (``chmod 600``), like an ssh key."""
+    p = Path(path)
+    try:
+        st = p.stat()
+        if not stat.S_ISREG(st.st_mode):
+            raise KeyFileError(f"authority key file {p}: not a regular file")
+        if st.st_size > _MAX_KEY_BYTES:
+            raise KeyFileError(f"authority key file {p}: {st.st_size} bytes, at most 4096")
+        if st.st_mode & 0o077:
+            raise KeyFileError(
+                f"authority key file {p}: mode {stat.S_IMODE(st.st_mode):o} lets others read"
+                f" it; run chmod 600 {p}"
+            )
+        key = p.read_bytes().strip()
+    except OSError as e:
+        raise KeyFileError(f"authority key file {p}: cannot read: {e.strerror}") from None
+    if len(key) < _MIN_KEY_BYTES:
+        raise KeyFileError(
+            f"authority key file {p}: {len(key)} bytes, need at least {_MIN_KEY_BYTES}"
+            " (e.g. head -c 32 /dev/urandom | base64 > FILE)"
+        )
+    return key
+
+
+def load_key_from(parameter: str = "") -> bytes | None:
+    """The key named by ``parameter`` or the environment, or None when neither names one."""
+    path = key_file_from(parameter)
+    return load_key(path) if path else None
+
+
+def signed_bytes(m: AuthorityMsg) -> bytes:
+    """What the signature covers: source, epoch, seq, stamp and the decision."""
+    return "\n".join(
+        ("pcrc-authority-v1", m.source, str(m.epoch), str(m.seq), str(m.stamp_ns), m.authority)
+    ).encode()
+
+
+def signature(m: AuthorityMsg, key: bytes) -> str:
+    """HMAC-SHA256 of ``m``'s signed fields, hex."""
+    return hmac.new(key, signed_bytes(m), hashlib.sha256).hexdigest()
+
+
+def verify(m: AuthorityMsg, key: bytes) -> bool:
+    """True if ``m`` carries a valid signature under ``key`` (constant-time compare)."""
+    return bool(m.sig) and hmac.compare_digest(m.sig, signature(m, key))
+
+
+#: separates a switch message's frame_id from its signature
+_JOY_SIG = "#hmac-sha256="
+
+
+def _joy_bytes(frame: str, msg: Joy) -> bytes:
+    return "\n".join(
+        (
+            "pcrc-switch-v1",
+            frame,
+            str(stamp_to_ns(msg.header.stamp)),
+            ",".join(str(int(b)) for b in msg.buttons),
+            ",".join(repr(float(a)) for a in msg.axes),
+        )
+    ).encode()
+
+
+def sign_joy(msg: Joy, key: bytes) -> Joy:
+    """Sign an enabling-switch message in place (and return it): ``header.frame_id`` becomes
+    ``<frame_id>#hmac-sha256=<hex>`` over frame, stamp, buttons and axes."""
+    frame = str(msg.header.frame_id).split(_JOY_SIG, 1)[0]
+    mac = hmac.new(key, _joy_bytes(frame, msg), hashlib.sha256).hexdigest()
+    msg.header.frame_id = f"{frame}{_JOY_SIG}{mac}"
+    return msg
+
+
+@dataclass
+class SwitchVerifier:
+    """Checks signed enabling-switch messages: a valid HMAC and a stamp later than the last
+    accepted one (a recorded "released" message replayed is refused)."""
+
+    key: bytes = field(repr=False)
+    last_stamp_ns: int = -1
+
+    def check(self, msg: Joy) -> None:
+        """Raise MessageError (``unsigned``, ``bad_signature``, ``replayed``) unless valid."""
+        frame, sep, mac = str(msg.header.frame_id).partition(_JOY_SIG)
+        if not sep:
+            raise MessageError("unsigned", "switch message without a signature")
+        want = hmac.new(self.key, _joy_bytes(frame, msg), hashlib.sha256).hexdigest()
+        if not hmac.compare_digest(mac, want):
+            raise MessageError("bad_signature", "switch message")
+        stamp = stamp_to_ns(msg.header.stamp)
+        if stamp <= self.last_stamp_ns:
+            raise MessageError("replayed", f"stamp {stamp} <= {self.last_stamp_ns}")
+        self.last_stamp_ns = stamp
 
 
 @dataclass
 class AuthorityConsumer:
     """What a robot driver or mux runs on each authority message: accepts only fresh, in-order
     messages from the expected source, and falls back to robot-in-control when none has been
-    accepted for ``timeout_ns`` (a killed arbiter leaves the consumer safe). A newer ``epoch``
-    is the source restarted: its sequence and stamps start again; older epochs are rejected."""
+    accepted for ``timeout_ns`` (a killed arbiter leaves the consumer safe).
+
+    A newer ``epoch`` is the source restarted: its sequence and stamps start again. With a
+    ``key``, only messages carrying a valid HMAC are considered (``unsigned``,
+    ``bad_signature``), and the order is strict. Without one, nothing a forger sends can lock
+    the genuine source out: an epoch further than ``epoch_tolerance_ns`` in the future of the
+    system clock is rejected (``future_epoch``), and once nothing has been accepted for
+    ``timeout_ns`` any plausible epoch starts afresh. Either way, a message that contradicts
+    the accepted stream (an older epoch, a sequence going back, the same sequence with other
+    content) is evidence of a second publisher under the same name: the consumer then holds
+    robot-in-control until ``timeout_ns`` has passed without such a contradiction."""
 
     source: str | None = None
     timeout_ns: int = 500_000_000
@@ -104,6 +265,11 @@ class AuthorityConsumer:
     rejected: dict[str, int] = field(default_factory=dict)
     last: AuthorityMsg | None = None
     _last_rx_ns: int | None = None
+    key: bytes | None = field(default=None, kw_only=True, repr=False)
+    epoch_tolerance_ns: int = field(default=EPOCH_TOLERANCE_NS, kw_only=True)
+    wall_ns: Callable[[], int] = field(default=time.time_ns, kw_only=True, repr=False)
+    conflicts: int = field(default=0, kw_only=True)
+    _conflict_rx_ns: int | None = field(default=None, kw_only=True, repr=False)
 
     def offer(self, arr: DiagnosticArray, now_ns: int) -> AuthorityMsg | None:
         """Check a received message at local steady time ``now_ns``; returns it if accepted."""
@@ -115,18 +281,36 @@ class AuthorityConsumer:
         if self.source is not None and m.source != self.source:
             self._reject("wrong_source")
             return None
-        if self.last is not None and m.epoch < self.last.epoch:
-            self._reject("old_epoch")
+        if self.key is not None:
+            if not m.sig:
+                self._reject("unsigned")
+                return None
+            if not verify(m, self.key):
+                self._reject("bad_signature")
+                return None
+        if m.epoch > self.wall_ns() + self.epoch_tolerance_ns:
+            self._reject("future_epoch")
             return None
-        if self.last is not None and m.epoch == self.last.epoch:
-            if m.seq == self.last.seq:
-                self._reject("repeated")
-                return None
-            if m.seq < self.last.seq:
-                self._reject("out_of_order")
-                return None
-            if m.stamp_ns < self.last.stamp_ns:
-                self._reject("old_stamp")
+        last = self.last
+        timed_out = self._last_rx_ns is None or now_ns - self._last_rx_ns > self.timeout_ns
+        fresh_start = last is None or (self.key is None and timed_out)
+        if last is not None and not fresh_start and m.epoch <= last.epoch:
+            reason = ""
+            if m.epoch < last.epoch:
+                reason = "old_epoch"
+            elif m.seq == last.seq:
+                if _same_decision(m, last):
+                    self._reject("repeated")  # a duplicate delivery: harmless
+                    return None
+                reason = "conflicting"
+            elif m.seq < last.seq:
+                reason = "out_of_order"
+            elif m.stamp_ns < last.stamp_ns:
+                reason = "old_stamp"
+            if reason:
+                self._reject(reason)
+                self.conflicts += 1
+                self._conflict_rx_ns = now_ns
                 return None
         self.last = m
         self._last_rx_ns = now_ns
@@ -140,10 +324,28 @@ class AuthorityConsumer:
         """Forget the sequence (a restarted arbiter starts again at 0)."""
         self.last = None
 
-    def robot_in_control(self, now_ns: int) -> bool:
-        """The authority to obey now: robot unless a fresh accepted message says HUMAN."""
+    def state(self, now_ns: int) -> str:
+        """Why the consumer obeys what it does now: ``none``, ``timeout``, ``conflict``, or the
+        accepted authority (``HUMAN``/``ROBOT``)."""
         if self.last is None or self._last_rx_ns is None:
-            return True
+            return "none"
         if now_ns - self._last_rx_ns > self.timeout_ns:
-            return True
-        return self.last.robot_in_control
+            return "timeout"
+        if self._conflict_rx_ns is not None and now_ns - self._conflict_rx_ns <= self.timeout_ns:
+            return "conflict"
+        return self.last.authority
+
+    def robot_in_control(self, now_ns: int) -> bool:
+        """The authority to obey now: robot unless a fresh accepted message says HUMAN and no
+        contradicting message arrived within the timeout."""
+        return self.state(now_ns) != "HUMAN"
+
+
+def _same_decision(a: AuthorityMsg, b: AuthorityMsg) -> bool:
+    return (a.stamp_ns, a.authority, a.epoch, a.model, a.reason) == (
+        b.stamp_ns,
+        b.authority,
+        b.epoch,
+        b.model,
+        b.reason,
+    )

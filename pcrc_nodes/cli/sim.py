@@ -16,11 +16,24 @@ __all__ = ["sim"]
 @click.option("--seed", type=int, default=0, show_default=True)
 @click.option("--rate", type=float, default=1.0, show_default=True, help="x real time.")
 @click.option("--namespace", "-n", default="", help="Namespace to publish in (e.g. /anbot).")
+@click.option(
+    "--exit-when-done/--stay",
+    default=False,
+    show_default=True,
+    help="Exit once the scenario has been played (else stay up, silent, until Ctrl-C).",
+)
 @click.argument("ros_args", nargs=-1, type=click.UNPROCESSED)
 def sim(
-    cell: str, scenario: str, seed: int, rate: float, namespace: str, ros_args: tuple[str, ...]
+    cell: str,
+    scenario: str,
+    seed: int,
+    rate: float,
+    namespace: str,
+    exit_when_done: bool,
+    ros_args: tuple[str, ...],
 ) -> None:
-    """Publish a seeded simulated scenario of CELL with /clock (extra --ros-args pass through).
+    """Publish a seeded simulated scenario of CELL with /clock (extra --ros-args pass through);
+    when it ends, publishing (also /clock) stops.
 
     Scenarios: anbot normal, singularity, exp1, exp2; hoist normal, hurried, collision;
     maze expert, novice."""
@@ -35,6 +48,8 @@ def sim(
         f"seed:={seed}",
         "-p",
         f"rate:={rate}",
+        "-p",
+        f"exit_when_done:={str(exit_when_done).lower()}",
     ]
     if namespace:
         args += ["-r", f"__ns:={namespace}"]

@@ -45,30 +45,46 @@ def switch_position(buttons: Sequence[int], enable: int, panic: int) -> SwitchPo
 class EnablingSwitch:
     """Tracks a three-position switch; ``armed`` only after release then middle.
 
-    Going from squeezed back to middle never enables without a release first.
+    Going from squeezed back to middle never enables without a release first. With
+    ``min_release_ns`` > 0 a release counts only once it has been reported by at least two
+    messages spanning that long with nothing else in between, so one forged (or glitched)
+    "released" message cannot re-arm a latch while the operator holds the switch.
     """
 
-    def __init__(self) -> None:
+    def __init__(self, min_release_ns: int = 0) -> None:
+        if min_release_ns < 0:
+            raise ValueError(f"min_release_ns must be >= 0, got {min_release_ns}")
+        self.min_release_ns = min_release_ns
         self.position = SwitchPosition.RELEASED
         self._released_since_disable = False
+        self._release_run: tuple[int, int] | None = None  # (first stamp, messages)
+        self._release_ok = False
         self.armed = False
 
-    def update(self, position: SwitchPosition) -> None:
-        """Feed the switch's current position."""
+    def update(self, position: SwitchPosition, now_ns: int = 0) -> None:
+        """Feed the switch's current position (reported at local time ``now_ns``)."""
         if position is SwitchPosition.RELEASED:
-            self._released_since_disable = True
+            start, n = self._release_run or (now_ns, 0)
+            self._release_run = (start, n + 1)
+            if self.min_release_ns == 0 or (n + 1 >= 2 and now_ns - start >= self.min_release_ns):
+                self._release_ok = True
+            if self._release_ok:
+                self._released_since_disable = True
             self.armed = False
-        elif position is SwitchPosition.PANIC:
-            self._released_since_disable = False
-            self.armed = False
-        elif self._released_since_disable:
-            self.armed = True
+        else:
+            self._release_run = None
+            self._release_ok = False
+            if position is SwitchPosition.PANIC:
+                self._released_since_disable = False
+                self.armed = False
+            elif self._released_since_disable:
+                self.armed = True
         self.position = position
 
     def disarm(self) -> None:
         """Require a fresh release-and-press (after a fail-safe)."""
         self.armed = False
-        self._released_since_disable = self.position is SwitchPosition.RELEASED
+        self._released_since_disable = self._release_ok
 
 
 @dataclass(frozen=True, slots=True)
@@ -86,12 +102,14 @@ class AuthorityGate:
     so a paused or jumping ``/clock`` cannot keep stale data alive.
     """
 
-    def __init__(self, budgets_ns: Mapping[str, int], require_switch: bool) -> None:
+    def __init__(
+        self, budgets_ns: Mapping[str, int], require_switch: bool, min_release_ns: int = 0
+    ) -> None:
         if any(b <= 0 for b in budgets_ns.values()):
             raise ValueError(f"staleness budgets must be > 0 ns, got {dict(budgets_ns)}")
         self.budgets_ns = dict(budgets_ns)
         self.require_switch = require_switch
-        self.switch = EnablingSwitch()
+        self.switch = EnablingSwitch(min_release_ns)
         self.latched = True  # a (re)start is a fail-safe
         self.latch_reason = "start-up"
         self._rx: dict[str, int] = {}
@@ -104,7 +122,7 @@ class AuthorityGate:
 
     def switch_position(self, position: SwitchPosition, now_ns: int) -> None:
         """The enabling switch's position arrived at ``now_ns``."""
-        self.switch.update(position)
+        self.switch.update(position, now_ns)
         if position is SwitchPosition.PANIC:
             self._latch("panic")
         if "switch" in self.budgets_ns:

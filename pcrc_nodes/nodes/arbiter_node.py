@@ -17,7 +17,13 @@ from sensor_msgs.msg import JointState, Joy
 from std_msgs.msg import Bool
 from std_srvs.srv import Trigger
 
-from pcrc_msgs_py.authority import AuthorityMsg, to_diagnostic_array
+from pcrc_msgs_py.authority import (
+    AuthorityMsg,
+    KeyFileError,
+    SwitchVerifier,
+    load_key_from,
+    to_diagnostic_array,
+)
 from pcrc_msgs_py.contract import qos_profile, topic
 from pcrc_msgs_py.errors import MessageError
 from pcrc_msgs_py.values import NamedValues, from_named_values, joy_buttons, to_named_values
@@ -97,15 +103,38 @@ class ArbiterNode(Node):
                 high=1.0,
             ),
         )
+        key_file = declare(
+            self,
+            "authority_key_file",
+            "",
+            "file with the HMAC key that signs pcrc/authority (chmod 600);"
+            " empty: $PCRC_AUTHORITY_KEY_FILE, else unsigned",
+        )
+        signed_switches = declare(
+            self, "authenticate_switches", False, "accept only switch messages signed with the key"
+        )
+        min_release = declare(
+            self,
+            "min_release",
+            0.1,
+            "s a release must last (two messages at least) to re-arm: one forged 'released'"
+            " message cannot",
+            low=0.0,
+            high=5.0,
+        )
         try:
             case = load_case_study(self.cfg.case_study)
-        except PcrcError as e:
+            self.key = load_key_from(key_file)
+        except (PcrcError, KeyFileError) as e:
             raise ValueError(str(e)) from None
+        if signed_switches and self.key is None:
+            raise ValueError("authenticate_switches needs authority_key_file (or the env)")
+        self.switch_auth = SwitchVerifier(self.key) if signed_switches and self.key else None
         self.control = ControlValue(case.role_change.params())
         budgets = {"confidence": round(self.cfg.confidence_budget * _NS)}
         if self.cfg.require_switch:
             budgets["switch"] = round(self.cfg.switch_budget * _NS)
-        self.gate = AuthorityGate(budgets, self.cfg.require_switch)
+        self.gate = AuthorityGate(budgets, self.cfg.require_switch, round(min_release * _NS))
         self.t_step_ns = round(case.role_change.t_step * _NS)
         self.source = self.get_fully_qualified_name()
         # a restart is a new epoch: consumers then accept the sequence starting again at 1
@@ -156,7 +185,8 @@ class ArbiterNode(Node):
         # The stamp is the time of the newest data the decision reflects (the tick), so it never
         # goes backwards, also for watchdog decisions between ticks.
         self.seq += 1
-        self.pub_auth.publish(to_diagnostic_array(self._msg(authority, reason)))
+        msg = self._msg(authority, reason)
+        self.pub_auth.publish(to_diagnostic_array(msg, getattr(self, "key", None)))
         self.pub_lock.publish(Bool(data=authority is not Authority.HUMAN))
         if authority is not self.published:
             if self.published is not None:
@@ -204,6 +234,8 @@ class ArbiterNode(Node):
 
     def _on_switches(self, msg: Joy) -> None:
         try:
+            if self.switch_auth is not None:
+                self.switch_auth.check(msg)
             _, buttons, _ = joy_buttons(msg)
         except MessageError as e:
             self.health.reject("switches", e.reason, e.detail)

@@ -8,6 +8,7 @@ from collections.abc import Sequence
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.timer import Timer
 from rosgraph_msgs.msg import Clock as ClockMsg
 from std_srvs.srv import Trigger
 
@@ -75,6 +76,7 @@ class PacedPlayer(Node):
             ClockMsg, "/clock", QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
         )
         self.done = False
+        self._timer: Timer | None = None
         self._pacer: Pacer | None = None
         self._matched: int | None = None
         self._t0: int | None = None
@@ -82,7 +84,9 @@ class PacedPlayer(Node):
     def start_playing(self, stamps_ns: Sequence[int]) -> None:
         """Begin (after the subscriber wait) playing samples with these stamps."""
         self._pacer = Pacer(stamps_ns, self.rate, round(self.tail * _NS))
-        self.create_timer(0.002, self._step, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self._timer = self.create_timer(
+            0.002, self._step, clock=Clock(clock_type=ClockType.STEADY_TIME)
+        )
 
     def _on_start(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
         response.success = not self._go
@@ -120,12 +124,16 @@ class PacedPlayer(Node):
         elapsed = now - self._t0
         for i in pacer.due(elapsed):
             self.emit(i, pacer.stamps[i])
-        if now - self._last_clock >= self.clock_period or self.done:
+        if now - self._last_clock >= self.clock_period:
             self._last_clock = now
             self._send_clock(pacer.sim_time(elapsed))
-        if not self.done and pacer.finished(elapsed):
+        if pacer.finished(elapsed):
+            # the end: the last /clock, then silence (an idle cell must not wake for a clock
+            # that no longer moves), or exit when asked to
             self.done = True
             self._send_clock(pacer.sim_time(elapsed))
+            if self._timer is not None:
+                self._timer.cancel()
             self.finished()
             if self.exit_when_done:
                 self.context.try_shutdown()

@@ -142,3 +142,56 @@ def test_gate_never_grants_when_model_says_robot_or_data_is_stale(events) -> Non
             assert model is Authority.HUMAN
             assert not g.stale_inputs(now)
             assert g.switch.position is E and g.switch.armed
+
+
+def _latched_with_switch_held(min_release_ns: int) -> AuthorityGate:
+    """Armed, then a stale confidence stream latches the gate while the operator keeps the
+    switch in its middle position (20 Hz)."""
+    g = AuthorityGate({"confidence": 500 * MS, "switch": 250 * MS}, True, min_release_ns)
+    g.arrived("confidence", 0)
+    for t in range(0, 300, 50):
+        g.switch_position(R, t * MS)
+    g.switch_position(E, 300 * MS)
+    assert g.decide(Authority.HUMAN, 301 * MS).authority is Authority.HUMAN  # step: armed
+    for t in range(350, 1000, 50):
+        g.switch_position(E, t * MS)
+    d = g.decide(Authority.HUMAN, 1000 * MS)
+    assert d.authority is Authority.ROBOT and g.latched  # step: stale confidence latches
+    return g
+
+
+def test_one_forged_released_message_rearms_without_a_release_time() -> None:
+    """The probe's finding, reproduced with the old behaviour (min_release_ns = 0): a single
+    'released' message between genuine middle-position ones re-arms the latch."""
+    g = _latched_with_switch_held(0)
+    g.arrived("confidence", 1010 * MS)
+    g.switch_position(R, 1020 * MS)  # forged
+    g.switch_position(E, 1050 * MS)  # genuine: the operator never let go
+    assert g.decide(Authority.HUMAN, 1051 * MS).authority is Authority.HUMAN
+
+
+@given(st.lists(st.integers(1, 49), min_size=1, max_size=30))
+def test_forged_released_messages_between_genuine_ones_never_rearm(offsets: list[int]) -> None:
+    """With a release time (100 ms, two messages): any burst of forged 'released' messages
+    that the genuine 20 Hz middle-position stream interrupts never re-arms the latch."""
+    g = _latched_with_switch_held(100 * MS)
+    t = 1000
+    for dt in offsets:  # one forged message dt ms after each genuine one
+        g.switch_position(R, (t + dt) * MS)
+        g.switch_position(R, (t + dt) * MS)  # and a duplicate of it
+        t += 50
+        g.switch_position(E, t * MS)
+        g.arrived("confidence", t * MS)
+        d = g.decide(Authority.HUMAN, t * MS)
+        assert d.authority is Authority.ROBOT, d.reason  # step: still latched
+
+
+def test_a_genuine_release_rearms_with_a_release_time() -> None:
+    """A real release (the operator lets go for 150 ms) then middle re-arms."""
+    g = _latched_with_switch_held(100 * MS)
+    for t in range(1000, 1151, 50):
+        g.switch_position(R, t * MS)
+        g.arrived("confidence", t * MS)
+    g.switch_position(E, 1200 * MS)
+    g.arrived("confidence", 1200 * MS)
+    assert g.decide(Authority.HUMAN, 1201 * MS).authority is Authority.HUMAN

@@ -46,7 +46,8 @@ def _msg(seq: int, stamp: int, authority: str, epoch: int) -> DiagnosticArray:
 
 def test_consumer_follows_a_restarted_arbiter_and_refuses_older_epochs() -> None:
     """A restarted arbiter (newer epoch) starts its sequence and stamps again and is followed;
-    a message of an older epoch is rejected; within one epoch the old checks hold."""
+    a message of an older epoch is rejected; within one epoch the old checks hold; a
+    contradiction holds the robot in control for one timeout."""
     c = AuthorityConsumer(source="/anbot/arbiter")
     assert c.offer(_msg(500, 60 * NS, "HUMAN", epoch=1), 0) is not None
     assert c.offer(_msg(1, 0, "ROBOT", epoch=1), 1) is None  # same epoch: out of order
@@ -54,7 +55,11 @@ def test_consumer_follows_a_restarted_arbiter_and_refuses_older_epochs() -> None
     assert c.robot_in_control(3)
     assert c.offer(_msg(501, 61 * NS, "HUMAN", epoch=1), 4) is None  # the dead one's, late
     assert c.offer(_msg(2, 62 * NS, "HUMAN", epoch=2), 5) is not None
-    assert not c.robot_in_control(6)
+    # an older epoch still talking after the newer one was followed is a second publisher
+    # under the arbiter's name (issue 14): robot in control until that is a timeout old
+    assert c.robot_in_control(6) and c.state(6) == "conflict"
+    assert c.offer(_msg(3, 63 * NS, "HUMAN", epoch=2), TIMEOUT_NS + 5) is not None
+    assert not c.robot_in_control(TIMEOUT_NS + 6)
     assert c.rejected == {"out_of_order": 1, "old_epoch": 1}
 
 

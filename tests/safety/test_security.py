@@ -3,7 +3,9 @@ the library rclpy actually loads has no security plugins; ROS 2 security in Enfo
 closed (no node starts); Permissive mode silently runs unsecured; and on an open domain any
 participant can publish ``pcrc/authority`` under the arbiter's name. What the wheels do offer is
 Fast DDS's TLS-over-TCP transport: with peer verification only holders of a certificate from the
-cell's CA are heard (authentication and encryption per participant, no per-topic permissions)."""
+cell's CA are heard (authentication and encryption per participant, no per-topic permissions).
+What pcrc adds itself: authority messages signed with an HMAC key from a file, which a keyed
+consumer verifies (issue 14)."""
 
 from __future__ import annotations
 
@@ -138,9 +140,10 @@ def test_permissive_mode_without_keystore_runs_unsecured(tmp_path: Path) -> None
 
 @pytest.mark.dds
 def test_an_unauthenticated_participant_can_impersonate_the_arbiter() -> None:
-    """Without DDS-Security a second participant on the domain publishing under the arbiter's
-    name, with a newer epoch, is accepted by the consumer: its checks catch stale and
-    reordered messages, not forgeries; only a closed network keeps a forger out."""
+    """Without DDS-Security and without an authority key, a second participant on the domain
+    publishing under the arbiter's name, with a newer (plausible) epoch, is accepted by the
+    consumer when nothing contradicts it: an unkeyed consumer's checks catch stale, reordered
+    and implausible messages, not forgeries; a key (below) or a closed network does."""
     with claim_domain() as domain:
         ctxs = [Context(), Context()]
         for c in ctxs:
@@ -178,6 +181,79 @@ def test_an_unauthenticated_participant_can_impersonate_the_arbiter() -> None:
                 rclpy.try_shutdown(context=c)
     assert consumer.accepted == 2
     assert not consumer.robot_in_control(steady_ns())  # the forger handed control to the human
+
+
+# ------------------------------------------- what pcrc adds: HMAC on authority (issue 14)
+
+
+@pytest.mark.dds
+def test_a_signing_arbiter_defeats_the_probes_forgery_over_dds(tmp_path: Path) -> None:
+    """A real arbiter signing with a key file; a rogue participant publishes the probe's
+    forgery (HUMAN, epoch 2**62, the arbiter's name) and a believable unsigned one. A keyed
+    consumer accepts only the arbiter's messages; an unkeyed one rejects the far-future
+    epoch and keeps following the arbiter (the probe saw every later message rejected)."""
+    from rclpy.parameter import Parameter
+
+    from pcrc_nodes.launch.cell import ROOT
+    from pcrc_nodes.nodes.arbiter_node import ArbiterNode
+
+    key_file = tmp_path / "authority.key"
+    key_file.write_bytes(b"cell-secret-0123456789abcdef\n")
+    key_file.chmod(0o600)
+    key = b"cell-secret-0123456789abcdef"
+    with claim_domain() as domain:
+        ctx = Context()
+        rclpy.init(context=ctx, domain_id=domain)
+        try:
+            arbiter = ArbiterNode(
+                context=ctx,
+                namespace="/anbot",
+                parameter_overrides=[
+                    Parameter("case_study", value=str(ROOT / "config" / "anbot_role_change.yaml")),
+                    Parameter("authority_key_file", value=str(key_file)),
+                ],
+            )
+            rogue = Node("rogue", context=ctx)
+            driver = Node("robot_driver", context=ctx)
+            qos = qos_profile(topic("pcrc/authority").qos)
+            pub = rogue.create_publisher(DiagnosticArray, "/anbot/pcrc/authority", qos)
+            keyed = AuthorityConsumer(source="/anbot/role_change_arbiter", key=key)
+            open_ = AuthorityConsumer(source="/anbot/role_change_arbiter")
+
+            def on_msg(m: DiagnosticArray) -> None:
+                keyed.offer(m, steady_ns())
+                open_.offer(m, steady_ns())
+
+            driver.create_subscription(DiagnosticArray, "/anbot/pcrc/authority", on_msg, qos)
+            ex = SingleThreadedExecutor(context=ctx)
+            for n in (arbiter, rogue, driver):
+                ex.add_node(n)
+            deadline = steady_ns() + 20_000_000_000
+            while keyed.accepted < 3 and steady_ns() < deadline:
+                ex.spin_once(timeout_sec=0.05)
+            assert keyed.accepted >= 3, (keyed, open_)
+            src = "/anbot/role_change_arbiter"
+            pub.publish(
+                to_diagnostic_array(AuthorityMsg(10, 1, src, "HUMAN", 50.0, "HUMAN", "f", 2**62))
+            )
+            before = keyed.accepted, open_.accepted
+            end = steady_ns() + 2_000_000_000
+            while steady_ns() < end:
+                ex.spin_once(timeout_sec=0.05)
+            ex.shutdown()
+            for n in (arbiter, rogue, driver):
+                n.destroy_node()
+        finally:
+            rclpy.try_shutdown(context=ctx)
+    assert keyed.rejected == {"unsigned": 1}, keyed.rejected
+    assert open_.rejected == {"future_epoch": 1}, open_.rejected
+    # the arbiter repeats every 0.1 s: both went on accepting it for the 2 s after the forgery
+    assert keyed.accepted - before[0] >= 10 and open_.accepted - before[1] >= 10
+    assert keyed.last is not None and keyed.last.authority == "ROBOT" and keyed.last.sig
+    print(
+        f"forgery: keyed consumer rejected {keyed.rejected}, unkeyed {open_.rejected};"
+        f" genuine accepted after it: {keyed.accepted - before[0]} / {open_.accepted - before[1]}"
+    )
 
 
 # ---------------------------------------------------------------- what does work: mutual TLS
