@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 
 from pcrc_msgs_py import drivers
+from pcrc_msgs_py.authority import load_key_from, sign_joy
 from pcrc_msgs_py.contract import qos_profile, topic
 from pcrc_msgs_py.values import NamedValues, to_named_values
 from pcrc_nodes.core.sim.common import Scenario
@@ -117,11 +118,26 @@ class SimNode(PacedPlayer):
             low=0,
             high=2**31 - 1,
         )
+        sign = declare(
+            self, "sign_switches", False, "sign the switches stream with the authority key"
+        )
+        key_file = declare(
+            self,
+            "authority_key_file",
+            "",
+            "HMAC key file (chmod 600) for sign_switches; empty: $PCRC_AUTHORITY_KEY_FILE",
+        )
         try:
             scen = simulate(cell, name, seed)
             self.enc = encoders(scen)
+            key = load_key_from(key_file) if sign else None
         except ValueError as e:
             raise ValueError(f"cell_simulator: {e}") from None
+        if sign and key is None:
+            raise ValueError("cell_simulator: sign_switches needs authority_key_file (or the env)")
+        if key is not None and "switches" in self.enc:
+            tname, mtype, enc = self.enc["switches"]
+            self.enc["switches"] = (tname, mtype, lambda s, v: sign_joy(enc(s, v), key))
         off = round(self.time_offset * _NS)
         events: list[tuple[int, int, str, int]] = []
         for order, (track_name, track) in enumerate(scen.tracks.items()):

@@ -1,0 +1,107 @@
+"""The cell simulator goes quiet when its scenario ends (the probe saw /clock at 500 Hz
+forever after the end), and exits when asked to; its switch stream can be signed."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import pytest
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock as ClockMsg
+from sensor_msgs.msg import Joy
+
+from pcrc_msgs_py.authority import SwitchVerifier
+from pcrc_msgs_py.contract import qos_profile, topic
+from pcrc_nodes.nodes.sim_node import SimNode
+from tests.helpers.dds import claim_domain, ros_ctx, ros_domain_id, subprocess_env, wait_for
+from tests.helpers.processes import PCRC, child
+
+pytestmark = pytest.mark.dds
+
+__all__ = ["ros_ctx", "ros_domain_id"]  # the fixtures
+
+
+def test_sim_stops_publishing_clock_when_the_scenario_ends(ros_ctx: Context) -> None:
+    """After 'scenario finished' no /clock message arrives for a second (was 500 Hz)."""
+    sim = SimNode(
+        context=ros_ctx,
+        parameter_overrides=[
+            Parameter("cell", value="maze"),
+            Parameter("scenario", value="expert"),
+            Parameter("rate", value=200.0),
+            Parameter("start_delay", value=0.0),
+            Parameter("tail", value=0.2),
+        ],
+    )
+    listener = Node("listener", context=ros_ctx)
+    clocks: list[float] = []
+    listener.create_subscription(
+        ClockMsg,
+        "/clock",
+        lambda m: clocks.append(time.monotonic()),
+        QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE),
+    )
+    ex = SingleThreadedExecutor(context=ros_ctx)
+    ex.add_node(sim)
+    ex.add_node(listener)
+    try:
+        assert wait_for(lambda: sim.done, 60.0, ex), "scenario never finished"
+        done_at = time.monotonic()
+        wait_for(lambda: False, 1.0, ex)  # a second of listening after the end
+        after = [t for t in clocks if t > done_at + 0.1]  # in flight at the end: allowed
+        print(f"/clock messages before the end {len(clocks) - len(after)}, in the 1 s after: 0")
+        assert after == [], f"{len(after)} /clock messages after the scenario ended"
+    finally:
+        ex.shutdown()
+        sim.destroy_node()
+        listener.destroy_node()
+
+
+def test_pcrc_sim_exit_when_done_exits_zero() -> None:
+    """`pcrc sim maze -s expert --rate 200 --exit-when-done` ends by itself with 0."""
+    with claim_domain() as domain:
+        env = subprocess_env(domain)
+        cmd = [*PCRC, "sim", "maze", "-s", "expert", "--rate", "200", "--exit-when-done"]
+        with child([*cmd, "--ros-args", "-p", "start_delay:=0.0"], env=env) as c:
+            assert c.wait(60.0) == 0, c.err[-2000:]
+        assert "scenario finished" in c.err
+
+
+def test_sim_signs_switches_with_the_key(ros_ctx: Context, tmp_path: Path) -> None:
+    """sign_switches: every switches message verifies under the key file's key."""
+    key_file = tmp_path / "k"
+    key_file.write_bytes(b"cell-secret-0123456789abcdef")
+    key_file.chmod(0o600)
+    sim = SimNode(
+        context=ros_ctx,
+        parameter_overrides=[
+            Parameter("cell", value="anbot"),
+            Parameter("scenario", value="exp1"),
+            Parameter("rate", value=20.0),
+            Parameter("start_delay", value=0.0),
+            Parameter("sign_switches", value=True),
+            Parameter("authority_key_file", value=str(key_file)),
+        ],
+    )
+    listener = Node("listener", context=ros_ctx)
+    v = SwitchVerifier(b"cell-secret-0123456789abcdef")
+    got: list[Joy] = []
+    listener.create_subscription(
+        Joy, topic("switches").name, got.append, qos_profile(topic("switches").qos)
+    )
+    ex = SingleThreadedExecutor(context=ros_ctx)
+    ex.add_node(sim)
+    ex.add_node(listener)
+    try:
+        assert wait_for(lambda: len(got) >= 20, 60.0, ex)
+    finally:
+        ex.shutdown()
+        sim.destroy_node()
+        listener.destroy_node()
+    for m in got:
+        v.check(m)  # raises on any unsigned or wrongly signed message
