@@ -37,6 +37,14 @@ def bag() -> None:
 @click.option("-d", "--duration", type=float, help="Stop after this many seconds.")
 @click.option("--max-messages", type=click.IntRange(min=1), help="Stop after this many messages.")
 @click.option("--use-sim-time", is_flag=True, help="Stamp messages with /clock, not wall time.")
+@click.option(
+    "--flush-period",
+    type=click.FloatRange(min=0.0),
+    default=1.0,
+    show_default=True,
+    help="s between writes to disk (MCAP chunk / sqlite3 commit): what a kill -9 can lose;"
+    " 0: only when a 1 MiB chunk fills.",
+)
 def record(
     topics: tuple[str, ...],
     output: Path | None,
@@ -47,6 +55,7 @@ def record(
     duration: float | None,
     max_messages: int | None,
     use_sim_time: bool,
+    flush_period: float,
 ) -> None:
     """Record TOPICS (or --all) into a new bag; Ctrl-C or SIGTERM stops and closes it cleanly.
 
@@ -57,16 +66,20 @@ def record(
     names = [*topics, *topic_opts]
     if not names and not all_topics:
         raise click.UsageError("name topics to record, or pass --all")
-    recorder = BagRecorder(
-        output or Path(default_bag_name()),
-        names,
-        all_topics=all_topics,
-        exclude=exclude,
-        storage=storage,
-        max_messages=max_messages,
-        on_event=_err,
-        use_sim_time=use_sim_time,
-    )
+    try:
+        recorder = BagRecorder(
+            output or Path(default_bag_name()),
+            names,
+            all_topics=all_topics,
+            exclude=exclude,
+            storage=storage,
+            max_messages=max_messages,
+            on_event=_err,
+            use_sim_time=use_sim_time,
+            flush_period=flush_period,
+        )
+    except ToolError as e:
+        raise click.ClickException(str(e)) from None
     stop = threading.Event()
     with stop_on_signals(stop):
         try:
@@ -128,15 +141,18 @@ def play(
     """
     from pcrc_nodes.tools.bag_play import BagPlayer
 
-    player = BagPlayer(
-        bag_path,
-        rate=rate,
-        topics=topics or None,
-        clock_hz=clock,
-        start_paused=start_paused,
-        loop=loop,
-        node_name=node_name,
-    )
+    try:
+        player = BagPlayer(
+            bag_path,
+            rate=rate,
+            topics=topics or None,
+            clock_hz=clock,
+            start_paused=start_paused,
+            loop=loop,
+            node_name=node_name,
+        )
+    except ToolError as e:
+        raise click.ClickException(str(e)) from None
     stop = threading.Event()
     with stop_on_signals(stop):
         try:
@@ -153,6 +169,8 @@ def play(
                 _err(f"{'[PAUSED] ' if player.paused else ''}published {done} messages")
         finally:
             player.stop()
+    if player.error is not None:
+        raise click.ClickException(player.error)
     _err(f"played {sum(player.published.values())} messages")
 
 
@@ -180,3 +198,19 @@ def info(bag_path: Path) -> None:
         click.echo(format_bag_info(read_bag_info(bag_path)))
     except ToolError as e:
         raise click.ClickException(str(e)) from None
+
+
+@bag.command()
+@click.argument("bag_path", metavar="DIR", type=click.Path(exists=True, path_type=Path))
+def reindex(bag_path: Path) -> None:
+    """Rebuild DIR's metadata.yaml (and the MCAP summary) from what is on disk, e.g. after a
+    recorder was killed; the damaged MCAP file is kept as <file>.orig."""
+    from pcrc_nodes.tools.bag_reindex import reindex as rebuild
+
+    try:
+        s = rebuild(bag_path)
+    except ToolError as e:
+        raise click.ClickException(str(e)) from None
+    per = ", ".join(f"{t}: {n}" for t, n in sorted(s.per_topic.items()))
+    tail = f"; {s.dropped_bytes} bytes of a cut-off tail dropped" if s.dropped_bytes else ""
+    _err(f"reindexed {s.path} ({s.storage}): {s.messages} messages ({per}){tail}")

@@ -10,21 +10,27 @@ from __future__ import annotations
 import csv
 import math
 import os
+import stat
 import tempfile
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 from pcrc_nodes.core.model.casestudy import CaseStudy
-from pcrc_nodes.core.model.pipeline import Pipeline, TickResult, hold_on_grid
+from pcrc_nodes.core.model.pipeline import _TICK_EPS, Pipeline, TickResult, hold_on_grid
 from pcrc_nodes.errors import InputError
 
 __all__ = [
+    "MAX_TICKS",
     "Samples",
+    "check_tick_count",
+    "evaluate_csv",
     "evaluate_samples",
+    "hold_stream",
     "output_columns",
     "read_signals_csv",
     "result_rows",
+    "tick_count",
     "write_results_csv",
 ]
 
@@ -37,14 +43,41 @@ class Samples:
     rows: Sequence[Mapping[str, float]]
 
 
-def read_signals_csv(path: str | Path, signals: Iterable[str]) -> Samples:
-    """Read the CSV at ``path``, keeping column ``t`` and ``signals``.
+#: the most ticks one evaluation may have (10 M ticks = 11.6 days at 0.1 s); checked before
+#: anything is allocated
+MAX_TICKS = 10_000_000
 
-    Raises InputError naming the line and column of a missing column, a non-numeric or
-    non-finite cell, or a time that does not increase.
-    """
-    p = Path(path)
-    wanted = sorted(set(signals))
+#: the csv module's default field limit; a longer field is an error, not a traceback
+_FIELD_LIMIT = 128 * 1024
+
+
+def tick_count(t0: float, t_end: float, t_step: float) -> int:
+    """How many ticks the grid ``t0 + k t_step`` has from ``t0`` to ``t_end``."""
+    return math.floor((t_end - t0) / t_step + 1e-9) + 1
+
+
+def check_tick_count(
+    t0: float, t_end: float, t_step: float, max_ticks: int = MAX_TICKS, where: str = ""
+) -> int:
+    """The tick count, or InputError when it is over ``max_ticks``, with a units hint."""
+    span = t_end - t0
+    n = tick_count(t0, t_end, t_step)
+    if n > max_ticks:
+        if span >= 1e8:
+            hint = ": nanoseconds given as seconds? (t is in s)"
+        elif span >= 1e5:
+            hint = ": milliseconds given as seconds? (t is in s)"
+        else:
+            hint = ""
+        raise InputError(
+            f"{where}t spans {span:.6g} s = {n:.3g} ticks of {t_step:g} s, over the cap of"
+            f" {max_ticks} (--max-ticks){hint}"
+        )
+    return n
+
+
+def _csv_rows(p: Path, wanted: Sequence[str]) -> Iterator[tuple[float, dict[str, float]]]:
+    """Validated ``(t, {signal: value})`` rows of the CSV at ``p``, streamed."""
     try:
         fh = p.open(newline="", encoding="utf-8-sig")  # tolerate a spreadsheet BOM
     except OSError as e:
@@ -52,48 +85,123 @@ def read_signals_csv(path: str | Path, signals: Iterable[str]) -> Samples:
     with fh:
         reader = csv.reader(fh)
         try:
-            header = [h.strip() for h in next(reader)]
-        except StopIteration:
-            raise InputError(f"{p}: empty file, expected a header with 't'") from None
-        missing = [c for c in ["t", *wanted] if c not in header]
-        if missing:
-            raise InputError(
-                f"{p}: line 1: missing column(s) {', '.join(missing)}"
-                f" (the case study needs t, {', '.join(wanted)})"
-            )
-        index = {c: header.index(c) for c in ["t", *wanted]}
-        times: list[float] = []
-        rows: list[dict[str, float]] = []
-        for line, raw in enumerate(reader, start=2):
-            if not raw or all(not cell.strip() for cell in raw):
-                continue
-            values: dict[str, float] = {}
-            for col, j in index.items():
-                cell = raw[j].strip() if j < len(raw) else ""
-                try:
-                    v = float(cell)
-                except ValueError:
-                    raise InputError(
-                        f"{p}: line {line}, column {col!r}: {cell!r} is not a number"
-                    ) from None
-                if not math.isfinite(v):
-                    raise InputError(f"{p}: line {line}, column {col!r}: {cell!r} is not finite")
-                values[col] = v
-            t = values.pop("t")
-            if times and t <= times[-1]:
+            try:
+                header = [h.strip() for h in next(reader)]
+            except StopIteration:
+                raise InputError(f"{p}: empty file, expected a header with 't'") from None
+            missing = [c for c in ["t", *wanted] if c not in header]
+            if missing:
                 raise InputError(
-                    f"{p}: line {line}, column 't': {t:g} does not increase"
-                    f" (previous {times[-1]:g})"
+                    f"{p}: line 1: missing column(s) {', '.join(_short(m) for m in missing)}"
+                    f" (the case study needs t, {', '.join(wanted)})"
                 )
-            times.append(t)
-            rows.append(values)
+            index = {c: header.index(c) for c in ["t", *wanted]}
+            last_t: float | None = None
+            for raw in reader:
+                line = reader.line_num
+                if not raw or all(not cell.strip() for cell in raw):
+                    continue
+                values: dict[str, float] = {}
+                for col, j in index.items():
+                    cell = raw[j].strip() if j < len(raw) else ""
+                    try:
+                        v = float(cell)
+                    except ValueError:
+                        raise InputError(
+                            f"{p}: line {line}, column {col!r}: {_short(cell)!r} is not a number"
+                        ) from None
+                    if not math.isfinite(v):
+                        raise InputError(
+                            f"{p}: line {line}, column {col!r}: {cell!r} is not finite"
+                        )
+                    values[col] = v
+                t = values.pop("t")
+                if last_t is not None and t <= last_t:
+                    raise InputError(
+                        f"{p}: line {line}, column 't': {t:g} does not increase"
+                        f" (previous {last_t:g})"
+                    )
+                last_t = t
+                yield t, values
+        except csv.Error as e:
+            raise InputError(f"{p}: line {reader.line_num}: not valid CSV: {e}") from None
+        except UnicodeDecodeError as e:
+            raise InputError(
+                f"{p}: line {reader.line_num + 1}: not UTF-8 text (byte 0x{e.object[e.start]:02x})"
+            ) from None
+
+
+def _short(text: str, limit: int = 40) -> str:
+    return text if len(text) <= limit else f"{text[:limit]}... ({len(text)} characters)"
+
+
+def read_signals_csv(path: str | Path, signals: Iterable[str]) -> Samples:
+    """Read the CSV at ``path``, keeping column ``t`` and ``signals``.
+
+    Raises InputError naming the line and column of a missing column, a non-numeric or
+    non-finite cell, or a time that does not increase.
+    """
+    p = Path(path)
+    times: list[float] = []
+    rows: list[dict[str, float]] = []
+    for t, values in _csv_rows(p, sorted(set(signals))):
+        times.append(t)
+        rows.append(values)
     if not times:
         raise InputError(f"{p}: no data rows")
     return Samples(times, rows)
 
 
+def hold_stream(
+    samples: Iterable[tuple[float, Mapping[str, float]]], t_step: float
+) -> Iterator[tuple[float, Mapping[str, float]]]:
+    """:func:`~pcrc_nodes.core.model.pipeline.hold_on_grid` over a stream: the same ticks
+    and held values, reading one sample ahead, so memory does not grow with the input."""
+    it = iter(samples)
+    first = next(it, None)
+    if first is None:
+        return
+    t0, cur = first
+    t_last = t0
+    nxt = next(it, None)
+    k = 0
+    while True:
+        tick = t0 + k * t_step
+        while nxt is not None and nxt[0] <= tick + _TICK_EPS:
+            t_last, cur = nxt
+            nxt = next(it, None)
+        if nxt is None and tick > t_last + _TICK_EPS:
+            return
+        yield tick, cur
+        k += 1
+
+
+def evaluate_csv(
+    case: CaseStudy, path: str | Path, signals: Iterable[str], max_ticks: int = MAX_TICKS
+) -> Iterator[TickResult]:
+    """Stream the model over the CSV at ``path``: one pass checks every row and the tick count
+    (against ``max_ticks``, before anything is allocated), a second one evaluates."""
+    p = Path(path)
+    wanted = sorted(set(signals))
+    t0: float | None = None
+    t_end = 0.0
+    for t, _ in _csv_rows(p, wanted):
+        if t0 is None:
+            t0 = t
+        t_end = t
+    if t0 is None:
+        raise InputError(f"{p}: no data rows")
+    t_step = case.role_change.t_step
+    check_tick_count(t0, t_end, t_step, max_ticks, f"{p}: ")
+    pipe = Pipeline(case)
+    for t, row in hold_stream(_csv_rows(p, wanted), t_step):
+        yield pipe.step(t, row)
+
+
 def evaluate_samples(case: CaseStudy, samples: Samples) -> list[TickResult]:
     """Run the case study's model over ``samples`` on its tick grid."""
+    if samples.times:
+        check_tick_count(samples.times[0], samples.times[-1], case.role_change.t_step)
     pipe = Pipeline(case)
     return [
         pipe.step(t, row)
@@ -142,17 +250,37 @@ def result_rows(results: Iterable[TickResult]) -> Iterable[list[str]]:
         ]
 
 
-def write_results_csv(path: str | Path, case: CaseStudy, results: Sequence[TickResult]) -> None:
-    """Write results atomically: the file appears whole or not at all."""
+def write_results_csv(path: str | Path, case: CaseStudy, results: Iterable[TickResult]) -> int:
+    """Write results atomically: a temporary file beside the target, renamed over it, so the
+    file appears whole or not at all. A symlink is honoured (its target is written, the link
+    stays). Returns the number of rows; InputError if the place cannot be written."""
     p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", dir=p.parent)
+    target = Path(os.path.realpath(p))
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", dir=target.parent)
+    except OSError as e:
+        raise InputError(f"{p}: cannot write: {e.strerror}") from None
+    n = 0
     try:
         with os.fdopen(fd, "w", newline="", encoding="utf-8") as fh:
             w = csv.writer(fh)
             w.writerow(output_columns(case))
-            w.writerows(result_rows(results))
-        Path(tmp).replace(p)
+            for row in result_rows(results):
+                w.writerow(row)
+                n += 1
+        try:
+            mode = stat.S_IMODE(target.stat().st_mode)
+        except OSError:
+            umask = os.umask(0)
+            os.umask(umask)
+            mode = 0o666 & ~umask
+        Path(tmp).chmod(mode)
+        Path(tmp).replace(target)
+    except OSError as e:
+        Path(tmp).unlink(missing_ok=True)
+        raise InputError(f"{p}: cannot write: {e.strerror}") from None
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+    return n

@@ -48,6 +48,9 @@ def open_bag(path: Path | str) -> Reader:
         reader.open()
     except (FileNotFoundError, ReaderError) as e:
         raise BagError(f"cannot open bag {path}: {e}") from None
+    except Exception as e:  # rosbags raises several types for damaged metadata or files
+        hint = "; 'pcrc bag reindex' rebuilds a cut-off recording" if Path(path).is_dir() else ""
+        raise BagError(f"cannot open bag {path}: {type(e).__name__}: {e}{hint}") from None
     return reader
 
 

@@ -4,6 +4,7 @@ rate, optionally driving ``/clock``; pausable and steppable through std_srvs/Tri
 
 from __future__ import annotations
 
+import math
 import threading
 import time
 from collections.abc import Callable, Sequence
@@ -59,10 +60,10 @@ class BagPlayer:
         node_name: str = "pcrc_bag_player",
         on_event: Callable[[str], None] | None = None,
     ) -> None:
-        if rate <= 0:
-            raise BagError(f"rate must be positive, got {rate}")
-        if clock_hz is not None and clock_hz <= 0:
-            raise BagError(f"clock rate must be positive, got {clock_hz}")
+        if not (math.isfinite(rate) and rate > 0):
+            raise BagError(f"--rate must be a positive finite number, got {rate}")
+        if clock_hz is not None and not (math.isfinite(clock_hz) and clock_hz > 0):
+            raise BagError(f"--clock must be a positive finite rate in Hz, got {clock_hz}")
         self.bag = Path(bag)
         self.rate = rate
         self.topics = None if topics is None else tuple(topics)
@@ -73,6 +74,8 @@ class BagPlayer:
         self._on_event = on_event or (lambda _text: None)
         #: set when the last message has been published (or playback was stopped)
         self.finished = threading.Event()
+        #: what stopped playback early (the CLI exits non-zero with it), or None
+        self.error: str | None = None
         self.published: dict[str, int] = {}
         self._cond = threading.Condition()
         self._paused = start_paused
@@ -100,6 +103,13 @@ class BagPlayer:
         self._stack.callback(self._reader.close)
         names = {c.topic for c in self._reader.connections}
         wanted = names if self.topics is None else {self._norm(t) for t in self.topics}
+        unknown = sorted(wanted - names)
+        if unknown:
+            self._stack.close()
+            raise BagError(
+                f"{self.bag}: no topic {', '.join(unknown)} in the bag; it has"
+                f" {', '.join(sorted(names)) or 'no topics'}"
+            )
         self._connections = [c for c in self._reader.connections if c.topic in wanted]
         self._session = self._stack.enter_context(
             ros_session(self._node_name, context=self._context)
@@ -288,6 +298,8 @@ class BagPlayer:
                         self._cond.notify_all()
             with self._cond:
                 self._publish_clock(last)
+        except Exception as e:  # a bad message or a closed context: reported, not swallowed
+            self.error = f"{self.bag}: playback stopped: {type(e).__name__}: {e}"
         finally:
             self.finished.set()
             with self._cond:

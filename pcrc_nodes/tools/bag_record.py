@@ -4,6 +4,7 @@ rosbags (MCAP by default, sqlite3 on request), usable in-process through `BagRec
 from __future__ import annotations
 
 import functools
+import math
 import re
 import threading
 from collections.abc import Callable, Sequence
@@ -20,6 +21,8 @@ from rclpy.qos import HistoryPolicy, QoSProfile
 from rclpy.topic_endpoint_info import TopicEndpointInfo
 from rosbags.interfaces import Connection
 from rosbags.rosbag2 import StoragePlugin, Writer, WriterError
+from rosbags.rosbag2.storage_mcap import McapWriter
+from rosbags.rosbag2.storage_sqlite3 import Sqlite3Writer
 
 from pcrc_nodes.tools.errors import BagError, UnknownTypeError
 from pcrc_nodes.tools.graph import RosSession, adapted_qos, ros_session
@@ -89,16 +92,25 @@ class BagRecorder:
         discovery_period: float = 0.1,
         on_event: Callable[[str], None] | None = None,
         use_sim_time: bool = False,
+        flush_period: float = 1.0,
     ) -> None:
         if not topics and not all_topics:
             raise BagError("nothing to record: name topics or ask for all topics")
+        if not (math.isfinite(flush_period) and flush_period >= 0):
+            raise BagError(f"flush period must be >= 0 s, got {flush_period}")
+        #: s between chunk flushes (MCAP) / commits (sqlite3): what a SIGKILL can lose; 0: only
+        #: when a chunk fills (1 MiB) or at the end
+        self.flush_period = flush_period
         self.output = Path(output)
         #: stamp messages with the ROS clock (/clock) instead of wall time, as
         #: ``ros2 bag record --use-sim-time`` does, so a replay's bag time is sim time
         self.use_sim_time = use_sim_time
         self.topics = tuple(topics)
         self.all_topics = all_topics
-        self.exclude = re.compile(exclude) if exclude else None
+        try:
+            self.exclude = re.compile(exclude) if exclude else None
+        except re.error as e:
+            raise BagError(f"--exclude {exclude!r}: not a regular expression: {e}") from None
         self.include_hidden = include_hidden
         self.storage = Storage(storage)
         self.max_messages = max_messages
@@ -206,6 +218,11 @@ class BagRecorder:
             return
         self._writer = writer
         timer = self._session.node.create_timer(self.discovery_period, self._discover)
+        flusher = (
+            self._session.node.create_timer(self.flush_period, self._flush)
+            if self.flush_period > 0
+            else None
+        )
         opened.set()
         executor = self._session.executor
         try:
@@ -217,8 +234,22 @@ class BagRecorder:
             self.done.set()
         finally:
             self._session.node.destroy_timer(timer)
+            if flusher is not None:
+                self._session.node.destroy_timer(flusher)
             self._writer = None
             writer.close()
+
+    def _flush(self) -> None:
+        """Put what was received on disk: close the pending MCAP chunk and flush the file, or
+        commit the sqlite3 transaction (a batch), so a SIGKILL loses at most one period
+        (``pcrc bag reindex`` then rebuilds the metadata)."""
+        storage = getattr(self._writer, "storage", None)
+        if isinstance(storage, McapWriter):
+            if storage.chunk.msgs:
+                storage.close_chunk()
+            storage.bio.flush()
+        elif isinstance(storage, Sqlite3Writer):
+            storage.conn.commit()
 
     def _discover(self) -> None:
         assert self._session is not None

@@ -124,3 +124,46 @@ def test_play_paused_topics_and_clock(session: RosSession, tmp_path: Path) -> No
     assert [m.data for m in got] == [f"a{k}" for k in range(10)]
     stamps = [c.clock.sec * 1_000_000_000 + c.clock.nanosec for c in clocks]
     assert min(stamps) == T0 and T0 + 900_000_000 in stamps
+
+
+@pytest.mark.parametrize(
+    ("storage", "flush"), [("mcap", "0"), ("mcap", "0.5"), ("sqlite3", "0"), ("sqlite3", "0.5")]
+)
+def test_sigkilled_recording_is_recovered_by_reindex(
+    session: RosSession, tmp_path: Path, storage: str, flush: str
+) -> None:
+    """kill -9 of `bag record` after about 2 s of a 50 Hz counter, then `bag reindex`: without
+    periodic flushes (the probe's case: a 0-byte .mcap, 0 sqlite3 rows) nothing is recovered;
+    with --flush-period 0.5 the bag opens and holds every message up to at most one period
+    (plus delivery) before the kill, consecutive from the first."""
+    topic = f"/t_kill_{uuid.uuid4().hex[:8]}"
+    pub = session.node.create_publisher(Int64, topic, RELIABLE)
+    count = [0]
+
+    def tick() -> None:
+        count[0] += 1
+        pub.publish(Int64(data=count[0]))
+
+    session.node.create_timer(0.02, tick)
+    out = tmp_path / "rec"
+    cmd = [*PCRC, "bag", "record", "-o", str(out), topic, "-s", storage, "--flush-period", flush]
+    with child(cmd) as rec:
+        assert rec.wait_for_line(r"recorded ([1-9]\d\d|\d{4,}) messages", 30.0), rec.err
+        sent_at_kill = count[0]
+        rec.proc.send_signal(signal.SIGKILL)
+        rec.wait(15.0)
+    assert not (out / "metadata.yaml").exists()  # what SIGKILL leaves
+    fixed = run_pcrc(["bag", "reindex", str(out)], timeout=60.0)
+    assert fixed.returncode == 0, fixed.stderr
+    got = [s.msg.data for s in read_bag(out) if s.topic == topic]
+    lost = sent_at_kill - (got[-1] if got else 0)  # the tail lost, in messages at 50 Hz
+    print(
+        f"{storage} flush {flush}: counter at the kill {sent_at_kill}, recovered {len(got)}"
+        f" messages, the last {lost} ({lost * 20} ms) lost"
+    )
+    if flush == "0":
+        assert got == []  # the defect: a cut-off recording kept nothing
+        return
+    assert got == list(range(got[0], got[0] + len(got)))  # consecutive
+    assert lost <= (0.5 + 0.5) * 50  # one flush period + 0.5 s delivery, at 50 Hz
+    assert read_bag_info(out).messages == len(got)

@@ -6,14 +6,21 @@ evaluator runs it in one loop. Both use the same classes, so they agree sample f
 
 from __future__ import annotations
 
-import itertools
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 
 from pcrc_nodes.core.model.casestudy import CaseStudy
 from pcrc_nodes.core.model.control import Authority, ControlState, ControlValue
 
-__all__ = ["Pipeline", "RoleChange", "Summary", "TickResult", "hold_on_grid", "summarise"]
+__all__ = [
+    "Pipeline",
+    "RoleChange",
+    "Summariser",
+    "Summary",
+    "TickResult",
+    "hold_on_grid",
+    "summarise",
+]
 
 #: Samples stamped this close (s) before a tick count as "at or before" it.
 _TICK_EPS = 1e-9
@@ -112,26 +119,60 @@ class Summary:
         return out
 
 
+class Summariser:
+    """Builds the :class:`Summary` one tick at a time (an evaluation streams its results)."""
+
+    def __init__(self) -> None:
+        self.count = 0
+        self._first: TickResult | None = None
+        self._prev: TickResult | None = None
+        self._low: TickResult | None = None
+        self._changes: list[RoleChange] = []
+        self._robot = 0.0
+        self._min_phi: dict[str, float] = {}
+
+    def add(self, r: TickResult) -> None:
+        """Take one tick's result."""
+        prev = self._prev
+        if prev is None:
+            self._first = r
+        else:
+            if prev.authority is Authority.ROBOT:
+                self._robot += r.t - prev.t
+            if r.authority is not prev.authority:
+                self._changes.append(RoleChange(r.t, r.authority))
+        if self._low is None or r.state.C < self._low.state.C:
+            self._low = r
+        for n, v in r.phi.items():
+            if n not in self._min_phi or v < self._min_phi[n]:
+                self._min_phi[n] = v
+        self._prev = r
+        self.count += 1
+
+    def observe(self, results: Iterable[TickResult]) -> Iterator[TickResult]:
+        """Pass ``results`` through, taking each one."""
+        for r in results:
+            self.add(r)
+            yield r
+
+    def summary(self) -> Summary:
+        """The summary of every result taken (at least one)."""
+        if self._first is None or self._prev is None or self._low is None:
+            raise ValueError("no ticks to summarise")
+        return Summary(
+            duration=self._prev.t - self._first.t,
+            min_confidence=self._low.state.C,
+            min_confidence_t=self._low.t,
+            initial_authority=self._first.authority,
+            changes=tuple(self._changes),
+            robot_time=self._robot,
+            min_phi=dict(self._min_phi),
+        )
+
+
 def summarise(results: Iterable[TickResult]) -> Summary:
     """Summarise a sequence of tick results (at least one)."""
-    res = list(results)
-    if not res:
-        raise ValueError("no ticks to summarise")
-    changes: list[RoleChange] = []
-    robot = 0.0
-    for prev, cur in itertools.pairwise(res):
-        if prev.authority is Authority.ROBOT:
-            robot += cur.t - prev.t
-        if cur.authority is not prev.authority:
-            changes.append(RoleChange(cur.t, cur.authority))
-    low = min(res, key=lambda r: r.state.C)
-    min_phi = {n: min(r.phi[n] for r in res) for n in res[0].phi}
-    return Summary(
-        duration=res[-1].t - res[0].t,
-        min_confidence=low.state.C,
-        min_confidence_t=low.t,
-        initial_authority=res[0].authority,
-        changes=tuple(changes),
-        robot_time=robot,
-        min_phi=min_phi,
-    )
+    s = Summariser()
+    for r in results:
+        s.add(r)
+    return s.summary()
