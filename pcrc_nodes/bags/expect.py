@@ -9,6 +9,8 @@ from typing import Any
 import yaml
 
 from pcrc_nodes.core.model.pipeline import TickResult, summarise
+from pcrc_nodes.core.safe_yaml import load_yaml
+from pcrc_nodes.errors import ConfigError
 
 __all__ = ["check", "expectations", "load_expectations", "write_expectations"]
 
@@ -77,7 +79,7 @@ def write_expectations(path: Path, data: dict[str, Any]) -> None:
 
 def load_expectations(path: Path) -> dict[str, Any]:
     """Read an expectations file."""
-    data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    data = load_yaml(path, "expectations file")
     if not isinstance(data, dict) or "role_changes" not in data:
-        raise ValueError(f"{path}: not a pcrc expectations file")
+        raise ConfigError(f"{path}: not a pcrc expectations file (no 'role_changes')")
     return data

@@ -3,6 +3,8 @@
 
 from __future__ import annotations
 
+import math
+import re
 import sys
 import threading
 import time
@@ -20,6 +22,24 @@ def _err(text: str) -> None:
     click.echo(text, err=True)
 
 
+def _positive_finite(
+    ctx: click.Context, param: click.Parameter, value: float | None
+) -> float | None:
+    """--rate / --clock: a positive finite number (nan and inf played nothing and exited 0)."""
+    if value is not None and not (math.isfinite(value) and value > 0):
+        raise click.BadParameter(f"must be a positive finite number, got {value}")
+    return value
+
+
+def _regex(ctx: click.Context, param: click.Parameter, value: str | None) -> str | None:
+    if value is not None:
+        try:
+            re.compile(value)
+        except re.error as e:
+            raise click.BadParameter(f"{value!r} is not a regular expression: {e}") from None
+    return value
+
+
 @click.group()
 def bag() -> None:
     """Record, play and inspect rosbag2 bags (MCAP or sqlite3)."""
@@ -30,7 +50,9 @@ def bag() -> None:
 @click.option("-o", "--output", type=click.Path(path_type=Path), help="Bag directory to create.")
 @click.option("--topics", "topic_opts", multiple=True, help="Topic to record (repeatable).")
 @click.option("-a", "--all", "all_topics", is_flag=True, help="Record every topic.")
-@click.option("-e", "--exclude", help="Regular expression of topics not to record.")
+@click.option(
+    "-e", "--exclude", callback=_regex, help="Regular expression of topics not to record."
+)
 @click.option(
     "-s", "--storage", type=click.Choice(["mcap", "sqlite3"]), default="mcap", show_default=True
 )
@@ -106,7 +128,15 @@ def record(
 
 @bag.command()
 @click.argument("bag_path", metavar="BAG", type=click.Path(exists=True, path_type=Path))
-@click.option("-r", "--rate", type=float, default=1.0, show_default=True, help="Speed factor.")
+@click.option(
+    "-r",
+    "--rate",
+    type=float,
+    default=1.0,
+    show_default=True,
+    callback=_positive_finite,
+    help="Speed factor.",
+)
 @click.option("--topics", multiple=True, help="Play only these topics (repeatable).")
 @click.option(
     "--clock",
@@ -115,6 +145,7 @@ def record(
     flag_value=40.0,
     default=None,
     metavar="[HZ]",
+    callback=_positive_finite,
     help="Publish /clock from the bag time (at HZ, default 40).",
 )
 @click.option(

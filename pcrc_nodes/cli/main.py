@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import importlib
 import importlib.util
+import os
 import sys
 from typing import Any
 
@@ -70,12 +71,21 @@ def cli() -> None:
     """pcrc: robot confidence and confidence-based role change for pHRC on ROS 2."""
 
 
+#: exit status of an unexpected exception (BSD EX_SOFTWARE): a bug, not bad input
+EXIT_INTERNAL = 70
+
+
 def main(argv: list[str] | None = None) -> Any:
-    """Run the CLI; pcrc's own errors print one clear message and exit 2."""
+    """Run the CLI. Exit codes: 0 success; 1 a tool failed (a bag, the graph, a write); 2 bad
+    input, configuration or usage (pcrc's own errors, one clear line); 130 interrupted;
+    70 an unexpected error (a bug: one line, the traceback only with PCRC_TRACEBACK=1)."""
     try:
         return cli.main(args=argv, prog_name="pcrc", standalone_mode=False)
     except click.exceptions.Abort:
         click.echo("aborted", err=True)
+        sys.exit(130)
+    except KeyboardInterrupt:
+        click.echo("interrupted", err=True)
         sys.exit(130)
     except click.ClickException as e:
         e.show()
@@ -83,6 +93,28 @@ def main(argv: list[str] | None = None) -> Any:
     except PcrcError as e:
         click.echo(f"pcrc: error: {e}", err=True)
         sys.exit(2)
+    except UnicodeDecodeError as e:
+        click.echo(
+            f"pcrc: error: input is not UTF-8 text (byte 0x{e.object[e.start]:02x})", err=True
+        )
+        sys.exit(2)
+    except OSError as e:
+        where = f"{e.filename}: " if e.filename else ""
+        click.echo(f"pcrc: error: {where}{e.strerror or e}", err=True)
+        sys.exit(1)
+    except Exception as e:
+        if os.environ.get("PCRC_TRACEBACK"):
+            raise
+        click.echo(
+            f"pcrc: internal error: {type(e).__name__}: {_short(str(e))} (a bug; run with"
+            " PCRC_TRACEBACK=1 for the traceback)",
+            err=True,
+        )
+        sys.exit(EXIT_INTERNAL)
+
+
+def _short(text: str, limit: int = 200) -> str:
+    return text if len(text) <= limit else text[:limit] + "..."
 
 
 if __name__ == "__main__":

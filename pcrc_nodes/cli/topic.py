@@ -9,7 +9,7 @@ from contextlib import contextmanager
 
 import click
 
-from pcrc_nodes.tools.errors import ToolError
+from pcrc_nodes.tools.errors import BadNameError, ToolError
 from pcrc_nodes.tools.graph import RosSession, ros_session, spin_until, stop_on_signals
 
 __all__ = ["discover", "tool_session", "topic"]
@@ -29,6 +29,8 @@ def tool_session(verb: str) -> Iterator[tuple[RosSession, threading.Event]]:
             ros_session(f"_pcrc_{verb}_{os.getpid()}") as session,
         ):
             yield session, stop
+    except BadNameError as e:
+        raise click.UsageError(str(e)) from None
     except ToolError as e:
         raise click.ClickException(str(e)) from None
 

@@ -125,10 +125,20 @@ def _csv_rows(p: Path, wanted: Sequence[str]) -> Iterator[tuple[float, dict[str,
                 yield t, values
         except csv.Error as e:
             raise InputError(f"{p}: line {reader.line_num}: not valid CSV: {e}") from None
-        except UnicodeDecodeError as e:
-            raise InputError(
-                f"{p}: line {reader.line_num + 1}: not UTF-8 text (byte 0x{e.object[e.start]:02x})"
-            ) from None
+        except UnicodeDecodeError:
+            raise InputError(f"{p}: {_bad_utf8(p)}") from None
+
+
+def _bad_utf8(p: Path) -> str:
+    """Where the first non-UTF-8 byte of ``p`` is (the text reader decodes in blocks, so its
+    own offset is not the file's)."""
+    with p.open("rb") as fh:
+        for line, raw in enumerate(fh, start=1):
+            try:
+                raw.decode("utf-8")
+            except UnicodeDecodeError as e:
+                return f"line {line}: not UTF-8 text (byte 0x{raw[e.start]:02x})"
+    return "not UTF-8 text"
 
 
 def _short(text: str, limit: int = 40) -> str:
@@ -256,6 +266,11 @@ def write_results_csv(path: str | Path, case: CaseStudy, results: Iterable[TickR
     stays). Returns the number of rows; InputError if the place cannot be written."""
     p = Path(path)
     target = Path(os.path.realpath(p))
+    for parent in target.parents:
+        if parent.exists():
+            if not parent.is_dir():
+                raise InputError(f"{p}: cannot write: {parent} is not a directory")
+            break
     try:
         target.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", dir=target.parent)

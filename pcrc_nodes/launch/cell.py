@@ -3,15 +3,16 @@ namespace. Validated on load; a bad cell never starts a half-working graph."""
 
 from __future__ import annotations
 
+import os
 import shutil
 import sys
 from pathlib import Path
 from typing import Annotated, Literal
 
-import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from pcrc_nodes.core.model.casestudy import load_case_study
+from pcrc_nodes.core.safe_yaml import load_yaml
 from pcrc_nodes.errors import ConfigError
 
 __all__ = [
@@ -88,7 +89,7 @@ class Cell(_Strict):
 def find_executable(name: str) -> str | None:
     """A console script beside the running interpreter (the venv), else on PATH."""
     here = Path(sys.executable).parent / name
-    if here.exists():
+    if here.is_file() and os.access(here, os.X_OK):
         return str(here)
     return shutil.which(name)
 
@@ -110,13 +111,11 @@ def load_cell(name_or_path: str) -> tuple[Cell, Path]:
     p = Path(name_or_path)
     if not p.suffix:
         p = ROOT / "config" / "cells" / f"{name_or_path}.yaml"
-    if not p.exists():
+    if not p.exists() or p.is_dir():
         known = sorted(f.stem for f in (ROOT / "config" / "cells").glob("*.yaml"))
-        raise ConfigError(f"{name_or_path}: no such cell; shipped cells: {', '.join(known)}")
-    try:
-        data = yaml.safe_load(p.read_text(encoding="utf-8"))
-    except yaml.YAMLError as e:
-        raise ConfigError(f"{p}: not valid YAML: {e}") from None
+        what = "is a directory, not a cell file" if p.is_dir() else "no such cell"
+        raise ConfigError(f"{name_or_path}: {what}; shipped cells: {', '.join(known)}")
+    data = load_yaml(p, "cell file")
     try:
         cell = Cell.model_validate(data)
     except ValidationError as e:
@@ -132,8 +131,8 @@ def load_cell(name_or_path: str) -> tuple[Cell, Path]:
     for f in [*cell.parameter_files, *(f for n in cell.nodes for f in n.parameter_files)]:
         fp = resolve(f, p.parent)
         try:
-            params = yaml.safe_load(fp.read_text(encoding="utf-8"))
-        except (OSError, yaml.YAMLError) as e:
+            params = load_yaml(fp, "parameter file")
+        except ConfigError as e:
             raise ConfigError(f"{p}: parameter file {f}: {e}") from None
         if not isinstance(params, dict) or not all(
             isinstance(v, dict) and "ros__parameters" in v for v in params.values()

@@ -13,7 +13,7 @@ from pcrc_nodes.bags.replay import anbot_geometry, replay_signals
 from pcrc_nodes.core.blasting import blasting_point, matrix_from_quat_xyzw
 from pcrc_nodes.core.model.casestudy import CaseStudy, load_case_study
 from pcrc_nodes.core.model.pipeline import Pipeline, Summary, TickResult, summarise
-from pcrc_nodes.errors import InputError
+from pcrc_nodes.errors import ConfigError, InputError
 from pcrc_nodes.launch.cell import ROOT
 from pcrc_nodes.report.figures import components_figure, control_figure, wall_figure
 
@@ -37,9 +37,12 @@ def guess_case_study(bag: Path, contents: BagContents) -> Path:
     """The case study of a bag: its expectations file if shipped, else from its streams."""
     expect = bag.parent / f"{bag.name}.expect.yaml"
     if expect.exists():
-        import yaml
+        from pcrc_nodes.bags.expect import load_expectations
 
-        return ROOT / yaml.safe_load(expect.read_text())["case_study"]
+        name = load_expectations(expect).get("case_study")
+        if not isinstance(name, str):
+            raise ConfigError(f"{expect}: 'case_study' must name the case-study file")
+        return ROOT / name
     s = contents.streams
     if "nozzle/pose" in s:
         name = (

@@ -4,7 +4,14 @@ from __future__ import annotations
 
 from pcrc_nodes.errors import PcrcError
 
-__all__ = ["BagError", "FieldError", "ToolError", "TopicNotFoundError", "UnknownTypeError"]
+__all__ = [
+    "BadNameError",
+    "BagError",
+    "FieldError",
+    "ToolError",
+    "TopicNotFoundError",
+    "UnknownTypeError",
+]
 
 
 class ToolError(PcrcError):
@@ -21,6 +28,10 @@ class UnknownTypeError(ToolError):
 
 class FieldError(ToolError):
     """A ``--field`` path does not name a field of the message."""
+
+
+class BadNameError(ToolError):
+    """A topic or node name breaks the ROS naming rules (a usage error)."""
 
 
 class BagError(ToolError):

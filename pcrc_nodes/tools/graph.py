@@ -21,7 +21,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from rclpy.signals import SignalHandlerOptions
 from rclpy.topic_endpoint_info import TopicEndpointInfo
 
-from pcrc_nodes.tools.errors import TopicNotFoundError
+from pcrc_nodes.tools.errors import BadNameError, TopicNotFoundError
 
 __all__ = [
     "RosSession",
@@ -146,8 +146,13 @@ def spin_until(
 
 
 def resolve_topic(node: Node, topic: str) -> str:
-    """The fully qualified name of ``topic`` as seen from ``node`` (``chatter`` -> ``/chatter``)."""
-    return str(node.resolve_topic_name(topic))
+    """The fully qualified name of ``topic`` as seen from ``node`` (``chatter`` -> ``/chatter``);
+    ToolError naming the rule an invalid name breaks."""
+    try:
+        return str(node.resolve_topic_name(topic))
+    except Exception as e:  # rclpy raises its RCLError (not importable as API) for bad names
+        why = str(e).removeprefix("failed to resolve name: ").split(", at ", 1)[0]
+        raise BadNameError(f"{topic!r} is not a valid topic name: {why}") from None
 
 
 def topic_names_and_types(node: Node, *, include_hidden: bool = False) -> list[TopicType]:

@@ -7,10 +7,10 @@ role-change parameters. See ``config/*.yaml`` for the four shipped case studies.
 
 from __future__ import annotations
 
+import reprlib
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
-import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from pcrc_nodes.core.model.confidence import ConfidenceModel
@@ -18,9 +18,24 @@ from pcrc_nodes.core.model.control import ControlParams, gain_for
 from pcrc_nodes.core.model.fluid import Condition, FluidPlace, Observation, Term, TermKind
 from pcrc_nodes.core.model.shapes import Bell, Constant, Logistic, OneShot, Shape
 from pcrc_nodes.core.model.windows import Feature
+from pcrc_nodes.core.safe_yaml import load_yaml
 from pcrc_nodes.errors import ConfigError
 
-__all__ = ["CaseStudy", "ComponentSpec", "TermSpec", "load_case_study", "parse_case_study"]
+__all__ = [
+    "MAX_WINDOW",
+    "MIN_T_STEP",
+    "CaseStudy",
+    "ComponentSpec",
+    "TermSpec",
+    "load_case_study",
+    "parse_case_study",
+]
+
+#: the shortest model step, s (1 kHz): a smaller one is a typo, and a 1e-9 s step made an
+#: evaluation of one minute of data need 6e10 ticks
+MIN_T_STEP = 1e-3
+#: the most samples the role-change horizon may span (horizon / t_step)
+MAX_WINDOW = 100_000
 
 Finite = Annotated[float, Field(allow_inf_nan=False)]
 
@@ -46,7 +61,7 @@ class TermSpec(_Strict):
     input: str | None = None
     absolute: bool = False
     feature: Feature | None = None
-    horizon: Annotated[float, Field(gt=0.0, allow_inf_nan=False)] = 2.0
+    horizon: Annotated[float, Field(gt=0.0, le=3600.0, allow_inf_nan=False)] = 2.0
     enable: list[str] = Field(default_factory=list)
     c: Finite | None = None
     s: Finite | None = None
@@ -143,7 +158,7 @@ class RoleChangeSpec(_Strict):
     beta: Annotated[float, Field(lt=0.0, allow_inf_nan=False)] | None = None
     alpha_at: Annotated[float, Field(gt=0.0, le=1.0)] | None = None
     beta_at: Annotated[float, Field(gt=0.0, le=1.0)] | None = None
-    t_step: Annotated[float, Field(gt=0.0, allow_inf_nan=False)] = 0.1
+    t_step: Annotated[float, Field(ge=MIN_T_STEP, le=60.0, allow_inf_nan=False)] = 0.1
     horizon: Annotated[float, Field(gt=0.0, allow_inf_nan=False)] = 2.0
 
     @model_validator(mode="after")
@@ -159,6 +174,10 @@ class RoleChangeSpec(_Strict):
             )
         if round(self.horizon / self.t_step) < 3:
             raise ValueError("horizon / t_step must give at least 3 samples")
+        if self.horizon / self.t_step > MAX_WINDOW:
+            raise ValueError(
+                f"horizon / t_step = {self.horizon / self.t_step:.3g} samples, at most {MAX_WINDOW}"
+            )
         return self
 
     def params(self) -> ControlParams:
@@ -273,6 +292,15 @@ def _location(loc: tuple[int | str, ...]) -> str:
     return out or "(top level)"
 
 
+def _brief(value: Any, limit: int = 60) -> str:
+    """A value for an error message, never longer than ``limit`` (a list built by aliases
+    can be huge: its repr must not be built whole)."""
+    if isinstance(value, (list, tuple)) and len(value) > 8:
+        return f"a {type(value).__name__} of {len(value)} items"
+    text = reprlib.repr(value)
+    return text if len(text) <= limit else text[:limit] + "..."
+
+
 def parse_case_study(data: Any, source: str = "<config>") -> CaseStudy:
     """Validate a mapping into a CaseStudy; raises ConfigError naming source, key and reason."""
     if not isinstance(data, dict):
@@ -286,7 +314,7 @@ def parse_case_study(data: Any, source: str = "<config>") -> CaseStudy:
         for err in e.errors():
             loc = _location(tuple(err["loc"]))
             given = err.get("input")
-            shown = "" if isinstance(given, dict) else f" (got {given!r})"
+            shown = "" if isinstance(given, dict) else f" (got {_brief(given)})"
             msg = err["msg"].removeprefix("Value error, ")
             where = "" if not err["loc"] else f"{loc}: "  # model-level checks name the key
             lines.append(f"{source}: {where}{msg}{shown}")
@@ -296,12 +324,6 @@ def parse_case_study(data: Any, source: str = "<config>") -> CaseStudy:
 def load_case_study(path: str | Path) -> CaseStudy:
     """Read and validate a case-study YAML file."""
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except OSError as e:
-        raise ConfigError(f"{p}: cannot read case study: {e.strerror}") from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as e:
-        raise ConfigError(f"{p}: not valid YAML: {e}") from None
-    return parse_case_study(data, str(p))
+    if p.is_dir():
+        raise ConfigError(f"{p}: is a directory, expected a case-study YAML file")
+    return parse_case_study(load_yaml(p, "case study"), str(p))
