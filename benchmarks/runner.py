@@ -26,6 +26,7 @@ BENCHMARKS: dict[str, str] = {
     "load": "benchmarks.load",
     "scale": "benchmarks.scale",
     "netns": "benchmarks.netns",
+    "memory": "benchmarks.memory",
 }
 DEFAULT_JSON = Path("out/bench.json")
 

@@ -33,6 +33,7 @@ EXPECTED: dict[str, list[str]] = {
         "cells carried",
     ],
     "netns": ["e2e 1 host, UDPv4 only", "e2e 2 hosts"],
+    "memory": ["evaluate memory"],
 }
 
 
@@ -54,7 +55,7 @@ def test_every_benchmark_is_listed() -> None:
     assert set(EXPECTED) == set(BENCHMARKS)
 
 
-@pytest.mark.parametrize("name", ["orientation", "replay"])
+@pytest.mark.parametrize("name", ["orientation", "replay", "memory"])
 def test_core_benchmark_rows(name: str) -> None:
     """The benchmarks without DDS give every row with numeric values."""
     table = run_all([name], Level.SMOKE)

@@ -275,3 +275,75 @@ def test_console_entry_point_in_a_subprocess(tmp_path: Path) -> None:
     assert fail.returncode == 2
     assert "line 3, column 'path_error'" in fail.stderr
     assert not (tmp_path / "bad_out.csv").exists()
+
+
+# ---------------------------------------------------------------- issue 14: hostile input
+
+
+def test_a_named_mcap_means_that_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """`evaluate C dir/other.mcap` evaluates other.mcap, not the bag metadata.yaml lists (the
+    probe got the listed bag's results with exit 0)."""
+    import shutil
+
+    c3 = ROOT / "config" / "teleop_maze.yaml"
+    bag = tmp_path / "maze_expert"
+    shutil.copytree(ROOT / "bags" / "maze_expert", bag)
+    shutil.copy(ROOT / "bags" / "maze_novice" / "maze_novice.mcap", bag / "other.mcap")
+    _run(capsys, c3, bag / "other.mcap", "-o", tmp_path / "other.csv")
+    _run(capsys, c3, ROOT / "bags" / "maze_novice", "-o", tmp_path / "novice.csv")
+    _run(capsys, c3, bag, "-o", tmp_path / "expert.csv")
+    other = (tmp_path / "other.csv").read_text()
+    assert other == (tmp_path / "novice.csv").read_text()
+    assert other != (tmp_path / "expert.csv").read_text()
+
+
+def test_output_through_a_symlink_writes_its_target(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """-o naming a symlink writes the file it points to; the link stays a link."""
+    src = _write_input(tmp_path / "in.csv", [(i / 10, 0.01, 1, 1) for i in range(30)])
+    (tmp_path / "results").mkdir()
+    target = tmp_path / "results" / "run.csv"
+    target.write_text("old\n")
+    target.chmod(0o640)
+    link = tmp_path / "latest.csv"
+    link.symlink_to(target)
+    _run(capsys, C4, src, "-o", link)
+    assert link.is_symlink() and link.resolve() == target
+    cols, rows = _read_output(target)
+    assert cols == COLUMNS and len(rows) == 30
+    assert target.stat().st_mode & 0o777 == 0o640  # the file's mode is kept
+    assert not list((tmp_path / "results").glob(".run.csv.*"))  # no temporary left
+
+
+def test_tick_cap_refuses_before_allocating(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """t = 0 then 1e9 (ns given as s): refused at once with the units hint, not 1e10 ticks
+    (the probe saw 44 MB/s of growth and no end)."""
+    import resource
+    import time
+
+    src = tmp_path / "ns.csv"
+    src.write_text("t,path_error,bm,bb\n0,0.01,1,1\n1e9,0.01,1,1\n")
+    rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    t0 = time.monotonic()
+    code, err = _fail(capsys, C4, src, "-o", tmp_path / "o.csv")
+    took = time.monotonic() - t0
+    grown_kib = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - rss0
+    assert code == 2
+    assert "t spans 1e+09 s = 1e+10 ticks of 0.1 s, over the cap of 10000000" in err
+    assert "nanoseconds given as seconds?" in err
+    assert not (tmp_path / "o.csv").exists()
+    print(f"refused in {took * 1000:.0f} ms, peak RSS grew {grown_kib} KiB")
+    assert grown_kib < 50_000
+
+
+def test_max_ticks_option_allows_a_long_run(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """--max-ticks moves the cap: 101 ticks pass with the default and fail with 100."""
+    src = _write_input(tmp_path / "in.csv", [(0.0, 0.01, 1, 1), (10.0, 0.01, 1, 1)])
+    _run(capsys, C4, src, "-o", tmp_path / "a.csv")
+    code, err = _fail(capsys, C4, src, "-o", tmp_path / "b.csv", "--max-ticks", "100")
+    assert code == 2 and "101 ticks" in err and "cap of 100" in err

@@ -6,16 +6,21 @@ import csv
 from pathlib import Path
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from pcrc_nodes.core.evaluate import (
     Samples,
+    evaluate_csv,
     evaluate_samples,
+    hold_stream,
     output_columns,
     read_signals_csv,
     result_rows,
     write_results_csv,
 )
 from pcrc_nodes.core.model.casestudy import CaseStudy, load_case_study
+from pcrc_nodes.core.model.pipeline import hold_on_grid
 from pcrc_nodes.errors import InputError
 
 CONFIG = Path(__file__).resolve().parents[2] / "config"
@@ -189,3 +194,31 @@ def test_failed_write_keeps_previous_output(tmp_path: Path) -> None:
         write_results_csv(out, _c4(), [None])  # type: ignore[list-item]
     assert out.read_text(encoding="utf-8") == "earlier\n"
     assert list(tmp_path.iterdir()) == [out]
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    gaps=st.lists(st.floats(0.001, 0.7), min_size=1, max_size=40),
+    t_step=st.sampled_from([0.02, 0.1, 0.25]),
+)
+def test_hold_stream_equals_hold_on_grid(gaps: list[float], t_step: float) -> None:
+    """The streaming grid gives exactly the ticks and held rows of the in-memory one."""
+    times = [0.0]
+    for g in gaps:
+        times.append(times[-1] + g)
+    rows = [{"x": float(i)} for i in range(len(times))]
+    want = list(hold_on_grid(times, rows, t_step))
+    got = list(hold_stream(zip(times, rows, strict=True), t_step))
+    assert got == want
+
+
+def test_streamed_evaluation_equals_the_in_memory_one(tmp_path: Path) -> None:
+    """evaluate_csv (two streaming passes) gives the results of read + evaluate_samples."""
+    lines = ["t,path_error,bm,bb"]
+    lines += [f"{i * 0.037:.3f},{0.002 * (i % 40):.4f},1,{int(i % 90 > 5)}" for i in range(400)]
+    path = _write(tmp_path, "\n".join(lines) + "\n")
+    case = _c4()
+    want = evaluate_samples(case, read_signals_csv(path, C4_SIGNALS))
+    got = list(evaluate_csv(case, path, C4_SIGNALS))
+    assert [list(r) for r in result_rows(got)] == [list(r) for r in result_rows(want)]
+    assert len(got) == len(want) > 100
