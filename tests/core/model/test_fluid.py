@@ -275,15 +275,55 @@ def test_rate_invariance_c4_drift() -> None:
     assert max(abs(a - b) for a, b in zip(p10, p50, strict=True)) < 0.02
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="(4.3) evaluates dphi at the step's end (rectangle rule): the 10 Hz / 50 Hz gap is "
-    "about (0.1 - 0.02) / 2 * (P_end - P_start) / t_ref, 0.04-0.08 when C4's 0.2 penalty turns "
-    "fully on, whatever the drift speed; SPEC §2's 0.02 holds only for gentler penalties",
-)
-def test_rate_invariance_c4_full_excursion() -> None:
-    """C4 path error drifting to 0.11 m (full 0.2 penalty) and back: 10 Hz vs 50 Hz within 0.02."""
+def _c4_step(t: float) -> dict[str, float]:
+    """Path error jumping to 0.11 m between ticks and back (a step input)."""
+    return {"path_error": 0.11 if 5.03 <= t < 12.07 else 0.0, "bm": 1.0, "bb": 1.0}
+
+
+@pytest.mark.parametrize("rates", [(10, 50), (10, 20)], ids=["10-50Hz", "10-20Hz"])
+@pytest.mark.parametrize("signal", ["drift", "step"])
+def test_rate_invariance_c4_full_excursion_within_the_step_bound(
+    rates: tuple[int, int], signal: str
+) -> None:
+    """C4's full 0.2 penalty switching on and off: SPEC §2's bound for step-like penalties,
+    |dt_a - dt_b| / 2 * |Delta P| / t_ref per switch, holds at every tick (0.02 before the
+    first switch), and the run is step-like (over 0.02 somewhere, so the smooth bound alone
+    would not hold between 10 and 50 Hz: this was a strict xfail against 0.02)."""
     case = load_case_study(CONFIG / "anbot_role_change.yaml")
-    p10 = _run(case.fluid_place("a"), 10, _c4_drift(0.11), 40.0)
-    p50 = _run(case.fluid_place("a"), 50, _c4_drift(0.11), 40.0)
-    assert max(abs(a - b) for a, b in zip(p10, p50, strict=True)) < 0.02
+    place = case.fluid_place("a")
+    penalty = next(t for t in place.terms if t.kind is TermKind.PENALTY)
+    signals = _c4_drift(0.11) if signal == "drift" else _c4_step
+    hz_a, hz_b = rates
+    pa = _run(case.fluid_place("a"), hz_a, signals, 40.0)
+    pb = _run(case.fluid_place("a"), hz_b, signals, 40.0)
+    # the penalty's excursion, and the switches begun so far (leaving one end by 5 % of it)
+    lo = penalty.shape(0.0)
+    hi = penalty.shape(0.11)
+    delta_p = hi - lo
+    bound = abs(1 / hz_a - 1 / hz_b) / 2 * delta_p / case.t_ref
+    switches, state, worst = 0, "lo", 0.0
+    for k, (a, b) in enumerate(zip(pa, pb, strict=True)):
+        t = k / 10
+        # a switch counts from the first fine step it happens in, up to this tick
+        for j in range(round((t - 0.1) * hz_b) + 1, round(t * hz_b) + 1):
+            p = penalty.shape(signals(j / hz_b)["path_error"])
+            near_lo, near_hi = p <= lo + 0.05 * delta_p, p >= hi - 0.05 * delta_p
+            if state == "lo" and not near_lo:  # a switch on begins
+                state, switches = "rising", switches + 1
+            elif state == "hi" and not near_hi:  # a switch off begins
+                state, switches = "falling", switches + 1
+            if near_hi and state != "falling":
+                state = "hi"
+            elif near_lo and state != "rising":
+                state = "lo"
+        diff = abs(a - b)
+        allowed = max(0.02, switches * bound)
+        assert diff <= allowed + 1e-12, (t, diff, switches, bound)
+        worst = max(worst, diff)
+    assert switches == 2
+    if rates == (10, 50):
+        assert worst > 0.02  # step-like: the smooth bound alone is exceeded
+    print(
+        f"C4 {signal} {hz_a} vs {hz_b} Hz: worst |phi_a - phi_b| = {worst:.4f}, bound per switch"
+        f" {bound:.4f} (Delta P {delta_p:.4f})"
+    )
