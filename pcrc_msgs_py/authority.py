@@ -253,11 +253,13 @@ class AuthorityConsumer:
     ``key``, only messages carrying a valid HMAC are considered (``unsigned``,
     ``bad_signature``), and the order is strict. Without one, nothing a forger sends can lock
     the genuine source out: an epoch further than ``epoch_tolerance_ns`` in the future of the
-    system clock is rejected (``future_epoch``), and once nothing has been accepted for
-    ``timeout_ns`` any plausible epoch starts afresh. Either way, a message that contradicts
-    the accepted stream (an older epoch, a sequence going back, the same sequence with other
-    content) is evidence of a second publisher under the same name: the consumer then holds
-    robot-in-control until ``timeout_ns`` has passed without such a contradiction."""
+    system clock is rejected (``future_epoch``), and a rival stream that goes on in order for
+    ``timeout_ns`` while the accepted one is silent is followed (a single forged message is
+    silent after itself). Either way, a message that contradicts the accepted stream (an older
+    epoch, a sequence going back, the same sequence with other content) is evidence of a
+    second publisher under the same name: the consumer then holds robot-in-control until
+    ``timeout_ns`` has passed without such a contradiction. Duplicates and late old messages
+    are never followed, so a dead arbiter's last word does not come back."""
 
     source: str | None = None
     timeout_ns: int = 500_000_000
@@ -270,6 +272,7 @@ class AuthorityConsumer:
     wall_ns: Callable[[], int] = field(default=time.time_ns, kw_only=True, repr=False)
     conflicts: int = field(default=0, kw_only=True)
     _conflict_rx_ns: int | None = field(default=None, kw_only=True, repr=False)
+    _rival: tuple[int, int, int, int] | None = field(default=None, kw_only=True, repr=False)
 
     def offer(self, arr: DiagnosticArray, now_ns: int) -> AuthorityMsg | None:
         """Check a received message at local steady time ``now_ns``; returns it if accepted."""
@@ -292,9 +295,7 @@ class AuthorityConsumer:
             self._reject("future_epoch")
             return None
         last = self.last
-        timed_out = self._last_rx_ns is None or now_ns - self._last_rx_ns > self.timeout_ns
-        fresh_start = last is None or (self.key is None and timed_out)
-        if last is not None and not fresh_start and m.epoch <= last.epoch:
+        if last is not None and m.epoch <= last.epoch:
             reason = ""
             if m.epoch < last.epoch:
                 reason = "old_epoch"
@@ -307,7 +308,7 @@ class AuthorityConsumer:
                 reason = "out_of_order"
             elif m.stamp_ns < last.stamp_ns:
                 reason = "old_stamp"
-            if reason:
+            if reason and not self._follow_rival(m, now_ns):
                 self._reject(reason)
                 self.conflicts += 1
                 self._conflict_rx_ns = now_ns
@@ -316,6 +317,21 @@ class AuthorityConsumer:
         self._last_rx_ns = now_ns
         self.accepted += 1
         return m
+
+    def _follow_rival(self, m: AuthorityMsg, now_ns: int) -> bool:
+        """Whether ``m``, contradicting the accepted stream, continues a rival stream that has
+        gone on in order for a timeout while the accepted one fell silent (no key only): then
+        the accepted stream was the odd one out (a forgery), and the rival is followed. A late
+        or duplicated old message never qualifies: it does not keep going for a timeout."""
+        r = self._rival
+        continues = r is not None and m.epoch == r[0] and m.seq > r[1] and m.stamp_ns >= r[2]
+        first = r[3] if continues and r is not None else now_ns
+        self._rival = (m.epoch, m.seq, m.stamp_ns, first)
+        silent = self._last_rx_ns is None or now_ns - self._last_rx_ns > self.timeout_ns
+        if self.key is None and continues and silent and now_ns - first >= self.timeout_ns:
+            self._rival = None
+            return True
+        return False
 
     def _reject(self, reason: str) -> None:
         self.rejected[reason] = self.rejected.get(reason, 0) + 1

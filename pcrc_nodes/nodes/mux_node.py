@@ -26,7 +26,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from pcrc_msgs_py.authority import AuthorityConsumer
+from pcrc_msgs_py.authority import AuthorityConsumer, KeyFileError, load_key_from
 from pcrc_msgs_py.contract import QosKind, qos_profile, topic
 from pcrc_nodes.core.model.control import Authority
 from pcrc_nodes.core.mux import CommandMux, MuxSource, MuxTiming, Verdict
@@ -128,14 +128,17 @@ def parse_sources(
     return tuple(out)
 
 
-def build_consumer(node: Node, source: str, timeout_s: float) -> AuthorityConsumer:
-    """The one place the mux's ``AuthorityConsumer`` is built (where a key would be wired in).
+def build_consumer(
+    node: Node, source: str, timeout_s: float, key: bytes | None = None
+) -> AuthorityConsumer:
+    """The one place the mux's ``AuthorityConsumer`` is built; with ``key`` it accepts only
+    messages signed with it (HMAC-SHA256, see ``pcrc_msgs_py.authority``).
 
     ``source`` '' accepts any arbiter; a relative name is resolved in the mux's namespace."""
     if source and not source.startswith("/"):
         ns = node.get_namespace().rstrip("/")
         source = f"{ns}/{source}"
-    return AuthorityConsumer(source=source or None, timeout_ns=round(timeout_s * _NS))
+    return AuthorityConsumer(source=source or None, timeout_ns=round(timeout_s * _NS), key=key)
 
 
 def offer_authority(
@@ -257,7 +260,20 @@ class MuxNode(Node):
                 "parameter joint_names: a joint_trajectory mux needs the joints, got []"
             )
         self.mux = CommandMux(self.cfg.sources, self.cfg.timing)
-        self.consumer = build_consumer(self, self.cfg.authority_source, self.cfg.authority_timeout)
+        key_file = declare(
+            self,
+            "authority_key_file",
+            "",
+            "file with the HMAC key pcrc/authority is signed with (chmod 600); empty:"
+            " $PCRC_AUTHORITY_KEY_FILE, else unsigned messages are accepted",
+        )
+        try:
+            key = load_key_from(key_file)
+        except KeyFileError as e:
+            raise ValueError(str(e)) from None
+        self.consumer = build_consumer(
+            self, self.cfg.authority_source, self.cfg.authority_timeout, key
+        )
         self.health = Health(self)
         self._type = MSG_TYPES[msg_type]
         self._check = _check(msg_type, self.cfg.stop_size)

@@ -160,7 +160,8 @@ def test_a_plausible_forged_epoch_costs_a_stop_not_a_lockout() -> None:
 
 def test_a_forged_sequence_jump_cannot_lock_out_the_genuine_arbiter() -> None:
     """Same epoch, seq far ahead, HUMAN: the genuine seq then looks out of order, which is
-    a contradiction (robot in control) and lasts only until the forgery times out."""
+    a contradiction (robot in control) and lasts only until the genuine stream has gone on
+    for a timeout with the forgery silent."""
     c = _consumer()
     c.offer(to_diagnostic_array(_a(1, 100, "HUMAN")), 0)
     assert c.offer(to_diagnostic_array(_a(2**40, 2**50, "HUMAN")), 50 * MS) is not None
@@ -169,9 +170,26 @@ def test_a_forged_sequence_jump_cannot_lock_out_the_genuine_arbiter() -> None:
         t = i * 100 * MS
         c.offer(to_diagnostic_array(_a(i, i * 100, "HUMAN")), t)
         human_after.append(not c.robot_in_control(t))
-    assert c.rejected["out_of_order"] == 4  # 200..500 ms, within the forgery's timeout
-    # robot in control until 500 ms (the last contradiction) + 500 ms, then genuine again
-    assert not any(human_after[:9]) and all(human_after[9:])
+    # 200..600 ms: the genuine stream is followed once it has gone on in order for a timeout
+    # (600 ms) while the forgery is silent
+    assert c.rejected["out_of_order"] == 5
+    # robot in control until 600 ms (the last contradiction) + 500 ms, then genuine again
+    assert not any(human_after[:10]) and all(human_after[10:])
+
+
+def test_a_dead_arbiters_late_messages_never_come_back() -> None:
+    """After the arbiter falls silent, a duplicate or a late older message (delayed on the
+    network) is never obeyed, however long after: only a stream going on in order is."""
+    c = _consumer()
+    human = [to_diagnostic_array(_a(i, i * 100, "HUMAN")) for i in range(1, 6)]
+    for i, arr in enumerate(human):
+        c.offer(arr, i * 100 * MS)
+    assert not c.robot_in_control(450 * MS)
+    assert c.offer(human[-1], 2000 * MS) is None  # a duplicate, 1.6 s late
+    assert c.offer(human[2], 2100 * MS) is None  # an older one, late
+    assert c.offer(human[3], 2200 * MS) is None
+    assert all(c.robot_in_control(t * MS) for t in (2000, 2100, 2200, 2300, 3000))
+    assert c.rejected == {"repeated": 1, "out_of_order": 2}
 
 
 def test_a_duplicate_delivery_is_not_a_contradiction() -> None:
