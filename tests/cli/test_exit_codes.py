@@ -115,6 +115,8 @@ CASES = [
          2, r"that is an input"),
     Case("-o a hard link to the input", lambda d: ["evaluate", C4, _good_csv(d), "-o", _hardlink(d, "in.csv")],
          2, r"that is an input"),
+    Case("-o on a read-only place", lambda d: ["evaluate", C4, _good_csv(d), "-o", "/sys/pcrc_out.csv"],
+         2, r"/sys/pcrc_out\.csv: cannot write: (Permission denied|Read-only file system)"),
     Case("-o where nothing can be written", lambda d: ["evaluate", C4, _good_csv(d), "-o", _good_csv(d) / "x.csv"],
          2, r"cannot write: .*in\.csv is not a directory"),
     # ---- limits (item 4)

@@ -256,6 +256,88 @@ def test_a_signing_arbiter_defeats_the_probes_forgery_over_dds(tmp_path: Path) -
     )
 
 
+@pytest.mark.dds
+def test_an_arbiter_authenticating_switches_obeys_only_signed_ones(tmp_path: Path) -> None:
+    """authenticate_switches: unsigned (forged) switch messages, however many, are rejected and
+    counted and never hand control over; the signed operator stream then does."""
+    import time
+
+    from rclpy.parameter import Parameter
+    from sensor_msgs.msg import JointState, Joy
+
+    from pcrc_msgs_py.authority import from_diagnostic_array, sign_joy
+    from pcrc_msgs_py.drivers import joy_msg, switch_buttons
+    from pcrc_msgs_py.values import NamedValues, to_named_values
+    from pcrc_nodes.launch.cell import ROOT
+    from pcrc_nodes.nodes.arbiter_node import ArbiterNode
+
+    key = b"cell-secret-0123456789abcdef"
+    key_file = tmp_path / "k"
+    key_file.write_bytes(key)
+    key_file.chmod(0o600)
+    with claim_domain() as domain:
+        ctx = Context()
+        rclpy.init(context=ctx, domain_id=domain)
+        try:
+            arbiter = ArbiterNode(
+                context=ctx,
+                parameter_overrides=[
+                    Parameter("case_study", value=str(ROOT / "config" / "anbot_role_change.yaml")),
+                    Parameter("authority_key_file", value=str(key_file)),
+                    Parameter("authenticate_switches", value=True),
+                ],
+            )
+            rig = Node("rig", context=ctx)
+            conf = rig.create_publisher(
+                JointState, "pcrc/confidence", qos_profile(topic("pcrc/confidence").qos)
+            )
+            sw = rig.create_publisher(Joy, "switches", qos_profile(topic("switches").qos))
+            auth: list[str] = []
+            rig.create_subscription(
+                DiagnosticArray,
+                "pcrc/authority",
+                lambda m: auth.append(from_diagnostic_array(m).authority),
+                qos_profile(topic("pcrc/authority").qos),
+            )
+            ex = SingleThreadedExecutor(context=ctx)
+            ex.add_node(arbiter)
+            ex.add_node(rig)
+            stamp = [10**9]
+
+            def feed(seconds: float, position: int, signed: bool) -> None:
+                end = time.monotonic() + seconds
+                next_conf = next_sw = time.monotonic()
+                while time.monotonic() < end:
+                    now = time.monotonic()
+                    if now >= next_conf:
+                        stamp[0] += 100_000_000
+                        conf.publish(to_named_values(NamedValues(stamp[0], ("C",), (1.0,))))
+                        next_conf += 0.1
+                    if now >= next_sw:
+                        stamp[0] += 1
+                        m = joy_msg(stamp[0], switch_buttons([position, 1]))
+                        sw.publish(sign_joy(m, key) if signed else m)
+                        next_sw += 0.05
+                    ex.spin_once(timeout_sec=0.005)
+
+            feed(1.0, 0, signed=False)  # forged: released ...
+            feed(2.0, 1, signed=False)  # ... then pressed: never a grant
+            forged_human = "HUMAN" in auth
+            rejected = dict(arbiter.health.rejected)
+            feed(0.5, 0, signed=True)  # the operator: release and press, signed
+            feed(1.0, 1, signed=True)
+            last = auth[-1] if auth else "none"
+            ex.shutdown()
+            arbiter.destroy_node()
+            rig.destroy_node()
+        finally:
+            rclpy.try_shutdown(context=ctx)
+    print(f"unsigned switches: rejected {rejected}; after signed release-and-press: {last}")
+    assert not forged_human
+    assert rejected.get("switches.unsigned", 0) >= 40
+    assert last == "HUMAN"
+
+
 # ---------------------------------------------------------------- what does work: mutual TLS
 
 _TLS_PROFILE = """<?xml version="1.0" encoding="UTF-8" ?>
