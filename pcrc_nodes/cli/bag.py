@@ -12,6 +12,7 @@ from pathlib import Path
 
 import click
 
+from pcrc_nodes.cli.types import SECONDS
 from pcrc_nodes.tools.errors import ToolError
 from pcrc_nodes.tools.graph import stop_on_signals
 
@@ -56,12 +57,12 @@ def bag() -> None:
 @click.option(
     "-s", "--storage", type=click.Choice(["mcap", "sqlite3"]), default="mcap", show_default=True
 )
-@click.option("-d", "--duration", type=float, help="Stop after this many seconds.")
+@click.option("-d", "--duration", type=SECONDS, help="Stop after this many seconds.")
 @click.option("--max-messages", type=click.IntRange(min=1), help="Stop after this many messages.")
 @click.option("--use-sim-time", is_flag=True, help="Stamp messages with /clock, not wall time.")
 @click.option(
     "--flush-period",
-    type=click.FloatRange(min=0.0),
+    type=SECONDS,
     default=1.0,
     show_default=True,
     help="s between writes to disk (MCAP chunk / sqlite3 commit): what a kill -9 can lose;"

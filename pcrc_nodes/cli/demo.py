@@ -11,6 +11,7 @@ import click
 from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
+from pcrc_nodes.cli.types import RATE
 from pcrc_nodes.launch.cell import ROOT
 
 __all__ = ["demo"]
@@ -25,7 +26,7 @@ __all__ = ["demo"]
     show_default=True,
 )
 @click.option(
-    "--rate", type=float, default=2.0, show_default=True, help="Simulation speed (x real time)."
+    "--rate", type=RATE, default=2.0, show_default=True, help="Simulation speed (x real time)."
 )
 @click.option("--seed", type=int, default=0, show_default=True, help="Operator seed.")
 def demo(output: Path, rate: float, seed: int) -> None:

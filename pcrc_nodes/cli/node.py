@@ -5,6 +5,7 @@ from __future__ import annotations
 import click
 
 from pcrc_nodes.cli.topic import discover, tool_session
+from pcrc_nodes.cli.types import SECONDS
 
 __all__ = ["node"]
 
@@ -18,7 +19,7 @@ def node() -> None:
 @click.option("-a", "--all", "show_all", is_flag=True, help="Also list hidden nodes.")
 @click.option("-c", "--count-nodes", is_flag=True, help="Print only the number of nodes.")
 @click.option(
-    "--spin-time", type=float, default=1.0, show_default=True, help="Seconds of discovery."
+    "--spin-time", type=SECONDS, default=1.0, show_default=True, help="Seconds of discovery."
 )
 def list_(show_all: bool, count_nodes: bool, spin_time: float) -> None:
     """Print the fully qualified names of the nodes (ROS_DOMAIN_ID from the environment)."""

@@ -5,6 +5,7 @@ from __future__ import annotations
 import click
 
 from pcrc_nodes.bags.live import SCENARIO_CELLS
+from pcrc_nodes.cli.types import RATE
 
 __all__ = ["scenarios"]
 
@@ -25,7 +26,7 @@ def list_() -> None:
 @click.argument("keys", nargs=-1)
 @click.option(
     "--rate",
-    type=float,
+    type=RATE,
     default=1.0,
     show_default=True,
     help="x real time (a loaded machine records more faithfully at 1).",

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import click
 
+from pcrc_nodes.cli.types import RATE
 from pcrc_nodes.nodes.common import run_node
 from pcrc_nodes.nodes.sim_node import CELLS, SimNode
 
@@ -14,7 +15,7 @@ __all__ = ["sim"]
 @click.argument("cell", type=click.Choice(sorted(CELLS)))
 @click.option("--scenario", "-s", required=True, help="Scenario of the cell (e.g. exp2).")
 @click.option("--seed", type=int, default=0, show_default=True)
-@click.option("--rate", type=float, default=1.0, show_default=True, help="x real time.")
+@click.option("--rate", type=RATE, default=1.0, show_default=True, help="x real time.")
 @click.option("--namespace", "-n", default="", help="Namespace to publish in (e.g. /anbot).")
 @click.option(
     "--exit-when-done/--stay",

@@ -9,6 +9,7 @@ from contextlib import contextmanager
 
 import click
 
+from pcrc_nodes.cli.types import SECONDS
 from pcrc_nodes.tools.errors import BadNameError, ToolError
 from pcrc_nodes.tools.graph import RosSession, ros_session, spin_until, stop_on_signals
 
@@ -49,7 +50,7 @@ def topic() -> None:
 @click.option("-t", "--show-types", is_flag=True, help="Show each topic's type.")
 @click.option("-a", "--include-hidden-topics", is_flag=True, help="Also list hidden topics.")
 @click.option(
-    "--spin-time", type=float, default=1.0, show_default=True, help="Seconds of discovery."
+    "--spin-time", type=SECONDS, default=1.0, show_default=True, help="Seconds of discovery."
 )
 def list_(show_types: bool, include_hidden_topics: bool, spin_time: float) -> None:
     """Print the topics in the graph (ROS_DOMAIN_ID from the environment)."""
@@ -66,7 +67,7 @@ def list_(show_types: bool, include_hidden_topics: bool, spin_time: float) -> No
 @click.option("-v", "--verbose", is_flag=True, help="Each endpoint's node and QoS.")
 @click.option(
     "--spin-time",
-    type=float,
+    type=SECONDS,
     default=2.0,
     show_default=True,
     help="Longest wait for the topic to be discovered.",
@@ -100,7 +101,7 @@ def info(topic_name: str, verbose: bool, spin_time: float) -> None:
 @click.option("--field", help="Print only this field (dotted path, e.g. header.stamp.sec).")
 @click.option(
     "--timeout",
-    type=float,
+    type=SECONDS,
     default=10.0,
     show_default=True,
     help="Seconds to wait for the topic to appear (and, with --once/--count, for the messages).",
@@ -145,9 +146,9 @@ def echo(
 @click.argument("topic_name", metavar="TOPIC")
 @click.option("-w", "--window", type=click.IntRange(min=2), default=10000, show_default=True)
 @click.option("--count", type=click.IntRange(min=2), help="Exit after this many messages.")
-@click.option("--duration", type=float, help="Exit after this many seconds.")
+@click.option("--duration", type=SECONDS, help="Exit after this many seconds.")
 @click.option(
-    "--timeout", type=float, default=10.0, show_default=True, help="Wait this long for TOPIC."
+    "--timeout", type=SECONDS, default=10.0, show_default=True, help="Wait this long for TOPIC."
 )
 @click.option("--qos-reliability", type=_RELIABILITY, default="auto", show_default=True)
 def hz(

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import click
 
+from pcrc_nodes.cli.types import SECONDS
 from pcrc_nodes.errors import PcrcError
 from pcrc_nodes.launch.cell import ROOT, load_cell
 from pcrc_nodes.launch.ready import ChainReadiness
@@ -21,7 +22,7 @@ __all__ = ["up"]
 
 @click.command()
 @click.argument("cell")
-@click.option("--duration", type=float, default=None, help="Stop after this many seconds.")
+@click.option("--duration", type=SECONDS, default=None, help="Stop after this many seconds.")
 @click.option(
     "--log-dir",
     type=click.Path(file_okay=False, path_type=Path),

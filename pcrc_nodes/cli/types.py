@@ -1,0 +1,38 @@
+"""Click parameter types shared by the commands: seconds and rates that must be finite (a nan
+timeout waited forever, a nan rate played nothing and exited 0)."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import click
+
+__all__ = ["RATE", "SECONDS", "FiniteFloat"]
+
+
+class FiniteFloat(click.ParamType):
+    """A finite float ``>= 0`` (``> 0`` with ``positive``); nan and inf are usage errors."""
+
+    def __init__(self, name: str, *, positive: bool = False) -> None:
+        self.name = name
+        self.positive = positive
+
+    def convert(
+        self, value: Any, param: click.Parameter | None, ctx: click.Context | None
+    ) -> float:
+        """The value as a float, or a usage error saying what is expected."""
+        try:
+            v = float(value)
+        except (TypeError, ValueError):
+            self.fail(f"{value!r} is not a number", param, ctx)
+        bound = "> 0" if self.positive else ">= 0"
+        if not math.isfinite(v) or v < 0 or (self.positive and v == 0):
+            self.fail(f"expected a finite {self.name} {bound}, got {value!r}", param, ctx)
+        return v
+
+
+#: a duration, timeout or period in seconds
+SECONDS = FiniteFloat("number of seconds")
+#: a speed factor or frequency
+RATE = FiniteFloat("rate", positive=True)
