@@ -199,6 +199,9 @@ def _reindex_mcap(bag: Path, mcap: Path) -> ReindexSummary:
         shutil.rmtree(tmp_root, ignore_errors=True)
         raise
     backup = mcap.with_name(mcap.name + ".orig")
+    n = 1
+    while backup.exists():  # an earlier reindex's original stays too
+        backup, n = mcap.with_name(f"{mcap.name}.orig.{n}"), n + 1
     mcap.replace(backup)
     (out_dir / f"{mcap.stem}.mcap").replace(mcap)
     (out_dir / "metadata.yaml").replace(bag / "metadata.yaml")
