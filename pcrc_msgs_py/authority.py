@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import hashlib
 import hmac
+import json
 import math
 import os
 import stat
@@ -180,10 +181,10 @@ def load_key_from(parameter: str = "") -> bytes | None:
 
 
 def signed_bytes(m: AuthorityMsg) -> bytes:
-    """What the signature covers: source, epoch, seq, stamp and the decision."""
-    return "\n".join(
-        ("pcrc-authority-v1", m.source, str(m.epoch), str(m.seq), str(m.stamp_ns), m.authority)
-    ).encode()
+    """What the signature covers: source, epoch, seq, stamp and the decision, as a JSON array
+    (unambiguous whatever the source name holds)."""
+    fields = ["pcrc-authority-v1", m.source, m.epoch, m.seq, m.stamp_ns, m.authority]
+    return json.dumps(fields, separators=(",", ":")).encode()
 
 
 def signature(m: AuthorityMsg, key: bytes) -> str:
@@ -201,15 +202,14 @@ _JOY_SIG = "#hmac-sha256="
 
 
 def _joy_bytes(frame: str, msg: Joy) -> bytes:
-    return "\n".join(
-        (
-            "pcrc-switch-v1",
-            frame,
-            str(stamp_to_ns(msg.header.stamp)),
-            ",".join(str(int(b)) for b in msg.buttons),
-            ",".join(repr(float(a)) for a in msg.axes),
-        )
-    ).encode()
+    fields = [
+        "pcrc-switch-v1",
+        frame,
+        stamp_to_ns(msg.header.stamp),
+        [int(b) for b in msg.buttons],
+        [repr(float(a)) for a in msg.axes],
+    ]
+    return json.dumps(fields, separators=(",", ":")).encode()
 
 
 def sign_joy(msg: Joy, key: bytes) -> Joy:
