@@ -185,10 +185,22 @@ CASES = [
          2, r"Invalid value for '--duration'"),
     Case("sim --rate nan", lambda d: ["sim", "maze", "-s", "expert", "--rate", "nan"],
          2, r"Invalid value for '--rate': expected a finite rate > 0"),
+    # ---- authority keys
+    Case("a key file that does not exist", lambda d: ["sim", "maze", "-s", "expert", "--ros-args", "-p", "sign_switches:=true", "-p", f"authority_key_file:={d / 'nope'}"],
+         2, r"pcrc node: error: cell_simulator: authority key file .*nope: cannot read: No such file", dds=True),
+    Case("a key file others can read", lambda d: ["sim", "maze", "-s", "expert", "--ros-args", "-p", "sign_switches:=true", "-p", f"authority_key_file:={_loose_key(d)}"],
+         2, r"mode 644 lets others read it; run chmod 600", dds=True),
     # ---- sim
     Case("sim with an unknown scenario", lambda d: ["sim", "maze", "-s", "nope"],
          2, r"pcrc node: error: .*nope", dds=True),
 ]  # fmt: skip
+
+
+def _loose_key(d: Path) -> Path:
+    p = d / "loose.key"
+    p.write_bytes(b"0123456789abcdef0123")
+    p.chmod(0o644)
+    return p
 
 
 def _link(d: Path, name: str) -> Path:
