@@ -28,6 +28,7 @@ BENCHMARKS: dict[str, str] = {
     "scale": "benchmarks.scale",
     "netns": "benchmarks.netns",
     "view": "benchmarks.view",
+    "memory": "benchmarks.memory",
 }
 DEFAULT_JSON = Path("out/bench.json")
 

@@ -3,6 +3,8 @@
 
 from __future__ import annotations
 
+import math
+import re
 import sys
 import threading
 import time
@@ -10,6 +12,7 @@ from pathlib import Path
 
 import click
 
+from pcrc_nodes.cli.types import SECONDS
 from pcrc_nodes.tools.errors import ToolError
 from pcrc_nodes.tools.graph import stop_on_signals
 
@@ -18,6 +21,24 @@ __all__ = ["bag"]
 
 def _err(text: str) -> None:
     click.echo(text, err=True)
+
+
+def _positive_finite(
+    ctx: click.Context, param: click.Parameter, value: float | None
+) -> float | None:
+    """--rate / --clock: a positive finite number (nan and inf played nothing and exited 0)."""
+    if value is not None and not (math.isfinite(value) and value > 0):
+        raise click.BadParameter(f"must be a positive finite number, got {value}")
+    return value
+
+
+def _regex(ctx: click.Context, param: click.Parameter, value: str | None) -> str | None:
+    if value is not None:
+        try:
+            re.compile(value)
+        except re.error as e:
+            raise click.BadParameter(f"{value!r} is not a regular expression: {e}") from None
+    return value
 
 
 @click.group()
@@ -30,13 +51,23 @@ def bag() -> None:
 @click.option("-o", "--output", type=click.Path(path_type=Path), help="Bag directory to create.")
 @click.option("--topics", "topic_opts", multiple=True, help="Topic to record (repeatable).")
 @click.option("-a", "--all", "all_topics", is_flag=True, help="Record every topic.")
-@click.option("-e", "--exclude", help="Regular expression of topics not to record.")
+@click.option(
+    "-e", "--exclude", callback=_regex, help="Regular expression of topics not to record."
+)
 @click.option(
     "-s", "--storage", type=click.Choice(["mcap", "sqlite3"]), default="mcap", show_default=True
 )
-@click.option("-d", "--duration", type=float, help="Stop after this many seconds.")
+@click.option("-d", "--duration", type=SECONDS, help="Stop after this many seconds.")
 @click.option("--max-messages", type=click.IntRange(min=1), help="Stop after this many messages.")
 @click.option("--use-sim-time", is_flag=True, help="Stamp messages with /clock, not wall time.")
+@click.option(
+    "--flush-period",
+    type=SECONDS,
+    default=1.0,
+    show_default=True,
+    help="s between writes to disk (MCAP chunk / sqlite3 commit): what a kill -9 can lose;"
+    " 0: only when a 1 MiB chunk fills.",
+)
 def record(
     topics: tuple[str, ...],
     output: Path | None,
@@ -47,6 +78,7 @@ def record(
     duration: float | None,
     max_messages: int | None,
     use_sim_time: bool,
+    flush_period: float,
 ) -> None:
     """Record TOPICS (or --all) into a new bag; Ctrl-C or SIGTERM stops and closes it cleanly.
 
@@ -57,16 +89,20 @@ def record(
     names = [*topics, *topic_opts]
     if not names and not all_topics:
         raise click.UsageError("name topics to record, or pass --all")
-    recorder = BagRecorder(
-        output or Path(default_bag_name()),
-        names,
-        all_topics=all_topics,
-        exclude=exclude,
-        storage=storage,
-        max_messages=max_messages,
-        on_event=_err,
-        use_sim_time=use_sim_time,
-    )
+    try:
+        recorder = BagRecorder(
+            output or Path(default_bag_name()),
+            names,
+            all_topics=all_topics,
+            exclude=exclude,
+            storage=storage,
+            max_messages=max_messages,
+            on_event=_err,
+            use_sim_time=use_sim_time,
+            flush_period=flush_period,
+        )
+    except ToolError as e:
+        raise click.ClickException(str(e)) from None
     stop = threading.Event()
     with stop_on_signals(stop):
         try:
@@ -93,7 +129,15 @@ def record(
 
 @bag.command()
 @click.argument("bag_path", metavar="BAG", type=click.Path(exists=True, path_type=Path))
-@click.option("-r", "--rate", type=float, default=1.0, show_default=True, help="Speed factor.")
+@click.option(
+    "-r",
+    "--rate",
+    type=float,
+    default=1.0,
+    show_default=True,
+    callback=_positive_finite,
+    help="Speed factor.",
+)
 @click.option("--topics", multiple=True, help="Play only these topics (repeatable).")
 @click.option(
     "--clock",
@@ -102,6 +146,7 @@ def record(
     flag_value=40.0,
     default=None,
     metavar="[HZ]",
+    callback=_positive_finite,
     help="Publish /clock from the bag time (at HZ, default 40).",
 )
 @click.option(
@@ -128,15 +173,18 @@ def play(
     """
     from pcrc_nodes.tools.bag_play import BagPlayer
 
-    player = BagPlayer(
-        bag_path,
-        rate=rate,
-        topics=topics or None,
-        clock_hz=clock,
-        start_paused=start_paused,
-        loop=loop,
-        node_name=node_name,
-    )
+    try:
+        player = BagPlayer(
+            bag_path,
+            rate=rate,
+            topics=topics or None,
+            clock_hz=clock,
+            start_paused=start_paused,
+            loop=loop,
+            node_name=node_name,
+        )
+    except ToolError as e:
+        raise click.ClickException(str(e)) from None
     stop = threading.Event()
     with stop_on_signals(stop):
         try:
@@ -153,6 +201,8 @@ def play(
                 _err(f"{'[PAUSED] ' if player.paused else ''}published {done} messages")
         finally:
             player.stop()
+    if player.error is not None:
+        raise click.ClickException(player.error)
     _err(f"played {sum(player.published.values())} messages")
 
 
@@ -180,3 +230,19 @@ def info(bag_path: Path) -> None:
         click.echo(format_bag_info(read_bag_info(bag_path)))
     except ToolError as e:
         raise click.ClickException(str(e)) from None
+
+
+@bag.command()
+@click.argument("bag_path", metavar="DIR", type=click.Path(exists=True, path_type=Path))
+def reindex(bag_path: Path) -> None:
+    """Rebuild DIR's metadata.yaml (and the MCAP summary) from what is on disk, e.g. after a
+    recorder was killed; the damaged MCAP file is kept as <file>.orig."""
+    from pcrc_nodes.tools.bag_reindex import reindex as rebuild
+
+    try:
+        s = rebuild(bag_path)
+    except ToolError as e:
+        raise click.ClickException(str(e)) from None
+    per = ", ".join(f"{t}: {n}" for t, n in sorted(s.per_topic.items()))
+    tail = f"; {s.dropped_bytes} bytes of a cut-off tail dropped" if s.dropped_bytes else ""
+    _err(f"reindexed {s.path} ({s.storage}): {s.messages} messages ({per}){tail}")

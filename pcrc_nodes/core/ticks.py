@@ -197,12 +197,16 @@ class TickEngine(Generic[V]):
 def hold_rows(stamps_ns: Sequence[int], rows: Sequence[V], step_ns: int) -> Iterator[tuple[int, V]]:
     """``(t0 + k step, row held at the tick)`` from the first row's stamp ``t0`` to the last
     stamp, each tick holding the latest row stamped at or before it (one stream: a table)."""
-    if not stamps_ns:
-        return
-    engine: TickEngine[V] = TickEngine(
-        ("row",), step_ns, origin_ns=stamps_ns[0], max_catch_up=2**62
-    )
-    for stamp, row in zip(stamps_ns, rows, strict=True):
+    return hold_stream(zip(stamps_ns, rows, strict=True), step_ns)
+
+
+def hold_stream(rows: Iterable[tuple[int, V]], step_ns: int) -> Iterator[tuple[int, V]]:
+    """:func:`hold_rows` over a stream of ``(stamp_ns, row)``: the same ticks and held rows,
+    consumed one row at a time, so memory does not grow with the input."""
+    engine: TickEngine[V] | None = None
+    for stamp, row in rows:
+        if engine is None:
+            engine = TickEngine(("row",), step_ns, origin_ns=stamp, max_catch_up=2**62)
         if engine.add("row", stamp, row):
             ticks, _ = engine.due(NEVER)
             for t, held in ticks:

@@ -19,7 +19,13 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool
 from std_srvs.srv import Trigger
 
-from pcrc_msgs_py.authority import AuthorityMsg, to_diagnostic_array
+from pcrc_msgs_py.authority import (
+    AuthorityMsg,
+    KeyFileError,
+    SwitchVerifier,
+    load_key_from,
+    to_diagnostic_array,
+)
 from pcrc_msgs_py.contract import qos_profile, topic
 from pcrc_msgs_py.values import NamedValues, NamedValuesEncoder
 from pcrc_nodes.core.arbiter_core import CONTROL_NAMES, ArbiterCore, Decision
@@ -110,17 +116,40 @@ class ArbiterNode(Node):
             ),
             future_tolerance=declare_future_tolerance(self),
         )
+        key_file = declare(
+            self,
+            "authority_key_file",
+            "",
+            "file with the HMAC key that signs pcrc/authority (chmod 600);"
+            " empty: $PCRC_AUTHORITY_KEY_FILE, else unsigned",
+        )
+        signed_switches = declare(
+            self, "authenticate_switches", False, "accept only switch messages signed with the key"
+        )
+        min_release = declare(
+            self,
+            "min_release",
+            0.1,
+            "s a release must last (two messages at least) to re-arm: one forged 'released'"
+            " message cannot",
+            low=0.0,
+            high=5.0,
+        )
         try:
             case = load_case_study(self.cfg.case_study)
-        except PcrcError as e:
+            self.key = load_key_from(key_file)
+        except (PcrcError, KeyFileError) as e:
             raise ValueError(str(e)) from None
+        if signed_switches and self.key is None:
+            raise ValueError("authenticate_switches needs authority_key_file (or the env)")
+        self.switch_auth = SwitchVerifier(self.key) if signed_switches and self.key else None
         budgets = {"confidence": round(self.cfg.confidence_budget * _NS)}
         if self.cfg.require_switch:
             budgets["switch"] = round(self.cfg.switch_budget * _NS)
         self.health = Health(self)
         self.core = ArbiterCore(
             ControlValue(case.role_change.params()),
-            AuthorityGate(budgets, self.cfg.require_switch),
+            AuthorityGate(budgets, self.cfg.require_switch, round(min_release * _NS)),
             round(case.role_change.t_step * _NS),
             enable_button=self.cfg.enable_button,
             panic_button=self.cfg.panic_button,
@@ -149,6 +178,7 @@ class ArbiterNode(Node):
                 self._switches,
                 self.health,
                 future_tolerance=self.cfg.future_tolerance,
+                check=self.switch_auth.check if self.switch_auth is not None else None,
             ).callback
         self.create_service(Trigger, "~/rearm", self._on_rearm)
         self.create_timer(
@@ -178,7 +208,8 @@ class ArbiterNode(Node):
                     model=d.model.value,
                     reason=d.reason,
                     epoch=self.epoch,
-                )
+                ),
+                self.key,
             )
         )
         self.pub_lock.publish(self._locks[d.authority is not Authority.HUMAN])

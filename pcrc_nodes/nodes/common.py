@@ -197,13 +197,15 @@ def subscribe(
     *,
     what: str | None = None,
     future_tolerance: float = FUTURE_TOLERANCE_S,
+    check: Callable[[Any], None] | None = None,
 ) -> Subscription:
     """Subscribe contract topic ``key`` the same way for every node: decode with the
     contract's decoder, reject far-future stamps (against the ROS clock, or the system clock
     while ROS time has not started) and, on single-stream topics, stamps that do not increase;
     count every rejection by reason under ``what`` (default: the topic's last name part).
     Accepted values go to ``on_value(stamp_ns, value, now_ns)`` with the ROS time read once;
-    a MessageError it raises is counted as a rejection too."""
+    a MessageError it raises is counted as a rejection too. ``check`` (e.g. a signature
+    verifier) sees the raw message first; a MessageError it raises rejects the message."""
     t = topic(key)
     decode = t.decode
     if decode is None:
@@ -215,6 +217,8 @@ def subscribe(
 
     def callback(msg: Any) -> None:
         try:
+            if check is not None:
+                check(msg)
             stamp, value = decode(msg)
             now = now_ns(clock)
             reason = guard.check(label, stamp, now)

@@ -39,6 +39,7 @@ EXPECTED: dict[str, list[str]] = {
         "view bridge CPU, layout subscriptions",
         "view bridge CPU, every channel",
     ],
+    "memory": ["evaluate memory"],
 }
 
 
@@ -60,7 +61,7 @@ def test_every_benchmark_is_listed() -> None:
     assert set(EXPECTED) == set(BENCHMARKS)
 
 
-@pytest.mark.parametrize("name", ["orientation", "replay"])
+@pytest.mark.parametrize("name", ["orientation", "replay", "memory"])
 def test_core_benchmark_rows(name: str) -> None:
     """The benchmarks without DDS give every row with numeric values."""
     table = run_all([name], Level.SMOKE)
