@@ -235,6 +235,38 @@ TOPICS: dict[str, Topic] = {
             "every node with use_sim_time",
             "simulated time",
         ),
+        # ---- commands: candidates and the mux output (closed-loop ANBOT, UR driver) ----
+        Topic(
+            "commands/operator",
+            "std_msgs/msg/Float64MultiArray",
+            QosKind.STREAM,
+            "125 Hz",
+            "rad/s",
+            "closed-loop sim (admittance)",
+            "command mux (role HUMAN)",
+            "the operator's admittance command v = F / damping as 6 UR-10 joint velocities",
+        ),
+        Topic(
+            "commands/planner",
+            "std_msgs/msg/Float64MultiArray",
+            QosKind.STREAM,
+            "125 Hz",
+            "rad/s",
+            "closed-loop sim (path planner)",
+            "command mux (role ROBOT)",
+            "the path follower's command back onto and along the expected path, 6 joint"
+            " velocities (zero while Bm is released)",
+        ),
+        Topic(
+            "forward_velocity_controller/commands",
+            "std_msgs/msg/Float64MultiArray",
+            QosKind.STREAM,
+            "125 Hz",
+            "rad/s",
+            "command mux",
+            "UR driver (ros2_control) / closed-loop sim",
+            "the forwarded command or a stop (zeros): the only command the robot executes",
+        ),
         # ---- grip perception (thesis ch. 3; layout and fields in pcrc_msgs_py/grip.py) ----
         Topic(
             "grip/frame",

@@ -16,7 +16,7 @@ from pcrc_nodes.launch.status import CellStatus, StatusListener
 from pcrc_nodes.launch.supervisor import Supervisor
 from pcrc_nodes.tools.domains import claim_domain
 
-__all__ = ["SCENARIO_CELLS", "LiveResult", "run_live"]
+__all__ = ["SCENARIO_CELLS", "SCENARIO_MODES", "LiveResult", "run_live"]
 
 #: scenario key -> (pcrc cell, simulator cell, scenario)
 SCENARIO_CELLS: dict[str, tuple[str, str, str]] = {
@@ -30,6 +30,9 @@ SCENARIO_CELLS: dict[str, tuple[str, str, str]] = {
     "maze_expert": ("teleop_maze", "maze", "expert"),
     "maze_novice": ("teleop_maze", "maze", "novice"),
 }
+
+#: scenario key -> simulator mode (default open_loop: the scripted scenario)
+SCENARIO_MODES: dict[str, str] = {"anbot_closed_loop": "closed_loop"}
 
 
 @dataclass
@@ -63,20 +66,15 @@ def _start_when_recorded(
     listener: StatusListener,
     recorder: object,
     namespace: str,
-    sim_cell: str,
-    scenario: str,
-    seed: int,
+    published: list[str],
     logs: Path,
 ) -> None:
     from std_srvs.srv import Trigger
 
     from pcrc_msgs_py.contract import topic
-    from pcrc_nodes.core.replay import STREAM_OF_TRACK
-    from pcrc_nodes.nodes.sim_node import simulate
 
     ns = namespace.rstrip("/")
-    tracks = simulate(sim_cell, scenario, seed).tracks
-    wanted = {f"{ns}/{topic(STREAM_OF_TRACK[t]).name}" for t in tracks}
+    wanted = {f"{ns}/{topic(t).name}" for t in published}
     client = listener.node.create_client(Trigger, f"{ns}/simulator/start")
     deadline = time.monotonic() + 60.0
     while not (wanted <= set(recorder.recording) and client.service_is_ready()):  # type: ignore[attr-defined]
@@ -103,12 +101,13 @@ def run_live(
     timeout: float = 600.0,
 ) -> LiveResult:
     """Run scenario ``key`` (see SCENARIO_CELLS) live; record to ``bag`` if given."""
-    from pcrc_nodes.nodes.sim_node import simulate
+    from pcrc_nodes.nodes.sim_node import streams
 
     cell_name, sim_cell, scenario = SCENARIO_CELLS[key]
+    mode = SCENARIO_MODES.get(key, "open_loop")
     isolate_domain()
     cell, path = load_cell(cell_name)
-    duration = simulate(sim_cell, scenario, seed).duration
+    duration, published = streams(sim_cell, scenario, seed, mode)
     sim = NodeSpec(
         name="simulator",
         executable="pcrc-sim",
@@ -116,6 +115,7 @@ def run_live(
         parameters={
             "cell": sim_cell,
             "scenario": scenario,
+            "mode": mode,
             "seed": seed,
             "rate": rate,
             "min_subscribers": 0,
@@ -168,7 +168,7 @@ def run_live(
             listener.spin_once(0.1)
         feeder.start()
         if recorder is not None:  # start the scenario once the recorder hears every stream
-            _start_when_recorded(listener, recorder, cell.namespace, sim_cell, scenario, seed, logs)
+            _start_when_recorded(listener, recorder, cell.namespace, published, logs)
         t_start = None
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:

@@ -21,6 +21,7 @@ class Pacer:
             raise ValueError(f"rate must be > 0, got {rate}")
         self.stamps = stamps_ns
         self.rate = rate
+        self.tail_ns = tail_ns
         self.end_ns = stamps_ns[-1] + tail_ns
         self.next = 0
 
@@ -35,6 +36,13 @@ class Pacer:
         while self.next < len(self.stamps) and self.stamps[self.next] <= sim:
             self.next += 1
         return range(start, self.next)
+
+    def end_at(self, end_ns: int) -> None:
+        """Stop the stream early: nothing stamped after ``end_ns`` is played, the tail ends
+        there plus the tail (a closed-loop simulator whose run ended sooner than its longest)."""
+        keep = sum(1 for s in self.stamps[self.next :] if s <= end_ns)
+        self.stamps = self.stamps[: self.next + keep]
+        self.end_ns = max(end_ns, self.stamps[0]) + self.tail_ns
 
     def finished(self, elapsed_wall_ns: int) -> bool:
         """True once every sample is out and the tail has passed."""

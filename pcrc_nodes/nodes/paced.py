@@ -90,6 +90,11 @@ class PacedPlayer(Node):
         self._go = True
         return response
 
+    def end_at(self, stamp_ns: int) -> None:
+        """Play nothing stamped after ``stamp_ns`` (then the tail): a run that ended early."""
+        assert self._pacer is not None
+        self._pacer.end_at(stamp_ns)
+
     def emit(self, i: int, stamp_ns: int) -> None:
         """Publish sample ``i``."""
         raise NotImplementedError

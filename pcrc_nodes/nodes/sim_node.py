@@ -9,13 +9,13 @@ from typing import Any
 import numpy as np
 
 from pcrc_msgs_py import drivers
-from pcrc_msgs_py.contract import qos_profile, topic
+from pcrc_msgs_py.contract import QosKind, qos_profile, topic
 from pcrc_msgs_py.values import NamedValues, to_named_values
 from pcrc_nodes.core.sim.common import Scenario
 from pcrc_nodes.nodes.common import declare, run_node
 from pcrc_nodes.nodes.paced import PacedPlayer
 
-__all__ = ["CELLS", "SimNode", "encoders", "main", "simulate"]
+__all__ = ["CELLS", "ClosedLoop", "SimNode", "encoders", "main", "simulate", "streams"]
 
 _NS = 1_000_000_000
 
@@ -38,6 +38,21 @@ def simulate(cell: str, scenario: str, seed: int) -> Scenario:
     mod = importlib.import_module(CELLS[cell])
     result: Scenario = mod.simulate(scenario, seed)
     return result
+
+
+def streams(
+    cell: str, scenario: str, seed: int, mode: str = "open_loop"
+) -> tuple[float, list[str]]:
+    """(longest duration in s, contract topics published) of a simulator run."""
+    if mode == "closed_loop":
+        from pcrc_nodes.core.sim.closed_loop import ClosedLoopAnbot
+
+        topics = [key for key, _ in _LOOP_STREAMS.values()] + ["commands/planner"]
+        return ClosedLoopAnbot(scenario, seed).duration, topics
+    from pcrc_nodes.core.replay import STREAM_OF_TRACK
+
+    scen = simulate(cell, scenario, seed)
+    return scen.duration, [STREAM_OF_TRACK[t] for t in scen.tracks]
 
 
 def encoders(scenario: Scenario) -> dict[str, tuple[str, type, Encoder]]:
@@ -103,7 +118,8 @@ def encoders(scenario: Scenario) -> dict[str, tuple[str, type, Encoder]]:
 
 
 class SimNode(PacedPlayer):
-    """Publishes every track of a scenario in stamp order with /clock."""
+    """Publishes every track of a scenario in stamp order with /clock; in ``closed_loop``
+    mode (ANBOT only) the UR-10 moves by the commands a mux forwards (:class:`ClosedLoop`)."""
 
     def __init__(self, **kwargs: object) -> None:
         super().__init__("cell_simulator", **kwargs)
@@ -117,6 +133,22 @@ class SimNode(PacedPlayer):
             low=0,
             high=2**31 - 1,
         )
+        mode = declare(
+            self,
+            "mode",
+            "open_loop",
+            "open_loop: play the scripted scenario; closed_loop (anbot): the robot moves only by"
+            " the forwarded commands",
+        )
+        self.loop: ClosedLoop | None = None
+        if mode == "closed_loop":
+            if cell != "anbot":
+                raise ValueError(f"cell_simulator: closed_loop mode needs cell anbot, got {cell!r}")
+            self.loop = ClosedLoop(self, name, seed)
+            self.start_playing(self.loop.stamps)
+            return
+        if mode != "open_loop":
+            raise ValueError(f"cell_simulator: mode must be open_loop or closed_loop, got {mode!r}")
         try:
             scen = simulate(cell, name, seed)
             self.enc = encoders(scen)
@@ -140,6 +172,9 @@ class SimNode(PacedPlayer):
         self.start_playing([e[0] for e in events])
 
     def emit(self, i: int, stamp_ns: int) -> None:
+        if self.loop is not None:
+            self.loop.emit(i, stamp_ns)
+            return
         _, _, track_name, j = self.events[i]
         track = self.scenario.tracks[track_name]
         sample = {k: v[j] for k, v in track.values.items()}
@@ -147,10 +182,127 @@ class SimNode(PacedPlayer):
 
     def subscribers(self) -> int:
         # every track's topic must be heard (e.g. by a recorder) before the scenario starts
-        return min(int(p.get_subscription_count()) for p in self.pubs.values())
+        pubs = self.loop.pubs if self.loop is not None else self.pubs
+        return min(int(p.get_subscription_count()) for p in pubs.values())
 
     def finished(self) -> None:
         self.get_logger().info("scenario finished")
+
+
+#: closed-loop stream -> (contract topic, period in integration steps of 2 ms)
+_LOOP_STREAMS = {
+    "joint_states": ("joint_states", 4),
+    "commands": ("commands/operator", 4),
+    "nozzle_pose": ("nozzle/pose", 10),
+    "handlebar_wrench": ("handlebar/wrench", 5),
+    "switches": ("switches", 25),
+}
+
+
+class ClosedLoop:
+    """The closed-loop mode of the cell simulator: publishes the driver streams of the
+    simulated UR-10 and both candidate commands (``commands/operator``, role HUMAN;
+    ``commands/planner``, role ROBOT), and integrates only what arrives on ``command_topic``
+    (the mux output). The pure model is :class:`pcrc_nodes.core.sim.closed_loop.ClosedLoopAnbot`.
+    """
+
+    def __init__(self, node: PacedPlayer, intent: str, seed: int) -> None:
+        from geometry_msgs.msg import PoseStamped, WrenchStamped
+        from sensor_msgs.msg import JointState, Joy
+        from std_msgs.msg import Float64MultiArray
+
+        from pcrc_nodes.core.sim.closed_loop import ClosedLoopAnbot, ClosedLoopConfig
+        from pcrc_nodes.nodes.common import Health
+
+        self.node = node
+        timeout = declare(
+            node,
+            "command_timeout",
+            0.1,
+            "s (sim time): a forwarded command older than this is not applied (robot holds still)",
+            low=0.001,
+            high=10.0,
+        )
+        cmd_topic = declare(
+            node,
+            "command_topic",
+            "forward_velocity_controller/commands",
+            "the mux output the robot obeys (6 joint velocities, Float64MultiArray)",
+        )
+        try:
+            self.sim = ClosedLoopAnbot(intent, seed, ClosedLoopConfig(command_timeout=timeout))
+        except ValueError as e:
+            raise ValueError(f"cell_simulator: {e}") from None
+        self.health = Health(node)
+        self.off = round(node.time_offset * _NS)
+        step_ns = round(self.sim.cfg.step * _NS)
+        n = int(self.sim.duration / self.sim.cfg.step)
+        events: list[tuple[int, int, str]] = []
+        for order, (kind, (_, every)) in enumerate(_LOOP_STREAMS.items()):
+            events += [(k * step_ns + self.off, order, kind) for k in range(0, n + 1, every)]
+        events.sort()
+        self.events = events
+        self.stamps = [e[0] for e in events]
+        self.types = {
+            "joint_states": JointState,
+            "commands": Float64MultiArray,
+            "nozzle_pose": PoseStamped,
+            "handlebar_wrench": WrenchStamped,
+            "switches": Joy,
+        }
+        self.pubs = {
+            kind: self._publisher(self.types[kind], key) for kind, (key, _) in _LOOP_STREAMS.items()
+        }
+        self.planner_pub = self._publisher(Float64MultiArray, "commands/planner")
+        self.multi = Float64MultiArray
+        # best effort: matches a mux publishing reliable or best effort, and a robot wants the
+        # newest command, never a queue of old ones
+        cmd_qos = qos_profile(QosKind.SENSOR)
+        node.create_subscription(Float64MultiArray, cmd_topic, self._on_command, cmd_qos)
+        self.ended = False
+        node.get_logger().info(
+            f"anbot closed loop, operator intent {intent}, seed {seed}: at most"
+            f" {self.sim.duration:.1f} s; obeying {node.resolve_topic_name(cmd_topic)}"
+        )
+
+    def _publisher(self, mtype: type, key: str) -> Any:
+        t = topic(key)
+        return self.node.create_publisher(mtype, t.name, qos_profile(t.qos))
+
+    def _on_command(self, msg: Any) -> None:
+        try:
+            self.sim.forwarded(self.sim.t, msg.data)
+        except ValueError as e:
+            self.health.reject("command", "bad_command", str(e))
+            return
+        self.health.accept("command")
+
+    def emit(self, i: int, stamp_ns: int) -> None:
+        from pcrc_nodes.core.kinematics import JOINT_NAMES, quat_xyzw_from_matrix
+
+        sim = self.sim
+        sim.advance((stamp_ns - self.off) / _NS)
+        kind = self.events[i][2]
+        if kind == "joint_states":
+            msg = drivers.joint_state_msg(stamp_ns, JOINT_NAMES, sim.q, sim.qdot)
+        elif kind == "commands":
+            self.planner_pub.publish(self.multi(data=[float(x) for x in sim.robot_command()]))
+            msg = self.multi(data=[float(x) for x in sim.human_command()])
+        elif kind == "nozzle_pose":
+            pose = sim.pose
+            msg = drivers.pose_msg(
+                stamp_ns, "wall", pose[:3, 3], quat_xyzw_from_matrix(pose[:3, :3])
+            )
+        elif kind == "handlebar_wrench":
+            force, torque = sim.handlebar_wrench()
+            msg = drivers.wrench_msg(stamp_ns, "nozzle", force, torque)
+        else:
+            msg = drivers.joy_msg(stamp_ns, drivers.switch_buttons(list(sim.switches())))
+        self.pubs[kind].publish(msg)
+        if sim.finished and not self.ended:
+            self.ended = True
+            self.health.state["finished_at"] = f"{sim.t:.3f}"
+            self.node.end_at(stamp_ns)
 
 
 def main(args: list[str] | None = None) -> int:

@@ -69,6 +69,7 @@ __all__ = [
     "WALL_SIZE",
     "anbot_signals",
     "arm",
+    "exp2_intent",
     "exp2_path",
     "simulate",
     "wall_track",
@@ -244,6 +245,14 @@ def _offset_path(
     """The expected loop displaced along its outward normal by a piecewise-linear offset of
     arc length (``knots``) plus a zigzag of amplitude ``zig[1]`` and wavelength ``zig[0]``
     over arc lengths ``zig[2]..zig[3]``."""
+    return ExpectedPath(_offset_points(knots, zig)[0])
+
+
+def _offset_points(
+    knots: list[tuple[float, float]], zig: tuple[float, float, float, float]
+) -> tuple[FloatArray, FloatArray]:
+    """The vertices of :func:`_offset_path` and the arc length of the expected loop each one
+    is displaced from."""
     loop = EXPECTED_LOOP
     ks, ko = np.array(knots).T
     wavelength, amp, z0, z1 = zig
@@ -260,10 +269,8 @@ def _offset_path(
     normal = np.column_stack([-d[:, 1], d[:, 0]])  # left of travel: outward, clockwise loop
     on_loop = loop.vertices[i] + (s_all - corners[i])[:, None] * d[i]
     pts = on_loop + o[:, None] * normal[i]
-    arr = pts
-    keep = np.concatenate([[True], np.linalg.norm(np.diff(arr, axis=0), axis=1) > 1e-9])
-    arr = arr[keep]
-    return ExpectedPath(arr)
+    keep = np.concatenate([[True], np.linalg.norm(np.diff(pts, axis=0), axis=1) > 1e-9])
+    return np.asarray(pts[keep]), np.asarray(s_all[keep])
 
 
 #: Outward offsets (arc length s, m; offset, m) of the deviating path of experiment 2. The
@@ -298,9 +305,8 @@ EXP2_ZIG_SPAN = (1.45, 2.15)
 
 
 @lru_cache(maxsize=1)
-def exp2_path() -> ExpectedPath:
-    """The deviating (black) path of experiment 2, its zigzag wavelength solved so that the
-    path is :data:`EXP2_LENGTH` long."""
+def _exp2_wavelength() -> float:
+    """The zigzag wavelength that makes the deviating path :data:`EXP2_LENGTH` long."""
     lo, hi = 0.02, 2.0  # shorter wavelength -> longer path
     for _ in range(40):
         mid = 0.5 * (lo + hi)
@@ -309,7 +315,22 @@ def exp2_path() -> ExpectedPath:
             lo = mid
         else:
             hi = mid
-    return _offset_path(EXP2_KNOTS, (0.5 * (lo + hi), EXP2_ZIG_AMP, *EXP2_ZIG_SPAN))
+    return 0.5 * (lo + hi)
+
+
+@lru_cache(maxsize=1)
+def exp2_path() -> ExpectedPath:
+    """The deviating (black) path of experiment 2, its zigzag wavelength solved so that the
+    path is :data:`EXP2_LENGTH` long."""
+    return _offset_path(EXP2_KNOTS, (_exp2_wavelength(), EXP2_ZIG_AMP, *EXP2_ZIG_SPAN))
+
+
+@lru_cache(maxsize=1)
+def exp2_intent() -> tuple[FloatArray, FloatArray]:
+    """The vertices of :func:`exp2_path` (N x 2) and, for each, the arc length of the
+    expected loop it is displaced from (N,, increasing): the operator's intent of experiment 2
+    indexed by progress along the expected loop (the closed-loop simulator's operator)."""
+    return _offset_points(EXP2_KNOTS, (_exp2_wavelength(), EXP2_ZIG_AMP, *EXP2_ZIG_SPAN))
 
 
 def _aim_poses(
