@@ -23,11 +23,13 @@ __all__ = [
     "ExpectedPath",
     "Nearest",
     "PathVariation",
+    "PoseFrames",
     "WallPlane",
     "blasting_angle_deg",
     "blasting_point",
     "matrix_from_quat_xyzw",
     "nozzle_axis",
+    "pose_from_xyz_quat",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -103,6 +105,64 @@ def matrix_from_quat_xyzw(q: ArrayLike) -> FloatArray:
             [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
         ]
     )
+
+
+def pose_from_xyz_quat(values: Sequence[float], what: str = "pose") -> FloatArray:
+    """A 4x4 pose from ``[x, y, z, qx, qy, qz, qw]`` (m; a unit quaternion, |q| within 1e-3
+    of 1, normalised)."""
+    a = _vec(values, 7, what)
+    norm = float(np.linalg.norm(a[3:]))
+    if abs(norm - 1.0) > 1e-3:
+        raise ValueError(f"{what}: quaternion {a[3:].tolist()} is not unit (|q| = {norm:.4f})")
+    T = np.eye(4)
+    T[:3, :3] = matrix_from_quat_xyzw(a[3:])
+    T[:3, 3] = a[:3]
+    return T
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class PoseFrames:
+    """Where an incoming tool pose lives, so the nozzle pose in the wall frame is
+    ``T_wall_nozzle = base @ T_pose @ tool``.
+
+    ``base`` is the pose of the incoming pose's header frame in the wall frame (T_wall_base:
+    for the UR driver's ``tcp_pose_broadcaster/pose`` the controller's ``base`` frame, which is
+    ``base_link`` turned by 180 deg about z); ``tool`` the pose of the nozzle tip in the frame
+    the incoming pose describes (T_tcp_nozzle: the TCP set on the pendant, ``tool0_controller``;
+    identity when the pendant's TCP is the nozzle tip). Both identity: poses already are the
+    nozzle in the wall frame (the simulators' ``nozzle/pose``).
+    """
+
+    base: FloatArray = field(default_factory=lambda: np.eye(4))
+    tool: FloatArray = field(default_factory=lambda: np.eye(4))
+
+    def __post_init__(self) -> None:
+        for name in ("base", "tool"):
+            T = np.asarray(getattr(self, name), dtype=float)
+            R = T[:3, :3] if T.shape == (4, 4) else None
+            if (
+                R is None
+                or not np.all(np.isfinite(T))
+                or not np.allclose(R @ R.T, np.eye(3), atol=1e-6)
+                or not np.allclose(T[3], [0.0, 0.0, 0.0, 1.0])
+            ):
+                raise ValueError(f"{name}: expected a 4x4 rigid transform, got {T.tolist()!r}")
+            object.__setattr__(self, name, T)
+
+    @property
+    def identity(self) -> bool:
+        """True when poses pass unchanged."""
+        return bool(np.array_equal(self.base, np.eye(4)) and np.array_equal(self.tool, np.eye(4)))
+
+    def nozzle_in_wall(
+        self, position: ArrayLike, orientation_xyzw: ArrayLike
+    ) -> tuple[FloatArray, FloatArray]:
+        """(nozzle position, nozzle rotation matrix) in the wall frame of one incoming pose."""
+        T = np.eye(4)
+        T[:3, :3] = matrix_from_quat_xyzw(orientation_xyzw)
+        T[:3, 3] = _vec(position, 3, "position")
+        W = self.base @ T @ self.tool
+        return W[:3, 3], W[:3, :3]
 
 
 def nozzle_axis(orientation_xyzw: ArrayLike) -> FloatArray:

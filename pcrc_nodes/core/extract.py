@@ -20,6 +20,7 @@ from numpy.typing import ArrayLike
 from pcrc_nodes.core.blasting import (
     ExpectedPath,
     PathVariation,
+    PoseFrames,
     WallPlane,
     blasting_angle_deg,
     blasting_point,
@@ -102,18 +103,30 @@ class BlastingExtractor:
     tick grid."""
 
     def __init__(
-        self, wall: WallPlane, path: ExpectedPath, step_ns: int, min_speed: float = 0.02
+        self,
+        wall: WallPlane,
+        path: ExpectedPath,
+        step_ns: int,
+        min_speed: float = 0.02,
+        frames: PoseFrames | None = None,
     ) -> None:
         self.wall = wall
         self.path = path
         self.hold = TickHold(step_ns)
         self.pv = PathVariation(min_speed)
+        #: how incoming poses map to the nozzle in the wall frame (None: they already are)
+        self.frames = frames if frames is not None and not frames.identity else None
 
     def point(
         self, position: ArrayLike, orientation_xyzw: ArrayLike
     ) -> tuple[np.ndarray | None, float]:
-        """(blasting point on the wall or None, blasting angle in degrees)."""
-        axis = matrix_from_quat_xyzw(orientation_xyzw)[:, 2]
+        """(blasting point on the wall or None, blasting angle in degrees) of one incoming
+        pose, through :attr:`frames` if set."""
+        if self.frames is not None:
+            position, R = self.frames.nozzle_in_wall(position, orientation_xyzw)
+            axis = R[:, 2]
+        else:
+            axis = matrix_from_quat_xyzw(orientation_xyzw)[:, 2]
         return blasting_point(position, axis, self.wall), blasting_angle_deg(axis, self.wall)
 
     def feed(

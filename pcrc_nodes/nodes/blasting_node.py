@@ -1,5 +1,6 @@
 """blasting_extractor: blasting angle, path error, section and path variation from the nozzle
-pose and a configured wall plane and expected path."""
+pose and a configured wall plane and expected path. The pose may be any tool pose in any frame
+(e.g. the UR driver's TCP pose in its base frame) given ``base_pose`` and ``tool_offset``."""
 
 from __future__ import annotations
 
@@ -10,7 +11,7 @@ from rclpy.node import Node
 from pcrc_msgs_py.contract import qos_profile, topic
 from pcrc_msgs_py.errors import MessageError
 from pcrc_msgs_py.values import pose_from_msg
-from pcrc_nodes.core.blasting import ExpectedPath, WallPlane
+from pcrc_nodes.core.blasting import ExpectedPath, PoseFrames, WallPlane, pose_from_xyz_quat
 from pcrc_nodes.core.extract import BlastingExtractor
 from pcrc_nodes.nodes.common import Health, SignalPublisher, declare, run_node
 
@@ -43,14 +44,39 @@ class BlastingNode(Node):
         t_step = declare(
             self, "t_step", 0.1, "tick period of path variation (s)", low=0.001, high=10.0
         )
+        base = declare(
+            self,
+            "base_pose",
+            [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0],
+            "pose of the incoming pose's frame in the wall frame, T_wall_base: x y z (m) qx qy qz"
+            " qw (for the UR driver's tcp_pose_broadcaster/pose: its 'base' frame)",
+        )
+        tool = declare(
+            self,
+            "tool_offset",
+            [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0],
+            "pose of the nozzle tip in the frame the incoming pose describes, T_tcp_nozzle:"
+            " x y z (m) qx qy qz qw (identity when the pendant's TCP is the nozzle tip)",
+        )
+        self.pose_frame = declare(
+            self,
+            "pose_frame",
+            "",
+            "header frame_id the incoming poses must carry ('' accepts any; 'base' for the UR"
+            " driver): a pose in another frame is rejected, not misread",
+        )
         try:
+            frames = PoseFrames(
+                pose_from_xyz_quat(base, "base_pose"),  # type: ignore[arg-type]
+                pose_from_xyz_quat(tool, "tool_offset"),  # type: ignore[arg-type]
+            )
             wall = WallPlane(np.asarray(origin, float), np.asarray(u, float), np.asarray(v, float))
             if len(verts) % 2:  # type: ignore[arg-type]
                 raise ValueError("path_vertices needs an even number of values")
             path = ExpectedPath(np.asarray(verts, float).reshape(-1, 2), list(sections))  # type: ignore[call-overload]
         except ValueError as e:
             raise ValueError(f"blasting_extractor parameters: {e}") from None
-        self.extractor = BlastingExtractor(wall, path, round(t_step * 1e9), min_speed)
+        self.extractor = BlastingExtractor(wall, path, round(t_step * 1e9), min_speed, frames)
         self.last_stamp = -1
         self.health = Health(self)
         self.out = SignalPublisher(self.health)
@@ -62,6 +88,9 @@ class BlastingNode(Node):
             stamp, pose = pose_from_msg(msg)
         except MessageError as e:
             self.health.reject("pose", e.reason, e.detail)
+            return
+        if self.pose_frame and msg.header.frame_id != self.pose_frame:
+            self.health.reject("pose", "wrong_frame", repr(msg.header.frame_id))
             return
         if stamp <= self.last_stamp:
             self.health.reject("pose", "stamp_not_increasing", str(stamp))

@@ -12,12 +12,15 @@ from hypothesis import strategies as st
 from pcrc_nodes.core.blasting import (
     ExpectedPath,
     PathVariation,
+    PoseFrames,
     WallPlane,
     blasting_angle_deg,
     blasting_point,
     matrix_from_quat_xyzw,
     nozzle_axis,
+    pose_from_xyz_quat,
 )
+from pcrc_nodes.core.extract import BlastingExtractor
 from pcrc_nodes.core.kinematics import quat_xyzw_from_matrix
 
 WALL = WallPlane()
@@ -213,3 +216,80 @@ def test_path_error_of_an_offset_point_is_the_offset(s: float, offset: float) ->
     point = loop.at(s) + offset * np.array(normal)
     assert loop.distance(point) == pytest.approx(abs(offset), abs=1e-9)
     assert loop.section(point) == side
+
+
+def test_pose_frames_map_a_base_frame_tcp_pose_exactly() -> None:
+    """A hand-computable case: base 1, 2, 3 m off the wall origin, turned 90 deg about z; a TCP
+    pose at the base origin, unrotated; the nozzle 0.1 m along the TCP's x: the nozzle sits at
+    (1, 2.1, 3) in the wall frame with its axes turned 90 deg about z."""
+    s2 = math.sqrt(0.5)
+    frames = PoseFrames(
+        pose_from_xyz_quat([1.0, 2.0, 3.0, 0.0, 0.0, s2, s2]),
+        pose_from_xyz_quat([0.1, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0]),
+    )
+    p, R = frames.nozzle_in_wall([0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0])
+    np.testing.assert_allclose(p, [1.0, 2.1, 3.0], atol=1e-15)
+    np.testing.assert_allclose(R, [[0, -1, 0], [1, 0, 0], [0, 0, 1]], atol=1e-15)
+
+
+def test_extractor_through_frames_equals_the_wall_frame_pose() -> None:
+    """The ANBOT nozzle pose expressed as the UR driver publishes it (TCP = tool0_controller in
+    the controller's base frame, nozzle 0.2 m beyond the TCP) gives the same blasting point,
+    angle and path error as the wall-frame pose, to 1e-12."""
+    from pcrc_nodes.core.sim.anbot import BASE, EXPECTED_LOOP, Q_SEED, arm
+
+    T_wall_nozzle = arm().fk(Q_SEED)
+    rz_pi = np.diag([-1.0, -1.0, 1.0, 1.0])  # the controller's base = base_link turned 180 deg
+    T_wall_base = BASE @ rz_pi
+    T_tcp_nozzle = np.eye(4)
+    T_tcp_nozzle[:3, 3] = [0.0, 0.0, 0.2]
+    T_base_tcp = np.linalg.inv(T_wall_base) @ T_wall_nozzle @ np.linalg.inv(T_tcp_nozzle)
+
+    def seven(T: np.ndarray) -> list[float]:
+        return [*T[:3, 3], *quat_xyzw_from_matrix(T[:3, :3])]
+
+    frames = PoseFrames(pose_from_xyz_quat(seven(T_wall_base)), T_tcp_nozzle)
+    direct = BlastingExtractor(WALL, EXPECTED_LOOP, 100_000_000)
+    mapped = BlastingExtractor(WALL, EXPECTED_LOOP, 100_000_000, frames=frames)
+    q_wall = quat_xyzw_from_matrix(T_wall_nozzle[:3, :3])
+    b0, a0 = direct.point(T_wall_nozzle[:3, 3], q_wall)
+    b1, a1 = mapped.point(T_base_tcp[:3, 3], quat_xyzw_from_matrix(T_base_tcp[:3, :3]))
+    assert b0 is not None and b1 is not None
+    np.testing.assert_allclose(b1, b0, atol=1e-12)
+    assert a1 == pytest.approx(a0, abs=1e-10)
+    out0 = {n: v for _, n, v in direct.feed(10, T_wall_nozzle[:3, 3], q_wall)}
+    pose_b = (T_base_tcp[:3, 3], quat_xyzw_from_matrix(T_base_tcp[:3, :3]))
+    out1 = {n: v for _, n, v in mapped.feed(10, *pose_b)}
+    assert out1["path_error"] == pytest.approx(out0["path_error"], abs=1e-12)
+    # without the frames the same driver pose is misread: the transform matters
+    wrong, _ = direct.point(*pose_b)
+    assert wrong is None or float(np.linalg.norm(np.asarray(wrong) - b0)) > 0.1
+
+
+def test_identity_frames_pass_poses_unchanged() -> None:
+    """Identity frames are dropped: the extractor reads poses as wall-frame nozzle poses."""
+    assert PoseFrames().identity
+    assert (
+        BlastingExtractor(WALL, ExpectedPath([(0, 0), (1, 0)]), 1, frames=PoseFrames()).frames
+        is None
+    )
+
+
+@pytest.mark.parametrize(
+    ("values", "match"),
+    [
+        ([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 2.0], "not unit"),
+        ([0.0, 0.0, 0.0, 0.0, 0.0, 1.0], "expected 7 finite numbers"),
+        ([0.0, 0.0, float("nan"), 0.0, 0.0, 0.0, 1.0], "expected 7 finite numbers"),
+    ],
+)
+def test_bad_frame_poses_are_rejected(values: list[float], match: str) -> None:
+    """A frame pose needs seven finite numbers with a unit quaternion."""
+    with pytest.raises(ValueError, match=match):
+        pose_from_xyz_quat(values, "base_pose")
+
+
+def test_pose_frames_refuse_a_non_rigid_transform() -> None:
+    """A scaled matrix is not a frame."""
+    with pytest.raises(ValueError, match="rigid transform"):
+        PoseFrames(base=2.0 * np.eye(4))
