@@ -29,10 +29,23 @@ __all__ = ["up"]
     help="Where each node's log goes (default out/logs/<cell>-<time>).",
 )
 @click.option("--status/--no-status", default=True, help="Show the live status line.")
-def up(cell: str, duration: float | None, log_dir: Path | None, status: bool) -> None:
+@click.option(
+    "--driver",
+    default=None,
+    help="A driver profile (config/drivers/NAME.yaml or a path): the real driver's topic"
+    " names, frames and command type, e.g. ur_robot_driver.",
+)
+def up(
+    cell: str, duration: float | None, log_dir: Path | None, status: bool, driver: str | None
+) -> None:
     """Bring up CELL (a name from config/cells or a path): every node as a separate process.
     Ctrl-C stops them all; exits non-zero naming the node if one dies."""
     spec, path = load_cell(cell)
+    if driver is not None:
+        from pcrc_nodes.launch.driver import apply_driver, load_driver
+
+        profile, _ = load_driver(driver)
+        spec = apply_driver(spec, profile)
     stamp = datetime.now().strftime("%Y%m%d-%H%M%S")
     logs = log_dir or ROOT / "out" / "logs" / f"{spec.cell}-{stamp}"
     sup = Supervisor(spec, path.parent, logs)

@@ -189,7 +189,9 @@ class SimNode(PacedPlayer):
         self.get_logger().info("scenario finished")
 
 
-#: closed-loop stream -> (contract topic, period in integration steps of 2 ms)
+#: the closed-loop event grid (s): every stream's period is a multiple
+_GRID = 0.002
+#: closed-loop stream -> (contract topic, period in grid steps of 2 ms)
 _LOOP_STREAMS = {
     "joint_states": ("joint_states", 4),
     "commands": ("commands/operator", 4),
@@ -235,8 +237,8 @@ class ClosedLoop:
             raise ValueError(f"cell_simulator: {e}") from None
         self.health = Health(node)
         self.off = round(node.time_offset * _NS)
-        step_ns = round(self.sim.cfg.step * _NS)
-        n = int(self.sim.duration / self.sim.cfg.step)
+        step_ns = round(_GRID * _NS)
+        n = int(self.sim.duration / _GRID)
         events: list[tuple[int, int, str]] = []
         for order, (kind, (_, every)) in enumerate(_LOOP_STREAMS.items()):
             events += [(k * step_ns + self.off, order, kind) for k in range(0, n + 1, every)]

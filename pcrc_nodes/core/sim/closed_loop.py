@@ -71,7 +71,8 @@ INTENTS = ("exp1", "exp2")
 class ClosedLoopConfig:
     """Parameters of the closed-loop cell (SI units)."""
 
-    step: float = 0.002  # integration step, s (500 Hz: every stream's period is a multiple)
+    step: float = 0.008  # integration step, s (125 Hz, the UR controller's cycle); streams
+    # published between steps carry the state of the last one, as a driver's would
     command_timeout: float = 0.1  # s: an older forwarded command is not applied
     admittance: float = 35.0  # N s/m
     rot_admittance: float = 4.0  # N m s/rad
