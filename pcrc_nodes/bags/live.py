@@ -29,6 +29,7 @@ SCENARIO_CELLS: dict[str, tuple[str, str, str]] = {
     "hoist_collision": ("smart_hoist", "hoist", "collision"),
     "maze_expert": ("teleop_maze", "maze", "expert"),
     "maze_novice": ("teleop_maze", "maze", "novice"),
+    "anbot_closed_loop": ("anbot_closed_loop", "anbot", "exp2"),
 }
 
 #: scenario key -> simulator mode (default open_loop: the scripted scenario)

@@ -9,7 +9,7 @@ from pathlib import Path
 
 from pcrc_nodes.bags.compress import compress_bag
 from pcrc_nodes.bags.expect import check, expectations, load_expectations, write_expectations
-from pcrc_nodes.bags.live import SCENARIO_CELLS, LiveResult, run_live
+from pcrc_nodes.bags.live import SCENARIO_CELLS, SCENARIO_MODES, LiveResult, run_live
 from pcrc_nodes.bags.reader import BagContents, read_bag
 from pcrc_nodes.bags.replay import replay
 from pcrc_nodes.core.model.casestudy import CaseStudy, load_case_study
@@ -61,11 +61,12 @@ def record_scenario(
             f" max |dOmega| = {worst}); bags/ left as it was; node logs in {tmp / 'logs'}"
         )
     cell_name, sim_cell, scenario = SCENARIO_CELLS[key]
+    mode = SCENARIO_MODES.get(key)
     data = expectations(
         results,
         scenario=key,
         cell=cell_name,
-        simulator=f"{sim_cell}/{scenario}",
+        simulator=f"{sim_cell}/{scenario}" + (f" ({mode})" if mode else ""),
         seed=seed,
         case_study=f"config/{Path(case.name).name}.yaml",
         live_ticks_compared=n,

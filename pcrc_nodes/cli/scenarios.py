@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-from pcrc_nodes.bags.live import SCENARIO_CELLS
+from pcrc_nodes.bags.live import SCENARIO_CELLS, SCENARIO_MODES
 
 __all__ = ["scenarios"]
 
@@ -18,7 +18,8 @@ def scenarios() -> None:
 def list_() -> None:
     """The scenarios and the cells they run."""
     for key, (cell, sim, name) in SCENARIO_CELLS.items():
-        click.echo(f"{key:20s} cell {cell:22s} simulator {sim}/{name}")
+        mode = f" ({SCENARIO_MODES[key]})" if key in SCENARIO_MODES else ""
+        click.echo(f"{key:20s} cell {cell:22s} simulator {sim}/{name}{mode}")
 
 
 @scenarios.command()

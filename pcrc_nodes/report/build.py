@@ -15,6 +15,12 @@ from pcrc_nodes.core.model.casestudy import CaseStudy, load_case_study
 from pcrc_nodes.core.model.pipeline import Pipeline, Summary, TickResult, summarise
 from pcrc_nodes.errors import InputError
 from pcrc_nodes.launch.cell import ROOT
+from pcrc_nodes.report.commands import (
+    CommandTrack,
+    command_track,
+    commands_figure,
+    path_error_track,
+)
 from pcrc_nodes.report.figures import components_figure, control_figure, wall_figure
 
 __all__ = ["Report", "build_report", "guess_case_study", "wall_track"]
@@ -31,6 +37,8 @@ class Report:
     figures: list[Path]
     summary: Summary
     ticks: int
+    #: who commanded the robot (closed-loop bags with a mux output), else None
+    commands: CommandTrack | None = None
 
 
 def guess_case_study(bag: Path, contents: BagContents) -> Path:
@@ -94,7 +102,8 @@ def build_report(bag: str | Path, out: str | Path, config: str | Path | None = N
     out_dir = Path(out)
     out_dir.mkdir(parents=True, exist_ok=True)
     wall = wall_track(contents, times)
-    sections = wall[1] if wall is not None and case.name == "anbot_role_change" else None
+    c4 = case.name in ("anbot_role_change", "anbot_closed_loop")
+    sections = wall[1] if wall is not None and c4 else None
     figs = [
         components_figure(case, results, rows, out_dir / "components.png", sections),
         control_figure(case, results, out_dir / "control.png", sections),
@@ -120,12 +129,50 @@ def build_report(bag: str | Path, out: str | Path, config: str | Path | None = N
                 f"{bag_path.name}: blasting path on the wall",
             )
         )
+    track = command_track(bag_path)
+    if track is not None:
+        wall_plane, expected = anbot_geometry()
+        t_err, err = path_error_track(contents, wall_plane, expected)
+        figs.append(
+            commands_figure(
+                track,
+                t_err,
+                err,
+                [(c.t, c.to.value) for c in summary.changes],
+                out_dir / "commands.png",
+                f"{bag_path.name}: who commanded the robot, and the path error it then made",
+            )
+        )
     index = out_dir / "index.html"
-    index.write_text(_html(bag_path, case, summary, figs, contents), encoding="utf-8")
-    return Report(index, figs, summary, len(results))
+    index.write_text(_html(bag_path, case, summary, figs, contents, track), encoding="utf-8")
+    return Report(index, figs, summary, len(results), track)
 
 
-def _html(bag: Path, case: CaseStudy, s: Summary, figs: list[Path], contents: BagContents) -> str:
+def _commands_html(track: CommandTrack | None) -> str:
+    if track is None:
+        return ""
+    rows = "".join(
+        f"<tr><td>{seg.t0:.2f}</td><td>{seg.t1:.2f}</td><td>{seg.duration:.2f}</td>"
+        f"<td><b>{html.escape(seg.source)}</b></td><td>{seg.messages}</td></tr>"
+        for seg in track.segments
+    )
+    tot = ", ".join(f"{html.escape(k)} {v:.1f} s" for k, v in sorted(track.totals().items()))
+    return (
+        "<h2>Who commanded the robot</h2><p>Each command the mux forwarded to"
+        " <code>forward_velocity_controller/commands</code>, attributed to its source by its"
+        f" data (zeros: a stop). Totals: {tot}.</p><table><tr><th>from (s)</th><th>to (s)</th>"
+        f"<th>s</th><th>source</th><th>commands</th></tr>{rows}</table>"
+    )
+
+
+def _html(
+    bag: Path,
+    case: CaseStudy,
+    s: Summary,
+    figs: list[Path],
+    contents: BagContents,
+    track: CommandTrack | None = None,
+) -> str:
     rows = "".join(
         f"<tr><td>{html.escape(line.split('  ')[0])}</td><td>"
         f"{html.escape(line[len(line.split('  ')[0]) :].strip())}</td></tr>"
@@ -151,6 +198,7 @@ decisions recomputed in process from the driver data (the same code the live nod
 <table>{rows}</table>
 <h2>Role changes</h2><ul>{changes or "<li>none</li>"}</ul>
 <h2>Per-component minima</h2><ul>{minima}</ul>
+{_commands_html(track)}
 {imgs}
 </body></html>
 """
