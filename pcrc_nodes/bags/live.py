@@ -10,7 +10,7 @@ from contextlib import ExitStack
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from pcrc_nodes.launch.cell import NodeSpec, load_cell, node_command
+from pcrc_nodes.launch.cell import NodeSpec, ParamValue, load_cell, node_command
 from pcrc_nodes.launch.ready import ChainReadiness
 from pcrc_nodes.launch.status import CellStatus, StatusListener
 from pcrc_nodes.launch.supervisor import Supervisor
@@ -100,8 +100,10 @@ def run_live(
     on_change: Callable[[float, str, str], None] | None = None,
     on_tick: Callable[[CellStatus, float], None] | None = None,
     timeout: float = 600.0,
+    sim_parameters: dict[str, ParamValue] | None = None,
 ) -> LiveResult:
-    """Run scenario ``key`` (see SCENARIO_CELLS) live; record to ``bag`` if given."""
+    """Run scenario ``key`` (see SCENARIO_CELLS) live; record to ``bag`` if given;
+    ``sim_parameters`` are added to the simulator's (e.g. ``duration`` of a closed loop)."""
     from pcrc_nodes.nodes.sim_node import streams
 
     cell_name, sim_cell, scenario = SCENARIO_CELLS[key]
@@ -125,6 +127,7 @@ def run_live(
             "exit_when_done": True,
             "tail": 1.5,
             "use_sim_time": False,
+            **(sim_parameters or {}),
         },
     )
     result = LiveResult(bag=bag, status=CellStatus(), logs=logs)

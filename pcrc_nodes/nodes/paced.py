@@ -66,6 +66,7 @@ class PacedPlayer(Node):
             )
         )
         self._last_clock = 0
+        self._clock_ns = 0  # the last /clock sent (sim ns)
         self.start_paused = declare(
             self, "start_paused", False, "wait for a call of the ~/start service before playing"
         )
@@ -107,6 +108,7 @@ class PacedPlayer(Node):
         """Called once when everything has been played."""
 
     def _send_clock(self, ns: int) -> None:
+        self._clock_ns = ns
         self.clock_pub.publish(ClockMsg(clock=ns_to_stamp(ns)))
 
     def _step(self) -> None:
@@ -123,7 +125,13 @@ class PacedPlayer(Node):
                 return
             self._t0 = now
         elapsed = now - self._t0
-        for i in pacer.due(elapsed):
+        due = pacer.due(elapsed)
+        if due and pacer.stamps[due[-1]] - self._clock_ns > self.clock_period * self.rate:
+            # a burst (this process was descheduled): /clock first, or the receivers would see
+            # a whole burst of samples stamped ahead of their clock and reject them as future
+            self._last_clock = now
+            self._send_clock(pacer.sim_time(elapsed))
+        for i in due:
             self.emit(i, pacer.stamps[i])
         if now - self._last_clock >= self.clock_period or self.done:
             self._last_clock = now

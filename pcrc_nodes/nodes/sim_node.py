@@ -231,14 +231,23 @@ class ClosedLoop:
             "forward_velocity_controller/commands",
             "the mux output the robot obeys (6 joint velocities, Float64MultiArray)",
         )
+        limit = declare(
+            node,
+            "duration",
+            0.0,
+            "s of the run to play (0: until the operator is done); a shorter run ends there",
+            low=0.0,
+            high=1e6,
+        )
         try:
             self.sim = ClosedLoopAnbot(intent, seed, ClosedLoopConfig(command_timeout=timeout))
         except ValueError as e:
             raise ValueError(f"cell_simulator: {e}") from None
+        self.limit = limit if limit > 0 else self.sim.duration
         self.health = Health(node)
         self.off = round(node.time_offset * _NS)
         step_ns = round(_GRID * _NS)
-        n = int(self.sim.duration / _GRID)
+        n = int(min(self.sim.duration, self.limit) / _GRID)
         events: list[tuple[int, int, str]] = []
         for order, (kind, (_, every)) in enumerate(_LOOP_STREAMS.items()):
             events += [(k * step_ns + self.off, order, kind) for k in range(0, n + 1, every)]
