@@ -25,12 +25,27 @@ __all__ = ["demo"]
     show_default=True,
 )
 @click.option(
-    "--rate", type=float, default=2.0, show_default=True, help="Simulation speed (x real time)."
+    "--rate",
+    type=float,
+    default=None,
+    help="Simulation speed (x real time) [default: 2, closed loop 1: its simulator computes"
+    " the robot's motion live, and a loaded machine keeps up at 1x].",
 )
 @click.option("--seed", type=int, default=0, show_default=True, help="Operator seed.")
-def demo(output: Path, rate: float, seed: int) -> None:
+@click.option(
+    "--closed-loop",
+    is_flag=True,
+    help="Run the closed-loop cell instead (anbot_closed_loop: the mux drives the simulated"
+    " UR-10, which moves only by what it forwards) and show who commanded the robot.",
+)
+def demo(output: Path, rate: float | None, seed: int, closed_loop: bool) -> None:
     """Run ANBOT experiment 2 live, record it, and write the report."""
     import shutil
+
+    if closed_loop:
+        _closed_loop(output, 1.0 if rate is None else rate, seed)
+        return
+    rate = 2.0 if rate is None else rate
 
     from pcrc_nodes.bags.compress import compress_bag
     from pcrc_nodes.bags.live import isolate_domain, run_live
@@ -109,6 +124,99 @@ def demo(output: Path, rate: float, seed: int) -> None:
     con.print("thesis, experiment 2 (ch. 5.3.2):")
     ok_all = True
     for claim, ok in exp2_claims(rep.summary, sections):
+        ok_all &= ok
+        con.print(f"  [{'green' if ok else 'red'}]{'yes' if ok else 'NO '}[/] {claim}")
+    con.print(f"done in {time.monotonic() - t0:.0f} s")
+    if not ok_all:
+        raise SystemExit(1)
+
+
+def _closed_loop(output: Path, rate: float, seed: int) -> None:
+    """`pcrc demo --closed-loop`: exp2 with the role change acting on the robot."""
+    import shutil
+
+    import numpy as np
+    import yaml
+
+    from pcrc_nodes.bags.compress import compress_bag
+    from pcrc_nodes.bags.live import isolate_domain, run_live
+    from pcrc_nodes.bags.reader import read_bag
+    from pcrc_nodes.bags.replay import anbot_geometry
+    from pcrc_nodes.bags.scenarios import BAGS
+    from pcrc_nodes.core.model.casestudy import load_case_study
+    from pcrc_nodes.report.build import build_report, wall_track
+    from pcrc_nodes.report.commands import path_error_track
+    from pcrc_nodes.report.patterns import closed_loop_claims
+
+    con = Console()
+    domain = isolate_domain()
+    output.mkdir(parents=True, exist_ok=True)
+    raw, bag = output / "bag-raw", output / "anbot_closed_loop"
+    for p in (raw, bag):
+        shutil.rmtree(p, ignore_errors=True)
+    config = ROOT / "config" / "anbot_closed_loop.yaml"
+    dwell = load_case_study(config).role_change.min_dwell
+    con.print(
+        f"[bold]pcrc demo --closed-loop[/]: ANBOT experiment 2, closed loop (C4 + {dwell:g} s"
+        f" dwell), namespace /anbot, ROS_DOMAIN_ID={domain}, {rate:g}x real time"
+    )
+    con.print(
+        "starting 6 nodes (switches, blasting, tracker_a, aggregator, arbiter, mux), the"
+        " closed-loop simulator (the UR-10 moves only by what the mux forwards to"
+        " forward_velocity_controller/commands) and the recorder ..."
+    )
+    t0 = time.monotonic()
+
+    def on_change(t: float, authority: str, reason: str) -> None:
+        who = "planner" if authority == "ROBOT" else "operator"
+        colour = "red" if authority == "ROBOT" else "green"
+        con.print(
+            f"  t = {t:7.2f} s  role change -> [{colour}]{authority}[/] ({reason}):"
+            f" the mux forwards the {who}'s command after its switch hold"
+        )
+
+    live = run_live(
+        "anbot_closed_loop",
+        bag=raw,
+        logs=output / "logs",
+        rate=rate,
+        seed=seed,
+        on_change=on_change,
+    )
+    con.print(
+        f"live run: {live.wall_seconds:.0f} s wall, {live.messages} messages recorded; "
+        f"node logs in {output / 'logs'}"
+    )
+    compress_bag(raw, bag)
+    shutil.rmtree(raw, ignore_errors=True)
+    con.print(f"bag: {bag} (MCAP, zstd) — `pcrc bag info {bag}`")
+    rep = build_report(bag, output / "report", config)
+    con.print(f"report: {rep.index}  ({', '.join(f.name for f in rep.figures)})")
+    for line in rep.summary.lines():
+        con.print("  " + line)
+    track = rep.commands
+    if track is None:
+        raise SystemExit("the bag has no mux output")
+    con.print("who commanded the robot (mux output by source; stretches over 0.5 s):")
+    for line in track.lines(min_duration=0.5):
+        con.print(line)
+    contents = read_bag(bag)
+    wall, expected = anbot_geometry()
+    t_err, err = path_error_track(contents, wall, expected)
+    times = [c.t for c in rep.summary.changes]
+    wt = wall_track(contents, times)
+    sections = wt[1] if wt is not None else [0] * len(times)
+    con.print("what the robot then did (path error of the blasting point at each change):")
+    for c in rep.summary.changes:
+        k = max(int(np.searchsorted(t_err, c.t, side="right")) - 1, 0)
+        con.print(f"  t = {c.t:7.2f} s  -> {c.to.value:5s}  path error {err[k]:.3f} m")
+    open_loop = yaml.safe_load((BAGS / "anbot_exp2.expect.yaml").read_text())
+    share = open_loop["robot_time"] / (open_loop["t_last"] - open_loop["t_first"])
+    starts = [s.t0 for s in track.segments if s.source == "planner"]
+    errors = list(zip(t_err.tolist(), err.tolist(), strict=True))
+    con.print("closed-loop exp2:")
+    ok_all = True
+    for claim, ok in closed_loop_claims(rep.summary, sections, errors, starts, dwell, share):
         ok_all &= ok
         con.print(f"  [{'green' if ok else 'red'}]{'yes' if ok else 'NO '}[/] {claim}")
     con.print(f"done in {time.monotonic() - t0:.0f} s")

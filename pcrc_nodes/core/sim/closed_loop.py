@@ -27,7 +27,9 @@ node), never read here.
 
 from __future__ import annotations
 
+import itertools
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -56,6 +58,7 @@ __all__ = [
     "ClosedLoopConfig",
     "LoopTick",
     "Planner",
+    "dwell_study",
     "limit_joint_velocities",
     "pose_error",
     "run_in_process",
@@ -382,3 +385,38 @@ def run_in_process(
             k += 1
         sim.forwarded(t, sim.human_command() if authority == "HUMAN" else sim.robot_command())
     return ticks
+
+
+def dwell_study(case: CaseStudy, dwells: Sequence[float], seed: int = 0) -> list[str]:
+    """One line per minimum dwell: the in-process closed loop of exp2 under ``case`` with that
+    dwell (model changes, smallest gap, robot time, worst path error once the human was
+    granted control). ``python -m pcrc_nodes.core.sim.closed_loop`` prints it."""
+    out = []
+    for d in dwells:
+        rc = case.role_change.model_copy(update={"min_dwell": d})
+        ticks = run_in_process(case.model_copy(update={"role_change": rc}), "exp2", seed)
+        ch = [b for a, b in itertools.pairwise(ticks) if a.authority != b.authority]
+        model = ch[1:-1]  # without the grant at the switch press and the drop at its release
+        gaps = [b.t - a.t for a, b in itertools.pairwise(model)]
+        span = ch[-1].t - ch[0].t
+        robot = sum(1 for x in ticks if x.authority == "ROBOT" and ch[0].t <= x.t < ch[-1].t)
+        robot_s = robot * case.role_change.t_step
+        worst = max(x.path_error for x in ticks if x.t >= ch[0].t)
+        out.append(
+            f"dwell {d:g} s: {len(model)} model role changes, smallest gap"
+            f" {min(gaps, default=float('nan')):.1f} s, robot in control {robot_s:.1f} s of"
+            f" {span:.1f} s ({robot_s / span:.0%}), worst path error {worst:.3f} m"
+        )
+    return out
+
+
+if __name__ == "__main__":
+    import sys
+    from pathlib import Path
+
+    from pcrc_nodes.core.model.casestudy import load_case_study
+
+    root = Path(__file__).resolve().parents[3]
+    cfg = sys.argv[1] if len(sys.argv) > 1 else str(root / "config" / "anbot_closed_loop.yaml")
+    for line in dwell_study(load_case_study(cfg), (0.0, 1.0, 2.0, 4.0)):
+        print(line)
