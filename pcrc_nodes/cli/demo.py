@@ -170,10 +170,7 @@ def _closed_loop(output: Path, rate: float, seed: int) -> None:
     def on_change(t: float, authority: str, reason: str) -> None:
         who = "planner" if authority == "ROBOT" else "operator"
         colour = "red" if authority == "ROBOT" else "green"
-        con.print(
-            f"  t = {t:7.2f} s  role change -> [{colour}]{authority}[/] ({reason}):"
-            f" the mux forwards the {who}'s command after its switch hold"
-        )
+        con.print(f"  t = {t:7.2f} s  role change -> [{colour}]{authority}[/] ({reason}), {who}")
 
     live = run_live(
         "anbot_closed_loop",
@@ -214,11 +211,43 @@ def _closed_loop(output: Path, rate: float, seed: int) -> None:
     share = open_loop["robot_time"] / (open_loop["t_last"] - open_loop["t_first"])
     starts = [s.t0 for s in track.segments if s.source == "planner"]
     errors = list(zip(t_err.tolist(), err.tolist(), strict=True))
-    con.print("closed-loop exp2:")
+    trip = _first_fail_safe(contents.outputs.get("pcrc/authority", []))
+    con.print("closed-loop exp2 (the model's decisions replayed from the bag):")
     ok_all = True
-    for claim, ok in closed_loop_claims(rep.summary, sections, errors, starts, dwell, share):
+    claims = closed_loop_claims(rep.summary, sections, errors, starts, dwell, share)
+    claims.append(
+        (
+            "the live arbiter followed the model until the switch release"
+            + (
+                f" (NO: fail-safe at t = {trip[0]:.1f} s, {trip[1]}: see README, Under load)"
+                if trip
+                else ""
+            ),
+            trip is None,
+        )
+    )
+    for claim, ok in claims:
         ok_all &= ok
         con.print(f"  [{'green' if ok else 'red'}]{'yes' if ok else 'NO '}[/] {claim}")
     con.print(f"done in {time.monotonic() - t0:.0f} s")
     if not ok_all:
         raise SystemExit(1)
+
+
+def _first_fail_safe(authority: list[object]) -> tuple[float, str] | None:
+    """(t, reason) of the first recorded authority message, after the grant at the switch
+    press, in which the safety gate overrode a HUMAN model decision for anything but the
+    switch release at the end; None if there was none."""
+    granted = False
+    for m in authority:
+        st = m.status[0]  # type: ignore[attr-defined]
+        kv = {v.key: v.value for v in st.values}
+        granted = granted or st.message == "HUMAN"
+        if not granted or st.message != "ROBOT" or kv.get("model") != "HUMAN":
+            continue
+        reason = kv.get("reason", "")
+        if reason.startswith("enabling switch released"):
+            return None
+        stamp = m.header.stamp  # type: ignore[attr-defined]
+        return stamp.sec + stamp.nanosec * 1e-9, reason
+    return None

@@ -41,6 +41,9 @@ from pcrc_nodes.core.kinematics import UR10
 from pcrc_nodes.core.model.casestudy import CaseStudy
 from pcrc_nodes.core.model.pipeline import Pipeline
 from pcrc_nodes.core.sim.anbot import (
+    _CENTRE,
+    _PITCH_GAIN,
+    _YAW_GAIN,
     EXPECTED_LOOP,
     Q_SEED,
     WALL,
@@ -109,8 +112,9 @@ def twist_to_joint_velocities(
     at the tool origin: ``J^T (J J^T + lambda^2 I)^-1 twist``."""
     qa = np.asarray(q, dtype=float)
     R = robot.fk(qa)[:3, :3]
-    J_local = robot.jacobian(qa)
-    J = np.vstack([R @ J_local[:3], R @ J_local[3:]])
+    J = robot.jacobian(qa)
+    J[:3] = R @ J[:3]
+    J[3:] = R @ J[3:]
     tw = np.asarray(twist, dtype=float)
     return np.asarray(J.T @ np.linalg.solve(J @ J.T + damping**2 * np.eye(6), tw), dtype=float)
 
@@ -124,6 +128,29 @@ def limit_joint_velocities(qdot: ArrayLike, limits: ArrayLike) -> FloatArray:
 
 
 def _aim_pose(point: FloatArray, cfg: ClosedLoopConfig) -> FloatArray:
+    """The nozzle pose aiming at wall ``point`` as the operator aims (the open-loop
+    simulator's :func:`_aim_to_pose`, written out for one pose: it runs every step)."""
+    u, v = float(point[0]), float(point[1])
+    yaw = math.radians(cfg.pan_deg) + _YAW_GAIN * min(max(u - _CENTRE[0], -0.5), 0.5)
+    pitch = -_PITCH_GAIN * min(max(v - _CENTRE[1], -0.85), 0.85)
+    cy, sy, cp, sp = math.cos(yaw), math.sin(yaw), math.cos(pitch), math.sin(pitch)
+    z = (sy * cp, cy * cp, -sp)
+    x = (cy, -sy, 0.0)
+    y = (z[1] * x[2] - z[2] * x[1], z[2] * x[0] - z[0] * x[2], z[0] * x[1] - z[1] * x[0])
+    target = WALL.to_world(np.array([u, v]))
+    k = cfg.standoff / z[1]
+    return np.array(
+        [
+            [x[0], y[0], z[0], target[0] - k * z[0]],
+            [x[1], y[1], z[1], target[1] - k * z[1]],
+            [x[2], y[2], z[2], target[2] - k * z[2]],
+            [0.0, 0.0, 0.0, 1.0],
+        ]
+    )
+
+
+def _aim_pose_reference(point: FloatArray, cfg: ClosedLoopConfig) -> FloatArray:
+    """:func:`_aim_pose` through the open-loop simulator's own functions (for the tests)."""
     yaw, pitch = _aim_angles(point, math.radians(cfg.pan_deg))
     return _aim_to_pose(point, yaw, pitch, cfg.standoff)
 

@@ -164,3 +164,11 @@ def test_without_dwell_the_closed_loop_chatters() -> None:
     ch = changes(loop_run(C4))
     gaps = np.diff([x.t for x in ch[1:-1]])
     assert gaps.min() < 0.5
+
+
+@pytest.mark.parametrize("point", [(0.2, 1.2), (1.0, 0.6), (0.6, 0.9), (1.5, 2.0), (-0.3, 0.1)])
+def test_aim_pose_is_the_open_loop_simulators(point: tuple[float, float]) -> None:
+    """The per-step aim pose, written out for speed, is the open-loop simulator's exactly."""
+    cfg = cl.ClosedLoopConfig()
+    p = np.array(point)
+    np.testing.assert_array_equal(cl._aim_pose(p, cfg), cl._aim_pose_reference(p, cfg))
