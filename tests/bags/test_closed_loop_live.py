@@ -7,6 +7,7 @@ decision come closer than the dwell."""
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -61,7 +62,13 @@ def test_closed_loop_exp2_live(tmp_path: Path) -> None:
         timeout=120.0,
         sim_parameters={"duration": RUN},
     )
-    changes = live.changes
+    # the arbiter's own record of its changes (exact tick times; a listener in this busy test
+    # process may hear a latched change a few ticks late)
+    log = (tmp_path / "logs" / "arbiter.log").read_text()
+    changes = [
+        (float(t), a, why)
+        for a, t, why in re.findall(r"role change -> (HUMAN|ROBOT) at t = ([\d.]+) s \((.*)\)", log)
+    ]
     assert changes and changes[0][1] == "HUMAN", changes  # the gate's grant at the switch press
     model = [(t, a) for t, a, why in changes[1:] if why.startswith("model")]
     bag = read_bag(tmp_path / "bag")
