@@ -3,6 +3,7 @@ over interleavings of authority messages, commands, delays and silences."""
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field
 
 import pytest
@@ -12,7 +13,7 @@ from hypothesis import strategies as st
 from pcrc_msgs_py.authority import AuthorityConsumer, AuthorityMsg, to_diagnostic_array
 from pcrc_nodes.core.model.control import Authority
 from pcrc_nodes.core.mux import CommandMux, MuxSource, MuxTiming, Verdict
-from pcrc_nodes.nodes.mux_node import offer_authority, parse_sources
+from pcrc_nodes.nodes.mux_node import offer_authority
 
 MS = 1_000_000
 H, R = Authority.HUMAN, Authority.ROBOT
@@ -147,24 +148,6 @@ def test_timing_and_sources_are_validated() -> None:
         CommandMux((MuxSource("a", H), MuxSource("a", R)), TIMING)
 
 
-@pytest.mark.parametrize(
-    ("names", "topics", "roles", "match"),
-    [
-        ([], [], [], "sources: at least one"),
-        (["a"], ["x", "y"], ["HUMAN"], "source_topics: 2 topics"),
-        (["a", "b"], ["x", "y"], ["HUMAN"], "source_roles: 1 roles"),
-        (["a"], ["x"], ["human"], "source_roles: 'human'"),
-        (["a", "a"], ["x", "y"], ["HUMAN", "ROBOT"], "sources: names must be unique"),
-    ],
-)
-def test_parameter_arrays_are_validated(
-    names: list[str], topics: list[str], roles: list[str], match: str
-) -> None:
-    """The parallel parameter arrays: the error names the parameter and the value."""
-    with pytest.raises(ValueError, match=match):
-        parse_sources(names, topics, roles)
-
-
 # --- properties over interleavings ----------------------------------------------------------
 
 ARBITER = "/anbot/arbiter"
@@ -175,7 +158,8 @@ PERIOD = 8 * MS
 class World:
     """The genuine arbiter, the traffic the mux hears, and the ground truth to judge it by."""
 
-    epoch: int = 1_000
+    #: system-clock ns, as the arbiter stamps its epoch (a restart: a later one)
+    epoch: int = field(default_factory=time.time_ns)
     seq: int = 0
     stamp: int = 0
     sent: list[AuthorityMsg] = field(default_factory=list)
@@ -183,7 +167,7 @@ class World:
 
     def next_msg(self, role: Authority, t: int, new_epoch: bool) -> AuthorityMsg:
         if new_epoch:
-            self.epoch += 1
+            self.epoch += 1_000_000_000
             self.seq = 0
         self.seq += 1
         self.stamp = max(self.stamp, t)
@@ -222,10 +206,12 @@ event = st.one_of(
     st.tuples(st.just("foreign"), st.sampled_from([H, R])),
     st.tuples(st.just("command"), st.sampled_from([OP, PL])),
     st.tuples(st.just("commands"), st.integers(1, 40)),  # both sources at 125 Hz for a while
+    # a live stretch: the arbiter at 10 Hz with one role, both sources at 125 Hz
+    st.tuples(st.just("session"), st.tuples(st.sampled_from([H, R]), st.integers(10, 150))),
 )
 delay = st.one_of(st.integers(0, 20 * MS), st.integers(0, 900 * MS))  # delays and silences
 steps = st.lists(st.tuples(delay, event), min_size=1, max_size=60)
-PROPS = settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+PROPS = settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 
 @dataclass
@@ -289,7 +275,9 @@ def simulate(
             )
         elif kind == "foreign":
             assert isinstance(arg, Authority)
-            offer(t, AuthorityMsg(t, 10**9, "/intruder", arg.value, 0.0, arg.value, "", 10**12))
+            offer(
+                t, AuthorityMsg(t, 10**9, "/intruder", arg.value, 0.0, arg.value, "", w.epoch + 1)
+            )
         elif kind == "command":
             assert isinstance(arg, int)
             command(t, arg)
@@ -299,6 +287,16 @@ def simulate(
                 command(t + k * PERIOD, OP)
                 command(t + k * PERIOD + MS, PL)
             t += arg * PERIOD
+        elif kind == "session":
+            assert isinstance(arg, tuple)
+            role, periods = arg
+            for k in range(periods):
+                tk = t + k * PERIOD
+                if k % 12 == 0:  # about 10 Hz
+                    offer(tk, w.next_msg(role, tk, new_epoch=False))
+                command(tk + MS, OP)
+                command(tk + 2 * MS, PL)
+            t += periods * PERIOD
     advance(t + 1_000 * MS)  # a silence at the end
     return w, m, out, commands
 

@@ -5,11 +5,13 @@ Built in-process on a domain of its own; callbacks are called directly (no timin
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Iterator
 from typing import Any
 
 import pytest
 import rclpy
+import yaml
 from geometry_msgs.msg import Twist, TwistStamped
 from rclpy.context import Context
 from rclpy.parameter import Parameter
@@ -18,8 +20,9 @@ from std_msgs.msg import Float64MultiArray
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from pcrc_msgs_py.authority import AuthorityMsg, to_diagnostic_array
+from pcrc_nodes.launch.cell import ROOT, NodeSpec
 from pcrc_nodes.nodes.common import steady_ns
-from pcrc_nodes.nodes.mux_node import MuxNode
+from pcrc_nodes.nodes.mux_node import MSG_TYPES, MuxNode, parse_sources
 from tests.nodes.graph import isolated_env
 
 JOINTS = ["shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint"]
@@ -143,3 +146,50 @@ def test_authority_through_the_consumer_and_counters(context: Context) -> None:
     assert (st["forwarded.operator"], st["blocked.planner"], st["active"]) == ("1", "1", "operator")
     assert st["authority"] == "HUMAN" and st["stops"] == "1"  # the switch's
     node.destroy_node()
+
+
+def test_readme_cell_snippet_is_a_valid_mux_node() -> None:
+    """The README's example mux entry parses as a cell node and its parameters build sources."""
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    section = text[text.index("## Command mux (pcrc-mux)") : text.index("## Safety")]
+    (snippet,) = re.findall(r"```yaml\n(.*?)```", section, flags=re.S)
+    (entry,) = yaml.safe_load(snippet)
+    spec = NodeSpec.model_validate(entry)
+    prm = spec.parameters
+    assert spec.executable == "pcrc-mux" and prm["msg_type"] in MSG_TYPES
+    sources = parse_sources(prm["sources"], prm["source_topics"], prm["source_roles"])  # type: ignore[arg-type]
+    assert [s.role.value for s in sources] == ["HUMAN", "ROBOT"]
+
+
+@pytest.mark.parametrize(
+    ("names", "topics", "roles", "match"),
+    [
+        ([], [], [], "sources: at least one"),
+        (["a"], ["x", "y"], ["HUMAN"], "source_topics: 2 topics"),
+        (["a", "b"], ["x", "y"], ["HUMAN"], "source_roles: 1 roles"),
+        (["a"], ["x"], ["human"], "source_roles: 'human'"),
+        (["a", "a"], ["x", "y"], ["HUMAN", "ROBOT"], "sources: names must be unique"),
+    ],
+)
+def test_parameter_arrays_are_validated(
+    names: list[str], topics: list[str], roles: list[str], match: str
+) -> None:
+    """The parallel parameter arrays: the error names the parameter and the value."""
+    with pytest.raises(ValueError, match=match):
+        parse_sources(names, topics, roles)
+
+
+@pytest.mark.parametrize(
+    ("key", "value", "match"),
+    [
+        ("output_rate", 0.0, r"output_rate: .*out of range"),
+        ("switch_hold", "soon", r"switch_hold: .*expecting type 'DOUBLE'"),
+        ("sources", [1, 2], r"sources: .*expecting type 'STRING_ARRAY'"),
+    ],
+)
+def test_out_of_range_or_mistyped_parameters_are_clear_errors(
+    context: Context, key: str, value: object, match: str
+) -> None:
+    """An override out of its descriptor's range or of the wrong type: ValueError naming it."""
+    with pytest.raises(ValueError, match=match):
+        make(context, **{key: value})
