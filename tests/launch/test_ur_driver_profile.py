@@ -45,7 +45,8 @@ EXTRA = [
 
 def test_closed_loop_cell_with_the_ur_profile_against_a_simulated_driver(tmp_path: Path) -> None:
     """Authority HUMAN once the switch relay reports a release then a press; the operator's
-    command arrives unchanged on /forward_velocity_controller/commands (stops before it);
+    command arrives unchanged on /forward_velocity_controller/commands (before it only stops
+    and, under the fail-safe ROBOT, the planner's);
     manipulability, force and path error on pcrc/signals are those of the wall-frame pose."""
     cell, path = load_cell("anbot_closed_loop")
     profile, _ = load_driver("ur_robot_driver")
@@ -140,7 +141,8 @@ def test_closed_loop_cell_with_the_ur_profile_against_a_simulated_driver(tmp_pat
 
                 assert col.spin_until(up, 90.0), f"cell not up: {ready.pending()}; logs {tmp_path}"
                 assert auth and auth[-1] == "ROBOT"  # fail-safe start: the switch not pressed yet
-                assert all(d == [0.0] * 6 for _, d in out)  # stops only so far
+                # under the fail-safe ROBOT: stops, then the planner's command, never the operator's
+                assert all(d in (PLANNER, [0.0] * 6) for _, d in out), out[-3:]
                 pressed[0] = True  # the relay reports Bm and Bb in the middle position
 
                 def human() -> bool:
@@ -158,13 +160,15 @@ def test_closed_loop_cell_with_the_ur_profile_against_a_simulated_driver(tmp_pat
                 col.spin_until(lambda: False, 0.5)
             finally:
                 codes = sup.stop()
-    assert all(d in (OPERATOR, [0.0] * 6) for _, d in out)  # never the planner under HUMAN
+    # after the switch to HUMAN and its 0.2 s hold: never the planner
+    after = [d for t, d in out if t > t_human + 300_000_000]
+    assert after and all(d in (OPERATOR, [0.0] * 6) for d in after)
     assert signals["manipulability"] == pytest.approx(robot.manipulability(q), rel=1e-9)
     assert signals["force"] == pytest.approx(13.0, rel=1e-9)
     assert signals["path_error"] == pytest.approx(want_error, abs=1e-9)
     print(
         f"UR profile: HUMAN and the operator forwarded on /forward_velocity_controller/commands"
-        f" ({sum(d == OPERATOR for _, d in out)} forwarded, {sum(d != OPERATOR for _, d in out)}"
-        f" stops); path error {signals['path_error']:.2e} m from the base-frame pose (wall"
+        f" ({sum(d == OPERATOR for _, d in out)} operator, {sum(d == PLANNER for _, d in out)}"
+        f" planner before the grant, {sum(d == [0.0] * 6 for _, d in out)} stops); path error {signals['path_error']:.2e} m from the base-frame pose (wall"
         f" frame {want_error:.2e}); exit codes {codes}"
     )
