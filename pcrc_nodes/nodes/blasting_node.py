@@ -1,13 +1,17 @@
 """blasting_extractor: blasting angle, path error, section and path variation from the nozzle
-pose and a configured wall plane and expected path."""
+pose and a configured wall plane and expected path. The pose may be any tool pose in any frame
+(e.g. the UR driver's TCP pose in its base frame) given ``base_pose`` and ``tool_offset``."""
 
 from __future__ import annotations
+
+from typing import Any
 
 import numpy as np
 from rclpy.node import Node
 
+from pcrc_msgs_py.errors import MessageError
 from pcrc_msgs_py.values import Pose
-from pcrc_nodes.core.blasting import ExpectedPath, WallPlane
+from pcrc_nodes.core.blasting import ExpectedPath, PoseFrames, WallPlane, pose_from_xyz_quat
 from pcrc_nodes.core.extract import BlastingExtractor
 from pcrc_nodes.nodes.common import (
     Health,
@@ -47,14 +51,39 @@ class BlastingNode(Node):
         t_step = declare(
             self, "t_step", 0.1, "tick period of path variation (s)", low=0.001, high=10.0
         )
+        base = declare(
+            self,
+            "base_pose",
+            [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0],
+            "pose of the incoming pose's frame in the wall frame, T_wall_base: x y z (m) qx qy qz"
+            " qw (for the UR driver's tcp_pose_broadcaster/pose: its 'base' frame)",
+        )
+        tool = declare(
+            self,
+            "tool_offset",
+            [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0],
+            "pose of the nozzle tip in the frame the incoming pose describes, T_tcp_nozzle:"
+            " x y z (m) qx qy qz qw (identity when the pendant's TCP is the nozzle tip)",
+        )
+        self.pose_frame = declare(
+            self,
+            "pose_frame",
+            "",
+            "header frame_id the incoming poses must carry ('' accepts any; 'base' for the UR"
+            " driver): a pose in another frame is rejected, not misread",
+        )
         try:
+            frames = PoseFrames(
+                pose_from_xyz_quat(base, "base_pose"),  # type: ignore[arg-type]
+                pose_from_xyz_quat(tool, "tool_offset"),  # type: ignore[arg-type]
+            )
             wall = WallPlane(np.asarray(origin, float), np.asarray(u, float), np.asarray(v, float))
             if len(verts) % 2:  # type: ignore[arg-type]
                 raise ValueError("path_vertices needs an even number of values")
             path = ExpectedPath(np.asarray(verts, float).reshape(-1, 2), list(sections))  # type: ignore[call-overload]
         except ValueError as e:
             raise ValueError(f"blasting_extractor parameters: {e}") from None
-        self.extractor = BlastingExtractor(wall, path, round(t_step * 1e9), min_speed)
+        self.extractor = BlastingExtractor(wall, path, round(t_step * 1e9), min_speed, frames)
         self.health = Health(self)
         self.out = SignalPublisher(self.health)
         self._on_pose = subscribe(
@@ -63,7 +92,12 @@ class BlastingNode(Node):
             self._pose,
             self.health,
             future_tolerance=declare_future_tolerance(self),
+            check=self._check_frame if self.pose_frame else None,
         ).callback
+
+    def _check_frame(self, msg: Any) -> None:
+        if msg.header.frame_id != self.pose_frame:
+            raise MessageError("wrong_frame", repr(msg.header.frame_id))
 
     def _pose(self, stamp: int, pose: Pose, now_ns: int) -> None:
         self.health.accept("pose")
