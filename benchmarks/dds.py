@@ -14,14 +14,21 @@ from typing import Any
 
 from pcrc_nodes.tools.domains import claim_domain, claimed_environment
 
-__all__ = ["Procs", "claim_domain", "ros_env", "spin_until"]
+__all__ = [
+    "Procs",
+    "claim_domain",
+    "close_context",
+    "context",
+    "open_context",
+    "ros_env",
+    "spin_until",
+]
 
 #: claim a domain and set it in os.environ for the block (shared with tests and demos)
 ros_env = claimed_environment
 
 
-@contextmanager
-def context(domain: int) -> Iterator[Any]:
+def open_context(domain: int) -> Any:
     """An initialised private rclpy Context on ``domain`` (no signal handlers)."""
     import rclpy
     from rclpy.context import Context
@@ -29,6 +36,39 @@ def context(domain: int) -> Iterator[Any]:
 
     ctx = Context()
     rclpy.init(context=ctx, domain_id=domain, signal_handler_options=SignalHandlerOptions.NO)
+    return ctx
+
+
+def close_context(ctx: Any, nodes: Sequence[Any], executor: Any, timeout: float) -> float:
+    """Tear down in the order that does not block: each node leaves its executor and is
+    destroyed, then the executor, then the context; in a daemon thread with a deadline, so a
+    teardown stuck in DDS is abandoned (the stage process exits anyway). Seconds taken, or
+    ``inf`` when the deadline passed."""
+    import threading
+
+    import rclpy
+
+    def teardown() -> None:
+        for n in nodes:
+            with suppress(Exception):
+                executor.remove_node(n)
+            n.destroy_node()
+        executor.shutdown(timeout_sec=1.0)
+        rclpy.try_shutdown(context=ctx)
+
+    t0 = time.monotonic()
+    th = threading.Thread(target=teardown, name="bench-teardown", daemon=True)
+    th.start()
+    th.join(timeout)
+    return float("inf") if th.is_alive() else time.monotonic() - t0
+
+
+@contextmanager
+def context(domain: int) -> Iterator[Any]:
+    """:func:`open_context` for a block; shut down on leaving it."""
+    import rclpy
+
+    ctx = open_context(domain)
     try:
         yield ctx
     finally:

@@ -4,18 +4,21 @@ and ``pcrc bench`` call :func:`main`."""
 from __future__ import annotations
 
 import argparse
-import importlib
+import contextlib
+import json
 import os
 import shlex
+import subprocess
 import sys
+import tempfile
 import time
-import traceback
 from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import Any
 
-from benchmarks.table import Level, Row, Table
+from benchmarks.table import Level, Row, Table, pick
 
-__all__ = ["BENCHMARKS", "DEFAULT_JSON", "main", "run_all"]
+__all__ = ["BENCHMARKS", "DEADLINE_S", "DEFAULT_JSON", "main", "run_all", "run_stage"]
 
 #: name -> module (each has ``run(level, command) -> list[Row]``), in run order
 BENCHMARKS: dict[str, str] = {
@@ -37,40 +40,120 @@ def command_for(name: str, level: Level) -> str:
     return "python -m benchmarks" + (" --quick" if level is Level.QUICK else "") + f" --only {name}"
 
 
+#: each stage's deadline in s (smoke, quick, full): a stage still running then is killed, with
+#: every process it started, and reported as "timed out after N s" (about 3x its usual time)
+DEADLINE_S: dict[str, tuple[float, float, float]] = {
+    "orientation": (120.0, 180.0, 300.0),
+    "hops": (120.0, 240.0, 480.0),
+    "e2e": (120.0, 240.0, 480.0),
+    "replay": (180.0, 300.0, 600.0),
+    "load": (180.0, 300.0, 600.0),
+    "scale": (240.0, 480.0, 1200.0),
+    "netns": (120.0, 240.0, 480.0),
+}
+#: the repository root: a stage's process imports ``benchmarks`` from here
+REPO = Path(__file__).resolve().parents[1]
+
+
+def deadline_for(name: str, level: Level) -> float:
+    """The deadline of stage ``name`` at ``level`` (s)."""
+    return pick(level, *DEADLINE_S[name])
+
+
+def run_stage(
+    name: str, level: Level, command: str, deadline: float, module: str | None = None
+) -> tuple[list[Row], dict[str, Any]]:
+    """Run one stage (``module``, default ``BENCHMARKS[name]``) in its own process
+    (``benchmarks.stage``) with a deadline; a stage that runs over is killed with every process
+    under it and becomes one failed row."""
+    import psutil
+
+    with tempfile.TemporaryDirectory(prefix=f"pcrc-bench-{name}-") as tmp:
+        result = Path(tmp) / "result.json"
+        env = dict(os.environ)
+        env["PYTHONPATH"] = os.pathsep.join(p for p in (str(REPO), env.get("PYTHONPATH", "")) if p)
+        proc = subprocess.Popen(
+            [
+                sys.executable,
+                "-m",
+                "benchmarks.stage",
+                name,
+                module or BENCHMARKS[name],
+                level.value,
+                command,
+                str(result),
+            ],
+            cwd=REPO,
+            env=env,
+            start_new_session=True,
+        )
+        try:
+            code: int | None = proc.wait(deadline)
+        except subprocess.TimeoutExpired:
+            code = None
+            _kill_tree(proc, psutil)
+        if code is None:
+            return [
+                _failed(name, command, f"timed out after {deadline:g} s (killed)", deadline)
+            ], {}
+        if code != 0 or not result.exists():
+            return [
+                _failed(name, command, f"error: stage process exited with {code}", deadline)
+            ], {}
+        data = json.loads(result.read_text(encoding="utf-8"))
+    rows = [Row(**r) for r in data["rows"]]
+    return rows, dict(data["notes"])
+
+
+def _failed(name: str, command: str, note: str, deadline: float) -> Row:
+    return Row(
+        name=name,
+        values={"deadline_s": float(deadline)},
+        unit="s",
+        goal="finishes within its deadline",
+        met=False,
+        command=command,
+        note=note,
+    )
+
+
+def _kill_tree(proc: subprocess.Popen[bytes], psutil: Any) -> None:
+    """SIGTERM the stage and everything it started (own sessions included), SIGKILL after 5 s."""
+    try:
+        tree = [psutil.Process(proc.pid), *psutil.Process(proc.pid).children(recursive=True)]
+    except psutil.Error:
+        tree = []
+    for p in tree:
+        with contextlib.suppress(psutil.Error):
+            p.terminate()
+    _gone, alive = psutil.wait_procs(tree, timeout=5.0)
+    for p in alive:
+        with contextlib.suppress(psutil.Error):
+            p.kill()
+    psutil.wait_procs(alive, timeout=5.0)
+    proc.wait()
+
+
 def run_all(
     names: Sequence[str],
     level: Level,
     progress: Callable[[str], None] | None = None,
     command: str = "python -m benchmarks",
+    deadlines: dict[str, float] | None = None,
 ) -> Table:
-    """Run ``names`` in order; a benchmark that fails becomes a failed row, not a crash."""
+    """Run ``names`` in order, each in its own process with its deadline (``deadlines``
+    overrides :data:`DEADLINE_S`); a benchmark that fails or times out becomes a failed row."""
     table = Table(command=command)
     table.notes["loadavg_start"] = list(os.getloadavg())
     for name in names:
-        mod = importlib.import_module(BENCHMARKS[name])
         cmd = command_for(name, level)
+        deadline = (deadlines or {}).get(name, deadline_for(name, level))
         t0 = time.monotonic()
         if progress is not None:
-            progress(f"{name} ...")
-        try:
-            if name == "replay":
-                rows: list[Row] = mod.run(level, cmd, table.notes)
-            else:
-                rows = mod.run(level, cmd)
-        except Exception as e:  # one benchmark's failure is a row
-            rows = [
-                Row(
-                    name=name,
-                    values={},
-                    unit="",
-                    goal="runs",
-                    met=False,
-                    command=cmd,
-                    note=f"error: {e!r}",
-                )
-            ]
-            table.notes[f"{name}_traceback"] = traceback.format_exc()
+            progress(f"{name} ... (deadline {deadline:g} s)")
+        rows, notes = run_stage(name, level, cmd, deadline)
         table.add(rows)
+        table.notes.update(notes)
         table.notes[f"{name}_seconds"] = round(time.monotonic() - t0, 1)
         if progress is not None:
             progress(f"{name} done in {time.monotonic() - t0:.0f} s")
@@ -79,7 +162,8 @@ def run_all(
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run, print the table (rich) and write the JSON; exit 0 unless a benchmark errored."""
+    """Run, print the table (rich) and write the JSON; exit 0 unless a benchmark errored or
+    timed out."""
     ap = argparse.ArgumentParser(prog="python -m benchmarks", description=__doc__)
     ap.add_argument("--quick", action="store_true", help="tiny configurations (< ~2 min)")
     ap.add_argument(
@@ -107,5 +191,5 @@ def execute(only: Sequence[str] | None, quick: bool, json_path: Path, argv: list
             console.print(f"[dim]{r.name}: {r.note}[/dim]")
     table.write(json_path)
     console.print(f"JSON: {json_path}  ({table.notes['total_seconds']} s)")
-    errored = any(r.met is False and r.note.startswith("error:") for r in table.rows)
+    errored = any(r.met is False and r.note.startswith(("error:", "timed out")) for r in table.rows)
     return 1 if errored else 0

@@ -10,16 +10,18 @@ import time
 from pathlib import Path
 from typing import Any
 
-from benchmarks.dds import context, ros_env, spin_until
+from benchmarks.dds import close_context, open_context, ros_env, spin_until
 from benchmarks.table import Level, Row, percentiles, pick
 
-__all__ = ["run", "synthetic_case"]
+__all__ = ["cells_at", "run", "synthetic_case"]
 
 NAME = "scale"
 _T_STEP_MS = 100.0
 #: a cell slips when control values fall this far behind its sim clock (p95: one scheduler
 #: hiccup on a shared machine is not a slip; p99 and max are reported), or ticks go missing
 SLIP_MS = 100.0
+#: s allowed for our node's and context's teardown before it is abandoned
+TEARDOWN_S = 10.0
 
 
 def synthetic_case(n: int) -> Any:
@@ -112,7 +114,7 @@ def cells(level: Level, command: str) -> list[Row]:
     rows: list[Row] = []
     carried = 0
     for k in counts:
-        res = _cells_at(k, window)
+        res = cells_at(k, window)
         late = [x for v in res["late_ms"].values() for x in v]
         p50, p95, p99 = percentiles(late, (50, 95, 99))
         expected = window * 10.0 * 0.8
@@ -139,7 +141,8 @@ def cells(level: Level, command: str) -> list[Row]:
                 note=f"{k} namespaced anbot_role_change cells + simulators (6 processes each),"
                 f" {window:g} s window; ready {'yes' if res['ready'] else 'NO'}"
                 f" after {res['ready_s']:.1f} s"
-                + (f" (still pending: {'; '.join(res['pending'][:4])})" if res["pending"] else ""),
+                + (f" (still pending: {'; '.join(res['pending'][:4])})" if res["pending"] else "")
+                + f"; teardown {res['teardown_s']:.1f} s (deadline {TEARDOWN_S:g} s)",
             )
         )
         if slipped:
@@ -158,7 +161,9 @@ def cells(level: Level, command: str) -> list[Row]:
     return rows
 
 
-def _cells_at(k: int, window: float) -> dict[str, Any]:
+def cells_at(k: int, window: float, ready_timeout: float | None = None) -> dict[str, Any]:
+    """Start ``k`` namespaced C4 cells, measure the lateness of their control values for
+    ``window`` s once every chain matched, and stop everything within a bounded time."""
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.node import Node
     from rclpy.qos import QoSProfile, ReliabilityPolicy
@@ -178,73 +183,75 @@ def _cells_at(k: int, window: float) -> dict[str, Any]:
     namespaces = [f"/bench{i}" for i in range(k)]
     late: dict[str, list[float]] = {ns: [] for ns in namespaces}
     clock: dict[str, int] = dict.fromkeys(namespaces, 0)
-    with ros_env() as domain, context(domain) as ctx:
+    ready, ready_s, pending = False, 0.0, ["not started"]
+    with ros_env() as domain:
+        ctx = open_context(domain)
         node = Node("bench_scale", context=ctx)
         ex = SingleThreadedExecutor(context=ctx)
         ex.add_node(node)
-        for ns in namespaces:
-            remap = {"/clock": f"{ns}/clock"}
-            cell = base_cell.model_copy(
-                update={
-                    "namespace": ns,
-                    "nodes": [
-                        n.model_copy(update={"remappings": {**n.remappings, **remap}})
-                        for n in base_cell.nodes
-                    ],
-                }
-            )
-            sim = NodeSpec(
-                name="simulator",
-                executable="pcrc-sim",
-                case_study=False,
-                parameters={
-                    "cell": "anbot",
-                    "scenario": "exp2",
-                    "seed": 0,
-                    "rate": 1.0,
-                    "min_subscribers": 0,
-                    "start_paused": False,
-                    "start_delay": 0.5,
-                    "exit_when_done": True,
-                    "use_sim_time": False,
-                },
-                remappings=remap,
-            )
-            sups.append(Supervisor(cell, path.parent, logs / ns.strip("/")))
-            feeders.append(
-                Supervisor(
-                    cell.model_copy(update={"nodes": []}),
-                    path.parent,
-                    logs / ns.strip("/"),
-                    extra=[("simulator", node_command(cell, sim, path.parent))],
-                )
-            )
-
-            def on_clock(m: Any, ns: str = ns) -> None:
-                clock[ns] = max(clock[ns], stamp_to_ns(m.clock))
-
-            def on_cv(m: Any, ns: str = ns) -> None:
-                if clock[ns]:
-                    late[ns].append((clock[ns] - stamp_to_ns(m.header.stamp)) / 1e6)
-
-            node.create_subscription(
-                ClockMsg,
-                f"{ns}/clock",
-                on_clock,
-                QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE),
-            )
-            node.create_subscription(
-                JointState,
-                f"{ns}/{topic('pcrc/control_value').name}",
-                on_cv,
-                qos_profile(topic("pcrc/control_value").qos),
-            )
-        readiness = ChainReadiness(node, namespaces, 1)
-        t0 = time.monotonic()
         try:
+            for ns in namespaces:
+                remap = {"/clock": f"{ns}/clock"}
+                cell = base_cell.model_copy(
+                    update={
+                        "namespace": ns,
+                        "nodes": [
+                            n.model_copy(update={"remappings": {**n.remappings, **remap}})
+                            for n in base_cell.nodes
+                        ],
+                    }
+                )
+                sim = NodeSpec(
+                    name="simulator",
+                    executable="pcrc-sim",
+                    case_study=False,
+                    parameters={
+                        "cell": "anbot",
+                        "scenario": "exp2",
+                        "seed": 0,
+                        "rate": 1.0,
+                        "min_subscribers": 0,
+                        "start_paused": False,
+                        "start_delay": 0.5,
+                        "exit_when_done": True,
+                        "use_sim_time": False,
+                    },
+                    remappings=remap,
+                )
+                sups.append(Supervisor(cell, path.parent, logs / ns.strip("/")))
+                feeders.append(
+                    Supervisor(
+                        cell.model_copy(update={"nodes": []}),
+                        path.parent,
+                        logs / ns.strip("/"),
+                        extra=[("simulator", node_command(cell, sim, path.parent))],
+                    )
+                )
+
+                def on_clock(m: Any, ns: str = ns) -> None:
+                    clock[ns] = max(clock[ns], stamp_to_ns(m.clock))
+
+                def on_cv(m: Any, ns: str = ns) -> None:
+                    if clock[ns]:
+                        late[ns].append((clock[ns] - stamp_to_ns(m.header.stamp)) / 1e6)
+
+                node.create_subscription(
+                    ClockMsg,
+                    f"{ns}/clock",
+                    on_clock,
+                    QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE),
+                )
+                node.create_subscription(
+                    JointState,
+                    f"{ns}/{topic('pcrc/control_value').name}",
+                    on_cv,
+                    qos_profile(topic("pcrc/control_value").qos),
+                )
+            readiness = ChainReadiness(node, namespaces, 1)
+            t0 = time.monotonic()
             for s in sups:
                 s.start()
-            ready = spin_until(ex, readiness.ready, 30.0 + 15.0 * k)
+            ready = spin_until(ex, readiness.ready, ready_timeout or 30.0 + 15.0 * k)
             ready_s = time.monotonic() - t0
             pending = readiness.pending()
             if ready:
@@ -256,10 +263,18 @@ def _cells_at(k: int, window: float) -> dict[str, Any]:
                     late[ns].clear()
                 spin_until(ex, lambda: False, window)
         finally:
+            # Our participant leaves first, while its peers are alive, then the processes
+            # stop: destroying a node after its executor shut down and its peers vanished
+            # blocked in Publisher.destroy for minutes. The teardown has a deadline either way.
+            teardown_s = close_context(ctx, [node], ex, TEARDOWN_S)
             for f in feeders:
                 f.stop()
             for s in sups:
                 s.stop()
-            ex.shutdown()
-            node.destroy_node()
-    return {"ready": ready, "ready_s": ready_s, "late_ms": late, "pending": pending}
+    return {
+        "ready": ready,
+        "ready_s": ready_s,
+        "late_ms": late,
+        "pending": pending,
+        "teardown_s": teardown_s,
+    }

@@ -7,7 +7,23 @@ from pathlib import Path
 
 import click
 
-__all__ = ["bench"]
+__all__ = ["bench", "benchmarks_root"]
+
+
+def benchmarks_root() -> Path:
+    """The repository whose ``benchmarks/`` to run: the checkout pcrc is installed from
+    (editable install), else the current directory; a clear error when neither has it."""
+    from pcrc_nodes.launch.cell import ROOT
+
+    for root in (ROOT, Path.cwd()):
+        if (root / "benchmarks" / "runner.py").is_file():
+            return root
+    raise click.ClickException(
+        f"no benchmarks/ found beside the pcrc sources ({ROOT}) or in {Path.cwd()}: the"
+        " benchmarks are not installed with the package; run pcrc bench (or python -m"
+        " benchmarks) from a source checkout installed with pip install -e ."
+    )
+
 
 _NAMES = ["orientation", "hops", "e2e", "replay", "load", "scale", "netns"]
 
@@ -27,11 +43,12 @@ _NAMES = ["orientation", "hops", "e2e", "replay", "load", "scale", "netns"]
 )
 def bench(quick: bool, only: tuple[str, ...], json_path: Path) -> None:
     """Run the benchmarks, print the table and write it as JSON (every row with the command
-    that produced it). Needs the repository's benchmarks/ package importable."""
-    try:
-        from benchmarks.runner import BENCHMARKS, execute
-    except ImportError as e:
-        raise click.ClickException(f"benchmarks package not importable: {e}") from None
+    that produced it). Runs the benchmarks/ of the source checkout pcrc is installed from."""
+    root = benchmarks_root()
+    if str(root) not in sys.path:
+        sys.path.insert(0, str(root))
+    from benchmarks.runner import BENCHMARKS, execute
+
     unknown = set(only) - set(BENCHMARKS)
     if unknown:
         raise click.ClickException(f"unknown benchmarks: {', '.join(sorted(unknown))}")

@@ -1,0 +1,46 @@
+"""The benchmark runner runs every stage in its own process with a deadline: a stage that
+hangs is killed with what it started and reported as timed out, and the run goes on."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import psutil
+import pytest
+
+from benchmarks.runner import BENCHMARKS, DEADLINE_S, run_all, run_stage
+from benchmarks.table import Level
+
+
+def test_hanging_stage_is_killed_and_reported(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A stage still running at its deadline becomes a row 'timed out after N s'; its child
+    process is gone too."""
+    pidfile = tmp_path / "pid"
+    monkeypatch.setenv("PCRC_TEST_PIDFILE", str(pidfile))
+    t0 = time.monotonic()
+    rows, notes = run_stage(
+        "hang", Level.SMOKE, "cmd", 4.0, module="tests.benchmarks.hanging_stage"
+    )
+    took = time.monotonic() - t0
+    assert [r.note for r in rows] == ["timed out after 4 s (killed)"]
+    assert rows[0].met is False and rows[0].values == {"deadline_s": 4.0}
+    assert notes == {}
+    assert took < 4.0 + 15.0  # the deadline, plus SIGTERM's grace and interpreter start-up
+    pid = int(pidfile.read_text(encoding="utf-8"))
+    assert not psutil.pid_exists(pid) or psutil.Process(pid).status() == psutil.STATUS_ZOMBIE
+
+
+def test_stage_rows_come_back_from_their_process() -> None:
+    """A stage that finishes hands its rows and notes back through its result file."""
+    table = run_all(["orientation"], Level.SMOKE, deadlines={"orientation": 120.0})
+    assert [r.name for r in table.rows][:1] == ["orientation svm"]
+    assert "orientation_seconds" in table.notes
+
+
+def test_every_stage_has_a_deadline() -> None:
+    """No stage runs without a deadline."""
+    assert set(DEADLINE_S) == set(BENCHMARKS)
+    assert all(0 < s <= q <= f for s, q, f in DEADLINE_S.values())
