@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from pcrc_nodes.launch.cell import NodeSpec, load_cell, node_command
+from pcrc_nodes.launch.errors import CellTimeoutError
 from pcrc_nodes.launch.ready import ChainReadiness
 from pcrc_nodes.launch.status import CellStatus, StatusListener
 from pcrc_nodes.launch.supervisor import Supervisor
@@ -81,12 +82,12 @@ def _start_when_recorded(
     deadline = time.monotonic() + 60.0
     while not (wanted <= set(recorder.recording) and client.service_is_ready()):  # type: ignore[attr-defined]
         if time.monotonic() > deadline:
-            raise TimeoutError(f"recorder/simulator not ready within 60 s; logs in {logs}")
+            raise CellTimeoutError(f"recorder/simulator not ready within 60 s; logs in {logs}")
         listener.spin_once(0.05)
     future = client.call_async(Trigger.Request())
     while not future.done():
         if time.monotonic() > deadline:
-            raise TimeoutError("simulator did not answer ~/start")
+            raise CellTimeoutError("simulator did not answer ~/start")
         listener.spin_once(0.05)
 
 
@@ -160,7 +161,7 @@ def run_live(
         names = {n.name for n in cell.nodes}
         while not (ready.ready() and names <= set(listener.node.get_node_names())):
             if time.monotonic() > deadline:
-                raise TimeoutError(
+                raise CellTimeoutError(
                     f"cell {cell.cell} did not come up within 60 s ({'; '.join(ready.pending())});"
                     f" logs in {logs}"
                 )
@@ -182,7 +183,7 @@ def run_live(
             if feeder.running() == 0:
                 break
         else:
-            raise TimeoutError(f"scenario {key} did not finish within {timeout} s")
+            raise CellTimeoutError(f"scenario {key} did not finish within {timeout} s")
         # let the last ticks through the chain
         end = time.monotonic() + 1.0
         while time.monotonic() < end:

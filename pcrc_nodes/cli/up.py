@@ -12,9 +12,10 @@ import click
 
 from pcrc_nodes.errors import PcrcError
 from pcrc_nodes.launch.cell import ROOT, load_cell
+from pcrc_nodes.launch.errors import NodeDiedError
 from pcrc_nodes.launch.ready import ChainReadiness
 from pcrc_nodes.launch.status import StatusListener
-from pcrc_nodes.launch.supervisor import NodeDiedError, Supervisor
+from pcrc_nodes.launch.supervisor import Supervisor
 
 __all__ = ["up"]
 
@@ -77,6 +78,12 @@ def up(cell: str, duration: float | None, log_dir: Path | None, status: bool) ->
     except KeyboardInterrupt:
         click.echo("\nstopping...")
     except NodeDiedError as e:
+        click.echo(
+            ("\n" if tty else "")
+            + f"stopping the cell: node {e.name} "
+            + ("exited for a configuration error" if e.config_error else f"exited with {e.code}"),
+            err=True,
+        )
         sup.stop()
         if listener is not None:
             listener.close()

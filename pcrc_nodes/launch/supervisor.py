@@ -12,8 +12,8 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from pcrc_nodes.errors import PcrcError
 from pcrc_nodes.launch.cell import Cell, node_command
+from pcrc_nodes.launch.errors import CONFIG_EXIT_CODE, NodeDiedError
 
 __all__ = ["NodeDiedError", "Proc", "Supervisor"]
 
@@ -26,18 +26,6 @@ def _die_with_parent() -> None:
         libc.prctl(1, signal.SIGTERM)  # 1 = PR_SET_PDEATHSIG
     except (OSError, AttributeError):
         pass  # not Linux: Ctrl-C and stop() still stop every child
-
-
-class NodeDiedError(PcrcError):
-    """A node exited and the cell's policy does not restart it."""
-
-    def __init__(self, name: str, code: int, log: Path) -> None:
-        tail = ""
-        if log.exists():
-            tail = "\n".join(log.read_text(errors="replace").splitlines()[-8:])
-        super().__init__(f"node {name!r} exited with code {code} (log {log}):\n{tail}")
-        self.name = name
-        self.code = code
 
 
 @dataclass
@@ -112,7 +100,8 @@ class Supervisor:
             live[0].wait(timeout)
 
     def poll(self) -> list[str]:
-        """Check every process; restart by policy, else raise NodeDiedError. Returns new events."""
+        """Check every process; restart by policy (never after a configuration error, exit 2),
+        else raise NodeDiedError. Returns new events."""
         new: list[str] = []
         for p in self.procs:
             if p.popen is None:
@@ -122,7 +111,9 @@ class Supervisor:
                 continue
             p.history.append(code)
             pol = self.cell.restart
-            if pol.policy == "on-failure" and code != 0 and p.restarts < pol.max_restarts:
+            # a configuration error (exit 2) would only fail again: never restarted
+            restartable = code not in (0, CONFIG_EXIT_CODE)
+            if pol.policy == "on-failure" and restartable and p.restarts < pol.max_restarts:
                 p.restarts += 1
                 msg = f"node {p.name} exited with {code}; restart {p.restarts}/{pol.max_restarts}"
                 new.append(msg)

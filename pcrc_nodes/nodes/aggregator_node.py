@@ -15,7 +15,7 @@ from pcrc_msgs_py.contract import qos_profile, topic
 from pcrc_msgs_py.errors import MessageError
 from pcrc_msgs_py.values import NamedValues, from_named_values, to_named_values
 from pcrc_nodes.core.model.casestudy import load_case_study
-from pcrc_nodes.errors import PcrcError
+from pcrc_nodes.errors import ConfigError, PcrcError
 from pcrc_nodes.nodes.common import Health, declare, run_node
 
 __all__ = ["AggregatorNode", "main"]
@@ -33,7 +33,7 @@ class AggregatorNode(Node):
         try:
             case = load_case_study(path)
         except PcrcError as e:
-            raise ValueError(str(e)) from None
+            raise ConfigError(str(e)) from None
         self.model = case.confidence_model()
         self.components = tuple(case.components)
         self.pending: OrderedDict[int, dict[str, float]] = OrderedDict()

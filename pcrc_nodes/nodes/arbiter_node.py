@@ -24,7 +24,7 @@ from pcrc_msgs_py.values import NamedValues, from_named_values, joy_buttons, to_
 from pcrc_nodes.core.model.casestudy import load_case_study
 from pcrc_nodes.core.model.control import Authority, ControlState, ControlValue
 from pcrc_nodes.core.safety import AuthorityGate, SwitchPosition, switch_position
-from pcrc_nodes.errors import PcrcError
+from pcrc_nodes.errors import ConfigError, PcrcError
 from pcrc_nodes.nodes.common import Health, declare, run_node, steady_ns
 
 __all__ = ["ArbiterConfig", "ArbiterNode", "main"]
@@ -100,7 +100,7 @@ class ArbiterNode(Node):
         try:
             case = load_case_study(self.cfg.case_study)
         except PcrcError as e:
-            raise ValueError(str(e)) from None
+            raise ConfigError(str(e)) from None
         self.control = ControlValue(case.role_change.params())
         budgets = {"confidence": round(self.cfg.confidence_budget * _NS)}
         if self.cfg.require_switch:

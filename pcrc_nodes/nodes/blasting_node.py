@@ -12,6 +12,7 @@ from pcrc_msgs_py.errors import MessageError
 from pcrc_msgs_py.values import pose_from_msg
 from pcrc_nodes.core.blasting import ExpectedPath, WallPlane
 from pcrc_nodes.core.extract import BlastingExtractor
+from pcrc_nodes.errors import ConfigError
 from pcrc_nodes.nodes.common import Health, SignalPublisher, declare, run_node
 
 __all__ = ["BlastingNode", "main"]
@@ -49,7 +50,7 @@ class BlastingNode(Node):
                 raise ValueError("path_vertices needs an even number of values")
             path = ExpectedPath(np.asarray(verts, float).reshape(-1, 2), list(sections))  # type: ignore[call-overload]
         except ValueError as e:
-            raise ValueError(f"blasting_extractor parameters: {e}") from None
+            raise ConfigError(f"blasting_extractor parameters: {e}") from None
         self.extractor = BlastingExtractor(wall, path, round(t_step * 1e9), min_speed)
         self.last_stamp = -1
         self.health = Health(self)

@@ -15,12 +15,15 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import PublisherEventCallbacks
+from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.publisher import Publisher
 
 from pcrc_msgs_py.contract import QosKind, qos_profile, topic
 from pcrc_msgs_py.values import NamedValues, ns_to_stamp, to_named_values
+from pcrc_nodes.errors import ConfigError, PcrcError
+from pcrc_nodes.launch.errors import CONFIG_EXIT_CODE
 
 __all__ = ["MATCHED_KEY", "Health", "SignalPublisher", "declare", "run_node", "steady_ns"]
 
@@ -55,15 +58,32 @@ def declare(
             desc.floating_point_range = [
                 FloatingPointRange(from_value=float(low), to_value=float(high), step=0.0)
             ]
-    value = node.declare_parameter(name, default, desc).value
+    try:
+        value = node.declare_parameter(name, default, desc).value
+    except (InvalidParameterValueException, InvalidParameterTypeException):
+        raise ConfigError(_parameter_error(node, name, default, low, high)) from None
     if isinstance(default, float) and isinstance(value, int):
         value = float(value)
     if type(value) is not type(default):
-        raise ValueError(
+        raise ConfigError(
             f"parameter {node.get_fully_qualified_name()}.{name}: expected"
             f" {type(default).__name__}, got {value!r}"
         )
     return value  # type: ignore[no-any-return]
+
+
+def _parameter_error(
+    node: Node, name: str, default: object, low: float | None, high: float | None
+) -> str:
+    """One line for a parameter override rclpy refused: name, expected type and range, value."""
+    given = getattr(node, "_parameter_overrides", {}).get(name)
+    value = given.value if given is not None else "?"
+    kind = type(default).__name__
+    where = f" in [{low:g}, {high:g}]" if low is not None and high is not None else ""
+    return (
+        f"parameter {node.get_fully_qualified_name()}.{name} = {value!r}: expected"
+        f" {'an' if kind[0] in 'aeiou' else 'a'} {kind}{where}"
+    )
 
 
 #: Diagnostics key prefix for a publisher's matched subscriptions (``matched:<resolved topic>``).
@@ -171,7 +191,7 @@ def make_executor() -> Any:
     """
     choice = os.environ.get("PCRC_EXECUTOR", EXECUTORS[0])
     if choice not in EXECUTORS:
-        raise ValueError(f"PCRC_EXECUTOR = {choice!r}: expected one of {', '.join(EXECUTORS)}")
+        raise ConfigError(f"PCRC_EXECUTOR = {choice!r}: expected one of {', '.join(EXECUTORS)}")
     if choice == "events":
         from rclpy.experimental import EventsExecutor
 
@@ -180,7 +200,8 @@ def make_executor() -> Any:
 
 
 def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> int:
-    """Init rclpy, spin the node until Ctrl-C / SIGTERM, shut down cleanly; exit code."""
+    """Init rclpy, spin the node until Ctrl-C / SIGTERM, shut down cleanly; exit code (2 and
+    one line on stderr for a configuration error, a :class:`PcrcError`)."""
     argv = list(sys.argv if args is None else args)
     rclpy.init(args=argv)
     node: Any = None
@@ -201,9 +222,9 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
                 raise
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except ValueError as e:  # bad parameters / configuration: say so and stop
+    except PcrcError as e:  # bad parameters / configuration: say so in one line and stop
         print(f"pcrc node: error: {e}", file=sys.stderr)
-        return 2
+        return CONFIG_EXIT_CODE
     finally:
         if node is not None:
             node.destroy_node()

@@ -23,6 +23,7 @@ from pcrc_msgs_py.grip import frame_to_image, grip_sum_to_msg
 from pcrc_nodes.core.grip.sensor import GRASP_LEVEL
 from pcrc_nodes.core.grip.signal import GraspDetector
 from pcrc_nodes.core.grip.source import ArraySource, FrameSource, ModelSource
+from pcrc_nodes.errors import ConfigError
 from pcrc_nodes.nodes.common import Health, declare, run_node
 
 __all__ = ["GripPublisher", "GripPublisherConfig", "load_tare", "main", "save_tare"]
@@ -49,7 +50,7 @@ def load_tare(path: str | Path) -> NDArray[np.float64] | None:
         return None
     a = np.loadtxt(p, ndmin=2)
     if a.shape != (10, 16):
-        raise ValueError(f"{p}: tare must be 10 rows of 16 values, got {a.shape}")
+        raise ConfigError(f"{p}: tare must be 10 rows of 16 values, got {a.shape}")
     return np.asarray(a, dtype=np.float64)
 
 
@@ -91,7 +92,7 @@ class GripPublisher(Node):
         elif c.source == "file":
             self.source = ArraySource(c.file, c.loop)
         else:
-            raise ValueError(f"parameter source = {c.source!r}: expected 'model' or 'file'")
+            raise ConfigError(f"parameter source = {c.source!r}: expected 'model' or 'file'")
         self.tare = load_tare(c.tare_file) if c.tare_file else None
         self.tare_sum = float(self.tare.sum()) if self.tare is not None else 0.0
         self.recent: deque[NDArray[np.uint8]] = deque(maxlen=c.tare_frames)

@@ -11,6 +11,7 @@ from pcrc_msgs_py.errors import MessageError
 from pcrc_msgs_py.values import joint_positions
 from pcrc_nodes.core.extract import ManipulabilityExtractor
 from pcrc_nodes.core.kinematics import JOINT_NAMES, UR10
+from pcrc_nodes.errors import ConfigError
 from pcrc_nodes.nodes.common import Health, SignalPublisher, declare, run_node
 
 __all__ = ["ManipulabilityNode", "main"]
@@ -28,7 +29,7 @@ class ManipulabilityNode(Node):
         try:
             self.extractor = ManipulabilityExtractor(UR10(frame=frame))
         except ValueError as e:
-            raise ValueError(f"parameter tool_frame: {e}") from None
+            raise ConfigError(f"parameter tool_frame: {e}") from None
         self.health = Health(self)
         self.out = SignalPublisher(self.health)
         t = topic("joint_states")

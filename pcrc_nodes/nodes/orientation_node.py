@@ -24,6 +24,7 @@ from pcrc_nodes.core.grip.dataset import make_study, sample_per_position
 from pcrc_nodes.core.grip.persist import load_model
 from pcrc_nodes.core.grip.sensor import N_POSITIONS, position_to_deg
 from pcrc_nodes.core.grip.signal import GraspDetector
+from pcrc_nodes.errors import ConfigError
 from pcrc_nodes.nodes.common import Health, declare, run_node
 from pcrc_nodes.nodes.grip_publisher import load_tare
 
@@ -95,7 +96,7 @@ class OrientationNode(Node):
         else:
             self.model = default_model(c.train_subjects, c.seed)
         if list(self.model.classes_) != list(range(1, N_POSITIONS + 1)):
-            raise ValueError(f"model {c.model!r} does not classify the 17 marks")
+            raise ConfigError(f"model {c.model!r} does not classify the 17 marks")
         tare = load_tare(c.tare_file) if c.tare_file else None
         self.tare_sum = float(tare.sum()) if tare is not None else c.tare_sum
         self.grasp = GraspDetector()

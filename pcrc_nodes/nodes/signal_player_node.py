@@ -14,7 +14,7 @@ from pcrc_msgs_py.values import NamedValues, to_named_values
 from pcrc_nodes.core.evaluate import read_signals_csv
 from pcrc_nodes.core.model.casestudy import load_case_study
 from pcrc_nodes.core.model.pipeline import Pipeline
-from pcrc_nodes.errors import PcrcError
+from pcrc_nodes.errors import ConfigError, PcrcError
 from pcrc_nodes.nodes.common import declare, run_node
 from pcrc_nodes.nodes.paced import PacedPlayer
 
@@ -35,7 +35,7 @@ class SignalPlayerNode(PacedPlayer):
             names = sorted(Pipeline(case).signals)
             samples = read_signals_csv(path, names)
         except PcrcError as e:
-            raise ValueError(str(e)) from None
+            raise ConfigError(str(e)) from None
         off_ns = round(self.time_offset * _NS)
         self.rows = [tuple(r[n] for n in names) for r in samples.rows]
         self.names = tuple(names)

@@ -12,6 +12,7 @@ from pcrc_msgs_py import drivers
 from pcrc_msgs_py.contract import qos_profile, topic
 from pcrc_msgs_py.values import NamedValues, to_named_values
 from pcrc_nodes.core.sim.common import Scenario
+from pcrc_nodes.errors import ConfigError
 from pcrc_nodes.nodes.common import declare, run_node
 from pcrc_nodes.nodes.paced import PacedPlayer
 
@@ -121,7 +122,7 @@ class SimNode(PacedPlayer):
             scen = simulate(cell, name, seed)
             self.enc = encoders(scen)
         except ValueError as e:
-            raise ValueError(f"cell_simulator: {e}") from None
+            raise ConfigError(f"cell_simulator: {e}") from None
         off = round(self.time_offset * _NS)
         events: list[tuple[int, int, str, int]] = []
         for order, (track_name, track) in enumerate(scen.tracks.items()):

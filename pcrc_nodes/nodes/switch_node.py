@@ -10,6 +10,7 @@ from pcrc_msgs_py.contract import qos_profile, topic
 from pcrc_msgs_py.errors import MessageError
 from pcrc_msgs_py.values import joy_buttons
 from pcrc_nodes.core.extract import SwitchExtractor
+from pcrc_nodes.errors import ConfigError
 from pcrc_nodes.nodes.common import Health, SignalPublisher, declare, run_node
 
 __all__ = ["SwitchNode", "main"]
@@ -26,7 +27,7 @@ class SwitchNode(Node):
             self, "panic_buttons", [1, 3], "Joy button of each panic contact (-1: none)"
         )
         if not len(names) == len(enable) == len(panic):  # type: ignore[arg-type]
-            raise ValueError("signals, enable_buttons and panic_buttons must have equal lengths")
+            raise ConfigError("signals, enable_buttons and panic_buttons must have equal lengths")
         self.extractor = SwitchExtractor(
             {n: (int(e), int(p)) for n, e, p in zip(names, enable, panic, strict=True)}  # type: ignore[call-overload]
         )

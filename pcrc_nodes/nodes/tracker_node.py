@@ -16,7 +16,7 @@ from pcrc_msgs_py.errors import MessageError
 from pcrc_msgs_py.values import NamedValues, from_named_values, to_named_values
 from pcrc_nodes.core.model.casestudy import load_case_study
 from pcrc_nodes.core.ticks import HeldSignals, TickGrid
-from pcrc_nodes.errors import PcrcError
+from pcrc_nodes.errors import ConfigError, PcrcError
 from pcrc_nodes.nodes.common import Health, declare, run_node
 
 __all__ = ["TrackerConfig", "TrackerNode", "main"]
@@ -72,9 +72,9 @@ class TrackerNode(Node):
         try:
             case = load_case_study(self.cfg.case_study)
         except PcrcError as e:
-            raise ValueError(str(e)) from None
+            raise ConfigError(str(e)) from None
         if self.cfg.component not in case.components:
-            raise ValueError(
+            raise ConfigError(
                 f"parameter component = {self.cfg.component!r} is not in {self.cfg.case_study}"
                 f" (components: {', '.join(case.components)})"
             )

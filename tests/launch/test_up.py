@@ -13,7 +13,8 @@ import pytest
 import yaml
 
 from pcrc_nodes.launch.cell import ROOT, load_cell
-from pcrc_nodes.launch.supervisor import NodeDiedError, Supervisor
+from pcrc_nodes.launch.errors import NodeDiedError
+from pcrc_nodes.launch.supervisor import Supervisor
 from tests.nodes.graph import collector, isolated_env
 
 pytestmark = pytest.mark.dds
@@ -79,20 +80,53 @@ def test_unknown_executor_is_a_named_configuration_error(tmp_path: Path) -> None
     assert "PCRC_EXECUTOR = 'multi': expected one of events, single" in str(err)
 
 
-def test_restart_policy_restarts_then_gives_up(tmp_path: Path) -> None:
-    """on-failure with max_restarts 2: two restarts are reported, the third death is fatal."""
-    cell, path = load_cell(str(_cell(tmp_path, [BAD], "on-failure", 2)))
+def _crasher(tmp: Path, monkeypatch: pytest.MonkeyPatch) -> dict:
+    """A node executable on PATH that dies at once with exit code 3 (a crash, not a
+    configuration error)."""
+    bin_dir = tmp / "bin"
+    bin_dir.mkdir()
+    exe = bin_dir / "pcrc-test-crasher"
+    exe.write_text("#!/bin/sh\necho crashing >&2\nexit 3\n")
+    exe.chmod(0o755)
+    monkeypatch.setenv("PATH", f"{bin_dir}{os.pathsep}{os.environ['PATH']}")
+    return {"name": "crasher", "executable": "pcrc-test-crasher", "case_study": False}
+
+
+def test_restart_policy_restarts_then_gives_up(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """on-failure with max_restarts 2: a crashing node is restarted twice, the third death is
+    fatal."""
+    cell, path = load_cell(str(_cell(tmp_path, [_crasher(tmp_path, monkeypatch)], "on-failure", 2)))
+    sup = Supervisor(
+        cell, path.parent, tmp_path / "logs", env={**isolated_env(), "PATH": os.environ["PATH"]}
+    )
+    sup.start()
+    try:
+        err = _wait(sup, 60.0)
+    finally:
+        sup.stop()
+    assert err is not None and err.name == "crasher" and err.code == 3
+    assert [e for e in sup.events if "restart" in e] == [
+        "node crasher exited with 3; restart 1/2",
+        "node crasher exited with 3; restart 2/2",
+    ]
+
+
+def test_configuration_error_is_never_restarted(tmp_path: Path) -> None:
+    """on-failure with restarts left: a node that exited 2 (bad configuration) is not
+    restarted; the error says so."""
+    cell, path = load_cell(str(_cell(tmp_path, [BAD], "on-failure", 3)))
     sup = Supervisor(cell, path.parent, tmp_path / "logs", env=isolated_env())
     sup.start()
     try:
         err = _wait(sup, 60.0)
     finally:
         sup.stop()
-    assert err is not None and err.name == "tracker_x"
-    assert [e for e in sup.events if "restart" in e] == [
-        "node tracker_x exited with 2; restart 1/2",
-        "node tracker_x exited with 2; restart 2/2",
-    ]
+    assert err is not None and err.name == "tracker_x" and err.config_error
+    assert sup.events == []
+    assert sup.procs[0].history == [2]
+    assert "a configuration error (not restarted)" in str(err)
 
 
 def _up_command(cell: Path, logs: Path, *extra: str) -> list[str]:
@@ -112,7 +146,32 @@ def test_pcrc_up_cli_exits_nonzero_naming_the_node(tmp_path: Path) -> None:
         env=isolated_env(),
     )
     assert r.returncode == 2
-    assert "tracker_x" in r.stderr
+    assert "stopping the cell: node tracker_x exited for a configuration error" in r.stderr
+    assert "Traceback" not in r.stderr
+
+
+def test_pcrc_up_out_of_range_parameter_stops_the_cell_once(tmp_path: Path) -> None:
+    """An out-of-range parameter: the node exits 2 with one line naming the parameter, its
+    range and the value; `pcrc up` (restart policy on-failure) does not restart it."""
+    bad = {"name": "tracker_a", "executable": "pcrc-tracker"}
+    bad["parameters"] = {"component": "a", "tick_delay": 50.0}
+    p = _cell(tmp_path, [GOOD, bad], "on-failure", 3)
+    r = subprocess.run(
+        _up_command(p, tmp_path / "logs", "--duration", "60"),
+        capture_output=True,
+        text=True,
+        timeout=90,
+        env=isolated_env(),
+    )
+    assert r.returncode == 2
+    assert "restart" not in r.stdout
+    assert "stopping the cell: node tracker_a exited for a configuration error" in r.stderr
+    log = (tmp_path / "logs" / "tracker_a.log").read_text()
+    errors = [line for line in log.splitlines() if "error" in line.lower()]
+    assert errors == [
+        "pcrc node: error: parameter /t/tracker_a.tick_delay = 50.0: expected a float in [0, 10]"
+    ]
+    assert "Traceback" not in log
 
 
 def _up_two_nodes(tmp_path: Path, out: int) -> subprocess.Popen[str]:
