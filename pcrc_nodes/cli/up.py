@@ -1,4 +1,5 @@
-"""`pcrc up CELL`: start a cell's node suite, each node its own process, with a status line."""
+"""`pcrc up CELL`: start a cell's node suite, each node its own process or composed in groups
+(``--compose``), with a status line."""
 
 from __future__ import annotations
 
@@ -30,15 +31,28 @@ __all__ = ["up"]
     help="Where each node's log goes (default out/logs/<cell>-<time>).",
 )
 @click.option("--status/--no-status", default=True, help="Show the live status line.")
-def up(cell: str, duration: float | None, log_dir: Path | None, status: bool) -> None:
-    """Bring up CELL (a name from config/cells or a path): every node as a separate process.
-    Ctrl-C stops them all; exits non-zero naming the node if one dies."""
+@click.option(
+    "--compose/--no-compose",
+    default=None,
+    help="Run nodes composed in groups, one process and one context each (the cell's"
+    " 'compose' groups, else each arbiter alone and the rest together), or each node in its"
+    " own process. Default: as the cell file says (process per node if it says nothing).",
+)
+def up(
+    cell: str, duration: float | None, log_dir: Path | None, status: bool, compose: bool | None
+) -> None:
+    """Bring up CELL (a name from config/cells or a path): every node as a separate process,
+    or composed in groups. Ctrl-C stops them all; exits non-zero naming the node (or group)
+    if one dies; a node that exits for a configuration error stops the cell."""
     spec, path = load_cell(cell)
     stamp = datetime.now().strftime("%Y%m%d-%H%M%S")
     logs = log_dir or ROOT / "out" / "logs" / f"{spec.cell}-{stamp}"
-    sup = Supervisor(spec, path.parent, logs)
+    sup = Supervisor(spec, path.parent, logs, compose=compose)
+    groups = [f"{p.name} ({', '.join(p.nodes)})" for p in sup.procs if p.nodes != (p.name,)]
     click.echo(
-        f"pcrc up {spec.cell}: {len(sup.procs)} nodes in {spec.namespace or '/'}; logs {logs}"
+        f"pcrc up {spec.cell}: {len(spec.nodes)} nodes in {len(sup.procs)} processes in"
+        f" {spec.namespace or '/'}; logs {logs}"
+        + (f"; composed: {'; '.join(groups)}" if groups else "")
     )
     tty = sys.stdout.isatty()
 
@@ -80,7 +94,7 @@ def up(cell: str, duration: float | None, log_dir: Path | None, status: bool) ->
     except NodeDiedError as e:
         click.echo(
             ("\n" if tty else "")
-            + f"stopping the cell: node {e.name} "
+            + f"stopping the cell: {e.what.replace(repr(e.name), e.name)} "
             + ("exited for a configuration error" if e.config_error else f"exited with {e.code}"),
             err=True,
         )

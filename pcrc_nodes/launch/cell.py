@@ -9,14 +9,26 @@ from pathlib import Path
 from typing import Annotated, Literal
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Discriminator,
+    Field,
+    Tag,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
 
 from pcrc_nodes.core.model.casestudy import load_case_study
 from pcrc_nodes.errors import ConfigError
 
 __all__ = [
+    "ARBITER",
+    "COMPOSABLE",
     "ROOT",
     "Cell",
+    "ComposeGroup",
     "NodeSpec",
     "RestartPolicy",
     "find_executable",
@@ -31,6 +43,27 @@ ROOT = Path(__file__).resolve().parents[2]
 
 ParamValue = bool | int | float | str | list[float] | list[int] | list[str]
 
+#: Executables whose node can run in a composed group (``pcrc-container``): executable ->
+#: ``module:NodeClass``. The players (``pcrc-sim``, ``pcrc-signal-player``) are not: they shut
+#: their context down when their stream ends, which would stop the whole group.
+COMPOSABLE: dict[str, str] = {
+    "pcrc-tracker": "pcrc_nodes.nodes.tracker_node:TrackerNode",
+    "pcrc-aggregator": "pcrc_nodes.nodes.aggregator_node:AggregatorNode",
+    "pcrc-arbiter": "pcrc_nodes.nodes.arbiter_node:ArbiterNode",
+    "pcrc-manipulability": "pcrc_nodes.nodes.manipulability_node:ManipulabilityNode",
+    "pcrc-force": "pcrc_nodes.nodes.force_node:ForceNode",
+    "pcrc-blasting": "pcrc_nodes.nodes.blasting_node:BlastingNode",
+    "pcrc-switches": "pcrc_nodes.nodes.switch_node:SwitchNode",
+    "pcrc-hoist": "pcrc_nodes.nodes.hoist_node:HoistNode",
+    "pcrc-grip-publisher": "pcrc_nodes.nodes.grip_publisher:GripPublisher",
+    "pcrc-orientation": "pcrc_nodes.nodes.orientation_node:OrientationNode",
+    "pcrc-grip-reaction": "pcrc_nodes.nodes.reaction_node:ReactionNode",
+}
+#: The executable that keeps its own process under the default grouping (``compose: true``)
+ARBITER = "pcrc-arbiter"
+
+_NAME = r"^[A-Za-z][A-Za-z0-9_]*$"
+
 
 class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
@@ -43,10 +76,19 @@ class RestartPolicy(_Strict):
     max_restarts: Annotated[int, Field(ge=0, le=100)] = 3
 
 
+class ComposeGroup(_Strict):
+    """Nodes that run in one process and one context (``pcrc-container``); restarted as a
+    whole by ``restart`` (default: the cell's policy)."""
+
+    name: Annotated[str, Field(pattern=_NAME)]
+    nodes: Annotated[list[str], Field(min_length=1)]
+    restart: RestartPolicy | None = None
+
+
 class NodeSpec(_Strict):
     """One node process."""
 
-    name: Annotated[str, Field(pattern=r"^[A-Za-z][A-Za-z0-9_]*$")]
+    name: Annotated[str, Field(pattern=_NAME)]
     executable: str
     parameters: dict[str, ParamValue] = Field(default_factory=dict)
     parameter_files: list[str] = Field(default_factory=list)
@@ -72,6 +114,51 @@ class Cell(_Strict):
     parameter_files: list[str] = Field(default_factory=list)
     restart: RestartPolicy = Field(default_factory=RestartPolicy)
     nodes: list[NodeSpec]
+    #: false: every node its own process; true: the default grouping (each arbiter alone,
+    #: every other composable node in one group); or the groups (``[[a, b], ...]`` or
+    #: ``{name, nodes, restart}`` each); nodes in no group keep their own process
+    compose: Annotated[
+        Annotated[bool, Tag("on")] | Annotated[list[ComposeGroup], Tag("groups")],
+        Discriminator(lambda v: "groups" if isinstance(v, list) else "on"),
+    ] = False
+
+    @field_validator("compose", mode="before")
+    @classmethod
+    def _short_groups(cls, v: object) -> object:
+        if isinstance(v, list):
+            return [
+                {"name": f"group{i + 1}", "nodes": g} if isinstance(g, list) else g
+                for i, g in enumerate(v)
+            ]
+        return v
+
+    @model_validator(mode="after")
+    def _groups_name_nodes(self) -> Cell:
+        if not isinstance(self.compose, list):
+            return self
+        by_name = {n.name: n for n in self.nodes}
+        seen: dict[str, str] = {}
+        for g in self.compose:
+            if g.name in by_name:
+                raise ValueError(f"compose: group name {g.name!r} is also a node's name")
+            for n in g.nodes:
+                if n not in by_name:
+                    raise ValueError(
+                        f"compose: group {g.name}: {n!r} is not a node of this cell"
+                        f" (nodes: {', '.join(by_name)})"
+                    )
+                if n in seen:
+                    raise ValueError(f"compose: node {n!r} is in groups {seen[n]} and {g.name}")
+                if by_name[n].executable not in COMPOSABLE:
+                    raise ValueError(
+                        f"compose: group {g.name}: {n} ({by_name[n].executable}) cannot be"
+                        f" composed; composable: {', '.join(COMPOSABLE)}"
+                    )
+                seen[n] = g.name
+        names = [g.name for g in self.compose]
+        if len(set(names)) != len(names):
+            raise ValueError(f"compose: group names must be unique: {names}")
+        return self
 
     @field_validator("nodes")
     @classmethod

@@ -23,7 +23,12 @@ class NodeDiedError(LaunchError):
     """A node exited and the cell's policy does not restart it (or it exited for a
     configuration error, which is never restarted); quotes the end of its log."""
 
-    def __init__(self, name: str, code: int, log: Path) -> None:
+    def __init__(self, name: str, code: int, log: Path, nodes: tuple[str, ...] = ()) -> None:
+        self.what = (
+            f"group {name!r} ({', '.join(nodes)})"
+            if nodes and nodes != (name,)
+            else f"node {name!r}"
+        )
         tail = ""
         if log.exists():
             tail = "\n".join(log.read_text(errors="replace").splitlines()[-8:])
@@ -32,7 +37,7 @@ class NodeDiedError(LaunchError):
             if code == CONFIG_EXIT_CODE
             else f"exit code {code}"
         )
-        super().__init__(f"node {name!r} exited with code {code}: {why} (log {log}):\n{tail}")
+        super().__init__(f"{self.what} exited with code {code}: {why} (log {log}):\n{tail}")
         self.name = name
         self.code = code
         self.log = log

@@ -1,4 +1,5 @@
-"""Runs a cell's nodes as separate OS processes: start, watch, restart by policy, stop."""
+"""Runs a cell's nodes as OS processes, each node alone or a composed group of nodes in one
+(``pcrc-container``): start, watch, restart by policy (per process), stop."""
 
 from __future__ import annotations
 
@@ -12,7 +13,8 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from pcrc_nodes.launch.cell import Cell, node_command
+from pcrc_nodes.launch.cell import Cell, RestartPolicy
+from pcrc_nodes.launch.compose import units
 from pcrc_nodes.launch.errors import CONFIG_EXIT_CODE, NodeDiedError
 
 __all__ = ["NodeDiedError", "Proc", "Supervisor"]
@@ -30,11 +32,13 @@ def _die_with_parent() -> None:
 
 @dataclass
 class Proc:
-    """One supervised process."""
+    """One supervised process: a node, or a composed group (``nodes``)."""
 
     name: str
     cmd: list[str]
     log: Path
+    restart: RestartPolicy = field(default_factory=RestartPolicy)
+    nodes: tuple[str, ...] = ()
     popen: subprocess.Popen[bytes] | None = None
     restarts: int = 0
     started_at: float = 0.0
@@ -42,7 +46,10 @@ class Proc:
 
 
 class Supervisor:
-    """Starts every node of ``cell`` in its own process, logs each to ``log_dir``."""
+    """Starts the nodes of ``cell``, each in its own process or, composed, a group per process
+    (``compose``: None as the cell file says, False process per node, True the cell's groups
+    or the default grouping, see :mod:`pcrc_nodes.launch.compose`); logs each process to
+    ``log_dir/<node or group>.log``."""
 
     def __init__(
         self,
@@ -51,14 +58,19 @@ class Supervisor:
         log_dir: Path,
         extra: list[tuple[str, list[str]]] | None = None,
         env: dict[str, str] | None = None,
+        compose: bool | None = None,
     ) -> None:
         self.cell = cell
         self.log_dir = log_dir
         self.env = dict(os.environ if env is None else env)
         self.procs = [
-            Proc(n.name, node_command(cell, n, base), log_dir / f"{n.name}.log") for n in cell.nodes
+            Proc(u.name, u.cmd, log_dir / f"{u.name}.log", u.restart, u.nodes)
+            for u in units(cell, base, compose)
         ]
-        self.procs += [Proc(name, cmd, log_dir / f"{name}.log") for name, cmd in extra or []]
+        self.procs += [
+            Proc(name, cmd, log_dir / f"{name}.log", cell.restart, (name,))
+            for name, cmd in extra or []
+        ]
         self.events: list[str] = []
 
     def _spawn(self, p: Proc) -> None:
@@ -85,9 +97,9 @@ class Supervisor:
         return sum(1 for p in self.procs if p.popen is not None and p.popen.poll() is None)
 
     def pid(self, name: str) -> int:
-        """The current pid of node ``name``."""
+        """The current pid of node (or group) ``name``: a composed node's is its group's."""
         for p in self.procs:
-            if p.name == name and p.popen is not None:
+            if (p.name == name or name in p.nodes) and p.popen is not None:
                 return p.popen.pid
         raise KeyError(name)
 
@@ -110,17 +122,18 @@ class Supervisor:
             if code is None:
                 continue
             p.history.append(code)
-            pol = self.cell.restart
+            pol = p.restart
             # a configuration error (exit 2) would only fail again: never restarted
             restartable = code not in (0, CONFIG_EXIT_CODE)
             if pol.policy == "on-failure" and restartable and p.restarts < pol.max_restarts:
                 p.restarts += 1
-                msg = f"node {p.name} exited with {code}; restart {p.restarts}/{pol.max_restarts}"
+                kind = "group" if p.nodes and p.nodes != (p.name,) else "node"
+                msg = f"{kind} {p.name} exited with {code}; restart {p.restarts}/{pol.max_restarts}"
                 new.append(msg)
                 self._spawn(p)
                 continue
             p.popen = None
-            raise NodeDiedError(p.name, code, p.log)
+            raise NodeDiedError(p.name, code, p.log, p.nodes)
         self.events += new
         return new
 

@@ -25,7 +25,15 @@ from pcrc_msgs_py.values import NamedValues, ns_to_stamp, to_named_values
 from pcrc_nodes.errors import ConfigError, PcrcError
 from pcrc_nodes.launch.errors import CONFIG_EXIT_CODE
 
-__all__ = ["MATCHED_KEY", "Health", "SignalPublisher", "declare", "run_node", "steady_ns"]
+__all__ = [
+    "MATCHED_KEY",
+    "Health",
+    "SignalPublisher",
+    "declare",
+    "run_node",
+    "run_nodes",
+    "steady_ns",
+]
 
 T = TypeVar("T", bool, int, float, str)
 
@@ -202,14 +210,22 @@ def make_executor() -> Any:
 def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> int:
     """Init rclpy, spin the node until Ctrl-C / SIGTERM, shut down cleanly; exit code (2 and
     one line on stderr for a configuration error, a :class:`PcrcError`)."""
+    return run_nodes([factory], args)
+
+
+def run_nodes(factories: Sequence[Callable[[], Node]], args: Sequence[str] | None = None) -> int:
+    """:func:`run_node` for several nodes in one process and one context (a composed group):
+    one executor spins them all; the first configuration error stops the whole group."""
     argv = list(sys.argv if args is None else args)
     rclpy.init(args=argv)
-    node: Any = None
+    nodes: list[Node] = []
     try:
         signal.signal(signal.SIGTERM, lambda *_: rclpy.try_shutdown())
-        node = factory()
+        for factory in factories:
+            nodes.append(factory())
         ex = make_executor()
-        ex.add_node(node)
+        for node in nodes:
+            ex.add_node(node)
         try:
             # spin_once in a loop, not spin(): the events executor's spin() in rclpy 7.1.5
             # keeps the GIL and ignores shutdown; each spin_once returns within 1 s
@@ -226,7 +242,7 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
         print(f"pcrc node: error: {e}", file=sys.stderr)
         return CONFIG_EXIT_CODE
     finally:
-        if node is not None:
+        for node in reversed(nodes):
             node.destroy_node()
         rclpy.try_shutdown()
     return 0

@@ -22,7 +22,9 @@ pytestmark = pytest.mark.dds
 C4 = str(ROOT / "config" / "anbot_role_change.yaml")
 
 
-def _cell(tmp: Path, nodes: list[dict], policy: str = "never", restarts: int = 0) -> Path:
+def _cell(
+    tmp: Path, nodes: list[dict], policy: str = "never", restarts: int = 0, **extra: object
+) -> Path:
     p = tmp / "cell.yaml"
     p.write_text(
         yaml.safe_dump(
@@ -32,6 +34,7 @@ def _cell(tmp: Path, nodes: list[dict], policy: str = "never", restarts: int = 0
                 "case_study": C4,
                 "restart": {"policy": policy, "max_restarts": restarts},
                 "nodes": nodes,
+                **extra,
             }
         )
     )
@@ -174,9 +177,9 @@ def test_pcrc_up_out_of_range_parameter_stops_the_cell_once(tmp_path: Path) -> N
     assert "Traceback" not in log
 
 
-def _up_two_nodes(tmp_path: Path, out: int) -> subprocess.Popen[str]:
+def _up_two_nodes(tmp_path: Path, out: int, **extra: object) -> subprocess.Popen[str]:
     """`pcrc up` of an arbiter + aggregator cell, returned once both nodes are in the graph."""
-    p = _cell(tmp_path, [GOOD, {"name": "aggregator", "executable": "pcrc-aggregator"}])
+    p = _cell(tmp_path, [GOOD, {"name": "aggregator", "executable": "pcrc-aggregator"}], **extra)
     env = isolated_env()
     proc = subprocess.Popen(
         _up_command(p, tmp_path / "logs"), stdout=out, stderr=out, text=True, env=env
@@ -203,6 +206,25 @@ def test_pcrc_up_stops_every_node_on_sigint(tmp_path: Path) -> None:
             os.kill(proc.pid, signal.SIGKILL)
     assert proc.returncode == 0, err
     assert "arbiter=0" in out and "aggregator=0" in out
+
+
+def test_pcrc_up_runs_a_cell_group_in_one_process(tmp_path: Path) -> None:
+    """A cell file's compose group: both nodes in the graph from one process, and Ctrl-C
+    stops it cleanly."""
+    proc = _up_two_nodes(tmp_path, subprocess.PIPE, compose=[["arbiter", "aggregator"]])
+    try:
+        import psutil
+
+        cmds = [" ".join(k.cmdline()) for k in psutil.Process(proc.pid).children()]
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=90)
+    finally:
+        if proc.poll() is None:
+            os.kill(proc.pid, signal.SIGKILL)
+    assert len(cmds) == 1 and "pcrc-container --group group1" in cmds[0], cmds
+    assert "2 nodes in 1 processes" in out and "composed: group1 (arbiter, aggregator)" in out
+    assert proc.returncode == 0, err
+    assert "stopped: group1=0" in out
 
 
 def test_killed_launcher_leaves_no_orphan_nodes(tmp_path: Path) -> None:

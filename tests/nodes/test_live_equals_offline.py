@@ -96,19 +96,21 @@ def _cell(tmp: Path, case_study: str, namespace: str = "/live", clock: str = "/c
 
 
 @pytest.mark.parametrize(
-    ("case_study", "make_csv", "executor"),
+    ("case_study", "make_csv", "executor", "compose"),
     [
-        ("config/anbot_role_change.yaml", _c4_csv, "events"),
-        ("config/smart_hoist.yaml", _c2_csv, "events"),
-        ("config/anbot_role_change.yaml", _c4_csv, "single"),
+        ("config/anbot_role_change.yaml", _c4_csv, "events", False),
+        ("config/smart_hoist.yaml", _c2_csv, "events", False),
+        ("config/anbot_role_change.yaml", _c4_csv, "single", False),
+        ("config/smart_hoist.yaml", _c2_csv, "events", True),
     ],
-    ids=["C4", "C2", "C4-single-threaded-executor"],
+    ids=["C4", "C2", "C4-single-threaded-executor", "C2-composed"],
 )
 def test_live_graph_reproduces_offline_decisions(
-    tmp_path: Path, case_study: str, make_csv, executor: str
+    tmp_path: Path, case_study: str, make_csv, executor: str, compose: bool
 ) -> None:
     """Every tick's Omega and authority from the live processes equals pcrc evaluate's, with
-    the default (events) executor and the Python fallback (PCRC_EXECUTOR=single)."""
+    the default (events) executor and the Python fallback (PCRC_EXECUTOR=single), and with
+    the nodes composed (every tracker and the aggregator in one process, the arbiter alone)."""
     csv = tmp_path / "signals.csv"
     make_csv(csv)
     case = load_case_study(ROOT / case_study)
@@ -118,7 +120,12 @@ def test_live_graph_reproduces_offline_decisions(
     cell, path = load_cell(str(_cell(tmp_path, case_study)))
     env = {**isolated_env(), "PCRC_EXECUTOR": executor}
     player = ("player", node_command(cell, _player(csv, len(case.components)), path.parent))
-    sup = Supervisor(cell, path.parent, tmp_path / "logs", env=env)
+    sup = Supervisor(cell, path.parent, tmp_path / "logs", env=env, compose=compose)
+    if compose:  # the trackers and the aggregator share a process
+        assert [p.nodes for p in sup.procs] == [
+            (*(f"tracker_{c}" for c in case.components), "aggregator"),
+            ("arbiter",),
+        ]
     feed = Supervisor(
         cell.model_copy(update={"nodes": []}),
         path.parent,

@@ -1,0 +1,90 @@
+"""``pcrc-container``: several pcrc nodes in one process and one rclpy context (one DDS
+participant), spun by one executor (events by default, see ``make_executor``), as ROS 2
+composition does. Each stays its own ROS node: own name, namespace, parameters (parameter
+files, overrides), remappings and ``/diagnostics`` status.
+
+    pcrc-container --group NAME --node NODE EXECUTABLE --ros-args ... [--node ...]
+
+``EXECUTABLE`` names the node's class through :data:`pcrc_nodes.launch.compose.COMPOSABLE`;
+the ``--ros-args`` after it are that node's alone (``use_global_arguments=False``), exactly
+the ones its own process would get (``pcrc_nodes.launch.cell.node_command``).
+"""
+
+from __future__ import annotations
+
+import importlib
+import sys
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+from rclpy.context import Context
+from rclpy.node import Node
+
+from pcrc_nodes.errors import ConfigError
+from pcrc_nodes.launch.compose import COMPOSABLE
+from pcrc_nodes.launch.errors import CONFIG_EXIT_CODE
+from pcrc_nodes.nodes.common import run_nodes
+
+__all__ = ["Member", "main", "parse_members"]
+
+
+@dataclass(frozen=True)
+class Member:
+    """One node of the group: its name, its executable and its own ROS arguments."""
+
+    name: str
+    executable: str
+    ros_args: tuple[str, ...]
+
+    def factory(self, context: Context | None = None) -> Callable[[], Node]:
+        """Builds the node in ``context`` (default: the process's) with only its own
+        arguments."""
+        module, cls_name = COMPOSABLE[self.executable].split(":")
+        cls = getattr(importlib.import_module(module), cls_name)
+        args = list(self.ros_args)
+        return lambda: cls(context=context, cli_args=args, use_global_arguments=False)  # type: ignore[no-any-return]
+
+
+def parse_members(argv: Sequence[str]) -> tuple[str, list[Member]]:
+    """The group name and its members from the command line (see the module docstring)."""
+    args = list(argv)
+    if len(args) < 2 or args[0] != "--group":
+        raise ConfigError(
+            "usage: pcrc-container --group NAME --node NODE EXECUTABLE --ros-args ..."
+        )
+    group, rest = args[1], args[2:]
+    members: list[Member] = []
+    chunks: list[list[str]] = []
+    for a in rest:
+        if a == "--node":
+            chunks.append([])
+        elif not chunks:
+            raise ConfigError(f"pcrc-container: expected --node before {a!r}")
+        else:
+            chunks[-1].append(a)
+    for c in chunks:
+        if len(c) < 2:
+            raise ConfigError(f"pcrc-container: --node needs NODE EXECUTABLE, got {c}")
+        if c[1] not in COMPOSABLE:
+            raise ConfigError(
+                f"pcrc-container: {c[1]!r} cannot be composed (composable: {', '.join(COMPOSABLE)})"
+            )
+        members.append(Member(c[0], c[1], tuple(c[2:])))
+    if not members:
+        raise ConfigError(f"pcrc-container {group}: no --node given")
+    return group, members
+
+
+def main(args: list[str] | None = None) -> int:
+    """Entry point (``pcrc-container``)."""
+    argv = sys.argv[1:] if args is None else args
+    try:
+        _group, members = parse_members(argv)
+    except ConfigError as e:
+        print(f"pcrc node: error: {e}", file=sys.stderr)
+        return CONFIG_EXIT_CODE
+    return run_nodes([m.factory() for m in members], [sys.argv[0]])
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,80 @@
+"""pcrc-container: the nodes of a composed group share one context and stay separate ROS
+nodes with their own names, namespace, parameters (files and overrides) and remappings; a
+configuration error in any of them stops the group with exit 2 and one line."""
+
+from __future__ import annotations
+
+import subprocess
+from pathlib import Path
+
+import pytest
+import rclpy
+import yaml
+from rclpy.context import Context
+
+from pcrc_nodes.launch.cell import ROOT, load_cell
+from pcrc_nodes.launch.compose import units
+from pcrc_nodes.nodes.container import parse_members
+from tests.nodes.graph import isolated_env
+
+pytestmark = pytest.mark.dds
+
+
+def _c1(tmp: Path, **node_changes: dict) -> Path:
+    cell = yaml.safe_load((ROOT / "config" / "cells" / "anbot_grit_blasting.yaml").read_text())
+    cell["case_study"] = str(ROOT / cell["case_study"])
+    cell["parameter_files"] = [str(ROOT / f) for f in cell["parameter_files"]]
+    for n in cell["nodes"]:
+        n.update(node_changes.get(n["name"], {}))
+    p = tmp / "cell.yaml"
+    p.write_text(yaml.safe_dump(cell))
+    return p
+
+
+def test_group_members_stay_separate_nodes(tmp_path: Path) -> None:
+    """Built from the default group's command line in one context: nine nodes, each with its
+    own name, the cell's namespace, its parameter-file values, overrides and remaps."""
+    remap = {"remappings": {"/clock": "/elsewhere/clock"}}
+    cell, path = load_cell(str(_c1(tmp_path, tracker_p=remap)))
+    group = units(cell, path.parent, compose=True)[0]
+    _, members = parse_members(group.cmd[1:])
+    ctx = Context()
+    rclpy.init(context=ctx, domain_id=int(isolated_env()["ROS_DOMAIN_ID"]))
+    nodes = []
+    try:
+        nodes = [m.factory(ctx)() for m in members]
+        by = {n.get_name(): n for n in nodes}
+        assert list(by) == [m.name for m in members] == list(group.nodes)
+        assert {n.get_namespace() for n in nodes} == {"/anbot"}
+        assert len({n.get_fully_qualified_name() for n in nodes}) == len(nodes)
+        # from config/params/anbot.yaml (/**/blasting, /**/switches)
+        assert by["blasting"].get_parameter("min_speed").value == 0.02
+        assert by["switches"].get_parameter("signals").value == ["bm", "bb"]
+        # the cell's per-node overrides
+        comps = {
+            n: by[f"tracker_{n}"].get_parameter("component").value for n in ["w", "theta", "p", "F"]
+        }
+        assert comps == {"w": "w", "theta": "theta", "p": "p", "F": "F"}
+        assert all(n.get_parameter("use_sim_time").value is True for n in nodes)
+        # a remapping is the node's own
+        assert by["tracker_p"].resolve_topic_name("/clock") == "/elsewhere/clock"
+        assert by["tracker_w"].resolve_topic_name("/clock") == "/clock"
+    finally:
+        for n in nodes:
+            n.destroy_node()
+        rclpy.try_shutdown(context=ctx)
+
+
+def test_bad_parameter_in_a_group_exits_2_with_one_line(tmp_path: Path) -> None:
+    """An out-of-range value given to one member stops the container: exit 2, one line naming
+    the parameter, its range and the value, no traceback."""
+    bad = {"parameters": {"component": "F", "stale_after": 1000.0}}
+    cell, path = load_cell(str(_c1(tmp_path, tracker_F=bad)))
+    group = units(cell, path.parent, compose=True)[0]
+    r = subprocess.run(group.cmd, capture_output=True, text=True, timeout=60, env=isolated_env())
+    assert r.returncode == 2, r.stderr
+    assert r.stderr.strip().splitlines()[-1] == (
+        "pcrc node: error: parameter /anbot/tracker_F.stale_after = 1000.0: expected a float"
+        " in [0.01, 60]"
+    )
+    assert "Traceback" not in r.stderr
