@@ -1,6 +1,7 @@
-"""CPU and memory of the live ANBOT suite (C1 cell, ``anbot_normal``) at real rate: the node
-processes' CPU (% of one core, summed) and RSS, sampled with psutil while the simulator plays
-joint states, nozzle pose, wrench and switches at their driver rates; nothing is recorded."""
+"""CPU and memory of the live ANBOT suite (C1 cell, ``anbot_normal``) at real rate, process per
+node and composed in the same run: the node processes' CPU (% of one core, summed), RSS and
+PSS, sampled with psutil while the simulator plays joint states, nozzle pose, wrench and
+switches at their driver rates; nothing is recorded."""
 
 from __future__ import annotations
 
@@ -17,6 +18,7 @@ __all__ = ["run"]
 
 NAME = "load"
 GOAL_CPU = 30.0
+GOAL_RSS_MB = 400.0
 KEY = "anbot_normal"
 
 
@@ -25,12 +27,41 @@ class _StopError(Exception):
 
 
 def run(level: Level, command: str) -> list[Row]:
-    """Sample the live suite for a bounded window."""
+    """Sample the live suite for a bounded window, process per node and composed (the default
+    grouping: the arbiter alone, the other nine nodes in one process), one after the other."""
+    window = pick(level, 4.0, 12.0, 40.0)
+    rows = [_suite(compose, window, command) for compose in (False, True)]
+    by = {r.name: r for r in rows}
+    per, comp = by[_NAME + " (process per node)"], by[_NAME + " (composed)"]
+    rows.append(
+        Row(
+            name="live ANBOT C1 suite composed / process per node",
+            values={
+                "cpu_ratio": comp.values["cpu_pct_one_core"]
+                / max(1e-9, per.values["cpu_pct_one_core"]),
+                "rss_ratio": comp.values["rss_mb"] / max(1e-9, per.values["rss_mb"]),
+                "pss_ratio": comp.values["pss_mb"] / max(1e-9, per.values["pss_mb"]),
+            },
+            unit="ratio (same run)",
+            goal="report",
+            met=None,
+            command=command,
+            note="both measured in this run, one after the other, same window",
+        )
+    )
+    rows.append(wakeup_cost(level, command))
+    return rows
+
+
+_NAME = "live ANBOT C1 suite CPU+RSS"
+
+
+def _suite(compose: bool, window: float, command: str) -> Row:
+    """One live session of the C1 suite, sampled with psutil for ``window`` s."""
     import psutil
 
     from pcrc_nodes.bags.live import run_live
 
-    window = pick(level, 4.0, 12.0, 40.0)
     logs = Path(tempfile.mkdtemp(prefix="pcrc-bench-load-"))
     stop = threading.Event()
     started = threading.Event()
@@ -43,7 +74,15 @@ def run(level: Level, command: str) -> list[Row]:
 
     def worker() -> None:
         try:
-            run_live(KEY, bag=None, logs=logs, rate=1.0, on_tick=on_tick, timeout=300.0)
+            run_live(
+                KEY,
+                bag=None,
+                logs=logs,
+                rate=1.0,
+                on_tick=on_tick,
+                timeout=300.0,
+                compose=compose,
+            )
         except _StopError:
             pass
         except BaseException as e:  # reported in the row
@@ -54,6 +93,7 @@ def run(level: Level, command: str) -> list[Row]:
     me = psutil.Process()
     cpu: dict[int, list[float]] = {}
     rss: dict[int, float] = {}
+    pss: dict[int, float] = {}
     names: dict[int, str] = {}
     with ros_env():
         th = threading.Thread(target=worker, name="bench-live", daemon=True)
@@ -75,27 +115,28 @@ def run(level: Level, command: str) -> list[Row]:
             for pid, p in list(procs.items()):
                 try:
                     c = p.cpu_percent(None)
-                    m = p.memory_info().rss
+                    mem = p.memory_full_info()
                 except psutil.Error:
                     procs.pop(pid)
                     continue
                 cpu.setdefault(pid, []).append(c)
-                rss[pid] = max(rss.get(pid, 0.0), m / 2**20)
+                rss[pid] = max(rss.get(pid, 0.0), mem.rss / 2**20)
+                pss[pid] = max(pss.get(pid, 0.0), getattr(mem, "pss", mem.rss) / 2**20)
             tick.wait(1.0)
         stop.set()
         th.join(60.0)
-    rows = [_suite_row(cpu, rss, names, window, error, command)]
-    rows.append(wakeup_cost(level, command))
-    return rows
+    return _suite_row(cpu, rss, pss, names, window, error, command, compose)
 
 
 def _suite_row(
     cpu: dict[int, list[float]],
     rss: dict[int, float],
+    pss: dict[int, float],
     names: dict[int, str],
     window: float,
     error: list[BaseException],
     command: str,
+    compose: bool,
 ) -> Row:
     nodes = [pid for pid in cpu if names[pid] != "pcrc-sim"]
     sims = [pid for pid in cpu if names[pid] == "pcrc-sim"]
@@ -105,29 +146,39 @@ def _suite_row(
         return sum(sum(cpu[p][1:]) / max(1, len(cpu[p]) - 1) for p in pids)
 
     total = mean_cpu(nodes)
+    total_rss = sum(rss[p] for p in nodes)
     per = sorted(((names[p], mean_cpu([p])) for p in nodes), key=lambda x: -x[1])
+    goal = f"cpu < {GOAL_CPU:g} % of one core" + (f", rss < {GOAL_RSS_MB:g} MiB" if compose else "")
+    met = not error and bool(nodes) and total < GOAL_CPU
+    if compose:
+        met = met and total_rss < GOAL_RSS_MB
     return Row(
-        name="live ANBOT C1 suite CPU+RSS",
+        name=_NAME + (" (composed)" if compose else " (process per node)"),
         values={
             "cpu_pct_one_core": total,
-            "rss_mb": sum(rss[p] for p in nodes),
+            "rss_mb": total_rss,
+            "pss_mb": sum(pss[p] for p in nodes),
             "processes": float(len(nodes)),
             "sim_cpu_pct": mean_cpu(sims),
             "window_s": window,
         },
         unit="% of one core / MiB",
-        goal=f"cpu < {GOAL_CPU:g} % of one core",
-        met=not error and bool(nodes) and total < GOAL_CPU,
+        goal=goal,
+        met=met,
         command=command,
-        note=f"run_live({KEY!r}, bag=None, rate=1.0); node processes only (simulator"
-        f" apart); per node: {', '.join(f'{n} {c:.1f}%' for n, c in per)}"
+        note=f"run_live({KEY!r}, bag=None, rate=1.0, compose={compose}); node processes only"
+        f" (simulator apart); RSS summed over processes (shared pages counted in each), PSS"
+        f" shares them; per process: {', '.join(f'{n} {c:.1f}%' for n, c in per)}"
         + (f"; error: {error[0]!r}" if error else ""),
     )
 
 
 def _label(cmd: str) -> str:
-    for part in cmd.split():
+    parts = cmd.split()
+    for i, part in enumerate(parts):
         base = part.rsplit("/", 1)[-1]
+        if base == "pcrc-container" and parts[i + 1 : i + 2] == ["--group"]:
+            return f"pcrc-container[{parts[i + 2]}]" if len(parts) > i + 2 else base
         if base.startswith("pcrc-"):
             return base
     return cmd.split()[0].rsplit("/", 1)[-1] if cmd else "?"

@@ -103,18 +103,22 @@ def run(level: Level, command: str) -> list[Row]:
                 " place_p50_ms = one FluidPlace.step (what one tracker process ticks)",
             )
         )
-    rows += cells(level, command)
+    rows += cells(level, command, compose=False)
+    rows += cells(level, command, compose=True)
     return rows
 
 
-def cells(level: Level, command: str) -> list[Row]:
-    """1, 2, 4, 8 (quick: 1, 2; smoke: 1) cells at rate 1.0; stop at the first that slips."""
+def cells(level: Level, command: str, compose: bool = False) -> list[Row]:
+    """1, 2, 4, 8 (quick: 1, 2; smoke: 1) cells at rate 1.0, process per node or composed
+    (each cell: the arbiter alone, its other nodes in one process); stop at the first that
+    slips."""
+    mode = "composed" if compose else "process per node"
     counts: tuple[int, ...] = pick(level, (1,), (1, 2), (1, 2, 4, 8))
     window = pick(level, 3.0, 8.0, 15.0)
     rows: list[Row] = []
     carried = 0
     for k in counts:
-        res = cells_at(k, window)
+        res = cells_at(k, window, compose=compose)
         late = [x for v in res["late_ms"].values() for x in v]
         p50, p95, p99 = percentiles(late, (50, 95, 99))
         expected = window * 10.0 * 0.8
@@ -124,7 +128,7 @@ def cells(level: Level, command: str) -> list[Row]:
             carried = k
         rows.append(
             Row(
-                name=f"cells {k} x C4 at real rate",
+                name=f"cells {k} x C4 at real rate ({mode})",
                 values={
                     "late_p50_ms": p50,
                     "late_p95_ms": p95,
@@ -138,7 +142,8 @@ def cells(level: Level, command: str) -> list[Row]:
                 goal=f"no slip (p95 <= {SLIP_MS:g} ms, every tick)",
                 met=not slipped,
                 command=command,
-                note=f"{k} namespaced anbot_role_change cells + simulators (6 processes each),"
+                note=f"{k} namespaced anbot_role_change cells + simulators ({res['processes']}"
+                f" processes each, {mode}),"
                 f" {window:g} s window; ready {'yes' if res['ready'] else 'NO'}"
                 f" after {res['ready_s']:.1f} s"
                 + (f" (still pending: {'; '.join(res['pending'][:4])})" if res["pending"] else "")
@@ -149,7 +154,7 @@ def cells(level: Level, command: str) -> list[Row]:
             break
     rows.append(
         Row(
-            name="cells carried at real rate",
+            name=f"cells carried at real rate ({mode})",
             values={"cells": float(carried), "tried_up_to": float(counts[-1])},
             unit="cells",
             goal="report",
@@ -161,7 +166,9 @@ def cells(level: Level, command: str) -> list[Row]:
     return rows
 
 
-def cells_at(k: int, window: float, ready_timeout: float | None = None) -> dict[str, Any]:
+def cells_at(
+    k: int, window: float, ready_timeout: float | None = None, compose: bool = False
+) -> dict[str, Any]:
     """Start ``k`` namespaced C4 cells, measure the lateness of their control values for
     ``window`` s once every chain matched, and stop everything within a bounded time."""
     from rclpy.executors import SingleThreadedExecutor
@@ -218,7 +225,7 @@ def cells_at(k: int, window: float, ready_timeout: float | None = None) -> dict[
                     },
                     remappings=remap,
                 )
-                sups.append(Supervisor(cell, path.parent, logs / ns.strip("/")))
+                sups.append(Supervisor(cell, path.parent, logs / ns.strip("/"), compose=compose))
                 feeders.append(
                     Supervisor(
                         cell.model_copy(update={"nodes": []}),
@@ -277,4 +284,5 @@ def cells_at(k: int, window: float, ready_timeout: float | None = None) -> dict[
         "late_ms": late,
         "pending": pending,
         "teardown_s": teardown_s,
+        "processes": len(sups[0].procs) + 1 if sups else 0,
     }

@@ -102,8 +102,10 @@ def run_live(
     on_change: Callable[[float, str, str], None] | None = None,
     on_tick: Callable[[CellStatus, float], None] | None = None,
     timeout: float = 600.0,
+    compose: bool | None = None,
 ) -> LiveResult:
-    """Run scenario ``key`` (see SCENARIO_CELLS) live; record to ``bag`` if given."""
+    """Run scenario ``key`` (see SCENARIO_CELLS) live; record to ``bag`` if given; ``compose``
+    as for :class:`Supervisor` (None: as the cell file says)."""
     from pcrc_nodes.nodes.sim_node import simulate
 
     cell_name, sim_cell, scenario = SCENARIO_CELLS[key]
@@ -134,7 +136,7 @@ def run_live(
         if on_change is not None:
             on_change(t, authority, reason)
 
-    sup = Supervisor(cell, path.parent, logs)
+    sup = Supervisor(cell, path.parent, logs, compose=compose)
     feeder = Supervisor(
         cell.model_copy(update={"nodes": []}),
         path.parent,

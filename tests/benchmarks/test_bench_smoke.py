@@ -23,7 +23,12 @@ EXPECTED: dict[str, list[str]] = {
     "hops": ["hop bare rclpy", "hop tracker", "hop aggregator", "hop arbiter"],
     "e2e": ["e2e signals->authority"],
     "replay": ["replay "],
-    "load": ["live ANBOT C1 suite", "tracker process CPU by input"],
+    "load": [
+        "live ANBOT C1 suite CPU+RSS (process per node)",
+        "live ANBOT C1 suite CPU+RSS (composed)",
+        "live ANBOT C1 suite composed / process per node",
+        "tracker process CPU by input",
+    ],
     "scale": [
         "tick cost 1 components",
         "tick cost 10 components",

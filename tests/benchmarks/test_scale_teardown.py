@@ -16,10 +16,12 @@ pytestmark = [pytest.mark.dds, pytest.mark.slow]
 
 @pytest.mark.timeout(240)
 def test_scale_cells_start_and_stop_twice() -> None:
-    """Two rounds of one C4 cell: ready, control values heard, teardown bounded, no orphans."""
+    """Two rounds of one C4 cell (process per node, then composed): ready, control values
+    heard, teardown bounded, no orphans."""
     me = psutil.Process()
-    for _ in range(2):
-        res = cells_at(1, 1.0, ready_timeout=90.0)
+    for compose in (False, True):
+        res = cells_at(1, 1.0, ready_timeout=90.0, compose=compose)
+        assert res["processes"] == (3 if compose else 6)
         assert res["ready"], res["pending"]
         assert sum(len(v) for v in res["late_ms"].values()) > 0
         assert math.isfinite(res["teardown_s"]) and res["teardown_s"] < TEARDOWN_S
