@@ -213,9 +213,14 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
     return run_nodes([factory], args)
 
 
-def run_nodes(factories: Sequence[Callable[[], Node]], args: Sequence[str] | None = None) -> int:
+def run_nodes(
+    factories: Sequence[Callable[[], Node]],
+    args: Sequence[str] | None = None,
+    setup: Callable[[list[Node]], None] | None = None,
+) -> int:
     """:func:`run_node` for several nodes in one process and one context (a composed group):
-    one executor spins them all; the first configuration error stops the whole group."""
+    one executor spins them all (``setup`` sees them first); the first configuration error
+    stops the whole group."""
     argv = list(sys.argv if args is None else args)
     rclpy.init(args=argv)
     nodes: list[Node] = []
@@ -223,6 +228,8 @@ def run_nodes(factories: Sequence[Callable[[], Node]], args: Sequence[str] | Non
         signal.signal(signal.SIGTERM, lambda *_: rclpy.try_shutdown())
         for factory in factories:
             nodes.append(factory())
+        if setup is not None:
+            setup(nodes)
         ex = make_executor()
         for node in nodes:
             ex.add_node(node)

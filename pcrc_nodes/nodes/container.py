@@ -16,6 +16,7 @@ import importlib
 import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 from rclpy.context import Context
 from rclpy.node import Node
@@ -25,7 +26,7 @@ from pcrc_nodes.launch.compose import COMPOSABLE
 from pcrc_nodes.launch.errors import CONFIG_EXIT_CODE
 from pcrc_nodes.nodes.common import run_nodes
 
-__all__ = ["Member", "main", "parse_members"]
+__all__ = ["Member", "main", "parse_members", "share_clock"]
 
 
 @dataclass(frozen=True)
@@ -75,6 +76,30 @@ def parse_members(argv: Sequence[str]) -> tuple[str, list[Member]]:
     return group, members
 
 
+def share_clock(nodes: Sequence[Node]) -> int:
+    """Let the members on sim time that read the same ``/clock`` (after remapping) share one
+    ``/clock`` subscription, as their own processes could not: the first one's time source
+    drives the others' clocks, and theirs unsubscribe. Each message then wakes the group once,
+    not once per node. Returns how many subscriptions were saved (0 if rclpy's time source
+    does not look as expected: then every node keeps its own)."""
+    leaders: dict[str, Any] = {}
+    saved = 0
+    for node in nodes:
+        ts = getattr(node, "_time_source", None)
+        clocks = getattr(ts, "_associated_clocks", None)
+        if ts is None or clocks is None or not ts.ros_time_is_active:
+            continue
+        topic = node.resolve_topic_name("/clock")
+        leader = leaders.setdefault(topic, ts)
+        if leader is ts:
+            continue
+        ts.detach_node()  # drops this node's /clock subscription
+        clocks.discard(node.get_clock())
+        leader.attach_clock(node.get_clock())
+        saved += 1
+    return saved
+
+
 def main(args: list[str] | None = None) -> int:
     """Entry point (``pcrc-container``)."""
     argv = sys.argv[1:] if args is None else args
@@ -83,7 +108,7 @@ def main(args: list[str] | None = None) -> int:
     except ConfigError as e:
         print(f"pcrc node: error: {e}", file=sys.stderr)
         return CONFIG_EXIT_CODE
-    return run_nodes([m.factory() for m in members], [sys.argv[0]])
+    return run_nodes([m.factory() for m in members], [sys.argv[0]], setup=share_clock)
 
 
 if __name__ == "__main__":

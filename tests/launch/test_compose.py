@@ -28,13 +28,18 @@ def _write(tmp: Path, compose: object) -> Path:
 
 
 def test_default_grouping_keeps_the_arbiter_alone() -> None:
-    """--compose on a cell without groups: the arbiter alone, the nine other nodes together."""
+    """The shipped cells say compose: true: the arbiter alone, the nine other nodes together
+    (as --compose gives on a cell without groups); --no-compose: a process per node."""
     cell, path = load_cell(C1)
+    assert cell.compose is True
+    assert units(cell, path.parent) == units(cell, path.parent, compose=True)
     us = units(cell, path.parent, compose=True)
     assert [(u.name, u.composed) for u in us] == [("container", True), ("arbiter", False)]
     assert us[0].nodes == tuple(n.name for n in cell.nodes if n.name != "arbiter")
     assert us[0].restart == cell.restart
-    assert [u.nodes for u in units(cell, path.parent)] == [(n.name,) for n in cell.nodes]
+    assert [u.nodes for u in units(cell, path.parent, compose=False)] == [
+        (n.name,) for n in cell.nodes
+    ]
 
 
 def test_cell_groups_short_and_long_form(tmp_path: Path) -> None:

@@ -11,7 +11,9 @@ from pathlib import Path
 
 import pytest
 import yaml
+from diagnostic_msgs.msg import DiagnosticArray
 
+from pcrc_msgs_py.contract import QosKind, qos_profile
 from pcrc_nodes.launch.cell import ROOT, load_cell
 from pcrc_nodes.launch.errors import NodeDiedError
 from pcrc_nodes.launch.supervisor import Supervisor
@@ -48,9 +50,7 @@ def _wait(sup: Supervisor, timeout: float) -> NodeDiedError | None:
             sup.poll()
         except NodeDiedError as e:
             return e
-        if sup.running() == 0:
-            return None
-        sup.wait_any(0.05)
+        sup.wait_any(0.05)  # every exit is restarted or raised by the next poll
     return None
 
 
@@ -130,6 +130,39 @@ def test_configuration_error_is_never_restarted(tmp_path: Path) -> None:
     assert sup.events == []
     assert sup.procs[0].history == [2]
     assert "a configuration error (not restarted)" in str(err)
+
+
+def test_dead_group_is_restarted_whole_by_its_policy(tmp_path: Path) -> None:
+    """A composed group killed (SIGKILL) is restarted as one process with all its nodes, by
+    the group's own restart policy; the supervisor reports it as a group."""
+    two = [GOOD, {"name": "aggregator", "executable": "pcrc-aggregator"}]
+    group = {"name": "core", "nodes": ["arbiter", "aggregator"]}
+    group["restart"] = {"policy": "on-failure", "max_restarts": 1}
+    cell, path = load_cell(str(_cell(tmp_path, two, compose=[group])))
+    env = isolated_env()
+    sup = Supervisor(cell, path.parent, tmp_path / "logs", env=env)
+    assert [p.nodes for p in sup.procs] == [("arbiter", "aggregator")]
+    with collector(env) as col:
+        diags = col.listen(DiagnosticArray, "/diagnostics", qos_profile(QosKind.STREAM))
+        both = {"/t/arbiter", "/t/aggregator"}
+
+        def reporting() -> set[str]:
+            return {st.name for m in diags for st in m.status}
+
+        sup.start()
+        try:
+            assert col.spin_until(lambda: both <= reporting(), 60.0), reporting()
+            old = sup.pid("aggregator")
+            assert sup.pid("arbiter") == old == sup.pid("core")
+            os.kill(old, signal.SIGKILL)
+            assert col.spin_until(lambda: bool(sup.poll() or sup.events), 30.0)
+            assert sup.events == ["group core exited with -9; restart 1/1"]
+            assert sup.pid("core") != old
+            diags.clear()  # from here on, only the restarted process reports
+            assert col.spin_until(lambda: both <= reporting(), 60.0), reporting()
+            sup.poll()
+        finally:
+            sup.stop()
 
 
 def _up_command(cell: Path, logs: Path, *extra: str) -> list[str]:

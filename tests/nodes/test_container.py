@@ -5,16 +5,22 @@ configuration error in any of them stops the group with exit 2 and one line."""
 from __future__ import annotations
 
 import subprocess
+import time
 from pathlib import Path
 
 import pytest
 import rclpy
 import yaml
 from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
 
+from pcrc_msgs_py.values import ns_to_stamp
 from pcrc_nodes.launch.cell import ROOT, load_cell
 from pcrc_nodes.launch.compose import units
-from pcrc_nodes.nodes.container import parse_members
+from pcrc_nodes.nodes.container import parse_members, share_clock
 from tests.nodes.graph import isolated_env
 
 pytestmark = pytest.mark.dds
@@ -33,7 +39,8 @@ def _c1(tmp: Path, **node_changes: dict) -> Path:
 
 def test_group_members_stay_separate_nodes(tmp_path: Path) -> None:
     """Built from the default group's command line in one context: nine nodes, each with its
-    own name, the cell's namespace, its parameter-file values, overrides and remaps."""
+    own name, the cell's namespace, its parameter-file values, overrides and remaps; one
+    /clock subscription per (remapped) clock topic keeps every member's sim time."""
     remap = {"remappings": {"/clock": "/elsewhere/clock"}}
     cell, path = load_cell(str(_c1(tmp_path, tracker_p=remap)))
     group = units(cell, path.parent, compose=True)[0]
@@ -59,6 +66,36 @@ def test_group_members_stay_separate_nodes(tmp_path: Path) -> None:
         # a remapping is the node's own
         assert by["tracker_p"].resolve_topic_name("/clock") == "/elsewhere/clock"
         assert by["tracker_w"].resolve_topic_name("/clock") == "/clock"
+        # one /clock subscription per clock topic drives every member's clock
+        assert share_clock(nodes) == len(nodes) - 2
+        subscribed = [n.get_name() for n in nodes if n._time_source._clock_sub is not None]
+        assert subscribed == ["switches", "tracker_p"]
+        pub = Node("clock_source", context=ctx)
+        nodes.append(pub)
+        ex = SingleThreadedExecutor(context=ctx)
+        for n in nodes:
+            ex.add_node(n)
+        qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
+        main, other = (
+            pub.create_publisher(Clock, "/clock", qos),
+            pub.create_publisher(Clock, "/elsewhere/clock", qos),
+        )
+        want = {n.get_name(): (77 if n.get_name() == "tracker_p" else 42) for n in nodes[:-1]}
+
+        def clocks_follow() -> bool:
+            main.publish(Clock(clock=ns_to_stamp(42 * 10**9)))
+            other.publish(Clock(clock=ns_to_stamp(77 * 10**9)))
+            ex.spin_once(timeout_sec=0.05)
+            return all(
+                by[name].get_clock().now().nanoseconds == t * 10**9 for name, t in want.items()
+            )
+
+        deadline = time.monotonic() + 20.0
+        while not clocks_follow():
+            assert time.monotonic() < deadline, {
+                name: by[name].get_clock().now().nanoseconds for name in want
+            }
+        ex.shutdown()
     finally:
         for n in nodes:
             n.destroy_node()
