@@ -5,6 +5,7 @@ before ticks slip (lateness of ``control_value`` stamps behind the cell's sim cl
 
 from __future__ import annotations
 
+import os
 import tempfile
 import time
 from pathlib import Path
@@ -137,6 +138,7 @@ def cells(level: Level, command: str, compose: bool = False) -> list[Row]:
                     "cells_short_of_ticks": float(missing),
                     "ticks": float(len(late)),
                     "slipped": 1.0 if slipped else 0.0,
+                    "cpu_pct_one_core": res["cpu_pct"],
                 },
                 unit="ms behind sim clock",
                 goal=f"no slip (p95 <= {SLIP_MS:g} ms, every tick)",
@@ -147,7 +149,9 @@ def cells(level: Level, command: str, compose: bool = False) -> list[Row]:
                 f" {window:g} s window; ready {'yes' if res['ready'] else 'NO'}"
                 f" after {res['ready_s']:.1f} s"
                 + (f" (still pending: {'; '.join(res['pending'][:4])})" if res["pending"] else "")
-                + f"; teardown {res['teardown_s']:.1f} s (deadline {TEARDOWN_S:g} s)",
+                + f"; teardown {res['teardown_s']:.1f} s (deadline {TEARDOWN_S:g} s);"
+                f" cpu_pct_one_core: every process of the cells and simulators over the window,"
+                f" of the machine's {os.cpu_count()} cores x 100 %",
             )
         )
         if slipped:
@@ -190,7 +194,7 @@ def cells_at(
     namespaces = [f"/bench{i}" for i in range(k)]
     late: dict[str, list[float]] = {ns: [] for ns in namespaces}
     clock: dict[str, int] = dict.fromkeys(namespaces, 0)
-    ready, ready_s, pending = False, 0.0, ["not started"]
+    ready, ready_s, pending, cpu_pct = False, 0.0, ["not started"], float("nan")
     with ros_env() as domain:
         ctx = open_context(domain)
         node = Node("bench_scale", context=ctx)
@@ -268,7 +272,11 @@ def cells_at(
                 spin_until(ex, lambda: all(late[ns] for ns in namespaces), 30.0)
                 for ns in namespaces:
                     late[ns].clear()
+                before, t_cpu = _cpu_seconds(), time.monotonic()
                 spin_until(ex, lambda: False, window)
+                after = _cpu_seconds()
+                wall = time.monotonic() - t_cpu
+                cpu_pct = 100.0 * sum(after[k] - before[k] for k in after if k in before) / wall
         finally:
             # Our participant leaves first, while its peers are alive, then the processes
             # stop: destroying a node after its executor shut down and its peers vanished
@@ -285,4 +293,19 @@ def cells_at(
         "pending": pending,
         "teardown_s": teardown_s,
         "processes": len(sups[0].procs) + 1 if sups else 0,
+        "cpu_pct": cpu_pct,
     }
+
+
+def _cpu_seconds() -> dict[tuple[int, float], float]:
+    """CPU seconds (user + system) of every process under this one, keyed by (pid, start)."""
+    import psutil
+
+    out: dict[tuple[int, float], float] = {}
+    for p in psutil.Process().children(recursive=True):
+        try:
+            t = p.cpu_times()
+            out[(p.pid, p.create_time())] = t.user + t.system
+        except psutil.Error:
+            continue
+    return out
