@@ -151,7 +151,14 @@ def cells(level: Level, command: str, compose: bool = False) -> list[Row]:
                 + (f" (still pending: {'; '.join(res['pending'][:4])})" if res["pending"] else "")
                 + f"; teardown {res['teardown_s']:.1f} s (deadline {TEARDOWN_S:g} s);"
                 f" cpu_pct_one_core: every process of the cells and simulators over the window,"
-                f" of the machine's {os.cpu_count()} cores x 100 %",
+                f" of the machine's {os.cpu_count()} cores x 100 %"
+                + (
+                    " ("
+                    + ", ".join(f"{n} {v:.0f} %" for n, v in sorted(res["cpu_by_kind"].items()))
+                    + ")"
+                    if res["cpu_by_kind"]
+                    else ""
+                ),
             )
         )
         if slipped:
@@ -195,6 +202,7 @@ def cells_at(
     late: dict[str, list[float]] = {ns: [] for ns in namespaces}
     clock: dict[str, int] = dict.fromkeys(namespaces, 0)
     ready, ready_s, pending, cpu_pct = False, 0.0, ["not started"], float("nan")
+    by_label: dict[str, float] = {}
     with ros_env() as domain:
         ctx = open_context(domain)
         node = Node("bench_scale", context=ctx)
@@ -276,7 +284,11 @@ def cells_at(
                 spin_until(ex, lambda: False, window)
                 after = _cpu_seconds()
                 wall = time.monotonic() - t_cpu
-                cpu_pct = 100.0 * sum(after[k] - before[k] for k in after if k in before) / wall
+                for key, (label, secs) in after.items():
+                    if key in before:
+                        by_label[label] = by_label.get(label, 0.0) + secs - before[key][1]
+                cpu_pct = 100.0 * sum(by_label.values()) / wall
+                by_label = {k: 100.0 * v / wall for k, v in by_label.items()}
         finally:
             # Our participant leaves first, while its peers are alive, then the processes
             # stop: destroying a node after its executor shut down and its peers vanished
@@ -294,18 +306,29 @@ def cells_at(
         "teardown_s": teardown_s,
         "processes": len(sups[0].procs) + 1 if sups else 0,
         "cpu_pct": cpu_pct,
+        "cpu_by_kind": by_label,
     }
 
 
-def _cpu_seconds() -> dict[tuple[int, float], float]:
-    """CPU seconds (user + system) of every process under this one, keyed by (pid, start)."""
+def _cpu_seconds() -> dict[tuple[int, float], tuple[str, float]]:
+    """CPU seconds (user + system) of every process under this one, keyed by (pid, start),
+    with what the process is (its pcrc executable)."""
     import psutil
 
-    out: dict[tuple[int, float], float] = {}
+    out: dict[tuple[int, float], tuple[str, float]] = {}
     for p in psutil.Process().children(recursive=True):
         try:
             t = p.cpu_times()
-            out[(p.pid, p.create_time())] = t.user + t.system
+            cmd = p.cmdline()
+            out[(p.pid, p.create_time())] = (_kind(cmd), t.user + t.system)
         except psutil.Error:
             continue
     return out
+
+
+def _kind(cmd: list[str]) -> str:
+    for c in cmd:
+        base = c.rsplit("/", 1)[-1]
+        if base.startswith("pcrc-"):
+            return base
+    return "other"
