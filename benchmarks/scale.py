@@ -109,12 +109,17 @@ def run(level: Level, command: str) -> list[Row]:
     return rows
 
 
-def cells(level: Level, command: str, compose: bool = False) -> list[Row]:
-    """1, 2, 4, 8 (quick: 1, 2; smoke: 1) cells at rate 1.0, process per node or composed
-    (each cell: the arbiter alone, its other nodes in one process); stop at the first that
-    slips."""
+def cells(
+    level: Level,
+    command: str,
+    compose: bool = False,
+    counts: tuple[int, ...] | None = None,
+) -> list[Row]:
+    """1, 2, 4, 8 (quick: 1, 2; smoke: 1; or ``counts``) cells at rate 1.0, process per node
+    or composed (each cell: the arbiter alone, its other nodes in one process); stop at the
+    first that slips."""
     mode = "composed" if compose else "process per node"
-    counts: tuple[int, ...] = pick(level, (1,), (1, 2), (1, 2, 4, 8))
+    counts = counts or pick(level, (1,), (1, 2), (1, 2, 4, 8))
     window = pick(level, 3.0, 8.0, 15.0)
     rows: list[Row] = []
     carried = 0
@@ -332,3 +337,31 @@ def _kind(cmd: list[str]) -> str:
         if base.startswith("pcrc-"):
             return base
     return "other"
+
+
+def main(argv: list[str] | None = None) -> None:
+    """``python -m benchmarks.scale --cells 8 [--compose]``: only the cell rows, for the
+    counts given (full-size window), printed as a Markdown table."""
+    import argparse
+    import shlex
+    import sys
+
+    from benchmarks.table import Table
+
+    ap = argparse.ArgumentParser(prog="python -m benchmarks.scale", description=main.__doc__)
+    ap.add_argument("--cells", type=int, nargs="+", required=True, help="cell counts to run")
+    ap.add_argument("--compose", action="store_true", help="composed cells (default: per node)")
+    args = ap.parse_args(argv)
+    command = "python -m benchmarks.scale " + shlex.join(sys.argv[1:] if argv is None else argv)
+    table = Table(command=command)
+    table.add(cells(Level.FULL, command, compose=args.compose, counts=tuple(args.cells)))
+    print(table.markdown())
+    for r in table.rows:
+        print(f"{r.name}: {r.note}")
+    print(f"load average at the end: {os.getloadavg()}")
+    sys.stdout.flush()
+    os._exit(0)
+
+
+if __name__ == "__main__":
+    main()
