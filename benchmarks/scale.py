@@ -5,21 +5,24 @@ before ticks slip (lateness of ``control_value`` stamps behind the cell's sim cl
 
 from __future__ import annotations
 
+import os
 import tempfile
 import time
 from pathlib import Path
 from typing import Any
 
-from benchmarks.dds import context, ros_env, spin_until
+from benchmarks.dds import close_context, open_context, ros_env, spin_until
 from benchmarks.table import Level, Row, percentiles, pick
 
-__all__ = ["run", "synthetic_case"]
+__all__ = ["cells_at", "run", "synthetic_case"]
 
 NAME = "scale"
 _T_STEP_MS = 100.0
 #: a cell slips when control values fall this far behind its sim clock (p95: one scheduler
 #: hiccup on a shared machine is not a slip; p99 and max are reported), or ticks go missing
 SLIP_MS = 100.0
+#: s allowed for our node's and context's teardown before it is abandoned
+TEARDOWN_S = 10.0
 
 
 def synthetic_case(n: int) -> Any:
@@ -101,18 +104,27 @@ def run(level: Level, command: str) -> list[Row]:
                 " place_p50_ms = one FluidPlace.step (what one tracker process ticks)",
             )
         )
-    rows += cells(level, command)
+    rows += cells(level, command, compose=False)
+    rows += cells(level, command, compose=True)
     return rows
 
 
-def cells(level: Level, command: str) -> list[Row]:
-    """1, 2, 4, 8 (quick: 1, 2; smoke: 1) cells at rate 1.0; stop at the first that slips."""
-    counts: tuple[int, ...] = pick(level, (1,), (1, 2), (1, 2, 4, 8))
+def cells(
+    level: Level,
+    command: str,
+    compose: bool = False,
+    counts: tuple[int, ...] | None = None,
+) -> list[Row]:
+    """1, 2, 4, 8 (quick: 1, 2; smoke: 1; or ``counts``) cells at rate 1.0, process per node
+    or composed (each cell: the arbiter alone, its other nodes in one process); stop at the
+    first that slips."""
+    mode = "composed" if compose else "process per node"
+    counts = counts or pick(level, (1,), (1, 2), (1, 2, 4, 8))
     window = pick(level, 3.0, 8.0, 15.0)
     rows: list[Row] = []
     carried = 0
     for k in counts:
-        res = _cells_at(k, window)
+        res = cells_at(k, window, compose=compose)
         late = [x for v in res["late_ms"].values() for x in v]
         p50, p95, p99 = percentiles(late, (50, 95, 99))
         expected = window * 10.0 * 0.8
@@ -122,7 +134,7 @@ def cells(level: Level, command: str) -> list[Row]:
             carried = k
         rows.append(
             Row(
-                name=f"cells {k} x C4 at real rate",
+                name=f"cells {k} x C4 at real rate ({mode})",
                 values={
                     "late_p50_ms": p50,
                     "late_p95_ms": p95,
@@ -131,22 +143,34 @@ def cells(level: Level, command: str) -> list[Row]:
                     "cells_short_of_ticks": float(missing),
                     "ticks": float(len(late)),
                     "slipped": 1.0 if slipped else 0.0,
+                    "cpu_pct_one_core": res["cpu_pct"],
                 },
                 unit="ms behind sim clock",
                 goal=f"no slip (p95 <= {SLIP_MS:g} ms, every tick)",
                 met=not slipped,
                 command=command,
-                note=f"{k} namespaced anbot_role_change cells + simulators (6 processes each),"
+                note=f"{k} namespaced anbot_role_change cells + simulators ({res['processes']}"
+                f" processes each, {mode}),"
                 f" {window:g} s window; ready {'yes' if res['ready'] else 'NO'}"
                 f" after {res['ready_s']:.1f} s"
-                + (f" (still pending: {'; '.join(res['pending'][:4])})" if res["pending"] else ""),
+                + (f" (still pending: {'; '.join(res['pending'][:4])})" if res["pending"] else "")
+                + f"; teardown {res['teardown_s']:.1f} s (deadline {TEARDOWN_S:g} s);"
+                f" cpu_pct_one_core: every process of the cells and simulators over the window,"
+                f" of the machine's {os.cpu_count()} cores x 100 %"
+                + (
+                    " ("
+                    + ", ".join(f"{n} {v:.0f} %" for n, v in sorted(res["cpu_by_kind"].items()))
+                    + ")"
+                    if res["cpu_by_kind"]
+                    else ""
+                ),
             )
         )
         if slipped:
             break
     rows.append(
         Row(
-            name="cells carried at real rate",
+            name=f"cells carried at real rate ({mode})",
             values={"cells": float(carried), "tried_up_to": float(counts[-1])},
             unit="cells",
             goal="report",
@@ -158,7 +182,11 @@ def cells(level: Level, command: str) -> list[Row]:
     return rows
 
 
-def _cells_at(k: int, window: float) -> dict[str, Any]:
+def cells_at(
+    k: int, window: float, ready_timeout: float | None = None, compose: bool = False
+) -> dict[str, Any]:
+    """Start ``k`` namespaced C4 cells, measure the lateness of their control values for
+    ``window`` s once every chain matched, and stop everything within a bounded time."""
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.node import Node
     from rclpy.qos import QoSProfile, ReliabilityPolicy
@@ -178,73 +206,76 @@ def _cells_at(k: int, window: float) -> dict[str, Any]:
     namespaces = [f"/bench{i}" for i in range(k)]
     late: dict[str, list[float]] = {ns: [] for ns in namespaces}
     clock: dict[str, int] = dict.fromkeys(namespaces, 0)
-    with ros_env() as domain, context(domain) as ctx:
+    ready, ready_s, pending, cpu_pct = False, 0.0, ["not started"], float("nan")
+    by_label: dict[str, float] = {}
+    with ros_env() as domain:
+        ctx = open_context(domain)
         node = Node("bench_scale", context=ctx)
         ex = SingleThreadedExecutor(context=ctx)
         ex.add_node(node)
-        for ns in namespaces:
-            remap = {"/clock": f"{ns}/clock"}
-            cell = base_cell.model_copy(
-                update={
-                    "namespace": ns,
-                    "nodes": [
-                        n.model_copy(update={"remappings": {**n.remappings, **remap}})
-                        for n in base_cell.nodes
-                    ],
-                }
-            )
-            sim = NodeSpec(
-                name="simulator",
-                executable="pcrc-sim",
-                case_study=False,
-                parameters={
-                    "cell": "anbot",
-                    "scenario": "exp2",
-                    "seed": 0,
-                    "rate": 1.0,
-                    "min_subscribers": 0,
-                    "start_paused": False,
-                    "start_delay": 0.5,
-                    "exit_when_done": True,
-                    "use_sim_time": False,
-                },
-                remappings=remap,
-            )
-            sups.append(Supervisor(cell, path.parent, logs / ns.strip("/")))
-            feeders.append(
-                Supervisor(
-                    cell.model_copy(update={"nodes": []}),
-                    path.parent,
-                    logs / ns.strip("/"),
-                    extra=[("simulator", node_command(cell, sim, path.parent))],
-                )
-            )
-
-            def on_clock(m: Any, ns: str = ns) -> None:
-                clock[ns] = max(clock[ns], stamp_to_ns(m.clock))
-
-            def on_cv(m: Any, ns: str = ns) -> None:
-                if clock[ns]:
-                    late[ns].append((clock[ns] - stamp_to_ns(m.header.stamp)) / 1e6)
-
-            node.create_subscription(
-                ClockMsg,
-                f"{ns}/clock",
-                on_clock,
-                QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE),
-            )
-            node.create_subscription(
-                JointState,
-                f"{ns}/{topic('pcrc/control_value').name}",
-                on_cv,
-                qos_profile(topic("pcrc/control_value").qos),
-            )
-        readiness = ChainReadiness(node, namespaces, 1)
-        t0 = time.monotonic()
         try:
+            for ns in namespaces:
+                remap = {"/clock": f"{ns}/clock"}
+                cell = base_cell.model_copy(
+                    update={
+                        "namespace": ns,
+                        "nodes": [
+                            n.model_copy(update={"remappings": {**n.remappings, **remap}})
+                            for n in base_cell.nodes
+                        ],
+                    }
+                )
+                sim = NodeSpec(
+                    name="simulator",
+                    executable="pcrc-sim",
+                    case_study=False,
+                    parameters={
+                        "cell": "anbot",
+                        "scenario": "exp2",
+                        "seed": 0,
+                        "rate": 1.0,
+                        "min_subscribers": 0,
+                        "start_paused": False,
+                        "start_delay": 0.5,
+                        "exit_when_done": True,
+                        "use_sim_time": False,
+                    },
+                    remappings=remap,
+                )
+                sups.append(Supervisor(cell, path.parent, logs / ns.strip("/"), compose=compose))
+                feeders.append(
+                    Supervisor(
+                        cell.model_copy(update={"nodes": []}),
+                        path.parent,
+                        logs / ns.strip("/"),
+                        extra=[("simulator", node_command(cell, sim, path.parent))],
+                    )
+                )
+
+                def on_clock(m: Any, ns: str = ns) -> None:
+                    clock[ns] = max(clock[ns], stamp_to_ns(m.clock))
+
+                def on_cv(m: Any, ns: str = ns) -> None:
+                    if clock[ns]:
+                        late[ns].append((clock[ns] - stamp_to_ns(m.header.stamp)) / 1e6)
+
+                node.create_subscription(
+                    ClockMsg,
+                    f"{ns}/clock",
+                    on_clock,
+                    QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE),
+                )
+                node.create_subscription(
+                    JointState,
+                    f"{ns}/{topic('pcrc/control_value').name}",
+                    on_cv,
+                    qos_profile(topic("pcrc/control_value").qos),
+                )
+            readiness = ChainReadiness(node, namespaces, 1)
+            t0 = time.monotonic()
             for s in sups:
                 s.start()
-            ready = spin_until(ex, readiness.ready, 30.0 + 15.0 * k)
+            ready = spin_until(ex, readiness.ready, ready_timeout or 30.0 + 15.0 * k)
             ready_s = time.monotonic() - t0
             pending = readiness.pending()
             if ready:
@@ -254,12 +285,83 @@ def _cells_at(k: int, window: float) -> dict[str, Any]:
                 spin_until(ex, lambda: all(late[ns] for ns in namespaces), 30.0)
                 for ns in namespaces:
                     late[ns].clear()
+                before, t_cpu = _cpu_seconds(), time.monotonic()
                 spin_until(ex, lambda: False, window)
+                after = _cpu_seconds()
+                wall = time.monotonic() - t_cpu
+                for key, (label, secs) in after.items():
+                    if key in before:
+                        by_label[label] = by_label.get(label, 0.0) + secs - before[key][1]
+                cpu_pct = 100.0 * sum(by_label.values()) / wall
+                by_label = {k: 100.0 * v / wall for k, v in by_label.items()}
         finally:
+            # Our participant leaves first, while its peers are alive, then the processes
+            # stop: destroying a node after its executor shut down and its peers vanished
+            # blocked in Publisher.destroy for minutes. The teardown has a deadline either way.
+            teardown_s = close_context(ctx, [node], ex, TEARDOWN_S)
             for f in feeders:
                 f.stop()
             for s in sups:
                 s.stop()
-            ex.shutdown()
-            node.destroy_node()
-    return {"ready": ready, "ready_s": ready_s, "late_ms": late, "pending": pending}
+    return {
+        "ready": ready,
+        "ready_s": ready_s,
+        "late_ms": late,
+        "pending": pending,
+        "teardown_s": teardown_s,
+        "processes": len(sups[0].procs) + 1 if sups else 0,
+        "cpu_pct": cpu_pct,
+        "cpu_by_kind": by_label,
+    }
+
+
+def _cpu_seconds() -> dict[tuple[int, float], tuple[str, float]]:
+    """CPU seconds (user + system) of every process under this one, keyed by (pid, start),
+    with what the process is (its pcrc executable)."""
+    import psutil
+
+    out: dict[tuple[int, float], tuple[str, float]] = {}
+    for p in psutil.Process().children(recursive=True):
+        try:
+            t = p.cpu_times()
+            cmd = p.cmdline()
+            out[(p.pid, p.create_time())] = (_kind(cmd), t.user + t.system)
+        except psutil.Error:
+            continue
+    return out
+
+
+def _kind(cmd: list[str]) -> str:
+    for c in cmd:
+        base = c.rsplit("/", 1)[-1]
+        if base.startswith("pcrc-"):
+            return base
+    return "other"
+
+
+def main(argv: list[str] | None = None) -> None:
+    """``python -m benchmarks.scale --cells 8 [--compose]``: only the cell rows, for the
+    counts given (full-size window), printed as a Markdown table."""
+    import argparse
+    import shlex
+    import sys
+
+    from benchmarks.table import Table
+
+    ap = argparse.ArgumentParser(prog="python -m benchmarks.scale", description=main.__doc__)
+    ap.add_argument("--cells", type=int, nargs="+", required=True, help="cell counts to run")
+    ap.add_argument("--compose", action="store_true", help="composed cells (default: per node)")
+    args = ap.parse_args(argv)
+    command = "python -m benchmarks.scale " + shlex.join(sys.argv[1:] if argv is None else argv)
+    table = Table(command=command)
+    table.add(cells(Level.FULL, command, compose=args.compose, counts=tuple(args.cells)))
+    print(table.markdown())
+    for r in table.rows:
+        print(f"{r.name}: {r.note}")
+    print(f"load average at the end: {os.getloadavg()}")
+    sys.stdout.flush()
+    os._exit(0)
+
+
+if __name__ == "__main__":
+    main()

@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from pcrc_nodes.launch.cell import NodeSpec, ParamValue, load_cell, node_command
+from pcrc_nodes.launch.errors import CellTimeoutError
 from pcrc_nodes.launch.ready import ChainReadiness
 from pcrc_nodes.launch.status import CellStatus, StatusListener
 from pcrc_nodes.launch.supervisor import Supervisor
@@ -80,12 +81,12 @@ def _start_when_recorded(
     deadline = time.monotonic() + 60.0
     while not (wanted <= set(recorder.recording) and client.service_is_ready()):  # type: ignore[attr-defined]
         if time.monotonic() > deadline:
-            raise TimeoutError(f"recorder/simulator not ready within 60 s; logs in {logs}")
+            raise CellTimeoutError(f"recorder/simulator not ready within 60 s; logs in {logs}")
         listener.spin_once(0.05)
     future = client.call_async(Trigger.Request())
     while not future.done():
         if time.monotonic() > deadline:
-            raise TimeoutError("simulator did not answer ~/start")
+            raise CellTimeoutError("simulator did not answer ~/start")
         listener.spin_once(0.05)
 
 
@@ -101,9 +102,11 @@ def run_live(
     on_tick: Callable[[CellStatus, float], None] | None = None,
     timeout: float = 600.0,
     sim_parameters: dict[str, ParamValue] | None = None,
+    compose: bool | None = None,
 ) -> LiveResult:
     """Run scenario ``key`` (see SCENARIO_CELLS) live; record to ``bag`` if given;
-    ``sim_parameters`` are added to the simulator's (e.g. ``duration`` of a closed loop)."""
+    ``sim_parameters`` are added to the simulator's (e.g. ``duration`` of a closed loop);
+    ``compose`` as for :class:`Supervisor` (None: as the cell file says)."""
     from pcrc_nodes.nodes.sim_node import streams
 
     cell_name, sim_cell, scenario = SCENARIO_CELLS[key]
@@ -137,7 +140,7 @@ def run_live(
         if on_change is not None:
             on_change(t, authority, reason)
 
-    sup = Supervisor(cell, path.parent, logs)
+    sup = Supervisor(cell, path.parent, logs, compose=compose)
     feeder = Supervisor(
         cell.model_copy(update={"nodes": []}),
         path.parent,
@@ -164,7 +167,7 @@ def run_live(
         names = {n.name for n in cell.nodes}
         while not (ready.ready() and names <= set(listener.node.get_node_names())):
             if time.monotonic() > deadline:
-                raise TimeoutError(
+                raise CellTimeoutError(
                     f"cell {cell.cell} did not come up within 60 s ({'; '.join(ready.pending())});"
                     f" logs in {logs}"
                 )
@@ -186,7 +189,7 @@ def run_live(
             if feeder.running() == 0:
                 break
         else:
-            raise TimeoutError(f"scenario {key} did not finish within {timeout} s")
+            raise CellTimeoutError(f"scenario {key} did not finish within {timeout} s")
         # let the last ticks through the chain
         end = time.monotonic() + 1.0
         while time.monotonic() < end:

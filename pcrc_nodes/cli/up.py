@@ -1,4 +1,5 @@
-"""`pcrc up CELL`: start a cell's node suite, each node its own process, with a status line."""
+"""`pcrc up CELL`: start a cell's node suite, each node its own process or composed in groups
+(``--compose``), with a status line."""
 
 from __future__ import annotations
 
@@ -13,9 +14,10 @@ import click
 from pcrc_nodes.cli.types import SECONDS
 from pcrc_nodes.errors import PcrcError
 from pcrc_nodes.launch.cell import ROOT, load_cell
+from pcrc_nodes.launch.errors import NodeDiedError
 from pcrc_nodes.launch.ready import ChainReadiness
 from pcrc_nodes.launch.status import StatusListener
-from pcrc_nodes.launch.supervisor import NodeDiedError, Supervisor
+from pcrc_nodes.launch.supervisor import Supervisor
 
 __all__ = ["up"]
 
@@ -36,11 +38,24 @@ __all__ = ["up"]
     help="A driver profile (config/drivers/NAME.yaml or a path): the real driver's topic"
     " names, frames and command type, e.g. ur_robot_driver.",
 )
+@click.option(
+    "--compose/--no-compose",
+    default=None,
+    help="Run nodes composed in groups, one process and one context each (the cell's"
+    " 'compose' groups, else each arbiter alone and the rest together), or each node in its"
+    " own process. Default: as the cell file says (process per node if it says nothing).",
+)
 def up(
-    cell: str, duration: float | None, log_dir: Path | None, status: bool, driver: str | None
+    cell: str,
+    duration: float | None,
+    log_dir: Path | None,
+    status: bool,
+    driver: str | None,
+    compose: bool | None,
 ) -> None:
-    """Bring up CELL (a name from config/cells or a path): every node as a separate process.
-    Ctrl-C stops them all; exits non-zero naming the node if one dies."""
+    """Bring up CELL (a name from config/cells or a path): every node as a separate process,
+    or composed in groups. Ctrl-C stops them all; exits non-zero naming the node (or group)
+    if one dies; a node that exits for a configuration error stops the cell."""
     spec, path = load_cell(cell)
     if driver is not None:
         from pcrc_nodes.launch.driver import apply_driver, load_driver
@@ -49,9 +64,12 @@ def up(
         spec = apply_driver(spec, profile)
     stamp = datetime.now().strftime("%Y%m%d-%H%M%S")
     logs = log_dir or ROOT / "out" / "logs" / f"{spec.cell}-{stamp}"
-    sup = Supervisor(spec, path.parent, logs)
+    sup = Supervisor(spec, path.parent, logs, compose=compose)
+    groups = [f"{p.name} ({', '.join(p.nodes)})" for p in sup.procs if p.nodes != (p.name,)]
     click.echo(
-        f"pcrc up {spec.cell}: {len(sup.procs)} nodes in {spec.namespace or '/'}; logs {logs}"
+        f"pcrc up {spec.cell}: {len(spec.nodes)} nodes in {len(sup.procs)} processes in"
+        f" {spec.namespace or '/'}; logs {logs}"
+        + (f"; composed: {'; '.join(groups)}" if groups else "")
     )
     tty = sys.stdout.isatty()
 
@@ -91,6 +109,12 @@ def up(
     except KeyboardInterrupt:
         click.echo("\nstopping...")
     except NodeDiedError as e:
+        click.echo(
+            ("\n" if tty else "")
+            + f"stopping the cell: {e.what.replace(repr(e.name), e.name)} "
+            + ("exited for a configuration error" if e.config_error else f"exited with {e.code}"),
+            err=True,
+        )
         sup.stop()
         if listener is not None:
             listener.close()

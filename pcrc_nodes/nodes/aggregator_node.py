@@ -13,7 +13,7 @@ from sensor_msgs.msg import JointState
 from pcrc_msgs_py.values import NamedValues, NamedValuesEncoder
 from pcrc_nodes.core.aggregator_core import AggregatorCore
 from pcrc_nodes.core.model.casestudy import load_case_study
-from pcrc_nodes.errors import PcrcError
+from pcrc_nodes.errors import ConfigError, PcrcError
 from pcrc_nodes.nodes.common import (
     Health,
     declare,
@@ -35,7 +35,7 @@ class AggregatorNode(Node):
         try:
             case = load_case_study(path)
         except PcrcError as e:
-            raise ValueError(str(e)) from None
+            raise ConfigError(str(e)) from None
         self.health = Health(self)
         self.core = AggregatorCore(case.confidence_model(), case.components, self.health.counts)
         self._encoder = NamedValuesEncoder(("C", *(f"phi.{c}" for c in self.core.components)))

@@ -32,7 +32,7 @@ from pcrc_nodes.core.arbiter_core import CONTROL_NAMES, ArbiterCore, Decision
 from pcrc_nodes.core.model.casestudy import load_case_study
 from pcrc_nodes.core.model.control import Authority, ControlValue
 from pcrc_nodes.core.safety import AuthorityGate
-from pcrc_nodes.errors import PcrcError
+from pcrc_nodes.errors import ConfigError, PcrcError
 from pcrc_nodes.nodes.common import (
     Health,
     declare,
@@ -139,9 +139,9 @@ class ArbiterNode(Node):
             case = load_case_study(self.cfg.case_study)
             self.key = load_key_from(key_file)
         except (PcrcError, KeyFileError) as e:
-            raise ValueError(str(e)) from None
+            raise ConfigError(str(e)) from None
         if signed_switches and self.key is None:
-            raise ValueError("authenticate_switches needs authority_key_file (or the env)")
+            raise ConfigError("authenticate_switches needs authority_key_file (or the env)")
         self.switch_auth = SwitchVerifier(self.key) if signed_switches and self.key else None
         budgets = {"confidence": round(self.cfg.confidence_budget * _NS)}
         if self.cfg.require_switch:

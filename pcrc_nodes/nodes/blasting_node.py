@@ -13,6 +13,7 @@ from pcrc_msgs_py.errors import MessageError
 from pcrc_msgs_py.values import Pose
 from pcrc_nodes.core.blasting import ExpectedPath, PoseFrames, WallPlane, pose_from_xyz_quat
 from pcrc_nodes.core.extract import BlastingExtractor
+from pcrc_nodes.errors import ConfigError
 from pcrc_nodes.nodes.common import (
     Health,
     SignalPublisher,
@@ -82,7 +83,7 @@ class BlastingNode(Node):
                 raise ValueError("path_vertices needs an even number of values")
             path = ExpectedPath(np.asarray(verts, float).reshape(-1, 2), list(sections))  # type: ignore[call-overload]
         except ValueError as e:
-            raise ValueError(f"blasting_extractor parameters: {e}") from None
+            raise ConfigError(f"blasting_extractor parameters: {e}") from None
         self.extractor = BlastingExtractor(wall, path, round(t_step * 1e9), min_speed, frames)
         self.health = Health(self)
         self.out = SignalPublisher(self.health)

@@ -26,6 +26,8 @@ from pcrc_msgs_py.errors import MessageError
 from pcrc_msgs_py.values import NamedValues, ns_to_stamp, to_named_values
 from pcrc_nodes.core.health import LAST_REJECTED_KEY, HealthCounts
 from pcrc_nodes.core.stamps import StampGuard
+from pcrc_nodes.errors import ConfigError, PcrcError
+from pcrc_nodes.launch.errors import CONFIG_EXIT_CODE
 
 __all__ = [
     "FUTURE_TOLERANCE_S",
@@ -37,6 +39,7 @@ __all__ = [
     "declare_future_tolerance",
     "now_ns",
     "run_node",
+    "run_nodes",
     "steady_ns",
     "subscribe",
 ]
@@ -82,17 +85,30 @@ def declare(
             ]
     try:
         value = node.declare_parameter(name, default, desc).value
-    except (InvalidParameterTypeException, InvalidParameterValueException) as e:
-        # an override of the wrong type or out of range: a clear error, not a traceback
-        raise ValueError(f"parameter {node.get_fully_qualified_name()}.{name}: {e}") from None
+    except (InvalidParameterValueException, InvalidParameterTypeException):
+        raise ConfigError(_parameter_error(node, name, default, low, high)) from None
     if isinstance(default, float) and isinstance(value, int):
         value = float(value)
     if type(value) is not type(default):
-        raise ValueError(
+        raise ConfigError(
             f"parameter {node.get_fully_qualified_name()}.{name}: expected"
             f" {type(default).__name__}, got {value!r}"
         )
     return value  # type: ignore[no-any-return]
+
+
+def _parameter_error(
+    node: Node, name: str, default: object, low: float | None, high: float | None
+) -> str:
+    """One line for a parameter override rclpy refused: name, expected type and range, value."""
+    given = getattr(node, "_parameter_overrides", {}).get(name)
+    value = given.value if given is not None else "?"
+    kind = type(default).__name__
+    where = f" in [{low:g}, {high:g}]" if low is not None and high is not None else ""
+    return (
+        f"parameter {node.get_fully_qualified_name()}.{name} = {value!r}: expected"
+        f" {'an' if kind[0] in 'aeiou' else 'a'} {kind}{where}"
+    )
 
 
 #: Diagnostics key prefix for a publisher's matched subscriptions (``matched:<resolved topic>``).
@@ -267,7 +283,7 @@ def make_executor() -> Any:
     """
     choice = os.environ.get("PCRC_EXECUTOR", EXECUTORS[0])
     if choice not in EXECUTORS:
-        raise ValueError(f"PCRC_EXECUTOR = {choice!r}: expected one of {', '.join(EXECUTORS)}")
+        raise ConfigError(f"PCRC_EXECUTOR = {choice!r}: expected one of {', '.join(EXECUTORS)}")
     if choice == "events":
         from rclpy.experimental import EventsExecutor
 
@@ -276,15 +292,31 @@ def make_executor() -> Any:
 
 
 def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> int:
-    """Init rclpy, spin the node until Ctrl-C / SIGTERM, shut down cleanly; exit code."""
+    """Init rclpy, spin the node until Ctrl-C / SIGTERM, shut down cleanly; exit code (2 and
+    one line on stderr for a configuration error, a :class:`PcrcError`)."""
+    return run_nodes([factory], args)
+
+
+def run_nodes(
+    factories: Sequence[Callable[[], Node]],
+    args: Sequence[str] | None = None,
+    setup: Callable[[list[Node]], None] | None = None,
+) -> int:
+    """:func:`run_node` for several nodes in one process and one context (a composed group):
+    one executor spins them all (``setup`` sees them first); the first configuration error
+    stops the whole group."""
     argv = list(sys.argv if args is None else args)
     rclpy.init(args=argv)
-    node: Any = None
+    nodes: list[Node] = []
     try:
         signal.signal(signal.SIGTERM, lambda *_: rclpy.try_shutdown())
-        node = factory()
+        for factory in factories:
+            nodes.append(factory())
+        if setup is not None:
+            setup(nodes)
         ex = make_executor()
-        ex.add_node(node)
+        for node in nodes:
+            ex.add_node(node)
         try:
             # spin_once in a loop, not spin(): the events executor's spin() in rclpy 7.1.5
             # keeps the GIL and ignores shutdown; each spin_once returns within 1 s
@@ -297,11 +329,11 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
                 raise
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except ValueError as e:  # bad parameters / configuration: say so and stop
+    except PcrcError as e:  # bad parameters / configuration: say so in one line and stop
         print(f"pcrc node: error: {e}", file=sys.stderr)
-        return 2
+        return CONFIG_EXIT_CODE
     finally:
-        if node is not None:
+        for node in reversed(nodes):
             node.destroy_node()
         rclpy.try_shutdown()
     return 0

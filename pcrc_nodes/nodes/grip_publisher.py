@@ -37,6 +37,7 @@ from pcrc_nodes.core.grip.source import (
     check_frame,
     load_plugin,
 )
+from pcrc_nodes.errors import ConfigError
 from pcrc_nodes.nodes.common import Health, declare, run_node
 
 __all__ = ["GripPublisher", "GripPublisherConfig", "load_tare", "main", "save_tare"]
@@ -68,7 +69,7 @@ def load_tare(path: str | Path) -> NDArray[np.float64] | None:
         return None
     a = np.loadtxt(p, ndmin=2)
     if a.shape != (10, 16):
-        raise ValueError(f"{p}: tare must be 10 rows of 16 values, got {a.shape}")
+        raise ConfigError(f"{p}: tare must be 10 rows of 16 values, got {a.shape}")
     return np.asarray(a, dtype=np.float64)
 
 
@@ -142,11 +143,11 @@ class GripPublisher(Node):
             elif c.source == "plugin":
                 self.source = load_plugin(c.plugin, c.plugin_args)
             else:
-                raise ValueError(
+                raise ConfigError(
                     f"parameter source = {c.source!r}: expected 'model', 'file' or 'plugin'"
                 )
         except (DataError, PluginError) as e:
-            raise ValueError(str(e)) from None
+            raise ConfigError(str(e)) from None
         if self.synthetic:
             self.get_logger().warning(
                 "source = model: publishing SYNTHETIC frames from the TMMAS sensor model (seed"

@@ -8,6 +8,7 @@ from rclpy.node import Node
 from pcrc_msgs_py.values import JointPositions
 from pcrc_nodes.core.extract import ManipulabilityExtractor
 from pcrc_nodes.core.kinematics import JOINT_NAMES, UR10
+from pcrc_nodes.errors import ConfigError
 from pcrc_nodes.nodes.common import (
     Health,
     SignalPublisher,
@@ -32,7 +33,7 @@ class ManipulabilityNode(Node):
         try:
             self.extractor = ManipulabilityExtractor(UR10(frame=frame))
         except ValueError as e:
-            raise ValueError(f"parameter tool_frame: {e}") from None
+            raise ConfigError(f"parameter tool_frame: {e}") from None
         self.health = Health(self)
         self.out = SignalPublisher(self.health)
         self._on_joints = subscribe(

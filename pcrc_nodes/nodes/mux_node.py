@@ -30,6 +30,7 @@ from pcrc_msgs_py.authority import AuthorityConsumer, KeyFileError, load_key_fro
 from pcrc_msgs_py.contract import QosKind, qos_profile, topic
 from pcrc_nodes.core.model.control import Authority
 from pcrc_nodes.core.mux import CommandMux, MuxSource, MuxTiming, Verdict
+from pcrc_nodes.errors import ConfigError
 from pcrc_nodes.nodes.common import Health, declare, run_node, steady_ns
 
 __all__ = ["MSG_TYPES", "MuxConfig", "MuxNode", "build_consumer", "main", "offer_authority"]
@@ -83,11 +84,11 @@ def _strings(node: Node, name: str, description: str) -> tuple[str, ...]:
     try:
         value = node.declare_parameter(name, Parameter.Type.STRING_ARRAY, desc).value
     except (InvalidParameterTypeException, InvalidParameterValueException) as e:
-        raise ValueError(f"parameter {node.get_fully_qualified_name()}.{name}: {e}") from None
+        raise ConfigError(f"parameter {node.get_fully_qualified_name()}.{name}: {e}") from None
     if value is None:
         return ()
     if not isinstance(value, list | tuple) or not all(isinstance(v, str) for v in value):
-        raise ValueError(
+        raise ConfigError(
             f"parameter {node.get_fully_qualified_name()}.{name}: expected a list of strings,"
             f" got {value!r}"
         )
@@ -100,14 +101,14 @@ def parse_sources(
     """The parallel arrays ``sources`` / ``source_topics`` / ``source_roles`` as sources;
     ValueError names the parameter and the value."""
     if not names:
-        raise ValueError("parameter sources: at least one source is needed, got []")
+        raise ConfigError("parameter sources: at least one source is needed, got []")
     if len(topics) != len(names):
-        raise ValueError(
+        raise ConfigError(
             f"parameter source_topics: {len(topics)} topics {list(topics)} for"
             f" {len(names)} sources {list(names)}"
         )
     if len(roles) != len(names):
-        raise ValueError(
+        raise ConfigError(
             f"parameter source_roles: {len(roles)} roles {list(roles)} for"
             f" {len(names)} sources {list(names)}"
         )
@@ -115,16 +116,16 @@ def parse_sources(
     out = []
     for name, role in zip(names, roles, strict=True):
         if role not in known:
-            raise ValueError(
+            raise ConfigError(
                 f"parameter source_roles: {role!r} for source {name!r}, expected {known}"
             )
         if not name:
-            raise ValueError(f"parameter sources: empty source name in {list(names)}")
+            raise ConfigError(f"parameter sources: empty source name in {list(names)}")
         out.append(MuxSource(name, Authority(role)))
     if len(set(names)) != len(names):
-        raise ValueError(f"parameter sources: names must be unique, got {list(names)}")
+        raise ConfigError(f"parameter sources: names must be unique, got {list(names)}")
     if any(not t for t in topics):
-        raise ValueError(f"parameter source_topics: empty topic name in {list(topics)}")
+        raise ConfigError(f"parameter source_topics: empty topic name in {list(topics)}")
     return tuple(out)
 
 
@@ -194,7 +195,9 @@ class MuxNode(Node):
         super().__init__("command_mux", **kwargs)  # type: ignore[arg-type]
         msg_type = declare(self, "msg_type", "twist_stamped", f"one of {', '.join(MSG_TYPES)}")
         if msg_type not in MSG_TYPES:
-            raise ValueError(f"parameter msg_type: {msg_type!r}, expected one of {list(MSG_TYPES)}")
+            raise ConfigError(
+                f"parameter msg_type: {msg_type!r}, expected one of {list(MSG_TYPES)}"
+            )
         names = _strings(self, "sources", "command source names")
         topics = _strings(self, "source_topics", "command topic per source")
         roles = _strings(self, "source_roles", "role per source: HUMAN or ROBOT")
@@ -256,7 +259,7 @@ class MuxNode(Node):
             ),
         )
         if msg_type == "joint_trajectory" and not self.cfg.joint_names:
-            raise ValueError(
+            raise ConfigError(
                 "parameter joint_names: a joint_trajectory mux needs the joints, got []"
             )
         self.mux = CommandMux(self.cfg.sources, self.cfg.timing)
@@ -270,7 +273,7 @@ class MuxNode(Node):
         try:
             key = load_key_from(key_file)
         except KeyFileError as e:
-            raise ValueError(str(e)) from None
+            raise ConfigError(str(e)) from None
         self.consumer = build_consumer(
             self, self.cfg.authority_source, self.cfg.authority_timeout, key
         )

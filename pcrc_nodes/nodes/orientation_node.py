@@ -32,6 +32,7 @@ from pcrc_nodes.core.grip.errors import ModelError
 from pcrc_nodes.core.grip.persist import load_model
 from pcrc_nodes.core.grip.sensor import N_POSITIONS, position_to_deg
 from pcrc_nodes.core.grip.signal import GraspDetector, SensorWatch
+from pcrc_nodes.errors import ConfigError
 from pcrc_nodes.nodes.common import Health, declare, run_node
 from pcrc_nodes.nodes.grip_publisher import load_tare
 
@@ -118,7 +119,7 @@ class OrientationNode(Node):
             try:
                 self.model, meta = load_model(c.model)
             except ModelError as e:
-                raise ValueError(str(e)) from None
+                raise ConfigError(str(e)) from None
             if meta.get("synthetic", False):
                 self.get_logger().warning(
                     f"model {c.model} was trained on SYNTHETIC data ({meta.get('source')})"
@@ -133,7 +134,7 @@ class OrientationNode(Node):
             self.model = default_model(c.train_subjects, c.seed)
             self.synthetic = True
         if list(self.model.classes_) != list(range(1, N_POSITIONS + 1)):
-            raise ValueError(f"model {c.model!r} does not classify the 17 marks")
+            raise ConfigError(f"model {c.model!r} does not classify the 17 marks")
         tare = load_tare(c.tare_file) if c.tare_file else None
         self.tare_sum: float | None = None
         self.tare_how = "none"

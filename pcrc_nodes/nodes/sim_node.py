@@ -13,6 +13,7 @@ from pcrc_msgs_py.authority import load_key_from, sign_joy
 from pcrc_msgs_py.contract import QosKind, qos_profile, topic
 from pcrc_msgs_py.values import NamedValues, to_named_values
 from pcrc_nodes.core.sim.common import Scenario
+from pcrc_nodes.errors import ConfigError
 from pcrc_nodes.nodes.common import declare, run_node
 from pcrc_nodes.nodes.paced import PacedPlayer
 
@@ -153,24 +154,28 @@ class SimNode(PacedPlayer):
         self.loop: ClosedLoop | None = None
         if mode == "closed_loop":
             if sign:
-                raise ValueError(
+                raise ConfigError(
                     "cell_simulator: sign_switches is not supported in closed_loop mode"
                 )
             if cell != "anbot":
-                raise ValueError(f"cell_simulator: closed_loop mode needs cell anbot, got {cell!r}")
+                raise ConfigError(
+                    f"cell_simulator: closed_loop mode needs cell anbot, got {cell!r}"
+                )
             self.loop = ClosedLoop(self, name, seed)
             self.start_playing(self.loop.stamps)
             return
         if mode != "open_loop":
-            raise ValueError(f"cell_simulator: mode must be open_loop or closed_loop, got {mode!r}")
+            raise ConfigError(
+                f"cell_simulator: mode must be open_loop or closed_loop, got {mode!r}"
+            )
         try:
             scen = simulate(cell, name, seed)
             self.enc = encoders(scen)
             key = load_key_from(key_file) if sign else None
         except ValueError as e:
-            raise ValueError(f"cell_simulator: {e}") from None
+            raise ConfigError(f"cell_simulator: {e}") from None
         if sign and key is None:
-            raise ValueError("cell_simulator: sign_switches needs authority_key_file (or the env)")
+            raise ConfigError("cell_simulator: sign_switches needs authority_key_file (or the env)")
         if key is not None and "switches" in self.enc:
             tname, mtype, enc = self.enc["switches"]
             self.enc["switches"] = (tname, mtype, lambda s, v: sign_joy(enc(s, v), key))
@@ -262,7 +267,7 @@ class ClosedLoop:
         try:
             self.sim = ClosedLoopAnbot(intent, seed, ClosedLoopConfig(command_timeout=timeout))
         except ValueError as e:
-            raise ValueError(f"cell_simulator: {e}") from None
+            raise ConfigError(f"cell_simulator: {e}") from None
         self.limit = limit if limit > 0 else self.sim.duration
         self.health = Health(node)
         self.off = round(node.time_offset * _NS)

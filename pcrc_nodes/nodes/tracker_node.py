@@ -16,7 +16,7 @@ from pcrc_msgs_py.values import NamedValues, NamedValuesEncoder
 from pcrc_nodes.core.model.casestudy import load_case_study
 from pcrc_nodes.core.ticks import HeldSignals
 from pcrc_nodes.core.tracker_core import Performance, TrackerCore
-from pcrc_nodes.errors import PcrcError
+from pcrc_nodes.errors import ConfigError, PcrcError
 from pcrc_nodes.nodes.common import (
     Health,
     declare,
@@ -74,9 +74,9 @@ class TrackerNode(Node):
         try:
             case = load_case_study(self.cfg.case_study)
         except PcrcError as e:
-            raise ValueError(str(e)) from None
+            raise ConfigError(str(e)) from None
         if self.cfg.component not in case.components:
-            raise ValueError(
+            raise ConfigError(
                 f"parameter component = {self.cfg.component!r} is not in {self.cfg.case_study}"
                 f" (components: {', '.join(case.components)})"
             )

@@ -11,9 +11,12 @@ from pathlib import Path
 
 import pytest
 import yaml
+from diagnostic_msgs.msg import DiagnosticArray
 
+from pcrc_msgs_py.contract import QosKind, qos_profile
 from pcrc_nodes.launch.cell import ROOT, load_cell
-from pcrc_nodes.launch.supervisor import NodeDiedError, Supervisor
+from pcrc_nodes.launch.errors import NodeDiedError
+from pcrc_nodes.launch.supervisor import Supervisor
 from tests.nodes.graph import collector, isolated_env
 
 pytestmark = pytest.mark.dds
@@ -21,7 +24,9 @@ pytestmark = pytest.mark.dds
 C4 = str(ROOT / "config" / "anbot_role_change.yaml")
 
 
-def _cell(tmp: Path, nodes: list[dict], policy: str = "never", restarts: int = 0) -> Path:
+def _cell(
+    tmp: Path, nodes: list[dict], policy: str = "never", restarts: int = 0, **extra: object
+) -> Path:
     p = tmp / "cell.yaml"
     p.write_text(
         yaml.safe_dump(
@@ -31,6 +36,7 @@ def _cell(tmp: Path, nodes: list[dict], policy: str = "never", restarts: int = 0
                 "case_study": C4,
                 "restart": {"policy": policy, "max_restarts": restarts},
                 "nodes": nodes,
+                **extra,
             }
         )
     )
@@ -44,9 +50,7 @@ def _wait(sup: Supervisor, timeout: float) -> NodeDiedError | None:
             sup.poll()
         except NodeDiedError as e:
             return e
-        if sup.running() == 0:
-            return None
-        sup.wait_any(0.05)
+        sup.wait_any(0.05)  # every exit is restarted or raised by the next poll
     return None
 
 
@@ -79,20 +83,86 @@ def test_unknown_executor_is_a_named_configuration_error(tmp_path: Path) -> None
     assert "PCRC_EXECUTOR = 'multi': expected one of events, single" in str(err)
 
 
-def test_restart_policy_restarts_then_gives_up(tmp_path: Path) -> None:
-    """on-failure with max_restarts 2: two restarts are reported, the third death is fatal."""
-    cell, path = load_cell(str(_cell(tmp_path, [BAD], "on-failure", 2)))
+def _crasher(tmp: Path, monkeypatch: pytest.MonkeyPatch) -> dict:
+    """A node executable on PATH that dies at once with exit code 3 (a crash, not a
+    configuration error)."""
+    bin_dir = tmp / "bin"
+    bin_dir.mkdir()
+    exe = bin_dir / "pcrc-test-crasher"
+    exe.write_text("#!/bin/sh\necho crashing >&2\nexit 3\n")
+    exe.chmod(0o755)
+    monkeypatch.setenv("PATH", f"{bin_dir}{os.pathsep}{os.environ['PATH']}")
+    return {"name": "crasher", "executable": "pcrc-test-crasher", "case_study": False}
+
+
+def test_restart_policy_restarts_then_gives_up(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """on-failure with max_restarts 2: a crashing node is restarted twice, the third death is
+    fatal."""
+    cell, path = load_cell(str(_cell(tmp_path, [_crasher(tmp_path, monkeypatch)], "on-failure", 2)))
+    sup = Supervisor(
+        cell, path.parent, tmp_path / "logs", env={**isolated_env(), "PATH": os.environ["PATH"]}
+    )
+    sup.start()
+    try:
+        err = _wait(sup, 60.0)
+    finally:
+        sup.stop()
+    assert err is not None and err.name == "crasher" and err.code == 3
+    assert [e for e in sup.events if "restart" in e] == [
+        "node crasher exited with 3; restart 1/2",
+        "node crasher exited with 3; restart 2/2",
+    ]
+
+
+def test_configuration_error_is_never_restarted(tmp_path: Path) -> None:
+    """on-failure with restarts left: a node that exited 2 (bad configuration) is not
+    restarted; the error says so."""
+    cell, path = load_cell(str(_cell(tmp_path, [BAD], "on-failure", 3)))
     sup = Supervisor(cell, path.parent, tmp_path / "logs", env=isolated_env())
     sup.start()
     try:
         err = _wait(sup, 60.0)
     finally:
         sup.stop()
-    assert err is not None and err.name == "tracker_x"
-    assert [e for e in sup.events if "restart" in e] == [
-        "node tracker_x exited with 2; restart 1/2",
-        "node tracker_x exited with 2; restart 2/2",
-    ]
+    assert err is not None and err.name == "tracker_x" and err.config_error
+    assert sup.events == []
+    assert sup.procs[0].history == [2]
+    assert "a configuration error (not restarted)" in str(err)
+
+
+def test_dead_group_is_restarted_whole_by_its_policy(tmp_path: Path) -> None:
+    """A composed group killed (SIGKILL) is restarted as one process with all its nodes, by
+    the group's own restart policy; the supervisor reports it as a group."""
+    two = [GOOD, {"name": "aggregator", "executable": "pcrc-aggregator"}]
+    group = {"name": "core", "nodes": ["arbiter", "aggregator"]}
+    group["restart"] = {"policy": "on-failure", "max_restarts": 1}
+    cell, path = load_cell(str(_cell(tmp_path, two, compose=[group])))
+    env = isolated_env()
+    sup = Supervisor(cell, path.parent, tmp_path / "logs", env=env)
+    assert [p.nodes for p in sup.procs] == [("arbiter", "aggregator")]
+    with collector(env) as col:
+        diags = col.listen(DiagnosticArray, "/diagnostics", qos_profile(QosKind.STREAM))
+        both = {"/t/arbiter", "/t/aggregator"}
+
+        def reporting() -> set[str]:
+            return {st.name for m in diags for st in m.status}
+
+        sup.start()
+        try:
+            assert col.spin_until(lambda: both <= reporting(), 60.0), reporting()
+            old = sup.pid("aggregator")
+            assert sup.pid("arbiter") == old == sup.pid("core")
+            os.kill(old, signal.SIGKILL)
+            assert col.spin_until(lambda: bool(sup.poll() or sup.events), 30.0)
+            assert sup.events == ["group core exited with -9; restart 1/1"]
+            assert sup.pid("core") != old
+            diags.clear()  # from here on, only the restarted process reports
+            assert col.spin_until(lambda: both <= reporting(), 60.0), reporting()
+            sup.poll()
+        finally:
+            sup.stop()
 
 
 def _up_command(cell: Path, logs: Path, *extra: str) -> list[str]:
@@ -112,12 +182,37 @@ def test_pcrc_up_cli_exits_nonzero_naming_the_node(tmp_path: Path) -> None:
         env=isolated_env(),
     )
     assert r.returncode == 2
-    assert "tracker_x" in r.stderr
+    assert "stopping the cell: node tracker_x exited for a configuration error" in r.stderr
+    assert "Traceback" not in r.stderr
 
 
-def _up_two_nodes(tmp_path: Path, out: int) -> subprocess.Popen[str]:
+def test_pcrc_up_out_of_range_parameter_stops_the_cell_once(tmp_path: Path) -> None:
+    """An out-of-range parameter: the node exits 2 with one line naming the parameter, its
+    range and the value; `pcrc up` (restart policy on-failure) does not restart it."""
+    bad = {"name": "tracker_a", "executable": "pcrc-tracker"}
+    bad["parameters"] = {"component": "a", "tick_delay": 50.0}
+    p = _cell(tmp_path, [GOOD, bad], "on-failure", 3)
+    r = subprocess.run(
+        _up_command(p, tmp_path / "logs", "--duration", "60"),
+        capture_output=True,
+        text=True,
+        timeout=90,
+        env=isolated_env(),
+    )
+    assert r.returncode == 2
+    assert "restart" not in r.stdout
+    assert "stopping the cell: node tracker_a exited for a configuration error" in r.stderr
+    log = (tmp_path / "logs" / "tracker_a.log").read_text()
+    errors = [line for line in log.splitlines() if "error" in line.lower()]
+    assert errors == [
+        "pcrc node: error: parameter /t/tracker_a.tick_delay = 50.0: expected a float in [0, 10]"
+    ]
+    assert "Traceback" not in log
+
+
+def _up_two_nodes(tmp_path: Path, out: int, **extra: object) -> subprocess.Popen[str]:
     """`pcrc up` of an arbiter + aggregator cell, returned once both nodes are in the graph."""
-    p = _cell(tmp_path, [GOOD, {"name": "aggregator", "executable": "pcrc-aggregator"}])
+    p = _cell(tmp_path, [GOOD, {"name": "aggregator", "executable": "pcrc-aggregator"}], **extra)
     env = isolated_env()
     proc = subprocess.Popen(
         _up_command(p, tmp_path / "logs"), stdout=out, stderr=out, text=True, env=env
@@ -144,6 +239,25 @@ def test_pcrc_up_stops_every_node_on_sigint(tmp_path: Path) -> None:
             os.kill(proc.pid, signal.SIGKILL)
     assert proc.returncode == 0, err
     assert "arbiter=0" in out and "aggregator=0" in out
+
+
+def test_pcrc_up_runs_a_cell_group_in_one_process(tmp_path: Path) -> None:
+    """A cell file's compose group: both nodes in the graph from one process, and Ctrl-C
+    stops it cleanly."""
+    proc = _up_two_nodes(tmp_path, subprocess.PIPE, compose=[["arbiter", "aggregator"]])
+    try:
+        import psutil
+
+        cmds = [" ".join(k.cmdline()) for k in psutil.Process(proc.pid).children()]
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=90)
+    finally:
+        if proc.poll() is None:
+            os.kill(proc.pid, signal.SIGKILL)
+    assert len(cmds) == 1 and "pcrc-container --group group1" in cmds[0], cmds
+    assert "2 nodes in 1 processes" in out and "composed: group1 (arbiter, aggregator)" in out
+    assert proc.returncode == 0, err
+    assert "stopped: group1=0" in out
 
 
 def test_killed_launcher_leaves_no_orphan_nodes(tmp_path: Path) -> None:

@@ -14,6 +14,7 @@ from rclpy.parameter import Parameter
 from pcrc_msgs_py import drivers
 from pcrc_nodes.core.kinematics import quat_xyzw_from_matrix
 from pcrc_nodes.core.sim.anbot import BASE, Q_SEED, arm
+from pcrc_nodes.errors import ConfigError
 from pcrc_nodes.nodes.blasting_node import BlastingNode
 from tests.nodes.graph import isolated_env
 
@@ -80,5 +81,5 @@ def test_base_frame_tcp_pose_gives_the_wall_frame_path_error(context: Context) -
 def test_bad_base_pose_is_a_clear_error(context: Context) -> None:
     """A non-unit quaternion in base_pose stops the node with the parameter named."""
     params = [Parameter("base_pose", value=[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 3.0])]
-    with pytest.raises(ValueError, match="base_pose: quaternion"):
+    with pytest.raises(ConfigError, match="base_pose: quaternion"):
         BlastingNode(context=context, parameter_overrides=params)

@@ -31,6 +31,7 @@ from pcrc_msgs_py.grip import (
 from pcrc_msgs_py.values import from_named_values
 from pcrc_nodes.cli.main import main
 from pcrc_nodes.core.grip.sensor import Sensor
+from pcrc_nodes.errors import ConfigError
 from pcrc_nodes.nodes.grip_publisher import GripPublisher
 from pcrc_nodes.nodes.orientation_node import OrientationNode
 from tests.helpers.grip_lab import record_session
@@ -116,7 +117,7 @@ def test_bad_plugin_is_a_clear_start_error(context: Context) -> None:
         ("tests.nodes.grip_plugins:NotASource", "no next_frame"),
     ]:
         params = [Parameter("source", value="plugin"), Parameter("plugin", value=spec)]
-        with pytest.raises(ValueError, match=match):
+        with pytest.raises(ConfigError, match=match):
             GripPublisher(context=context, parameter_overrides=params)
 
 

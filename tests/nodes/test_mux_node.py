@@ -20,6 +20,7 @@ from std_msgs.msg import Float64MultiArray
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from pcrc_msgs_py.authority import AuthorityMsg, to_diagnostic_array
+from pcrc_nodes.errors import ConfigError
 from pcrc_nodes.launch.cell import ROOT, NodeSpec
 from pcrc_nodes.nodes.common import steady_ns
 from pcrc_nodes.nodes.mux_node import MSG_TYPES, MuxNode, parse_sources
@@ -91,13 +92,13 @@ def test_trajectory_stop_holds_the_measured_positions(context: Context) -> None:
 
 def test_trajectory_mux_needs_joint_names(context: Context) -> None:
     """A joint_trajectory mux without joint_names is a parameter error naming the key."""
-    with pytest.raises(ValueError, match="joint_names"):
+    with pytest.raises(ConfigError, match="joint_names"):
         make(context, msg_type="joint_trajectory")
 
 
 def test_unknown_msg_type_is_refused(context: Context) -> None:
     """msg_type outside the four types: the error names the parameter and the value."""
-    with pytest.raises(ValueError, match="msg_type: 'pose'"):
+    with pytest.raises(ConfigError, match="msg_type: 'pose'"):
         make(context, msg_type="pose")
 
 
@@ -175,21 +176,21 @@ def test_parameter_arrays_are_validated(
     names: list[str], topics: list[str], roles: list[str], match: str
 ) -> None:
     """The parallel parameter arrays: the error names the parameter and the value."""
-    with pytest.raises(ValueError, match=match):
+    with pytest.raises(ConfigError, match=match):
         parse_sources(names, topics, roles)
 
 
 @pytest.mark.parametrize(
     ("key", "value", "match"),
     [
-        ("output_rate", 0.0, r"output_rate: .*out of range"),
-        ("switch_hold", "soon", r"switch_hold: .*expecting type 'DOUBLE'"),
+        ("output_rate", 0.0, r"output_rate = 0.0: expected a float in \["),
+        ("switch_hold", "soon", r"switch_hold = 'soon': expected a float"),
         ("sources", [1, 2], r"sources: .*expecting type 'STRING_ARRAY'"),
     ],
 )
 def test_out_of_range_or_mistyped_parameters_are_clear_errors(
     context: Context, key: str, value: object, match: str
 ) -> None:
-    """An override out of its descriptor's range or of the wrong type: ValueError naming it."""
-    with pytest.raises(ValueError, match=match):
+    """An override out of its descriptor's range or of the wrong type: ConfigError naming it."""
+    with pytest.raises(ConfigError, match=match):
         make(context, **{key: value})
