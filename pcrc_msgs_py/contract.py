@@ -17,7 +17,7 @@ from nav_msgs.msg import Odometry
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Image, JointState, Joy, Range
-from std_msgs.msg import Bool
+from std_msgs.msg import Bool, Float64MultiArray
 
 from pcrc_msgs_py.authority import from_diagnostic_array
 from pcrc_msgs_py.grip import frame_from_image
@@ -321,6 +321,7 @@ TOPICS: dict[str, Topic] = {
             "closed-loop sim (admittance)",
             "command mux (role HUMAN)",
             "the operator's admittance command v = F / damping as 6 UR-10 joint velocities",
+            msg_type=Float64MultiArray,  # unstamped: the mux judges arrival time
         ),
         Topic(
             "commands/planner",
@@ -332,6 +333,7 @@ TOPICS: dict[str, Topic] = {
             "command mux (role ROBOT)",
             "the path follower's command back onto and along the expected path, 6 joint"
             " velocities (zero while Bm is released)",
+            msg_type=Float64MultiArray,  # unstamped: the mux judges arrival time
         ),
         Topic(
             "forward_velocity_controller/commands",
@@ -342,6 +344,7 @@ TOPICS: dict[str, Topic] = {
             "command mux",
             "UR driver (ros2_control) / closed-loop sim",
             "the forwarded command or a stop (zeros): the only command the robot executes",
+            msg_type=Float64MultiArray,  # unstamped: the mux judges arrival time
         ),
         # ---- grip perception (thesis ch. 3; layout and fields in pcrc_msgs_py/grip.py) ----
         Topic(

@@ -20,7 +20,9 @@ def test_stamped_topics_decode_to_stamp_and_value() -> None:
     stamp, value = TOPICS["pcrc/signals"].decode(to_named_values(nv))  # type: ignore[misc]
     assert (stamp, value) == (123, nv)
     undecoded = {n for n, t in TOPICS.items() if t.decode is None}
-    assert undecoded == {"pcrc/robot_in_control", "/diagnostics", "/clock"}
+    commands = {"commands/operator", "commands/planner", "forward_velocity_controller/commands"}
+    # unstamped commands: the mux judges them by arrival (pcrc_nodes/core/mux.py)
+    assert undecoded == {"pcrc/robot_in_control", "/diagnostics", "/clock", *commands}
 
 
 def test_encoder_builds_what_to_named_values_builds() -> None:
