@@ -201,13 +201,29 @@ def hold_rows(stamps_ns: Sequence[int], rows: Sequence[V], step_ns: int) -> Iter
 
 
 def hold_stream(rows: Iterable[tuple[int, V]], step_ns: int) -> Iterator[tuple[int, V]]:
-    """:func:`hold_rows` over a stream of ``(stamp_ns, row)``: the same ticks and held rows,
-    consumed one row at a time, so memory does not grow with the input."""
-    engine: TickEngine[V] | None = None
+    """:func:`hold_rows` over a stream of ``(stamp_ns, row)`` with increasing stamps: the
+    watermark ticks of one stream (the grid ``t0 + k step`` of :class:`TickGrid`, every tick
+    up to the newest stamp holding the latest row at or before it), yielded one at a time, so
+    memory stays bounded however long a gap between two rows is (a CSV whose ``t`` jumps by
+    1e6 s is millions of ticks)."""
+    if step_ns <= 0:
+        raise ValueError(f"tick step must be > 0 ns, got {step_ns}")
+    origin: int | None = None
+    held: V | None = None
+    k = 0
+    last = 0
     for stamp, row in rows:
-        if engine is None:
-            engine = TickEngine(("row",), step_ns, origin_ns=stamp, max_catch_up=2**62)
-        if engine.add("row", stamp, row):
-            ticks, _ = engine.due(NEVER)
-            for t, held in ticks:
-                yield t, held["row"][1]
+        if origin is None:
+            origin = stamp
+        elif stamp <= last:
+            raise ValueError(f"stamps must increase: {stamp} after {last}")
+        # ticks before this row's stamp hold the previous row; the tick at it, this one
+        while origin + k * step_ns < stamp:
+            yield origin + k * step_ns, held  # type: ignore[misc]
+            k += 1
+        held, last = row, stamp
+    if origin is None:
+        return
+    while origin + k * step_ns <= last:
+        yield origin + k * step_ns, held  # type: ignore[misc]
+        k += 1

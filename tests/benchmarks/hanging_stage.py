@@ -15,7 +15,9 @@ def run(level: Level, command: str) -> list[Row]:
     """Start a child that blocks (at most 600 s) (its pid goes to $PCRC_TEST_PIDFILE), then block forever."""
     import os
 
-    child = subprocess.Popen([sys.executable, "-c", "import signal; signal.alarm(600); signal.pause()"])
+    child = subprocess.Popen(
+        [sys.executable, "-c", "import signal; signal.alarm(600); signal.pause()"]
+    )
     Path(os.environ["PCRC_TEST_PIDFILE"]).write_text(str(child.pid), encoding="utf-8")
     threading.Event().wait()
     raise AssertionError("unreachable")

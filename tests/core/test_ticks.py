@@ -2,7 +2,12 @@
 
 from __future__ import annotations
 
-from pcrc_nodes.core.ticks import NEVER, HeldSignals, TickEngine, TickGrid, hold_rows
+import itertools
+
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from pcrc_nodes.core.ticks import NEVER, HeldSignals, TickEngine, TickGrid, hold_rows, hold_stream
 
 MS = 1_000_000
 
@@ -82,3 +87,30 @@ def test_hold_rows_is_the_table_grid() -> None:
         hold_rows([5 * MS, 60 * MS, 205 * MS, 305 * MS], ["r0", "r1", "r2", "r3"], 100 * MS)
     )
     assert rows == [(5 * MS, "r0"), (105 * MS, "r1"), (205 * MS, "r2"), (305 * MS, "r3")]
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    st.integers(1, 10**9),
+    st.lists(st.integers(1, 60), min_size=1, max_size=30),
+    st.sampled_from([10**8, 2 * 10**7, 7]),
+)
+def test_streamed_hold_equals_the_engine(t0: int, gaps: list[int], step: int) -> None:
+    """One stream held lazily gives exactly the TickEngine's watermark ticks and rows (gaps of
+    up to about 8 steps, on and off the grid)."""
+    scale = max(step // 7, 1)
+    stamps = list(itertools.accumulate([t0, *(g * scale for g in gaps)]))
+    rows = [f"r{i}" for i in range(len(stamps))]
+    engine: TickEngine[str] = TickEngine(("row",), step, origin_ns=stamps[0], max_catch_up=2**62)
+    want = []
+    for stamp, row in zip(stamps, rows, strict=True):
+        assert engine.add("row", stamp, row)
+        ticks, _ = engine.due(NEVER)
+        want += [(t, held["row"][1]) for t, held in ticks]
+    assert list(hold_stream(zip(stamps, rows, strict=True), step)) == want
+
+
+def test_streamed_hold_is_lazy_over_a_huge_gap() -> None:
+    """A gap of 10^12 ticks costs nothing until the ticks are asked for."""
+    it = hold_stream([(1, "a"), (10**20, "b")], 10**8)
+    assert [next(it) for _ in range(3)] == [(1, "a"), (10**8 + 1, "a"), (2 * 10**8 + 1, "a")]
