@@ -1,0 +1,116 @@
+"""The exoskeleton cell's rules A1-A4, tick by tick (expected outcome beside each step)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from pcrc_nodes.core.grip.jexo import EventKind
+from pcrc_nodes.core.jexo_assist import (
+    SAFE_AUTHORITY,
+    AssistParams,
+    AssistRules,
+    AssistState,
+    GripFault,
+    GripHealth,
+)
+from pcrc_nodes.core.model.control import Authority
+
+H, R = Authority.HUMAN, Authority.ROBOT
+OK = GripFault.OK
+P = AssistParams(recover_s=1.0, resume_settle_s=0.3, human_hold_s=0.5, unexpected_hold_s=1.0)
+
+
+def _guiding(rules: AssistRules) -> float:
+    """Tick a healthy, settled cell until it guides; returns the time reached."""
+    t = 0.0
+    while rules.tick(t, OK, 0.0).authority is not R:
+        t = round(t + 0.1, 6)
+        assert t < 5.0
+    return t
+
+
+def test_start_is_safe_until_healthy_and_settled() -> None:
+    """A1: SAFE (HUMAN) at start; ROBOT only after recover_s healthy and resume_settle_s near."""
+    r = AssistRules(P)
+    assert r.tick(0.0, GripFault.NONE_YET, 0.0).authority is SAFE_AUTHORITY  # no frame yet
+    assert r.tick(0.1, OK, 0.2).authority is H  # healthy from 0.1; far from the path
+    assert r.tick(1.2, OK, 0.01).reason == "safe: point not settled on a path"  # near from 1.2
+    assert r.tick(1.4, OK, 0.01).authority is H  # 0.2 s < 0.3 s settled
+    d = r.tick(1.5, OK, 0.01)
+    assert d.authority is R and d.changed and d.reason == "A1: resume guiding"
+
+
+def test_human_started_change_hands_over_at_once_then_resumes() -> None:
+    """A2: HUMAN at the tick the event is reported; ROBOT again after the hold, once settled."""
+    r = AssistRules(P)
+    t = _guiding(r)
+    d = r.tick(t + 0.1, OK, 0.2, (EventKind.HUMAN,))
+    assert d.authority is H and d.changed and d.state is AssistState.YIELD_HUMAN
+    assert r.tick(t + 0.2, OK, 0.3).authority is H  # deviating: not penalised, still HUMAN
+    assert r.tick(t + 0.7, OK, 0.01).authority is H  # hold over, settling starts
+    assert r.tick(t + 0.9, OK, 0.01).authority is H  # 0.2 s settled < 0.3 s
+    assert r.tick(t + 1.0, OK, 0.01).authority is R  # settled 0.3 s: guide again
+    assert r.counts.handovers_human == 1 and r.counts.resumes == 2
+
+
+def test_unexpected_event_hands_over_and_wins_over_human() -> None:
+    """A3: an unexpected event gives HUMAN at once and holds unexpected_hold_s; A3 beats A2."""
+    r = AssistRules(P)
+    t = _guiding(r)
+    d = r.tick(t + 0.1, OK, 0.0, (EventKind.HUMAN, EventKind.UNEXPECTED))
+    assert d.authority is H and d.state is AssistState.YIELD_UNEXPECTED
+    assert r.tick(t + 0.6, OK, 0.0).authority is H  # within the 1.0 s hold
+    assert r.tick(t + 1.1, OK, 0.0).authority is R  # hold over, settled throughout
+    assert r.counts.handovers_unexpected == 1
+
+
+def test_unclassified_event_changes_nothing() -> None:
+    """An event without a kind (no F_H onset, or a tie) neither hands over nor resumes."""
+    r = AssistRules(P)
+    t = _guiding(r)
+    assert r.tick(t + 0.1, OK, 0.0, (None,)).authority is R
+
+
+@pytest.mark.parametrize("fault", [GripFault.DEAD, GripFault.SATURATED, GripFault.STALE])
+def test_bad_grip_input_goes_safe_and_discards_events(fault: GripFault) -> None:
+    """A4: a grip fault gives SAFE (HUMAN) at once; events then and while recovering are
+    discarded (no handover counted); ROBOT again only after recover_s healthy."""
+    r = AssistRules(P)
+    t = _guiding(r)
+    d = r.tick(t + 0.1, fault, 0.0, (EventKind.UNEXPECTED,))
+    assert d.authority is H and d.state is AssistState.SAFE and d.reason.startswith("A4")
+    assert r.tick(t + 0.2, fault, 0.0, (EventKind.HUMAN,)).state is AssistState.SAFE
+    assert r.tick(t + 0.3, OK, 0.0, (EventKind.UNEXPECTED,)).reason == "A4: recovering"
+    assert r.tick(t + 1.2, OK, 0.0).authority is H  # 0.9 s healthy < 1.0 s
+    assert r.tick(t + 1.3, OK, 0.0).authority is R  # recovered and settled
+    assert r.counts.handovers_human == 0 and r.counts.handovers_unexpected == 0
+    assert r.counts.faults == 1
+    assert sum(r.counts.discarded_events.values()) == 3
+
+
+def test_grip_health_saturation_and_staleness() -> None:
+    """GripHealth: saturated after saturated_s of full-scale frames; stale after stale_s."""
+    h = GripHealth(AssistParams(saturated_cells=40, saturated_s=0.2, stale_s=0.1))
+    live = np.full(160, 10, dtype=np.uint8)
+    sat = live.copy()
+    sat[:40] = 127
+    assert h.fault(0.0) is GripFault.NONE_YET
+    h.frame(0.00, live)
+    assert h.fault(0.05) is OK
+    assert h.fault(0.10) is GripFault.STALE  # no frame for 0.1 s
+    for k in range(11):  # saturated frames from 0.10 to 0.30
+        h.frame(0.10 + 0.02 * k, sat)
+    assert h.fault(0.30) is GripFault.SATURATED
+    h.frame(0.32, live)
+    assert h.fault(0.33) is OK
+    h.frame(0.34, live, alive=False)  # the publisher's dead-sensor verdict
+    assert h.fault(0.35) is GripFault.DEAD
+
+
+def test_parameters_are_checked() -> None:
+    """Non-positive or non-finite parameters are refused by name."""
+    with pytest.raises(ValueError, match="recover_s"):
+        AssistParams(recover_s=0.0)
+    with pytest.raises(ValueError, match="saturated_cells"):
+        AssistParams(saturated_cells=0)
