@@ -288,6 +288,57 @@ TOPICS: dict[str, Topic] = {
             "frame_id = kind; name = kind (+1 unexpected, -1 human), lead_s, increase_pct,"
             " baseline, peak, has_force",
         ),
+        # ---- the Jexo exoskeleton cell (an extension beyond the thesis; README "Exoskeleton cell") ----
+        Topic(
+            "jexo/laser/pose",
+            "geometry_msgs/msg/PoseStamped",
+            QosKind.STREAM,
+            "100 Hz",
+            "m",
+            "exoskeleton driver / jexo_simulator",
+            "jexo_assist",
+            "laser (blasting) point on the wall, frame wall, z = 0",
+        ),
+        Topic(
+            "jexo/grip/raw",
+            "sensor_msgs/msg/Image",
+            QosKind.SENSOR,
+            "50 Hz",
+            "raw P 0..127",
+            "TMMAS driver / jexo_simulator",
+            "jexo_assist",
+            "TMMAS 10x16 mono8 frames as the hardware driver delivers them (layout of grip/frame)",
+        ),
+        Topic(
+            "jexo/guidance/robot",
+            "std_msgs/msg/Float64MultiArray",
+            QosKind.SENSOR,
+            "100 Hz while ROBOT",
+            "N",
+            "jexo_assist",
+            "pcrc-mux (ROBOT source)",
+            "guidance force F_R = [Fx, Fy, Fz] by eqs 3.2-3.4 on the locked path",
+        ),
+        Topic(
+            "jexo/guidance",
+            "std_msgs/msg/Float64MultiArray",
+            QosKind.SENSOR,
+            "forwarded / 125 Hz stops",
+            "N",
+            "pcrc-mux",
+            "exoskeleton driver / jexo_simulator",
+            "the guidance command the exoskeleton applies; all zeros (the mux's stop) = transparent",
+        ),
+        Topic(
+            "jexo/guidance/applied",
+            "geometry_msgs/msg/WrenchStamped",
+            QosKind.STREAM,
+            "100 Hz",
+            "N",
+            "exoskeleton driver / jexo_simulator",
+            "reports, bags",
+            "the guidance force F_R actually applied (zero while transparent)",
+        ),
     )
 }
 

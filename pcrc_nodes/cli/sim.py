@@ -11,7 +11,7 @@ __all__ = ["sim"]
 
 
 @click.command(context_settings={"ignore_unknown_options": True})
-@click.argument("cell", type=click.Choice(sorted(CELLS)))
+@click.argument("cell", type=click.Choice(sorted([*CELLS, "jexo"])))
 @click.option("--scenario", "-s", required=True, help="Scenario of the cell (e.g. exp2).")
 @click.option("--seed", type=int, default=0, show_default=True)
 @click.option("--rate", type=float, default=1.0, show_default=True, help="x real time.")
@@ -23,12 +23,12 @@ def sim(
     """Publish a seeded simulated scenario of CELL with /clock (extra --ros-args pass through).
 
     Scenarios: anbot normal, singularity, exp1, exp2; hoist normal, hurried, collision;
-    maze expert, novice."""
-    args = [
-        "pcrc-sim",
-        "--ros-args",
-        "-p",
-        f"cell:={cell}",
+    maze expert, novice; jexo guided, disturbance, path_change, mixed (closed loop: it applies
+    the guidance the mux forwards on jexo/guidance; an extension beyond the thesis)."""
+    args = ["pcrc-jexo-sim", "--ros-args"] if cell == "jexo" else ["pcrc-sim", "--ros-args"]
+    if cell != "jexo":
+        args += ["-p", f"cell:={cell}"]
+    args += [
         "-p",
         f"scenario:={scenario}",
         "-p",
@@ -41,4 +41,8 @@ def sim(
     extra = list(ros_args)
     if extra and extra[0] == "--ros-args":
         extra = extra[1:]
+    if cell == "jexo":
+        from pcrc_nodes.nodes.jexo_sim_node import JexoSimNode
+
+        raise SystemExit(run_node(JexoSimNode, args + extra))
     raise SystemExit(run_node(SimNode, args + extra))

@@ -51,6 +51,7 @@ __all__ = [
     "JOINT_NAMES",
     "PATHS",
     "SCENARIOS",
+    "TARE_FRAMES",
     "Guide",
     "JexoSim",
     "JexoStep",
@@ -66,6 +67,9 @@ SCENARIOS: dict[str, tuple[EventKind, ...]] = {
     "path_change": (EventKind.HUMAN,),  # thesis experiment 2 (the human starts the change)
     "mixed": (EventKind.UNEXPECTED, EventKind.HUMAN),
 }
+
+#: Unloaded frames averaged for the tare (1 s at 50 Hz).
+TARE_FRAMES = 50
 
 #: The two loops of experiment 2 (experiment 1 uses loop A only).
 PATHS: tuple[F64, F64] = (PATH_A, PATH_B)
@@ -184,8 +188,10 @@ class JexoSim:
             wander += bump[:, None] * np.array([np.cos(ang), np.sin(ang)])
         self._wander = wander
         self.t_grip, self.frames = self._grip(rng, onsets)
-        #: The tare a grip publisher would take on the bare bar (sum of the sensor's bias).
-        self.tare = float(self.sensor.bias.sum())
+        #: The tare a grip publisher takes on the bare bar before the session: the mean sum
+        #: of ``TARE_FRAMES`` unloaded frames (bias plus noise).
+        bare = self.sensor.unloaded(TARE_FRAMES, np.random.default_rng([seed, 0x7A7]))
+        self.tare = float(bare.reshape(TARE_FRAMES, -1).sum(axis=1).mean())
         # State.
         self.i = 0
         self.p = np.array([0.05, 0.0])

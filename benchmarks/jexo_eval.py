@@ -1,0 +1,100 @@
+"""The exoskeleton cell closed in one process: live detection scored against the injected
+events, and the sensitivity of detection to the injected latencies.
+
+``python -m benchmarks.jexo_eval [--seeds N] [--sweep]``. Everything here is a simulator run:
+the latencies are *injected* (``JexoParams``) and the detector's output is scored against
+them ("injected -> recovered"); nothing is a finding about people.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from pcrc_nodes.core.grip.jexo import EventKind, JexoParams, preset
+from pcrc_nodes.core.sim.jexo_session import SessionLog, outcomes, run_session, summarise
+
+__all__ = ["main", "score_table", "sweep_rows"]
+
+
+def _fmt(x: float, nd: int = 2) -> str:
+    return "–" if not np.isfinite(x) else f"{x:.{nd}f}"
+
+
+def score_table(logs: list[SessionLog], label: str) -> list[str]:
+    """Markdown rows: precision / recall / handover per kind."""
+    out = []
+    for s in summarise(logs):
+        out.append(
+            f"| {label} | {s.kind.value} | {s.n_true} | {_fmt(s.precision)} | {_fmt(s.recall)}"
+            f" | {_fmt(s.handover_p50_s)} / {_fmt(s.handover_p99_s)} | {_fmt(s.opposing_max_n, 1)}"
+            f" | {s.pushes_after_max} |"
+        )
+    return out
+
+
+def sweep_rows(
+    field: str, values: list[float], seeds: list[int], duration: float
+) -> list[tuple[float, float, float, int, int]]:
+    """(injected mean s, recall unexpected, recall human, n unexpected, n human) per value."""
+    base = preset("thesis")
+    rows = []
+    for v in values:
+        sd = getattr(base, field)[1]
+        p: JexoParams = base._replace(**{field: (v, sd)})
+        logs = [run_session("mixed", s, duration, params=p) for s in seeds]
+        rec = dict.fromkeys(EventKind, (0, 0))
+        for lg in logs:
+            for o in outcomes(lg):
+                n, c = rec[o.truth.kind]
+                rec[o.truth.kind] = (n + 1, c + int(o.detected is o.truth.kind))
+        nu, cu = rec[EventKind.UNEXPECTED]
+        nh, ch = rec[EventKind.HUMAN]
+        rows.append((v, cu / nu if nu else float("nan"), ch / nh if nh else float("nan"), nu, nh))
+    return rows
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Print the tables (markdown)."""
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--seeds", type=int, default=8, help="60 s mixed sessions per run")
+    ap.add_argument("--sweep", action="store_true", help="also sweep the injected latencies")
+    ap.add_argument("--sweep-seeds", type=int, default=4)
+    a = ap.parse_args(argv)
+    t0 = time.monotonic()
+    seeds = list(range(100, 100 + a.seeds))
+    gated = [run_session("mixed", s, 60.0) for s in seeds]
+    free = [run_session("mixed", s, 60.0, gated=False) for s in seeds]
+    print(
+        "| run | kind | events | precision | recall | handover p50 / p99 (s) |"
+        " max push against F_R (N) | F_R ticks after report |"
+    )
+    print("|---|---|---|---|---|---|---|---|")
+    for line in score_table(gated, "cell (gated)") + score_table(free, "no cell (always guided)"):
+        print(line)
+    if a.sweep:
+        sw = list(range(200, 200 + a.sweep_seeds))
+        print()
+        print(
+            "| injected reflex_s (disturbance -> grip; push at 0.35) | recall unexpected | recall human | events (u / h) |"
+        )
+        print("|---|---|---|---|")
+        for v, ru, rh, nu, nh in sweep_rows(
+            "reflex_s", [0.05, 0.13, 0.25, 0.30, 0.35, 0.45], sw, 60.0
+        ):
+            print(f"| {v:.2f} | {_fmt(ru)} | {_fmt(rh)} | {nu} / {nh} |")
+        print()
+        print(
+            "| injected follow_s (push -> grip on a path change) | recall unexpected | recall human | events (u / h) |"
+        )
+        print("|---|---|---|---|")
+        for v, ru, rh, nu, nh in sweep_rows("follow_s", [0.0, 0.1, 0.3, 0.5, 0.7, 1.0], sw, 60.0):
+            print(f"| {v:.2f} | {_fmt(ru)} | {_fmt(rh)} | {nu} / {nh} |")
+    print(f"\n({time.monotonic() - t0:.0f} s)")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,164 @@
+"""jexo_simulator (``pcrc sim jexo --scenario NAME``): the closed-loop Jexo exoskeleton as its
+driver would appear, an extension beyond the thesis.
+
+Steps :class:`pcrc_nodes.core.sim.jexo.JexoSim` every 10 ms of model time, paced at ``rate`` x
+real time, and publishes ``/clock``, ``joint_states`` (the Jexo joints), ``handlebar/wrench``
+(F_H), ``grip/tare_sum`` (the bare bar's tare, latched), ``jexo/laser/pose`` (the laser point on the wall), ``jexo/guidance/applied`` (the F_R it
+applied) and ``jexo/grip/raw`` (raw TMMAS frames at 50 Hz, as a hardware driver delivers them).
+It subscribes ``guidance_topic`` (the mux's output, Float64MultiArray [Fx, Fy, Fz] N): a
+command is applied until ``command_timeout`` (steady clock) passes without a newer one; an
+all-zero command (the mux's stop), no command, or a stale one is transparent admittance, which
+also cuts an injected disturbance.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock as ClockMsg
+from std_msgs.msg import Float64MultiArray
+
+from pcrc_msgs_py import drivers
+from pcrc_msgs_py.contract import QosKind, qos_profile
+from pcrc_msgs_py.grip import Tare, frame_to_image, tare_to_msg
+from pcrc_msgs_py.values import ns_to_stamp
+from pcrc_nodes.core.sim.jexo import JOINT_NAMES, SCENARIOS, TARE_FRAMES, JexoSim
+from pcrc_nodes.nodes.common import Health, declare, run_node, steady_ns
+
+__all__ = ["JexoSimNode", "main"]
+
+_NS = 1_000_000_000
+
+
+class JexoSimNode(Node):
+    """The Jexo exoskeleton's driver topics, closed over the forwarded guidance command."""
+
+    def __init__(self, **kwargs: object) -> None:
+        super().__init__("jexo_simulator", **kwargs)  # type: ignore[arg-type]
+        scenario = declare(self, "scenario", "mixed", f"one of {', '.join(sorted(SCENARIOS))}")
+        seed = declare(self, "seed", 0, "random seed", low=0, high=2**31 - 1)
+        duration = declare(self, "duration", 60.0, "session length (s)", low=6.5, high=3600.0)
+        self.rate = declare(self, "rate", 1.0, "x real time", low=0.01, high=100.0)
+        self.guidance_topic = declare(
+            self, "guidance_topic", "jexo/guidance", "the mux's forwarded guidance command"
+        )
+        self.command_timeout = declare(
+            self,
+            "command_timeout",
+            0.1,
+            "s (steady clock) a command is applied without a newer one",
+            low=0.001,
+            high=10.0,
+        )
+        self.min_subscribers = declare(
+            self,
+            "min_subscribers",
+            0,
+            "start once handlebar/wrench has this many matched readers",
+            low=0,
+            high=1000,
+        )
+        self.wait_guidance = declare(
+            self,
+            "wait_for_guidance",
+            False,
+            "start only once a publisher (the mux) is matched on guidance_topic",
+        )
+        if scenario not in SCENARIOS:
+            raise ValueError(
+                f"parameter scenario: {scenario!r}, expected one of {sorted(SCENARIOS)}"
+            )
+        self.sim = JexoSim(scenario, seed, duration)
+        self.health = Health(self)
+        h = self.health
+        from geometry_msgs.msg import PoseStamped, WrenchStamped
+        from sensor_msgs.msg import Image, JointState
+
+        self.pub_clock = self.create_publisher(ClockMsg, "/clock", qos_profile(QosKind.STREAM))
+        self.pub_joints = h.publisher(JointState, "joint_states")
+        self.pub_wrench = h.publisher(WrenchStamped, "handlebar/wrench")
+        self.pub_pose = h.publisher(PoseStamped, "jexo/laser/pose")
+        self.pub_applied = h.publisher(WrenchStamped, "jexo/guidance/applied")
+        self.pub_frame = h.publisher(Image, "jexo/grip/raw")
+        self.pub_tare = h.publisher(JointState, "grip/tare_sum")
+        # Taken on the bare bar before the session; stamped at the first step (stamps > 0).
+        tare_stamp = round(self.sim.params.dt * _NS)
+        self.pub_tare.publish(tare_to_msg(Tare(tare_stamp, self.sim.tare, TARE_FRAMES, "auto")))
+        self.sub_cmd = self.create_subscription(
+            Float64MultiArray,
+            self.guidance_topic,
+            self._on_command,
+            qos_profile(QosKind.SENSOR),  # best effort: matches the mux's reliable writer
+        )
+        self._cmd: np.ndarray | None = None
+        self._cmd_rx = 0
+        self._started = False
+        self._t0 = 0
+        self._timer = self.create_timer(
+            self.sim.params.dt / self.rate / 2,
+            self._tick,
+            clock=Clock(clock_type=ClockType.STEADY_TIME),
+        )
+        self.get_logger().info(
+            f"jexo/{scenario} seed {seed}: {duration:.1f} s, {len(self.sim.events)} events"
+        )
+
+    def _on_command(self, msg: Float64MultiArray) -> None:
+        v = list(msg.data)
+        if len(v) != 3 or not all(math.isfinite(x) for x in v):
+            self.health.reject("guidance", "bad_command", f"{len(v)} values")
+            return
+        self.health.accept("guidance")
+        self._cmd = None if all(x == 0.0 for x in v) else np.array(v, dtype=float)
+        self._cmd_rx = steady_ns()
+
+    def _tick(self) -> None:
+        now = steady_ns()
+        if not self._started:
+            if self.pub_wrench.get_subscription_count() < self.min_subscribers:
+                return
+            if self.wait_guidance and self.sub_cmd.get_publisher_count() < 1:
+                return
+            self._started = True
+            self._t0 = now
+        if self.sim.done:
+            if self._timer is not None:
+                self._timer.cancel()
+                self._timer = None
+                self.get_logger().info("session finished")
+            return
+        dt = self.sim.params.dt
+        due = round((now - self._t0) * self.rate / (dt * _NS))
+        while self.sim.i < min(due, self.sim.n_steps):
+            self._step(now)
+
+    def _step(self, now: int) -> None:
+        fresh = self._cmd is not None and now - self._cmd_rx <= self.command_timeout * _NS
+        st = self.sim.step(self._cmd if fresh else None)
+        stamp = round(st.t * _NS)
+        c = ClockMsg()
+        c.clock = ns_to_stamp(stamp)
+        self.pub_clock.publish(c)
+        for k in self.sim.grip_due(st.t):
+            ts = round(float(self.sim.t_grip[k]) * _NS)
+            self.pub_frame.publish(frame_to_image(ts, self.sim.frames[k]))
+        self.pub_joints.publish(
+            drivers.joint_state_msg(stamp, JOINT_NAMES, st.joints, st.joint_velocity)
+        )
+        self.pub_pose.publish(
+            drivers.pose_msg(stamp, "wall", (st.point[0], st.point[1], 0.0), (0.0, 0.0, 0.0, 1.0))
+        )
+        self.pub_wrench.publish(drivers.wrench_msg(stamp, "handlebar", st.f_h))
+        self.pub_applied.publish(drivers.wrench_msg(stamp, "wall", st.f_r))
+
+
+def main(args: list[str] | None = None) -> int:
+    """Console script ``pcrc-jexo-sim``."""
+    return run_node(JexoSimNode, args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
