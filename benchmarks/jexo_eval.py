@@ -16,7 +16,7 @@ import numpy as np
 from pcrc_nodes.core.grip.jexo import EventKind, JexoParams, preset
 from pcrc_nodes.core.sim.jexo_session import SessionLog, outcomes, run_session, summarise
 
-__all__ = ["main", "score_table", "sweep_rows"]
+__all__ = ["confusion", "main", "score_table", "sweep_rows"]
 
 
 def _fmt(x: float, nd: int = 2) -> str:
@@ -56,12 +56,26 @@ def sweep_rows(
     return rows
 
 
+def confusion(logs: list[SessionLog]) -> str:
+    """Injected kind -> detected kind (missed: no detection matched) counts, one line."""
+    counts: dict[tuple[str, str], int] = {}
+    for lg in logs:
+        for o in outcomes(lg):
+            got = (
+                "missed" if not o.matched else (o.detected.value if o.detected else "unclassified")
+            )
+            key = (o.truth.kind.value, got)
+            counts[key] = counts.get(key, 0) + 1
+    return "; ".join(f"{a} -> {b}: {n}" for (a, b), n in sorted(counts.items()))
+
+
 def main(argv: list[str] | None = None) -> int:
     """Print the tables (markdown)."""
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--seeds", type=int, default=8, help="60 s mixed sessions per run")
     ap.add_argument("--sweep", action="store_true", help="also sweep the injected latencies")
     ap.add_argument("--sweep-seeds", type=int, default=4)
+    ap.add_argument("--confusion", action="store_true", help="injected kind -> detected kind")
     a = ap.parse_args(argv)
     t0 = time.monotonic()
     seeds = list(range(100, 100 + a.seeds))
@@ -74,6 +88,9 @@ def main(argv: list[str] | None = None) -> int:
     print("|---|---|---|---|---|---|---|---|")
     for line in score_table(gated, "cell (gated)") + score_table(free, "no cell (always guided)"):
         print(line)
+    if a.confusion:
+        print()
+        print(confusion(gated))
     if a.sweep:
         sw = list(range(200, 200 + a.sweep_seeds))
         print()

@@ -23,6 +23,7 @@ BENCHMARKS: dict[str, str] = {
     "hops": "benchmarks.hops",
     "e2e": "benchmarks.e2e",
     "mux": "benchmarks.mux",
+    "jexo": "benchmarks.jexo",
     "replay": "benchmarks.replay",
     "load": "benchmarks.load",
     "scale": "benchmarks.scale",

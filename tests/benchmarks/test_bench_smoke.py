@@ -23,6 +23,7 @@ EXPECTED: dict[str, list[str]] = {
     "hops": ["hop bare rclpy", "hop tracker", "hop aggregator", "hop arbiter"],
     "e2e": ["e2e signals->authority"],
     "mux": ["mux authority change", "hop mux"],
+    "jexo": ["jexo: reaction onset in the data", "jexo: handover tick"],
     "replay": ["replay "],
     "load": ["live ANBOT C1 suite", "tracker process CPU by input"],
     "scale": [
@@ -64,7 +65,7 @@ def test_core_benchmark_rows(name: str) -> None:
 
 @pytest.mark.dds
 @pytest.mark.slow
-@pytest.mark.parametrize("name", ["hops", "e2e", "mux", "load", "scale", "netns"])
+@pytest.mark.parametrize("name", ["hops", "e2e", "mux", "jexo", "load", "scale", "netns"])
 def test_dds_benchmark_rows(name: str) -> None:
     """The benchmarks over DDS (own domain, processes stopped) give every row with numbers."""
     table = run_all([name], Level.SMOKE)

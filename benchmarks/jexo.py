@@ -1,0 +1,153 @@
+"""The Jexo exoskeleton cell (extension): from a grip reaction's onset in the data to the mux's
+output changing, live (``pcrc-jexo-sim``, ``pcrc-jexo-assist`` and ``pcrc-mux`` as processes of
+the shipped cell ``jexo_assist``, a seeded ``mixed`` session at real rate).
+
+For every handover the rules publish (reasons A2 / A3 on ``pcrc/authority``), this process
+records when it received the F_H sample stamped at the detected event's onset (the earlier of
+the grip and F_H onsets, from ``grip/reaction``) and the first all-zero message (the mux's
+stop) on ``jexo/guidance`` after the F_H sample of the handover tick. *onset -> mux* is the
+difference: it holds the detector's wait for the data (the decision comes 0.5 s after the grip
+onset by design) plus the pipeline; *tick -> mux* is the pipeline alone (rules, authority
+transit, mux, stop transit). Both are wall time on this machine, measured within one run.
+"""
+
+from __future__ import annotations
+
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+from benchmarks.dds import context, ros_env, spin_until
+from benchmarks.table import Level, Row, percentiles, pick
+
+__all__ = ["run"]
+
+NAME = "jexo"
+GOAL_ONSET_P99_S = 1.0  # the detector decides 0.5 s after the grip onset; F_H may lead by 0.35
+GOAL_TICK_P99_MS = 50.0
+_S = 1e-9
+
+
+def _session(ctx: Any, domain: int, duration: float, seed: int) -> tuple[list[float], list[float]]:
+    import os
+
+    from diagnostic_msgs.msg import DiagnosticArray
+    from geometry_msgs.msg import WrenchStamped
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.node import Node
+    from sensor_msgs.msg import JointState
+    from std_msgs.msg import Float64MultiArray
+
+    from pcrc_msgs_py.authority import from_diagnostic_array
+    from pcrc_msgs_py.contract import QosKind, qos_profile, topic
+    from pcrc_msgs_py.grip import reaction_from_msg
+    from pcrc_msgs_py.values import stamp_to_ns
+    from pcrc_nodes.launch.cell import load_cell
+    from pcrc_nodes.launch.supervisor import Supervisor
+
+    cell, path = load_cell("jexo_assist")
+    sim = {"scenario": "mixed", "seed": seed, "duration": duration, "rate": 1.0}
+    nodes = [
+        n.model_copy(
+            update={
+                "parameters": {
+                    **n.parameters,
+                    **sim,
+                    "min_subscribers": 2,
+                    "wait_for_guidance": True,
+                }
+            }
+        )
+        if n.name == "jexo_simulator"
+        else n
+        for n in cell.nodes
+    ]
+    cell = cell.model_copy(update={"nodes": nodes, "namespace": ""})
+    node = Node("bench_jexo", context=ctx)
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(node)
+    wrench_rx: dict[int, float] = {}  # stamp -> wall arrival
+    out_rx: list[tuple[float, bool]] = []  # (wall arrival, is a stop)
+    auth: list[Any] = []
+    react: list[Any] = []
+
+    def on_wrench(m: WrenchStamped) -> None:
+        wrench_rx[stamp_to_ns(m.header.stamp)] = time.monotonic()
+
+    def on_out(m: Float64MultiArray) -> None:
+        out_rx.append((time.monotonic(), all(x == 0.0 for x in m.data)))
+
+    node.create_subscription(
+        WrenchStamped, "handlebar/wrench", on_wrench, qos_profile(topic("handlebar/wrench").qos)
+    )
+    node.create_subscription(
+        Float64MultiArray, "jexo/guidance", on_out, qos_profile(QosKind.SENSOR)
+    )
+    node.create_subscription(
+        DiagnosticArray, "pcrc/authority", auth.append, qos_profile(topic("pcrc/authority").qos)
+    )
+    node.create_subscription(
+        JointState, "grip/reaction", react.append, qos_profile(topic("grip/reaction").qos)
+    )
+    env = dict(os.environ) | {"ROS_DOMAIN_ID": str(domain)}
+    n_steps = round(duration / 0.01)
+    with tempfile.TemporaryDirectory() as tmp:
+        sup = Supervisor(cell, path.parent, Path(tmp), env=env)
+        sup.start()
+        try:
+            spin_until(ex, lambda: len(wrench_rx) >= n_steps, duration + 60.0)
+        finally:
+            sup.stop()
+            ex.shutdown()
+            node.destroy_node()
+    events = [reaction_from_msg(r) for r in react]
+    stamps = sorted(wrench_rx)
+    onset_lat: list[float] = []
+    tick_lat: list[float] = []
+    for a in (from_diagnostic_array(x) for x in auth):
+        if not a.reason.startswith(("A2", "A3")) or a.stamp_ns not in wrench_rx:
+            continue
+        tick_wall = wrench_rx[a.stamp_ns]
+        stop = next((w for w, z in out_rx if z and w >= tick_wall), None)
+        before = [e for e in events if e.stamp_ns <= a.stamp_ns]
+        if stop is None or not before:
+            continue
+        e = before[-1]
+        t_on = e.stamp_ns + (min(0.0, e.lead_s) * 1e9 if e.lead_s is not None else 0.0)
+        s_on = next((s for s in stamps if s >= t_on), None)
+        if s_on is None:
+            continue
+        onset_lat.append(stop - wrench_rx[s_on])
+        tick_lat.append((stop - tick_wall) * 1e3)
+    return onset_lat, tick_lat
+
+
+def run(level: Level, command: str) -> list[Row]:
+    """One live session; rows for onset -> mux and tick -> mux."""
+    duration = pick(level, 20.0, 40.0, 120.0)
+    with ros_env() as domain, context(domain) as ctx:
+        onset, tick = _session(ctx, domain, duration, seed=31)
+    o50, o99 = percentiles(onset)
+    t50, t99 = percentiles(tick)
+    return [
+        Row(
+            name="jexo: reaction onset in the data -> mux output stop",
+            values={"p50_s": o50, "p99_s": o99, "n": float(len(onset))},
+            unit="s",
+            goal=f"p99 < {GOAL_ONSET_P99_S:.1f} s",
+            met=bool(onset) and o99 < GOAL_ONSET_P99_S,
+            command=command,
+            note=f"live cell jexo_assist, mixed seed 31, {duration:.0f} s at real rate; includes"
+            " the detector's 0.5 s decision wait",
+        ),
+        Row(
+            name="jexo: handover tick -> mux output stop",
+            values={"p50_ms": t50, "p99_ms": t99, "n": float(len(tick))},
+            unit="ms",
+            goal=f"p99 < {GOAL_TICK_P99_MS:.0f} ms",
+            met=bool(tick) and t99 < GOAL_TICK_P99_MS,
+            command=command,
+            note="rules -> pcrc/authority -> pcrc-mux -> its stop, received here",
+        ),
+    ]
