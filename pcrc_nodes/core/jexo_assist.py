@@ -25,7 +25,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from enum import StrEnum
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -38,8 +38,10 @@ __all__ = [
     "SAFE_AUTHORITY",
     "AssistCounts",
     "AssistParams",
+    "AssistPipeline",
     "AssistRules",
     "AssistState",
+    "AssistTick",
     "Decision",
     "GripFault",
     "GripHealth",
@@ -245,3 +247,79 @@ class AssistRules:
         changed = a is not self._authority
         self._authority = a
         return Decision(a, self.state, reason, changed)
+
+
+class AssistTick(NamedTuple):
+    """What the cell does at one F_H sample: the decision and the guidance command (None:
+    the guidance yields), and the reaction events decided with that sample."""
+
+    decision: Decision
+    command: NDArray[np.float64] | None
+    events: tuple[Any, ...]
+
+
+class AssistPipeline:
+    """The assist node's work per message, ROS-free (the node and bag replays share it):
+    grip frames through the dead-sensor watch, A4's checks and the reaction detector; one
+    rules tick and one guide command per F_H sample. Detections decided with a sample are
+    acted on at the next tick (as they reach the rules one sample later in the live cell)."""
+
+    def __init__(
+        self,
+        params: AssistParams = AssistParams(),
+        dead_budget_s: float = 0.5,
+        detector: Any = None,
+    ) -> None:
+        from pcrc_nodes.core.grip.jexo import JexoParams
+        from pcrc_nodes.core.grip.reaction import ReactionDetector
+        from pcrc_nodes.core.grip.signal import SensorWatch
+        from pcrc_nodes.core.sim.jexo import PATHS, Guide
+        from pcrc_nodes.core.sim.jexo_session import LIVE_DETECTOR
+
+        self.jexo = JexoParams()
+        self.paths = PATHS
+        self.rules = AssistRules(params)
+        self.grip = GripHealth(params)
+        self.watch = SensorWatch(dead_budget_s)
+        self.detector = ReactionDetector(detector or LIVE_DETECTOR)
+        self.guide = Guide(self.jexo, PATHS)
+        self.tare: float | None = None
+        self.point: NDArray[np.float64] | None = None
+        self._pending: list[Any] = []
+
+    def on_tare(self, tare_sum: float) -> None:
+        """A tare (the bare bar's sum) arrived."""
+        self.tare = float(tare_sum)
+
+    def on_pose(self, x: float, y: float) -> None:
+        """The laser point arrived."""
+        self.point = np.array([x, y], dtype=float)
+
+    def on_frame(self, t: float, frame: NDArray[np.integer]) -> list[Any]:
+        """A grip frame stamped ``t``; returns the reaction events it decided."""
+        alive = self.watch.update(t, frame).alive
+        self.grip.frame(t, frame, alive)
+        if not alive or self.tare is None:
+            return []
+        fg = float(np.asarray(frame).astype(np.int64).sum()) - self.tare
+        out = self.detector.push_grip(t, fg)
+        self._pending += out
+        return out
+
+    def on_force(self, t: float, f: tuple[float, float, float]) -> AssistTick | None:
+        """An F_H sample stamped ``t`` (the tick); None before the first laser pose."""
+        if self.point is None:
+            return None
+        from pcrc_nodes.core.grip.jexo import guidance_force
+
+        dist = min(
+            float(np.linalg.norm(guidance_force(self.point, p, self.jexo)[1])) for p in self.paths
+        )
+        kinds = tuple(e.kind for e in self._pending)
+        self._pending = []
+        fault = self.grip.fault(t) if self.tare is not None else GripFault.NONE_YET
+        d = self.rules.tick(t, fault, dist, kinds)
+        cmd = self.guide.command(self.point, self.jexo.standoff, d.authority is Authority.ROBOT)
+        new = self.detector.push_force(t, f)
+        self._pending += new
+        return AssistTick(d, cmd, tuple(new))

@@ -25,13 +25,8 @@ from pcrc_msgs_py.contract import qos_profile, topic
 from pcrc_msgs_py.errors import MessageError
 from pcrc_msgs_py.grip import Reaction, frame_from_image, reaction_to_msg, tare_from_msg
 from pcrc_msgs_py.values import stamp_to_ns
-from pcrc_nodes.core.grip.jexo import JexoParams, guidance_force
-from pcrc_nodes.core.grip.reaction import ReactionDetector
-from pcrc_nodes.core.grip.signal import SensorWatch
-from pcrc_nodes.core.jexo_assist import AssistParams, AssistRules, GripFault, GripHealth
-from pcrc_nodes.core.model.control import Authority
-from pcrc_nodes.core.sim.jexo import PATHS, Guide
-from pcrc_nodes.core.sim.jexo_session import LIVE_DETECTOR
+from pcrc_nodes.core.grip.reaction import ReactionEvent
+from pcrc_nodes.core.jexo_assist import AssistParams, AssistPipeline
 from pcrc_nodes.nodes.common import Health, declare, run_node
 
 __all__ = ["JexoAssistNode", "main"]
@@ -109,12 +104,7 @@ class JexoAssistNode(Node):
         budget = declare(
             self, "dead_budget_s", 0.5, "A4: constant/frozen frames this long", low=0.001, high=60.0
         )
-        self.jexo = JexoParams()
-        self.rules = AssistRules(self.params)
-        self.health_grip = GripHealth(self.params)
-        self.watch = SensorWatch(budget)
-        self.detector = ReactionDetector(LIVE_DETECTOR)
-        self.guide = Guide(self.jexo, PATHS)
+        self.cell = AssistPipeline(self.params, budget)
         self.health = Health(self)
         self.pub_auth = self.health.publisher(DiagnosticArray, "pcrc/authority")
         self.pub_cmd = self.health.publisher(Float64MultiArray, "jexo/guidance/robot")
@@ -127,9 +117,6 @@ class JexoAssistNode(Node):
         ):
             t = topic(key)
             self.create_subscription(mtype, t.name, cb, qos_profile(t.qos))
-        self._pending: list = []  # type: ignore[type-arg]
-        self._point: np.ndarray | None = None
-        self._tare: float | None = None  # no tare yet: A4 (NONE_YET), no detection
         self._seq = 0
         self._epoch = time.time_ns()
         self._source = self.get_fully_qualified_name()
@@ -147,16 +134,12 @@ class JexoAssistNode(Node):
             self.health.reject("grip_frame", "old_stamp")
             return
         self._last_grip_t = t
-        alive = self.watch.update(t, frame).alive
-        self.health_grip.frame(t, frame, alive)
         self.health.accept("grip_frame")
-        if alive and self._tare is not None:
-            fg = float(frame.astype(np.int64).sum()) - self._tare
-            self._emit(self.detector.push_grip(t, fg))
+        self._emit(self.cell.on_frame(t, frame))
 
     def _on_tare(self, msg: JointState) -> None:
         try:
-            self._tare = tare_from_msg(msg).tare_sum
+            self.cell.on_tare(tare_from_msg(msg).tare_sum)
         except MessageError as e:
             self.health.reject("tare", e.reason, e.detail)
 
@@ -165,26 +148,21 @@ class JexoAssistNode(Node):
         if not (np.isfinite(p.x) and np.isfinite(p.y)):
             self.health.reject("laser_pose", "non_finite")
             return
-        self._point = np.array([p.x, p.y])
+        self.cell.on_pose(p.x, p.y)
 
     def _on_wrench(self, msg: WrenchStamped) -> None:
         f = msg.wrench.force
-        v = (f.x, f.y, f.z)
+        v = (float(f.x), float(f.y), float(f.z))
         t = stamp_to_ns(msg.header.stamp) * _S
         if not all(np.isfinite(v)) or t <= self._last_force_t:
             self.health.reject("handlebar", "bad_sample")
             return
         self._last_force_t = t
         self.health.accept("handlebar")
-        if self._point is None:
+        tick = self.cell.on_force(t, v)
+        if tick is None:
             return
-        dist = min(
-            float(np.linalg.norm(guidance_force(self._point, p, self.jexo)[1])) for p in PATHS
-        )
-        kinds = tuple(e.kind for e in self._pending)
-        self._pending = []
-        fault = self.health_grip.fault(t) if self._tare is not None else GripFault.NONE_YET
-        d = self.rules.tick(t, fault, dist, kinds)
+        d = tick.decision
         self._seq += 1
         self.pub_auth.publish(
             to_diagnostic_array(
@@ -201,15 +179,12 @@ class JexoAssistNode(Node):
             )
         )
         self.health.state["state"] = d.state.value
-        cmd = self.guide.command(self._point, self.jexo.standoff, d.authority is Authority.ROBOT)
-        if cmd is not None:
-            self.pub_cmd.publish(Float64MultiArray(data=[float(x) for x in cmd]))
-        # Detections arriving with this sample are acted on at the next tick.
-        self._emit(self.detector.push_force(t, v))
+        if tick.command is not None:
+            self.pub_cmd.publish(Float64MultiArray(data=[float(x) for x in tick.command]))
+        self._emit(list(tick.events))
 
-    def _emit(self, events: list) -> None:  # type: ignore[type-arg]
+    def _emit(self, events: list[ReactionEvent]) -> None:
         for e in events:
-            self._pending.append(e)
             kind = e.kind.value if e.kind is not None else "unclassified"
             r = Reaction(round(e.t_grip * 1e9), kind, e.lead_s, e.increase_pct, e.baseline, e.peak)
             self.pub_reaction.publish(reaction_to_msg(r))

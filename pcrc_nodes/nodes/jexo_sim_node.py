@@ -4,7 +4,9 @@ driver would appear, an extension beyond the thesis.
 Steps :class:`pcrc_nodes.core.sim.jexo.JexoSim` every 10 ms of model time, paced at ``rate`` x
 real time, and publishes ``/clock``, ``joint_states`` (the Jexo joints), ``handlebar/wrench``
 (F_H), ``grip/tare_sum`` (the bare bar's tare, latched), ``jexo/laser/pose`` (the laser point on the wall), ``jexo/guidance/applied`` (the F_R it
-applied) and ``jexo/grip/raw`` (raw TMMAS frames at 50 Hz, as a hardware driver delivers them).
+applied) and ``jexo/grip/raw`` (raw TMMAS frames at 50 Hz, as a hardware driver delivers them). At most one step per
+timer call: when the process is starved, model time slips behind the wall (``slip_steps`` on
+``/diagnostics``) rather than jumping several steps on one command.
 It subscribes ``guidance_topic`` (the mux's output, Float64MultiArray [Fx, Fy, Fz] N): a
 command is applied until ``command_timeout`` (steady clock) passes without a newer one; an
 all-zero command (the mux's stop), no command, or a stale one is transparent admittance, which
@@ -130,10 +132,13 @@ class JexoSimNode(Node):
                 self._timer = None
                 self.get_logger().info("session finished")
             return
+        # One step per timer call at most: a starved process slows model time down (the slip
+        # is reported) instead of stepping a burst on one stale command.
         dt = self.sim.params.dt
         due = round((now - self._t0) * self.rate / (dt * _NS))
-        while self.sim.i < min(due, self.sim.n_steps):
+        if self.sim.i < due:
             self._step(now)
+            self.health.state["slip_steps"] = str(due - self.sim.i)
 
     def _step(self, now: int) -> None:
         fresh = self._cmd is not None and now - self._cmd_rx <= self.command_timeout * _NS
