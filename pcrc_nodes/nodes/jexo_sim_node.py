@@ -16,6 +16,7 @@ also cuts an injected disturbance.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 from rclpy.clock import Clock, ClockType
@@ -69,6 +70,10 @@ class JexoSimNode(Node):
             False,
             "start only once a publisher (the mux) is matched on guidance_topic",
         )
+        self.start_paused = declare(
+            self, "start_paused", False, "wait for a call of the ~/start service before stepping"
+        )
+        self._go = not self.start_paused
         if scenario not in SCENARIOS:
             raise ValueError(
                 f"parameter scenario: {scenario!r}, expected one of {sorted(SCENARIOS)}"
@@ -95,6 +100,9 @@ class JexoSimNode(Node):
             self._on_command,
             qos_profile(QosKind.SENSOR),  # best effort: matches the mux's reliable writer
         )
+        from std_srvs.srv import Trigger
+
+        self.create_service(Trigger, "~/start", self._on_start)
         self._cmd: np.ndarray | None = None
         self._cmd_rx = 0
         self._started = False
@@ -108,6 +116,12 @@ class JexoSimNode(Node):
             f"jexo/{scenario} seed {seed}: {duration:.1f} s, {len(self.sim.events)} events"
         )
 
+    def _on_start(self, _req: Any, response: Any) -> Any:
+        self._go = True
+        response.success = True
+        response.message = "started"
+        return response
+
     def _on_command(self, msg: Float64MultiArray) -> None:
         v = list(msg.data)
         if len(v) != 3 or not all(math.isfinite(x) for x in v):
@@ -120,6 +134,8 @@ class JexoSimNode(Node):
     def _tick(self) -> None:
         now = steady_ns()
         if not self._started:
+            if not self._go:
+                return
             if self.pub_wrench.get_subscription_count() < self.min_subscribers:
                 return
             if self.wait_guidance and self.sub_cmd.get_publisher_count() < 1:

@@ -1,0 +1,14 @@
+# Authority changes the live jexo_assist rules published (pcrc/authority), written by
+# `python -m pcrc_nodes.bags.jexo record`; a replay of the bag's inputs must give them.
+scenario: jexo_guided
+cell: jexo_assist
+simulator: jexo/guided
+seed: 3
+duration: 15.0
+authority_changes:
+- t: 0.01
+  to: HUMAN
+  rule: A4
+- t: 2.02
+  to: ROBOT
+  rule: A1

@@ -1,0 +1,291 @@
+"""Shipped Jexo bags (the exoskeleton cell, an extension): record a seeded scenario through the
+live cell ``jexo_assist``, and replay the recorded driver inputs through the same
+:class:`~pcrc_nodes.core.jexo_assist.AssistPipeline` the assist node runs.
+
+The expectations beside each bag are the authority changes the live rules published on
+``pcrc/authority`` (stamp, new authority, rule); a replay must give the same changes, each
+within ``SLACK_S`` (the live node may see the laser pose of the previous step when DDS delivers
+the F_H sample first, which can move a resume by a step or so).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+__all__ = [
+    "INPUTS",
+    "JEXO_SCENARIOS",
+    "SLACK_S",
+    "check",
+    "record",
+    "replay",
+    "replay_series",
+]
+
+#: bag key -> (simulator scenario, seed, duration s)
+JEXO_SCENARIOS: dict[str, tuple[str, int, float]] = {
+    "jexo_guided": ("guided", 3, 15.0),
+    "jexo_disturbance": ("disturbance", 4, 20.0),
+    "jexo_path_change": ("path_change", 5, 20.0),
+}
+#: driver inputs the replay reads, in the order applied at equal stamps
+INPUTS = ("grip/tare_sum", "jexo/grip/raw", "jexo/laser/pose", "handlebar/wrench")
+RECORDED = (*INPUTS, "jexo/guidance/applied", "jexo/guidance", "pcrc/authority", "grip/reaction")
+SLACK_S = 0.05
+_NS = 1_000_000_000
+
+
+def _stamp(msg: Any) -> int:
+    return int(msg.header.stamp.sec) * _NS + int(msg.header.stamp.nanosec)
+
+
+def _messages(bag: Path, topics: tuple[str, ...]) -> Iterator[tuple[str, Any]]:
+    from rosbags.highlevel import AnyReader
+    from rosbags.typesys import Stores, get_typestore
+
+    with AnyReader([bag], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as r:
+        conns = [c for c in r.connections if c.topic.lstrip("/") in topics]
+        for c, _t, raw in r.messages(connections=conns):
+            yield c.topic.lstrip("/"), r.deserialize(raw, c.msgtype)
+
+
+def replay_series(bag: Path) -> dict[str, Any]:
+    """Replay the bag's inputs through the pipeline; per tick t, authority, reason, and the
+    recorded F_H, F_G and applied F_R for figures."""
+    from pcrc_nodes.core.jexo_assist import AssistPipeline
+
+    msgs: list[tuple[int, int, str, Any]] = []
+    for name, m in _messages(bag, INPUTS):
+        msgs.append((_stamp(m), INPUTS.index(name), name, m))
+    msgs.sort(key=lambda x: (x[0], x[1]))
+    cell = AssistPipeline()
+    out: dict[str, list[Any]] = {"t": [], "authority": [], "reason": [], "f_h": [], "f_g": []}
+    fg = 0.0
+    for stamp, _, name, m in msgs:
+        t = stamp / _NS
+        if name == "grip/tare_sum":
+            vals = dict(zip(m.name, m.position, strict=True))
+            cell.on_tare(float(vals["tare_sum"]))
+        elif name == "jexo/grip/raw":
+            frame = np.frombuffer(bytes(m.data), dtype=np.uint8).reshape(m.height, m.width)
+            cell.on_frame(t, frame)
+            if cell.tare is not None:
+                fg = float(frame.astype(np.int64).sum()) - cell.tare
+        elif name == "jexo/laser/pose":
+            cell.on_pose(float(m.pose.position.x), float(m.pose.position.y))
+        else:
+            f = m.wrench.force
+            tick = cell.on_force(t, (float(f.x), float(f.y), float(f.z)))
+            if tick is None:
+                continue
+            out["t"].append(t)
+            out["authority"].append(tick.decision.authority.value)
+            out["reason"].append(tick.decision.reason)
+            out["f_h"].append(float(np.hypot(f.x, f.y)))
+            out["f_g"].append(fg)
+    return out
+
+
+def _changes(ts: list[float], auth: list[str], reasons: list[str]) -> list[dict[str, Any]]:
+    out = []
+    prev = None
+    for t, a, r in zip(ts, auth, reasons, strict=True):
+        if a != prev:
+            out.append({"t": round(t, 6), "to": a, "rule": r.split(":")[0]})
+            prev = a
+    return out
+
+
+def replay(bag: Path) -> list[dict[str, Any]]:
+    """The authority changes a replay of the bag's inputs gives."""
+    s = replay_series(bag)
+    return _changes(s["t"], s["authority"], s["reason"])
+
+
+def recorded_changes(bag: Path) -> list[dict[str, Any]]:
+    """The authority changes the live rules published (from ``pcrc/authority``)."""
+    from pcrc_msgs_py.authority import STATUS_NAME
+
+    ts, auth, reasons = [], [], []
+    for _, m in _messages(bag, ("pcrc/authority",)):
+        st = m.status[0]
+        if st.name != STATUS_NAME:
+            continue
+        kv = {v.key: v.value for v in st.values}
+        ts.append(_stamp(m) / _NS)
+        auth.append(str(st.message))
+        reasons.append(kv.get("reason", ""))
+    order = np.argsort(ts, kind="stable")
+    return _changes([ts[i] for i in order], [auth[i] for i in order], [reasons[i] for i in order])
+
+
+def check(bag: Path, expected: dict[str, Any]) -> list[str]:
+    """Differences between a replay of ``bag`` and ``expected`` (empty when they agree)."""
+    got = replay(bag)
+    exp = expected["authority_changes"]
+    if len(got) != len(exp):
+        return [f"{len(got)} authority changes, expected {len(exp)}: got {got}, expected {exp}"]
+    return [
+        f"change {g} differs from expected {e}"
+        for g, e in zip(got, exp, strict=True)
+        if g["to"] != e["to"] or g["rule"] != e["rule"] or abs(g["t"] - e["t"]) > SLACK_S
+    ]
+
+
+#: writer -> readers it must have matched before the session starts (from /diagnostics)
+_MATCHED = {
+    "/jexo_assist": {"/pcrc/authority": 2, "/grip/reaction": 1, "/jexo/guidance/robot": 1},
+    "/jexo_simulator": {
+        "/handlebar/wrench": 2,
+        "/jexo/grip/raw": 2,
+        "/jexo/laser/pose": 2,
+        "/grip/tare_sum": 2,
+        "/jexo/guidance/applied": 1,
+    },
+}
+
+
+def _start_when_matched(rec: Any, sup: Any, logs: Path) -> None:
+    """Wait (60 s at most) until every writer reports its readers matched on /diagnostics,
+    then call the simulator's ~/start."""
+    from diagnostic_msgs.msg import DiagnosticArray
+    from std_srvs.srv import Trigger
+
+    from pcrc_msgs_py.contract import qos_profile, topic
+    from pcrc_nodes.nodes.common import MATCHED_KEY
+    from pcrc_nodes.tools.graph import ros_session
+
+    seen: dict[str, dict[str, int]] = {}
+
+    def on_diag(arr: DiagnosticArray) -> None:
+        for st in arr.status:
+            m = {
+                v.key[len(MATCHED_KEY) :]: int(v.value)
+                for v in st.values
+                if v.key.startswith(MATCHED_KEY)
+            }
+            seen[st.name] = m
+
+    with ros_session("jexo_bag_start") as s:
+        s.node.create_subscription(
+            DiagnosticArray, "/diagnostics", on_diag, qos_profile(topic("/diagnostics").qos)
+        )
+        client = s.node.create_client(Trigger, "/jexo_simulator/start")
+        deadline = time.monotonic() + 60.0
+
+        def ready() -> bool:
+            return client.service_is_ready() and all(
+                seen.get(node, {}).get(t, 0) >= n
+                for node, want in _MATCHED.items()
+                for t, n in want.items()
+            )
+
+        while not ready():
+            if time.monotonic() > deadline:
+                raise TimeoutError(f"writers not matched within 60 s: {seen}; logs in {logs}")
+            sup.poll()
+            s.executor.spin_once(timeout_sec=0.05)
+        future = client.call_async(Trigger.Request())
+        while not future.done():
+            if time.monotonic() > deadline:
+                raise TimeoutError("jexo_simulator did not answer ~/start")
+            s.executor.spin_once(timeout_sec=0.05)
+
+
+def record(key: str, out_dir: Path, logs: Path) -> Path:
+    """Run scenario ``key`` through the live cell, record it to ``out_dir/key`` and write
+    ``out_dir/key.expect.yaml`` from the live authority changes; returns the bag."""
+    import os
+
+    from pcrc_nodes.launch.cell import load_cell
+    from pcrc_nodes.launch.supervisor import Supervisor
+    from pcrc_nodes.tools.bag_record import BagRecorder
+    from pcrc_nodes.tools.domains import claimed_environment
+
+    scenario, seed, duration = JEXO_SCENARIOS[key]
+    cell, path = load_cell("jexo_assist")
+    sim = {
+        "scenario": scenario,
+        "seed": seed,
+        "duration": duration,
+        "rate": 1.0,
+        "min_subscribers": 2,  # the assist node and the recorder
+        "wait_for_guidance": True,
+        "start_paused": True,  # started once every recorded writer has matched its readers
+    }
+    nodes = [
+        n.model_copy(update={"parameters": {**n.parameters, **sim}})
+        if n.name == "jexo_simulator"
+        else n
+        for n in cell.nodes
+    ]
+    cell = cell.model_copy(update={"nodes": nodes, "namespace": ""})
+    bag = out_dir / key
+    with claimed_environment():
+        rec = BagRecorder(bag, [f"/{t}" for t in RECORDED], use_sim_time=False).start()
+        sup = Supervisor(cell, path.parent, logs, env=dict(os.environ))
+        sup.start()
+        n_steps = round(duration / 0.01)
+        try:
+            _start_when_matched(rec, sup, logs)
+            deadline = time.monotonic() + duration * 3 + 60.0
+            while rec.counts.get("/handlebar/wrench", 0) < n_steps:
+                if time.monotonic() > deadline:
+                    raise TimeoutError(f"{key}: {rec.counts} after {duration * 3 + 60:.0f} s")
+                sup.poll()
+                time.sleep(0.2)
+            time.sleep(0.5)
+        finally:
+            sup.stop()
+            rec.stop()
+    live = recorded_changes(bag)
+    expect = {
+        "scenario": key,
+        "cell": "jexo_assist",
+        "simulator": f"jexo/{scenario}",
+        "seed": seed,
+        "duration": duration,
+        "authority_changes": live,
+    }
+    header = (
+        "# Authority changes the live jexo_assist rules published (pcrc/authority), written by\n"
+        "# `python -m pcrc_nodes.bags.jexo record`; a replay of the bag's inputs must give them.\n"
+    )
+    (out_dir / f"{key}.expect.yaml").write_text(header + yaml.safe_dump(expect, sort_keys=False))
+    return bag
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m pcrc_nodes.bags.jexo record|check [KEY ...]``."""
+    import sys
+    import tempfile
+
+    args = list(sys.argv[1:] if argv is None else argv)
+    if not args or args[0] not in ("record", "check"):
+        print("usage: python -m pcrc_nodes.bags.jexo record|check [KEY ...]", file=sys.stderr)
+        return 2
+    keys = args[1:] or list(JEXO_SCENARIOS)
+    root = Path(__file__).resolve().parents[2] / "bags"
+    bad = 0
+    for key in keys:
+        if args[0] == "record":
+            with tempfile.TemporaryDirectory() as tmp:
+                record(key, root, Path(tmp))
+        exp = yaml.safe_load((root / f"{key}.expect.yaml").read_text())
+        problems = check(root / key, exp)
+        print(
+            f"{key}: {len(exp['authority_changes'])} changes, "
+            + ("ok" if not problems else "; ".join(problems))
+        )
+        bad += bool(problems)
+    return 1 if bad else 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

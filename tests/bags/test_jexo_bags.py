@@ -1,0 +1,28 @@
+"""The shipped Jexo bags (recorded through the live jexo_assist cell) replay to the authority
+changes the live rules published, through the same pipeline the assist node runs."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+import yaml
+
+from pcrc_nodes.bags.jexo import JEXO_SCENARIOS, check, replay_series
+
+BAGS = Path(__file__).resolve().parents[2] / "bags"
+#: the rules each scenario's live run must show (beyond start-up A4 -> A1)
+RULES = {"jexo_guided": set(), "jexo_disturbance": {"A3"}, "jexo_path_change": {"A2"}}
+
+
+@pytest.mark.parametrize("key", sorted(JEXO_SCENARIOS))
+def test_replay_reproduces_the_live_authority_changes(key: str) -> None:
+    """Replay == live within the slack; the scenario's handover rules are the expected ones."""
+    expected = yaml.safe_load((BAGS / f"{key}.expect.yaml").read_text(encoding="utf-8"))
+    assert check(BAGS / key, expected) == []
+    changes = expected["authority_changes"]
+    assert changes[0]["rule"] == "A4" and changes[0]["to"] == "HUMAN"  # SAFE until a tare
+    handovers = {c["rule"] for c in changes if c["to"] == "HUMAN"} - {"A4"}
+    assert handovers == RULES[key]
+    series = replay_series(BAGS / key)
+    assert len(series["t"]) >= round(expected["duration"] / 0.01) - 1
