@@ -21,6 +21,15 @@ __all__ = ["report"]
 def report(bag: Path, output: Path, config: Path | None) -> None:
     """Write figures (PNG) and an HTML page for BAG into DIR."""
     from pcrc_nodes.report.build import build_report
+    from pcrc_nodes.report.jexo import build_jexo_report, is_jexo_bag
+
+    if is_jexo_bag(bag):  # the Jexo cell (extension): its own one-axis figure
+        index, figs, lines = build_jexo_report(bag, output)
+        click.echo(f"figures: {', '.join(f.name for f in figs)}")
+        for line in lines:
+            click.echo(line)
+        click.echo(f"open {index}")
+        return
 
     r = build_report(bag, output, config)
     click.echo(f"{r.ticks} ticks; figures: {', '.join(f.name for f in r.figures)}")
