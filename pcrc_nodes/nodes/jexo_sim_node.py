@@ -34,6 +34,7 @@ from pcrc_nodes.nodes.common import Health, declare, run_node, steady_ns
 __all__ = ["JexoSimNode", "main"]
 
 _NS = 1_000_000_000
+_FAULTS = ("none", "dead", "saturated", "stop")
 
 
 class JexoSimNode(Node):
@@ -74,6 +75,19 @@ class JexoSimNode(Node):
             self, "start_paused", False, "wait for a call of the ~/start service before stepping"
         )
         self._go = not self.start_paused
+        self.grip_fault = declare(
+            self,
+            "grip_fault",
+            "none",
+            "inject a grip-driver fault: none, dead (all-zero frames), saturated, stop",
+        )
+        self.grip_fault_at = declare(
+            self, "grip_fault_at", 0.0, "model time (s) the fault starts", low=0.0, high=3600.0
+        )
+        if self.grip_fault not in _FAULTS:
+            raise ValueError(
+                f"parameter grip_fault: {self.grip_fault!r}, expected one of {_FAULTS}"
+            )
         if scenario not in SCENARIOS:
             raise ValueError(
                 f"parameter scenario: {scenario!r}, expected one of {sorted(SCENARIOS)}"
@@ -164,8 +178,15 @@ class JexoSimNode(Node):
         c.clock = ns_to_stamp(stamp)
         self.pub_clock.publish(c)
         for k in self.sim.grip_due(st.t):
-            ts = round(float(self.sim.t_grip[k]) * _NS)
-            self.pub_frame.publish(frame_to_image(ts, self.sim.frames[k]))
+            tk = float(self.sim.t_grip[k])
+            frame = self.sim.frames[k]
+            if self.grip_fault != "none" and tk >= self.grip_fault_at:
+                if self.grip_fault == "stop":
+                    continue
+                frame = np.zeros_like(frame) if self.grip_fault == "dead" else frame.copy()
+                if self.grip_fault == "saturated":
+                    frame.reshape(-1)[:60] = 127  # 60 cells at full scale, the rest live
+            self.pub_frame.publish(frame_to_image(round(tk * _NS), frame))
         self.pub_joints.publish(
             drivers.joint_state_msg(stamp, JOINT_NAMES, st.joints, st.joint_velocity)
         )

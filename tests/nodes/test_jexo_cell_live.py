@@ -101,3 +101,65 @@ def test_live_cell_hands_over_on_detected_events(tmp_path: Path) -> None:
             kinds[te.kind.value] += 1
     n_true = {k: sum(1 for te in truth if te.kind.value == k) for k in kinds}
     assert all(kinds[k] >= n_true[k] - 1 for k in kinds), (kinds, n_true)
+
+
+@pytest.mark.dds
+@pytest.mark.slow
+def test_live_dead_grip_sensor_goes_safe_and_stays(tmp_path: Path) -> None:
+    """A4 live: the simulated driver sends all-zero frames from 6 s; within the dead-sensor
+    budget (0.5 s) plus 3 steps the authority is HUMAN and the applied F_R zero to the end,
+    and no A2/A3 handover follows."""
+    import os
+
+    fault_at, duration, budget = 6.0, 12.0, 0.5
+    cell, path = load_cell("jexo_assist")
+    extra = {
+        "scenario": "mixed",
+        "seed": SEED,
+        "duration": duration,
+        "rate": 1.0,
+        "min_subscribers": 2,
+        "wait_for_guidance": True,
+        "grip_fault": "dead",
+        "grip_fault_at": fault_at,
+    }
+    nodes = [
+        n.model_copy(update={"parameters": {**n.parameters, **extra}})
+        if n.name == "jexo_simulator"
+        else n
+        for n in cell.nodes
+    ]
+    cell = cell.model_copy(update={"nodes": nodes, "namespace": ""})
+    with claim_domain() as domain:
+        env = subprocess_env(domain, dict(os.environ))
+        with collector(env) as col:
+            applied = col.listen(
+                WrenchStamped,
+                "jexo/guidance/applied",
+                qos_profile(topic("jexo/guidance/applied").qos),
+            )
+            col.listen(
+                WrenchStamped, "handlebar/wrench", qos_profile(topic("handlebar/wrench").qos)
+            )
+            auth = col.listen(
+                DiagnosticArray, "pcrc/authority", qos_profile(topic("pcrc/authority").qos)
+            )
+            sup = Supervisor(cell, path.parent, tmp_path / "logs", env=env)
+            sup.start()
+            try:
+                n_steps = round(duration / 0.01)
+                assert col.spin_until(lambda: len(applied) >= n_steps, duration + 60.0), sup.poll()
+            finally:
+                sup.stop()
+    safe_from = round((fault_at + budget + 0.03) * 1e9)
+    msgs = [from_diagnostic_array(a) for a in auth]
+    assert any(m.authority == "ROBOT" for m in msgs if m.stamp_ns < fault_at * 1e9)
+    late = [m for m in msgs if m.stamp_ns >= safe_from]
+    assert late and all(m.authority == "HUMAN" and m.reason.startswith("A4") for m in late)
+    on = [
+        w
+        for w in applied
+        if stamp_to_ns(w.header.stamp) >= safe_from + 30_000_000
+        and abs(w.wrench.force.x) + abs(w.wrench.force.y) > 0
+    ]
+    assert on == []
