@@ -29,7 +29,9 @@ GOAL_TICK_P99_MS = 50.0
 _S = 1e-9
 
 
-def _session(ctx: Any, domain: int, duration: float, seed: int) -> tuple[list[float], list[float]]:
+def _session(
+    ctx: Any, domain: int, duration: float, seed: int
+) -> tuple[list[float], list[float], list[Any]]:
     import os
 
     from diagnostic_msgs.msg import DiagnosticArray
@@ -120,14 +122,46 @@ def _session(ctx: Any, domain: int, duration: float, seed: int) -> tuple[list[fl
             continue
         onset_lat.append(stop - wrench_rx[s_on])
         tick_lat.append((stop - tick_wall) * 1e3)
-    return onset_lat, tick_lat
+    return onset_lat, tick_lat, events
+
+
+def _live_scores(events: list[Any], duration: float, seed: int) -> dict[str, float]:
+    """Precision and recall per kind of the live detections against the injected events."""
+    from pcrc_nodes.core.grip.jexo import EventKind
+    from pcrc_nodes.core.sim.jexo import JexoSim
+
+    truth = JexoSim("mixed", seed, duration).events
+    det = [(e.stamp_ns * _S + min(0.0, e.lead_s or 0.0), e.kind) for e in events]
+    used = [False] * len(det)
+    correct = {k.value: 0 for k in EventKind}
+    n_true = {k.value: 0 for k in EventKind}
+    for te in truth:
+        n_true[te.kind.value] += 1
+        best, best_d = -1, float("inf")
+        for j, (t, _) in enumerate(det):
+            d = t - te.t
+            if not used[j] and -0.3 <= d <= 0.8 and abs(d) < best_d:
+                best, best_d = j, abs(d)
+        if best >= 0:
+            used[best] = True
+            correct[te.kind.value] += int(det[best][1] == te.kind.value)
+    out: dict[str, float] = {}
+    for k, short in ((EventKind.UNEXPECTED.value, "u"), (EventKind.HUMAN.value, "h")):
+        n_as = sum(1 for _, kind in det if kind == k)
+        out[f"n_{short}"] = float(n_true[k])
+        if n_as:  # a ratio only where it is defined (the table holds finite values)
+            out[f"precision_{short}"] = correct[k] / n_as
+        if n_true[k]:
+            out[f"recall_{short}"] = correct[k] / n_true[k]
+    return out
 
 
 def run(level: Level, command: str) -> list[Row]:
     """One live session; rows for onset -> mux and tick -> mux."""
-    duration = pick(level, 20.0, 40.0, 120.0)
+    duration = pick(level, 20.0, 40.0, 330.0)
     with ros_env() as domain, context(domain) as ctx:
-        onset, tick = _session(ctx, domain, duration, seed=31)
+        onset, tick, events = _session(ctx, domain, duration, seed=31)
+    scores = _live_scores(events, duration, seed=31)
     o50, o99 = percentiles(onset)
     t50, t99 = percentiles(tick)
     return [
@@ -149,5 +183,15 @@ def run(level: Level, command: str) -> list[Row]:
             met=bool(tick) and t99 < GOAL_TICK_P99_MS,
             command=command,
             note="rules -> pcrc/authority -> pcrc-mux -> its stop, received here",
+        ),
+        Row(
+            name="jexo: live detection precision / recall per kind",
+            values=scores,
+            unit="",
+            goal="report (20+ events per kind at the full level)",
+            met=None,
+            command=command,
+            note="grip/reaction of the live cell against the injected events of the same seeded"
+            " session (matched within -0.3..+0.8 s); u = unexpected, h = human-started",
         ),
     ]
