@@ -158,7 +158,7 @@ def _live_scores(events: list[Any], duration: float, seed: int) -> dict[str, flo
 
 def run(level: Level, command: str) -> list[Row]:
     """One live session; rows for onset -> mux and tick -> mux."""
-    duration = pick(level, 20.0, 40.0, 330.0)
+    duration = pick(level, 20.0, 40.0, 450.0)
     with ros_env() as domain, context(domain) as ctx:
         onset, tick, events = _session(ctx, domain, duration, seed=31)
     scores = _live_scores(events, duration, seed=31)
