@@ -1,0 +1,83 @@
+"""The Jexo nodes in process: bad input is a counted rejection, never a traceback or a grant."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+
+import numpy as np
+import pytest
+import rclpy
+from geometry_msgs.msg import WrenchStamped
+from rclpy.context import Context
+from rclpy.parameter import Parameter
+from sensor_msgs.msg import Image
+from std_msgs.msg import Float64MultiArray
+
+from pcrc_msgs_py import drivers
+from pcrc_msgs_py.grip import frame_to_image
+from pcrc_nodes.nodes.jexo_assist_node import JexoAssistNode
+from pcrc_nodes.nodes.jexo_sim_node import JexoSimNode
+from tests.nodes.graph import isolated_env
+
+
+@pytest.fixture
+def context() -> Iterator[Context]:
+    env = isolated_env()
+    ctx = Context()
+    rclpy.init(context=ctx, domain_id=int(env["ROS_DOMAIN_ID"]))
+    yield ctx
+    rclpy.try_shutdown(context=ctx)
+
+
+def test_assist_rejects_bad_frames_and_samples_and_stays_safe(context: Context) -> None:
+    """Malformed frames, old stamps and non-finite F_H are counted; without a tare the cell
+    stays SAFE (HUMAN) and sends no guidance."""
+    n = JexoAssistNode(context=context)
+    try:
+        bad = Image()
+        bad.height, bad.width, bad.encoding = 3, 3, "mono8"
+        bad.data = bytes(9)
+        n._on_frame(bad)
+        good = frame_to_image(20_000_000, np.full((10, 16), 10, dtype=np.uint8))
+        n._on_frame(good)
+        n._on_frame(good)  # same stamp again
+        n._on_pose(drivers.pose_msg(10_000_000, "wall", (0.5, 0.0, 0.0), (0, 0, 0, 1)))
+        n._on_wrench(drivers.wrench_msg(30_000_000, "handlebar", (float("nan"), 0.0, 0.0)))
+        w: WrenchStamped = drivers.wrench_msg(40_000_000, "handlebar", (1.0, 0.0, 0.0))
+        n._on_wrench(w)
+        rej = dict(n.health.rejected)
+        assert sum(v for k, v in rej.items() if k.startswith("grip_frame.")) == 2
+        assert rej.get("handlebar.bad_sample") == 1
+        assert n.cell.rules.state.value == "safe"  # no tare yet: A4
+        assert n._seq == 1  # one authority message, HUMAN
+    finally:
+        n.destroy_node()
+
+
+def test_sim_rejects_bad_guidance_and_a_stop_is_transparent(context: Context) -> None:
+    """A command of the wrong size or non-finite is counted and ignored; all zeros is None."""
+    n = JexoSimNode(
+        context=context,
+        parameter_overrides=[
+            Parameter("scenario", value="guided"),
+            Parameter("duration", value=8.0),
+        ],
+    )
+    try:
+        n._on_command(Float64MultiArray(data=[1.0, 2.0]))
+        n._on_command(Float64MultiArray(data=[float("inf"), 0.0, 0.0]))
+        assert n.health.rejected["guidance.bad_command"] == 2 and n._cmd is None
+        n._on_command(Float64MultiArray(data=[1.0, 0.0, 0.0]))
+        assert n._cmd is not None
+        n._on_command(Float64MultiArray(data=[0.0, 0.0, 0.0]))
+        assert n._cmd is None
+    finally:
+        n.destroy_node()
+
+
+def test_sim_refuses_unknown_scenario_and_fault(context: Context) -> None:
+    """Unknown scenario or fault names are clear errors naming the parameter."""
+    with pytest.raises(ValueError, match="parameter scenario"):
+        JexoSimNode(context=context, parameter_overrides=[Parameter("scenario", value="x")])
+    with pytest.raises(ValueError, match="parameter grip_fault"):
+        JexoSimNode(context=context, parameter_overrides=[Parameter("grip_fault", value="x")])
