@@ -187,7 +187,7 @@ def run(level: Level, command: str) -> list[Row]:
         Row(
             name="jexo: live detection precision / recall per kind",
             values=scores,
-            unit="",
+            unit="ratio, events",
             goal="report (20+ events per kind at the full level)",
             met=None,
             command=command,
