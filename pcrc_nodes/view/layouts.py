@@ -225,8 +225,14 @@ def message_paths(layout: fl.Layout) -> list[tuple[str, str]]:
 
 
 def shipped_cells() -> list[str]:
-    """The names of the shipped cells."""
-    return sorted(p.stem for p in (ROOT / "config" / "cells").glob("*.yaml"))
+    """The names of the shipped cells that have a layout: those with a role-change arbiter
+    (confidence, control value, authority). The Jexo cell (an extension, its authority from
+    the assist node) has none yet."""
+    return sorted(
+        p.stem
+        for p in (ROOT / "config" / "cells").glob("*.yaml")
+        if any(n.executable == "pcrc-arbiter" for n in load_cell(p.stem)[0].nodes)
+    )
 
 
 def render(layout: fl.Layout) -> str:

@@ -22,7 +22,12 @@ from pcrc_nodes.view.layouts import (
 )
 
 ROOT = Path(__file__).resolve().parents[2]
-BAGS = sorted(p for p in (ROOT / "bags").iterdir() if p.is_dir())
+BAGS = sorted(
+    p
+    for p in (ROOT / "bags").iterdir()
+    if p.is_dir()
+    and yaml.safe_load(p.with_suffix(".expect.yaml").read_text())["cell"] in shipped_cells()
+)
 _PATH = re.compile(r"^(?P<topic>/[\w/]+)\.(?P<rest>.+)$")
 _INDEX = re.compile(r"^position\[(\d+)\]$")
 
