@@ -16,6 +16,7 @@ from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+from pcrc_nodes.core.arbiter_core import CONTROL_NAMES
 from pcrc_nodes.core.model.casestudy import CaseStudy
 from pcrc_nodes.core.model.pipeline import Pipeline, TickResult, hold_on_grid
 from pcrc_nodes.core.ticks import hold_stream as ticks_hold_stream
@@ -214,14 +215,7 @@ def output_columns(case: CaseStudy) -> list[str]:
     return [
         "t",
         *(f"phi.{n}" for n in case.components),
-        "C",
-        "C_bar",
-        "C_dot_bar",
-        "C_ddot_bar",
-        "omega1",
-        "omega2",
-        "omega3",
-        "Omega",
+        *CONTROL_NAMES,
         "authority",
     ]
 

@@ -19,6 +19,7 @@ from typing import Any, Literal
 
 import foxglove.layouts as fl
 
+from pcrc_nodes.core.arbiter_core import CONTROL_NAMES
 from pcrc_nodes.core.model.casestudy import load_case_study
 from pcrc_nodes.launch.cell import ROOT, load_cell, resolve
 
@@ -33,17 +34,8 @@ __all__ = [
     "write_all",
 ]
 
-#: ``pcrc/control_value`` names, in the arbiter's order (position[i]).
-CONTROL_VALUE_NAMES = (
-    "C",
-    "C_bar",
-    "C_dot_bar",
-    "C_ddot_bar",
-    "omega1",
-    "omega2",
-    "omega3",
-    "Omega",
-)
+#: ``pcrc/control_value`` names, in the arbiter's order (position[i])
+CONTROL_VALUE_NAMES = CONTROL_NAMES
 LAYOUT_DIR = ROOT / "config" / "foxglove"
 
 _COLOURS = ("#4e98e2", "#f5774d", "#61cbff", "#b6d7a8", "#f7df71", "#c27ba0", "#9fc5e8")
