@@ -54,6 +54,10 @@ DEADLINE_S: dict[str, tuple[float, float, float]] = {
     "load": (180.0, 300.0, 600.0),
     "scale": (240.0, 480.0, 1200.0),
     "netns": (120.0, 240.0, 480.0),
+    "mux": (120.0, 240.0, 480.0),
+    "jexo": (120.0, 240.0, 1500.0),  # full: one 450 s live session at real rate
+    "view": (180.0, 300.0, 600.0),
+    "memory": (120.0, 240.0, 600.0),
 }
 #: the repository root: a stage's process imports ``benchmarks`` from here
 REPO = Path(__file__).resolve().parents[1]

@@ -45,7 +45,8 @@ def test_foxglove_reader_opens_shipped_bag(bag: Path) -> None:
         for _schema, channel, _message, decoded in reader.iter_decoded_messages():
             assert decoded is not None
             counts[channel.topic] += 1
-    assert dict(counts) == expected
+    # a topic recorded without a message (e.g. no grip reaction in a session) has no record
+    assert dict(counts) == {name: n for name, n in expected.items() if n}
 
 
 def meta_type(meta: dict, topic: str) -> str:
