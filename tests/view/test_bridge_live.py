@@ -108,9 +108,21 @@ def test_client_decodes_what_the_graph_carries(tmp_path: Path) -> None:
                 chans = {t: client.channel(t) for t in wanted}
                 client.subscribe(c["id"] for c in chans.values())
 
+                decode_frame = decoder_for(chans[f"{NS}/grip/frame"])
+
+                def frames_in_both() -> int:
+                    # best-effort frames: the collector and the throttled bridge each see a
+                    # subset; wait until at least three stamps are in both (a condition, not time)
+                    ros = {_stamp(m.header) for m in frames}
+                    ids = client.messages.get(chans[f"{NS}/grip/frame"]["id"], [])
+                    return sum(_stamp(decode_frame(m.payload).header) in ros for m in ids)
+
                 def enough() -> bool:
                     drain()
-                    return all(len(client.messages.get(c["id"], [])) >= 5 for c in chans.values())
+                    return (
+                        all(len(client.messages.get(c["id"], [])) >= 5 for c in chans.values())
+                        and frames_in_both() >= 3
+                    )
 
                 assert client.poll_until(enough, 90.0), (
                     {t: len(client.messages.get(c["id"], [])) for t, c in chans.items()},
