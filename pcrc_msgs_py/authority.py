@@ -272,7 +272,7 @@ class AuthorityConsumer:
     wall_ns: Callable[[], int] = field(default=time.time_ns, kw_only=True, repr=False)
     conflicts: int = field(default=0, kw_only=True)
     _conflict_rx_ns: int | None = field(default=None, kw_only=True, repr=False)
-    _rival: tuple[int, int, int, int] | None = field(default=None, kw_only=True, repr=False)
+    _rival: tuple[int, int, int, int, int] | None = field(default=None, kw_only=True, repr=False)
 
     def offer(self, arr: DiagnosticArray, now_ns: int) -> AuthorityMsg | None:
         """Check a received message at local steady time ``now_ns``; returns it if accepted."""
@@ -322,11 +322,19 @@ class AuthorityConsumer:
         """Whether ``m``, contradicting the accepted stream, continues a rival stream that has
         gone on in order for a timeout while the accepted one fell silent (no key only): then
         the accepted stream was the odd one out (a forgery), and the rival is followed. A late
-        or duplicated old message never qualifies: it does not keep going for a timeout."""
+        or duplicated old message never qualifies: it does not keep going for a timeout, and a
+        rival that falls silent for a timeout starts again (two stray messages a timeout apart
+        are not a stream)."""
         r = self._rival
-        continues = r is not None and m.epoch == r[0] and m.seq > r[1] and m.stamp_ns >= r[2]
+        continues = (
+            r is not None
+            and m.epoch == r[0]
+            and m.seq > r[1]
+            and m.stamp_ns >= r[2]
+            and now_ns - r[4] <= self.timeout_ns
+        )
         first = r[3] if continues and r is not None else now_ns
-        self._rival = (m.epoch, m.seq, m.stamp_ns, first)
+        self._rival = (m.epoch, m.seq, m.stamp_ns, first, now_ns)
         silent = self._last_rx_ns is None or now_ns - self._last_rx_ns > self.timeout_ns
         if self.key is None and continues and silent and now_ns - first >= self.timeout_ns:
             self._rival = None

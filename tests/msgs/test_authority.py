@@ -319,3 +319,16 @@ def test_signed_switch_messages_verify_and_replays_are_refused() -> None:
         reasons.append(e.value.reason)
     assert reasons == ["unsigned", "bad_signature", "bad_signature", "replayed"]
     v.check(sign_joy(joy_msg(4_000, [1, 0, 1, 0]), KEY))
+
+
+def test_two_stray_old_epoch_messages_a_timeout_apart_are_not_a_rival_stream() -> None:
+    """Hypothesis found it through the mux: after the genuine stream fell silent, two old-epoch
+    HUMAN messages 0.5 s apart were followed as a 'rival stream'; a rival must keep going."""
+    c = AuthorityConsumer(source="/a", timeout_ns=500_000_000)
+    epoch = 10**18
+    genuine = AuthorityMsg(1, 1, "/a", "HUMAN", 1.0, "HUMAN", "", epoch)
+    assert c.offer(to_diagnostic_array(genuine), 0) is not None
+    stray = [AuthorityMsg(2 + k, 2 + k, "/a", "HUMAN", 0.0, "HUMAN", "", epoch - 1) for k in (0, 1)]
+    assert c.offer(to_diagnostic_array(stray[0]), 0) is None
+    assert c.offer(to_diagnostic_array(stray[1]), 500_000_001) is None
+    assert c.robot_in_control(500_000_001)
