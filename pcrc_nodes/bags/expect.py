@@ -8,8 +8,8 @@ from typing import Any
 
 import yaml
 
+from pcrc_nodes.core.config.safe_yaml import load_yaml
 from pcrc_nodes.core.model.pipeline import TickResult, summarise
-from pcrc_nodes.core.safe_yaml import load_yaml
 from pcrc_nodes.errors import ConfigError
 
 __all__ = ["check", "expectations", "load_expectations", "write_expectations"]

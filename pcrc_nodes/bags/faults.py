@@ -14,7 +14,7 @@ from rosbags.rosbag2 import Reader
 
 from pcrc_nodes.bags.compress import write_rows
 from pcrc_nodes.bags.reader import BagContents
-from pcrc_nodes.core.faults import (
+from pcrc_nodes.core.sim.faults import (
     FaultSpec,
     FaultStats,
     accept_increasing,

@@ -1,6 +1,6 @@
 """Shipped Jexo bags (the exoskeleton cell, an extension): record a seeded scenario through the
 live cell ``jexo_assist``, and replay the recorded driver inputs through the same
-:class:`~pcrc_nodes.core.jexo_assist.AssistPipeline` the assist node runs.
+:class:`~pcrc_nodes.core.act.jexo_assist.AssistPipeline` the assist node runs.
 
 The expectations beside each bag are the authority changes the live rules published on
 ``pcrc/authority`` (stamp, new authority, rule); a replay must give the same changes, each
@@ -58,7 +58,7 @@ def _messages(bag: Path, topics: tuple[str, ...]) -> Iterator[tuple[str, Any]]:
 def replay_series(bag: Path) -> dict[str, Any]:
     """Replay the bag's inputs through the pipeline; per tick t, authority, reason, and the
     recorded F_H, F_G and applied F_R for figures."""
-    from pcrc_nodes.core.jexo_assist import AssistPipeline
+    from pcrc_nodes.core.act.jexo_assist import AssistPipeline
 
     msgs: list[tuple[int, int, str, Any]] = []
     for name, m in _messages(bag, INPUTS):

@@ -18,8 +18,8 @@ from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_typestore
 
 from pcrc_msgs_py.contract import TOPICS
-from pcrc_nodes.core.kinematics import JOINT_NAMES
-from pcrc_nodes.core.replay import DriverSample
+from pcrc_nodes.core.observe.kinematics import JOINT_NAMES
+from pcrc_nodes.core.stream.replay import DriverSample
 from pcrc_nodes.errors import InputError
 
 __all__ = ["BagContents", "read_bag"]

@@ -8,10 +8,10 @@ import numpy as np
 import yaml
 
 from pcrc_nodes.bags.reader import BagContents
-from pcrc_nodes.core.blasting import ExpectedPath, WallPlane
 from pcrc_nodes.core.model.casestudy import CaseStudy
 from pcrc_nodes.core.model.pipeline import Pipeline, TickResult
-from pcrc_nodes.core.replay import Extractors, grid_signals
+from pcrc_nodes.core.observe.blasting import ExpectedPath, WallPlane
+from pcrc_nodes.core.stream.replay import Extractors, grid_signals
 from pcrc_nodes.errors import ConfigError
 from pcrc_nodes.launch.cell import ROOT
 

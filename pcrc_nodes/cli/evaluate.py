@@ -8,9 +8,14 @@ from pathlib import Path
 
 import click
 
-from pcrc_nodes.core.evaluate import MAX_TICKS, check_tick_count, evaluate_csv, write_results_csv
 from pcrc_nodes.core.model.casestudy import CaseStudy, load_case_study
 from pcrc_nodes.core.model.pipeline import Summariser, TickResult
+from pcrc_nodes.core.stream.evaluate import (
+    MAX_TICKS,
+    check_tick_count,
+    evaluate_csv,
+    write_results_csv,
+)
 from pcrc_nodes.errors import InputError
 
 __all__ = ["bag_path", "evaluate", "inputs_of", "refuse_overwriting"]

@@ -20,8 +20,8 @@ from pydantic import (
     model_validator,
 )
 
+from pcrc_nodes.core.config.safe_yaml import load_yaml
 from pcrc_nodes.core.model.casestudy import load_case_study
-from pcrc_nodes.core.safe_yaml import load_yaml
 from pcrc_nodes.errors import ConfigError
 
 __all__ = [

@@ -15,7 +15,7 @@ from pcrc_msgs_py.authority import from_diagnostic_array
 from pcrc_msgs_py.contract import qos_profile, topic
 from pcrc_msgs_py.errors import MessageError
 from pcrc_msgs_py.values import from_named_values
-from pcrc_nodes.core.health import LAST_REJECTED_KEY
+from pcrc_nodes.core.safety.health import LAST_REJECTED_KEY
 
 __all__ = ["CellStatus", "RejectionWatch", "StatusListener"]
 

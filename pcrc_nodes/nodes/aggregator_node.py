@@ -2,7 +2,7 @@
 
 Subscribes ``pcrc/performance``; once every component of the case study has reported for tick
 T, publishes ``pcrc/confidence`` (name = ['C', 'phi.<component>', ...]) stamped T. The join is
-:class:`pcrc_nodes.core.aggregator_core.AggregatorCore`.
+:class:`pcrc_nodes.core.chain.aggregator.AggregatorCore`.
 """
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
 from pcrc_msgs_py.values import NamedValues, NamedValuesEncoder
-from pcrc_nodes.core.aggregator_core import AggregatorCore
+from pcrc_nodes.core.chain.aggregator import AggregatorCore
 from pcrc_nodes.core.model.casestudy import load_case_study
 from pcrc_nodes.errors import ConfigError, PcrcError
 from pcrc_nodes.nodes.common import (

@@ -4,7 +4,7 @@ Subscribes ``pcrc/confidence`` (and ``switches`` where the cell has an enabling 
 publishes ``pcrc/control_value`` every tick and ``pcrc/authority`` + ``pcrc/robot_in_control``
 (reliable, transient-local) every tick and at once on any change. A steady-clock watchdog drives
 robot-in-control within one watchdog period of an input exceeding its staleness budget.
-The rules are :class:`pcrc_nodes.core.arbiter_core.ArbiterCore`'s; this node keeps only the
+The rules are :class:`pcrc_nodes.core.chain.arbiter.ArbiterCore`'s; this node keeps only the
 subscriptions, the steady-clock timer that calls the core, and the publishers.
 """
 
@@ -28,10 +28,10 @@ from pcrc_msgs_py.authority import (
 )
 from pcrc_msgs_py.contract import qos_profile, topic
 from pcrc_msgs_py.values import NamedValues, NamedValuesEncoder
-from pcrc_nodes.core.arbiter_core import CONTROL_NAMES, ArbiterCore, Decision
+from pcrc_nodes.core.chain.arbiter import CONTROL_NAMES, ArbiterCore, Decision
 from pcrc_nodes.core.model.casestudy import load_case_study
 from pcrc_nodes.core.model.control import Authority, ControlValue
-from pcrc_nodes.core.safety import AuthorityGate
+from pcrc_nodes.core.safety.gate import AuthorityGate
 from pcrc_nodes.errors import ConfigError, PcrcError
 from pcrc_nodes.nodes.common import (
     Health,

@@ -11,8 +11,8 @@ from rclpy.node import Node
 
 from pcrc_msgs_py.errors import MessageError
 from pcrc_msgs_py.values import Pose
-from pcrc_nodes.core.blasting import ExpectedPath, PoseFrames, WallPlane, pose_from_xyz_quat
-from pcrc_nodes.core.extract import BlastingExtractor
+from pcrc_nodes.core.observe.blasting import ExpectedPath, PoseFrames, WallPlane, pose_from_xyz_quat
+from pcrc_nodes.core.observe.extract import BlastingExtractor
 from pcrc_nodes.errors import ConfigError
 from pcrc_nodes.nodes.common import (
     Health,

@@ -24,8 +24,8 @@ from rclpy.subscription import Subscription
 from pcrc_msgs_py.contract import QosKind, qos_profile, topic
 from pcrc_msgs_py.errors import MessageError
 from pcrc_msgs_py.values import NamedValues, ns_to_stamp, to_named_values
-from pcrc_nodes.core.health import LAST_REJECTED_KEY, HealthCounts
-from pcrc_nodes.core.stamps import StampGuard
+from pcrc_nodes.core.safety.health import LAST_REJECTED_KEY, HealthCounts
+from pcrc_nodes.core.stream.stamps import StampGuard
 from pcrc_nodes.errors import ConfigError, PcrcError
 from pcrc_nodes.launch.errors import CONFIG_EXIT_CODE
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from rclpy.node import Node
 
-from pcrc_nodes.core.extract import ForceExtractor
+from pcrc_nodes.core.observe.extract import ForceExtractor
 from pcrc_nodes.nodes.common import (
     Health,
     SignalPublisher,

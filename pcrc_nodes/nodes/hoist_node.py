@@ -7,7 +7,7 @@ import numpy as np
 from rclpy.node import Node
 
 from pcrc_msgs_py.values import Twist2
-from pcrc_nodes.core.extract import HoistExtractor
+from pcrc_nodes.core.observe.extract import HoistExtractor
 from pcrc_nodes.nodes.common import (
     Health,
     SignalPublisher,

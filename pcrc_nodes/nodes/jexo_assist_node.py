@@ -3,7 +3,7 @@ an extension beyond the thesis.
 
 Inputs (model time from their stamps): ``jexo/grip/raw`` (TMMAS frames), ``grip/tare_sum``, ``handlebar/wrench``
 (F_H) and ``jexo/laser/pose``. Runs the dead-sensor watch, the saturation / staleness checks,
-the streaming reaction detector and :class:`pcrc_nodes.core.jexo_assist.AssistRules` once per
+the streaming reaction detector and :class:`pcrc_nodes.core.act.jexo_assist.AssistRules` once per
 F_H sample (the tick), and publishes ``pcrc/authority`` (as an arbiter does: source, sequence,
 epoch) and, while ROBOT, the guide's F_R on ``jexo/guidance/robot`` for ``pcrc-mux`` to gate.
 Decided events go out on ``grip/reaction``. The rules live in the core; this node converts.
@@ -25,8 +25,8 @@ from pcrc_msgs_py.contract import qos_profile, topic
 from pcrc_msgs_py.errors import MessageError
 from pcrc_msgs_py.grip import Reaction, frame_from_image, reaction_to_msg, tare_from_msg
 from pcrc_msgs_py.values import stamp_to_ns
+from pcrc_nodes.core.act.jexo_assist import AssistParams, AssistPipeline
 from pcrc_nodes.core.grip.reaction import ReactionEvent
-from pcrc_nodes.core.jexo_assist import AssistParams, AssistPipeline
 from pcrc_nodes.nodes.common import Health, declare, run_node
 
 __all__ = ["JexoAssistNode", "main"]

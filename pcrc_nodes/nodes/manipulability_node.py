@@ -6,8 +6,8 @@ from __future__ import annotations
 from rclpy.node import Node
 
 from pcrc_msgs_py.values import JointPositions
-from pcrc_nodes.core.extract import ManipulabilityExtractor
-from pcrc_nodes.core.kinematics import JOINT_NAMES, UR10
+from pcrc_nodes.core.observe.extract import ManipulabilityExtractor
+from pcrc_nodes.core.observe.kinematics import JOINT_NAMES, UR10
 from pcrc_nodes.errors import ConfigError
 from pcrc_nodes.nodes.common import (
     Health,

@@ -3,7 +3,7 @@
 Subscribes ``pcrc/authority`` (judged by ``AuthorityConsumer``: source, sequence, epoch) and N
 command topics of one type, each with a role (HUMAN or ROBOT); publishes ``output_topic``: the
 authorised source's fresh commands as they arrive, or a stop at ``output_rate`` whenever nothing
-may be forwarded. The rules live in :mod:`pcrc_nodes.core.mux`; this node converts and publishes.
+may be forwarded. The rules live in :mod:`pcrc_nodes.core.act.mux`; this node converts and publishes.
 """
 
 from __future__ import annotations
@@ -28,8 +28,8 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from pcrc_msgs_py.authority import AuthorityConsumer, KeyFileError, load_key_from
 from pcrc_msgs_py.contract import QosKind, qos_profile, topic
+from pcrc_nodes.core.act.mux import CommandMux, MuxSource, MuxTiming, Verdict
 from pcrc_nodes.core.model.control import Authority
-from pcrc_nodes.core.mux import CommandMux, MuxSource, MuxTiming, Verdict
 from pcrc_nodes.errors import ConfigError
 from pcrc_nodes.nodes.common import Health, declare, run_node, steady_ns
 

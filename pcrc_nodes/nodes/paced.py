@@ -13,7 +13,7 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from std_srvs.srv import Trigger
 
 from pcrc_msgs_py.values import ns_to_stamp
-from pcrc_nodes.core.pacing import Pacer
+from pcrc_nodes.core.stream.pacing import Pacer
 from pcrc_nodes.nodes.common import declare, steady_ns
 
 __all__ = ["PacedPlayer"]

@@ -11,9 +11,9 @@ from sensor_msgs.msg import JointState
 
 from pcrc_msgs_py.contract import qos_profile, topic
 from pcrc_msgs_py.values import NamedValues, to_named_values
-from pcrc_nodes.core.evaluate import read_signals_csv
 from pcrc_nodes.core.model.casestudy import load_case_study
 from pcrc_nodes.core.model.pipeline import Pipeline
+from pcrc_nodes.core.stream.evaluate import read_signals_csv
 from pcrc_nodes.errors import ConfigError, PcrcError
 from pcrc_nodes.nodes.common import declare, run_node
 from pcrc_nodes.nodes.paced import PacedPlayer

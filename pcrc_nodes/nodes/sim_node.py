@@ -51,7 +51,7 @@ def streams(
 
         topics = [key for key, _ in _LOOP_STREAMS.values()] + ["commands/planner"]
         return ClosedLoopAnbot(scenario, seed).duration, topics
-    from pcrc_nodes.core.replay import STREAM_OF_TRACK
+    from pcrc_nodes.core.stream.replay import STREAM_OF_TRACK
 
     scen = simulate(cell, scenario, seed)
     return scen.duration, [STREAM_OF_TRACK[t] for t in scen.tracks]
@@ -63,7 +63,7 @@ def encoders(scenario: Scenario) -> dict[str, tuple[str, type, Encoder]]:
     from nav_msgs.msg import Odometry
     from sensor_msgs.msg import JointState, Joy, Range
 
-    from pcrc_nodes.core.kinematics import JOINT_NAMES
+    from pcrc_nodes.core.observe.kinematics import JOINT_NAMES
 
     def signals(stamp: int, v: dict[str, Any]) -> Any:
         names = tuple(sorted(v))
@@ -314,7 +314,7 @@ class ClosedLoop:
         self.health.accept("command")
 
     def emit(self, i: int, stamp_ns: int) -> None:
-        from pcrc_nodes.core.kinematics import JOINT_NAMES, quat_xyzw_from_matrix
+        from pcrc_nodes.core.observe.kinematics import JOINT_NAMES, quat_xyzw_from_matrix
 
         sim = self.sim
         sim.advance((stamp_ns - self.off) / _NS)

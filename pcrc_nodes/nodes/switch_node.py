@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from rclpy.node import Node
 
-from pcrc_nodes.core.extract import SwitchExtractor
+from pcrc_nodes.core.observe.extract import SwitchExtractor
 from pcrc_nodes.errors import ConfigError
 from pcrc_nodes.nodes.common import (
     Health,

@@ -2,7 +2,7 @@
 
 Subscribes ``pcrc/signals``, publishes ``pcrc/performance`` (name = component, position = phi,
 velocity = flow this tick, effort = 1 when any term was enabled) stamped with the tick time.
-The tick loop is :class:`pcrc_nodes.core.tracker_core.TrackerCore`; this node only wires it.
+The tick loop is :class:`pcrc_nodes.core.chain.tracker.TrackerCore`; this node only wires it.
 """
 
 from __future__ import annotations
@@ -13,9 +13,9 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
 from pcrc_msgs_py.values import NamedValues, NamedValuesEncoder
+from pcrc_nodes.core.chain.tracker import Performance, TrackerCore
 from pcrc_nodes.core.model.casestudy import load_case_study
-from pcrc_nodes.core.ticks import HeldSignals
-from pcrc_nodes.core.tracker_core import Performance, TrackerCore
+from pcrc_nodes.core.stream.ticks import HeldSignals
 from pcrc_nodes.errors import ConfigError, PcrcError
 from pcrc_nodes.nodes.common import (
     Health,

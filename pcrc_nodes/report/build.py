@@ -10,9 +10,9 @@ import numpy as np
 
 from pcrc_nodes.bags.reader import BagContents, read_bag
 from pcrc_nodes.bags.replay import anbot_geometry, replay_signals
-from pcrc_nodes.core.blasting import blasting_point, matrix_from_quat_xyzw
 from pcrc_nodes.core.model.casestudy import CaseStudy, load_case_study
 from pcrc_nodes.core.model.pipeline import Pipeline, Summary, TickResult, summarise
+from pcrc_nodes.core.observe.blasting import blasting_point, matrix_from_quat_xyzw
 from pcrc_nodes.errors import ConfigError, InputError
 from pcrc_nodes.launch.cell import ROOT
 from pcrc_nodes.report.commands import (

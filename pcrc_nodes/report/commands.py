@@ -21,7 +21,12 @@ from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_typestore
 
 from pcrc_nodes.bags.reader import BagContents
-from pcrc_nodes.core.blasting import ExpectedPath, WallPlane, blasting_point, matrix_from_quat_xyzw
+from pcrc_nodes.core.observe.blasting import (
+    ExpectedPath,
+    WallPlane,
+    blasting_point,
+    matrix_from_quat_xyzw,
+)
 
 __all__ = [
     "COMMAND_TOPICS",

@@ -15,7 +15,7 @@ import numpy as np
 from foxglove.messages import FrameTransform, FrameTransforms, Quaternion, SceneUpdate, Vector3
 from numpy.typing import NDArray
 
-from pcrc_nodes.core.blasting import blasting_point, matrix_from_quat_xyzw
+from pcrc_nodes.core.observe.blasting import blasting_point, matrix_from_quat_xyzw
 from pcrc_nodes.view.frames import (
     BASE_FRAME,
     WORLD_FRAME,

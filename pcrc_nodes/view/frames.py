@@ -15,7 +15,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from pcrc_nodes.core.kinematics import JOINT_NAMES, UR10, quat_xyzw_from_matrix
+from pcrc_nodes.core.observe.kinematics import JOINT_NAMES, UR10, quat_xyzw_from_matrix
 
 __all__ = ["BASE_FRAME", "WORLD_FRAME", "RobotFrames", "Transform", "transform_from_matrix"]
 

@@ -19,7 +19,7 @@ from typing import Any, Literal
 
 import foxglove.layouts as fl
 
-from pcrc_nodes.core.arbiter_core import CONTROL_NAMES
+from pcrc_nodes.core.chain.arbiter import CONTROL_NAMES
 from pcrc_nodes.core.model.casestudy import load_case_study
 from pcrc_nodes.launch.cell import ROOT, load_cell, resolve
 

@@ -23,7 +23,7 @@ from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_typestore
 
-from pcrc_nodes.core.blasting import blasting_point, matrix_from_quat_xyzw
+from pcrc_nodes.core.observe.blasting import blasting_point, matrix_from_quat_xyzw
 from pcrc_nodes.view.frames import RobotFrames
 from pcrc_nodes.view.scene import ARM_CHAIN, CellGeometry
 

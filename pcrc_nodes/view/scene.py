@@ -31,8 +31,8 @@ from foxglove.messages import (
 )
 from numpy.typing import NDArray
 
-from pcrc_nodes.core.blasting import ExpectedPath, WallPlane
-from pcrc_nodes.core.kinematics import quat_xyzw_from_matrix
+from pcrc_nodes.core.observe.blasting import ExpectedPath, WallPlane
+from pcrc_nodes.core.observe.kinematics import quat_xyzw_from_matrix
 from pcrc_nodes.core.sim.anbot import BASE, EXPECTED_LOOP, WALL, WALL_SIZE
 from pcrc_nodes.errors import ConfigError
 from pcrc_nodes.view.frames import BASE_FRAME, WORLD_FRAME

@@ -81,7 +81,7 @@ def test_closed_loop_exp2_live(tmp_path: Path) -> None:
     def section_at(t: float) -> int:
         poses = bag.driver["nozzle/pose"]
         k = max(int(np.searchsorted(t_err, t, side="right")) - 1, 0)
-        from pcrc_nodes.core.blasting import blasting_point, matrix_from_quat_xyzw
+        from pcrc_nodes.core.observe.blasting import blasting_point, matrix_from_quat_xyzw
 
         f = poses[k][1]
         b = blasting_point(f["position"], matrix_from_quat_xyzw(f["orientation"])[:, 2], wall)

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pcrc_nodes.core.blasting import pose_from_xyz_quat
+from pcrc_nodes.core.observe.blasting import pose_from_xyz_quat
 from pcrc_nodes.core.sim.anbot import BASE
 from pcrc_nodes.errors import ConfigError
 from pcrc_nodes.launch.cell import load_cell, node_command

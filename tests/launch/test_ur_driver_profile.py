@@ -21,8 +21,8 @@ from std_msgs.msg import Float64MultiArray
 from pcrc_msgs_py import drivers
 from pcrc_msgs_py.authority import AuthorityConsumer
 from pcrc_msgs_py.contract import QosKind, qos_profile
-from pcrc_nodes.core.blasting import blasting_point, pose_from_xyz_quat
-from pcrc_nodes.core.kinematics import JOINT_NAMES, quat_xyzw_from_matrix
+from pcrc_nodes.core.observe.blasting import blasting_point, pose_from_xyz_quat
+from pcrc_nodes.core.observe.kinematics import JOINT_NAMES, quat_xyzw_from_matrix
 from pcrc_nodes.core.sim.anbot import EXPECTED_LOOP, WALL, arm
 from pcrc_nodes.core.sim.closed_loop import ClosedLoopConfig, _aim_pose
 from pcrc_nodes.launch.cell import NodeSpec, load_cell

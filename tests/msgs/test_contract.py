@@ -27,7 +27,7 @@ def test_stamped_topics_decode_to_stamp_and_value() -> None:
         "jexo/guidance/robot",
         "jexo/guidance",
     }
-    # unstamped commands: the mux judges them by arrival (pcrc_nodes/core/mux.py)
+    # unstamped commands: the mux judges them by arrival (pcrc_nodes/core/act/mux.py)
     assert undecoded == {"pcrc/robot_in_control", "/diagnostics", "/clock", *commands}
 
 

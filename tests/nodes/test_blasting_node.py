@@ -12,7 +12,7 @@ from rclpy.context import Context
 from rclpy.parameter import Parameter
 
 from pcrc_msgs_py import drivers
-from pcrc_nodes.core.kinematics import quat_xyzw_from_matrix
+from pcrc_nodes.core.observe.kinematics import quat_xyzw_from_matrix
 from pcrc_nodes.core.sim.anbot import BASE, Q_SEED, arm
 from pcrc_nodes.errors import ConfigError
 from pcrc_nodes.nodes.blasting_node import BlastingNode

@@ -15,9 +15,9 @@ from sensor_msgs.msg import JointState
 from pcrc_msgs_py.authority import from_diagnostic_array
 from pcrc_msgs_py.contract import qos_profile, topic
 from pcrc_msgs_py.values import from_named_values
-from pcrc_nodes.core.evaluate import evaluate_samples, read_signals_csv
 from pcrc_nodes.core.model.casestudy import load_case_study
 from pcrc_nodes.core.model.pipeline import Pipeline, summarise
+from pcrc_nodes.core.stream.evaluate import evaluate_samples, read_signals_csv
 from pcrc_nodes.launch.cell import ROOT, NodeSpec, load_cell, node_command
 from pcrc_nodes.launch.ready import ChainReadiness
 from pcrc_nodes.launch.supervisor import Supervisor

@@ -36,10 +36,10 @@ from pcrc_nodes.bags.live import SCENARIO_CELLS
 from pcrc_nodes.bags.reader import BagContents, read_bag
 from pcrc_nodes.bags.replay import replay
 from pcrc_nodes.bags.scenarios import BAGS, case_for
-from pcrc_nodes.core.faults import FaultSpec, accept_increasing, inject, outages
 from pcrc_nodes.core.model.control import Authority, ControlState
 from pcrc_nodes.core.model.pipeline import TickResult
-from pcrc_nodes.core.safety import AuthorityGate
+from pcrc_nodes.core.safety.gate import AuthorityGate
+from pcrc_nodes.core.sim.faults import FaultSpec, accept_increasing, inject, outages
 from pcrc_nodes.launch.cell import ROOT, load_cell
 from pcrc_nodes.launch.ready import ChainReadiness
 from pcrc_nodes.launch.supervisor import Supervisor

@@ -14,8 +14,8 @@ from diagnostic_msgs.msg import DiagnosticArray
 from sensor_msgs.msg import Image, JointState
 
 from pcrc_msgs_py.contract import qos_profile, topic
-from pcrc_nodes.core.blasting import matrix_from_quat_xyzw
-from pcrc_nodes.core.kinematics import UR10
+from pcrc_nodes.core.observe.blasting import matrix_from_quat_xyzw
+from pcrc_nodes.core.observe.kinematics import UR10
 from pcrc_nodes.core.sim.anbot import BASE
 from pcrc_nodes.launch.cell import ROOT, load_cell
 from pcrc_nodes.launch.supervisor import Supervisor

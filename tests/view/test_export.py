@@ -14,8 +14,8 @@ from mcap_ros2.decoder import DecoderFactory
 from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_typestore
 
-from pcrc_nodes.core.blasting import matrix_from_quat_xyzw
-from pcrc_nodes.core.kinematics import JOINT_NAMES, UR10
+from pcrc_nodes.core.observe.blasting import matrix_from_quat_xyzw
+from pcrc_nodes.core.observe.kinematics import JOINT_NAMES, UR10
 from pcrc_nodes.errors import InputError
 from pcrc_nodes.view.client import decoder_for
 from pcrc_nodes.view.export import export_bag

@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pcrc_nodes.core.blasting import matrix_from_quat_xyzw
-from pcrc_nodes.core.kinematics import JOINT_NAMES, UR10
+from pcrc_nodes.core.observe.blasting import matrix_from_quat_xyzw
+from pcrc_nodes.core.observe.kinematics import JOINT_NAMES, UR10
 from pcrc_nodes.core.sim.anbot import BASE, Q_SEED
 from pcrc_nodes.view.frames import RobotFrames, transform_from_matrix
 

@@ -10,7 +10,7 @@ import pytest
 from foxglove.messages import SceneUpdate
 from google.protobuf import descriptor_pb2, descriptor_pool, message_factory
 
-from pcrc_nodes.core.kinematics import UR10
+from pcrc_nodes.core.observe.kinematics import UR10
 from pcrc_nodes.core.sim.anbot import Q_SEED
 from pcrc_nodes.errors import ConfigError
 from pcrc_nodes.view.bridge import marker_array

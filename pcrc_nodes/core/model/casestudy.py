@@ -13,12 +13,12 @@ from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
+from pcrc_nodes.core.config.safe_yaml import load_yaml
 from pcrc_nodes.core.model.confidence import ConfidenceModel
 from pcrc_nodes.core.model.control import ControlParams, gain_for
 from pcrc_nodes.core.model.fluid import Condition, FluidPlace, Observation, Term, TermKind
 from pcrc_nodes.core.model.shapes import Bell, Constant, Logistic, OneShot, Shape
 from pcrc_nodes.core.model.windows import Feature
-from pcrc_nodes.core.safe_yaml import load_yaml
 from pcrc_nodes.errors import ConfigError
 
 __all__ = [

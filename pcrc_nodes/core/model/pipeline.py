@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 from pcrc_nodes.core.model.casestudy import CaseStudy
 from pcrc_nodes.core.model.control import Authority, ControlState, ControlValue
-from pcrc_nodes.core.ticks import hold_rows
+from pcrc_nodes.core.stream.ticks import hold_rows
 
 __all__ = [
     "Pipeline",
@@ -70,7 +70,7 @@ def hold_on_grid(
 ) -> Iterator[tuple[float, Mapping[str, float]]]:
     """Yield ``(t0 + k t_step, held values)`` from the first sample to the last, each value
     held at its latest sample at or before the tick. ``times`` must increase. The grid is the
-    tick engine's (:func:`pcrc_nodes.core.ticks.hold_rows`), in integer nanoseconds."""
+    tick engine's (:func:`pcrc_nodes.core.stream.ticks.hold_rows`), in integer nanoseconds."""
     stamps = [round(t * _NS) for t in times]
     for t_ns, row in hold_rows(stamps, rows, round(t_step * _NS)):
         yield t_ns / _NS, row

@@ -23,7 +23,7 @@ robot's admittance control slows below w = 0.09 and stops at w = 0.04, so w fall
 Streams (rates as a UR driver, F/T sensor and Joy would publish them):
 
 - ``joint_states`` 125 Hz: ``position`` (N x 6, rad), ``velocity`` (N x 6, rad/s), joints in
-  :data:`pcrc_nodes.core.kinematics.JOINT_NAMES` order;
+  :data:`pcrc_nodes.core.observe.kinematics.JOINT_NAMES` order;
 - ``nozzle_pose`` 50 Hz: ``position`` (N x 3, m) and ``orientation`` (N x 4, quaternion xyzw),
   in the wall frame;
 - ``handlebar_wrench`` 100 Hz: ``force`` (N x 3, N) and ``torque`` (N x 3, N m), in the nozzle
@@ -41,7 +41,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from pcrc_nodes.core.blasting import (
+from pcrc_nodes.core.observe.blasting import (
     ExpectedPath,
     PathVariation,
     WallPlane,
@@ -49,7 +49,7 @@ from pcrc_nodes.core.blasting import (
     blasting_point,
     matrix_from_quat_xyzw,
 )
-from pcrc_nodes.core.kinematics import JOINT_NAMES, UR10, pose_matrix, quat_xyzw_from_matrix
+from pcrc_nodes.core.observe.kinematics import JOINT_NAMES, UR10, pose_matrix, quat_xyzw_from_matrix
 from pcrc_nodes.core.sim.common import (
     FloatArray,
     Scenario,

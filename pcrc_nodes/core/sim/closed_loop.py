@@ -36,10 +36,10 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
-from pcrc_nodes.core.blasting import ExpectedPath, blasting_point
-from pcrc_nodes.core.kinematics import UR10
 from pcrc_nodes.core.model.casestudy import CaseStudy
 from pcrc_nodes.core.model.pipeline import Pipeline
+from pcrc_nodes.core.observe.blasting import ExpectedPath, blasting_point
+from pcrc_nodes.core.observe.kinematics import UR10
 from pcrc_nodes.core.sim.anbot import (
     _CENTRE,
     _PITCH_GAIN,

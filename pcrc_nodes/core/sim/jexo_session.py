@@ -1,5 +1,5 @@
 """The exoskeleton cell closed in one process: simulator, grip checks, reaction detector, the
-cell's rules (A1-A4, :mod:`pcrc_nodes.core.jexo_assist`) and the guide, ticked every control
+cell's rules (A1-A4, :mod:`pcrc_nodes.core.act.jexo_assist`) and the guide, ticked every control
 step. The live graph runs the same pieces as nodes; this runner is for the statistics that do
 not need DDS (precision and recall over many events, the sensitivity sweep) and for tests.
 
@@ -17,10 +17,10 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
+from pcrc_nodes.core.act.jexo_assist import AssistParams, AssistRules, GripHealth
 from pcrc_nodes.core.grip.jexo import EventKind, JexoParams, TrueEvent, guidance_force
 from pcrc_nodes.core.grip.reaction import DetectorConfig, ReactionDetector, ReactionEvent
 from pcrc_nodes.core.grip.signal import SensorWatch
-from pcrc_nodes.core.jexo_assist import AssistParams, AssistRules, GripHealth
 from pcrc_nodes.core.model.control import Authority
 from pcrc_nodes.core.sim.jexo import Guide, JexoSim
 

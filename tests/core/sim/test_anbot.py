@@ -9,11 +9,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pcrc_nodes.core.blasting import matrix_from_quat_xyzw
-from pcrc_nodes.core.kinematics import JOINT_NAMES
 from pcrc_nodes.core.model.casestudy import load_case_study
 from pcrc_nodes.core.model.control import Authority
 from pcrc_nodes.core.model.pipeline import Pipeline, TickResult, summarise
+from pcrc_nodes.core.observe.blasting import matrix_from_quat_xyzw
+from pcrc_nodes.core.observe.kinematics import JOINT_NAMES
 from pcrc_nodes.core.sim import anbot
 from pcrc_nodes.core.sim.common import Scenario
 from tests.core.sim.cache import anbot_scenario

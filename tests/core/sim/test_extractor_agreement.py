@@ -8,7 +8,7 @@ from collections.abc import Iterable
 import numpy as np
 import pytest
 
-from pcrc_nodes.core.extract import (
+from pcrc_nodes.core.observe.extract import (
     BlastingExtractor,
     ForceExtractor,
     HoistExtractor,

@@ -16,10 +16,10 @@ from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from pcrc_nodes.core.arbiter_core import CONTROL_NAMES
+from pcrc_nodes.core.chain.arbiter import CONTROL_NAMES
 from pcrc_nodes.core.model.casestudy import CaseStudy
 from pcrc_nodes.core.model.pipeline import Pipeline, TickResult, hold_on_grid
-from pcrc_nodes.core.ticks import hold_stream as ticks_hold_stream
+from pcrc_nodes.core.stream.ticks import hold_stream as ticks_hold_stream
 from pcrc_nodes.errors import InputError
 
 _NS = 1_000_000_000
@@ -170,7 +170,7 @@ def hold_stream(
     samples: Iterable[tuple[float, Mapping[str, float]]], t_step: float
 ) -> Iterator[tuple[float, Mapping[str, float]]]:
     """:func:`~pcrc_nodes.core.model.pipeline.hold_on_grid` over a stream: the same ticks
-    and held values (the one tick engine, :func:`pcrc_nodes.core.ticks.hold_stream`), reading
+    and held values (the one tick engine, :func:`pcrc_nodes.core.stream.ticks.hold_stream`), reading
     one sample at a time, so memory does not grow with the input."""
     stamped = ((round(t * _NS), row) for t, row in samples)
     for t_ns, row in ticks_hold_stream(stamped, round(t_step * _NS)):

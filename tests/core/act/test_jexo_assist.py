@@ -5,8 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pcrc_nodes.core.grip.jexo import EventKind
-from pcrc_nodes.core.jexo_assist import (
+from pcrc_nodes.core.act.jexo_assist import (
     SAFE_AUTHORITY,
     AssistParams,
     AssistRules,
@@ -14,6 +13,7 @@ from pcrc_nodes.core.jexo_assist import (
     GripFault,
     GripHealth,
 )
+from pcrc_nodes.core.grip.jexo import EventKind
 from pcrc_nodes.core.model.control import Authority
 
 H, R = Authority.HUMAN, Authority.ROBOT

@@ -4,7 +4,7 @@ was ahead."""
 
 from __future__ import annotations
 
-from pcrc_nodes.core.stamps import StampGuard, future_limit
+from pcrc_nodes.core.stream.stamps import StampGuard, future_limit
 
 S = 1_000_000_000
 SYSTEM = 1_797_000_000 * S  # the system clock in these tests (December 2026)

@@ -5,12 +5,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from pcrc_nodes.core.arbiter_core import ArbiterCore, Decision
+from pcrc_nodes.core.chain.arbiter import ArbiterCore, Decision
 from pcrc_nodes.core.model.casestudy import load_case_study
 from pcrc_nodes.core.model.control import Authority, ControlValue
-from pcrc_nodes.core.safety import AuthorityGate
+from pcrc_nodes.core.safety.gate import AuthorityGate
 
-C4 = load_case_study(Path(__file__).resolve().parents[2] / "config" / "anbot_role_change.yaml")
+C4 = load_case_study(Path(__file__).resolve().parents[3] / "config" / "anbot_role_change.yaml")
 MS = 1_000_000
 STEP = 100 * MS
 H, R = Authority.HUMAN, Authority.ROBOT

@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from pcrc_nodes.core.kinematics import (
+from pcrc_nodes.core.observe.kinematics import (
     JOINT_NAMES,
     UR10,
     pose_matrix,

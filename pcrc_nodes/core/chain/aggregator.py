@@ -7,7 +7,7 @@ from collections import OrderedDict
 from collections.abc import Callable, Mapping, Sequence
 from typing import NamedTuple
 
-from pcrc_nodes.core.health import HealthCounts
+from pcrc_nodes.core.safety.health import HealthCounts
 
 __all__ = ["AggregatorCore", "Confidence"]
 

@@ -7,7 +7,14 @@ import itertools
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from pcrc_nodes.core.ticks import NEVER, HeldSignals, TickEngine, TickGrid, hold_rows, hold_stream
+from pcrc_nodes.core.stream.ticks import (
+    NEVER,
+    HeldSignals,
+    TickEngine,
+    TickGrid,
+    hold_rows,
+    hold_stream,
+)
 
 MS = 1_000_000
 

@@ -7,7 +7,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from pcrc_nodes.core.model.control import Authority
-from pcrc_nodes.core.safety import AuthorityGate, EnablingSwitch, SwitchPosition
+from pcrc_nodes.core.safety.gate import AuthorityGate, EnablingSwitch, SwitchPosition
 
 MS = 1_000_000
 R, E, P = SwitchPosition.RELEASED, SwitchPosition.ENABLE, SwitchPosition.PANIC

@@ -9,7 +9,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from pcrc_nodes.core.evaluate import (
+from pcrc_nodes.core.model.casestudy import CaseStudy, load_case_study
+from pcrc_nodes.core.model.pipeline import hold_on_grid
+from pcrc_nodes.core.stream.evaluate import (
     Samples,
     evaluate_csv,
     evaluate_samples,
@@ -19,11 +21,9 @@ from pcrc_nodes.core.evaluate import (
     result_rows,
     write_results_csv,
 )
-from pcrc_nodes.core.model.casestudy import CaseStudy, load_case_study
-from pcrc_nodes.core.model.pipeline import hold_on_grid
 from pcrc_nodes.errors import InputError
 
-CONFIG = Path(__file__).resolve().parents[2] / "config"
+CONFIG = Path(__file__).resolve().parents[3] / "config"
 C4_SIGNALS = ("path_error", "bm", "bb")
 
 

@@ -7,10 +7,10 @@ from pathlib import Path
 
 import pytest
 
-from pcrc_nodes.core.aggregator_core import AggregatorCore
+from pcrc_nodes.core.chain.aggregator import AggregatorCore
 from pcrc_nodes.core.model.casestudy import load_case_study
 
-C1 = load_case_study(Path(__file__).resolve().parents[2] / "config" / "anbot_grit_blasting.yaml")
+C1 = load_case_study(Path(__file__).resolve().parents[3] / "config" / "anbot_grit_blasting.yaml")
 T = 100_000_000
 
 

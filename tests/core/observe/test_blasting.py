@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from pcrc_nodes.core.blasting import (
+from pcrc_nodes.core.observe.blasting import (
     ExpectedPath,
     PathVariation,
     PoseFrames,
@@ -20,8 +20,8 @@ from pcrc_nodes.core.blasting import (
     nozzle_axis,
     pose_from_xyz_quat,
 )
-from pcrc_nodes.core.extract import BlastingExtractor
-from pcrc_nodes.core.kinematics import quat_xyzw_from_matrix
+from pcrc_nodes.core.observe.extract import BlastingExtractor
+from pcrc_nodes.core.observe.kinematics import quat_xyzw_from_matrix
 
 WALL = WallPlane()
 

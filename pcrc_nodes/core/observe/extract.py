@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike
 
-from pcrc_nodes.core.blasting import (
+from pcrc_nodes.core.observe.blasting import (
     ExpectedPath,
     PathVariation,
     PoseFrames,
@@ -26,8 +26,8 @@ from pcrc_nodes.core.blasting import (
     blasting_point,
     matrix_from_quat_xyzw,
 )
-from pcrc_nodes.core.kinematics import UR10
-from pcrc_nodes.core.safety import SwitchPosition, switch_position
+from pcrc_nodes.core.observe.kinematics import UR10
+from pcrc_nodes.core.safety.gate import SwitchPosition, switch_position
 
 __all__ = [
     "BlastingExtractor",

@@ -2,7 +2,7 @@
 
 Feed it the signal samples of each ``pcrc/signals`` message (already decoded and checked for
 far-future stamps by the node's ``subscribe``) and the ROS time; it returns the performance
-samples to publish. Ticks follow :class:`pcrc_nodes.core.ticks.TickEngine`: a tick is computed
+samples to publish. Ticks follow :class:`pcrc_nodes.core.stream.ticks.TickEngine`: a tick is computed
 as soon as every signal has data up to it, or ``tick_delay`` after it on the clock.
 
 Before the ROS clock has started (ROS time reads 0) samples are held but no tick is computed:
@@ -16,9 +16,9 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import NamedTuple
 
-from pcrc_nodes.core.health import HealthCounts
 from pcrc_nodes.core.model.fluid import FluidPlace
-from pcrc_nodes.core.ticks import TickEngine
+from pcrc_nodes.core.safety.health import HealthCounts
+from pcrc_nodes.core.stream.ticks import TickEngine
 
 __all__ = ["Performance", "TrackerCore"]
 

@@ -1,4 +1,4 @@
-"""The command mux's rules (pcrc_nodes/core/mux.py), tick by tick and as Hypothesis properties
+"""The command mux's rules (pcrc_nodes/core/act/mux.py), tick by tick and as Hypothesis properties
 over interleavings of authority messages, commands, delays and silences."""
 
 from __future__ import annotations
@@ -11,8 +11,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from pcrc_msgs_py.authority import AuthorityConsumer, AuthorityMsg, to_diagnostic_array
+from pcrc_nodes.core.act.mux import CommandMux, MuxSource, MuxTiming, Verdict
 from pcrc_nodes.core.model.control import Authority
-from pcrc_nodes.core.mux import CommandMux, MuxSource, MuxTiming, Verdict
 from pcrc_nodes.nodes.mux_node import offer_authority
 
 MS = 1_000_000

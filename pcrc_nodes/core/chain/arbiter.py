@@ -11,7 +11,7 @@ the control state to publish and the authority decisions to publish, in order. T
   tick), never from the watchdog;
 * **re-publish**: with nothing published for a tick period, the watchdog publishes the
   current authority again (consumers time out without it);
-* staleness, latching and re-arming are :class:`pcrc_nodes.core.safety.AuthorityGate`'s.
+* staleness, latching and re-arming are :class:`pcrc_nodes.core.safety.gate.AuthorityGate`'s.
 """
 
 from __future__ import annotations
@@ -19,9 +19,9 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import NamedTuple
 
-from pcrc_nodes.core.health import HealthCounts
 from pcrc_nodes.core.model.control import Authority, ControlState, ControlValue
-from pcrc_nodes.core.safety import AuthorityGate, SwitchPosition, switch_position
+from pcrc_nodes.core.safety.gate import AuthorityGate, SwitchPosition, switch_position
+from pcrc_nodes.core.safety.health import HealthCounts
 
 __all__ = ["CONTROL_NAMES", "ArbiterCore", "Decision"]
 

@@ -5,10 +5,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from pcrc_nodes.core.chain.tracker import TrackerCore
 from pcrc_nodes.core.model.casestudy import load_case_study
-from pcrc_nodes.core.tracker_core import TrackerCore
 
-C4 = load_case_study(Path(__file__).resolve().parents[2] / "config" / "anbot_role_change.yaml")
+C4 = load_case_study(Path(__file__).resolve().parents[3] / "config" / "anbot_role_change.yaml")
 MS = 1_000_000
 S = 1000 * MS
 NAMES = ("path_error", "bm", "bb")

@@ -14,8 +14,8 @@ from typing import Any
 
 import numpy as np
 
-from pcrc_nodes.core.blasting import ExpectedPath, WallPlane
-from pcrc_nodes.core.extract import (
+from pcrc_nodes.core.observe.blasting import ExpectedPath, WallPlane
+from pcrc_nodes.core.observe.extract import (
     BlastingExtractor,
     ForceExtractor,
     HoistExtractor,
@@ -23,9 +23,9 @@ from pcrc_nodes.core.extract import (
     SignalSample,
     SwitchExtractor,
 )
-from pcrc_nodes.core.kinematics import UR10
+from pcrc_nodes.core.observe.kinematics import UR10
 from pcrc_nodes.core.sim.common import Scenario
-from pcrc_nodes.core.ticks import NEVER, TickEngine
+from pcrc_nodes.core.stream.ticks import NEVER, TickEngine
 
 __all__ = [
     "STREAM_OF_TRACK",

@@ -1,0 +1,1 @@
+"""Acting on the decision: the command mux and the Jexo assist rules."""

@@ -1,0 +1,1 @@
+"""Node cores without ROS: tracker tick loop, aggregator join, arbiter gate and watchdog."""

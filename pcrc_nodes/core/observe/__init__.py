@@ -1,0 +1,1 @@
+"""Observation: driver samples to model signals (kinematics, blasting geometry, extractors)."""

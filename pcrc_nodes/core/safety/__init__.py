@@ -1,0 +1,1 @@
+"""Safety rules: the authority gate, enabling switch, and input health counters."""

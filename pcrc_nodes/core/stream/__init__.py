@@ -1,0 +1,1 @@
+"""Streams in time: the one tick engine, bag replay, pacing, offline evaluate, stamp sanity."""
