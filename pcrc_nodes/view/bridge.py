@@ -11,7 +11,10 @@ FrameTransforms``: wall -> base_link -> every UR-10 link from ``joint_states`` t
 Pinocchio, wall -> nozzle from ``nozzle/pose``) and ``<ns>/view/scene`` (``foxglove.
 SceneUpdate``: wall, expected path, arm, blasting point), at most ``tf_rate`` a second. The wall
 and the path are also published to ROS as a latched ``visualization_msgs/MarkerArray`` on
-``<ns>/view/markers``, for a lab's own RViz.
+``<ns>/view/markers``, for a lab's own RViz. A Jexo exoskeleton cell (recognised by its
+``jexo/laser/pose``) gets the same from its own URDF (wall -> jexo_aim -> every Jexo link, wall
+-> laser_point where its laser beam meets the wall, both loops), plus ``<ns>/view/grip_force``
+(JSON: F_G, the tared sum of each raw grip frame, every frame, not throttled).
 
 The server (Rust, its own threads) starts before any ROS object exists, so a refused bind
 never touches the graph; its listener callbacks only queue requests, which a ROS timer
@@ -21,6 +24,7 @@ applies, so every ROS call stays on the executor's thread.
 from __future__ import annotations
 
 import functools
+import json
 import logging
 import queue
 import re
@@ -37,12 +41,19 @@ from geometry_msgs.msg import Point, PoseStamped
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
-from sensor_msgs.msg import JointState
+from sensor_msgs.msg import Image, JointState
 from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import Marker, MarkerArray
 
 from pcrc_nodes.tools.graph import adapted_qos
-from pcrc_nodes.view.derive import Deriver, frame_transforms, stamp_ns
+from pcrc_nodes.view.derive import (
+    GRIP_FORCE_SCHEMA,
+    Deriver,
+    GripForce,
+    frame_transforms,
+    kind_for_topics,
+    stamp_ns,
+)
 from pcrc_nodes.view.errors import BindError
 from pcrc_nodes.view.frames import WORLD_FRAME
 from pcrc_nodes.view.scene import CellGeometry
@@ -185,9 +196,12 @@ class Bridge:
         self.geometry = config.geometry or CellGeometry.anbot()
         self.deriver = Deriver(self.geometry)
         self._joint_topic = f"{ns}/joint_states"
-        self._pose_topic = f"{ns}/nozzle/pose"
+        self._pose_topic: str | None = f"{ns}/nozzle/pose"
         self._tf_channel: Any = None
         self._scene_channel: Any = None
+        self._grip_channel: Any = None
+        self.grip_force = GripForce()
+        self._grip_topics = (f"{ns}/jexo/grip/raw", f"{ns}/grip/tare_sum")
         self._derived_clients: dict[int, set[int]] = {}
         self._last_tf = -1e18
         self.errors = 0
@@ -233,7 +247,19 @@ class Bridge:
         for name, type_name in present.items():
             if name not in self._bridged:
                 self._open(name, type_name)
+        if self._tf_channel is None and self._joint_topic in present:
+            self._choose_kind(set(present))
         self._derived(self._joint_topic in present)
+
+    def _choose_kind(self, present: set[str]) -> None:
+        """Derive for the cell the graph shows: the Jexo if its laser pose is there."""
+        kind = kind_for_topics(present, self._ns, self.config.geometry)
+        if kind.name == self.deriver.kind.name:
+            return
+        self.deriver = Deriver(kind=kind)
+        self.geometry = kind.geometry
+        self._pose_topic = f"{self._ns}/{kind.pose_topic}" if kind.pose_topic else None
+        self._log(f"deriving frames and scene of a {kind.name} cell")
 
     def _open(self, name: str, type_name: str) -> None:
         try:
@@ -276,11 +302,21 @@ class Bridge:
         if robot_present and self._tf_channel is None:
             self._tf_channel = FrameTransformsChannel(f"{self._ns}/view/tf")
             self._scene_channel = SceneUpdateChannel(f"{self._ns}/view/scene")
+            if self.deriver.kind.name == "jexo":
+                self._grip_channel = foxglove.Channel(
+                    f"{self._ns}/view/grip_force",
+                    message_encoding="json",
+                    schema=foxglove.Schema(
+                        name="pcrc.GripForce",
+                        encoding="jsonschema",
+                        data=json.dumps(GRIP_FORCE_SCHEMA).encode(),
+                    ),
+                )
         elif not robot_present and self._tf_channel is not None:
-            for ch in (self._tf_channel, self._scene_channel):
+            for ch in self._channels_derived():
                 self._derived_clients.pop(ch.id(), None)
                 ch.close()
-            self._tf_channel = self._scene_channel = None
+            self._tf_channel = self._scene_channel = self._grip_channel = None
         self._reconcile()
 
     # -- client requests ---------------------------------------------------------------------
@@ -309,18 +345,32 @@ class Bridge:
             self._reconcile()
 
     def _derived_wanted(self) -> bool:
-        return any(self._derived_clients.get(ch.id()) for ch in self._channels_derived())
+        return any(
+            self._derived_clients.get(ch.id())
+            for ch in (self._tf_channel, self._scene_channel)
+            if ch is not None
+        )
+
+    def _grip_wanted(self) -> bool:
+        ch = self._grip_channel
+        return ch is not None and bool(self._derived_clients.get(ch.id()))
 
     def _channels_derived(self) -> list[Any]:
-        return [c for c in (self._tf_channel, self._scene_channel) if c is not None]
+        return [
+            c for c in (self._tf_channel, self._scene_channel, self._grip_channel) if c is not None
+        ]
 
     def _reconcile(self) -> None:
         """Hold a ROS subscription exactly for the topics some client needs."""
-        derived = self._derived_wanted()
+        derived, grip = self._derived_wanted(), self._grip_wanted()
         for b in list(self._bridged.values()):
             if b.channel is None:
                 continue
-            need = bool(b.clients) or (derived and b.topic in (self._joint_topic, self._pose_topic))
+            need = (
+                bool(b.clients)
+                or (derived and b.topic in (self._joint_topic, self._pose_topic))
+                or (grip and b.topic in self._grip_topics)
+            )
             if need and b.sub is None:
                 qos = adapted_qos(self.node.get_publishers_info_by_topic(b.topic), depth=10)
                 b.sub = self.node.create_subscription(
@@ -359,6 +409,17 @@ class Bridge:
                 self._send_frames(data)
         elif b.topic == self._pose_topic and self._derived_wanted():
             self._on_pose(data)
+        elif b.topic in self._grip_topics and self._grip_wanted():
+            self._on_grip(b.topic, data)
+
+    def _on_grip(self, topic: str, data: bytes) -> None:
+        if topic == self._grip_topics[1]:
+            self.grip_force.on_tare(deserialize_message(data, JointState))
+            return
+        msg = deserialize_message(data, Image)
+        value = self.grip_force.on_frame(msg)
+        if value is not None and self._grip_channel is not None:
+            self._grip_channel.log(json.dumps(value).encode(), log_time=time.time_ns())
 
     def _on_pose(self, data: bytes) -> None:
         self.deriver.on_pose(deserialize_message(data, PoseStamped))
@@ -384,7 +445,7 @@ class Bridge:
             self._close(b)
         for ch in self._channels_derived():
             ch.close()
-        self._tf_channel = self._scene_channel = None
+        self._tf_channel = self._scene_channel = self._grip_channel = None
 
 
 _MSG_CLASSES: dict[str, Any] = {}
@@ -399,7 +460,7 @@ def _message_class(type_name: str) -> Any:
 
 
 def marker_array(g: CellGeometry) -> MarkerArray:
-    """The wall (a cube) and the expected path (a line strip) in the wall frame, for RViz."""
+    """The wall (a cube) and each expected path (a line strip) in the wall frame, for RViz."""
     centre, q = g.wall_pose()
     wall = Marker()
     wall.header.frame_id = WORLD_FRAME
@@ -409,11 +470,14 @@ def marker_array(g: CellGeometry) -> MarkerArray:
     o.x, o.y, o.z, o.w = map(float, q)
     wall.scale.x, wall.scale.y, wall.scale.z = float(g.size[0]), float(g.size[1]), 0.04
     wall.color = ColorRGBA(r=0.85, g=0.8, b=0.7, a=0.6)
-    path = Marker()
-    path.header.frame_id = WORLD_FRAME
-    path.ns, path.id, path.type, path.action = "pcrc_view", 1, Marker.LINE_STRIP, Marker.ADD
-    path.pose.orientation.w = 1.0
-    path.scale.x = 0.015
-    path.color = ColorRGBA(r=0.12, g=0.35, b=0.95, a=1.0)
-    path.points = [Point(x=float(x), y=float(y), z=float(z)) for x, y, z in g.path_points()]
-    return MarkerArray(markers=[wall, path])
+    markers = [wall]
+    for k, points in enumerate(g.all_path_points(), start=1):
+        path = Marker()
+        path.header.frame_id = WORLD_FRAME
+        path.ns, path.id, path.type, path.action = "pcrc_view", k, Marker.LINE_STRIP, Marker.ADD
+        path.pose.orientation.w = 1.0
+        path.scale.x = 0.015
+        path.color = ColorRGBA(r=0.12, g=0.35, b=0.95, a=1.0)
+        path.points = [Point(x=float(x), y=float(y), z=float(z)) for x, y, z in points]
+        markers.append(path)
+    return MarkerArray(markers=markers)

@@ -76,3 +76,36 @@ def test_markers_carry_wall_and_path() -> None:
     wall, path = marker_array(g).markers
     assert (wall.header.frame_id, wall.scale.x, wall.scale.y) == ("wall", 1.2, 1.8)
     assert [(p.x, p.z) for p in path.points] == [tuple(v) for v in g.path.vertices.tolist()]
+
+
+def test_jexo_scene_and_markers_carry_both_loops_arm_and_laser_point() -> None:
+    """The Jexo's SceneUpdate (same code as ANBOT's): the wall, both loops closed on the wall
+    plane, the arm from the shoulder to the hand in jexo_aim, the laser point where the
+    beam meets the wall; its MarkerArray holds the wall and both loops."""
+    from pcrc_nodes.core.sim.jexo import JOINT_NAMES, PATHS, joint_positions
+    from pcrc_nodes.view.derive import CellKind, Deriver
+
+    deriver = Deriver(kind=CellKind.jexo())
+    q = joint_positions(np.array([0.9, -0.2]), 0.5)
+    js = type("JS", (), {"name": list(JOINT_NAMES), "position": list(q)})()
+    assert deriver.frames(js) is not None
+    msg = _decode(deriver.scene(1_000_000_000))
+    by_id = {e.id: e for e in msg.entities}
+    assert set(by_id) == {"wall", "expected_path", "arm", "blasting_point"}
+    loops = [[(p.x, p.y, p.z) for p in line.points] for line in by_id["expected_path"].lines]
+    for loop, path in zip(loops, PATHS, strict=True):
+        assert loop == [(x, y, 0.0) for x, y in [*path.tolist(), path[0].tolist()]]
+    assert by_id["arm"].frame_id == "jexo_aim"
+    assert len(by_id["arm"].lines[0].points) == 3
+    point = by_id["blasting_point"].spheres[0].pose.position
+    assert np.allclose([point.x, point.y, point.z], [0.9, -0.2, 0.0], atol=1e-9)
+    beam = by_id["blasting_point"].lines[0].points
+    assert np.allclose([beam[0].x, beam[0].y, beam[0].z], [0.5, -0.36, 0.5], atol=1e-9)
+    wall = by_id["wall"].cubes[0]
+    g = CellGeometry.jexo()
+    corners = np.array(g.wall_corners())
+    assert corners[:, :2].min(axis=0) == pytest.approx(np.vstack(PATHS).min(axis=0) - 0.15)
+    assert wall.pose.position.z == pytest.approx(-0.02)  # behind the plane, away from the operator
+    wall_m, *paths = marker_array(g).markers
+    assert wall_m.header.frame_id == "wall" and len(paths) == 2
+    assert [(p.x, p.y) for p in paths[1].points][:4] == [tuple(v) for v in PATHS[1].tolist()]
