@@ -186,6 +186,8 @@ class Deriver:
         point = nozzle = None
         if self._beam is not None:
             nozzle, point = self._beam
+        elif self.kind.beam_link is not None and self._nozzle_T is not None:
+            point = self._nozzle_T[:3, 3]  # a recorded laser point, no joint state yet
         elif self._nozzle_T is not None:
             nozzle = self._nozzle_T[:3, 3]
             uv = blasting_point(nozzle, self._nozzle_T[:3, 2], self.geometry.wall)

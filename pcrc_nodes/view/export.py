@@ -5,10 +5,19 @@ The bags carry no frames (there is no tf here), so the layout's 3-D panel is emp
 own ros2msg schemas, the same log times) into one MCAP file written by the Foxglove SDK, and adds
 ``<ns>/view/tf`` and ``<ns>/view/scene`` computed from the bag's joint states and nozzle poses
 by the very code the live bridge runs (`Deriver`). ``pcrc view --bag BAG -o OUT.mcap``.
+
+The bag's namespace is resolved as the bag reader does (a topic's contract name stripped off,
+`bag_namespace`) when the one asked for has no joint states, so bags recorded without a
+namespace (the first Jexo bags) and with one export alike. A Jexo bag (its ``jexo/laser/pose``)
+gets the Jexo's frames and scene and ``<ns>/view/grip_force`` (F_G of each raw grip frame); a
+Jexo bag without joint states still gets the scene's wall, loops and laser point (``wall ->
+laser_point`` from the recorded pose), with no arm.
 """
 
 from __future__ import annotations
 
+import json
+from collections.abc import Iterable
 from pathlib import Path
 from typing import NamedTuple
 
@@ -18,12 +27,20 @@ from foxglove.mcap import MCAPWriteOptions
 from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_typestore
 
+from pcrc_nodes.bags.reader import _split
 from pcrc_nodes.errors import InputError
-from pcrc_nodes.view.derive import Deriver, frame_transforms, stamp_ns
+from pcrc_nodes.view.derive import (
+    GRIP_FORCE_SCHEMA,
+    Deriver,
+    GripForce,
+    frame_transforms,
+    kind_for_topics,
+    stamp_ns,
+)
 from pcrc_nodes.view.scene import CellGeometry
 from pcrc_nodes.view.schemas import ros2msg_schema
 
-__all__ = ["ExportResult", "export_bag"]
+__all__ = ["ExportResult", "bag_namespace", "export_bag"]
 
 
 class ExportResult(NamedTuple):
@@ -34,6 +51,20 @@ class ExportResult(NamedTuple):
     transforms: int
     scenes: int
     rejected: dict[str, int]
+
+
+def bag_namespace(topics: Iterable[str], preferred: str = "") -> str:
+    """The namespace of a bag's topics: ``preferred`` if its joint states or authority are
+    there, else the namespace of the first topic with a contract name (as `read_bag`)."""
+    ns = preferred.rstrip("/")
+    names = set(topics)
+    if {f"{ns}/joint_states", f"{ns}/pcrc/authority"} & names:
+        return ns
+    for t in sorted(names):
+        split = _split(t)
+        if split is not None and split[1] in ("joint_states", "pcrc/authority"):
+            return split[0]
+    return ns
 
 
 def export_bag(
@@ -47,9 +78,6 @@ def export_bag(
 ) -> ExportResult:
     """Copy ``bag`` into ``out`` (MCAP) adding the derived frames and scene at most
     ``tf_rate`` per second of bag time; raises `InputError` for an unreadable bag."""
-    ns = namespace.rstrip("/")
-    joints, pose = f"{ns}/joint_states", f"{ns}/nozzle/pose"
-    deriver = Deriver(geometry)
     ctx = foxglove.Context()
     period = int(1e9 / tf_rate)
     copied = transforms = 0
@@ -60,6 +88,16 @@ def export_bag(
         reader.open()
     except Exception as e:  # rosbags raises its own errors for a missing or broken bag
         raise InputError(f"{bag}: cannot open as a rosbag2 bag: {e}") from None
+    topics = {c.topic for c in reader.connections}
+    ns = bag_namespace(topics, namespace)
+    kind = kind_for_topics(topics, ns, geometry)
+    deriver = Deriver(kind=kind)
+    joints = f"{ns}/joint_states"
+    pose = f"{ns}/{kind.pose_topic or kind.marker_topic}"
+    # a Jexo bag without joint states: the scene from the recorded laser point alone
+    from_pose = kind.pose_topic is None and joints not in topics
+    grip = GripForce() if kind.name == "jexo" else None
+    raw, tare = f"{ns}/jexo/grip/raw", f"{ns}/grip/tare_sum"
     try:
         options = MCAPWriteOptions(profile="ros2")
         with foxglove.open_mcap(
@@ -80,14 +118,39 @@ def export_bag(
                 )
             tf = FrameTransformsChannel(f"{ns}/view/tf", context=ctx)
             scene = SceneUpdateChannel(f"{ns}/view/scene", context=ctx)
+            grip_ch = None
+            if grip is not None:
+                grip_ch = foxglove.Channel(
+                    f"{ns}/view/grip_force",
+                    message_encoding="json",
+                    schema=foxglove.Schema(
+                        name="pcrc.GripForce",
+                        encoding="jsonschema",
+                        data=json.dumps(GRIP_FORCE_SCHEMA).encode(),
+                    ),
+                    context=ctx,
+                )
             last = -period
-            for conn, t_ns, raw in reader.messages():
-                channels[conn.id].log(bytes(raw), log_time=t_ns)
+            for conn, t_ns, data in reader.messages():
+                channels[conn.id].log(bytes(data), log_time=t_ns)
                 copied += 1
-                if conn.topic == pose:
-                    deriver.on_pose(reader.deserialize(raw, conn.msgtype))
+                if grip is not None and grip_ch is not None and conn.topic in (raw, tare):
+                    msg = reader.deserialize(data, conn.msgtype)
+                    if conn.topic == tare:
+                        grip.on_tare(msg)
+                    elif (value := grip.on_frame(msg)) is not None:
+                        grip_ch.log(json.dumps(value).encode(), log_time=t_ns)
+                if conn.topic == pose and (kind.pose_topic is not None or from_pose):
+                    msg = reader.deserialize(data, conn.msgtype)
+                    fresh = deriver.on_pose(msg) and t_ns - last >= period
+                    if fresh and from_pose and deriver.nozzle is not None:
+                        last = t_ns
+                        stamp = stamp_ns(msg)
+                        tf.log(frame_transforms(stamp, [deriver.nozzle]), log_time=t_ns)
+                        scene.log(deriver.scene(stamp), log_time=t_ns)
+                        transforms += 1
                 elif conn.topic == joints and t_ns - last >= period:
-                    msg = reader.deserialize(raw, conn.msgtype)
+                    msg = reader.deserialize(data, conn.msgtype)
                     frames = deriver.frames(msg)
                     if frames is None:
                         continue

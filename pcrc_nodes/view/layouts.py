@@ -5,7 +5,11 @@ Each layout shows the confidence C, its mean C̄ and every φ (plots of ``pcrc/c
 three terms, the authority and who commands (a state-transition panel of ``pcrc/authority`` and
 ``pcrc/robot_in_control``), the diagnostics, and for the ANBOT cells the 3-D scene (frames and
 scene from ``pcrc view``) and, where the cell has a grip publisher, the TMMAS frame as an image
-through a colour map. Topic names are the live graph's, which are also the shipped bags', so one
+through a colour map. The Jexo exoskeleton cell's adds its forces on one plot (F_H and the
+applied F_R in N on the left axis, F_G, the tared grip sum ``view/grip_force`` that ``pcrc view``
+derives, on the right axis), its 3-D scene (its links, the wall, both loops, the laser point)
+and its raw grip frames (``jexo/grip/raw``) as the image; its chain topics (C, C̄, φ, Ω and
+``pcrc/robot_in_control``) are the standard names a tracker, aggregator and arbiter publish. Topic names are the live graph's, which are also the shipped bags', so one
 layout opens both. The layouts are built with the Foxglove SDK's own layout model
 (``foxglove.layouts``), so panel types and field names are Foxglove's, and serialised by it.
 ``python -m pcrc_nodes.view.layouts`` rewrites ``config/foxglove/``.
@@ -26,6 +30,8 @@ from pcrc_nodes.launch.cell import ROOT, load_cell, resolve
 __all__ = [
     "CONTROL_VALUE_NAMES",
     "LAYOUT_DIR",
+    "chain_topics",
+    "is_jexo",
     "layout_for_cell",
     "message_paths",
     "panels",
@@ -42,17 +48,28 @@ _COLOURS = ("#4e98e2", "#f5774d", "#61cbff", "#b6d7a8", "#f7df71", "#c27ba0", "#
 
 
 def _series(topic: str, index: int, label: str, k: int) -> fl.PlotSeries:
+    return _value(f"{topic}.position[{index}]", label, k)
+
+
+def _value(path: str, label: str, k: int, right: bool | None = None) -> fl.PlotSeries:
     return fl.PlotSeries(
-        value=f"{topic}.position[{index}]",
+        value=path,
         enabled=True,
         timestamp_method="receiveTime",
         label=label,
         color=_COLOURS[k % len(_COLOURS)],
+        use_right_y_axis=right,
     )
 
 
 def _plot(
-    title: str, series: list[fl.PlotSeries], lo: float | None, hi: float | None
+    title: str,
+    series: list[fl.PlotSeries],
+    lo: float | None,
+    hi: float | None,
+    *,
+    y_label: str | None = None,
+    right: fl.PlotRightAxis | None = None,
 ) -> fl.PlotPanel:
     return fl.PlotPanel(
         title=title,
@@ -67,8 +84,30 @@ def _plot(
             show_y_axis_labels=True,
             is_synced=True,
             x_axis_val="timestamp",
+            y_axis_label=y_label,
+            right_y_axis=right,
         ),
     )
+
+
+def is_jexo(cell_name: str) -> bool:
+    """True for an exoskeleton cell: one that runs the Jexo's rules or its simulator."""
+    cell, _ = load_cell(cell_name)
+    return any(n.executable in ("pcrc-jexo-assist", "pcrc-jexo-sim") for n in cell.nodes)
+
+
+def chain_topics(cell_name: str) -> set[str]:
+    """The layout's topics that only a tracker / aggregator / arbiter chain publishes, if the
+    cell runs none (the Jexo cell until one is added): a bag of the cell cannot carry them."""
+    cell, _ = load_cell(cell_name)
+    ns = cell.namespace.rstrip("/")
+    have = {n.executable for n in cell.nodes}
+    out = set()
+    if "pcrc-aggregator" not in have:
+        out.add(f"{ns}/pcrc/confidence")
+    if "pcrc-arbiter" not in have:
+        out |= {f"{ns}/pcrc/control_value", f"{ns}/pcrc/robot_in_control"}
+    return out
 
 
 def _split(
@@ -152,6 +191,8 @@ def layout_for_cell(cell_name: str) -> fl.Layout:
         ),
     )
     right: fl.Content = _split("column", (1.5, states), (2.0, diagnostics))
+    if is_jexo(cell_name):
+        return _jexo_layout(ns, plots, states, diagnostics)
     if any(n.executable in ("pcrc-blasting", "pcrc-manipulability") for n in cell.nodes):
         scene = fl.ThreeDeePanel(
             title="ANBOT: UR-10 links, wall, expected path, blasting point",
@@ -194,6 +235,65 @@ def layout_for_cell(cell_name: str) -> fl.Layout:
     return fl.Layout(content=_split("row", (1.2, plots), (1.0, right)))
 
 
+def _jexo_layout(
+    ns: str, plots: fl.SplitContainer, states: fl.Content, diagnostics: fl.Content
+) -> fl.Layout:
+    """The Jexo cell's layout: the chain's plots, its forces, the scene, grip frame, states."""
+    fh, fr = f"{ns}/handlebar/wrench.wrench.force", f"{ns}/jexo/guidance/applied.wrench.force"
+    forces = _plot(
+        "F_H (handlebar), F_R (guidance applied), N; F_G (grip, tared sum) on the right axis",
+        [
+            _value(f"{fh}.x", "F_H x", 0),
+            _value(f"{fh}.y", "F_H y", 1),
+            _value(f"{fr}.x", "F_R x", 2),
+            _value(f"{fr}.y", "F_R y", 3),
+            _value(f"{ns}/view/grip_force.F_G", "F_G", 4, right=True),
+        ],
+        None,
+        None,
+        y_label="N",
+        right=fl.PlotRightAxis(label="F_G (tared sum)", show_tick_labels=True),
+    )
+    left = _split("column", *[(1.0, item.content) for item in plots.items], (1.3, forces))
+    scene = fl.ThreeDeePanel(
+        title="Jexo: exoskeleton links, wall, both loops, laser point",
+        config=fl.ThreeDeeConfig(
+            follow_tf="wall",
+            follow_mode="follow-pose",
+            camera_state=fl.ThreeDeeCameraState(
+                distance=2.6,
+                perspective=True,
+                phi=40.0,
+                theta_offset=30.0,
+                target_offset=(0.5, -0.36, 0.2),
+            ),
+            topics={
+                f"{ns}/view/scene": fl.BaseRendererSceneUpdateTopicSettings(visible=True),
+                f"{ns}/view/markers": fl.BaseRendererRosMarkerTopicSettings(visible=False),
+            },
+            layers={
+                "grid": fl.BaseRendererGridLayerSettings(
+                    visible=True, frame_id="wall", size=2.0, divisions=8.0
+                )
+            },
+        ),
+    )
+    grip = fl.ImagePanel(
+        title="TMMAS grip frame, raw (10 x 16, P 0..127)",
+        config=fl.ImageConfig(
+            image_mode=fl.ImageModeConfig(
+                image_topic=f"{ns}/jexo/grip/raw",
+                color_mode="colormap",
+                color_map="turbo",
+                min_value=0.0,
+                max_value=127.0,
+            )
+        ),
+    )
+    right = _split("column", (1.6, scene), (1.0, states), (0.9, grip), (1.0, diagnostics))
+    return fl.Layout(content=_split("row", (1.2, left), (1.0, right)))
+
+
 def _panels(content: Any) -> list[Any]:
     """Every panel of a layout's content tree."""
     if isinstance(content, fl.SplitContainer):
@@ -218,12 +318,12 @@ def message_paths(layout: fl.Layout) -> list[tuple[str, str]]:
 
 def shipped_cells() -> list[str]:
     """The names of the shipped cells that have a layout: those with a role-change arbiter
-    (confidence, control value, authority). The Jexo cell (an extension, its authority from
-    the assist node) has none yet."""
+    (confidence, control value, authority), and the Jexo exoskeleton cell."""
     return sorted(
         p.stem
         for p in (ROOT / "config" / "cells").glob("*.yaml")
         if any(n.executable == "pcrc-arbiter" for n in load_cell(p.stem)[0].nodes)
+        or is_jexo(p.stem)
     )
 
 
