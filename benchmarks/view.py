@@ -214,6 +214,9 @@ def _anbot(window: float, deadline: float, command: str) -> list[Row]:
             failed.set()
         finally:
             started.set()
+            if not stop.is_set():  # the session ended by itself: later windows measure nothing
+                w.error.append(RuntimeError("the ANBOT session ended before the last window"))
+                failed.set()
 
     with ros_env():
         th = threading.Thread(target=live, name="bench-view-live", daemon=True)
