@@ -131,7 +131,8 @@ class Deriver:
         self.robot = self.kind.frames(self.geometry)
         self.nozzle: Transform | None = None
         self._nozzle_T: FloatArray | None = None
-        self._beam: tuple[FloatArray, FloatArray] | None = None  # origin, wall point
+        #: the last beam (Jexo): its origin and where it meets the wall, wall frame
+        self.beam: tuple[FloatArray, FloatArray] | None = None
         self.link_poses: dict[str, FloatArray] | None = None
         #: inputs skipped, by reason
         self.rejected: dict[str, int] = {}
@@ -171,11 +172,11 @@ class Deriver:
         if self.kind.beam_link is not None:
             B = self.robot.base @ self.link_poses[self.kind.beam_link]
             uv = blasting_point(B[:3, 3], B[:3, 2], self.geometry.wall)
-            self._beam = None
+            self.beam = None
             if uv is not None:
                 P = B.copy()
                 P[:3, 3] = self.geometry.wall.to_world(uv)
-                self._beam = (B[:3, 3], P[:3, 3])
+                self.beam = (B[:3, 3], P[:3, 3])
                 out.append(transform_from_matrix(WORLD_FRAME, self.kind.point_frame, P))
         if self.nozzle is not None:
             out.append(self.nozzle)
@@ -184,8 +185,8 @@ class Deriver:
     def scene(self, stamp: int) -> SceneUpdate:
         """The scene with the last arm pose and blasting point, stamped ``stamp`` (ns)."""
         point = nozzle = None
-        if self._beam is not None:
-            nozzle, point = self._beam
+        if self.beam is not None:
+            nozzle, point = self.beam
         elif self.kind.beam_link is not None and self._nozzle_T is not None:
             point = self._nozzle_T[:3, 3]  # a recorded laser point, no joint state yet
         elif self._nozzle_T is not None:

@@ -413,7 +413,7 @@ def render_jexo(view: JexoView, out: Path, at: float | None = None, title: str =
         js = type("JointState", (), {"name": joints[0], "position": joints[1]})()
         if deriver.frames(js) is not None and deriver.link_poses is not None:
             arm = np.array([(geometry.base @ deriver.link_poses[n])[:3, 3] for n in geometry.chain])
-            beam = deriver._beam
+            beam = deriver.beam
     ax3 = fig.add_subplot(grid[0:3, 1], projection="3d")
     draw_scene(ax3, geometry, arm, beam, arm_label="Jexo links", point_label="laser point")
     if view.laser:

@@ -40,6 +40,7 @@ from pcrc_nodes.core.sim.anbot import BASE, EXPECTED_LOOP, WALL, WALL_SIZE
 from pcrc_nodes.core.sim.jexo import _AIM0, PATHS
 from pcrc_nodes.errors import ConfigError
 from pcrc_nodes.view.frames import BASE_FRAME, WORLD_FRAME
+from pcrc_nodes.view.jexo import BASE_FRAME as JEXO_BASE_FRAME
 
 __all__ = ["ARM_CHAIN", "JEXO_CHAIN", "CellGeometry", "scene_update", "timestamp"]
 
@@ -110,7 +111,7 @@ class CellGeometry(NamedTuple):
             corner=(float(lo[0]), float(lo[1])),
             extra_paths=tuple(loops[1:]),
             chain=JEXO_CHAIN,
-            base_frame="jexo_aim",
+            base_frame=JEXO_BASE_FRAME,
         )
 
     @classmethod
