@@ -1,7 +1,7 @@
 """`pcrc view /jexo` against the live Jexo exoskeleton cell (simulator, rules, mux): a Foxglove
 WebSocket client decodes the Jexo's frame transforms, its raw grip frames, its F_G and its
 authority with the schemas it was sent; the values equal what the graph (and `topic echo`)
-carries, and the laser_point frame derived from the joint states through the Jexo URDF lands on
+carries (the ROS markers too), and the laser_point frame derived from the joint states through the Jexo URDF lands on
 the simulator's own laser point of the same stamp to 1e-9."""
 
 from __future__ import annotations
@@ -17,11 +17,13 @@ import pytest
 import yaml
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Image, JointState
+from visualization_msgs.msg import MarkerArray
 
 from pcrc_msgs_py.contract import qos_profile, topic
 from pcrc_nodes.core.observe.blasting import matrix_from_quat_xyzw
-from pcrc_nodes.core.sim.jexo import _AIM0
+from pcrc_nodes.core.sim.jexo import _AIM0, PATHS
 from pcrc_nodes.launch.cell import load_cell
 from pcrc_nodes.launch.supervisor import Supervisor
 from pcrc_nodes.view.client import FoxgloveClient, decoder_for
@@ -60,7 +62,16 @@ def test_client_decodes_the_jexo_cell(tmp_path: Path) -> None:
     env = isolated_env()
     cell, path = load_cell("jexo_assist")
     assert cell.namespace == NS
-    cell = cell.model_copy(update={"restart": cell.restart.model_copy(update={"policy": "never"})})
+    # the cell as shipped; its session outlasts a slow start on a loaded machine, and a crash
+    # is not hidden by a restart
+    nodes = [
+        n.model_copy(update={"parameters": {**n.parameters, "duration": 300.0}})
+        if n.name == "jexo_simulator"
+        else n
+        for n in cell.nodes
+    ]
+    restart = cell.restart.model_copy(update={"policy": "never"})
+    cell = cell.model_copy(update={"nodes": nodes, "restart": restart})
     sup = Supervisor(cell, path.parent, tmp_path / "logs", env=env)
     with collector(env) as col:
         auth = col.listen(DiagnosticArray, AUTH, qos_profile(topic("pcrc/authority").qos))
@@ -74,6 +85,12 @@ def test_client_decodes_the_jexo_cell(tmp_path: Path) -> None:
         tares = col.listen(
             JointState, f"{NS}/grip/tare_sum", qos_profile(topic("grip/tare_sum").qos)
         )
+        latched = QoSProfile(
+            depth=1,
+            reliability=ReliabilityPolicy.RELIABLE,
+            durability=DurabilityPolicy.TRANSIENT_LOCAL,
+        )
+        markers = col.listen(MarkerArray, f"{NS}/view/markers", latched)
         with child([*PCRC, "view", NS, "--port", "0"], env=env) as view:
             sup.start()
             try:
@@ -119,6 +136,7 @@ def test_client_decodes_the_jexo_cell(tmp_path: Path) -> None:
                         all(len(client.messages.get(c["id"], [])) >= 5 for c in chans.values())
                         and frames_in_both() >= 3
                         and bool(tares)
+                        and bool(markers)
                     )
 
                 assert client.poll_until(enough, 60.0), (
@@ -192,6 +210,12 @@ def test_client_decodes_the_jexo_cell(tmp_path: Path) -> None:
             assert v["F_G"] == sum(data) - tare
             fg_checked += 1
     assert fg_checked >= 1
+
+    # the ROS markers for RViz: the wall and both loops, in the wall frame
+    wall, *loops = markers[-1].markers
+    assert {m.header.frame_id for m in markers[-1].markers} == {"wall"}
+    assert wall.type == wall.CUBE and len(loops) == 2
+    assert [(p.x, p.y) for p in loops[1].points][:4] == [tuple(v) for v in PATHS[1].tolist()]
 
     # frames: laser_point from the joint states equals the simulator's laser point; the hand
     # is the shoulder (aim point + stand-off) plus the stand-off along the beam
