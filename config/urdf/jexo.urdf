@@ -2,7 +2,7 @@
 <!--
   The Jexo exoskeleton of pcrc's simulator (pcrc_nodes/core/sim/jexo.py), as a URDF, so pcrc view
   derives its frames through Pinocchio as it does the UR-10's. It is the simulator's pointing
-  model, exactly (tests/view/test_jexo_frames.py checks every number against the simulator):
+  model, exactly (tests/view/test_jexo.py checks every number against the simulator):
 
   * `wall` is the wall frame of jexo/laser/pose (x right, y up, z out of the wall toward the
     operator); `jexo_aim` is the point of the wall the shoulder faces (the simulator's _AIM0).
