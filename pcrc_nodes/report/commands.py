@@ -11,12 +11,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING, cast
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.patches import Rectangle
 from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_typestore
 
@@ -27,6 +29,11 @@ from pcrc_nodes.core.observe.blasting import (
     blasting_point,
     matrix_from_quat_xyzw,
 )
+
+if TYPE_CHECKING:
+    from rosbags.typesys.stores.ros2_jazzy import (
+        std_msgs__msg__Float64MultiArray as Float64MultiArray,
+    )
 
 __all__ = [
     "COMMAND_TOPICS",
@@ -104,7 +111,9 @@ def command_track(bag: str | Path) -> CommandTrack | None:
         known: dict[tuple[float, ...], str] = {}
         outputs: list[tuple[int, tuple[float, ...]]] = []
         for conn, t, raw in reader.messages(connections=[c for c, _ in conns]):
-            data = tuple(float(x) for x in reader.deserialize(raw, conn.msgtype).data)
+            # every command topic and the mux output carry Float64MultiArray
+            msg = cast("Float64MultiArray", reader.deserialize(raw, conn.msgtype))
+            data = tuple(float(x) for x in msg.data)
             name = by_id[conn.id]
             if name == _OUTPUT:
                 outputs.append((t, data))
@@ -158,7 +167,7 @@ def commands_figure(
     for t, to in changes:
         ax.axvline(t, color="tab:red" if to == "ROBOT" else "tab:green", lw=0.8)
     handles = [
-        plt.Rectangle((0, 0), 1, 1, color=COLOURS[k], alpha=0.25)
+        Rectangle((0, 0), 1, 1, color=COLOURS[k], alpha=0.25)
         for k in ("operator", "planner", "stop")
     ]
     first = ax.legend(loc="upper right", fontsize=8)

@@ -12,6 +12,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.patches import Rectangle
 from numpy.typing import NDArray
 
 from pcrc_nodes.core.model.casestudy import CaseStudy
@@ -24,7 +26,7 @@ __all__ = ["SECTION_COLOURS", "components_figure", "control_figure", "wall_figur
 SECTION_COLOURS = {1: "#2ca02c", 2: "#d62728", 3: "#1f77b4", 4: "#9467bd", 0: "#7f7f7f"}
 
 
-def _robot_spans(ax: plt.Axes, t: NDArray[np.float64], robot: NDArray[np.bool_]) -> None:
+def _robot_spans(ax: Axes, t: NDArray[np.float64], robot: NDArray[np.bool_]) -> None:
     """Shade the intervals with the robot in control."""
     start = None
     for k, r in enumerate(robot):
@@ -35,7 +37,7 @@ def _robot_spans(ax: plt.Axes, t: NDArray[np.float64], robot: NDArray[np.bool_])
             start = None
 
 
-def _section_bands(ax: plt.Axes, t: NDArray[np.float64], sections: Sequence[int] | None) -> None:
+def _section_bands(ax: Axes, t: NDArray[np.float64], sections: Sequence[int] | None) -> None:
     if sections is None:
         return
     s = np.asarray(sections)
@@ -152,7 +154,7 @@ def wall_figure(
 ) -> Path:
     """The blasting path on the wall, coloured by section, with role-change markers."""
     fig, ax = plt.subplots(figsize=(6.5, 8))
-    ax.add_patch(plt.Rectangle((0, 0), *wall_size, fill=False, ec="0.6", lw=1.0))
+    ax.add_patch(Rectangle((0, 0), *wall_size, fill=False, ec="0.6", lw=1.0))
     ax.plot(
         expected[:, 0], expected[:, 1], color="tab:blue", lw=6, alpha=0.25, label="expected path"
     )
@@ -176,7 +178,7 @@ def wall_figure(
             edgecolors="black",
             zorder=5,
         )
-        ax.annotate(f"-> {to}", p, textcoords="offset points", xytext=(6, 6), fontsize=8)
+        ax.annotate(f"-> {to}", (p[0], p[1]), textcoords="offset points", xytext=(6, 6), fontsize=8)
     ax.set_aspect("equal")
     ax.set_xlabel("u along the wall (m)")
     ax.set_ylabel("v up the wall (m)")

@@ -72,7 +72,7 @@ def _zstd_decompress(data: bytes) -> bytes:
     try:
         from compression import zstd  # type: ignore[import-not-found]  # Python 3.14
     except ImportError:
-        from backports import zstd  # type: ignore[import-not-found, no-redef]  # as rosbags
+        from backports import zstd  # as rosbags
     return bytes(zstd.decompress(data))
 
 
