@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING, cast
 
 import click
 from rich.console import Console
@@ -13,6 +14,15 @@ from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
 from pcrc_nodes.cli.types import RATE
 from pcrc_nodes.launch.cell import ROOT
+
+if TYPE_CHECKING:
+    from rosbags.typesys.stores.ros2_jazzy import (
+        diagnostic_msgs__msg__DiagnosticArray as DiagnosticArray,
+    )
+
+    from pcrc_nodes.bags.live import LiveResult
+    from pcrc_nodes.launch.status import CellStatus
+    from pcrc_nodes.report.build import Report
 
 __all__ = ["demo"]
 
@@ -41,24 +51,16 @@ __all__ = ["demo"]
 )
 def demo(output: Path, rate: float | None, seed: int, closed_loop: bool) -> None:
     """Run ANBOT experiment 2 live, record it, and write the report."""
-    import shutil
-
     if closed_loop:
         _closed_loop(output, 1.0 if rate is None else rate, seed)
         return
     rate = 2.0 if rate is None else rate
 
-    from pcrc_nodes.bags.compress import compress_bag
-    from pcrc_nodes.bags.live import isolate_domain, run_live
-    from pcrc_nodes.report.build import build_report
+    from pcrc_nodes.bags.live import run_live
     from pcrc_nodes.report.patterns import exp2_claims
 
     con = Console()
-    domain = isolate_domain()
-    output.mkdir(parents=True, exist_ok=True)
-    raw, bag = output / "bag-raw", output / "anbot_exp2"
-    for p in (raw, bag):
-        shutil.rmtree(p, ignore_errors=True)
+    domain, raw, bag = _fresh(output, "anbot_exp2")
     con.print(
         f"[bold]pcrc demo[/]: ANBOT experiment 2 (C4), live suite in namespace /anbot, "
         f"ROS_DOMAIN_ID={domain}, {rate:g}x real time"
@@ -84,15 +86,14 @@ def demo(output: Path, rate: float | None, seed: int, closed_loop: bool) -> None
                 f"  t = {t:7.2f} s  role change -> [{colour}]{authority}[/] ({reason})"
             )
 
-        def on_tick(st: object, frac: float) -> None:
-            s = st  # CellStatus
+        def on_tick(s: CellStatus, frac: float) -> None:
             prog.update(
                 task,
                 completed=frac,
                 description=(
                     f"t {s.t:6.1f} s  C {s.C:5.3f}  Omega {s.Omega:8.2f}  {s.authority:5s}"
                 ),
-            )  # type: ignore[attr-defined]
+            )
 
         live = run_live(
             "anbot_exp2",
@@ -104,17 +105,7 @@ def demo(output: Path, rate: float | None, seed: int, closed_loop: bool) -> None
             on_tick=on_tick,
         )
         prog.update(task, completed=1.0)
-    con.print(
-        f"live run: {live.wall_seconds:.0f} s wall, {live.messages} messages recorded; "
-        f"node logs in {output / 'logs'}"
-    )
-    compress_bag(raw, bag)
-    shutil.rmtree(raw, ignore_errors=True)
-    con.print(f"bag: {bag} (MCAP, zstd) — `pcrc bag info {bag}`")
-    rep = build_report(bag, output / "report", ROOT / "config" / "anbot_role_change.yaml")
-    con.print(f"report: {rep.index}  ({', '.join(f.name for f in rep.figures)})")
-    for line in rep.summary.lines():
-        con.print("  " + line)
+    rep = _record(con, live, raw, bag, output, ROOT / "config" / "anbot_role_change.yaml")
     from pcrc_nodes.bags.reader import read_bag
     from pcrc_nodes.report.build import wall_track
 
@@ -134,27 +125,20 @@ def demo(output: Path, rate: float | None, seed: int, closed_loop: bool) -> None
 
 def _closed_loop(output: Path, rate: float, seed: int) -> None:
     """`pcrc demo --closed-loop`: exp2 with the role change acting on the robot."""
-    import shutil
-
     import numpy as np
     import yaml
 
-    from pcrc_nodes.bags.compress import compress_bag
-    from pcrc_nodes.bags.live import isolate_domain, run_live
+    from pcrc_nodes.bags.live import run_live
     from pcrc_nodes.bags.reader import read_bag
     from pcrc_nodes.bags.replay import anbot_geometry
     from pcrc_nodes.bags.scenarios import BAGS
     from pcrc_nodes.core.model.casestudy import load_case_study
-    from pcrc_nodes.report.build import build_report, wall_track
+    from pcrc_nodes.report.build import wall_track
     from pcrc_nodes.report.commands import path_error_track
     from pcrc_nodes.report.patterns import closed_loop_claims
 
     con = Console()
-    domain = isolate_domain()
-    output.mkdir(parents=True, exist_ok=True)
-    raw, bag = output / "bag-raw", output / "anbot_closed_loop"
-    for p in (raw, bag):
-        shutil.rmtree(p, ignore_errors=True)
+    domain, raw, bag = _fresh(output, "anbot_closed_loop")
     config = ROOT / "config" / "anbot_closed_loop.yaml"
     dwell = load_case_study(config).role_change.min_dwell
     con.print(
@@ -181,17 +165,7 @@ def _closed_loop(output: Path, rate: float, seed: int) -> None:
         seed=seed,
         on_change=on_change,
     )
-    con.print(
-        f"live run: {live.wall_seconds:.0f} s wall, {live.messages} messages recorded; "
-        f"node logs in {output / 'logs'}"
-    )
-    compress_bag(raw, bag)
-    shutil.rmtree(raw, ignore_errors=True)
-    con.print(f"bag: {bag} (MCAP, zstd) — `pcrc bag info {bag}`")
-    rep = build_report(bag, output / "report", config)
-    con.print(f"report: {rep.index}  ({', '.join(f.name for f in rep.figures)})")
-    for line in rep.summary.lines():
-        con.print("  " + line)
+    rep = _record(con, live, raw, bag, output, config)
     track = rep.commands
     if track is None:
         raise SystemExit("the bag has no mux output")
@@ -235,13 +209,53 @@ def _closed_loop(output: Path, rate: float, seed: int) -> None:
         raise SystemExit(1)
 
 
+def _fresh(output: Path, name: str) -> tuple[str, Path, Path]:
+    """(ROS domain, raw bag, bag) of a demo run into ``output``: a domain of its own, and no
+    bags left from a previous run."""
+    import shutil
+
+    from pcrc_nodes.bags.live import isolate_domain
+
+    domain = isolate_domain()
+    output.mkdir(parents=True, exist_ok=True)
+    raw, bag = output / "bag-raw", output / name
+    for p in (raw, bag):
+        shutil.rmtree(p, ignore_errors=True)
+    return domain, raw, bag
+
+
+def _record(
+    con: Console, live: LiveResult, raw: Path, bag: Path, output: Path, config: Path
+) -> Report:
+    """After a live run, open or closed loop: compress its bag, write the report with the case
+    study ``config``, and print each of these with the report's summary."""
+    import shutil
+
+    from pcrc_nodes.bags.compress import compress_bag
+    from pcrc_nodes.report.build import build_report
+
+    con.print(
+        f"live run: {live.wall_seconds:.0f} s wall, {live.messages} messages recorded; "
+        f"node logs in {output / 'logs'}"
+    )
+    compress_bag(raw, bag)
+    shutil.rmtree(raw, ignore_errors=True)
+    con.print(f"bag: {bag} (MCAP, zstd) — `pcrc bag info {bag}`")
+    rep = build_report(bag, output / "report", config)
+    con.print(f"report: {rep.index}  ({', '.join(f.name for f in rep.figures)})")
+    for line in rep.summary.lines():
+        con.print("  " + line)
+    return rep
+
+
 def _first_fail_safe(authority: list[object]) -> tuple[float, str] | None:
     """(t, reason) of the first recorded authority message, after the grant at the switch
     press, in which the safety gate overrode a HUMAN model decision for anything but the
     switch release at the end; None if there was none."""
     granted = False
-    for m in authority:
-        st = m.status[0]  # type: ignore[attr-defined]
+    for msg in authority:
+        m = cast("DiagnosticArray", msg)  # the recorded pcrc/authority stream
+        st = m.status[0]
         kv = {v.key: v.value for v in st.values}
         granted = granted or st.message == "HUMAN"
         if not granted or st.message != "ROBOT" or kv.get("model") != "HUMAN":
@@ -249,6 +263,6 @@ def _first_fail_safe(authority: list[object]) -> tuple[float, str] | None:
         reason = kv.get("reason", "")
         if reason.startswith("enabling switch released"):
             return None
-        stamp = m.header.stamp  # type: ignore[attr-defined]
+        stamp = m.header.stamp
         return stamp.sec + stamp.nanosec * 1e-9, reason
     return None

@@ -113,7 +113,7 @@ def refuse_overwriting(output: Path, inputs: Iterable[Path]) -> None:
             raise InputError(f"-o {output}: that is an input ({p}); choose another output file")
 
 
-def _signals(case: object) -> set[str]:
+def _signals(case: CaseStudy) -> set[str]:
     from pcrc_nodes.core.model.pipeline import Pipeline
 
-    return set(Pipeline(case).signals)  # type: ignore[arg-type]
+    return set(Pipeline(case).signals)

@@ -8,8 +8,9 @@ each output says.
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import click
 import numpy as np
@@ -37,6 +38,9 @@ from pcrc_nodes.core.grip.evaluate import (
 from pcrc_nodes.core.grip.evaluate import evaluate as run_protocol
 from pcrc_nodes.core.grip.jexo import PRESETS, JexoParams, preset
 from pcrc_nodes.core.grip.persist import load_model, save_model
+
+if TYPE_CHECKING:
+    from click.decorators import FC
 
 __all__ = ["orientation"]
 
@@ -78,7 +82,18 @@ _SCALE = click.option(
     default=None,
     help="Convert X explicitly: P = round(X * SCALE) must be integers 0..127 (default: X is raw P).",
 )
-_CONFUSION = "confusion matrix PNG (row: true mark, column: predicted; rows normalised)"
+
+
+def _confusion_option(default: str) -> Callable[[FC], FC]:
+    """The --confusion PNG option of `test` and `evaluate`, written to ``default`` unless given."""
+    return click.option(
+        "--confusion",
+        "confusion_png",
+        type=click.Path(dir_okay=False, path_type=Path),
+        default=Path(default),
+        show_default=True,
+        help="confusion matrix PNG (row: true mark, column: predicted; rows normalised)",
+    )
 
 
 @orientation.command()
@@ -181,14 +196,7 @@ def train(
 @click.option("--subject", default=1, show_default=True, help="Generated LR-S… test subject.")
 @click.option("--n-subjects", default=10, show_default=True)
 @click.option("--seed", default=0, show_default=True)
-@click.option(
-    "--confusion",
-    "confusion_png",
-    type=click.Path(dir_okay=False, path_type=Path),
-    default=Path("out/orientation/test_confusion.png"),
-    show_default=True,
-    help=_CONFUSION,
-)
+@_confusion_option("out/orientation/test_confusion.png")
 def test(
     model_arg: Path | None,
     model: Path | None,
@@ -345,14 +353,7 @@ def _parse_subjects(text: str, n: int) -> list[int]:
 @click.option("--per-position", default=200, show_default=True, help="Training frames per mark.")
 @click.option("--per-subject/--no-per-subject", default=True, show_default=True)
 @click.option("--per-class/--no-per-class", default=True, show_default=True)
-@click.option(
-    "--confusion",
-    "confusion_png",
-    type=click.Path(dir_okay=False, path_type=Path),
-    default=Path("out/orientation/evaluate_confusion.png"),
-    show_default=True,
-    help=_CONFUSION,
-)
+@_confusion_option("out/orientation/evaluate_confusion.png")
 def evaluate(
     data: Path | None,
     scale: float | None,
@@ -517,8 +518,8 @@ def extract(
     if labels is None or output is None:
         raise click.UsageError("give --labels LABELS.csv and -o FILE.npz (or --suggest)")
     ex = cut(bag, labels, topic)
-    for k, v in sorted(ex.rejected.items()):
-        click.echo(f"warning: {bag}: {v} malformed frames rejected ({k})", err=True)
+    for reason, v in sorted(ex.rejected.items()):
+        click.echo(f"warning: {bag}: {v} malformed frames rejected ({reason})", err=True)
     flat = int(constant_frames(ex.data.X).sum())
     if flat:
         click.echo(f"warning: {flat} labelled frames are constant (dead sensor?)", err=True)
@@ -697,9 +698,15 @@ SWEEP = [
 ]
 
 
+def _scaled(pct: tuple[float, float, float, float], k: float) -> tuple[float, float, float, float]:
+    """A Jexo increase distribution's four parameters, each times ``k``."""
+    a, b, c, d = pct
+    return a * k, b * k, c * k, d * k
+
+
 def _sweep(console: Console, base: JexoParams, sessions: int, duration: float) -> None:
     from pcrc_nodes.core.grip.jexo import EventKind
-    from pcrc_nodes.core.grip.reaction import sweep
+    from pcrc_nodes.core.grip.reaction import RecoverySummary, sweep
 
     settings = []
     for lead, lag, scale in SWEEP:
@@ -707,8 +714,8 @@ def _sweep(console: Console, base: JexoParams, sessions: int, duration: float) -
             base._replace(
                 voluntary_s=(base.reflex_s[0] + lead, base.voluntary_s[1]),
                 follow_s=(lag, base.follow_s[1]),
-                unexpected_pct=tuple(v * scale for v in base.unexpected_pct),  # type: ignore[arg-type]
-                human_pct=tuple(v * scale for v in base.human_pct),  # type: ignore[arg-type]
+                unexpected_pct=_scaled(base.unexpected_pct, scale),
+                human_pct=_scaled(base.human_pct, scale),
             )
         )
     with _progress(Console(stderr=True)) as bar:
@@ -742,17 +749,17 @@ def _sweep(console: Console, base: JexoParams, sessions: int, duration: float) -
         by = {r.kind: r for r in row.summaries}
         u, h = by.get(EventKind.UNEXPECTED), by.get(EventKind.HUMAN)
 
-        def cells(r: object, which: str) -> list[str]:
+        def cells(r: RecoverySummary | None, which: str) -> list[str]:
             if r is None:
                 return ["-", "-"]
             if which == "lead":
                 return [
-                    f"{r.injected_lead_ms:+.0f} -> {r.recovered_lead_ms:+.0f}",  # type: ignore[attr-defined]
-                    f"{r.lead_error_ms:+.0f} ±{r.lead_error_sd_ms:.0f}",  # type: ignore[attr-defined]
+                    f"{r.injected_lead_ms:+.0f} -> {r.recovered_lead_ms:+.0f}",
+                    f"{r.lead_error_ms:+.0f} ±{r.lead_error_sd_ms:.0f}",
                 ]
             return [
-                f"{r.injected_pct:.0f} -> {r.recovered_pct:.0f}",  # type: ignore[attr-defined]
-                f"{r.pct_error:+.0f} ±{r.pct_error_sd:.0f}",  # type: ignore[attr-defined]
+                f"{r.injected_pct:.0f} -> {r.recovered_pct:.0f}",
+                f"{r.pct_error:+.0f} ±{r.pct_error_sd:.0f}",
             ]
 
         t.add_row(

@@ -4,14 +4,20 @@ timeout waited forever, a nan rate played nothing and exited 0)."""
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import click
 
 __all__ = ["RATE", "SECONDS", "FiniteFloat"]
 
+if TYPE_CHECKING:
+    # the installed click types ParamType by what it converts; click 8.1 (allowed) cannot subscript it
+    _FloatType = click.ParamType[float, Any]
+else:
+    _FloatType = click.ParamType
 
-class FiniteFloat(click.ParamType):
+
+class FiniteFloat(_FloatType):
     """A finite float ``>= 0`` (``> 0`` with ``positive``); nan and inf are usage errors."""
 
     def __init__(self, name: str, *, positive: bool = False) -> None:
