@@ -9,6 +9,7 @@ from collections.abc import Callable
 from contextlib import ExitStack
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from pcrc_nodes.launch.cell import NodeSpec, ParamValue, load_cell, node_command
 from pcrc_nodes.launch.errors import CellTimeoutError
@@ -16,6 +17,9 @@ from pcrc_nodes.launch.ready import ChainReadiness
 from pcrc_nodes.launch.status import CellStatus, StatusListener
 from pcrc_nodes.launch.supervisor import Supervisor
 from pcrc_nodes.tools.domains import claim_domain
+
+if TYPE_CHECKING:
+    from pcrc_nodes.tools.bag_record import BagRecorder
 
 __all__ = ["SCENARIO_CELLS", "SCENARIO_MODES", "LiveResult", "run_live"]
 
@@ -66,7 +70,7 @@ def isolate_domain() -> str:
 
 def _start_when_recorded(
     listener: StatusListener,
-    recorder: object,
+    recorder: BagRecorder,
     namespace: str,
     published: list[str],
     logs: Path,
@@ -79,7 +83,7 @@ def _start_when_recorded(
     wanted = {f"{ns}/{topic(t).name}" for t in published}
     client = listener.node.create_client(Trigger, f"{ns}/simulator/start")
     deadline = time.monotonic() + 60.0
-    while not (wanted <= set(recorder.recording) and client.service_is_ready()):  # type: ignore[attr-defined]
+    while not (wanted <= set(recorder.recording) and client.service_is_ready()):
         if time.monotonic() > deadline:
             raise CellTimeoutError(f"recorder/simulator not ready within 60 s; logs in {logs}")
         listener.spin_once(0.05)

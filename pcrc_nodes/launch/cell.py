@@ -253,5 +253,5 @@ def _param(v: ParamValue) -> str:
     if isinstance(v, bool):
         return "true" if v else "false"
     if isinstance(v, list):
-        return "[" + ",".join(_param(x) for x in v) + "]"  # type: ignore[arg-type]
+        return "[" + ",".join(_param(x) for x in v) + "]"
     return str(v)
