@@ -16,6 +16,7 @@ import struct
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING, NamedTuple
 
 import yaml
 from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer
@@ -23,6 +24,9 @@ from rosbags.rosbag2.storage_mcap import get_qos
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 from pcrc_nodes.tools.errors import BagError
+
+if TYPE_CHECKING:
+    from rosbags.interfaces import Connection
 
 __all__ = ["ReindexSummary", "reindex"]
 
@@ -89,20 +93,39 @@ def _records(data: bytes, start: int) -> Iterator[tuple[int, bytes, int]]:
         pos = end
 
 
-_Event = tuple[str, tuple[object, ...]]
+class _Schema(NamedTuple):
+    sid: int
+    name: str
+    text: str
+
+
+class _Channel(NamedTuple):
+    cid: int
+    sid: int
+    topic: str
+    meta: bytes
+
+
+class _Message(NamedTuple):
+    cid: int
+    log_time: int
+    payload: bytes
+
+
+_Event = _Schema | _Channel | _Message
 
 
 def _inner(op: int, content: bytes) -> Iterator[_Event]:
     b = _Buf(content)
     if op == 0x03:  # schema
-        sid, name, enc = b.u16(), b.string(), b.string()
-        yield "schema", (sid, name, enc, b.take(b.u32()).decode("utf-8"))
+        sid, name, _enc = b.u16(), b.string(), b.string()
+        yield _Schema(sid, name, b.take(b.u32()).decode("utf-8"))
     elif op == 0x04:  # channel
-        cid, sid, topic, enc = b.u16(), b.u16(), b.string(), b.string()
-        yield "channel", (cid, sid, topic, enc, b.take(b.u32()))
+        cid, sid, topic, _enc = b.u16(), b.u16(), b.string(), b.string()
+        yield _Channel(cid, sid, topic, b.take(b.u32()))
     elif op == 0x05:  # message
         cid, _seq, log_time, _pub = b.u16(), b.u32(), b.u64(), b.u64()
-        yield "message", (cid, log_time, content[b.pos :])
+        yield _Message(cid, log_time, content[b.pos :])
     elif op == 0x06:  # chunk
         b.u64(), b.u64()
         size, _crc = b.u64(), b.u32()
@@ -150,7 +173,7 @@ def _reindex_mcap(bag: Path, mcap: Path) -> ReindexSummary:
     out_dir = tmp_root / mcap.stem
     schemas: dict[int, tuple[str, str]] = {}
     channels: dict[int, tuple[int, str, bytes]] = {}
-    conns: dict[int, object] = {}
+    conns: dict[int, Connection] = {}
     counts: dict[str, int] = {}
     good_end = len(_MAGIC)
     writer = Writer(out_dir, version=8, storage_plugin=StoragePlugin.MCAP)
@@ -166,16 +189,13 @@ def _reindex_mcap(bag: Path, mcap: Path) -> ReindexSummary:
                 events = list(_inner(op, content))
             except Exception:
                 break  # a corrupt record: recovery stops here
-            for kind, ev in events:
-                if kind == "schema":
-                    sid, name, _enc, text = ev
-                    schemas[int(sid)] = (str(name), str(text))  # type: ignore[call-overload]
-                elif kind == "channel":
-                    cid, sid, topic, _enc, meta = ev
-                    channels[int(cid)] = (int(sid), str(topic), bytes(meta))  # type: ignore[call-overload]
+            for ev in events:
+                if isinstance(ev, _Schema):
+                    schemas[ev.sid] = (ev.name, ev.text)
+                elif isinstance(ev, _Channel):
+                    channels[ev.cid] = (ev.sid, ev.topic, ev.meta)
                 else:
-                    cid, log_time, payload = ev
-                    cid = int(cid)  # type: ignore[call-overload]
+                    cid = ev.cid
                     if cid not in conns:
                         if cid not in channels or channels[cid][0] not in schemas:
                             continue  # a message whose channel was lost with the tail
@@ -189,7 +209,7 @@ def _reindex_mcap(bag: Path, mcap: Path) -> ReindexSummary:
                             offered_qos_profiles=get_qos(meta),
                         )
                     conn = conns[cid]
-                    writer.write(conn, int(log_time), bytes(payload))  # type: ignore[arg-type, call-overload]
+                    writer.write(conn, ev.log_time, ev.payload)
                     topic = channels[cid][1]
                     counts[topic] = counts.get(topic, 0) + 1
                     total += 1
