@@ -4,7 +4,7 @@ F/T sensor, enabling-switch I/O, hoist base or range sensor would send)."""
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 
 from geometry_msgs.msg import PoseStamped, WrenchStamped
 from nav_msgs.msg import Odometry
@@ -24,7 +24,7 @@ __all__ = [
 
 
 def joint_state_msg(
-    stamp_ns: int, names: Sequence[str], position: Sequence[float], velocity: Sequence[float] = ()
+    stamp_ns: int, names: Sequence[str], position: Iterable[float], velocity: Iterable[float] = ()
 ) -> JointState:
     """A UR-driver style JointState."""
     m = JointState()
@@ -36,7 +36,7 @@ def joint_state_msg(
 
 
 def pose_msg(
-    stamp_ns: int, frame: str, position: Sequence[float], orientation_xyzw: Sequence[float]
+    stamp_ns: int, frame: str, position: Iterable[float], orientation_xyzw: Iterable[float]
 ) -> PoseStamped:
     """A PoseStamped (orientation as x, y, z, w)."""
     m = PoseStamped()
@@ -49,7 +49,7 @@ def pose_msg(
 
 
 def wrench_msg(
-    stamp_ns: int, frame: str, force: Sequence[float], torque: Sequence[float] = (0.0, 0.0, 0.0)
+    stamp_ns: int, frame: str, force: Iterable[float], torque: Iterable[float] = (0.0, 0.0, 0.0)
 ) -> WrenchStamped:
     """A load-cell WrenchStamped."""
     m = WrenchStamped()
