@@ -37,7 +37,9 @@ class AggregatorNode(Node):
         except PcrcError as e:
             raise ConfigError(str(e)) from None
         self.health = Health(self)
-        self.core = AggregatorCore(case.confidence_model(), case.components, self.health.counts)
+        self.core = AggregatorCore(
+            case.confidence_model(), tuple(case.components), self.health.counts
+        )
         self._encoder = NamedValuesEncoder(("C", *(f"phi.{c}" for c in self.core.components)))
         self.pub = self.health.publisher(JointState, "pcrc/confidence")
         self._on_performance = subscribe(

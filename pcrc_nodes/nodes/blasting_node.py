@@ -75,13 +75,13 @@ class BlastingNode(Node):
         )
         try:
             frames = PoseFrames(
-                pose_from_xyz_quat(base, "base_pose"),  # type: ignore[arg-type]
-                pose_from_xyz_quat(tool, "tool_offset"),  # type: ignore[arg-type]
+                pose_from_xyz_quat(base, "base_pose"),
+                pose_from_xyz_quat(tool, "tool_offset"),
             )
             wall = WallPlane(np.asarray(origin, float), np.asarray(u, float), np.asarray(v, float))
-            if len(verts) % 2:  # type: ignore[arg-type]
+            if len(verts) % 2:
                 raise ValueError("path_vertices needs an even number of values")
-            path = ExpectedPath(np.asarray(verts, float).reshape(-1, 2), list(sections))  # type: ignore[call-overload]
+            path = ExpectedPath(np.asarray(verts, float).reshape(-1, 2), list(sections))
         except ValueError as e:
             raise ConfigError(f"blasting_extractor parameters: {e}") from None
         self.extractor = BlastingExtractor(wall, path, round(t_step * 1e9), min_speed, frames)

@@ -44,7 +44,7 @@ __all__ = [
     "subscribe",
 ]
 
-T = TypeVar("T", bool, int, float, str)
+T = TypeVar("T", bool, int, float, str, list[bool], list[int], list[float], list[str])
 
 _STEADY = Clock(clock_type=ClockType.STEADY_TIME)
 
@@ -94,7 +94,7 @@ def declare(
             f"parameter {node.get_fully_qualified_name()}.{name}: expected"
             f" {type(default).__name__}, got {value!r}"
         )
-    return value  # type: ignore[no-any-return]
+    return value
 
 
 def _parameter_error(
@@ -300,7 +300,7 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
 def run_nodes(
     factories: Sequence[Callable[[], Node]],
     args: Sequence[str] | None = None,
-    setup: Callable[[list[Node]], None] | None = None,
+    setup: Callable[[list[Node]], object] | None = None,
 ) -> int:
     """:func:`run_node` for several nodes in one process and one context (a composed group):
     one executor spins them all (``setup`` sees them first); the first configuration error

@@ -41,9 +41,9 @@ class Member:
         """Builds the node in ``context`` (default: the process's) with only its own
         arguments."""
         module, cls_name = COMPOSABLE[self.executable].split(":")
-        cls = getattr(importlib.import_module(module), cls_name)
+        cls: Callable[..., Node] = getattr(importlib.import_module(module), cls_name)
         args = list(self.ros_args)
-        return lambda: cls(context=context, cli_args=args, use_global_arguments=False)  # type: ignore[no-any-return]
+        return lambda: cls(context=context, cli_args=args, use_global_arguments=False)
 
 
 def parse_members(argv: Sequence[str]) -> tuple[str, list[Member]]:

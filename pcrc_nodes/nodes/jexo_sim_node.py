@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
+from rclpy.timer import Timer
 from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import Float64MultiArray
 
@@ -122,7 +123,7 @@ class JexoSimNode(Node):
         self._cmd_rx = 0
         self._started = False
         self._t0 = 0
-        self._timer = self.create_timer(
+        self._timer: Timer | None = self.create_timer(
             self.sim.params.dt / self.rate / 2,
             self._tick,
             clock=Clock(clock_type=ClockType.STEADY_TIME),

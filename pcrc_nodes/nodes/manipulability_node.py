@@ -27,9 +27,7 @@ class ManipulabilityNode(Node):
     def __init__(self, **kwargs: object) -> None:
         super().__init__("manipulability_extractor", **kwargs)  # type: ignore[arg-type]
         frame = declare(self, "tool_frame", "tool0", "URDF frame whose Jacobian is used")
-        self.joints = tuple(
-            declare(self, "joints", list(JOINT_NAMES), "joint names in URDF order")  # type: ignore[arg-type]
-        )
+        self.joints = tuple(declare(self, "joints", list(JOINT_NAMES), "joint names in URDF order"))
         try:
             self.extractor = ManipulabilityExtractor(UR10(frame=frame))
         except ValueError as e:

@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from functools import partial
 from typing import Any
 
 from builtin_interfaces.msg import Duration, Time
@@ -293,7 +294,7 @@ class MuxNode(Node):
             self.create_subscription(
                 self._type,
                 name,
-                lambda msg, i=i, src=src: self._on_command(i, src.name, msg),
+                partial(self._on_command, i, src.name),
                 qos_profile(QosKind.SENSOR),  # best effort: matches any command publisher
             )
         if msg_type == "joint_trajectory":

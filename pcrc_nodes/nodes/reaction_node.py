@@ -147,29 +147,29 @@ class ReactionNode(Node):
             self.signals.set_switch(v[self.config.switch_signal] >= 0.5)
 
     def _tick(self) -> None:
-        samples = sorted(
-            [(s, 0, (g, grasped)) for s, g, grasped in self.grip_in]
-            + [(s, 1, f) for s, f in self.force_in],
-            key=lambda x: (x[0], x[1]),
+        grip, force = self.grip_in, self.force_in
+        samples = sorted(  # (stamp, grip 0 | force 1, index): by stamp, grip first, then arrival
+            [(s, 0, k) for k, (s, _, _) in enumerate(grip)]
+            + [(s, 1, k) for k, (s, _) in enumerate(force)]
         )
         self.grip_in, self.force_in = [], []
         if not samples:
             return
-        for stamp, which, payload in samples:
+        for stamp, which, k in samples:
             t = stamp * _NS
             try:
                 if which == 0:
-                    g, grasped = payload  # type: ignore[misc]
+                    _, g, grasped = grip[k]
                     self.signals.set_grasp(t, bool(grasped))
                     if g != g:  # NaN: a dead-sensor sample, already counted as rejected
                         continue
                     events = self.detector.push_grip(t, float(g))
                     self.health.accept("grip_sum")
                 else:
-                    events = self.detector.push_force(t, payload)  # type: ignore[arg-type]
+                    events = self.detector.push_force(t, force[k][1])
                     self.health.accept("wrench")
-            except ValueError as e:
-                self.health.reject("grip_sum" if which == 0 else "wrench", "out_of_order", str(e))
+            except ValueError as err:
+                self.health.reject("grip_sum" if which == 0 else "wrench", "out_of_order", str(err))
                 continue
             self.latest = max(self.latest, stamp)
             for e in events:

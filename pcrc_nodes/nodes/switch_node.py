@@ -29,10 +29,10 @@ class SwitchNode(Node):
         panic = declare(
             self, "panic_buttons", [1, 3], "Joy button of each panic contact (-1: none)"
         )
-        if not len(names) == len(enable) == len(panic):  # type: ignore[arg-type]
+        if not len(names) == len(enable) == len(panic):
             raise ConfigError("signals, enable_buttons and panic_buttons must have equal lengths")
         self.extractor = SwitchExtractor(
-            {n: (int(e), int(p)) for n, e, p in zip(names, enable, panic, strict=True)}  # type: ignore[call-overload]
+            {n: (int(e), int(p)) for n, e, p in zip(names, enable, panic, strict=True)}
         )
         self.health = Health(self)
         self.out = SignalPublisher(self.health)
