@@ -7,7 +7,7 @@ import os
 import signal
 import subprocess
 import time
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Container, Iterator, Sequence, Sized
 from contextlib import contextmanager, suppress
 from pathlib import Path
 from typing import Any
@@ -84,6 +84,16 @@ def spin_until(executor: Any, done: Callable[[], bool], timeout: float) -> bool:
             return done()
         executor.spin_once(timeout_sec=min(0.01, left))
     return True
+
+
+def grown(box: Sized, n: int) -> Callable[[], bool]:
+    """A :func:`spin_until` condition: ``box`` holds more than ``n`` items."""
+    return lambda: len(box) > n
+
+
+def holds(box: Container[object], item: object) -> Callable[[], bool]:
+    """A :func:`spin_until` condition: ``item`` is in ``box``."""
+    return lambda: item in box
 
 
 class Procs:

@@ -19,7 +19,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from benchmarks.dds import Procs, context, ros_env, spin_until
+from benchmarks.dds import Procs, context, holds, ros_env, spin_until
 from benchmarks.table import Level, Row, percentiles, pick
 
 __all__ = ["node_commands", "probe", "run"]
@@ -151,7 +151,7 @@ def probe(n: int, ready_timeout: float = 60.0) -> dict[str, Any]:
                 )
                 t0 = time.perf_counter_ns()
                 pub.publish(msg)
-                got = spin_until(ex, lambda s=stamp: s in auth, 2.0)
+                got = spin_until(ex, holds(auth, stamp), 2.0)
                 if k < warm:
                     continue
                 sends[stamp] = t0

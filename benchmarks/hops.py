@@ -15,7 +15,7 @@ import time
 from collections.abc import Callable
 from typing import Any
 
-from benchmarks.dds import context, ros_env, spin_until
+from benchmarks.dds import context, grown, ros_env, spin_until
 from benchmarks.table import Level, Row, percentiles, pick
 
 __all__ = ["run"]
@@ -100,7 +100,7 @@ def _run(ctx: Any, n: int, rounds: int, command: str) -> list[Row]:
             before = len(box)
             t0 = time.perf_counter_ns()
             pub.publish(msg)
-            if spin_until(ex, lambda b=before: len(box) > b, 2.0):
+            if spin_until(ex, grown(box, before), 2.0):
                 out.append((box[before] - t0) / 1e6)
         return out
 
@@ -180,12 +180,11 @@ def _run(ctx: Any, n: int, rounds: int, command: str) -> list[Row]:
                     (a - s) / 1e6 for a, s in zip(auth[-len(sends) :], sends, strict=False)
                 ]
             else:
-                hops[which] += pingpong(
-                    pubs[kind],
-                    lambda k, base=base, kind=kind: payload(kind, base + k * step),
-                    box,
-                    per_round,
-                )
+
+                def shifted(k: int, base: int = base, kind: str = kind) -> Any:
+                    return payload(kind, base + k * step)
+
+                hops[which] += pingpong(pubs[kind], shifted, box, per_round)
             # the bare hop again with this node idle in the executor: what the Python executor
             # spends per wake on one more node's entities, whatever the node does
             beside[which] += pingpong(

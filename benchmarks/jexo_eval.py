@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import time
+from typing import Literal
 
 import numpy as np
 
@@ -36,14 +37,18 @@ def score_table(logs: list[SessionLog], label: str) -> list[str]:
 
 
 def sweep_rows(
-    field: str, values: list[float], seeds: list[int], duration: float
+    field: Literal["reflex_s", "follow_s"], values: list[float], seeds: list[int], duration: float
 ) -> list[tuple[float, float, float, int, int]]:
     """(injected mean s, recall unexpected, recall human, n unexpected, n human) per value."""
     base = preset("thesis")
     rows = []
     for v in values:
-        sd = getattr(base, field)[1]
-        p: JexoParams = base._replace(**{field: (v, sd)})
+        timing = (v, getattr(base, field)[1])  # the mean swept, the preset's sd kept
+        p: JexoParams = (
+            base._replace(reflex_s=timing)
+            if field == "reflex_s"
+            else base._replace(follow_s=timing)
+        )
         logs = [run_session("mixed", s, duration, params=p) for s in seeds]
         rec = dict.fromkeys(EventKind, (0, 0))
         for lg in logs:

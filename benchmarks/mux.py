@@ -20,7 +20,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from benchmarks.dds import Procs, context, ros_env, spin_until
+from benchmarks.dds import Procs, context, grown, ros_env, spin_until
 from benchmarks.table import Level, Row, percentiles, pick
 
 __all__ = ["run"]
@@ -158,12 +158,11 @@ def _switch_latency(ctx: Any, changes: int) -> tuple[list[float], list[float]]:
             pub.publish(Float64MultiArray(data=[src, float(count[0]), 0.0]))
 
     out: list[tuple[int, float]] = []
-    node.create_subscription(
-        Float64MultiArray,
-        "cmd_out",
-        lambda m: out.append((time.perf_counter_ns(), m.data[0])),
-        OUTPUT_QOS,
-    )
+
+    def on_out(m: Float64MultiArray) -> None:
+        out.append((time.perf_counter_ns(), m.data[0]))
+
+    node.create_subscription(Float64MultiArray, "cmd_out", on_out, OUTPUT_QOS)
     node.create_timer(1.0 / RATE_HZ, send)
     rng = random.Random(10)
     lat: list[float] = []
@@ -287,7 +286,7 @@ def _hop_cost(ctx: Any, n: int) -> tuple[float, float, float, float]:
                 before = len(box)
                 t0 = time.perf_counter_ns()
                 pub.publish(msg)
-                if spin_until(ex, lambda b=before: len(box) > b, 2.0):
+                if spin_until(ex, grown(box, before), 2.0):
                     res.append((box[before] - t0) / 1e6)
             return res
 

@@ -27,7 +27,7 @@ def _keys(level: Level) -> list[str]:
     if level is Level.SMOKE:
         return [k for k in ("maze_expert",) if k in keys] or keys[:1]
     if level is Level.QUICK:  # one of each cell kind
-        pick = [
+        pick: list[str] = [
             k for k in ("anbot_exp1", "anbot_normal", "hoist_normal", "maze_expert") if k in keys
         ]
         return pick or keys[:2]

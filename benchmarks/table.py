@@ -9,7 +9,11 @@ from collections.abc import Iterable, Sequence
 from dataclasses import asdict, dataclass, field
 from enum import Enum
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import TYPE_CHECKING, Any, TypeVar
+
+if TYPE_CHECKING:
+    import numpy as np
+    from numpy.typing import NDArray
 
 __all__ = ["Level", "Row", "Table", "machine", "percentiles", "pick"]
 
@@ -114,7 +118,9 @@ def machine() -> dict[str, str]:
     }
 
 
-def percentiles(samples: Sequence[float], qs: Sequence[float] = (50, 99)) -> list[float]:
+def percentiles(
+    samples: Sequence[float] | NDArray[np.float64], qs: Sequence[float] = (50, 99)
+) -> list[float]:
     """Percentiles of ``samples`` (nan when empty)."""
     import numpy as np
 
