@@ -17,7 +17,7 @@ from rclpy.qos import QoSProfile
 
 from tests.helpers.dds import claim_domain, subprocess_env
 
-__all__ = ["Collector", "isolated_env", "wait_until"]
+__all__ = ["Collector", "isolated_env", "spin_until", "wait_until"]
 
 
 #: domain claims held until the test process exits (released by the OS with their locks)
@@ -88,4 +88,12 @@ def wait_until(done: Callable[[], bool], timeout: float, poll: Callable[[], None
         if done():
             return True
         poll()
+    return done()
+
+
+def spin_until(ex: SingleThreadedExecutor, done: Callable[[], bool], timeout: float) -> bool:
+    """Spin ``ex`` until ``done()`` or ``timeout`` s have passed; True if done."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline and not done():
+        ex.spin_once(timeout_sec=0.02)
     return done()

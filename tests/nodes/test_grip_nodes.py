@@ -2,14 +2,11 @@
 
 from __future__ import annotations
 
-import time
 from collections import deque
-from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import numpy as np
 import pytest
-import rclpy
 from geometry_msgs.msg import WrenchStamped
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
@@ -38,26 +35,10 @@ from pcrc_nodes.core.grip.jexo import simulate
 from pcrc_nodes.nodes.grip_publisher import GripPublisher, load_tare
 from pcrc_nodes.nodes.orientation_node import OrientationNode
 from pcrc_nodes.nodes.reaction_node import ReactionNode
-from tests.nodes.graph import isolated_env
+from tests.nodes.graph import spin_until
 
 pytestmark = pytest.mark.dds
 CONFIG = Path(__file__).resolve().parents[2] / "config" / "grip.yaml"
-
-
-@pytest.fixture
-def context() -> Iterator[Context]:
-    env = isolated_env()
-    ctx = Context()
-    rclpy.init(context=ctx, domain_id=int(env["ROS_DOMAIN_ID"]))
-    yield ctx
-    rclpy.try_shutdown(context=ctx)
-
-
-def _spin(ex: SingleThreadedExecutor, done: Callable[[], bool], timeout: float) -> bool:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline and not done():
-        ex.spin_once(timeout_sec=0.02)
-    return done()
 
 
 def test_frame_and_values_round_trip():
@@ -97,14 +78,14 @@ def test_publisher_frames_tare_persisted(context: Context, tmp_path: Path) -> No
     ex.add_node(node)
     ex.add_node(probe)
     try:
-        assert _spin(ex, lambda: len(frames) >= 10 and len(sums) >= 10, 10.0)
+        assert spin_until(ex, lambda: len(frames) >= 10 and len(sums) >= 10, 10.0)
         stamp, f = frame_from_image(frames[-1])
         assert f.shape == (10, 16) and stamp > 0
         assert sums[-1].name == ["F_G", "F_G_raw", "cells_over_25", "grasped", "sensor_ok"]
-        assert _spin(ex, client.service_is_ready, 5.0)
+        assert spin_until(ex, client.service_is_ready, 5.0)
         # The model source starts unloaded for 1 s: tare then.
         future = client.call_async(Trigger.Request())
-        assert _spin(ex, future.done, 5.0)
+        assert spin_until(ex, future.done, 5.0)
         assert future.result().success, future.result().message
         tare = load_tare(tare_file)
         assert tare is not None and tare.shape == (10, 16) and tare.sum() < 800
@@ -137,14 +118,14 @@ def test_orientation_published_while_grasped(context: Context, tmp_path: Path) -
     rows = np.flatnonzero(lr.grasp == lr.grasp[0])
     unloaded = study.sensor.unloaded(10, np.random.default_rng(0))
     try:
-        assert _spin(ex, lambda: pub.get_subscription_count() > 0, 5.0)
+        assert spin_until(ex, lambda: pub.get_subscription_count() > 0, 5.0)
         for i, f in enumerate(unloaded):
             pub.publish(frame_to_image(1_000_000 * (i + 1), f))
             ex.spin_once(timeout_sec=0.01)
         for i, r in enumerate(rows):
             pub.publish(frame_to_image(1_000_000 * (i + 100), lr.X[r].reshape(10, 16)))
             ex.spin_once(timeout_sec=0.01)
-        assert _spin(ex, lambda: len(got) >= len(rows) // 2, 10.0)
+        assert spin_until(ex, lambda: len(got) >= len(rows) // 2, 10.0)
         o = orientation_from_msg(got[-1])
         assert abs(o.position - int(lr.y[rows[0]])) % 17 in (0, 1, 16)
         assert sum(o.probabilities) == pytest.approx(1.0)
@@ -175,7 +156,7 @@ def test_reaction_events_and_grip_signals(context: Context) -> None:
     ex.add_node(node)
     ex.add_node(probe)
     try:
-        assert _spin(
+        assert spin_until(
             ex, lambda: ps.get_subscription_count() > 0 and pw.get_subscription_count() > 0, 5.0
         )
         j = 0
@@ -190,7 +171,7 @@ def test_reaction_events_and_grip_signals(context: Context) -> None:
                 j += 1
             ex.spin_once(timeout_sec=0.0)
         n_true = sum(1 for e in s.events if e.t < 18.5)
-        assert _spin(ex, lambda: len(events) >= n_true, 15.0), (len(events), n_true)
+        assert spin_until(ex, lambda: len(events) >= n_true, 15.0), (len(events), n_true)
         kinds = [reaction_from_msg(m).kind for m in events[:n_true]]
         truth = [e.kind.value for e in s.events[:n_true]]
         assert kinds == truth

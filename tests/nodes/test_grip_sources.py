@@ -6,13 +6,10 @@ from __future__ import annotations
 
 import os
 import sys
-import time
-from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import numpy as np
 import pytest
-import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
@@ -36,27 +33,11 @@ from pcrc_nodes.nodes.grip_publisher import GripPublisher
 from pcrc_nodes.nodes.orientation_node import OrientationNode
 from tests.helpers.grip_lab import record_session
 from tests.helpers.processes import child
-from tests.nodes.graph import collector, isolated_env
+from tests.nodes.graph import collector, isolated_env, spin_until
 from tests.nodes.grip_plugins import scripted_frames
 
 pytestmark = pytest.mark.dds
 ROOT = Path(__file__).resolve().parents[2]
-
-
-@pytest.fixture
-def context() -> Iterator[Context]:
-    env = isolated_env()
-    ctx = Context()
-    rclpy.init(context=ctx, domain_id=int(env["ROS_DOMAIN_ID"]))
-    yield ctx
-    rclpy.try_shutdown(context=ctx)
-
-
-def _spin(ex: SingleThreadedExecutor, done: Callable[[], bool], timeout: float) -> bool:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline and not done():
-        ex.spin_once(timeout_sec=0.02)
-    return done()
 
 
 def _values(arr: DiagnosticArray, name_end: str) -> dict[str, str] | None:
@@ -150,7 +131,7 @@ def test_dead_sensor_reported_and_never_grasped(context: Context) -> None:
         )
 
     try:
-        assert _spin(ex, lambda: len(sums) >= 40 and dead_reported(), 20.0)
+        assert spin_until(ex, lambda: len(sums) >= 40 and dead_reported(), 20.0)
         vals = [from_named_values(m).as_dict() for m in sums]
         assert all(v["grasped"] == 0.0 for v in vals)  # never grasped, before or after
         assert vals[-1]["sensor_ok"] == 0.0 and vals[-1]["cells_over_25"] == 160
@@ -200,17 +181,17 @@ def test_lab_model_runs_live_following_the_tare(context: Context, tmp_path: Path
         for f in frames:  # one at a time: grip/frame is best-effort, keep-last 5
             sent.append(next(stamp))
             pub.publish(frame_to_image(sent[-1], f))
-            assert _spin(ex, lambda: node.last_stamp == sent[-1], 10.0)
-        assert _spin(ex, lambda: not node.inbox, 10.0)
+            assert spin_until(ex, lambda: node.last_stamp == sent[-1], 10.0)
+        assert spin_until(ex, lambda: not node.inbox, 10.0)
         return sent[first], sent[-1]
 
     try:
-        assert _spin(ex, lambda: pub.get_subscription_count() > 0, 10.0)
+        assert spin_until(ex, lambda: pub.get_subscription_count() > 0, 10.0)
         _, before_tare = send(list(sensor.unloaded(5, np.random.default_rng(1))) + grasp)
         tare_pub.publish(tare_to_msg(Tare(5, float(sensor.bias.sum()), 25, "service")))
-        assert _spin(ex, lambda: "topic" in node.health.state["tare"], 10.0)
+        assert spin_until(ex, lambda: "topic" in node.health.state["tare"], 10.0)
         send(list(sensor.unloaded(5, np.random.default_rng(2))) + grasp)
-        assert _spin(ex, lambda: len(got) >= len(grasp) // 2, 10.0)
+        assert spin_until(ex, lambda: len(got) >= len(grasp) // 2, 10.0)
         o = orientation_from_msg(got[-1])
         assert abs(o.position - int(truth.y[rows[0]])) % 17 in (0, 1, 16)
         # shorted: every cell 127, 'grasped' by the numbers
@@ -237,7 +218,7 @@ def test_missing_model_is_flagged_synthetic(context: Context) -> None:
     ex.add_node(node)
     ex.add_node(probe)
     try:
-        assert _spin(ex, lambda: any(_values(d, "orientation_node") for d in diags), 10.0)
+        assert spin_until(ex, lambda: any(_values(d, "orientation_node") for d in diags), 10.0)
         v = next(v for d in diags if (v := _values(d, "orientation_node")))
         assert v["synthetic_model"] == "true" and v["level"] == str(DiagnosticStatus.WARN[0])
         assert v["tare"] == "700.0 (parameter)"
