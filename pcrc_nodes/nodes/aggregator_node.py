@@ -7,6 +7,8 @@ T, publishes ``pcrc/confidence`` (name = ['C', 'phi.<component>', ...]) stamped 
 
 from __future__ import annotations
 
+from typing import Unpack
+
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
@@ -16,6 +18,7 @@ from pcrc_nodes.core.model.casestudy import load_case_study
 from pcrc_nodes.errors import ConfigError, PcrcError
 from pcrc_nodes.nodes.common import (
     Health,
+    NodeOptions,
     declare,
     declare_future_tolerance,
     run_node,
@@ -28,8 +31,8 @@ __all__ = ["AggregatorNode", "main"]
 class AggregatorNode(Node):
     """Feeds every tracker's level to an AggregatorCore and publishes complete ticks."""
 
-    def __init__(self, **kwargs: object) -> None:
-        super().__init__("confidence_aggregator", **kwargs)  # type: ignore[arg-type]
+    def __init__(self, **kwargs: Unpack[NodeOptions]) -> None:
+        super().__init__("confidence_aggregator", **kwargs)
         path = declare(self, "case_study", "", "case-study YAML (config/*.yaml)")
         tolerance = declare_future_tolerance(self)
         try:

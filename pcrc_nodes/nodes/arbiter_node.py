@@ -11,6 +11,7 @@ subscriptions, the steady-clock timer that calls the core, and the publishers.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Unpack
 
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.clock import Clock, ClockType
@@ -35,6 +36,7 @@ from pcrc_nodes.core.safety.gate import AuthorityGate
 from pcrc_nodes.errors import ConfigError, PcrcError
 from pcrc_nodes.nodes.common import (
     Health,
+    NodeOptions,
     declare,
     declare_future_tolerance,
     run_node,
@@ -66,8 +68,8 @@ class ArbiterConfig:
 class ArbiterNode(Node):
     """Omega from the confidence horizon, gated for safety, published as authority."""
 
-    def __init__(self, **kwargs: object) -> None:
-        super().__init__("role_change_arbiter", **kwargs)  # type: ignore[arg-type]
+    def __init__(self, **kwargs: Unpack[NodeOptions]) -> None:
+        super().__init__("role_change_arbiter", **kwargs)
         self.cfg = ArbiterConfig(
             case_study=declare(self, "case_study", "", "case-study YAML (config/*.yaml)"),
             confidence_budget=declare(

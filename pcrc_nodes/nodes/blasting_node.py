@@ -4,7 +4,7 @@ pose and a configured wall plane and expected path. The pose may be any tool pos
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Unpack
 
 import numpy as np
 from rclpy.node import Node
@@ -16,6 +16,7 @@ from pcrc_nodes.core.observe.extract import BlastingExtractor
 from pcrc_nodes.errors import ConfigError
 from pcrc_nodes.nodes.common import (
     Health,
+    NodeOptions,
     SignalPublisher,
     declare,
     declare_future_tolerance,
@@ -29,8 +30,8 @@ __all__ = ["BlastingNode", "main"]
 class BlastingNode(Node):
     """nozzle/pose -> blasting_angle, path_error, section, path_variation."""
 
-    def __init__(self, **kwargs: object) -> None:
-        super().__init__("blasting_extractor", **kwargs)  # type: ignore[arg-type]
+    def __init__(self, **kwargs: Unpack[NodeOptions]) -> None:
+        super().__init__("blasting_extractor", **kwargs)
         origin = declare(self, "wall_origin", [0.0, 0.0, 0.0], "wall plane origin (m)")
         u = declare(self, "wall_u", [1.0, 0.0, 0.0], "wall axis u (along), unit")
         v = declare(self, "wall_v", [0.0, 0.0, 1.0], "wall axis v (up), unit")

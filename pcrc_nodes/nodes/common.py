@@ -8,16 +8,18 @@ import os
 import signal
 import sys
 from collections.abc import Callable, Sequence
-from typing import Any, TypeVar
+from typing import Any, TypedDict, TypeVar
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.clock import Clock, ClockType
+from rclpy.context import Context
 from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from rclpy.publisher import Publisher
 from rclpy.subscription import Subscription
 
@@ -34,6 +36,7 @@ __all__ = [
     "LAST_REJECTED_KEY",
     "MATCHED_KEY",
     "Health",
+    "NodeOptions",
     "SignalPublisher",
     "declare",
     "declare_future_tolerance",
@@ -43,6 +46,23 @@ __all__ = [
     "steady_ns",
     "subscribe",
 ]
+
+
+class NodeOptions(TypedDict, total=False):
+    """The keyword options of rclpy's ``Node`` that a pcrc node passes on: tests give
+    ``context`` and ``parameter_overrides``, the container ``cli_args``."""
+
+    context: Context | None
+    cli_args: list[str] | None
+    namespace: str | None
+    use_global_arguments: bool
+    enable_rosout: bool
+    start_parameter_services: bool
+    parameter_overrides: list[Parameter] | None
+    allow_undeclared_parameters: bool
+    automatically_declare_parameters_from_overrides: bool
+    enable_logger_service: bool
+
 
 T = TypeVar("T", bool, int, float, str, list[bool], list[int], list[float], list[str])
 

@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+from typing import Unpack
+
 import numpy as np
 from rclpy.node import Node
 
 from pcrc_nodes.core.observe.extract import ForceExtractor
 from pcrc_nodes.nodes.common import (
     Health,
+    NodeOptions,
     SignalPublisher,
     declare,
     declare_future_tolerance,
@@ -21,8 +24,8 @@ __all__ = ["ForceNode", "main"]
 class ForceNode(Node):
     """handlebar/wrench -> force."""
 
-    def __init__(self, **kwargs: object) -> None:
-        super().__init__("force_extractor", **kwargs)  # type: ignore[arg-type]
+    def __init__(self, **kwargs: Unpack[NodeOptions]) -> None:
+        super().__init__("force_extractor", **kwargs)
         name = declare(self, "signal", "force", "signal name to publish the magnitude as")
         self.extractor = ForceExtractor(name)
         self.health = Health(self)

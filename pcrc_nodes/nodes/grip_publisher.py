@@ -16,6 +16,7 @@ from __future__ import annotations
 from collections import deque
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Unpack
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticStatus
@@ -38,7 +39,7 @@ from pcrc_nodes.core.grip.source import (
     load_plugin,
 )
 from pcrc_nodes.errors import ConfigError
-from pcrc_nodes.nodes.common import Health, declare, run_node
+from pcrc_nodes.nodes.common import Health, NodeOptions, declare, run_node
 
 __all__ = ["GripPublisher", "GripPublisherConfig", "load_tare", "main", "save_tare"]
 
@@ -85,8 +86,8 @@ def save_tare(path: str | Path, tare: NDArray[np.float64]) -> None:
 class GripPublisher(Node):
     """source -> grip/frame + grip/sum; grip/tare."""
 
-    def __init__(self, source: FrameSource | None = None, **kwargs: object) -> None:
-        super().__init__("grip_publisher", **kwargs)  # type: ignore[arg-type]
+    def __init__(self, source: FrameSource | None = None, **kwargs: Unpack[NodeOptions]) -> None:
+        super().__init__("grip_publisher", **kwargs)
         self.config = GripPublisherConfig(
             source=declare(self, "source", "model", "frame source: model | file | plugin"),
             seed=declare(self, "seed", 0, "sensor-model seed", low=0, high=2**31 - 1),

@@ -3,6 +3,8 @@ the impact input and the handlebar load cell."""
 
 from __future__ import annotations
 
+from typing import Unpack
+
 import numpy as np
 from rclpy.node import Node
 
@@ -10,6 +12,7 @@ from pcrc_msgs_py.values import Twist2
 from pcrc_nodes.core.observe.extract import HoistExtractor
 from pcrc_nodes.nodes.common import (
     Health,
+    NodeOptions,
     SignalPublisher,
     declare_future_tolerance,
     run_node,
@@ -22,8 +25,8 @@ __all__ = ["HoistNode", "main"]
 class HoistNode(Node):
     """odom, ranges, impact, handle wrench -> velocity, acceleration, distances, impact, force."""
 
-    def __init__(self, **kwargs: object) -> None:
-        super().__init__("hoist_extractor", **kwargs)  # type: ignore[arg-type]
+    def __init__(self, **kwargs: Unpack[NodeOptions]) -> None:
+        super().__init__("hoist_extractor", **kwargs)
         self.extractor = HoistExtractor()
         self.health = Health(self)
         self.out = SignalPublisher(self.health)

@@ -12,6 +12,7 @@ Decided events go out on ``grip/reaction``. The rules live in the core; this nod
 from __future__ import annotations
 
 import time
+from typing import Unpack
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
@@ -27,7 +28,7 @@ from pcrc_msgs_py.grip import Reaction, frame_from_image, reaction_to_msg, tare_
 from pcrc_msgs_py.values import stamp_to_ns
 from pcrc_nodes.core.act.jexo_assist import AssistParams, AssistPipeline
 from pcrc_nodes.core.grip.reaction import ReactionEvent
-from pcrc_nodes.nodes.common import Health, declare, run_node
+from pcrc_nodes.nodes.common import Health, NodeOptions, declare, run_node
 
 __all__ = ["JexoAssistNode", "main"]
 
@@ -37,8 +38,8 @@ _S = 1e-9
 class JexoAssistNode(Node):
     """Grip frames + F_H + laser pose -> pcrc/authority + guidance command (ROBOT source)."""
 
-    def __init__(self, **kwargs: object) -> None:
-        super().__init__("jexo_assist", **kwargs)  # type: ignore[arg-type]
+    def __init__(self, **kwargs: Unpack[NodeOptions]) -> None:
+        super().__init__("jexo_assist", **kwargs)
         d = AssistParams()
         self.params = AssistParams(
             stale_s=declare(

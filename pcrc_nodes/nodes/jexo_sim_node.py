@@ -16,7 +16,7 @@ also cuts an injected disturbance.
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, Unpack
 
 import numpy as np
 from rclpy.clock import Clock, ClockType
@@ -31,7 +31,7 @@ from pcrc_msgs_py.grip import Tare, frame_to_image, tare_to_msg
 from pcrc_msgs_py.values import ns_to_stamp
 from pcrc_nodes.core.sim.jexo import JOINT_NAMES, SCENARIOS, TARE_FRAMES, JexoSim
 from pcrc_nodes.errors import ConfigError
-from pcrc_nodes.nodes.common import Health, declare, run_node, steady_ns
+from pcrc_nodes.nodes.common import Health, NodeOptions, declare, run_node, steady_ns
 
 __all__ = ["JexoSimNode", "main"]
 
@@ -42,8 +42,8 @@ _FAULTS = ("none", "dead", "saturated", "stop")
 class JexoSimNode(Node):
     """The Jexo exoskeleton's driver topics, closed over the forwarded guidance command."""
 
-    def __init__(self, **kwargs: object) -> None:
-        super().__init__("jexo_simulator", **kwargs)  # type: ignore[arg-type]
+    def __init__(self, **kwargs: Unpack[NodeOptions]) -> None:
+        super().__init__("jexo_simulator", **kwargs)
         scenario = declare(self, "scenario", "mixed", f"one of {', '.join(sorted(SCENARIOS))}")
         seed = declare(self, "seed", 0, "random seed", low=0, high=2**31 - 1)
         duration = declare(self, "duration", 60.0, "session length (s)", low=6.5, high=3600.0)

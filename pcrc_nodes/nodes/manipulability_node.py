@@ -3,6 +3,8 @@
 
 from __future__ import annotations
 
+from typing import Unpack
+
 from rclpy.node import Node
 
 from pcrc_msgs_py.values import JointPositions
@@ -11,6 +13,7 @@ from pcrc_nodes.core.observe.kinematics import JOINT_NAMES, UR10
 from pcrc_nodes.errors import ConfigError
 from pcrc_nodes.nodes.common import (
     Health,
+    NodeOptions,
     SignalPublisher,
     declare,
     declare_future_tolerance,
@@ -24,8 +27,8 @@ __all__ = ["ManipulabilityNode", "main"]
 class ManipulabilityNode(Node):
     """joint_states -> manipulability."""
 
-    def __init__(self, **kwargs: object) -> None:
-        super().__init__("manipulability_extractor", **kwargs)  # type: ignore[arg-type]
+    def __init__(self, **kwargs: Unpack[NodeOptions]) -> None:
+        super().__init__("manipulability_extractor", **kwargs)
         frame = declare(self, "tool_frame", "tool0", "URDF frame whose Jacobian is used")
         self.joints = tuple(declare(self, "joints", list(JOINT_NAMES), "joint names in URDF order"))
         try:

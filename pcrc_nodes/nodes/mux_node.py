@@ -12,7 +12,7 @@ import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from functools import partial
-from typing import Any
+from typing import Any, Unpack
 
 from builtin_interfaces.msg import Duration, Time
 from diagnostic_msgs.msg import DiagnosticArray
@@ -32,7 +32,7 @@ from pcrc_msgs_py.contract import QosKind, qos_profile, topic
 from pcrc_nodes.core.act.mux import CommandMux, MuxSource, MuxTiming, Verdict
 from pcrc_nodes.core.model.control import Authority
 from pcrc_nodes.errors import ConfigError
-from pcrc_nodes.nodes.common import Health, declare, run_node, steady_ns
+from pcrc_nodes.nodes.common import Health, NodeOptions, declare, run_node, steady_ns
 
 __all__ = ["MSG_TYPES", "MuxConfig", "MuxNode", "build_consumer", "main", "offer_authority"]
 
@@ -192,8 +192,8 @@ def _check(msg_type: str, stop_size: int) -> Callable[[Any], str | None]:
 class MuxNode(Node):
     """Authority-gated command mux: N sources with roles, one output, a stop when in doubt."""
 
-    def __init__(self, **kwargs: object) -> None:
-        super().__init__("command_mux", **kwargs)  # type: ignore[arg-type]
+    def __init__(self, **kwargs: Unpack[NodeOptions]) -> None:
+        super().__init__("command_mux", **kwargs)
         msg_type = declare(self, "msg_type", "twist_stamped", f"one of {', '.join(MSG_TYPES)}")
         if msg_type not in MSG_TYPES:
             raise ConfigError(

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 from collections import deque
 from dataclasses import dataclass
+from typing import Unpack
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticStatus
@@ -33,7 +34,7 @@ from pcrc_nodes.core.grip.persist import load_model
 from pcrc_nodes.core.grip.sensor import N_POSITIONS, position_to_deg
 from pcrc_nodes.core.grip.signal import GraspDetector, SensorWatch
 from pcrc_nodes.errors import ConfigError
-from pcrc_nodes.nodes.common import Health, declare, run_node
+from pcrc_nodes.nodes.common import Health, NodeOptions, declare, run_node
 from pcrc_nodes.nodes.grip_publisher import load_tare
 
 __all__ = ["OrientationConfig", "OrientationNode", "main"]
@@ -67,8 +68,8 @@ def default_model(subjects: int, seed: int) -> OrientationSVM:
 class OrientationNode(Node):
     """grip/frame -> grip/orientation while grasped."""
 
-    def __init__(self, model: Model | None = None, **kwargs: object) -> None:
-        super().__init__("orientation_node", **kwargs)  # type: ignore[arg-type]
+    def __init__(self, model: Model | None = None, **kwargs: Unpack[NodeOptions]) -> None:
+        super().__init__("orientation_node", **kwargs)
         self.config = c = OrientationConfig(
             model=declare(
                 self, "model", "", "model file from `pcrc orientation train` (empty: train one)"

@@ -4,6 +4,7 @@ and the cell simulator): wait for subscribers, then publish each sample when due
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Unpack
 
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
@@ -14,7 +15,7 @@ from std_srvs.srv import Trigger
 
 from pcrc_msgs_py.values import ns_to_stamp
 from pcrc_nodes.core.stream.pacing import Pacer
-from pcrc_nodes.nodes.common import declare, steady_ns
+from pcrc_nodes.nodes.common import NodeOptions, declare, steady_ns
 
 __all__ = ["PacedPlayer"]
 
@@ -25,8 +26,8 @@ class PacedPlayer(Node):
     """Subclasses declare their data, then call :meth:`start_playing` with the stamps and
     implement :meth:`emit` (publish sample ``i``) and :meth:`subscribers`."""
 
-    def __init__(self, name: str, **kwargs: object) -> None:
-        super().__init__(name, **kwargs)  # type: ignore[arg-type]
+    def __init__(self, name: str, **kwargs: Unpack[NodeOptions]) -> None:
+        super().__init__(name, **kwargs)
         self.rate = declare(
             self, "rate", 1.0, "playback speed (x real time)", low=0.01, high=1000.0
         )

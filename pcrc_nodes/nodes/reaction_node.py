@@ -10,6 +10,7 @@ with its kind, lead/lag and increase; ``reflex_rate`` and ``grasp_lost`` go out 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Unpack
 
 from geometry_msgs.msg import WrenchStamped
 from rclpy.node import Node
@@ -21,7 +22,7 @@ from pcrc_msgs_py.grip import Reaction, grip_sum_from_msg, reaction_to_msg
 from pcrc_msgs_py.values import from_named_values, stamp_to_ns, wrench_force
 from pcrc_nodes.core.grip.reaction import DetectorConfig, ReactionDetector, ReactionEvent
 from pcrc_nodes.core.grip.signal import GripSignals
-from pcrc_nodes.nodes.common import Health, SignalPublisher, declare, run_node
+from pcrc_nodes.nodes.common import Health, NodeOptions, SignalPublisher, declare, run_node
 
 __all__ = ["ReactionConfig", "ReactionNode", "main"]
 
@@ -42,8 +43,8 @@ class ReactionConfig:
 class ReactionNode(Node):
     """grip/sum + handlebar/wrench (+ bm) -> grip/reaction, pcrc/signals."""
 
-    def __init__(self, **kwargs: object) -> None:
-        super().__init__("reaction_node", **kwargs)  # type: ignore[arg-type]
+    def __init__(self, **kwargs: Unpack[NodeOptions]) -> None:
+        super().__init__("reaction_node", **kwargs)
         d = DetectorConfig()
         self.config = c = ReactionConfig(
             detector=DetectorConfig(

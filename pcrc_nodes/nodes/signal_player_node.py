@@ -7,6 +7,8 @@ live-versus-offline check: the same samples go to `pcrc evaluate` and over DDS t
 
 from __future__ import annotations
 
+from typing import Unpack
+
 from sensor_msgs.msg import JointState
 
 from pcrc_msgs_py.contract import qos_profile, topic
@@ -15,7 +17,7 @@ from pcrc_nodes.core.model.casestudy import load_case_study
 from pcrc_nodes.core.model.pipeline import Pipeline
 from pcrc_nodes.core.stream.evaluate import read_signals_csv
 from pcrc_nodes.errors import ConfigError, PcrcError
-from pcrc_nodes.nodes.common import declare, run_node
+from pcrc_nodes.nodes.common import NodeOptions, declare, run_node
 from pcrc_nodes.nodes.paced import PacedPlayer
 
 __all__ = ["SignalPlayerNode", "main"]
@@ -26,7 +28,7 @@ _NS = 1_000_000_000
 class SignalPlayerNode(PacedPlayer):
     """Replays CSV signal samples with their own clock."""
 
-    def __init__(self, **kwargs: object) -> None:
+    def __init__(self, **kwargs: Unpack[NodeOptions]) -> None:
         super().__init__("signal_player", **kwargs)
         path = declare(self, "csv", "", "signals CSV (column t plus one column per signal)")
         case_path = declare(self, "case_study", "", "case study whose signals to publish")

@@ -4,7 +4,7 @@ with ``/clock``, paced at ``rate`` x real time (`pcrc sim CELL --scenario NAME`)
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Any
+from typing import Any, Unpack
 
 import numpy as np
 
@@ -14,7 +14,7 @@ from pcrc_msgs_py.contract import QosKind, qos_profile, topic
 from pcrc_msgs_py.values import NamedValues, to_named_values
 from pcrc_nodes.core.sim.common import Scenario
 from pcrc_nodes.errors import ConfigError
-from pcrc_nodes.nodes.common import declare, run_node
+from pcrc_nodes.nodes.common import NodeOptions, declare, run_node
 from pcrc_nodes.nodes.paced import PacedPlayer
 
 __all__ = ["CELLS", "ClosedLoop", "SimNode", "encoders", "main", "simulate", "streams"]
@@ -123,7 +123,7 @@ class SimNode(PacedPlayer):
     """Publishes every track of a scenario in stamp order with /clock; in ``closed_loop``
     mode (ANBOT only) the UR-10 moves by the commands a mux forwards (:class:`ClosedLoop`)."""
 
-    def __init__(self, **kwargs: object) -> None:
+    def __init__(self, **kwargs: Unpack[NodeOptions]) -> None:
         super().__init__("cell_simulator", **kwargs)
         cell = declare(self, "cell", "anbot", f"simulated cell: {', '.join(sorted(CELLS))}")
         name = declare(self, "scenario", "exp2", "scenario of that cell")

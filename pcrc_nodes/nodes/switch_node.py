@@ -3,12 +3,15 @@
 
 from __future__ import annotations
 
+from typing import Unpack
+
 from rclpy.node import Node
 
 from pcrc_nodes.core.observe.extract import SwitchExtractor
 from pcrc_nodes.errors import ConfigError
 from pcrc_nodes.nodes.common import (
     Health,
+    NodeOptions,
     SignalPublisher,
     declare,
     declare_future_tolerance,
@@ -22,8 +25,8 @@ __all__ = ["SwitchNode", "main"]
 class SwitchNode(Node):
     """switches -> bm, bb."""
 
-    def __init__(self, **kwargs: object) -> None:
-        super().__init__("switch_extractor", **kwargs)  # type: ignore[arg-type]
+    def __init__(self, **kwargs: Unpack[NodeOptions]) -> None:
+        super().__init__("switch_extractor", **kwargs)
         names = declare(self, "signals", ["bm", "bb"], "signal name per switch")
         enable = declare(self, "enable_buttons", [0, 2], "Joy button of each enabling contact")
         panic = declare(

@@ -8,6 +8,7 @@ The tick loop is :class:`pcrc_nodes.core.chain.tracker.TrackerCore`; this node o
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Unpack
 
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
@@ -19,6 +20,7 @@ from pcrc_nodes.core.stream.ticks import HeldSignals
 from pcrc_nodes.errors import ConfigError, PcrcError
 from pcrc_nodes.nodes.common import (
     Health,
+    NodeOptions,
     declare,
     declare_future_tolerance,
     now_ns,
@@ -47,8 +49,8 @@ class TrackerConfig:
 class TrackerNode(Node):
     """Feeds the signals and the ROS clock to a TrackerCore and publishes its ticks."""
 
-    def __init__(self, **kwargs: object) -> None:
-        super().__init__("performance_tracker", **kwargs)  # type: ignore[arg-type]
+    def __init__(self, **kwargs: Unpack[NodeOptions]) -> None:
+        super().__init__("performance_tracker", **kwargs)
         self.cfg = TrackerConfig(
             case_study=declare(self, "case_study", "", "case-study YAML (config/*.yaml)"),
             component=declare(self, "component", "", "task component this tracker holds"),
