@@ -54,7 +54,7 @@ def within1_accuracy(y_true: ArrayLike, y_pred: ArrayLike, n: int = N_POSITIONS)
     return float(np.mean(circular_distance(y_true, y_pred, n) <= 1))
 
 
-class _Projected(ClassifierMixin, BaseEstimator):  # type: ignore[misc]
+class _Projected(ClassifierMixin, BaseEstimator):  # type: ignore[misc]  # sklearn: no stubs
     """Shared: validation, label encoding and the optional PCA projection."""
 
     pca: bool

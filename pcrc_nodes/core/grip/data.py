@@ -194,5 +194,6 @@ def write_npz(
     if set_ is not None:
         arrays["set"] = np.asarray(set_, dtype=np.int64)
     with p.open("wb") as fh:
+        # numpy's stub lets **arrays reach the allow_pickle: bool keyword
         np.savez_compressed(fh, **arrays)  # type: ignore[arg-type]
     return p

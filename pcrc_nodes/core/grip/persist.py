@@ -94,8 +94,10 @@ def save_model(path: str | Path, model: Model, meta: dict[str, Any]) -> dict[str
     p = Path(path)
     p.parent.mkdir(parents=True, exist_ok=True)
     with p.open("wb") as fh:
+        # numpy's stub lets **arrays reach the allow_pickle: bool keyword
         np.savez_compressed(fh, **{_META: np.array(text)}, **arrays)  # type: ignore[arg-type]
-    return json.loads(text)  # type: ignore[no-any-return]
+    written: dict[str, Any] = json.loads(text)
+    return written
 
 
 def _json_default(o: object) -> object:

@@ -114,7 +114,7 @@ class Hand:
             finger_len=(float(lens[0]), float(lens[1]), float(lens[2]), float(lens[3])),
             palm_gain=float(np.clip(rng.normal(1.0, 0.2), 0.5, 1.5)),
             thumb_gain=float(np.clip(rng.normal(1.0, 0.2), 0.5, 1.5)),
-            pad_shift_mm=tuple(float(v) for v in rng.normal(0.0, SUBJECT_SHIFT_MM, 5)),  # type: ignore[arg-type]
+            pad_shift_mm=_five(rng.normal(0.0, SUBJECT_SHIFT_MM, 5)),
         )
 
 
@@ -284,3 +284,9 @@ def _ar1(rng: np.random.Generator, n: int, rho: float, sd: float) -> NDArray[np.
     x0 = rng.normal(0.0, sd)
     out, _ = lfilter([1.0], [1.0, -rho], e, zi=[rho * x0])
     return np.asarray(out, dtype=float)
+
+
+def _five(v: NDArray[np.float64]) -> tuple[float, float, float, float, float]:
+    """The five values of ``v`` as floats (one per pad)."""
+    a, b, c, d, e = (float(x) for x in v)
+    return a, b, c, d, e

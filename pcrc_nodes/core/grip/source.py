@@ -96,7 +96,7 @@ def load_plugin(spec: str, args: str = "") -> FrameSource:
         raise PluginError(f"plugin = {spec!r}: {name}(**{kwargs}) failed: {e}") from None
     if not callable(getattr(source, "next_frame", None)):
         raise PluginError(f"plugin = {spec!r}: {name} has no next_frame() method (FrameSource)")
-    return source  # type: ignore[no-any-return]
+    return source  # type: ignore[no-any-return]  # the lab's object, checked for next_frame()
 
 
 class ModelSource:
