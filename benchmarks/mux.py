@@ -258,7 +258,7 @@ def _hop_cost(ctx: Any, n: int) -> tuple[float, float, float, float]:
                 mux_box.append(time.perf_counter_ns())
             real.publish(msg)
 
-    mux.pub = Timed()  # type: ignore[assignment]
+    mux.pub = Timed()  # type: ignore[assignment]  # times what the mux forwards, then publishes it
     ex.add_node(mux)
     try:
         if not spin_until(
