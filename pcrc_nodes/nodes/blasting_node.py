@@ -4,7 +4,7 @@ pose and a configured wall plane and expected path. The pose may be any tool pos
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Unpack
 
 import numpy as np
 from rclpy.node import Node
@@ -16,6 +16,7 @@ from pcrc_nodes.core.observe.extract import BlastingExtractor
 from pcrc_nodes.errors import ConfigError
 from pcrc_nodes.nodes.common import (
     Health,
+    NodeOptions,
     SignalPublisher,
     declare,
     declare_future_tolerance,
@@ -29,8 +30,8 @@ __all__ = ["BlastingNode", "main"]
 class BlastingNode(Node):
     """nozzle/pose -> blasting_angle, path_error, section, path_variation."""
 
-    def __init__(self, **kwargs: object) -> None:
-        super().__init__("blasting_extractor", **kwargs)  # type: ignore[arg-type]
+    def __init__(self, **kwargs: Unpack[NodeOptions]) -> None:
+        super().__init__("blasting_extractor", **kwargs)
         origin = declare(self, "wall_origin", [0.0, 0.0, 0.0], "wall plane origin (m)")
         u = declare(self, "wall_u", [1.0, 0.0, 0.0], "wall axis u (along), unit")
         v = declare(self, "wall_v", [0.0, 0.0, 1.0], "wall axis v (up), unit")
@@ -75,13 +76,13 @@ class BlastingNode(Node):
         )
         try:
             frames = PoseFrames(
-                pose_from_xyz_quat(base, "base_pose"),  # type: ignore[arg-type]
-                pose_from_xyz_quat(tool, "tool_offset"),  # type: ignore[arg-type]
+                pose_from_xyz_quat(base, "base_pose"),
+                pose_from_xyz_quat(tool, "tool_offset"),
             )
             wall = WallPlane(np.asarray(origin, float), np.asarray(u, float), np.asarray(v, float))
-            if len(verts) % 2:  # type: ignore[arg-type]
+            if len(verts) % 2:
                 raise ValueError("path_vertices needs an even number of values")
-            path = ExpectedPath(np.asarray(verts, float).reshape(-1, 2), list(sections))  # type: ignore[call-overload]
+            path = ExpectedPath(np.asarray(verts, float).reshape(-1, 2), list(sections))
         except ValueError as e:
             raise ConfigError(f"blasting_extractor parameters: {e}") from None
         self.extractor = BlastingExtractor(wall, path, round(t_step * 1e9), min_speed, frames)

@@ -16,11 +16,12 @@ also cuts an injected disturbance.
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, Unpack
 
 import numpy as np
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
+from rclpy.timer import Timer
 from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import Float64MultiArray
 
@@ -30,7 +31,7 @@ from pcrc_msgs_py.grip import Tare, frame_to_image, tare_to_msg
 from pcrc_msgs_py.values import ns_to_stamp
 from pcrc_nodes.core.sim.jexo import JOINT_NAMES, SCENARIOS, TARE_FRAMES, JexoSim
 from pcrc_nodes.errors import ConfigError
-from pcrc_nodes.nodes.common import Health, declare, run_node, steady_ns
+from pcrc_nodes.nodes.common import Health, NodeOptions, declare, run_node, steady_ns
 
 __all__ = ["JexoSimNode", "main"]
 
@@ -41,8 +42,8 @@ _FAULTS = ("none", "dead", "saturated", "stop")
 class JexoSimNode(Node):
     """The Jexo exoskeleton's driver topics, closed over the forwarded guidance command."""
 
-    def __init__(self, **kwargs: object) -> None:
-        super().__init__("jexo_simulator", **kwargs)  # type: ignore[arg-type]
+    def __init__(self, **kwargs: Unpack[NodeOptions]) -> None:
+        super().__init__("jexo_simulator", **kwargs)
         scenario = declare(self, "scenario", "mixed", f"one of {', '.join(sorted(SCENARIOS))}")
         seed = declare(self, "seed", 0, "random seed", low=0, high=2**31 - 1)
         duration = declare(self, "duration", 60.0, "session length (s)", low=6.5, high=3600.0)
@@ -122,7 +123,7 @@ class JexoSimNode(Node):
         self._cmd_rx = 0
         self._started = False
         self._t0 = 0
-        self._timer = self.create_timer(
+        self._timer: Timer | None = self.create_timer(
             self.sim.params.dt / self.rate / 2,
             self._tick,
             clock=Clock(clock_type=ClockType.STEADY_TIME),

@@ -11,7 +11,8 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any
+from functools import partial
+from typing import Any, Unpack
 
 from builtin_interfaces.msg import Duration, Time
 from diagnostic_msgs.msg import DiagnosticArray
@@ -31,7 +32,7 @@ from pcrc_msgs_py.contract import QosKind, qos_profile, topic
 from pcrc_nodes.core.act.mux import CommandMux, MuxSource, MuxTiming, Verdict
 from pcrc_nodes.core.model.control import Authority
 from pcrc_nodes.errors import ConfigError
-from pcrc_nodes.nodes.common import Health, declare, run_node, steady_ns
+from pcrc_nodes.nodes.common import Health, NodeOptions, declare, run_node, steady_ns
 
 __all__ = ["MSG_TYPES", "MuxConfig", "MuxNode", "build_consumer", "main", "offer_authority"]
 
@@ -191,8 +192,8 @@ def _check(msg_type: str, stop_size: int) -> Callable[[Any], str | None]:
 class MuxNode(Node):
     """Authority-gated command mux: N sources with roles, one output, a stop when in doubt."""
 
-    def __init__(self, **kwargs: object) -> None:
-        super().__init__("command_mux", **kwargs)  # type: ignore[arg-type]
+    def __init__(self, **kwargs: Unpack[NodeOptions]) -> None:
+        super().__init__("command_mux", **kwargs)
         msg_type = declare(self, "msg_type", "twist_stamped", f"one of {', '.join(MSG_TYPES)}")
         if msg_type not in MSG_TYPES:
             raise ConfigError(
@@ -293,7 +294,7 @@ class MuxNode(Node):
             self.create_subscription(
                 self._type,
                 name,
-                lambda msg, i=i, src=src: self._on_command(i, src.name, msg),
+                partial(self._on_command, i, src.name),
                 qos_profile(QosKind.SENSOR),  # best effort: matches any command publisher
             )
         if msg_type == "joint_trajectory":

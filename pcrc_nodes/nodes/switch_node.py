@@ -3,12 +3,15 @@
 
 from __future__ import annotations
 
+from typing import Unpack
+
 from rclpy.node import Node
 
 from pcrc_nodes.core.observe.extract import SwitchExtractor
 from pcrc_nodes.errors import ConfigError
 from pcrc_nodes.nodes.common import (
     Health,
+    NodeOptions,
     SignalPublisher,
     declare,
     declare_future_tolerance,
@@ -22,17 +25,17 @@ __all__ = ["SwitchNode", "main"]
 class SwitchNode(Node):
     """switches -> bm, bb."""
 
-    def __init__(self, **kwargs: object) -> None:
-        super().__init__("switch_extractor", **kwargs)  # type: ignore[arg-type]
+    def __init__(self, **kwargs: Unpack[NodeOptions]) -> None:
+        super().__init__("switch_extractor", **kwargs)
         names = declare(self, "signals", ["bm", "bb"], "signal name per switch")
         enable = declare(self, "enable_buttons", [0, 2], "Joy button of each enabling contact")
         panic = declare(
             self, "panic_buttons", [1, 3], "Joy button of each panic contact (-1: none)"
         )
-        if not len(names) == len(enable) == len(panic):  # type: ignore[arg-type]
+        if not len(names) == len(enable) == len(panic):
             raise ConfigError("signals, enable_buttons and panic_buttons must have equal lengths")
         self.extractor = SwitchExtractor(
-            {n: (int(e), int(p)) for n, e, p in zip(names, enable, panic, strict=True)}  # type: ignore[call-overload]
+            {n: (int(e), int(p)) for n, e, p in zip(names, enable, panic, strict=True)}
         )
         self.health = Health(self)
         self.out = SignalPublisher(self.health)
