@@ -8,11 +8,19 @@ from typing import Any
 
 import yaml
 
+from pcrc_nodes.core.config.base import validate
+from pcrc_nodes.core.config.expect import AuthorityExpectations, Expectations
 from pcrc_nodes.core.config.safe_yaml import load_yaml
 from pcrc_nodes.core.model.pipeline import TickResult, summarise
 from pcrc_nodes.errors import ConfigError
 
-__all__ = ["check", "expectations", "load_expectations", "write_expectations"]
+__all__ = [
+    "check",
+    "expectations",
+    "load_authority_expectations",
+    "load_expectations",
+    "write_expectations",
+]
 
 
 def expectations(results: Sequence[TickResult], **meta: Any) -> dict[str, Any]:
@@ -78,8 +86,18 @@ def write_expectations(path: Path, data: dict[str, Any]) -> None:
 
 
 def load_expectations(path: Path) -> dict[str, Any]:
-    """Read an expectations file."""
+    """Read a role-change expectations file, validated (`Expectations`), as the plain mapping
+    `check` compares with."""
     data = load_yaml(path, "expectations file")
     if not isinstance(data, dict) or "role_changes" not in data:
         raise ConfigError(f"{path}: not a pcrc expectations file (no 'role_changes')")
-    return data
+    return validate(data, Expectations, str(path)).model_dump()
+
+
+def load_authority_expectations(path: Path) -> dict[str, Any]:
+    """Read a Jexo authority expectations file, validated (`AuthorityExpectations`), as the
+    plain mapping ``pcrc_nodes.bags.jexo.check`` compares with."""
+    data = load_yaml(path, "expectations file")
+    if not isinstance(data, dict) or "authority_changes" not in data:
+        raise ConfigError(f"{path}: not a Jexo expectations file (no 'authority_changes')")
+    return validate(data, AuthorityExpectations, str(path)).model_dump()

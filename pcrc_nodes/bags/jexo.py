@@ -266,6 +266,8 @@ def main(argv: list[str] | None = None) -> int:
     import sys
     import tempfile
 
+    from pcrc_nodes.bags.expect import load_authority_expectations
+
     args = list(sys.argv[1:] if argv is None else argv)
     if not args or args[0] not in ("record", "check"):
         print("usage: python -m pcrc_nodes.bags.jexo record|check [KEY ...]", file=sys.stderr)
@@ -277,7 +279,7 @@ def main(argv: list[str] | None = None) -> int:
         if args[0] == "record":
             with tempfile.TemporaryDirectory() as tmp:
                 record(key, root, Path(tmp))
-        exp = yaml.safe_load((root / f"{key}.expect.yaml").read_text())
+        exp = load_authority_expectations(root / f"{key}.expect.yaml")
         problems = check(root / key, exp)
         print(
             f"{key}: {len(exp['authority_changes'])} changes, "

@@ -4,15 +4,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
-import yaml
-
 from pcrc_nodes.bags.reader import BagContents
+from pcrc_nodes.core.config.geometry import load_blasting
 from pcrc_nodes.core.model.casestudy import CaseStudy
 from pcrc_nodes.core.model.pipeline import Pipeline, TickResult
 from pcrc_nodes.core.observe.blasting import ExpectedPath, WallPlane
 from pcrc_nodes.core.stream.replay import Extractors, grid_signals
-from pcrc_nodes.errors import ConfigError
 from pcrc_nodes.launch.cell import ROOT
 
 __all__ = ["anbot_geometry", "extractors_for", "replay", "replay_signals"]
@@ -22,21 +19,8 @@ _NS = 1_000_000_000
 
 def anbot_geometry(params_file: Path | None = None) -> tuple[WallPlane, ExpectedPath]:
     """The wall and expected path of the blasting extractor's ROS parameter file."""
-    path = params_file or ROOT / "config" / "params" / "anbot.yaml"
-    data = yaml.safe_load(path.read_text(encoding="utf-8"))
-    try:
-        p = data["/**/blasting"]["ros__parameters"]
-        wall = WallPlane(
-            np.asarray(p["wall_origin"], float),
-            np.asarray(p["wall_u"], float),
-            np.asarray(p["wall_v"], float),
-        )
-        expected = ExpectedPath(
-            np.asarray(p["path_vertices"], float).reshape(-1, 2), p["path_sections"]
-        )
-    except (KeyError, TypeError, ValueError) as e:
-        raise ConfigError(f"{path}: /**/blasting parameters: {e}") from None
-    return wall, expected
+    geometry = load_blasting(params_file or ROOT / "config" / "params" / "anbot.yaml")
+    return geometry.wall(), geometry.path()
 
 
 def extractors_for(bag: BagContents, step_ns: int) -> tuple[Extractors, bool]:

@@ -13,41 +13,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import yaml
-from pydantic import Field, ValidationError, field_validator
-
+from pcrc_nodes.core.config.base import load
+from pcrc_nodes.core.config.cell import DriverNode, DriverProfile
 from pcrc_nodes.errors import ConfigError
-from pcrc_nodes.launch.cell import ROOT, Cell, ParamValue, _Strict, find_executable
+from pcrc_nodes.launch.cell import ROOT, Cell, validation_context
 
 __all__ = ["DriverNode", "DriverProfile", "apply_driver", "load_driver"]
-
-
-class DriverNode(_Strict):
-    """What a profile sets on the nodes of one executable."""
-
-    parameters: dict[str, ParamValue] = Field(default_factory=dict)
-    remappings: dict[str, str] = Field(default_factory=dict)
-
-
-class DriverProfile(_Strict):
-    """A driver profile: per pcrc executable, parameters and remappings."""
-
-    driver: str
-    description: str = ""
-    use_sim_time: bool | None = None
-    nodes: dict[str, DriverNode]
-
-    @field_validator("nodes")
-    @classmethod
-    def _executables(cls, v: dict[str, DriverNode]) -> dict[str, DriverNode]:
-        unknown = sorted(k for k in v if find_executable(k) is None)
-        if unknown:
-            raise ValueError(
-                f"not pcrc executables (neither beside this Python nor on PATH): {unknown}"
-            )
-        if not v:
-            raise ValueError("a driver profile needs at least one executable")
-        return v
 
 
 def load_driver(name_or_path: str) -> tuple[DriverProfile, Path]:
@@ -58,18 +29,7 @@ def load_driver(name_or_path: str) -> tuple[DriverProfile, Path]:
     if not p.exists():
         known = sorted(f.stem for f in (ROOT / "config" / "drivers").glob("*.yaml"))
         raise ConfigError(f"{name_or_path}: no such driver profile; shipped: {', '.join(known)}")
-    try:
-        data = yaml.safe_load(p.read_text(encoding="utf-8"))
-    except yaml.YAMLError as e:
-        raise ConfigError(f"{p}: not valid YAML: {e}") from None
-    try:
-        profile = DriverProfile.model_validate(data)
-    except ValidationError as e:
-        lines = [
-            f"{p}: {'.'.join(str(x) for x in err['loc'])}: {err['msg'].removeprefix('Value error, ')}"
-            for err in e.errors()
-        ]
-        raise ConfigError("\n".join(lines)) from None
+    profile = load(p, DriverProfile, what="driver profile", context=validation_context())
     return profile, p
 
 

@@ -11,10 +11,9 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import NamedTuple
 
 import numpy as np
-import yaml
 from foxglove.messages import (
     Color,
     CubePrimitive,
@@ -31,10 +30,10 @@ from foxglove.messages import (
 )
 from numpy.typing import NDArray
 
+from pcrc_nodes.core.config.geometry import load_blasting
 from pcrc_nodes.core.observe.blasting import ExpectedPath, WallPlane
 from pcrc_nodes.core.observe.kinematics import quat_xyzw_from_matrix
 from pcrc_nodes.core.sim.anbot import BASE, EXPECTED_LOOP, WALL, WALL_SIZE
-from pcrc_nodes.errors import ConfigError
 from pcrc_nodes.view.frames import BASE_FRAME, WORLD_FRAME
 
 __all__ = ["ARM_CHAIN", "CellGeometry", "scene_update", "timestamp"]
@@ -78,30 +77,9 @@ class CellGeometry(NamedTuple):
     def from_params_file(cls, path: Path) -> CellGeometry:
         """The wall and path of a parameter file's ``blasting`` node (any namespace wildcard),
         the rest as in `anbot`; raises `ConfigError` naming the file and the key."""
-        try:
-            doc = yaml.safe_load(path.read_text(encoding="utf-8"))
-        except (OSError, yaml.YAMLError) as e:
-            raise ConfigError(f"{path}: cannot read parameter file: {e}") from None
-        params: Mapping[str, Any] | None = None
-        for key, value in (doc or {}).items():
-            if str(key).rsplit("/", 1)[-1] == "blasting" and isinstance(value, Mapping):
-                params = value.get("ros__parameters")
-        if not isinstance(params, Mapping):
-            raise ConfigError(f"{path}: no 'blasting: ros__parameters:' section")
+        geometry = load_blasting(path)
         default = cls.anbot()
-        try:
-            wall = WallPlane(
-                np.asarray(params.get("wall_origin", default.wall.origin), dtype=float),
-                np.asarray(params.get("wall_u", default.wall.u), dtype=float),
-                np.asarray(params.get("wall_v", default.wall.v), dtype=float),
-            )
-            verts = np.asarray(params["path_vertices"], dtype=float).reshape(-1, 2)
-            path_ = ExpectedPath(verts, params.get("path_sections"))
-        except KeyError as e:
-            raise ConfigError(f"{path}: blasting.ros__parameters has no key {e}") from None
-        except (TypeError, ValueError) as e:
-            raise ConfigError(f"{path}: blasting wall/path: {e}") from None
-        return cls(wall, default.size, path_, default.base)
+        return cls(geometry.wall(), default.size, geometry.path(), default.base)
 
     def path_points(self) -> FloatArray:
         """The expected path's vertices in 3-D (N x 3, wall frame)."""

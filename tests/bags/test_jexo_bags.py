@@ -6,8 +6,8 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-import yaml
 
+from pcrc_nodes.bags.expect import load_authority_expectations
 from pcrc_nodes.bags.jexo import JEXO_SCENARIOS, check, replay_series
 
 BAGS = Path(__file__).resolve().parents[2] / "bags"
@@ -18,7 +18,7 @@ RULES = {"jexo_guided": set(), "jexo_disturbance": {"A3"}, "jexo_path_change": {
 @pytest.mark.parametrize("key", sorted(JEXO_SCENARIOS))
 def test_replay_reproduces_the_live_authority_changes(key: str) -> None:
     """Replay == live within the slack; the scenario's handover rules are the expected ones."""
-    expected = yaml.safe_load((BAGS / f"{key}.expect.yaml").read_text(encoding="utf-8"))
+    expected = load_authority_expectations(BAGS / f"{key}.expect.yaml")
     assert check(BAGS / key, expected) == []
     changes = expected["authority_changes"]
     assert changes[0]["rule"] == "A4" and changes[0]["to"] == "HUMAN"  # SAFE until a tare

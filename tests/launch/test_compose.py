@@ -85,8 +85,8 @@ def test_group_command_passes_each_node_its_own_arguments() -> None:
             "'tracker_w' is in groups group1 and group2",
         ),
         ([{"name": "arbiter", "nodes": ["aggregator"]}], "group name 'arbiter' is also a node"),
-        ([{"name": "g", "nodes": []}], "compose.groups.0.nodes: List should have at least 1 item"),
-        ("yes please", "compose.on: Input should be a valid boolean"),
+        ([{"name": "g", "nodes": []}], r"compose\[0\]\.nodes: expected at least 1 item, got 0"),
+        ("yes please", "compose: expected a valid boolean, got 'yes please' \\(str\\)"),
     ],
 )
 def test_bad_groups_are_refused_before_start(tmp_path: Path, compose: object, match: str) -> None:

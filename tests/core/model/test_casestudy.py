@@ -445,7 +445,7 @@ BROKEN = [
         C4,
         _set("components.a.penalty", []),
         "components.a.penalty",
-        "Extra inputs are not permitted",
+        "unknown key; did you mean 'penalties'?",
     ),
     (
         "no-terms",
@@ -516,8 +516,8 @@ BROKEN = [
         "exactly one of 'alpha' and 'alpha_at'",
     ),
     ("alpha-positive", C4, _set("role_change.alpha", 0.366), "role_change.alpha", "less than 0"),
-    ("missing-role-change", C4, _drop("role_change"), "role_change", "Field required"),
-    ("missing-signals", C4, _drop("signals"), "signals", "Field required"),
+    ("missing-role-change", C4, _drop("role_change"), "role_change", "required key is missing"),
+    ("missing-signals", C4, _drop("signals"), "signals", "required key is missing"),
     ("no-components", C4, _set("components", {}), "components", "at least one component"),
 ]
 
