@@ -38,6 +38,7 @@ _COMMANDS: dict[str, tuple[str, str, str]] = {
     "demo": ("pcrc_nodes.cli.demo", "demo", "The main job: ANBOT exp2 live, recorded, reported."),
     "bench": ("pcrc_nodes.cli.bench", "bench", "Run the benchmarks and print the table."),
     "view": ("pcrc_nodes.cli.view", "view", "Serve the live graph to Foxglove (WebSocket)."),
+    "config": ("pcrc_nodes.cli.config", "config", "Check config files; their JSON Schemas."),
 }
 
 

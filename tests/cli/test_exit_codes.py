@@ -125,7 +125,7 @@ CASES = [
     Case("t in milliseconds", lambda d: ["evaluate", C4, _csv(d, "ms.csv", b"0,0.01,1,1\n3.6e6,0.01,1,1\n"), "-o", d / "o.csv"],
          2, r"milliseconds given as seconds\?"),
     Case("t_step 1e-9", lambda d: ["evaluate", _copy_config(d, ("t_step: 0.1", "t_step: 1.0e-9")), _good_csv(d), "-o", d / "o.csv"],
-         2, r"t_step: Input should be greater than or equal to 0\.001"),
+         2, r"role_change\.t_step: expected greater than or equal to 0\.001, got 1e-09 \(float\)"),
     Case("billion laughs", lambda d: ["evaluate", _laughs(d), _good_csv(d), "-o", d / "o.csv"],
          2, r"more than 200000 YAML nodes once aliases are expanded"),
     # ---- not text, too long (the probe's tracebacks)

@@ -16,6 +16,7 @@ naming the file, the dotted key, what was expected and what was found, never a t
 from __future__ import annotations
 
 import difflib
+import re
 import reprlib
 import types
 import typing
@@ -111,16 +112,32 @@ def problems(
         loc = tuple(err["loc"])
         shown = location((*prefix, *_keys(loc)))
         where = f"{shown}: " if loc or prefix else ""  # model-level checks name their keys
-        lines.append(f"{source}: {where}{_describe(err, model, loc)}")
+        lines.append(_one_line(f"{source}: {where}{_describe(err, model, loc)}"))
     return list(dict.fromkeys(lines))  # one line per problem, even if pydantic repeats it
 
 
 def location(loc: tuple[int | str, ...]) -> str:
-    """A dotted key: ``components.a.penalties[0].s``."""
+    """A dotted key: ``components.a.penalties[0].s``; a key that would not read as one
+    (empty, with spaces, dots or brackets) is quoted: ``remappings['a b']``."""
     out = ""
     for part in loc:
-        out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else str(part))
+        if isinstance(part, int):
+            out += f"[{part}]"
+        elif _PLAIN.match(part):
+            out += f".{part}" if out else part
+        else:
+            out += f"[{part!r}]"
     return out or "(top level)"
+
+
+#: a key shown as it is in a dotted location
+_PLAIN = re.compile(r"^[^\s.\[\]'\"]+$")
+#: the characters str.splitlines() breaks at: escaped, so one problem stays one line
+_BREAKS = str.maketrans({c: repr(c)[1:-1] for c in "\n\r\v\f\x1c\x1d\x1e\x85\u2028\u2029"})
+
+
+def _one_line(text: str) -> str:
+    return text.translate(_BREAKS)
 
 
 def _keys(loc: tuple[int | str, ...]) -> tuple[int | str, ...]:
@@ -149,6 +166,8 @@ def _describe(err: ErrorDetails, model: type[BaseModel], loc: tuple[int | str, .
         return f"expected {bound} {n} item{'' if n == 1 else 's'}, got {ctx.get('actual_length')}"
     for p in ("Value error, ", "Assertion failed, "):
         msg = msg.removeprefix(p)
+    if kind == "string_pattern_mismatch":
+        msg = f"expected a string matching the pattern {ctx.get('pattern')!r}"
     msg = msg.replace("Input should be ", "expected ", 1)
     if msg.startswith("expected a finite number"):
         msg = "expected a finite number"

@@ -8,6 +8,8 @@ role-change parameters. The models are also the domain objects the pipeline is b
 
 from __future__ import annotations
 
+import math
+from dataclasses import fields
 from typing import Annotated, Literal
 
 from pydantic import Field, model_validator
@@ -84,6 +86,20 @@ class TermSpec(StrictModel):
             raise ValueError("a bell term needs 'd', 'g' and 'h' or 'width'")
         for c in self.enable:
             Condition.parse(c)
+        try:  # derived coefficients can overflow (width**g) or vanish: build them here
+            shapes = [self.build_shape(), self.derived_shape()]
+        except (ValueError, ArithmeticError) as e:
+            raise ValueError(f"{self.shape} coefficients: {e}") from None
+        for shape in shapes:
+            names = () if shape is None else tuple(f.name for f in fields(shape))  # type: ignore[arg-type]
+            bad = {k: getattr(shape, k) for k in names if not math.isfinite(getattr(shape, k))}
+            if isinstance(shape, Bell) and not shape.h > 0:
+                bad["h"] = shape.h
+            if bad:
+                raise ValueError(
+                    f"{self.shape} coefficients out of range once derived: "
+                    + ", ".join(f"{k} = {v}" for k, v in bad.items())
+                )
         return self
 
     def build_shape(self) -> Shape:
