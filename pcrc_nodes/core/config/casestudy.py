@@ -8,7 +8,9 @@ role-change parameters. The models are also the domain objects the pipeline is b
 
 from __future__ import annotations
 
+import difflib
 import math
+from collections.abc import Iterable
 from dataclasses import fields
 from typing import Annotated, Literal
 
@@ -236,12 +238,18 @@ class CaseStudy(StrictModel):
                 for i, term in enumerate(getattr(comp, kind)):
                     where = f"components.{cname}.{kind}[{i}]"
                     if term.input is not None and term.input not in self.signals:
-                        raise ValueError(f"{where}.input: unknown signal {term.input!r}")
+                        raise ValueError(
+                            f"{where}.input: unknown signal {term.input!r}"
+                            + _did_you_mean(term.input, self.signals)
+                        )
                     conds += [(f"{kind}[{i}].enable", c) for c in term.enable]
             for where, text in conds:
                 sig = Condition.parse(text).signal
                 if sig not in self.signals:
-                    raise ValueError(f"components.{cname}.{where}: unknown signal {sig!r}")
+                    raise ValueError(
+                        f"components.{cname}.{where}: unknown signal {sig!r}"
+                        + _did_you_mean(sig, self.signals)
+                    )
         non_critical = {n for n, c in self.components.items() if not c.critical}
         weights = set(self.confidence.weights)
         if weights != non_critical:
@@ -294,3 +302,9 @@ class CaseStudy(StrictModel):
     def component_signals(self, name: str) -> frozenset[str]:
         """The raw signals component ``name`` reads."""
         return self.fluid_place(name).signals
+
+
+def _did_you_mean(name: str, known: Iterable[str]) -> str:
+    """``"; did you mean 'x'?"`` for the closest known name, or ``""``."""
+    close = difflib.get_close_matches(name, sorted(known), n=1)
+    return f"; did you mean {close[0]!r}?" if close else ""

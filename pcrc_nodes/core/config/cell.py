@@ -9,6 +9,7 @@ without it (schema export, tests of the file format) those two checks are skippe
 
 from __future__ import annotations
 
+import difflib
 import math
 from collections.abc import Callable, Collection, Mapping
 from typing import Annotated, Any, Literal
@@ -185,21 +186,24 @@ class Cell(StrictModel):
         composable: Collection[str] | None = _context(info, "composable")
         by_name = {n.name: n for n in self.nodes}
         seen: dict[str, str] = {}
-        for g in self.compose:
+        for i, g in enumerate(self.compose):
             if g.name in by_name:
-                raise ValueError(f"compose: group name {g.name!r} is also a node's name")
-            for n in g.nodes:
+                raise ValueError(f"compose[{i}].name: group name {g.name!r} is also a node's name")
+            for j, n in enumerate(g.nodes):
+                where = f"compose[{i}].nodes[{j}]"
                 if n not in by_name:
+                    close = difflib.get_close_matches(n, list(by_name), n=1)
+                    hint = f"; did you mean {close[0]!r}?" if close else ""
                     raise ValueError(
-                        f"compose: group {g.name}: {n!r} is not a node of this cell"
+                        f"{where}: {n!r} is not a node of this cell{hint}"
                         f" (nodes: {', '.join(by_name)})"
                     )
                 if n in seen:
-                    raise ValueError(f"compose: node {n!r} is in groups {seen[n]} and {g.name}")
+                    raise ValueError(f"{where}: node {n!r} is in groups {seen[n]} and {g.name}")
                 if composable is not None and by_name[n].executable not in composable:
                     raise ValueError(
-                        f"compose: group {g.name}: {n} ({by_name[n].executable}) cannot be"
-                        f" composed; composable: {', '.join(composable)}"
+                        f"{where}: {n} ({by_name[n].executable}) cannot be composed;"
+                        f" composable: {', '.join(composable)}"
                     )
                 seen[n] = g.name
         names = [g.name for g in self.compose]

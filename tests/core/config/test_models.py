@@ -104,8 +104,8 @@ CASES: list[tuple[str, str, Edit, str]] = [
     (
         "cs-unknown-signal",
         "case-study",
-        _set("components.a.enable", ["bm", "bq"]),
-        "components.a.enable: unknown signal 'bq'",
+        _set("components.a.penalties.0.input", "path_eror"),
+        "components.a.penalties[0].input: unknown signal 'path_eror'; did you mean 'path_error'?",
     ),
     # cells, node entries, compose groups, restart policy
     (
@@ -137,6 +137,13 @@ CASES: list[tuple[str, str, Edit, str]] = [
         "cell",
         _set("compose", [{"name": "g", "nodes": ["tracker_a"], "restrat": {}}]),
         "compose[0].restrat: unknown key; did you mean 'restart'?",
+    ),
+    (
+        "cell-group-typo",
+        "cell",
+        _set("compose", [["switches", "aggregater"]]),
+        "compose[0].nodes[1]: 'aggregater' is not a node of this cell; did you mean"
+        " 'aggregator'? (nodes: switches, blasting, tracker_a, aggregator, arbiter)",
     ),
     (
         "cell-param-mapping",
