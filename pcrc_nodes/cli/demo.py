@@ -137,9 +137,9 @@ def _closed_loop(output: Path, rate: float, seed: int) -> None:
     import shutil
 
     import numpy as np
-    import yaml
 
     from pcrc_nodes.bags.compress import compress_bag
+    from pcrc_nodes.bags.expect import load_expectations
     from pcrc_nodes.bags.live import isolate_domain, run_live
     from pcrc_nodes.bags.reader import read_bag
     from pcrc_nodes.bags.replay import anbot_geometry
@@ -208,7 +208,7 @@ def _closed_loop(output: Path, rate: float, seed: int) -> None:
     for c in rep.summary.changes:
         k = max(int(np.searchsorted(t_err, c.t, side="right")) - 1, 0)
         con.print(f"  t = {c.t:7.2f} s  -> {c.to.value:5s}  path error {err[k]:.3f} m")
-    open_loop = yaml.safe_load((BAGS / "anbot_exp2.expect.yaml").read_text())
+    open_loop = load_expectations(BAGS / "anbot_exp2.expect.yaml")
     share = open_loop["robot_time"] / (open_loop["t_last"] - open_loop["t_first"])
     starts = [s.t0 for s in track.segments if s.source == "planner"]
     errors = list(zip(t_err.tolist(), err.tolist(), strict=True))
