@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
-from pydantic import Field, field_validator
+from pydantic import Field, field_validator, model_validator
 
 from pcrc_nodes.core.config.base import Finite, NonNegative, StrictModel
 
@@ -57,6 +57,15 @@ class Expectations(_Recorded):
     def _ordered(cls, v: list[RoleChange]) -> list[RoleChange]:
         _in_time_order(v)
         return v
+
+    @model_validator(mode="after")
+    def _span(self) -> Expectations:
+        if self.t_last < self.t_first:
+            raise ValueError(f"t_last: {self.t_last} is before t_first {self.t_first}")
+        span = self.t_last - self.t_first
+        if self.robot_time > span + 1e-6:
+            raise ValueError(f"robot_time: {self.robot_time} s is longer than the run ({span:g} s)")
+        return self
 
 
 class AuthorityChange(StrictModel):

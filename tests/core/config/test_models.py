@@ -235,6 +235,12 @@ CASES: list[tuple[str, str, Edit, str]] = [
         "role_changes: changes must be in time order: [1] at t = 1.0 is earlier",
     ),
     (
+        "expect-span",
+        "expectations",
+        _set("robot_time", 100.0),
+        "robot_time: 100.0 s is longer than the run (76.6 s)",
+    ),
+    (
         "jexo-rule",
         "jexo-expectations",
         _set("authority_changes.0.rule", "B1"),
