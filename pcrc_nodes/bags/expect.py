@@ -88,7 +88,7 @@ def write_expectations(path: Path, data: dict[str, Any]) -> None:
 def load_expectations(path: Path) -> dict[str, Any]:
     """Read a role-change expectations file, validated (`Expectations`), as the plain mapping
     `check` compares with."""
-    data = load_yaml(path, "expectations file")
+    data = load_yaml(path, "expectations file", strict_bools=True)
     if not isinstance(data, dict) or "role_changes" not in data:
         raise ConfigError(f"{path}: not a pcrc expectations file (no 'role_changes')")
     return validate(data, Expectations, str(path)).model_dump()
@@ -97,7 +97,7 @@ def load_expectations(path: Path) -> dict[str, Any]:
 def load_authority_expectations(path: Path) -> dict[str, Any]:
     """Read a Jexo authority expectations file, validated (`AuthorityExpectations`), as the
     plain mapping ``pcrc_nodes.bags.jexo.check`` compares with."""
-    data = load_yaml(path, "expectations file")
+    data = load_yaml(path, "expectations file", strict_bools=True)
     if not isinstance(data, dict) or "authority_changes" not in data:
         raise ConfigError(f"{path}: not a Jexo expectations file (no 'authority_changes')")
     return validate(data, AuthorityExpectations, str(path)).model_dump()

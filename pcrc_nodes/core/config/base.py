@@ -22,7 +22,7 @@ import types
 import typing
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Annotated, Any, TypeVar, Union
+from typing import Annotated, Any, ClassVar, TypeVar, Union
 
 from pydantic import BaseModel, ConfigDict, Field, RootModel, Tag, ValidationError
 from pydantic_core import ErrorDetails
@@ -55,6 +55,9 @@ class StrictModel(BaseModel):
     """Base of every configuration model: strict types, no unknown keys, frozen."""
 
     model_config = ConfigDict(strict=True, extra="forbid", frozen=True)
+    #: read with YAML 1.1 booleans (yes/no/on/off), as ROS 2 reads its parameter files;
+    #: False: only true/false are booleans (see `safe_yaml`)
+    yaml11_bools: ClassVar[bool] = False
 
 
 def tag(name: str) -> Tag:
@@ -97,7 +100,8 @@ def load(
     kind = what or _kind(model)
     if p.is_dir():
         raise ConfigError(f"{p}: is a directory, expected a {kind} YAML file")
-    return validate(load_yaml(p, kind), model, str(p), context=context)
+    strict_bools = not getattr(model, "yaml11_bools", False)
+    return validate(load_yaml(p, kind, strict_bools=strict_bools), model, str(p), context=context)
 
 
 def problems(
@@ -172,9 +176,15 @@ def _describe(err: ErrorDetails, model: type[BaseModel], loc: tuple[int | str, .
     if msg.startswith("expected a finite number"):
         msg = "expected a finite number"
     given = err.get("input")
+    if kind == "bool_type" and isinstance(given, str) and given.lower() in _YAML11_BOOLS:
+        return f"{msg}, got {given!r} (str; write true or false)"
     if kind.startswith(("value_error", "assertion_error")) or isinstance(given, dict):
         return msg
     return f"{msg}, got {_brief(given)} ({type(given).__name__})"
+
+
+#: YAML 1.1 booleans that pcrc's files read as strings
+_YAML11_BOOLS = frozenset({"yes", "no", "on", "off", "y", "n"})
 
 
 def _brief(value: Any, limit: int = 60) -> str:

@@ -12,7 +12,7 @@ from __future__ import annotations
 import difflib
 import math
 from collections.abc import Callable, Collection, Mapping
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, ClassVar, Literal
 
 from pydantic import (
     ConfigDict,
@@ -253,6 +253,7 @@ class ParameterFile(RootModel[dict[str, NodeParameters]]):
     """A standard ROS 2 parameter file: ``node_name: ros__parameters: {name: value}``."""
 
     model_config = ConfigDict(strict=True, frozen=True)
+    yaml11_bools: ClassVar[bool] = True  # as ROS 2 reads parameter files
 
     @model_validator(mode="before")
     @classmethod

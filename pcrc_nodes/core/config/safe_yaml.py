@@ -1,10 +1,16 @@
 """YAML with limits: every pcrc configuration file is read through :func:`load_yaml`, which
 refuses files over a size, documents whose aliases expand past a node count ("billion laughs":
 9 levels of 10 aliases are 10^9 nodes built from a few hundred bytes), and text that is not
-UTF-8, each with one short message that never re-prints the offending value."""
+UTF-8, each with one short message that never re-prints the offending value.
+
+With ``strict_bools`` only ``true``/``false`` (any case pattern YAML 1.2 allows) are booleans:
+YAML 1.1's ``yes``/``no``/``on``/``off`` stay strings, so a strict model refuses them instead
+of reading ``critical: no`` as False. pcrc's own files are read that way; ROS 2 parameter
+files keep YAML 1.1 booleans, as ROS 2's own parser reads them."""
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 from typing import Any
 
@@ -18,6 +24,21 @@ __all__ = ["MAX_NODES", "MAX_YAML_BYTES", "load_yaml", "load_yaml_text"]
 MAX_YAML_BYTES = 4 * 1024 * 1024
 #: the most nodes a document may have once its aliases are expanded
 MAX_NODES = 200_000
+
+
+class _StrictBoolLoader(yaml.SafeLoader):
+    """SafeLoader whose booleans are YAML 1.2's: true/false only."""
+
+
+_StrictBoolLoader.yaml_implicit_resolvers = {
+    first: [(tag, rx) for tag, rx in resolvers if tag != "tag:yaml.org,2002:bool"]
+    for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()
+}
+_StrictBoolLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:bool",
+    re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$"),
+    list("tTfF"),
+)
 
 
 def _expanded_size(root: yaml.Node, limit: int) -> int:
@@ -48,10 +69,12 @@ def _expanded_size(root: yaml.Node, limit: int) -> int:
     return size(root, 0)
 
 
-def load_yaml_text(text: str, source: str = "<yaml>", max_nodes: int = MAX_NODES) -> Any:
+def load_yaml_text(
+    text: str, source: str = "<yaml>", max_nodes: int = MAX_NODES, *, strict_bools: bool = False
+) -> Any:
     """Parse one YAML document safely (``yaml.safe_load`` semantics) within the limits."""
     try:
-        loader = yaml.SafeLoader(text)
+        loader = (_StrictBoolLoader if strict_bools else yaml.SafeLoader)(text)
         try:
             node = loader.get_single_node()
             if node is None:
@@ -75,7 +98,13 @@ def load_yaml_text(text: str, source: str = "<yaml>", max_nodes: int = MAX_NODES
         raise ConfigError(f"{source}: {e}") from None
 
 
-def load_yaml(path: str | Path, what: str = "YAML file", max_nodes: int = MAX_NODES) -> Any:
+def load_yaml(
+    path: str | Path,
+    what: str = "YAML file",
+    max_nodes: int = MAX_NODES,
+    *,
+    strict_bools: bool = False,
+) -> Any:
     """Read and parse the YAML file at ``path`` within the limits; ConfigError otherwise."""
     p = Path(path)
     try:
@@ -90,7 +119,7 @@ def load_yaml(path: str | Path, what: str = "YAML file", max_nodes: int = MAX_NO
     except UnicodeDecodeError as e:
         line = raw[: e.start].count(b"\n") + 1
         raise ConfigError(f"{p}: line {line}: not UTF-8 text (byte 0x{raw[e.start]:02x})") from None
-    return load_yaml_text(text, str(p), max_nodes)
+    return load_yaml_text(text, str(p), max_nodes, strict_bools=strict_bools)
 
 
 def _short(text: str, limit: int = 300) -> str:

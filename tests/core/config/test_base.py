@@ -42,7 +42,7 @@ def test_location_is_dotted_with_indices() -> None:
         ),
         (
             {"name": "n", "items": [{"on": "yes"}]},
-            "items[0].on: expected a valid boolean, got 'yes' (str)",
+            "items[0].on: expected a valid boolean, got 'yes' (str; write true or false)",
         ),
         ({"name": "n", "items": [{"on": 1}]}, "items[0].on: expected a valid boolean, got 1 (int)"),
         ({"name": 3}, "name: expected a valid string, got 3 (int)"),
@@ -128,3 +128,25 @@ def test_load_names_a_directory_and_a_missing_file(tmp_path: Path) -> None:
         load(tmp_path, _Outer)
     with pytest.raises(ConfigError, match="cannot read"):
         load(tmp_path / "absent.yaml", _Outer)
+
+
+def test_yaml_1_1_booleans_are_not_booleans_in_pcrc_files(tmp_path: Path) -> None:
+    """An unquoted yes/no/on/off is a string in pcrc's own files, so a bool key refuses it
+    (YAML 1.1 would have read 'no' as False)."""
+    p = tmp_path / "c.yaml"
+    p.write_text("name: n\nitems:\n  - {on: no}\n  - {on: true}\n", encoding="utf-8")
+    with pytest.raises(ConfigError) as info:
+        load(p, _Outer)
+    assert str(info.value) == (
+        f"{p}: items[0].on: expected a valid boolean, got 'no' (str; write true or false)"
+    )
+
+
+def test_parameter_files_keep_ros_booleans(tmp_path: Path) -> None:
+    """A ROS 2 parameter file reads yes/on as true, as ROS 2's own parser does."""
+    from pcrc_nodes.core.config.cell import ParameterFile
+
+    p = tmp_path / "params.yaml"
+    p.write_text("/**/node:\n  ros__parameters: {flag: yes, other: on}\n", encoding="utf-8")
+    params = load(p, ParameterFile).root["/**/node"].ros__parameters
+    assert params == {"flag": True, "other": True}

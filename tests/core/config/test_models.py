@@ -74,7 +74,7 @@ CASES: list[tuple[str, str, Edit, str]] = [
         "cs-string-for-bool",
         "case-study",
         _set("components.a.critical", "yes"),
-        "components.a.critical: expected a valid boolean, got 'yes' (str)",
+        "components.a.critical: expected a valid boolean, got 'yes' (str; write true or false)",
     ),
     (
         "cs-negative-tau",
