@@ -5,11 +5,9 @@ from __future__ import annotations
 
 import itertools
 import random
-from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
-import rclpy
 import yaml
 from rclpy.context import Context
 from rclpy.parameter import Parameter
@@ -19,18 +17,8 @@ from pcrc_nodes.core.model.casestudy import load_case_study
 from pcrc_nodes.core.model.control import ControlValue
 from pcrc_nodes.launch.cell import ROOT
 from pcrc_nodes.nodes.arbiter_node import ArbiterNode
-from tests.nodes.graph import isolated_env
 
 NS = 1_000_000_000
-
-
-@pytest.fixture
-def context() -> Iterator[Context]:
-    env = isolated_env()
-    ctx = Context()
-    rclpy.init(context=ctx, domain_id=int(env["ROS_DOMAIN_ID"]))
-    yield ctx
-    rclpy.try_shutdown(context=ctx)
 
 
 @pytest.mark.parametrize("dwell", [0.0, 1.5])

@@ -3,11 +3,8 @@ UR driver's base-frame TCP pose, and a pose in another frame rejected and counte
 
 from __future__ import annotations
 
-from collections.abc import Iterator
-
 import numpy as np
 import pytest
-import rclpy
 from rclpy.context import Context
 from rclpy.parameter import Parameter
 
@@ -16,20 +13,9 @@ from pcrc_nodes.core.observe.kinematics import quat_xyzw_from_matrix
 from pcrc_nodes.core.sim.anbot import BASE, Q_SEED, arm
 from pcrc_nodes.errors import ConfigError
 from pcrc_nodes.nodes.blasting_node import BlastingNode
-from tests.nodes.graph import isolated_env
 
 #: the UR controller's base frame in the ANBOT wall frame: base_link turned 180 deg about z
 T_WALL_BASE = BASE @ np.diag([-1.0, -1.0, 1.0, 1.0])
-
-
-@pytest.fixture
-def context() -> Iterator[Context]:
-    """A private context on a domain of this test's own."""
-    env = isolated_env()
-    ctx = Context()
-    rclpy.init(context=ctx, domain_id=int(env["ROS_DOMAIN_ID"]))
-    yield ctx
-    rclpy.try_shutdown(context=ctx)
 
 
 def _seven(T: np.ndarray) -> list[float]:

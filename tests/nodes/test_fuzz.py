@@ -4,10 +4,7 @@ callback; every rejection is counted on the node's health (published on /diagnos
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
 
-import pytest
-import rclpy
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from rclpy.context import Context
@@ -19,7 +16,6 @@ from pcrc_nodes.launch.cell import ROOT
 from pcrc_nodes.nodes.aggregator_node import AggregatorNode
 from pcrc_nodes.nodes.arbiter_node import ArbiterNode
 from pcrc_nodes.nodes.tracker_node import TrackerNode
-from tests.nodes.graph import isolated_env
 
 C4 = str(ROOT / "config" / "anbot_role_change.yaml")
 
@@ -50,15 +46,6 @@ def joys(draw: st.DrawFn) -> Joy:
     m.buttons = draw(st.lists(st.integers(-(2**31), 2**31 - 1), max_size=6))
     m.axes = draw(st.lists(st.floats(allow_nan=True, width=32), max_size=4))
     return m
-
-
-@pytest.fixture
-def context() -> Iterator[Context]:
-    env = isolated_env()
-    ctx = Context()
-    rclpy.init(context=ctx, domain_id=int(env["ROS_DOMAIN_ID"]))
-    yield ctx
-    rclpy.try_shutdown(context=ctx)
 
 
 def _params(**kw: object) -> list[Parameter]:

@@ -6,11 +6,9 @@ from __future__ import annotations
 
 import math
 import re
-from collections.abc import Iterator
 from typing import Any
 
 import pytest
-import rclpy
 import yaml
 from geometry_msgs.msg import Twist, TwistStamped
 from rclpy.context import Context
@@ -24,18 +22,8 @@ from pcrc_nodes.errors import ConfigError
 from pcrc_nodes.launch.cell import ROOT, NodeSpec
 from pcrc_nodes.nodes.common import steady_ns
 from pcrc_nodes.nodes.mux_node import MSG_TYPES, MuxNode, parse_sources
-from tests.nodes.graph import isolated_env
 
 JOINTS = ["shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint"]
-
-
-@pytest.fixture
-def context() -> Iterator[Context]:
-    env = isolated_env()
-    ctx = Context()
-    rclpy.init(context=ctx, domain_id=int(env["ROS_DOMAIN_ID"]))
-    yield ctx
-    rclpy.try_shutdown(context=ctx)
 
 
 def make(context: Context, **kw: Any) -> MuxNode:
