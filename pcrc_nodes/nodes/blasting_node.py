@@ -6,14 +6,13 @@ from __future__ import annotations
 
 from typing import Any, Unpack
 
-import numpy as np
 from rclpy.node import Node
 
 from pcrc_msgs_py.errors import MessageError
 from pcrc_msgs_py.values import Pose
-from pcrc_nodes.core.observe.blasting import ExpectedPath, PoseFrames, WallPlane, pose_from_xyz_quat
+from pcrc_nodes.core.config.base import validate
+from pcrc_nodes.core.config.geometry import BlastingGeometry
 from pcrc_nodes.core.observe.extract import BlastingExtractor
-from pcrc_nodes.errors import ConfigError
 from pcrc_nodes.nodes.common import (
     Health,
     NodeOptions,
@@ -74,17 +73,23 @@ class BlastingNode(Node):
             "header frame_id the incoming poses must carry ('' accepts any; 'base' for the UR"
             " driver): a pose in another frame is rejected, not misread",
         )
-        try:
-            frames = PoseFrames(
-                pose_from_xyz_quat(base, "base_pose"),
-                pose_from_xyz_quat(tool, "tool_offset"),
-            )
-            wall = WallPlane(np.asarray(origin, float), np.asarray(u, float), np.asarray(v, float))
-            if len(verts) % 2:
-                raise ValueError("path_vertices needs an even number of values")
-            path = ExpectedPath(np.asarray(verts, float).reshape(-1, 2), list(sections))
-        except ValueError as e:
-            raise ConfigError(f"blasting_extractor parameters: {e}") from None
+        geometry = validate(
+            {
+                "wall_origin": list(origin),
+                "wall_u": list(u),
+                "wall_v": list(v),
+                "path_vertices": list(verts),
+                "path_sections": list(sections),
+                "min_speed": min_speed,
+                "t_step": t_step,
+                "base_pose": list(base),
+                "tool_offset": list(tool),
+                "pose_frame": self.pose_frame,
+            },
+            BlastingGeometry,
+            "blasting_extractor parameters",
+        )  # the same model `load_blasting` checks a parameter file with; ConfigError otherwise
+        wall, path, frames = geometry.wall(), geometry.path(), geometry.frames()
         self.extractor = BlastingExtractor(wall, path, round(t_step * 1e9), min_speed, frames)
         self.health = Health(self)
         self.out = SignalPublisher(self.health)

@@ -69,3 +69,23 @@ def test_bad_base_pose_is_a_clear_error(context: Context) -> None:
     params = [Parameter("base_pose", value=[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 3.0])]
     with pytest.raises(ConfigError, match="base_pose: quaternion"):
         BlastingNode(context=context, parameter_overrides=params)
+
+
+@pytest.mark.parametrize(
+    ("name", "value", "match"),
+    [
+        ("path_vertices", [0.2, 1.2, 1.0, 1.2, 1.0], "path_vertices: expected u, v pairs"),
+        ("path_sections", [1, 2], "path_sections: expected one label per path segment"),
+        ("wall_u", [1.0, 1.0, 0.0], "wall"),
+        ("base_pose", [0.0, 0.0, 0.0], "base_pose"),
+    ],
+)
+def test_bad_geometry_parameters_are_refused_as_the_parameter_file_would_be(
+    context: Context, name: str, value: list[float], match: str
+) -> None:
+    """The node validates its parameters with the same model as `load_blasting` (one located
+    line per problem), so a node and a parameter file fail alike."""
+    params = [Parameter(name, value=value)]
+    with pytest.raises(ConfigError, match=match) as e:
+        BlastingNode(context=context, parameter_overrides=params)
+    assert str(e.value).startswith("blasting_extractor parameters: ")
