@@ -1,12 +1,16 @@
 """Per-hop latency of the tracker, aggregator and arbiter nodes against a bare rclpy hop.
 
-Everything runs in this one process, one executor: a driver publishes a JointState, the node
-under test (the real node class) handles it and publishes its output. A node's hop is the
-time from the driver's ``publish`` to the node's own ``publish`` call (one DDS transit plus
-decode, model and encode); the bare hop is the time from ``publish`` to a plain subscriber's
-callback on the same message type and QoS (one DDS transit). Messages go one at a time
-(ping-pong), so no queueing inflates either figure. Rounds of bare and node hops alternate so
-machine noise hits both alike.
+Everything runs in this one process, in the executor the node processes spin in
+(``make_executor``: the events executor unless ``PCRC_EXECUTOR`` says otherwise): a driver
+publishes a JointState, the node under test (the real node class) handles it and publishes its
+output. A node's hop is the time from the driver's ``publish`` to the node's own ``publish``
+call (one DDS transit, the executor's dispatch, then decode, model and encode). The bare hop is
+what the smallest relay does: its own rclpy node subscribed with the node's input QoS to the
+same message (same sizes), whose callback publishes the message it received with the node's
+output QoS; it is timed to that ``publish`` call the same way. Each node and its relay are
+alone in the executor beside the driver while measured. Messages go one at a time (ping-pong),
+so no queueing inflates either figure. Bare and node rounds alternate, hop by hop, so machine
+noise hits both alike.
 """
 
 from __future__ import annotations
@@ -55,7 +59,6 @@ def run(level: Level, command: str) -> list[Row]:
 
 
 def _run(ctx: Any, n: int, rounds: int, command: str) -> list[Row]:
-    from rclpy.executors import SingleThreadedExecutor
     from rclpy.logging import LoggingSeverity
     from rclpy.node import Node
     from rclpy.parameter import Parameter
@@ -65,21 +68,27 @@ def _run(ctx: Any, n: int, rounds: int, command: str) -> list[Row]:
     from pcrc_msgs_py.values import NamedValues, to_named_values
     from pcrc_nodes.nodes.aggregator_node import AggregatorNode
     from pcrc_nodes.nodes.arbiter_node import ArbiterNode
+    from pcrc_nodes.nodes.common import make_executor
     from pcrc_nodes.nodes.tracker_node import TrackerNode
 
-    ex = SingleThreadedExecutor(context=ctx)
+    # the executor the node processes and containers spin in (events unless PCRC_EXECUTOR)
+    ex = make_executor(ctx)
     drv = Node("bench_driver", context=ctx)
     ex.add_node(drv)
-    q = qos_profile(topic("pcrc/signals").qos)
-    pubs = {
-        t: drv.create_publisher(JointState, topic(t).name, qos_profile(topic(t).qos))
-        for t in ("pcrc/signals", "pcrc/performance", "pcrc/confidence")
+    kinds = {
+        "tracker": ("pcrc/signals", "pcrc/performance"),
+        "aggregator": ("pcrc/performance", "pcrc/confidence"),
+        "arbiter": ("pcrc/confidence", "pcrc/control_value"),
     }
-    bare_pub = drv.create_publisher(JointState, "bench/bare", q)
-    bare_box: list[int] = []
-    drv.create_subscription(
-        JointState, "bench/bare", lambda _m: bare_box.append(time.perf_counter_ns()), q
-    )
+    pubs = {
+        k: drv.create_publisher(JointState, topic(k).name, qos_profile(topic(k).qos))
+        for k, _ in kinds.values()
+    }
+    # the bare hop's input, per hop: the same message type and QoS as the node's input
+    bare_pubs = {
+        which: drv.create_publisher(JointState, f"bench/bare_{which}/in", qos_profile(topic(k).qos))
+        for which, (k, _) in kinds.items()
+    }
     step = 100_000_000  # t_step 0.1 s of the C4 case study
     case = _case()
     clock_ns = time.time_ns
@@ -108,10 +117,30 @@ def _run(ctx: Any, n: int, rounds: int, command: str) -> list[Row]:
         spin_until(ex, lambda: pub.get_subscription_count() > 0, 10.0)
         spin_until(ex, lambda: False, 0.3)  # let discovery settle (bounded)
 
-    wait_matched(bare_pub)
-    bare: list[float] = []
-    hops: dict[str, list[float]] = {"tracker": [], "aggregator": [], "arbiter": []}
-    arbiter_auth: list[float] = []
+    def make_relay(which: str) -> tuple[Any, list[int]]:
+        """The bare rclpy hop a relay node does: its own node, one subscription, one publisher
+        (the node's input and output QoS); the callback notes the time and publishes the
+        message it received, where a pcrc node decodes, computes and encodes."""
+        kind_in, kind_out = kinds[which]
+        relay = Node(f"bench_bare_{which}", context=ctx)
+        box: list[int] = []
+        out = relay.create_publisher(
+            JointState, f"bench/bare_{which}/out", qos_profile(topic(kind_out).qos)
+        )
+
+        def relay_cb(msg: Any) -> None:
+            box.append(time.perf_counter_ns())
+            out.publish(msg)
+
+        relay.create_subscription(
+            JointState, f"bench/bare_{which}/in", relay_cb, qos_profile(topic(kind_in).qos)
+        )
+        ex.add_node(relay)
+        return relay, box
+
+    def drop(node: Any) -> None:
+        ex.remove_node(node)
+        node.destroy_node()
 
     def make_node(which: str) -> tuple[Any, list[int], list[int] | None]:
         box: list[int] = []
@@ -142,22 +171,29 @@ def _run(ctx: Any, n: int, rounds: int, command: str) -> list[Row]:
         ex.add_node(node)
         return node, box, extra
 
-    kinds = {
-        "tracker": "pcrc/signals",
-        "aggregator": "pcrc/performance",
-        "arbiter": "pcrc/confidence",
-    }
     callbacks = {
         "tracker": "_on_signals",
         "aggregator": "_on_performance",
         "arbiter": "_on_confidence",
     }
+    bare: dict[str, list[float]] = {w: [] for w in kinds}
+    hops: dict[str, list[float]] = {w: [] for w in kinds}
+    arbiter_auth: list[float] = []
     beside: dict[str, list[float]] = {w: [] for w in kinds}
     work: dict[str, list[float]] = {w: [] for w in kinds}
     per_round = max(1, n // rounds)
     for _ in range(rounds):
-        bare += pingpong(bare_pub, lambda k: payload("pcrc/signals", k), bare_box, per_round)
-        for which, kind in kinds.items():
+        for which, (kind, _out) in kinds.items():
+
+            def same_payload(k: int, kind: str = kind) -> Any:
+                return payload(kind, clock_ns() // step * step + k * step)
+
+            # 1. the bare relay alone in the executor (beside the driver)
+            relay, relay_box = make_relay(which)
+            wait_matched(bare_pubs[which])
+            bare[which] += pingpong(bare_pubs[which], same_payload, relay_box, per_round)
+            drop(relay)
+            # 2. the pcrc node alone in the executor (beside the driver)
             node, box, extra = make_node(which)
             wait_matched(pubs[kind])
             # every node is new, so stamps start near the wall clock each round (within the
@@ -186,11 +222,12 @@ def _run(ctx: Any, n: int, rounds: int, command: str) -> list[Row]:
                     box,
                     per_round,
                 )
-            # the bare hop again with this node idle in the executor: what the Python executor
-            # spends per wake on one more node's entities, whatever the node does
-            beside[which] += pingpong(
-                bare_pub, lambda k: payload("pcrc/signals", k), bare_box, per_round
-            )
+            # 3. the bare relay again with this node idle beside it: what one more node (its
+            # timers, services, /diagnostics) costs the executor, whatever the node does
+            relay, relay_box = make_relay(which)
+            wait_matched(bare_pubs[which])
+            beside[which] += pingpong(bare_pubs[which], same_payload, relay_box, per_round)
+            drop(relay)
             # the node's own work per message: its subscription callback called directly
             # (decode, core, encode and publish), no DDS transit, no executor
             callback = getattr(node, callbacks[which])
@@ -200,33 +237,38 @@ def _run(ctx: Any, n: int, rounds: int, command: str) -> list[Row]:
                 t0 = time.perf_counter_ns()
                 callback(msg)
                 work[which].append((time.perf_counter_ns() - t0) / 1e3)
-            ex.remove_node(node)
-            node.destroy_node()
-        bare += pingpong(bare_pub, lambda k: payload("pcrc/signals", k), bare_box, per_round)
+            drop(node)
+    drop(drv)
     ex.shutdown()
-    drv.destroy_node()
 
-    b50, b99 = percentiles(bare)
+    every_bare = [x for lat in bare.values() for x in lat]
+    b50, b99 = percentiles(every_bare)
     rows = [
         Row(
-            name="hop bare rclpy (JointState)",
-            values={"p50_ms": b50, "p99_ms": b99, "n": float(len(bare))},
+            name="hop bare rclpy relay (JointState)",
+            values={"p50_ms": b50, "p99_ms": b99, "n": float(len(every_bare))},
             unit="ms",
             goal="baseline",
             met=None,
             command=command,
-            note="in-process, one executor: publish -> subscriber callback",
+            note=(
+                f"in-process, {type(ex).__name__}: driver publish -> a bare relay node's"
+                " publish of the message it received (each hop's input and output QoS)"
+            ),
         )
     ]
     for which, lat in hops.items():
         p50, p99 = percentiles(lat)
-        ratio = p50 / b50
+        m50, m99 = percentiles(bare[which])
+        ratio = p50 / m50
         vals = {
             "p50_ms": p50,
             "p99_ms": p99,
+            "bare_p50_ms": m50,
+            "bare_p99_ms": m99,
             "ratio_p50": ratio,
-            "ratio_p99": p99 / b99,
-            "added_p50_ms": p50 - b50,
+            "ratio_p99": p99 / m99,
+            "added_p50_ms": p50 - m50,
             "n": float(len(lat)),
         }
         s50, _ = percentiles(beside[which])
@@ -243,7 +285,8 @@ def _run(ctx: Any, n: int, rounds: int, command: str) -> list[Row]:
             vals |= {"authority_p50_ms": a50, "authority_p99_ms": a99}
             note += " (control_value; authority_* = to the authority publish)"
         note += (
-            "; bare_beside_node = the bare hop with this node idle in the executor,"
+            "; bare_* = the bare relay of this hop's input (same type, QoS, sizes),"
+            " bare_beside_node = that relay with this node idle in the executor,"
             " callback_* = the node's callback alone (decode, core, encode, publish)"
         )
         rows.append(

@@ -9,6 +9,7 @@ values here, validated once (NaN, wrong sizes, bad stamps are rejected with a re
 from __future__ import annotations
 
 import math
+from array import array
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -108,6 +109,7 @@ class NamedValuesEncoder:
         self.msg.name = list(names)
         self.msg.header.frame_id = frame
         self._flags: tuple[float, ...] | None = None
+        self._no_rates = True  # a new JointState's velocity is empty
 
     def encode(
         self,
@@ -123,10 +125,14 @@ class NamedValuesEncoder:
         st = m.header.stamp
         st.sec = stamp_ns // _NS
         st.nanosec = stamp_ns % _NS
-        m.position = [float(x) for x in values]
-        m.velocity = [float(x) for x in rates]
+        # array('d', ...) converts to float as the setter would, and the setter then only checks
+        # the type code instead of every element
+        m.position = array("d", values)
+        if rates or not self._no_rates:
+            m.velocity = array("d", rates)
+            self._no_rates = not rates
         if flags != self._flags:
-            m.effort = [float(x) for x in flags]
+            m.effort = array("d", flags)
             self._flags = flags
         return m
 
@@ -140,22 +146,27 @@ def from_named_values(msg: JointState) -> NamedValues:
         raise MessageError("size_mismatch", f"{len(names)} names, {len(values)} values")
     if len(set(names)) != len(names):
         raise MessageError("duplicate_name", ", ".join(names))
-    rates = tuple(msg.velocity)
-    flags = tuple(msg.effort)
+    velocity = msg.velocity
+    effort = msg.effort
+    rates = tuple(velocity) if velocity else ()
+    flags = tuple(effort) if effort else ()
     for extra, what in ((rates, "velocity"), (flags, "effort")):
         if extra and len(extra) != len(names):
             raise MessageError("size_mismatch", f"{what} has {len(extra)} entries")
     _finite(values, "position")
-    _finite(rates, "velocity")
-    _finite(flags, "effort")
+    if rates:
+        _finite(rates, "velocity")
+    if flags:
+        _finite(flags, "effort")
     header = msg.header
+    stamp = header.stamp
     return NamedValues(
-        stamp_ns=_check_stamp(stamp_to_ns(header.stamp)),
-        names=names,
-        values=values,
-        rates=rates,
-        flags=flags,
-        frame=header.frame_id,
+        _check_stamp(stamp.sec * _NS + stamp.nanosec),
+        names,
+        values,
+        rates,
+        flags,
+        header.frame_id,
     )
 
 

@@ -220,7 +220,10 @@ class ArbiterNode(Node):
 
     def _confidence(self, stamp_ns: int, nv: NamedValues, now_ns: int) -> None:
         now = steady_ns()
-        state = self.core.confidence(stamp_ns, nv.as_dict().get("C"), now)
+        names = nv.names
+        state = self.core.confidence(
+            stamp_ns, nv.values[names.index("C")] if "C" in names else None, now
+        )
         if state is None:
             return
         self.pub_cv.publish(

@@ -7,6 +7,7 @@ from __future__ import annotations
 import os
 import signal
 import sys
+import time
 from collections.abc import Callable, Sequence
 from typing import Any, TypeVar
 
@@ -50,8 +51,10 @@ _STEADY = Clock(clock_type=ClockType.STEADY_TIME)
 
 
 def steady_ns() -> int:
-    """Local steady (monotonic) time in ns: for watchdogs, never for model time."""
-    return now_ns(_STEADY)
+    """Local steady (monotonic) time in ns: for watchdogs, never for model time. The same
+    CLOCK_MONOTONIC as rclpy's STEADY_TIME clock (its timers), read without a C call into
+    rcl (0.1 against 1 µs: the arbiter and the mux read it per message)."""
+    return time.monotonic_ns()
 
 
 def now_ns(clock: Clock) -> int:
@@ -274,8 +277,9 @@ class SignalPublisher:
 EXECUTORS = ("events", "single")
 
 
-def make_executor() -> Any:
-    """The executor a pcrc node spins in, from ``PCRC_EXECUTOR`` (events | single).
+def make_executor(context: Any = None) -> Any:
+    """The executor a pcrc node spins in (in ``context``, default rclpy's), from
+    ``PCRC_EXECUTOR`` (events | single).
 
     The events executor (rclpy >= 7.1.4) dispatches in C++: a tracker spends about half the CPU
     per received message of the SingleThreadedExecutor's Python wait loop (see ``benchmarks/
@@ -287,8 +291,8 @@ def make_executor() -> Any:
     if choice == "events":
         from rclpy.experimental import EventsExecutor
 
-        return EventsExecutor()
-    return SingleThreadedExecutor()
+        return EventsExecutor(context=context)
+    return SingleThreadedExecutor(context=context)
 
 
 def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> int:

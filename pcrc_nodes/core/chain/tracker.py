@@ -101,10 +101,10 @@ class TrackerCore:
             return []
         if not self._clocked:
             self._clock_started(now_ns)
-        if self.engine.held.first_common_ns() is None:
+        ticks, skipped = self.engine.due(now_ns)
+        if not ticks and self.engine.held.first_common_ns() is None:
             health.state["state"] = self._waiting
             return []
-        ticks, skipped = self.engine.due(now_ns)
         if skipped:
             health.reject("clock", "ticks_skipped", str(skipped))
         out: list[Performance] = []

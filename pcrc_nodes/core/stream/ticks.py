@@ -178,10 +178,12 @@ class TickEngine(Generic[V]):
         and how many ticks were skipped past the catch-up bound. A tick at which some signal
         has no sample yet is passed over."""
         held = self.held
-        first = held.first_common_ns()
-        if first is None:
+        try:  # first_common_ns() and watermark_ns() in one pass (an empty buffer: none yet)
+            first = max([b[0] for b in held._stamps.values()])
+            watermark = min([b[-1] for b in held._stamps.values()])
+        except IndexError:
             return [], 0
-        ticks, skipped = self.grid.due(now_ns, self.last_ns, first, held.watermark_ns())
+        ticks, skipped = self.grid.due(now_ns, self.last_ns, first, watermark)
         if not ticks:
             return [], skipped
         out = []
