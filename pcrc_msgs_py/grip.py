@@ -43,12 +43,14 @@ __all__ = [
     "frame_from_image",
     "frame_to_image",
     "grip_sum_from_msg",
+    "grip_sum_from_values",
     "grip_sum_to_msg",
     "orientation_from_msg",
     "orientation_to_msg",
     "reaction_from_msg",
     "reaction_to_msg",
     "tare_from_msg",
+    "tare_from_values",
     "tare_to_msg",
 ]
 
@@ -111,7 +113,11 @@ def grip_sum_to_msg(
 def grip_sum_from_msg(msg: JointState) -> tuple[int, float, bool]:
     """(stamp ns, tared F_G, grasped) from ``grip/sum``; MessageError ``sensor_dead`` when the
     publisher flagged the sensor dead (its F_G is no grip)."""
-    v = from_named_values(msg)
+    return grip_sum_from_values(from_named_values(msg))
+
+
+def grip_sum_from_values(v: NamedValues) -> tuple[int, float, bool]:
+    """:func:`grip_sum_from_msg` of the decoded named values (what ``subscribe`` delivers)."""
     d = v.as_dict()
     if "F_G" not in d:
         raise MessageError("missing_name", "F_G")
@@ -143,13 +149,17 @@ def tare_to_msg(t: Tare) -> JointState:
 
 def tare_from_msg(msg: JointState) -> Tare:
     """Decode ``grip/tare_sum``."""
-    v = from_named_values(msg)
+    return tare_from_values(from_named_values(msg))
+
+
+def tare_from_values(v: NamedValues) -> Tare:
+    """:func:`tare_from_msg` of the decoded named values (what ``subscribe`` delivers)."""
     d = v.as_dict()
     if "tare_sum" not in d:
         raise MessageError("missing_name", "tare_sum")
     if not 0.0 <= d["tare_sum"] <= ROWS * COLS * P_MAX:
         raise MessageError("out_of_range", f"tare_sum {d['tare_sum']}")
-    return Tare(v.stamp_ns, d["tare_sum"], round(d.get("frames", 0.0)), msg.header.frame_id)
+    return Tare(v.stamp_ns, d["tare_sum"], round(d.get("frames", 0.0)), v.frame)
 
 
 @dataclass(frozen=True, slots=True)

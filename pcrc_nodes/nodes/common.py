@@ -8,7 +8,8 @@ import os
 import signal
 import sys
 import time
-from collections.abc import Callable, Sequence
+import weakref
+from collections.abc import Callable, Collection, Sequence
 from typing import Any, TypeVar
 
 import rclpy
@@ -41,6 +42,7 @@ __all__ = [
     "now_ns",
     "run_node",
     "run_nodes",
+    "share_inputs",
     "steady_ns",
     "subscribe",
 ]
@@ -208,6 +210,80 @@ def declare_future_tolerance(node: Node) -> float:
     )
 
 
+class _Input:
+    """One node's input through :func:`subscribe`: decode, stamp checks and counting for that
+    node. ``peers`` are other nodes' inputs of the same topic in this process that this
+    subscription also delivers to (:func:`share_inputs`): the message is decoded once."""
+
+    def __init__(
+        self,
+        node: Node,
+        key: str,
+        on_value: Callable[[int, Any, int], None],
+        health: Health,
+        what: str | None,
+        future_tolerance: float,
+        check: Callable[[Any], None] | None,
+        wants: Collection[str] | None,
+    ) -> None:
+        t = topic(key)
+        decode = t.decode
+        if decode is None:
+            raise ValueError(f"contract topic {key!r} has no decoder")
+        self.node = node
+        self.key = key
+        self.topic = t
+        self.decode = decode
+        self.label = what or key.rsplit("/", 1)[-1]
+        self.guard = StampGuard(round(future_tolerance * 1e9), ordered=t.ordered)
+        self.clock = node.get_clock()
+        self.health = health
+        self.counts = health.counts
+        self.on_value = on_value
+        self.check = check
+        self.wants = frozenset(wants) if wants is not None else None
+        self.peers: list[_Input] = []
+        self.sub: Subscription | None = None
+        self.shared = False  # another member's subscription delivers to this one
+
+    def on_message(self, msg: Any) -> None:
+        """The subscription callback: check, decode once, deliver to this input and peers."""
+        try:
+            if self.check is not None:
+                self.check(msg)
+            stamp, value = self.decode(msg)
+        except MessageError as e:
+            self.counts.reject(self.label, e.reason, e.detail)
+            for p in self.peers:
+                p.counts.reject(p.label, e.reason, e.detail)
+            return
+        self.deliver(stamp, value)
+        for p in self.peers:
+            p.deliver(stamp, value)
+
+    def deliver(self, stamp: int, value: Any) -> None:
+        """A decoded message for this node: its stamp checks, then ``on_value`` (skipped for
+        named values without a name this node reads)."""
+        now = now_ns(self.clock)
+        reason = self.guard.check(self.label, stamp, now)
+        if reason is not None:
+            self.counts.reject(
+                self.label, reason, f"stamp {stamp / 1e9:.3f} s, ROS time {now / 1e9:.3f} s"
+            )
+            return
+        wants = self.wants
+        if wants is not None and wants.isdisjoint(value.names):
+            return
+        try:
+            self.on_value(stamp, value, now)
+        except MessageError as e:
+            self.counts.reject(self.label, e.reason, e.detail)
+
+
+#: every node's inputs made by subscribe(), for share_inputs
+_INPUTS: weakref.WeakKeyDictionary[Node, list[_Input]] = weakref.WeakKeyDictionary()
+
+
 def subscribe(
     node: Node,
     key: str,
@@ -217,6 +293,7 @@ def subscribe(
     what: str | None = None,
     future_tolerance: float = FUTURE_TOLERANCE_S,
     check: Callable[[Any], None] | None = None,
+    wants: Collection[str] | None = None,
 ) -> Subscription:
     """Subscribe contract topic ``key`` the same way for every node: decode with the
     contract's decoder, reject far-future stamps (against the ROS clock, or the system clock
@@ -224,33 +301,47 @@ def subscribe(
     count every rejection by reason under ``what`` (default: the topic's last name part).
     Accepted values go to ``on_value(stamp_ns, value, now_ns)`` with the ROS time read once;
     a MessageError it raises is counted as a rejection too. ``check`` (e.g. a signature
-    verifier) sees the raw message first; a MessageError it raises rejects the message."""
-    t = topic(key)
-    decode = t.decode
-    if decode is None:
-        raise ValueError(f"contract topic {key!r} has no decoder")
-    label = what or key.rsplit("/", 1)[-1]
-    guard = StampGuard(round(future_tolerance * 1e9), ordered=t.ordered)
-    clock = node.get_clock()
-    counts = health.counts
+    verifier) sees the raw message first; a MessageError it raises rejects the message.
+    ``wants`` (named-values topics): the names this node reads; a message with none of them
+    is checked and counted the same, but not given to ``on_value``."""
+    inp = _Input(node, key, on_value, health, what, future_tolerance, check, wants)
+    t = inp.topic
+    inp.sub = node.create_subscription(t.msg_type, t.name, inp.on_message, qos_profile(t.qos))
+    _INPUTS.setdefault(node, []).append(inp)
+    return inp.sub
 
-    def callback(msg: Any) -> None:
-        try:
-            if check is not None:
-                check(msg)
-            stamp, value = decode(msg)
-            now = now_ns(clock)
-            reason = guard.check(label, stamp, now)
-            if reason is not None:
-                counts.reject(
-                    label, reason, f"stamp {stamp / 1e9:.3f} s, ROS time {now / 1e9:.3f} s"
-                )
-                return
-            on_value(stamp, value, now)
-        except MessageError as e:
-            counts.reject(label, e.reason, e.detail)
 
-    return node.create_subscription(t.msg_type, t.name, callback, qos_profile(t.qos))
+def _ignore(_raw: bytes) -> None:
+    """A shared member's own subscription: the group's one decoding subscription serves it."""
+
+
+def share_inputs(nodes: Sequence[Node]) -> int:
+    """In a composed group, let one subscription per (resolved) topic deliver to every member
+    that subscribed it through :func:`subscribe` (without a ``check``): the message is taken
+    and decoded once, then each member applies its own stamp checks, counting and name filter,
+    as its own subscription would. The other members keep a subscription in the graph (what
+    readiness and players' ``min_subscribers`` count) that takes messages raw, never converted
+    to Python nor decoded, and drops them. Returns how many members were folded in."""
+    leaders: dict[tuple[str, str], _Input] = {}
+    saved = 0
+    for node in nodes:
+        for inp in _INPUTS.get(node, []):
+            if inp.check is not None or inp.sub is None or inp.shared:
+                continue
+            name = inp.sub.topic_name
+            leader = leaders.setdefault((inp.key, name), inp)
+            if leader is inp:
+                continue
+            node.destroy_subscription(inp.sub)
+            t = inp.topic
+            inp.sub = node.create_subscription(
+                t.msg_type, t.name, _ignore, qos_profile(t.qos), raw=True
+            )
+            inp.shared = True
+            leader.peers.append(inp)
+            inp.health.state[f"input {name}"] = f"via {leader.node.get_fully_qualified_name()}"
+            saved += 1
+    return saved
 
 
 class SignalPublisher:

@@ -24,7 +24,7 @@ from rclpy.node import Node
 from pcrc_nodes.errors import ConfigError
 from pcrc_nodes.launch.compose import COMPOSABLE
 from pcrc_nodes.launch.errors import CONFIG_EXIT_CODE
-from pcrc_nodes.nodes.common import run_nodes
+from pcrc_nodes.nodes.common import run_nodes, share_inputs
 
 __all__ = ["Member", "main", "parse_members", "share_clock"]
 
@@ -108,7 +108,13 @@ def main(args: list[str] | None = None) -> int:
     except ConfigError as e:
         print(f"pcrc node: error: {e}", file=sys.stderr)
         return CONFIG_EXIT_CODE
-    return run_nodes([m.factory() for m in members], [sys.argv[0]], setup=share_clock)
+    return run_nodes([m.factory() for m in members], [sys.argv[0]], setup=_share)
+
+
+def _share(nodes: list[Node]) -> None:
+    """One /clock subscription per clock topic, one subscription per input topic."""
+    share_clock(nodes)
+    share_inputs(nodes)
 
 
 if __name__ == "__main__":

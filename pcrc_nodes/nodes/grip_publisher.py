@@ -18,7 +18,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from diagnostic_msgs.msg import DiagnosticStatus
 from numpy.typing import NDArray
 from rclpy.node import Node
 from sensor_msgs.msg import Image, JointState
@@ -28,7 +27,7 @@ from pcrc_msgs_py.contract import qos_profile, topic
 from pcrc_msgs_py.grip import Tare, frame_to_image, grip_sum_to_msg, tare_to_msg
 from pcrc_nodes.core.grip.errors import DataError, PluginError
 from pcrc_nodes.core.grip.sensor import GRASP_LEVEL
-from pcrc_nodes.core.grip.signal import GraspDetector, SensorWatch
+from pcrc_nodes.core.grip.signal import GraspDetector, SensorWatch, sensor_health
 from pcrc_nodes.core.grip.source import (
     ArraySource,
     FrameError,
@@ -178,17 +177,10 @@ class GripPublisher(Node):
     def _update_health(self) -> None:
         h = self.health
         h.state["tared"] = self.tare_how
-        h.state["sensor"] = (
-            "ok"
-            if self.sensor_alive
-            else f"dead: {self.watch.state.reason} frames for {self.watch.state.for_s:.2f} s"
+        level, h.state["sensor"] = sensor_health(
+            self.watch.state, self.synthetic or self.tare is None
         )
-        level = DiagnosticStatus.OK
-        if self.synthetic or self.tare is None:
-            level = DiagnosticStatus.WARN
-        if not self.sensor_alive:
-            level = DiagnosticStatus.ERROR
-        h.level = level
+        h.level = bytes([level])
 
     def _share_tare(self, frames: int) -> None:
         stamp = max(1, self.get_clock().now().nanoseconds)

@@ -18,22 +18,27 @@ from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
-from diagnostic_msgs.msg import DiagnosticStatus
 from numpy.typing import NDArray
 from rclpy.node import Node
-from sensor_msgs.msg import Image, JointState
+from sensor_msgs.msg import JointState
 
 from pcrc_msgs_py.contract import qos_profile, topic
-from pcrc_msgs_py.errors import MessageError
-from pcrc_msgs_py.grip import Orientation, frame_from_image, orientation_to_msg, tare_from_msg
+from pcrc_msgs_py.grip import Orientation, orientation_to_msg, tare_from_values
+from pcrc_msgs_py.values import NamedValues
 from pcrc_nodes.core.grip.classify import OrientationBayes, OrientationSVM
 from pcrc_nodes.core.grip.dataset import make_study, sample_per_position
 from pcrc_nodes.core.grip.errors import ModelError
 from pcrc_nodes.core.grip.persist import load_model
 from pcrc_nodes.core.grip.sensor import N_POSITIONS, position_to_deg
-from pcrc_nodes.core.grip.signal import GraspDetector, SensorWatch
+from pcrc_nodes.core.grip.signal import GraspDetector, SensorWatch, sensor_health
 from pcrc_nodes.errors import ConfigError
-from pcrc_nodes.nodes.common import Health, declare, run_node
+from pcrc_nodes.nodes.common import (
+    Health,
+    declare,
+    declare_future_tolerance,
+    run_node,
+    subscribe,
+)
 from pcrc_nodes.nodes.grip_publisher import load_tare
 
 __all__ = ["OrientationConfig", "OrientationNode", "main"]
@@ -152,10 +157,15 @@ class OrientationNode(Node):
         self.phi: NDArray[np.float64] | None = None
         self.inbox: deque[tuple[int, NDArray[np.uint8]]] = deque(maxlen=500)
         self.last_stamp = 0
-        ti, to, tt = topic("grip/frame"), topic("grip/orientation"), topic("grip/tare_sum")
+        to = topic("grip/orientation")
         self.pub = self.create_publisher(JointState, to.name, qos_profile(to.qos))
-        self.create_subscription(Image, ti.name, self._on_frame, qos_profile(ti.qos))
-        self.create_subscription(JointState, tt.name, self._on_tare, qos_profile(tt.qos))
+        tolerance = declare_future_tolerance(self)
+        self._on_frame = subscribe(
+            self, "grip/frame", self._frame, self.health, what="frame", future_tolerance=tolerance
+        ).callback
+        self._on_tare = subscribe(
+            self, "grip/tare_sum", self._tare, self.health, what="tare", future_tolerance=tolerance
+        ).callback
         self.create_timer(1.0 / c.rate_hz, self._tick)
         self._update_health()
 
@@ -165,35 +175,20 @@ class OrientationNode(Node):
         h.state["tare"] = (
             "none" if self.tare_sum is None else f"{self.tare_sum:.1f} ({self.tare_how})"
         )
-        st = self.watch.state
-        h.state["sensor"] = "ok" if st.alive else f"dead: {st.reason} frames for {st.for_s:.2f} s"
-        level = DiagnosticStatus.OK
-        if self.synthetic or self.tare_sum is None:
-            level = DiagnosticStatus.WARN
-        if not st.alive:
-            level = DiagnosticStatus.ERROR
-        h.level = level
+        level, h.state["sensor"] = sensor_health(
+            self.watch.state, self.synthetic or self.tare_sum is None
+        )
+        h.level = bytes([level])
 
-    def _on_tare(self, msg: JointState) -> None:
-        try:
-            t = tare_from_msg(msg)
-        except MessageError as e:
-            self.health.reject("tare", e.reason, e.detail)
-            return
+    def _tare(self, stamp_ns: int, v: NamedValues, now_ns: int) -> None:
+        t = tare_from_values(v)  # a MessageError is counted by subscribe()
         self.health.accept("tare")
         self.tare_sum, self.tare_how = t.tare_sum, f"topic, {t.source}"
         self.get_logger().info(f"tare from grip/tare_sum: {t.tare_sum:.1f} ({t.source})")
         self._update_health()
 
-    def _on_frame(self, msg: Image) -> None:
-        try:
-            stamp, frame = frame_from_image(msg)
-        except MessageError as e:
-            self.health.reject("frame", e.reason, e.detail)
-            return
-        if stamp <= self.last_stamp:
-            self.health.reject("frame", "out_of_order", f"{stamp} after {self.last_stamp}")
-            return
+    def _frame(self, stamp: int, frame: NDArray[np.uint8], now_ns: int) -> None:
+        # decoded, stamp-checked (increasing, not ahead of the clock) by subscribe()
         self.last_stamp = stamp
         self.health.accept("frame")
         self.inbox.append((stamp, frame))

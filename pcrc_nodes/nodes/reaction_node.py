@@ -11,17 +11,25 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from geometry_msgs.msg import WrenchStamped
+import numpy as np
+from numpy.typing import NDArray
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
 from pcrc_msgs_py.contract import qos_profile, topic
 from pcrc_msgs_py.errors import MessageError
-from pcrc_msgs_py.grip import Reaction, grip_sum_from_msg, reaction_to_msg
-from pcrc_msgs_py.values import from_named_values, stamp_to_ns, wrench_force
+from pcrc_msgs_py.grip import Reaction, grip_sum_from_values, reaction_to_msg
+from pcrc_msgs_py.values import NamedValues
 from pcrc_nodes.core.grip.reaction import DetectorConfig, ReactionDetector, ReactionEvent
 from pcrc_nodes.core.grip.signal import GripSignals
-from pcrc_nodes.nodes.common import Health, SignalPublisher, declare, run_node
+from pcrc_nodes.nodes.common import (
+    Health,
+    SignalPublisher,
+    declare,
+    declare_future_tolerance,
+    run_node,
+    subscribe,
+)
 
 __all__ = ["ReactionConfig", "ReactionNode", "main"]
 
@@ -112,37 +120,37 @@ class ReactionNode(Node):
         self.out = SignalPublisher(self.health)
         tr = topic("grip/reaction")
         self.pub = self.create_publisher(JointState, tr.name, qos_profile(tr.qos))
-        for name, typ, cb in (
-            ("grip/sum", JointState, self._on_sum),
-            ("handlebar/wrench", WrenchStamped, self._on_wrench),
-            ("pcrc/signals", JointState, self._on_signals),
-        ):
-            t = topic(name)
-            self.create_subscription(typ, t.name, cb, qos_profile(t.qos))
+        tol = declare_future_tolerance(self)
+        h = self.health
+        self._on_sum = subscribe(
+            self, "grip/sum", self._sum, h, what="grip_sum", future_tolerance=tol
+        ).callback
+        self._on_wrench = subscribe(
+            self, "handlebar/wrench", self._wrench, h, what="wrench", future_tolerance=tol
+        ).callback
+        self._on_signals = subscribe(
+            self,
+            "pcrc/signals",
+            self._signals,
+            h,
+            future_tolerance=tol,
+            wants=(c.switch_signal,),
+        ).callback
         self.create_timer(1.0 / c.rate_hz, self._tick)
 
-    def _on_sum(self, msg: JointState) -> None:
+    def _sum(self, stamp: int, v: NamedValues, now_ns: int) -> None:
         try:
-            self.grip_in.append(grip_sum_from_msg(msg))
-        except MessageError as e:
-            self.health.reject("grip_sum", e.reason, e.detail)
+            self.grip_in.append(grip_sum_from_values(v))
+        except MessageError as e:  # counted by subscribe()
             if e.reason == "sensor_dead":  # no grip reading, and certainly no grasp
-                self.grip_in.append((stamp_to_ns(msg.header.stamp), float("nan"), False))
+                self.grip_in.append((stamp, float("nan"), False))
+            raise
 
-    def _on_wrench(self, msg: WrenchStamped) -> None:
-        try:
-            stamp, f = wrench_force(msg)
-        except MessageError as e:
-            self.health.reject("wrench", e.reason, e.detail)
-            return
+    def _wrench(self, stamp: int, f: NDArray[np.float64], now_ns: int) -> None:
         self.force_in.append((stamp, (float(f[0]), float(f[1]), float(f[2]))))
 
-    def _on_signals(self, msg: JointState) -> None:
-        try:
-            v = from_named_values(msg).as_dict()
-        except MessageError as e:
-            self.health.reject("signals", e.reason, e.detail)
-            return
+    def _signals(self, stamp: int, nv: NamedValues, now_ns: int) -> None:
+        v = nv.as_dict()
         if self.config.switch_signal in v:
             self.signals.set_switch(v[self.config.switch_signal] >= 0.5)
 

@@ -98,6 +98,7 @@ class TrackerNode(Node):
             self._signals,
             self.health,
             future_tolerance=self.cfg.future_tolerance,
+            wants=self.core.engine.held.names,
         ).callback
         self.create_timer(case.role_change.t_step / 2.0, self._on_timer)
 

@@ -16,11 +16,15 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
 
-from pcrc_msgs_py.values import ns_to_stamp
+from pcrc_msgs_py.contract import QosKind, qos_profile
+from pcrc_msgs_py.values import NamedValues, ns_to_stamp, to_named_values
 from pcrc_nodes.launch.cell import ROOT, load_cell
 from pcrc_nodes.launch.compose import units
+from pcrc_nodes.nodes.common import share_inputs
 from pcrc_nodes.nodes.container import parse_members, share_clock
+from pcrc_nodes.nodes.tracker_node import TrackerNode
 from tests.nodes.graph import isolated_env
 
 pytestmark = pytest.mark.dds
@@ -115,3 +119,71 @@ def test_bad_parameter_in_a_group_exits_2_with_one_line(tmp_path: Path) -> None:
         " in [0.01, 60]"
     )
     assert "Traceback" not in r.stderr
+
+
+def test_one_signals_subscription_feeds_each_tracker_its_names(tmp_path: Path) -> None:
+    """share_inputs leaves one decoding pcrc/signals subscription in the group: a message is
+    decoded once and reaches only the trackers that read one of its names; a malformed one is
+    counted by every tracker, as their own subscriptions would."""
+    cell, path = load_cell(str(_c1(tmp_path)))
+    group = units(cell, path.parent, compose=True)[0]
+    _, members = parse_members(group.cmd[1:])
+    ctx = Context()
+    rclpy.init(context=ctx, domain_id=int(isolated_env()["ROS_DOMAIN_ID"]))
+    nodes: list[Node] = []
+    try:
+        nodes = [m.factory(ctx)() for m in members]
+        trackers = [n for n in nodes if isinstance(n, TrackerNode)]
+        assert len(trackers) == 4
+        topic_name = trackers[0].resolve_topic_name("pcrc/signals")
+        before = sum(1 for n in nodes for s in n.subscriptions if s.topic_name == topic_name)
+        assert before >= 4
+        assert share_inputs(nodes) == before - 1
+        decoding = [
+            n.get_name()
+            for n in nodes
+            for s in n.subscriptions
+            if s.topic_name == topic_name and not s.raw
+        ]
+        assert len(decoding) == 1  # the others' stay in the graph, taking raw bytes
+        assert (
+            sum(1 for n in nodes for s in n.subscriptions if s.topic_name == topic_name) == before
+        )
+        leader = decoding[0]
+        assert all(
+            t.health.state[f"input {topic_name}"] == f"via /anbot/{leader}"
+            for t in trackers
+            if t.get_name() != leader
+        )
+        w = next(t for t in trackers if t.get_name() == "tracker_w")
+        name = sorted(w.core.engine.held.names)[0]
+        only_w = {t.get_name() for t in trackers if name in t.core.engine.held.names}
+        pub = Node("signals_source", namespace="/anbot", context=ctx)
+        nodes.append(pub)
+        out = pub.create_publisher(JointState, "pcrc/signals", qos_profile(QosKind.STREAM))
+        ex = SingleThreadedExecutor(context=ctx)
+        for n in nodes:
+            ex.add_node(n)
+        good = to_named_values(NamedValues(time.time_ns(), (name,), (0.5,)))
+        bad = to_named_values(NamedValues(time.time_ns() + 1, (name,), (0.5,)))
+        bad.position = [0.5, 0.6]  # two values for one name
+        deadline = time.monotonic() + 20.0
+        while out.get_subscription_count() < 1:
+            ex.spin_once(timeout_sec=0.05)
+            assert time.monotonic() < deadline, "the shared subscription never matched"
+        out.publish(good)
+        out.publish(bad)
+
+        def counted() -> bool:
+            return all(t.health.rejected["signals.size_mismatch"] == 1 for t in trackers)
+
+        while not counted():
+            ex.spin_once(timeout_sec=0.05)
+            assert time.monotonic() < deadline, {t.get_name(): t.health.rejected for t in trackers}
+        got = {t.get_name() for t in trackers if t.health.accepted[name] == 1}
+        assert got == only_w
+        ex.shutdown()
+    finally:
+        for n in nodes:
+            n.destroy_node()
+        rclpy.try_shutdown(context=ctx)

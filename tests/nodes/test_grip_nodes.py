@@ -224,7 +224,7 @@ def test_bad_input_is_counted_not_fatal(context: Context) -> None:
             "frame.bad_encoding",
             "frame.bad_shape",
             "frame.out_of_range",
-            "frame.out_of_order",
+            "frame.stamp_not_increasing",
         }
         w = WrenchStamped()
         w.header.stamp = ns_to_stamp(5)

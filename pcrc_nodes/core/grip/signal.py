@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from collections import deque
 from dataclasses import dataclass
+from enum import IntEnum
 from typing import NamedTuple
 
 import numpy as np
@@ -22,7 +23,15 @@ from pcrc_nodes.core.grip.jexo import EventKind
 from pcrc_nodes.core.grip.reaction import ReactionEvent
 from pcrc_nodes.core.grip.sensor import GRASP_LEVEL
 
-__all__ = ["GraspDetector", "GripSignals", "GripValues", "SensorState", "SensorWatch"]
+__all__ = [
+    "GraspDetector",
+    "GripSignals",
+    "GripValues",
+    "SensorLevel",
+    "SensorState",
+    "SensorWatch",
+    "sensor_health",
+]
 
 
 @dataclass(frozen=True, slots=True)
@@ -112,6 +121,23 @@ class SensorWatch:
         dur = t - self._since
         self.state = SensorState(dur < self.budget_s, reason, dur)
         return self.state
+
+
+class SensorLevel(IntEnum):
+    """A grip node's /diagnostics severity (the values of DiagnosticStatus OK, WARN, ERROR)."""
+
+    OK = 0
+    WARN = 1
+    ERROR = 2
+
+
+def sensor_health(state: SensorState, degraded: bool) -> tuple[SensorLevel, str]:
+    """A grip node's severity and ``sensor`` text from the dead-sensor verdict: ERROR while the
+    sensor is dead, else WARN while the node runs ``degraded`` (a synthetic source or model,
+    no tare), else OK."""
+    if not state.alive:
+        return SensorLevel.ERROR, f"dead: {state.reason} frames for {state.for_s:.2f} s"
+    return (SensorLevel.WARN if degraded else SensorLevel.OK), "ok"
 
 
 class GripValues(NamedTuple):
