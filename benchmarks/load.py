@@ -5,6 +5,7 @@ switches at their driver rates; nothing is recorded."""
 
 from __future__ import annotations
 
+import dataclasses
 import tempfile
 import threading
 import time
@@ -31,8 +32,12 @@ def run(level: Level, command: str) -> list[Row]:
     grouping: the arbiter alone, the other nine nodes in one process), one after the other."""
     window = pick(level, 4.0, 12.0, 40.0)
     rows = [_suite(compose, window, command) for compose in (False, True)]
+    # the composed suite again with every member keeping its own subscriptions: what one
+    # decoding subscription per topic in the container saves (every tracker decoded every signal)
+    rows.append(_suite(True, window, command, share=False))
     by = {r.name: r for r in rows}
     per, comp = by[_NAME + " (process per node)"], by[_NAME + " (composed)"]
+    unshared = by[_NAME + " (composed, inputs not shared)"]
     rows.append(
         Row(
             name="live ANBOT C1 suite composed / process per node",
@@ -41,12 +46,15 @@ def run(level: Level, command: str) -> list[Row]:
                 / max(1e-9, per.values["cpu_pct_one_core"]),
                 "rss_ratio": comp.values["rss_mb"] / max(1e-9, per.values["rss_mb"]),
                 "pss_ratio": comp.values["pss_mb"] / max(1e-9, per.values["pss_mb"]),
+                "cpu_ratio_shared_inputs": comp.values["cpu_pct_one_core"]
+                / max(1e-9, unshared.values["cpu_pct_one_core"]),
             },
             unit="ratio (same run)",
             goal="report",
             met=None,
             command=command,
-            note="both measured in this run, one after the other, same window",
+            note="measured in this run, one after the other, same window;"
+            " cpu_ratio_shared_inputs = composed / composed with PCRC_SHARE_INPUTS=0",
         )
     )
     rows.append(wakeup_cost(level, command))
@@ -56,8 +64,11 @@ def run(level: Level, command: str) -> list[Row]:
 _NAME = "live ANBOT C1 suite CPU+RSS"
 
 
-def _suite(compose: bool, window: float, command: str) -> Row:
-    """One live session of the C1 suite, sampled with psutil for ``window`` s."""
+def _suite(compose: bool, window: float, command: str, share: bool = True) -> Row:
+    """One live session of the C1 suite, sampled with psutil for ``window`` s (``share``
+    False: the container's members keep their own input subscriptions)."""
+    import os
+
     import psutil
 
     from pcrc_nodes.bags.live import run_live
@@ -96,6 +107,8 @@ def _suite(compose: bool, window: float, command: str) -> Row:
     pss: dict[int, float] = {}
     names: dict[int, str] = {}
     with ros_env():
+        old = os.environ.get("PCRC_SHARE_INPUTS")
+        os.environ["PCRC_SHARE_INPUTS"] = "1" if share else "0"  # the node processes inherit it
         th = threading.Thread(target=worker, name="bench-live", daemon=True)
         th.start()
         started.wait(120.0)
@@ -125,7 +138,20 @@ def _suite(compose: bool, window: float, command: str) -> Row:
             tick.wait(1.0)
         stop.set()
         th.join(60.0)
-    return _suite_row(cpu, rss, pss, names, window, error, command, compose)
+        if old is None:
+            os.environ.pop("PCRC_SHARE_INPUTS", None)
+        else:
+            os.environ["PCRC_SHARE_INPUTS"] = old
+    row = _suite_row(cpu, rss, pss, names, window, error, command, compose)
+    if share:
+        return row
+    return dataclasses.replace(
+        row,
+        name=_NAME + " (composed, inputs not shared)",
+        goal="report",
+        met=None,
+        note=row.note + "; PCRC_SHARE_INPUTS=0",
+    )
 
 
 def _suite_row(

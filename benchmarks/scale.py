@@ -187,7 +187,6 @@ def cells_at(
 ) -> dict[str, Any]:
     """Start ``k`` namespaced C4 cells, measure the lateness of their control values for
     ``window`` s once every chain matched, and stop everything within a bounded time."""
-    from rclpy.executors import SingleThreadedExecutor
     from rclpy.node import Node
     from rclpy.qos import QoSProfile, ReliabilityPolicy
     from rosgraph_msgs.msg import Clock as ClockMsg
@@ -198,6 +197,7 @@ def cells_at(
     from pcrc_nodes.launch.cell import NodeSpec, load_cell, node_command
     from pcrc_nodes.launch.ready import ChainReadiness
     from pcrc_nodes.launch.supervisor import Supervisor
+    from pcrc_nodes.nodes.common import make_executor
 
     logs = Path(tempfile.mkdtemp(prefix=f"pcrc-bench-cells{k}-"))
     base_cell, path = load_cell("anbot_role_change")
@@ -211,7 +211,9 @@ def cells_at(
     with ros_env() as domain:
         ctx = open_context(domain)
         node = Node("bench_scale", context=ctx)
-        ex = SingleThreadedExecutor(context=ctx)
+        # the executor the cells' own nodes spin in (events): the measuring node takes 2 x k
+        # streams (every cell's /clock and control value) and must not be what falls behind
+        ex = make_executor(ctx)
         ex.add_node(node)
         try:
             for ns in namespaces:

@@ -93,9 +93,13 @@ def to_named_values(v: NamedValues) -> JointState:
     msg.header.stamp = ns_to_stamp(v.stamp_ns)
     msg.header.frame_id = v.frame
     msg.name = list(v.names)
-    msg.position = [float(x) for x in v.values]
-    msg.velocity = [float(x) for x in v.rates]
-    msg.effort = [float(x) for x in v.flags]
+    # array('d', ...) converts to float as the setters would, which then check only the type
+    # code; a new JointState's velocity and effort are empty already
+    msg.position = array("d", v.values)
+    if v.rates:
+        msg.velocity = array("d", v.rates)
+    if v.flags:
+        msg.effort = array("d", v.flags)
     return msg
 
 

@@ -8,11 +8,17 @@ files, overrides), remappings and ``/diagnostics`` status.
 ``EXECUTABLE`` names the node's class through :data:`pcrc_nodes.launch.compose.COMPOSABLE`;
 the ``--ros-args`` after it are that node's alone (``use_global_arguments=False``), exactly
 the ones its own process would get (``pcrc_nodes.launch.cell.node_command``).
+
+Members that subscribe the same topic share one decoding subscription
+(:func:`pcrc_nodes.nodes.common.share_inputs`: every tracker of a cell would otherwise decode
+every signal); ``PCRC_SHARE_INPUTS=0`` turns that off, for measuring what it saves
+(``benchmarks/load.py``).
 """
 
 from __future__ import annotations
 
 import importlib
+import os
 import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -114,7 +120,8 @@ def main(args: list[str] | None = None) -> int:
 def _share(nodes: list[Node]) -> None:
     """One /clock subscription per clock topic, one subscription per input topic."""
     share_clock(nodes)
-    share_inputs(nodes)
+    if os.environ.get("PCRC_SHARE_INPUTS", "1") != "0":
+        share_inputs(nodes)
 
 
 if __name__ == "__main__":
