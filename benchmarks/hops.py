@@ -53,7 +53,7 @@ def _case() -> str:
 def run(level: Level, command: str) -> list[Row]:
     """Measure bare, tracker, aggregator and arbiter hops (in-process)."""
     n = pick(level, 30, 150, 450)  # stamps advance 0.1 s a sample: stay within future_tolerance
-    rounds = 3
+    rounds = pick(level, 3, 3, 6)  # bare and node rounds alternate: noise hits both alike
     with ros_env() as domain, context(domain) as ctx:
         return _run(ctx, n, rounds, command)
 
