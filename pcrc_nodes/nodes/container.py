@@ -8,11 +8,17 @@ files, overrides), remappings and ``/diagnostics`` status.
 ``EXECUTABLE`` names the node's class through :data:`pcrc_nodes.launch.compose.COMPOSABLE`;
 the ``--ros-args`` after it are that node's alone (``use_global_arguments=False``), exactly
 the ones its own process would get (``pcrc_nodes.launch.cell.node_command``).
+
+Members that subscribe the same topic share one decoding subscription
+(:func:`pcrc_nodes.nodes.common.share_inputs`: every tracker of a cell would otherwise decode
+every signal); ``PCRC_SHARE_INPUTS=0`` turns that off, for measuring what it saves
+(``benchmarks/load.py``).
 """
 
 from __future__ import annotations
 
 import importlib
+import os
 import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -24,7 +30,7 @@ from rclpy.node import Node
 from pcrc_nodes.errors import ConfigError
 from pcrc_nodes.launch.compose import COMPOSABLE
 from pcrc_nodes.launch.errors import CONFIG_EXIT_CODE
-from pcrc_nodes.nodes.common import run_nodes
+from pcrc_nodes.nodes.common import run_nodes, share_inputs
 
 __all__ = ["Member", "main", "parse_members", "share_clock"]
 
@@ -108,7 +114,14 @@ def main(args: list[str] | None = None) -> int:
     except ConfigError as e:
         print(f"pcrc node: error: {e}", file=sys.stderr)
         return CONFIG_EXIT_CODE
-    return run_nodes([m.factory() for m in members], [sys.argv[0]], setup=share_clock)
+    return run_nodes([m.factory() for m in members], [sys.argv[0]], setup=_share)
+
+
+def _share(nodes: list[Node]) -> None:
+    """One /clock subscription per clock topic, one subscription per input topic."""
+    share_clock(nodes)
+    if os.environ.get("PCRC_SHARE_INPUTS", "1") != "0":
+        share_inputs(nodes)
 
 
 if __name__ == "__main__":
