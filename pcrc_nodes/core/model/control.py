@@ -216,12 +216,18 @@ class ControlValue:
         self.kA, self.kB = params.k
         self._t: deque[float] = deque(maxlen=params.n_c)
         self._c: deque[float] = deque(maxlen=params.n_c)
+        # the horizon's first and second differences, each computed once when its newest
+        # sample arrives (the same values a recomputation over the horizon gives)
+        self._cdot: deque[float] = deque(maxlen=max(params.n_c - 1, 0))
+        self._cddot: deque[float] = deque(maxlen=max(params.n_c - 2, 0))
         self.dwell = MinimumDwell(params.min_dwell)
 
     def reset(self) -> None:
         """Forget the horizon and the last decision (start-up)."""
         self._t.clear()
         self._c.clear()
+        self._cdot.clear()
+        self._cddot.clear()
         self.dwell.reset()
 
     def update(self, t: float, C: float) -> ControlState:
@@ -230,14 +236,18 @@ class ControlValue:
             raise ValueError(f"confidence {C} at t = {t} is outside [0, 1]")
         if self._t and t <= self._t[-1]:
             raise ValueError(f"confidence stamp {t} does not follow {self._t[-1]}")
+        if self._t:
+            dt = t - self._t[-1]
+            d = (C - self._c[-1]) / dt
+            if self._cdot and self._cddot.maxlen:
+                self._cddot.append((d - self._cdot[-1]) / dt)
+            if self._cdot.maxlen:
+                self._cdot.append(d)
         self._t.append(t)
         self._c.append(C)
-        ts, cs = list(self._t), list(self._c)
-        n = len(cs)
-        c_bar = math.fsum(cs) / n
-        cdot = [(cs[j] - cs[j - 1]) / (ts[j] - ts[j - 1]) for j in range(1, n)]
+        c_bar = math.fsum(self._c) / len(self._c)
+        cdot, cddot = self._cdot, self._cddot
         c_dot_bar = math.fsum(cdot) / len(cdot) if cdot else 0.0
-        cddot = [(cdot[j] - cdot[j - 1]) / (ts[j + 1] - ts[j]) for j in range(1, len(cdot))]
         c_ddot_bar = math.fsum(cddot) / len(cddot) if cddot else 0.0
         p = self.params
         omega1 = _sigmoid_term(p.w1max, p.alpha, c_ddot_bar)

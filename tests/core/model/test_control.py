@@ -5,6 +5,8 @@ from __future__ import annotations
 import math
 
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from pcrc_nodes.core.model.control import (
     Authority,
@@ -265,3 +267,42 @@ def test_params_need_three_samples_in_horizon() -> None:
     """The horizon must hold at least 3 samples (for Cddotbar)."""
     with pytest.raises(ValueError, match="at least 3"):
         ControlParams(horizon=0.2, t_step=0.1)
+
+
+def _recomputed(ts: list[float], cs: list[float], n_c: int) -> tuple[float, float, float]:
+    """The window statistics recomputed over the whole horizon (the form before the running
+    differences): the reference the incremental update must equal bit for bit."""
+    ts, cs = ts[-n_c:], cs[-n_c:]
+    n = len(cs)
+    cdot = [(cs[j] - cs[j - 1]) / (ts[j] - ts[j - 1]) for j in range(1, n)]
+    cddot = [(cdot[j] - cdot[j - 1]) / (ts[j + 1] - ts[j]) for j in range(1, len(cdot))]
+    return (
+        math.fsum(cs) / n,
+        math.fsum(cdot) / len(cdot) if cdot else 0.0,
+        math.fsum(cddot) / len(cddot) if cddot else 0.0,
+    )
+
+
+@given(
+    n_c=st.integers(3, 25),
+    steps=st.lists(st.tuples(st.floats(1e-3, 2.0), st.floats(0.0, 1.0)), min_size=1, max_size=80),
+)
+def test_running_differences_equal_the_recomputed_horizon(
+    n_c: int, steps: list[tuple[float, float]]
+) -> None:
+    """The differences kept as samples arrive give exactly (==, not approx) the statistics a
+    recomputation over the horizon gives, for any stamps and confidences, so live, replay and
+    evaluate are unchanged; and reset forgets them."""
+    cv = ControlValue(ControlParams(horizon=round(0.1 * n_c, 10)))
+    assert cv.params.n_c == n_c
+    for _round in range(2):
+        ts: list[float] = []
+        cs: list[float] = []
+        t = 0.0
+        for dt, c in steps:
+            t += dt
+            ts.append(t)
+            cs.append(c)
+            s = cv.update(t, c)
+            assert (s.C_bar, s.C_dot_bar, s.C_ddot_bar) == _recomputed(ts, cs, n_c)
+        cv.reset()
