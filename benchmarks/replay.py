@@ -1,6 +1,8 @@
 """Offline replay throughput of every shipped bag through the core, as a multiple of real
-time, split into bag decoding, observation extraction and model time; a cProfile of one
-ANBOT bag says where the time goes."""
+time, split into bag reading, observation extraction and model time, for the fast path
+(CDR fields straight from the bytes, only the driver samples some tick holds) and, in the same
+run, the full path (rosbags builds every message, every sample is extracted), which gives the
+same ticks; a cProfile of one ANBOT bag's fast replay says where the time goes."""
 
 from __future__ import annotations
 
@@ -27,15 +29,21 @@ def _keys(level: Level) -> list[str]:
     if level is Level.SMOKE:
         return [k for k in ("maze_expert",) if k in keys] or keys[:1]
     if level is Level.QUICK:  # one of each cell kind
-        pick = [
-            k for k in ("anbot_exp1", "anbot_normal", "hoist_normal", "maze_expert") if k in keys
-        ]
-        return pick or keys[:2]
+        chosen = ("anbot_exp1", "anbot_normal", "hoist_normal", "maze_expert", "jexo_guided")
+        return [k for k in chosen if k in keys] or keys[:2]
     return keys
 
 
-def replay_once(key: str) -> dict[str, float]:
-    """Seconds of decoding, extraction and model for bag ``key``, and its duration."""
+def _is_jexo(key: str) -> bool:
+    from pcrc_nodes.bags.jexo import JEXO_SCENARIOS
+
+    return key in JEXO_SCENARIOS
+
+
+def replay_once(key: str, *, fast: bool = True) -> dict[str, float]:
+    """Seconds of reading, extraction and model for bag ``key``, and its duration."""
+    if _is_jexo(key):
+        return _replay_jexo(key)
     from pcrc_nodes.bags.expect import load_expectations
     from pcrc_nodes.bags.reader import read_bag
     from pcrc_nodes.bags.replay import replay_signals
@@ -47,9 +55,9 @@ def replay_once(key: str) -> dict[str, float]:
     expected = load_expectations(BAGS / f"{key}.expect.yaml")
     case = load_case_study(ROOT / expected["case_study"])
     t0 = time.perf_counter()
-    bag = read_bag(BAGS / key)
+    bag = read_bag(BAGS / key, outputs=False, decoder="fast" if fast else "full")
     t1 = time.perf_counter()
-    times, rows = replay_signals(bag, case)
+    times, rows = replay_signals(bag, case, held_only=fast)
     t2 = time.perf_counter()
     pipe = Pipeline(case)
     for t, row in zip(times, rows, strict=True):
@@ -64,6 +72,26 @@ def replay_once(key: str) -> dict[str, float]:
         "duration_s": duration,
         "ticks": float(len(times)),
         "messages": float(bag.message_count),
+    }
+
+
+def _replay_jexo(key: str) -> dict[str, float]:
+    """A Jexo bag through its own replay (`pcrc_nodes.bags.jexo`: reading and the assist
+    pipeline are not split); the duration is the span of the replayed force samples."""
+    from pcrc_nodes.bags.jexo import replay_series
+    from pcrc_nodes.bags.scenarios import BAGS
+
+    t0 = time.perf_counter()
+    s = replay_series(BAGS / key)
+    t1 = time.perf_counter()
+    ts = s["t"]
+    return {
+        "decode_s": 0.0,
+        "extract_s": t1 - t0,
+        "model_s": 0.0,
+        "duration_s": (ts[-1] - ts[0]) if ts else 0.0,
+        "ticks": float(len(ts)),
+        "messages": float("nan"),
     }
 
 
@@ -94,31 +122,51 @@ def profile(key: str, top: int = 12) -> dict[str, list[dict[str, Any]]]:
     return {"total_s": [{"seconds": total}], "by_own_time": own, "pcrc_by_cumulative": cum}
 
 
+def _best(key: str, fast: bool, repeats: int) -> dict[str, float]:
+    """The quickest of ``repeats`` replays (the machine is shared: the minimum is the cost,
+    the rest is other load)."""
+    runs = [replay_once(key, fast=fast) for _ in range(repeats)]
+    return min(runs, key=lambda r: r["decode_s"] + r["extract_s"] + r["model_s"])
+
+
 def run(level: Level, command: str, notes: dict[str, Any] | None = None) -> list[Row]:
-    """One row per bag, plus the profile in ``notes``."""
+    """One row per bag (fast path, with the full path's figures of the same run beside it),
+    plus the profile in ``notes``."""
     out: list[Row] = []
+    repeats = 1 if level is Level.SMOKE else 3
+    replay_once(_keys(level)[0])  # imports and the UR-10 model load once, outside the figures
     for key in _keys(level):
-        r = replay_once(key)
+        r = _best(key, True, repeats)
         total = r["decode_s"] + r["extract_s"] + r["model_s"]
         x = r["duration_s"] / total if total else float("nan")
+        values = {
+            "x_realtime": x,
+            "decode_s": r["decode_s"],
+            "extract_s": r["extract_s"],
+            "model_s": r["model_s"],
+            "duration_s": r["duration_s"],
+            "messages": r["messages"],
+        }
+        jexo = _is_jexo(key)
+        if not jexo:
+            full = replay_once(key, fast=False)
+            full_total = full["decode_s"] + full["extract_s"] + full["model_s"]
+            values["x_realtime_full_path"] = full["duration_s"] / full_total
+            values["speedup"] = full_total / total if total else float("nan")
         out.append(
             Row(
                 name=f"replay {key}",
-                values={
-                    "x_realtime": x,
-                    "decode_s": r["decode_s"],
-                    "extract_s": r["extract_s"],
-                    "model_s": r["model_s"],
-                    "duration_s": r["duration_s"],
-                    "x_realtime_without_decode": r["duration_s"] / (total - r["decode_s"]),
-                    "messages": r["messages"],
-                },
+                values=values,
                 unit="x real time",
                 goal=f">= {GOAL_X:g}x",
                 met=x >= GOAL_X,
                 command=command,
-                note="read_bag (rosbags decode) + replay_signals (extractors, tick grid)"
-                " + Pipeline.step",
+                note=(
+                    "pcrc_nodes.bags.jexo.replay_series (rosbags decode + AssistPipeline)"
+                    if jexo
+                    else "read_bag (CDR fields) + replay_signals (held samples: extractors,"
+                    " tick grid) + Pipeline.step; full path: rosbags decode, every sample"
+                ),
             )
         )
     if notes is not None and level is not Level.SMOKE:

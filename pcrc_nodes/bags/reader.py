@@ -1,28 +1,41 @@
-"""Read a rosbag2 bag (MCAP or sqlite3, via rosbags) into driver samples and recorded outputs.
+"""Read a rosbag2 bag (MCAP or sqlite3) into driver samples and recorded outputs.
 
 Topic names are matched by their contract name after stripping the recording's namespace
 (``/anbot/nozzle/pose`` -> ``nozzle/pose``). Driver samples carry the *header stamps*, so a
 replay does not depend on when the recorder received each message.
+
+Two decoders give the same samples. The fast one (the default, for MCAP bags) reads the raw
+messages itself (:mod:`pcrc_nodes.bags.rawmcap`) and decodes only the fields the extractors
+read, a whole topic at a time, straight from the CDR bytes (:mod:`pcrc_nodes.core.stream.cdr`),
+into :class:`~pcrc_nodes.core.stream.replay.Columns`. The full one builds every message with
+rosbags and picks the fields from it; it serves other storage, types and messages the fast one
+does not handle (big-endian CDR, non-empty struct sequences), and is the reference the fast
+one is tested against on every shipped bag.
 """
 
 from __future__ import annotations
 
 import functools
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
-from rosbags.highlevel import AnyReader
-from rosbags.typesys import Stores, get_typestore
+import yaml
+from numpy.typing import NDArray
 
 from pcrc_msgs_py.contract import TOPICS
+from pcrc_nodes.bags.rawmcap import McapError, RawBag, read_mcap
 from pcrc_nodes.core.observe.kinematics import JOINT_NAMES
-from pcrc_nodes.core.stream.replay import DriverSample
+from pcrc_nodes.core.stream import cdr
+from pcrc_nodes.core.stream.replay import Columns, DriverSample, held_samples
 from pcrc_nodes.errors import InputError
 
-__all__ = ["BagContents", "read_bag"]
+__all__ = ["BagContents", "Decoder", "read_bag"]
+
+#: ``fast``: CDR fields straight from the bytes where possible; ``full``: rosbags for all
+Decoder = Literal["fast", "full"]
 
 _NS = 1_000_000_000
 _OUTPUTS = ("pcrc/control_value", "pcrc/authority", "pcrc/confidence", "pcrc/performance")
@@ -83,23 +96,31 @@ class BagContents:
 
     path: Path
     namespace: str
-    driver: dict[str, list[tuple[int, dict[str, Any]]]] = field(default_factory=dict)
+    driver: dict[str, Sequence[tuple[int, dict[str, Any]]]] = field(default_factory=dict)
     outputs: dict[str, list[Any]] = field(default_factory=dict)
     duration_ns: int = 0
     message_count: int = 0
     rejected: dict[str, int] = field(default_factory=dict)
+    #: malformed messages per ``"stream: reason"`` (not valid CDR, or lacking a field the
+    #: extractor reads), dropped as the live node drops them
+    invalid: dict[str, int] = field(default_factory=dict)
 
     @property
     def streams(self) -> set[str]:
         """The driver streams present."""
         return {s for s, v in self.driver.items() if v}
 
-    def driver_samples(self, *, signals: bool) -> Iterator[DriverSample]:
+    def driver_samples(
+        self, *, signals: bool, held_ns: int | None = None
+    ) -> Iterator[DriverSample]:
         """Driver samples of every stream (``pcrc/signals`` only if ``signals``), each stream in
-        stamp order; streams are independent, so their interleaving does not matter."""
-        for stream, samples in self.driver.items():
-            if stream == "pcrc/signals" and not signals:
-                continue
+        stamp order; streams are independent, so their interleaving does not matter. With
+        ``held_ns``, only those a replay on that tick step needs (:func:`held_samples`)."""
+        streams = {s: v for s, v in self.driver.items() if signals or s != "pcrc/signals"}
+        if held_ns is not None:
+            yield from held_samples(streams, held_ns)
+            return
+        for stream, samples in streams.items():
             for stamp, f in samples:
                 yield stamp, stream, f
 
@@ -115,17 +136,45 @@ def _split(topic: str) -> tuple[str, str] | None:
     return None
 
 
-def read_bag(path: str | Path, *, outputs: bool = True) -> BagContents:
+def _wanted(names: set[str], outputs: bool) -> set[str]:
+    """The contract names to read from a bag holding ``names``."""
+    drivers = names & (set(_DRIVER) - {"pcrc/signals"})
+    return {
+        n
+        for n in names
+        if (n in _DRIVER and not (n == "pcrc/signals" and drivers)) or (outputs and n in _OUTPUTS)
+    }
+
+
+def read_bag(path: str | Path, *, outputs: bool = True, decoder: Decoder = "fast") -> BagContents:
     """Read a pcrc bag; InputError names what is wrong with it.
 
     ``outputs=False`` skips the recorded decisions (a replay recomputes them), and recorded
     ``pcrc/signals`` are only decoded for cells without driver streams (the maze), which
-    together halve the decoding of an ANBOT bag."""
+    together halve the decoding of an ANBOT bag. ``decoder`` picks the fast or the full
+    decoder (module docstring); both give the same samples."""
     p = Path(path)
     if not p.exists():
         raise InputError(f"{p}: no such bag")
+    if decoder == "fast":
+        files = _mcap_files(p)
+        if files is not None:
+            try:
+                return _read_fast(p, files, outputs)
+            except McapError:
+                pass  # rosbags reads what this reader cannot, or names what is wrong
+    return _read_full(p, outputs)
+
+
+# ----------------------------------------------------------------------------- full decoder
+
+
+def _read_full(p: Path, outputs: bool) -> BagContents:
+    """Every wanted message built by rosbags, its fields picked by :func:`_fields`."""
+    from rosbags.highlevel import AnyReader
+
     try:
-        reader = AnyReader([p], default_typestore=get_typestore(Stores.ROS2_JAZZY))
+        reader = AnyReader([p], default_typestore=_typestore())
         reader.open()
     except Exception as e:  # rosbags raises several types for unreadable bags
         raise InputError(f"{p}: not a readable rosbag2 bag: {e}") from None
@@ -134,35 +183,254 @@ def read_bag(path: str | Path, *, outputs: bool = True) -> BagContents:
         out.duration_ns = int(reader.duration)
         conns = []
         names = {s[1] for c in reader.connections if (s := _split(c.topic)) is not None}
-        drivers = names & (set(_DRIVER) - {"pcrc/signals"})
+        wanted = _wanted(names, outputs)
         for c in reader.connections:
             split = _split(c.topic)
             if split is None:
                 continue
             ns, name = split
-            wanted = (name in _DRIVER and not (name == "pcrc/signals" and drivers)) or (
-                outputs and name in _OUTPUTS
-            )
-            if wanted:
+            if name in wanted:
                 conns.append(c)
                 out.namespace = out.namespace or ns
+        lists: dict[str, list[tuple[int, dict[str, Any]]]] = {}
         for conn, _t, raw in reader.messages(connections=conns):
             ns, name = _split(conn.topic)  # type: ignore[misc]
-            msg = reader.deserialize(raw, conn.msgtype)
             out.message_count += 1
+            try:
+                msg = reader.deserialize(raw, conn.msgtype)
+            except Exception:  # rosbags raises several types for bytes that are not CDR
+                _count(out.invalid, name, "undecodable")
+                continue
             if name in _OUTPUTS:
                 out.outputs.setdefault(name, []).append(msg)
                 continue
             try:
                 fields = _fields(name, msg)
             except (KeyError, IndexError, ValueError):
-                continue  # a malformed driver message: the live extractor rejects it too
-            stream = out.driver.setdefault(name, [])
+                _count(out.invalid, name, "missing_field")  # the live extractor rejects it too
+                continue
+            stream = lists.setdefault(name, [])
             stamp = _stamp(msg)
             if stream and stamp <= stream[-1][0] and name != "pcrc/signals":
                 out.rejected[name] = out.rejected.get(name, 0) + 1  # as the live node does
                 continue
             stream.append((stamp, fields))
+        out.driver.update(lists)
     finally:
         reader.close()
     return out
+
+
+@functools.lru_cache(maxsize=1)
+def _typestore() -> Any:
+    from rosbags.typesys import Stores, get_typestore
+
+    return get_typestore(Stores.ROS2_JAZZY)
+
+
+def _count(counts: dict[str, int], stream: str, reason: str, n: int = 1) -> None:
+    if n:
+        key = f"{stream}: {reason}"
+        counts[key] = counts.get(key, 0) + n
+
+
+# ----------------------------------------------------------------------------- fast decoder
+
+
+def _mcap_files(p: Path) -> list[Path] | None:
+    """The MCAP files of bag directory ``p``, or None if it is not an uncompressed-file MCAP
+    rosbag2 bag (then rosbags reads it)."""
+    meta = p / "metadata.yaml"
+    if not meta.is_file():
+        return None
+    try:
+        loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+        info = yaml.load(meta.read_text(encoding="utf-8"), Loader=loader)[
+            "rosbag2_bagfile_information"
+        ]
+        if info.get("storage_identifier") != "mcap" or info.get("compression_mode"):
+            return None
+        files = [p / str(f) for f in info["relative_file_paths"]]
+    except (yaml.YAMLError, KeyError, TypeError, AttributeError, UnicodeDecodeError):
+        return None  # rosbags names what is wrong
+    return files if files and all(f.is_file() for f in files) else None
+
+
+def _duration(p: Path, raw: RawBag) -> int:
+    """The bag's duration as rosbags reports it (metadata.yaml's, else from the messages)."""
+    loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+    info = yaml.load((p / "metadata.yaml").read_text(encoding="utf-8"), Loader=loader)
+    try:
+        return int(info["rosbag2_bagfile_information"]["duration"]["nanoseconds"])
+    except (KeyError, TypeError, ValueError):
+        return raw.end_ns - raw.start_ns
+
+
+def _read_fast(p: Path, files: list[Path], outputs: bool) -> BagContents:
+    """Raw messages from the MCAP files, driver fields decoded a topic at a time."""
+    names: dict[str, tuple[str, str]] = {}
+
+    def want(topic: str) -> bool:
+        split = _split(topic)
+        if split is not None:
+            names[topic] = split
+        return split is not None
+
+    raw = read_mcap(files, want)
+    wanted = _wanted({names[t][1] for t in raw.topics}, outputs)
+    out = BagContents(path=p, namespace="")
+    out.duration_ns = _duration(p, raw)
+    # streams in the order their first messages came, as the full decoder meets them
+    for topic, rt in sorted(raw.topics.items(), key=lambda kv: int(kv[1].log_times[0])):
+        ns, name = names[topic]
+        if name not in wanted:
+            continue
+        out.namespace = out.namespace or ns
+        out.message_count += len(rt.log_times)
+        if name in _OUTPUTS:
+            store = _typestore()
+            msgs = out.outputs.setdefault(name, [])
+            for s, e in zip(rt.starts.tolist(), rt.ends.tolist(), strict=True):
+                try:
+                    msgs.append(store.deserialize_cdr(raw.data[s:e], rt.msgtype))
+                except Exception:  # rosbags raises several types for bytes that are not CDR
+                    _count(out.invalid, name, "undecodable")
+            continue
+        stamps, samples = _decode_stream(name, rt.msgtype, raw.data, rt.starts, rt.ends, out)
+        if name != "pcrc/signals" and len(stamps):
+            # as the live node does: drop repeated or backward stamps (against the newest kept)
+            newest = np.maximum.accumulate(stamps)
+            ok = np.ones(len(stamps), dtype=bool)
+            ok[1:] = stamps[1:] > newest[:-1]
+            if not ok.all():
+                out.rejected[name] = out.rejected.get(name, 0) + int((~ok).sum())
+                samples = (
+                    samples.take(ok)
+                    if isinstance(samples, Columns)
+                    else [x for x, k in zip(samples, ok, strict=True) if k]
+                )
+        if len(samples):
+            out.driver[name] = samples
+    return out
+
+
+def _decode_stream(
+    name: str,
+    msgtype: str,
+    data: bytes,
+    starts: NDArray[np.int64],
+    ends: NDArray[np.int64],
+    out: BagContents,
+) -> tuple[NDArray[np.int64], Sequence[tuple[int, dict[str, Any]]]]:
+    """(header stamps, samples) of one driver topic, in log-time order; malformed messages
+    are counted in ``out.invalid`` and left out."""
+    schema = cdr.SCHEMAS.get(msgtype)
+    decoded = cdr.decode(data, starts, ends, schema) if schema is not None else None
+    if decoded is None or decoded.fallback:
+        return _decode_stream_full(name, msgtype, data, starts, ends, out)
+    for _i, reason, _detail in decoded.errors:
+        _count(out.invalid, name, reason)
+    n = len(starts)
+    stamp = np.zeros(n, dtype=np.int64)
+    ok = np.zeros(n, dtype=bool)
+    parts: list[tuple[NDArray[np.int64], dict[str, np.ndarray]]] = []
+    for g in decoded.groups:
+        stamp[g.index] = g.numbers["header.stamp.sec"][:, 0].astype(np.int64) * _NS + g.numbers[
+            "header.stamp.nanosec"
+        ][:, 0].astype(np.int64)
+        try:
+            cols = _columns(name, g)
+        except (KeyError, IndexError, ValueError):
+            _count(out.invalid, name, "missing_field", len(g.index))
+            continue
+        ok[g.index] = True
+        parts.append((g.index, cols))
+    if not parts:
+        return np.zeros(0, dtype=np.int64), []
+    keys = set(parts[0][1])
+    shapes = {k: parts[0][1][k].shape[1:] for k in keys}
+    if name == "pcrc/signals" or any(
+        set(c) != keys or any(c[k].shape[1:] != shapes[k] for k in keys) for _, c in parts
+    ):  # not one shape for the whole stream (e.g. Joy messages with different button counts)
+        rows: dict[int, dict[str, Any]] = {}
+        for index, c in parts:
+            for r, i in enumerate(index.tolist()):
+                rows[i] = _row(name, c, r)
+        order = np.flatnonzero(ok)
+        return stamp[order], [(int(stamp[i]), rows[int(i)]) for i in order]
+    order = np.flatnonzero(ok)
+    where = np.empty(n, dtype=np.int64)  # input index -> row in the concatenation
+    where[np.concatenate([i for i, _ in parts])] = np.arange(sum(len(i) for i, _ in parts))
+    values = {k: np.concatenate([c[k] for _, c in parts])[where[order]] for k in keys}
+    return stamp[order], Columns(stamp[order], values)
+
+
+def _row(name: str, cols: dict[str, np.ndarray], r: int) -> dict[str, Any]:
+    """One sample's fields, as :func:`_fields` gives them."""
+    if name == "pcrc/signals":
+        names, values = cols["name"], cols["position"][r]
+        return dict(zip(names, (float(x) for x in values), strict=True))
+    if name == "switches":
+        return {"buttons": [int(b) for b in cols["buttons"][r]]}
+    return {k: v[r] for k, v in cols.items()}
+
+
+def _columns(name: str, g: cdr.Group) -> dict[str, np.ndarray]:
+    """The fields :func:`_fields` picks, for a group of messages of one layout; raises
+    KeyError, IndexError or ValueError where :func:`_fields` would."""
+    v = g.numbers
+    if name == "joint_states":
+        index = {n: i for i, n in enumerate(g.strings["name"])}
+        pos = v["position"]
+        cols = [index[j] for j in JOINT_NAMES]
+        if any(c >= pos.shape[1] for c in cols):
+            raise IndexError("fewer positions than names")
+        return {"position": pos[:, cols].astype(float)}
+    if name == "nozzle/pose":
+        p, o = "pose.position.", "pose.orientation."
+        return {
+            "position": np.hstack([v[p + a] for a in "xyz"]),
+            "orientation": np.hstack([v[o + a] for a in "xyzw"]),
+        }
+    if name in ("handlebar/wrench", "hoist/handle_wrench"):
+        return {"force": np.hstack([v["wrench.force." + a] for a in "xyz"])}
+    if name == "switches":
+        return {"buttons": v["buttons"].astype(np.int64)}
+    if name == "hoist/impact":
+        b = v["buttons"]
+        return {"impact": b[:, 0].astype(np.int64) if b.shape[1] else np.zeros(len(b), int)}
+    if name == "hoist/odom":
+        t = "twist.twist.linear."
+        return {"vx": v[t + "x"][:, 0], "vy": v[t + "y"][:, 0]}
+    if name in ("hoist/range_left", "hoist/range_right"):
+        return {"range": v["range"][:, 0].astype(float)}
+    if name == "pcrc/signals":
+        names = g.strings["name"]
+        if len(names) != v["position"].shape[1]:
+            raise ValueError("names and positions differ in length")
+        return {"name": np.array(names, dtype=object), "position": v["position"]}
+    raise KeyError(name)
+
+
+def _decode_stream_full(
+    name: str,
+    msgtype: str,
+    data: bytes,
+    starts: NDArray[np.int64],
+    ends: NDArray[np.int64],
+    out: BagContents,
+) -> tuple[NDArray[np.int64], list[tuple[int, dict[str, Any]]]]:
+    """:func:`_decode_stream` through rosbags, for types or messages the CDR reader leaves."""
+    store = _typestore()
+    samples: list[tuple[int, dict[str, Any]]] = []
+    for s, e in zip(starts.tolist(), ends.tolist(), strict=True):
+        try:
+            msg = store.deserialize_cdr(data[s:e], msgtype)
+        except Exception:  # rosbags raises several types for bytes that are not CDR
+            _count(out.invalid, name, "undecodable")
+            continue
+        try:
+            samples.append((_stamp(msg), _fields(name, msg)))
+        except (KeyError, IndexError, ValueError):
+            _count(out.invalid, name, "missing_field")
+    return np.array([t for t, _ in samples], dtype=np.int64), samples

@@ -51,16 +51,22 @@ def extractors_for(bag: BagContents, step_ns: int) -> tuple[Extractors, bool]:
     return Extractors(), True
 
 
-def replay_signals(bag: BagContents, case: CaseStudy) -> tuple[list[float], list[dict[str, float]]]:
-    """The case study's signals extracted from the bag's driver data, on the live tick grid."""
+def replay_signals(
+    bag: BagContents, case: CaseStudy, *, held_only: bool = True
+) -> tuple[list[float], list[dict[str, float]]]:
+    """The case study's signals extracted from the bag's driver data, on the live tick grid.
+
+    ``held_only`` extracts only the driver samples some tick holds (``held_samples``), which
+    gives the same ticks as extracting every sample, as the live nodes do (``False``)."""
     step_ns = round(case.role_change.t_step * _NS)
     extractors, signals = extractors_for(bag, step_ns)
     names = sorted(Pipeline(case).signals)
-    return grid_signals(extractors.run(bag.driver_samples(signals=signals)), names, step_ns)
+    samples = bag.driver_samples(signals=signals, held_ns=step_ns if held_only else None)
+    return grid_signals(extractors.run(samples), names, step_ns)
 
 
-def replay(bag: BagContents, case: CaseStudy) -> list[TickResult]:
+def replay(bag: BagContents, case: CaseStudy, *, held_only: bool = True) -> list[TickResult]:
     """The model's decisions for the bag's driver data, on the live tick grid."""
     pipe = Pipeline(case)
-    times, rows = replay_signals(bag, case)
+    times, rows = replay_signals(bag, case, held_only=held_only)
     return [pipe.step(t, row) for t, row in zip(times, rows, strict=True)]

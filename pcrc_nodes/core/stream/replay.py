@@ -10,9 +10,10 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, overload
 
 import numpy as np
+from numpy.typing import NDArray
 
 from pcrc_nodes.core.observe.blasting import ExpectedPath, WallPlane
 from pcrc_nodes.core.observe.extract import (
@@ -25,13 +26,16 @@ from pcrc_nodes.core.observe.extract import (
 )
 from pcrc_nodes.core.observe.kinematics import UR10
 from pcrc_nodes.core.sim.common import Scenario
-from pcrc_nodes.core.stream.ticks import NEVER, TickEngine
+from pcrc_nodes.core.stream.ticks import NEVER, TickEngine, TickGrid
 
 __all__ = [
+    "HOLD_SAFE",
     "STREAM_OF_TRACK",
+    "Columns",
     "DriverSample",
     "Extractors",
     "grid_signals",
+    "held_samples",
     "scenario_samples",
 ]
 
@@ -52,6 +56,81 @@ STREAM_OF_TRACK = {
     "handle_wrench": "hoist/handle_wrench",
     "signals": "pcrc/signals",
 }
+
+
+#: Driver streams whose extractor output at every tick depends only on the samples some tick
+#: holds (pointwise extractors; the blasting extractor's path variation reads the pose held at
+#: each tick), so a replay may drop the others (:meth:`TickGrid.held_mask`). Not hoist/odom:
+#: its acceleration differences successive samples. Not pcrc/signals: a message holds
+#: several signals.
+HOLD_SAFE = frozenset(
+    {
+        "joint_states",
+        "nozzle/pose",
+        "handlebar/wrench",
+        "switches",
+        "hoist/range_left",
+        "hoist/range_right",
+        "hoist/impact",
+        "hoist/handle_wrench",
+    }
+)
+
+
+ArrayLikeInt = Sequence[int] | NDArray[np.int64]
+
+
+class Columns(Sequence[tuple[int, dict[str, Any]]]):
+    """The samples of one driver stream as arrays: sample ``k`` is ``stamps[k]`` with
+    ``{name: values[name][k]}`` (a row for vector fields). Reads as a sequence of
+    ``(stamp, fields)`` like a list of samples."""
+
+    __slots__ = ("stamps", "values")
+
+    def __init__(self, stamps: ArrayLikeInt, values: Mapping[str, np.ndarray]) -> None:
+        self.stamps: NDArray[np.int64] = np.asarray(stamps, dtype=np.int64)
+        self.values = dict(values)
+        for name, v in self.values.items():
+            if len(v) != len(self.stamps):
+                raise ValueError(f"{name}: {len(v)} values for {len(self.stamps)} stamps")
+
+    def __len__(self) -> int:
+        return len(self.stamps)
+
+    @overload
+    def __getitem__(self, i: int) -> tuple[int, dict[str, Any]]: ...
+    @overload
+    def __getitem__(self, i: slice) -> Columns: ...
+    def __getitem__(self, i: int | slice) -> tuple[int, dict[str, Any]] | Columns:
+        if isinstance(i, slice):
+            return Columns(self.stamps[i], {k: v[i] for k, v in self.values.items()})
+        return int(self.stamps[i]), {k: v[i] for k, v in self.values.items()}
+
+    def take(self, index: NDArray[np.bool_] | NDArray[np.int64]) -> Columns:
+        """The samples selected by a boolean mask or an index array."""
+        return Columns(self.stamps[index], {k: v[index] for k, v in self.values.items()})
+
+    def __repr__(self) -> str:
+        return f"Columns({len(self)} samples, fields {sorted(self.values)})"
+
+
+def held_samples(
+    streams: Mapping[str, Sequence[tuple[int, Mapping[str, Any]]]], step_ns: int
+) -> Iterator[DriverSample]:
+    """The driver samples of ``streams`` a replay on the grid ``k * step_ns`` needs: for the
+    :data:`HOLD_SAFE` streams only those some tick holds (:meth:`TickGrid.held_mask`; a stream
+    whose stamps do not increase strictly is passed whole), every sample of the others. The
+    extractors and the tick engine fed these give exactly the ticks they give fed all."""
+    grid = TickGrid(step_ns)
+    for stream, samples in streams.items():
+        if stream in HOLD_SAFE and len(samples) > 1:
+            cols = samples if isinstance(samples, Columns) else None
+            stamps = cols.stamps if cols is not None else np.array([t for t, _ in samples])
+            if np.all(stamps[1:] > stamps[:-1]):
+                keep = np.flatnonzero(grid.held_mask(stamps))
+                samples = cols.take(keep) if cols is not None else [samples[int(i)] for i in keep]
+        for stamp, f in samples:
+            yield stamp, stream, f
 
 
 def scenario_samples(scenario: Scenario, offset_ns: int = 0) -> list[DriverSample]:

@@ -19,6 +19,9 @@ from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Generic, TypeVar
 
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
 __all__ = ["NEVER", "HeldSignals", "TickEngine", "TickGrid", "hold_rows"]
 
 V = TypeVar("V")
@@ -68,6 +71,28 @@ class TickGrid:
         skipped = max(0, n - self.max_catch_up)
         start += skipped * self.step_ns
         return list(range(start, newest + 1, self.step_ns)), skipped
+
+    def held_mask(self, stamps_ns: ArrayLike) -> NDArray[np.bool_]:
+        """Which of a stream's samples (stamps strictly increasing) some tick holds: sample
+        ``i`` is the latest at or before a tick exactly when a tick lies in
+        ``[stamp_i, stamp_i+1)``, and the last sample always is.
+
+        A :class:`TickEngine` (and a :class:`~pcrc_nodes.core.observe.extract.TickHold`) fed
+        only these samples computes every tick as with all of them: each tick reads the
+        latest sample at or before it, which is kept; the newest stamp (the watermark) is
+        kept; and a dropped first sample has the same first tick as the sample after it
+        (no tick lies between them). So a replay may skip extracting the others."""
+        s = np.asarray(stamps_ns, dtype=np.int64)
+        if s.ndim != 1:
+            raise ValueError(f"stamps must be one-dimensional, got shape {s.shape}")
+        keep = np.ones(len(s), dtype=bool)
+        if len(s) > 1:
+            if np.any(s[1:] <= s[:-1]):
+                raise ValueError("stamps must increase strictly")
+            o = self.origin_ns
+            first_tick = o - ((o - s[:-1]) // self.step_ns) * self.step_ns  # ceil, as ceil()
+            keep[:-1] = first_tick < s[1:]
+        return keep
 
 
 class HeldSignals(Generic[V]):

@@ -1,0 +1,213 @@
+"""The raw messages of MCAP files, per topic, as offsets into one buffer (no decoding).
+
+A small reader of the MCAP container (https://mcap.dev/spec): it scans the data section once,
+decompresses the chunks (zstd, lz4 or none, checking their CRC), and keeps, for each channel
+of interest, each message's log time and where its payload sits in the concatenation of the
+chunk records. A replay then decodes whole topics at once (:mod:`pcrc_nodes.core.stream.cdr`)
+instead of building one object per message, and skips rosbags' metadata parsing, which on the
+shipped bags costs more than reading them.
+"""
+
+from __future__ import annotations
+
+import struct
+import zlib
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+
+from pcrc_nodes.errors import InputError
+
+__all__ = ["McapError", "RawBag", "RawTopic", "read_mcap"]
+
+MAGIC = b"\x89MCAP0\r\n"
+_OP_SCHEMA, _OP_CHANNEL, _OP_MESSAGE, _OP_CHUNK, _OP_DATA_END = 0x03, 0x04, 0x05, 0x06, 0x0F
+_REC = struct.Struct("<BQ")
+#: a record header and, for a message record, channel id, sequence and log time
+_HEAD = struct.Struct("<BQHIQ")
+_CHUNK = struct.Struct("<QQQI")  # start, end, uncompressed size, crc
+_U16 = struct.Struct("<H")
+_U32 = struct.Struct("<I")
+_U64 = struct.Struct("<Q")
+
+
+class McapError(InputError):
+    """An MCAP file this reader cannot read (the caller may fall back to rosbags)."""
+
+
+@dataclass
+class RawTopic:
+    """The messages of one topic, in log-time order: payload ``k`` is
+    ``RawBag.data[starts[k]:ends[k]]``."""
+
+    topic: str
+    msgtype: str
+    log_times: NDArray[np.int64]
+    starts: NDArray[np.int64]
+    ends: NDArray[np.int64]
+
+
+@dataclass
+class RawBag:
+    """Every chunk's records, concatenated, and the wanted topics' messages in them."""
+
+    data: bytes
+    topics: dict[str, RawTopic] = field(default_factory=dict)
+    start_ns: int = 0
+    end_ns: int = 0
+
+
+def _string(buf: bytes | memoryview, pos: int) -> tuple[str, int]:
+    (n,) = _U32.unpack_from(buf, pos)
+    return bytes(buf[pos + 4 : pos + 4 + n]).decode("utf-8"), pos + 4 + n
+
+
+def _decompress(data: bytes, compression: str, size: int) -> bytes:
+    if compression == "":
+        return data
+    if compression == "zstd":
+        import zstandard
+
+        return zstandard.ZstdDecompressor().decompress(data, max_output_size=size)
+    if compression == "lz4":
+        import lz4.frame
+
+        return bytes(lz4.frame.decompress(data))
+    raise McapError(f"unsupported chunk compression {compression!r}")
+
+
+class _Scan:
+    """State of one scan: channels and schemas seen, message positions per channel."""
+
+    def __init__(self, wanted: Callable[[str], bool]) -> None:
+        self.wanted = wanted
+        self.schemas: dict[int, str] = {}
+        self.channels: dict[int, tuple[str, int]] = {}
+        self.keep: dict[int, bool] = {}
+        self.pieces: list[bytes] = []
+        self.size = 0
+        self.msgs: dict[int, tuple[list[int], list[int], list[int]]] = {}
+
+    def records(self, buf: bytes, pos: int, end: int, base: int | None) -> int:
+        """Walk the records of ``buf[pos:end]``; ``base`` is where ``buf`` starts in the joined
+        data (None for the file itself, whose messages are copied into it). Returns where the
+        walk stopped (at DataEnd or ``end``)."""
+        keep = self.keep
+        msgs = self.msgs
+        head = _HEAD.unpack_from
+        while pos < end:
+            if pos + 9 > end:
+                raise McapError(f"record header at byte {pos} runs past the end")
+            if pos + 23 <= end:  # long enough to hold a message record's header
+                op, length, ch, _seq, t = head(buf, pos)
+            else:
+                op, length = _REC.unpack_from(buf, pos)
+                ch = t = -1
+            body = pos + 9
+            nxt = body + length
+            if nxt > end:
+                raise McapError(f"record of {length} bytes at byte {pos} runs past the end")
+            if op == _OP_MESSAGE:
+                if length < 22:
+                    raise McapError(f"message record of {length} bytes at byte {pos}")
+                if keep.get(ch, False):
+                    if base is None:  # an unchunked message: copy it into the joined data
+                        self.pieces.append(bytes(buf[body + 22 : nxt]))
+                        start = self.size
+                        self.size += length - 22
+                    else:
+                        start = base + body + 22
+                    m = msgs[ch]
+                    m[0].append(t)
+                    m[1].append(start)
+                    m[2].append(start + length - 22)
+                elif ch not in self.channels:
+                    raise McapError(f"message on unknown channel {ch} at byte {pos}")
+            elif op == _OP_CHUNK:
+                if base is not None:
+                    raise McapError(f"nested chunk at byte {pos}")
+                self._chunk(buf, body, nxt)
+            elif op == _OP_CHANNEL:
+                (cid,) = _U16.unpack_from(buf, body)
+                (sid,) = _U16.unpack_from(buf, body + 2)
+                topic, _ = _string(buf, body + 4)
+                self.channels[cid] = (topic, sid)
+                self.keep[cid] = self.wanted(topic)
+                self.msgs.setdefault(cid, ([], [], []))
+            elif op == _OP_SCHEMA:
+                (sid,) = _U16.unpack_from(buf, body)
+                self.schemas[sid], _ = _string(buf, body + 2)
+            elif op == _OP_DATA_END and base is None:
+                return nxt
+            pos = nxt
+        return pos
+
+    def _chunk(self, buf: bytes, body: int, end: int) -> None:
+        _start, _end, size, crc = _CHUNK.unpack_from(buf, body)
+        compression, pos = _string(buf, body + 28)
+        (clen,) = _U64.unpack_from(buf, pos)
+        pos += 8
+        if pos + clen > end:
+            raise McapError(f"chunk data at byte {pos} runs past its record")
+        try:
+            raw = _decompress(bytes(buf[pos : pos + clen]), compression, size)
+        except McapError:
+            raise
+        except Exception as e:  # zstandard / lz4 raise their own types
+            raise McapError(f"chunk at byte {body}: {e}") from None
+        if len(raw) != size:
+            raise McapError(f"chunk at byte {body}: {len(raw)} bytes, expected {size}")
+        if crc and zlib.crc32(raw) != crc:
+            raise McapError(f"chunk at byte {body}: CRC mismatch")
+        base = self.size
+        self.pieces.append(raw)
+        self.size += len(raw)
+        self.records(raw, 0, len(raw), base)
+
+
+def read_mcap(paths: Sequence[Path], wanted: Callable[[str], bool]) -> RawBag:
+    """The messages of the topics ``wanted`` accepts, from the MCAP files ``paths`` (one bag),
+    each topic sorted by log time (stable: ties keep their order in the files)."""
+    scans = []
+    for path in paths:
+        blob = path.read_bytes()
+        if not blob.startswith(MAGIC):
+            raise McapError(f"{path}: not an MCAP file")
+        scan = _Scan(wanted)
+        scan.records(blob, len(MAGIC), len(blob), None)
+        scans.append(scan)
+    out = RawBag(b"")
+    pieces: list[bytes] = []
+    offset = 0
+    collected: dict[str, tuple[str, list[NDArray[np.int64]], list[NDArray[np.int64]]]] = {}
+    ends: dict[str, list[NDArray[np.int64]]] = {}
+    for scan in scans:
+        for cid, (ts, ss, es) in scan.msgs.items():
+            if not ts:
+                continue
+            topic, sid = scan.channels[cid]
+            msgtype = scan.schemas.get(sid, "")
+            c = collected.setdefault(topic, (msgtype, [], []))
+            if c[0] != msgtype:
+                raise McapError(f"topic {topic} has two types, {c[0]} and {msgtype}")
+            c[1].append(np.asarray(ts, dtype=np.int64))
+            c[2].append(np.asarray(ss, dtype=np.int64) + offset)
+            ends.setdefault(topic, []).append(np.asarray(es, dtype=np.int64) + offset)
+        pieces += scan.pieces
+        offset += scan.size
+    out.data = b"".join(pieces)
+    first, last = [], []
+    for topic, (msgtype, ts, ss) in collected.items():
+        t = np.concatenate(ts)
+        order = np.argsort(t, kind="stable")
+        out.topics[topic] = RawTopic(
+            topic, msgtype, t[order], np.concatenate(ss)[order], np.concatenate(ends[topic])[order]
+        )
+        first.append(int(t[order[0]]))
+        last.append(int(t[order[-1]]))
+    out.start_ns = min(first, default=0)
+    out.end_ns = max(last, default=0)
+    return out
