@@ -52,7 +52,8 @@ class RawTopic:
 
 @dataclass
 class RawBag:
-    """Every chunk's records, concatenated, and the wanted topics' messages in them."""
+    """Every chunk's records, concatenated, and the wanted topics' messages in them;
+    ``start_ns`` and ``end_ns`` are the first and last log times of any message."""
 
     data: bytes
     topics: dict[str, RawTopic] = field(default_factory=dict)
@@ -90,6 +91,9 @@ class _Scan:
         self.pieces: list[bytes] = []
         self.size = 0
         self.msgs: dict[int, tuple[list[int], list[int], list[int]]] = {}
+        #: log times of every message, wanted or not
+        self.first = 2**64
+        self.last = -1
 
     def records(self, buf: bytes, pos: int, end: int, base: int | None) -> int:
         """Walk the records of ``buf[pos:end]``; ``base`` is where ``buf`` starts in the joined
@@ -113,6 +117,10 @@ class _Scan:
             if op == _OP_MESSAGE:
                 if length < 22:
                     raise McapError(f"message record of {length} bytes at byte {pos}")
+                if t < self.first:
+                    self.first = t
+                if t > self.last:
+                    self.last = t
                 if keep.get(ch, False):
                     if base is None:  # an unchunked message: copy it into the joined data
                         self.pieces.append(bytes(buf[body + 22 : nxt]))
@@ -199,15 +207,14 @@ def read_mcap(paths: Sequence[Path], wanted: Callable[[str], bool]) -> RawBag:
         pieces += scan.pieces
         offset += scan.size
     out.data = b"".join(pieces)
-    first, last = [], []
+    seen = [sc for sc in scans if sc.last >= 0]
+    if seen:
+        out.start_ns = min(sc.first for sc in seen)
+        out.end_ns = max(sc.last for sc in seen)
     for topic, (msgtype, ts, ss) in collected.items():
         t = np.concatenate(ts)
         order = np.argsort(t, kind="stable")
         out.topics[topic] = RawTopic(
             topic, msgtype, t[order], np.concatenate(ss)[order], np.concatenate(ends[topic])[order]
         )
-        first.append(int(t[order[0]]))
-        last.append(int(t[order[-1]]))
-    out.start_ns = min(first, default=0)
-    out.end_ns = max(last, default=0)
     return out

@@ -256,14 +256,10 @@ def _mcap_files(p: Path) -> list[Path] | None:
     return files if files and all(f.is_file() for f in files) else None
 
 
-def _duration(p: Path, raw: RawBag) -> int:
-    """The bag's duration as rosbags reports it (metadata.yaml's, else from the messages)."""
-    loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
-    info = yaml.load((p / "metadata.yaml").read_text(encoding="utf-8"), Loader=loader)
-    try:
-        return int(info["rosbag2_bagfile_information"]["duration"]["nanoseconds"])
-    except (KeyError, TypeError, ValueError):
-        return raw.end_ns - raw.start_ns
+def _duration(raw: RawBag) -> int:
+    """The bag's duration as rosbags reports it: from its first message to just after its
+    last (0 for an empty bag)."""
+    return raw.end_ns + 1 - raw.start_ns if raw.end_ns >= raw.start_ns else 0
 
 
 def _read_fast(p: Path, files: list[Path], outputs: bool) -> BagContents:
@@ -279,7 +275,7 @@ def _read_fast(p: Path, files: list[Path], outputs: bool) -> BagContents:
     raw = read_mcap(files, want)
     wanted = _wanted({names[t][1] for t in raw.topics}, outputs)
     out = BagContents(path=p, namespace="")
-    out.duration_ns = _duration(p, raw)
+    out.duration_ns = _duration(raw)
     # streams in the order their first messages came, as the full decoder meets them
     for topic, rt in sorted(raw.topics.items(), key=lambda kv: int(kv[1].log_times[0])):
         ns, name = names[topic]

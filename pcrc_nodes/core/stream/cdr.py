@@ -8,9 +8,10 @@ elements. :data:`SCHEMAS` describes the driver types the pcrc extractors read.
 
 :func:`decode` decodes many messages of one type at once. It walks one message as a
 *template* and records where every numeric value sits; every other message of the same length
-whose non-value bytes (lengths, counts, strings, padding) equal the template's has the same
-layout, so its values are gathered with numpy at the template's offsets, for the whole group
-at once. Messages that match no template are walked one by one. A malformed message
+whose layout bytes (the CDR header, string lengths and contents, sequence counts) equal the
+template's has the same layout, so its values are gathered with numpy at the template's offsets, for the whole group
+at once (padding and trailing bytes may differ: writers such as Fast CDR leave them unset).
+Messages that match no template are walked one by one. A malformed message
 (truncated, a length or count past its end, a string without its NUL, an unknown
 encapsulation) is reported with its reason, never raised past the caller.
 """
@@ -141,9 +142,12 @@ class _Layout:
     end: int
     numbers: dict[str, tuple[int, str, int]] = field(default_factory=dict)
     strings: dict[str, str | tuple[str, ...]] = field(default_factory=dict)
+    #: (start, length) of the bytes that fix the layout: the CDR header, string lengths and
+    #: contents, sequence counts (not values, nor padding, which writers may leave unset)
+    structure: list[tuple[int, int]] = field(default_factory=list)
 
 
-def _string(buf: bytes, pos: int, end: int, path: str) -> tuple[str, int]:
+def _string(buf: bytes, pos: int, end: int, path: str, out: _Layout) -> tuple[str, int]:
     if pos + 4 > end:
         raise CdrError("truncated", f"{path}: string length at byte {pos} past the end {end}")
     (n,) = _U32.unpack_from(buf, pos)
@@ -158,6 +162,7 @@ def _string(buf: bytes, pos: int, end: int, path: str) -> tuple[str, int]:
         text = bytes(buf[pos : pos + n - 1]).decode("utf-8")
     except UnicodeDecodeError:
         raise CdrError("bad_string", f"{path}: string at byte {pos} is not UTF-8") from None
+    out.structure.append((pos - 4, 4 + n))
     return text, pos + n
 
 
@@ -173,7 +178,7 @@ def _walk(
         if isinstance(ftype, str):
             if ftype == "string":
                 pos = _align(pos, base, 4)
-                out.strings[path], pos = _string(buf, pos, end, path)
+                out.strings[path], pos = _string(buf, pos, end, path, out)
                 continue
             dtype, size = _PRIMITIVES[ftype]
             pos = _align(pos, base, size)
@@ -190,6 +195,7 @@ def _walk(
                 if pos + 4 > end:
                     raise CdrError("truncated", f"{path}: sequence count at byte {pos} past end")
                 (count,) = _U32.unpack_from(buf, pos)
+                out.structure.append((pos, 4))
                 pos += 4
             else:
                 count = int(ftype[2])
@@ -201,7 +207,7 @@ def _walk(
                 texts = []
                 for i in range(count):
                     pos = _align(pos, base, 4)
-                    text, pos = _string(buf, pos, end, f"{path}[{i}]")
+                    text, pos = _string(buf, pos, end, f"{path}[{i}]", out)
                     texts.append(text)
                 out.strings[path] = tuple(texts)
                 continue
@@ -226,7 +232,7 @@ def walk(buf: bytes, start: int, end: int, schema: Schema) -> _Layout:
         if head == b"\x00\x00":
             raise UnsupportedError("big-endian CDR")
         raise CdrError("bad_encapsulation", f"encapsulation {head.hex()} is not CDR")
-    out = _Layout(end=0)
+    out = _Layout(end=0, structure=[(start, 2)])
     out.end = _walk(buf, start + 4, end, start + 4, schema, "", out)
     return out
 
@@ -304,10 +310,10 @@ def decode(
         members = np.array([i], dtype=np.int64)
         if len(cand):
             tmpl = arr[int(s[i]) : int(s[i]) + length]
-            fixed = np.ones(length, dtype=bool)
+            fixed = np.zeros(length, dtype=bool)
             base = int(s[i])
-            for off, dtype, count in lay.numbers.values():
-                fixed[off - base : off - base + count * np.dtype(dtype).itemsize] = False
+            for off, size in lay.structure:
+                fixed[off - base : off - base + size] = True
             rows = _gather(arr, s[cand], length)
             same = (rows[:, fixed] == tmpl[fixed]).all(axis=1)
             members = np.concatenate([members, cand[same]])

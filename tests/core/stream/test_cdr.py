@@ -1,0 +1,276 @@
+"""The CDR field reader: its schemas are the Jazzy definitions, it reads what rclpy writes
+(grouped or one by one), falls back where it must, and rejects malformed bytes with a reason."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pytest
+from geometry_msgs.msg import PoseStamped, WrenchStamped
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from nav_msgs.msg import Odometry
+from rclpy.serialization import serialize_message
+from rosbags.typesys import Stores, get_typestore
+from rosbags.typesys.base import Nodetype
+from sensor_msgs.msg import Image, JointState, Joy, Range
+from std_msgs.msg import Bool, Float64MultiArray, MultiArrayDimension
+
+from pcrc_nodes.core.stream import cdr
+
+STORE = get_typestore(Stores.ROS2_JAZZY)
+
+
+def _expand(msgtype: str) -> tuple[tuple[str, Any], ...]:
+    """rosbags' Jazzy definition of ``msgtype`` in the schema notation of :mod:`cdr`."""
+
+    def one(node: Any) -> Any:
+        kind, rest = node
+        if kind == Nodetype.BASE:
+            return rest[0]
+        if kind == Nodetype.NAME:
+            return _expand(rest)
+        elem = one(rest[0])
+        if kind == Nodetype.SEQUENCE:
+            return ("seq", elem)
+        return ("array", elem, rest[1])
+
+    return tuple((name, one(node)) for name, node in STORE.fielddefs[msgtype][1])
+
+
+@pytest.mark.parametrize("msgtype", sorted(cdr.SCHEMAS))
+def test_schemas_are_the_jazzy_definitions(msgtype: str) -> None:
+    """Every schema has the fields, types and order of rosbags' Jazzy type store (the one
+    liberty: a struct sequence that must be empty, MultiArrayLayout.dim)."""
+    ours = cdr.SCHEMAS[msgtype]
+    theirs = _expand(msgtype)
+    if msgtype == "std_msgs/msg/Float64MultiArray":
+        assert theirs[0][1][0][1][0] == "seq"  # dim: a sequence of MultiArrayDimension
+        theirs = ((theirs[0][0], (("dim", ("seq", "empty")), theirs[0][1][1])), theirs[1])
+    assert ours == theirs
+
+
+def _decode_one(msg: Any, msgtype: str) -> cdr.Group:
+    raw = serialize_message(msg)
+    out = cdr.decode(raw, [0], [len(raw)], cdr.SCHEMAS[msgtype])
+    assert out.errors == [] and out.fallback == [] and len(out.groups) == 1
+    return out.groups[0]
+
+
+finite = st.floats(allow_nan=False, allow_infinity=False, width=64)
+#: ROS strings are C strings: no NUL inside
+text = st.text(alphabet=st.characters(blacklist_characters="\x00"), max_size=12)
+names = st.lists(text, max_size=7)
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    sec=st.integers(-(2**31), 2**31 - 1),
+    nsec=st.integers(0, 999_999_999),
+    frame=text,
+    names=names,
+    data=st.data(),
+)
+def test_joint_state_reads_what_rclpy_writes(
+    sec: int, nsec: int, frame: str, names: list[str], data: st.DataObject
+) -> None:
+    """JointState: stamp, frame, names and the three float64 sequences, any lengths."""
+    m = JointState()
+    m.header.stamp.sec, m.header.stamp.nanosec, m.header.frame_id = sec, nsec, frame
+    m.name = names
+    m.position = data.draw(st.lists(finite, max_size=7))
+    m.velocity = data.draw(st.lists(finite, max_size=3))
+    g = _decode_one(m, "sensor_msgs/msg/JointState")
+    assert g.numbers["header.stamp.sec"][0, 0] == sec
+    assert g.numbers["header.stamp.nanosec"][0, 0] == nsec
+    assert g.strings["header.frame_id"] == frame
+    assert g.strings["name"] == tuple(names)
+    assert g.numbers["position"][0].tolist() == list(m.position)
+    assert g.numbers["velocity"][0].tolist() == list(m.velocity)
+    assert g.numbers["effort"].shape == (1, 0)
+
+
+@settings(max_examples=25, deadline=None)
+@given(frame=text, v=st.lists(finite, min_size=7, max_size=7))
+def test_pose_and_wrench_read_what_rclpy_writes(frame: str, v: list[float]) -> None:
+    """PoseStamped and WrenchStamped: every float64 at its offset after any frame id."""
+    p = PoseStamped()
+    p.header.frame_id = frame
+    pp, po = p.pose.position, p.pose.orientation
+    pp.x, pp.y, pp.z, po.x, po.y, po.z, po.w = v
+    g = _decode_one(p, "geometry_msgs/msg/PoseStamped")
+    got = [g.numbers[f"pose.position.{a}"][0, 0] for a in "xyz"]
+    got += [g.numbers[f"pose.orientation.{a}"][0, 0] for a in "xyzw"]
+    assert got == v
+    w = WrenchStamped()
+    w.header.frame_id = frame
+    w.wrench.force.x, w.wrench.force.y, w.wrench.force.z = v[:3]
+    w.wrench.torque.x, w.wrench.torque.y, w.wrench.torque.z = v[3:6]
+    g = _decode_one(w, "geometry_msgs/msg/WrenchStamped")
+    assert [g.numbers[f"wrench.force.{a}"][0, 0] for a in "xyz"] == v[:3]
+    assert [g.numbers[f"wrench.torque.{a}"][0, 0] for a in "xyz"] == v[3:6]
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    axes=st.lists(st.floats(width=32, allow_nan=False), max_size=5),
+    buttons=st.lists(st.integers(-(2**31), 2**31 - 1), max_size=9),
+    frame=text,
+    r=st.floats(width=32, allow_nan=False),
+    vx=finite,
+)
+def test_joy_odometry_range_read_what_rclpy_writes(
+    axes: list[float], buttons: list[int], frame: str, r: float, vx: float
+) -> None:
+    """Joy's float32 and int32 sequences, Odometry's twist behind two 36-float covariances,
+    Range's float32 after a uint8."""
+    j = Joy()
+    j.header.frame_id, j.axes, j.buttons = frame, axes, buttons
+    g = _decode_one(j, "sensor_msgs/msg/Joy")
+    assert g.numbers["axes"][0].tolist() == axes
+    assert g.numbers["buttons"][0].tolist() == buttons
+    o = Odometry()
+    o.header.frame_id, o.child_frame_id = frame, frame + "x"
+    o.twist.twist.linear.x = vx
+    o.pose.covariance[35] = 7.0
+    g = _decode_one(o, "nav_msgs/msg/Odometry")
+    assert g.numbers["twist.twist.linear.x"][0, 0] == vx
+    assert g.numbers["pose.covariance"][0, 35] == 7.0
+    assert g.strings["child_frame_id"] == frame + "x"
+    rg = Range()
+    rg.header.frame_id, rg.radiation_type, rg.range = frame, 1, r
+    g = _decode_one(rg, "sensor_msgs/msg/Range")
+    assert g.numbers["range"][0, 0] == np.float32(r)
+    assert g.numbers["radiation_type"][0, 0] == 1
+
+
+def test_image_bool_and_float64_multi_array() -> None:
+    """Image's uint8 data, Bool, and Float64MultiArray with an empty layout."""
+    im = Image()
+    im.height, im.width, im.encoding, im.step = 10, 16, "mono8", 16
+    im.data = bytes(range(160))
+    g = _decode_one(im, "sensor_msgs/msg/Image")
+    assert g.numbers["data"][0].tolist() == list(range(160))
+    assert g.strings["encoding"] == "mono8"
+    b = Bool()
+    b.data = True
+    assert _decode_one(b, "std_msgs/msg/Bool").numbers["data"][0, 0] == 1
+    f = Float64MultiArray()
+    f.data = [1.5, -2.0]
+    g = _decode_one(f, "std_msgs/msg/Float64MultiArray")
+    assert g.numbers["data"][0].tolist() == [1.5, -2.0]
+
+
+def test_a_non_empty_struct_sequence_falls_back() -> None:
+    """A layout with dimensions is left to the full decoder."""
+    f = Float64MultiArray()
+    f.layout.dim = [MultiArrayDimension(label="x", size=2, stride=2)]
+    f.data = [1.0, 2.0]
+    raw = serialize_message(f)
+    out = cdr.decode(raw, [0], [len(raw)], cdr.SCHEMAS["std_msgs/msg/Float64MultiArray"])
+    assert out.fallback == [0] and out.groups == [] and out.errors == []
+
+
+def _joint_states(n: int) -> tuple[bytes, list[int], list[int], list[JointState]]:
+    msgs, blob, starts, ends = [], b"", [], []
+    for i in range(n):
+        m = JointState()
+        m.header.stamp.sec, m.header.stamp.nanosec = i, 1000 * i
+        m.header.frame_id = "base" if i % 3 else "b"  # two layouts (and lengths) interleaved
+        m.name = ["a", "bb"] if i % 5 else ["bb", "a"]  # same length, other bytes
+        m.position = [float(i), -float(i)]
+        raw = serialize_message(m)
+        starts.append(len(blob))
+        blob += raw
+        ends.append(len(blob))
+        msgs.append(m)
+    return blob, starts, ends, msgs
+
+
+def test_messages_of_several_layouts_are_grouped_and_each_read_right() -> None:
+    """Interleaved layouts: each message lands in the group of its own layout, with its own
+    stamp, names and values, whatever the group."""
+    blob, starts, ends, msgs = _joint_states(40)
+    out = cdr.decode(blob, starts, ends, cdr.SCHEMAS["sensor_msgs/msg/JointState"])
+    assert out.errors == [] and out.fallback == [] and out.count == 40
+    assert len(out.groups) == 4
+    seen = set()
+    for g in out.groups:
+        for row, i in enumerate(g.index.tolist()):
+            m = msgs[i]
+            assert g.numbers["header.stamp.sec"][row, 0] == m.header.stamp.sec
+            assert g.numbers["header.stamp.nanosec"][row, 0] == m.header.stamp.nanosec
+            assert g.strings["header.frame_id"] == m.header.frame_id
+            assert g.strings["name"] == tuple(m.name)
+            assert g.numbers["position"][row].tolist() == list(m.position)
+            seen.add(i)
+    assert seen == set(range(40))
+    few = cdr.decode(blob, starts, ends, cdr.SCHEMAS["sensor_msgs/msg/JointState"], max_templates=1)
+    assert few.count == 40 and sorted(i for g in few.groups for i in g.index.tolist()) == list(
+        range(40)
+    )
+
+
+def test_every_truncation_is_rejected_with_a_reason() -> None:
+    """Each prefix shorter than the message's content is a counted 'truncated' rejection,
+    never an exception, and nothing past the given end is read; the content ends where CDR's
+    alignment (relative to the payload, after the 4-byte header) puts it."""
+    m = JointState()
+    m.header.frame_id = "base"
+    m.name = ["shoulder", "elbow"]
+    m.position = [1.0, 2.0]
+    raw = serialize_message(m)  # Fast CDR may append unset bytes after the content
+    # header 4 | stamp 8 | "base" 4+5, pad 3 | count 4 | "shoulder" 4+9, pad 3 | "elbow" 4+6,
+    # pad 2 | count 4 | 2 float64 (8-aligned from byte 4: at 60) 16 | 2 empty counts 8
+    content = 4 + 8 + 9 + 3 + 4 + 13 + 3 + 10 + 2 + 4 + 16 + 8
+    assert content == 84 <= len(raw)
+    schema = cdr.SCHEMAS["sensor_msgs/msg/JointState"]
+    blob = raw + raw  # bytes after each prefix, so a reader running past its end would see them
+    for n in range(len(raw) + 1):
+        out = cdr.decode(blob, [len(raw)], [len(raw) + n], schema)
+        if n < content:
+            assert out.groups == [] and [e[1] for e in out.errors] == ["truncated"], n
+        else:
+            assert out.count == 1 and out.errors == [], n
+            assert out.groups[0].numbers["position"][0].tolist() == [1.0, 2.0]
+
+
+def test_wrong_lengths_and_headers_are_rejected_with_their_reasons() -> None:
+    """A string or sequence count past the end, a string without its NUL, and an unknown
+    encapsulation are each rejected with their reason; big-endian CDR falls back."""
+    m = JointState()
+    m.header.frame_id = "base"
+    m.position = [1.0]
+    raw = bytearray(serialize_message(m))
+    schema = cdr.SCHEMAS["sensor_msgs/msg/JointState"]
+
+    def reasons(b: bytes) -> tuple[list[str], list[int]]:
+        out = cdr.decode(b, [0], [len(b)], schema)
+        return [e[1] for e in out.errors], out.fallback
+
+    long_string = bytearray(raw)
+    long_string[12:16] = (10**6).to_bytes(4, "little")  # frame_id length
+    assert reasons(bytes(long_string)) == (["truncated"], [])
+    no_nul = bytearray(raw)
+    no_nul[16 + 4] = ord("x")  # "base\0" -> "basex"
+    assert reasons(bytes(no_nul)) == (["bad_string"], [])
+    empty = bytearray(raw)
+    empty[12:16] = (0).to_bytes(4, "little")
+    assert reasons(bytes(empty))[0][0] in ("bad_string", "truncated")
+    big_count = bytearray(raw)
+    big_count[28:32] = (2**31).to_bytes(4, "little")  # position count (after 0 names at 24)
+    assert reasons(bytes(big_count)) == (["truncated"], [])
+    assert reasons(b"\x07\x07\x00\x00" + bytes(raw[4:])) == (["bad_encapsulation"], [])
+    assert reasons(b"\x00\x00\x00\x00" + bytes(raw[4:])) == ([], [0])
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.binary(max_size=120), st.sampled_from(sorted(cdr.SCHEMAS)))
+def test_garbage_never_raises(payload: bytes, msgtype: str) -> None:
+    """Random bytes are decoded, rejected with a reason or left to the full decoder; the
+    reader itself never raises."""
+    out = cdr.decode(payload, [0], [len(payload)], cdr.SCHEMAS[msgtype])
+    assert out.count + len(out.errors) + len(out.fallback) == 1
+    for _i, reason, _detail in out.errors:
+        assert reason in {"truncated", "bad_string", "bad_encapsulation"}
