@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 from pathlib import Path
 
 import numpy as np
@@ -21,8 +22,19 @@ _NS = 1_000_000_000
 
 
 def anbot_geometry(params_file: Path | None = None) -> tuple[WallPlane, ExpectedPath]:
-    """The wall and expected path of the blasting extractor's ROS parameter file."""
+    """The wall and expected path of the blasting extractor's ROS parameter file (parsed once
+    per file version: a replay of a short bag would otherwise spend a tenth of its time
+    here)."""
     path = params_file or ROOT / "config" / "params" / "anbot.yaml"
+    try:
+        version = path.stat().st_mtime_ns
+    except OSError:
+        version = -1  # let the read below name the problem
+    return _geometry(path, version)
+
+
+@functools.lru_cache(maxsize=8)
+def _geometry(path: Path, _version: int) -> tuple[WallPlane, ExpectedPath]:
     data = yaml.safe_load(path.read_text(encoding="utf-8"))
     try:
         p = data["/**/blasting"]["ros__parameters"]
