@@ -54,6 +54,7 @@ def replay_once(key: str, *, fast: bool = True) -> dict[str, float]:
 
     expected = load_expectations(BAGS / f"{key}.expect.yaml")
     case = load_case_study(ROOT / expected["case_study"])
+    c0 = time.process_time()
     t0 = time.perf_counter()
     bag = read_bag(BAGS / key, outputs=False, decoder="fast" if fast else "full")
     t1 = time.perf_counter()
@@ -63,12 +64,14 @@ def replay_once(key: str, *, fast: bool = True) -> dict[str, float]:
     for t, row in zip(times, rows, strict=True):
         pipe.step(t, row)
     t3 = time.perf_counter()
+    c3 = time.process_time()
     span = (times[-1] - times[0] + case.role_change.t_step) if times else 0.0
     duration = max(span, bag.duration_ns / _NS)
     return {
         "decode_s": t1 - t0,
         "extract_s": t2 - t1,
         "model_s": t3 - t2,
+        "cpu_s": c3 - c0,
         "duration_s": duration,
         "ticks": float(len(times)),
         "messages": float(bag.message_count),
@@ -81,17 +84,19 @@ def _replay_jexo(key: str) -> dict[str, float]:
     from pcrc_nodes.bags.jexo import replay_series
     from pcrc_nodes.bags.scenarios import BAGS
 
+    c0 = time.process_time()
     t0 = time.perf_counter()
     s = replay_series(BAGS / key)
     t1 = time.perf_counter()
+    c1 = time.process_time()
     ts = s["t"]
     return {
         "decode_s": 0.0,
         "extract_s": t1 - t0,
         "model_s": 0.0,
+        "cpu_s": c1 - c0,
         "duration_s": (ts[-1] - ts[0]) if ts else 0.0,
         "ticks": float(len(ts)),
-        "messages": float("nan"),
     }
 
 
@@ -141,12 +146,15 @@ def run(level: Level, command: str, notes: dict[str, Any] | None = None) -> list
         x = r["duration_s"] / total if total else float("nan")
         values = {
             "x_realtime": x,
+            # this process's CPU time: what the replay costs, whatever else the machine runs
+            "x_realtime_cpu": r["duration_s"] / r["cpu_s"] if r["cpu_s"] else float("nan"),
             "decode_s": r["decode_s"],
             "extract_s": r["extract_s"],
             "model_s": r["model_s"],
             "duration_s": r["duration_s"],
-            "messages": r["messages"],
         }
+        if "messages" in r:
+            values["messages"] = r["messages"]
         jexo = _is_jexo(key)
         if not jexo:
             full = replay_once(key, fast=False)
