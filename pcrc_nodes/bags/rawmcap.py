@@ -178,7 +178,15 @@ class _Scan:
 
 def read_mcap(paths: Sequence[Path], wanted: Callable[[str], bool]) -> RawBag:
     """The messages of the topics ``wanted`` accepts, from the MCAP files ``paths`` (one bag),
-    each topic sorted by log time (stable: ties keep their order in the files)."""
+    each topic sorted by log time (stable: ties keep their order in the files); McapError
+    says why a file cannot be read."""
+    try:
+        return _read(paths, wanted)
+    except (struct.error, UnicodeDecodeError, ValueError, IndexError, OSError) as e:
+        raise McapError(f"{', '.join(map(str, paths))}: unreadable MCAP: {e}") from None
+
+
+def _read(paths: Sequence[Path], wanted: Callable[[str], bool]) -> RawBag:
     scans = []
     for path in paths:
         blob = path.read_bytes()

@@ -193,7 +193,7 @@ def _read_full(p: Path, outputs: bool) -> BagContents:
                 conns.append(c)
                 out.namespace = out.namespace or ns
         lists: dict[str, list[tuple[int, dict[str, Any]]]] = {}
-        for conn, _t, raw in reader.messages(connections=conns):
+        for conn, _t, raw in _checked(p, reader.messages(connections=conns)):
             ns, name = _split(conn.topic)  # type: ignore[misc]
             out.message_count += 1
             try:
@@ -219,6 +219,20 @@ def _read_full(p: Path, outputs: bool) -> BagContents:
     finally:
         reader.close()
     return out
+
+
+def _checked(
+    p: Path, messages: Iterator[tuple[Any, int, bytes]]
+) -> Iterator[tuple[Any, int, bytes]]:
+    """``messages``, with rosbags' errors on a damaged file turned into an InputError."""
+    while True:
+        try:
+            item = next(messages)
+        except StopIteration:
+            return
+        except Exception as e:  # rosbags raises several types for damaged files
+            raise InputError(f"{p}: not a readable rosbag2 bag: {e}") from None
+        yield item
 
 
 @functools.lru_cache(maxsize=1)

@@ -180,3 +180,29 @@ def test_malformed_messages_are_counted_with_their_reason(tmp_path: Path) -> Non
         fast.driver["joint_states"], full.driver["joint_states"], strict=True
     ):
         assert sa == sb and np.array_equal(fa["position"], fb["position"])
+
+
+def test_a_damaged_mcap_file_is_an_input_error_or_still_read(tmp_path: Path) -> None:
+    """Cut short or with bytes flipped anywhere, a bag either reads (what is left, malformed
+    messages counted) or raises InputError naming it; never another exception."""
+    from pcrc_nodes.errors import InputError
+
+    src = _write(tmp_path / "bag", _rows())
+    mcap = next(src.glob("*.mcap"))
+    blob = mcap.read_bytes()
+    rng = np.random.default_rng(7)
+    damaged = [blob[:n] for n in rng.integers(0, len(blob), 12)]
+    for _ in range(24):
+        b = bytearray(blob)
+        for i in rng.integers(0, len(b), 3):
+            b[i] ^= 0xFF
+        damaged.append(bytes(b))
+    outcomes = []
+    for data in damaged:
+        mcap.write_bytes(data)
+        try:
+            outcomes.append(type(read_bag(src)).__name__)
+        except InputError as e:
+            assert str(src) in str(e)
+            outcomes.append("InputError")
+    assert set(outcomes) <= {"BagContents", "InputError"} and "InputError" in outcomes
