@@ -204,19 +204,34 @@ class Extractors:
 
 
 def grid_signals(
-    samples: Iterable[SignalSample], names: Sequence[str], step_ns: int
+    samples: Iterable[SignalSample], names: Sequence[str], step_ns: int, *, every: int = 256
 ) -> tuple[list[float], list[dict[str, float]]]:
     """Hold ``names`` on the tick grid as a live tracker does (the same :class:`TickEngine`,
     ticking on the data alone): ticks from the first grid point where every signal has a
     sample, each from the latest sample at or before it, up to the last tick every signal has
-    data for. Returns (tick times in s, rows)."""
+    data for. Returns (tick times in s, rows).
+
+    The engine is asked for due ticks after every ``every`` accepted samples and at the end,
+    not after each one (a live tracker asks after each message, to publish at once): a tick
+    due at the watermark is final, since each signal's later samples are stamped after it, so
+    asking less often gives the same ticks, while the buffers stay bounded."""
+    if every < 1:
+        raise ValueError(f"every must be >= 1, got {every}")
     engine: TickEngine[float] = TickEngine(names, step_ns, max_catch_up=10**9)
     times: list[float] = []
     rows: list[dict[str, float]] = []
     wanted = engine.held.names
+
+    def flush() -> None:
+        for t, held in engine.due(NEVER)[0]:
+            times.append(t / _NS)
+            rows.append({n: v for n, (_, v) in held.items()})
+
+    added = 0
     for stamp, name, value in samples:
         if name in wanted and engine.add(name, stamp, value):
-            for t, held in engine.due(NEVER)[0]:
-                times.append(t / _NS)
-                rows.append({n: v for n, (_, v) in held.items()})
+            added += 1
+            if added % every == 0:
+                flush()
+    flush()
     return times, rows

@@ -77,7 +77,8 @@ def _stream(rng: np.random.Generator, field: str) -> list[tuple[int, dict[str, A
 @given(st.integers(0, 2**32 - 1))
 def test_extracting_only_held_samples_gives_the_same_ticks(seed: int) -> None:
     """Random streams (any rates, offsets, jitter): the ticks and every held signal from the
-    held samples equal those from every sample, bit for bit, the path variation included."""
+    held samples equal those from every sample, bit for bit, the path variation included; and
+    so do the ticks whether the engine is asked after every sample or less often."""
     rng = np.random.default_rng(seed)
     streams = {
         "handlebar/wrench": _stream(rng, "force"),
@@ -85,8 +86,8 @@ def test_extracting_only_held_samples_gives_the_same_ticks(seed: int) -> None:
         "nozzle/pose": _stream(rng, "pose"),
     }
     names = ["bm", "blasting_angle", "force", "path_error", "path_variation", "section"]
-    every = [(s, k, f) for k, v in streams.items() for s, f in v]
-    full = grid_signals(_extractors().run(every), names, STEP)
+    every_sample = [(s, k, f) for k, v in streams.items() for s, f in v]
+    full = grid_signals(_extractors().run(every_sample), names, STEP, every=1)
     held = grid_signals(_extractors().run(held_samples(streams, STEP)), names, STEP)
     assert len(full[0]) >= 20 and any(r["path_variation"] for r in full[1])
     assert held == full
@@ -95,3 +96,6 @@ def test_extracting_only_held_samples_gives_the_same_ticks(seed: int) -> None:
         for k, v in streams.items()
     }
     assert grid_signals(_extractors().run(held_samples(as_columns, STEP)), names, STEP) == full
+    # asking the engine for due ticks less often than after every sample changes nothing
+    for every in (2, 7, 10**6):
+        assert grid_signals(_extractors().run(every_sample), names, STEP, every=every) == full
