@@ -280,11 +280,12 @@ def _read_fast(p: Path, files: list[Path], outputs: bool) -> BagContents:
     """Raw messages from the MCAP files, driver fields decoded a topic at a time."""
     names: dict[str, tuple[str, str]] = {}
 
-    def want(topic: str) -> bool:
+    def want(topic: str) -> bool:  # what _wanted can pick: the rest is not even indexed
         split = _split(topic)
-        if split is not None:
-            names[topic] = split
-        return split is not None
+        if split is None or not (split[1] in _DRIVER or (outputs and split[1] in _OUTPUTS)):
+            return False
+        names[topic] = split
+        return True
 
     raw = read_mcap(files, want)
     wanted = _wanted({names[t][1] for t in raw.topics}, outputs)
