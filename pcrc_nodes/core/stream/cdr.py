@@ -309,13 +309,11 @@ def decode(
         cand = np.flatnonzero(todo & (lengths == length))
         members = np.array([i], dtype=np.int64)
         if len(cand):
-            tmpl = arr[int(s[i]) : int(s[i]) + length]
-            fixed = np.zeros(length, dtype=bool)
             base = int(s[i])
-            for off, size in lay.structure:
-                fixed[off - base : off - base + size] = True
-            rows = _gather(arr, s[cand], length)
-            same = (rows[:, fixed] == tmpl[fixed]).all(axis=1)
+            cols = np.concatenate(
+                [np.arange(off - base, off - base + size) for off, size in lay.structure]
+            )
+            same = (arr[s[cand][:, None] + cols] == arr[base + cols]).all(axis=1)
             members = np.concatenate([members, cand[same]])
             todo[cand[same]] = False
         out.groups.append(_group(arr, members, s[members], lay, int(s[i]), fields))
