@@ -336,7 +336,8 @@ def _decode_stream(
     """(header stamps, samples) of one driver topic, in log-time order; malformed messages
     are counted in ``out.invalid`` and left out."""
     schema = cdr.SCHEMAS.get(msgtype)
-    decoded = cdr.decode(data, starts, ends, schema) if schema is not None else None
+    fields = (*_STAMP, *_FIELDS.get(name, ()))
+    decoded = cdr.decode(data, starts, ends, schema, fields) if schema is not None else None
     if decoded is None or decoded.fallback:
         return _decode_stream_full(name, msgtype, data, starts, ends, out)
     for _i, reason, _detail in decoded.errors:
@@ -374,6 +375,23 @@ def _decode_stream(
     where[np.concatenate([i for i, _ in parts])] = np.arange(sum(len(i) for i, _ in parts))
     values = {k: np.concatenate([c[k] for _, c in parts])[where[order]] for k in keys}
     return stamp[order], Columns(stamp[order], values)
+
+
+_STAMP = ("header.stamp.sec", "header.stamp.nanosec")
+#: the numeric fields :func:`_columns` reads per stream (strings come with every group)
+_FIELDS: dict[str, tuple[str, ...]] = {
+    "joint_states": ("position",),
+    "nozzle/pose": tuple(f"pose.position.{a}" for a in "xyz")
+    + tuple(f"pose.orientation.{a}" for a in "xyzw"),
+    "handlebar/wrench": tuple(f"wrench.force.{a}" for a in "xyz"),
+    "hoist/handle_wrench": tuple(f"wrench.force.{a}" for a in "xyz"),
+    "switches": ("buttons",),
+    "hoist/impact": ("buttons",),
+    "hoist/odom": ("twist.twist.linear.x", "twist.twist.linear.y"),
+    "hoist/range_left": ("range",),
+    "hoist/range_right": ("range",),
+    "pcrc/signals": ("position",),
+}
 
 
 def _row(name: str, cols: dict[str, np.ndarray], r: int) -> dict[str, Any]:
