@@ -24,7 +24,8 @@ from pcrc_nodes.errors import InputError
 __all__ = ["McapError", "RawBag", "RawTopic", "read_mcap"]
 
 MAGIC = b"\x89MCAP0\r\n"
-_OP_SCHEMA, _OP_CHANNEL, _OP_MESSAGE, _OP_CHUNK, _OP_DATA_END = 0x03, 0x04, 0x05, 0x06, 0x0F
+_OP_FOOTER, _OP_SCHEMA, _OP_CHANNEL, _OP_MESSAGE, _OP_CHUNK = 0x02, 0x03, 0x04, 0x05, 0x06
+_OP_MESSAGE_INDEX, _OP_STATISTICS, _OP_DATA_END = 0x07, 0x0B, 0x0F
 _REC = struct.Struct("<BQ")
 #: a record header and, for a message record, channel id, sequence and log time
 _HEAD = struct.Struct("<BQHIQ")
@@ -80,11 +81,44 @@ def _decompress(data: bytes, compression: str, size: int) -> bytes:
     raise McapError(f"unsupported chunk compression {compression!r}")
 
 
-class _Scan:
-    """State of one scan: channels and schemas seen, message positions per channel."""
+class _IndexMismatchError(Exception):
+    """The message indexes do not account for every message: scan again without them."""
 
-    def __init__(self, wanted: Callable[[str], bool]) -> None:
+
+def _summary(blob: bytes) -> tuple[list[tuple[int, int]], int] | None:
+    """Where the summary's schema and channel records are, and the Statistics record's message
+    count, or None if the file has no summary with statistics."""
+    fpos = len(blob) - len(MAGIC) - 29  # the footer record: 9 bytes of header, 20 of content
+    if fpos < len(MAGIC) or not blob.endswith(MAGIC):
+        return None
+    op, length = _REC.unpack_from(blob, fpos)
+    (start,) = _U64.unpack_from(blob, fpos + 9)
+    if op != _OP_FOOTER or length != 20 or not len(MAGIC) <= start < fpos:
+        return None
+    records, count, pos = [], None, start
+    while pos + 9 <= fpos:
+        op, length = _REC.unpack_from(blob, pos)
+        if op in (_OP_SCHEMA, _OP_CHANNEL):
+            records.append((pos, pos + 9 + length))
+        elif op == _OP_STATISTICS:
+            (count,) = _U64.unpack_from(blob, pos + 9)
+        pos += 9 + length
+    return (records, count) if count is not None and pos == fpos else None
+
+
+class _Scan:
+    """State of one scan: channels and schemas seen, message positions per channel. With
+    ``indexed``, a chunk followed by message-index records is not walked: its wanted messages
+    are found at the indexed offsets, all at once."""
+
+    def __init__(self, wanted: Callable[[str], bool], indexed: bool = False) -> None:
         self.wanted = wanted
+        self.indexed = indexed
+        #: chunk not yet read (base in the joined data, its records), with its indexes
+        self.pending: tuple[int, bytes, dict[int, np.ndarray]] | None = None
+        #: per channel, messages found by index: (log times, starts, ends)
+        self.found: dict[int, list[tuple[np.ndarray, np.ndarray, np.ndarray]]] = {}
+        self.counted = 0  # messages seen, walked or indexed
         self.schemas: dict[int, str] = {}
         self.channels: dict[int, tuple[str, int]] = {}
         self.keep: dict[int, bool] = {}
@@ -114,9 +148,21 @@ class _Scan:
             nxt = body + length
             if nxt > end:
                 raise McapError(f"record of {length} bytes at byte {pos} runs past the end")
+            if base is None and self.pending is not None:
+                if op == _OP_MESSAGE_INDEX:
+                    (cid,) = _U16.unpack_from(buf, body)
+                    (n,) = _U32.unpack_from(buf, body + 2)
+                    if n % 16 or body + 6 + n > nxt:
+                        raise McapError(f"message index of {n} bytes at byte {pos}")
+                    entries = np.frombuffer(buf, "<u8", n // 8, body + 6).reshape(-1, 2)
+                    self.pending[2][cid] = entries
+                    pos = nxt
+                    continue
+                self._flush()
             if op == _OP_MESSAGE:
                 if length < 22:
                     raise McapError(f"message record of {length} bytes at byte {pos}")
+                self.counted += 1
                 if t < self.first:
                     self.first = t
                 if t > self.last:
@@ -151,7 +197,60 @@ class _Scan:
             elif op == _OP_DATA_END and base is None:
                 return nxt
             pos = nxt
+        if base is None:
+            self._flush()
         return pos
+
+    def _flush(self) -> None:
+        """Read the pending chunk: by its message indexes when they are there and agree with
+        the records they point at, else by walking it."""
+        if self.pending is None:
+            return
+        base, raw, indexes = self.pending
+        self.pending = None
+        found = self._by_index(base, raw, indexes) if indexes else None
+        if found is None:
+            self.records(raw, 0, len(raw), base)
+            return
+        for cid, piece in found.items():
+            self.found.setdefault(cid, []).append(piece)
+
+    def _by_index(
+        self, base: int, raw: bytes, indexes: dict[int, np.ndarray]
+    ) -> dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] | None:
+        if any(cid not in self.channels for cid in indexes):
+            return None  # a channel defined inside the chunk: walk it
+        data = np.frombuffer(raw, dtype=np.uint8)
+        size = len(raw)
+        out = {}
+        first, last, n = self.first, self.last, 0
+        for cid, entries in indexes.items():
+            n += len(entries)
+            if not len(entries):
+                continue
+            times = entries[:, 0]
+            first, last = min(first, int(times.min())), max(last, int(times.max()))
+            if not self.keep.get(cid, False):
+                continue
+            order = np.argsort(entries[:, 1], kind="stable")  # file order, as a walk finds them
+            off = entries[order, 1].astype(np.int64)
+            if off.min() < 0 or off.max() + 31 > size:
+                return None
+            head = data[off[:, None] + np.arange(31)]
+            length = head[:, 1:9].copy().view("<u8")[:, 0].astype(np.int64)
+            ok = (
+                (head[:, 0] == _OP_MESSAGE)
+                & (head[:, 9:11].copy().view("<u2")[:, 0] == cid)
+                & (head[:, 15:23].copy().view("<u8")[:, 0] == times[order])
+                & (length >= 22)
+                & (off + 9 + length <= size)
+            )
+            if not ok.all():
+                return None
+            out[cid] = (times[order].astype(np.int64), base + off + 31, base + off + 9 + length)
+        self.first, self.last = first, last
+        self.counted += n
+        return out
 
     def _chunk(self, buf: bytes, body: int, end: int) -> None:
         _start, _end, size, crc = _CHUNK.unpack_from(buf, body)
@@ -173,7 +272,10 @@ class _Scan:
         base = self.size
         self.pieces.append(raw)
         self.size += len(raw)
-        self.records(raw, 0, len(raw), base)
+        if self.indexed:
+            self.pending = (base, raw, {})  # the message indexes follow the chunk
+        else:
+            self.records(raw, 0, len(raw), base)
 
 
 def read_mcap(paths: Sequence[Path], wanted: Callable[[str], bool]) -> RawBag:
@@ -181,19 +283,30 @@ def read_mcap(paths: Sequence[Path], wanted: Callable[[str], bool]) -> RawBag:
     each topic sorted by log time (stable: ties keep their order in the files); McapError
     says why a file cannot be read."""
     try:
-        return _read(paths, wanted)
+        try:
+            return _read(paths, wanted, indexed=True)
+        except _IndexMismatchError:
+            return _read(paths, wanted, indexed=False)
     except (struct.error, UnicodeDecodeError, ValueError, IndexError, OSError) as e:
         raise McapError(f"{', '.join(map(str, paths))}: unreadable MCAP: {e}") from None
 
 
-def _read(paths: Sequence[Path], wanted: Callable[[str], bool]) -> RawBag:
+def _read(paths: Sequence[Path], wanted: Callable[[str], bool], *, indexed: bool) -> RawBag:
+    """One scan of each file; with ``indexed``, chunks are read by their message indexes where
+    the file has a summary (channels, statistics) to check them against."""
     scans = []
     for path in paths:
         blob = path.read_bytes()
         if not blob.startswith(MAGIC):
             raise McapError(f"{path}: not an MCAP file")
-        scan = _Scan(wanted)
+        summary = _summary(blob) if indexed else None
+        scan = _Scan(wanted, indexed=summary is not None)
+        if summary is not None:
+            for a, b in summary[0]:  # channels and schemas up front
+                scan.records(blob, a, b, 0)
         scan.records(blob, len(MAGIC), len(blob), None)
+        if summary is not None and scan.counted != summary[1]:
+            raise _IndexMismatchError(f"{path}: {scan.counted} messages, {summary[1]} counted")
         scans.append(scan)
     out = RawBag(b"")
     pieces: list[bytes] = []
@@ -201,17 +314,21 @@ def _read(paths: Sequence[Path], wanted: Callable[[str], bool]) -> RawBag:
     collected: dict[str, tuple[str, list[NDArray[np.int64]], list[NDArray[np.int64]]]] = {}
     ends: dict[str, list[NDArray[np.int64]]] = {}
     for scan in scans:
-        for cid, (ts, ss, es) in scan.msgs.items():
-            if not ts:
+        for cid in scan.channels:
+            ts, ss, es = scan.msgs.get(cid, ([], [], []))
+            pieces_t = [np.asarray(ts, dtype=np.int64), *(p[0] for p in scan.found.get(cid, []))]
+            pieces_s = [np.asarray(ss, dtype=np.int64), *(p[1] for p in scan.found.get(cid, []))]
+            pieces_e = [np.asarray(es, dtype=np.int64), *(p[2] for p in scan.found.get(cid, []))]
+            if not sum(len(x) for x in pieces_t):
                 continue
             topic, sid = scan.channels[cid]
             msgtype = scan.schemas.get(sid, "")
             c = collected.setdefault(topic, (msgtype, [], []))
             if c[0] != msgtype:
                 raise McapError(f"topic {topic} has two types, {c[0]} and {msgtype}")
-            c[1].append(np.asarray(ts, dtype=np.int64))
-            c[2].append(np.asarray(ss, dtype=np.int64) + offset)
-            ends.setdefault(topic, []).append(np.asarray(es, dtype=np.int64) + offset)
+            c[1].extend(pieces_t)
+            c[2].extend(x + offset for x in pieces_s)
+            ends.setdefault(topic, []).extend(x + offset for x in pieces_e)
         pieces += scan.pieces
         offset += scan.size
     out.data = b"".join(pieces)
