@@ -252,8 +252,10 @@ def _count(counts: dict[str, int], stream: str, reason: str, n: int = 1) -> None
 
 
 def _mcap_files(p: Path) -> list[Path] | None:
-    """The MCAP files of bag directory ``p``, or None if it is not an uncompressed-file MCAP
-    rosbag2 bag (then rosbags reads it)."""
+    """The MCAP files of bag ``p`` (a directory, or one .mcap file), or None if it is not an
+    uncompressed-file MCAP rosbag2 bag (then rosbags reads it)."""
+    if p.is_file():  # one MCAP file opened alone
+        return [p] if p.suffix == ".mcap" else None
     meta = p / "metadata.yaml"
     if not meta.is_file():
         return None

@@ -67,6 +67,8 @@ def _bag_results(
     from pcrc_nodes.bags.replay import replay
 
     contents = read_bag(bag_path(source))
+    for why, n in sorted(contents.invalid.items()):  # dropped as the live nodes drop them
+        click.echo(f"{source}: {n} malformed message(s) dropped ({why})", err=True)
     check_tick_count(0.0, contents.duration_ns / 1e9, case.role_change.t_step, max_ticks)
     results = replay(contents, case)
     if not results:

@@ -135,6 +135,8 @@ def test_small_bags_read_the_same_both_ways(tmp_path: Path, storage: str) -> Non
     assert fast.rejected == {"joint_states": 1} and fast.namespace == "/cell"
     assert len(fast.driver["joint_states"]) == 30 and len(fast.driver["nozzle/pose"]) == 30
     assert isinstance(fast.driver["joint_states"], Columns) == (storage == "mcap")
+    if storage == "mcap":  # one .mcap file opened alone reads the same
+        _same_samples(read_bag(next(bag.glob("*.mcap"))), full)
 
 
 def test_trailing_bytes_are_accepted_as_the_live_nodes_accept_them(tmp_path: Path) -> None:
