@@ -16,8 +16,10 @@ from pcrc_nodes.bags.live import SCENARIO_CELLS
 from pcrc_nodes.bags.reader import BagContents, read_bag
 from pcrc_nodes.bags.replay import replay, replay_signals
 from pcrc_nodes.bags.scenarios import BAGS, case_for
+from pcrc_nodes.cli.main import main
 from pcrc_nodes.core.observe.kinematics import JOINT_NAMES
 from pcrc_nodes.core.stream.replay import Columns
+from pcrc_nodes.launch.cell import ROOT
 
 SHIPPED = [k for k in SCENARIO_CELLS if (BAGS / f"{k}.expect.yaml").exists()]
 
@@ -152,9 +154,12 @@ def test_trailing_bytes_are_accepted_as_the_live_nodes_accept_them(tmp_path: Pat
     }
 
 
-def test_malformed_messages_are_counted_with_their_reason(tmp_path: Path) -> None:
+def test_malformed_messages_are_counted_with_their_reason(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     """Truncated and garbage joint states, and one lacking a joint, are left out and counted
-    by reason; the valid ones read as if the bad ones were not there; no traceback."""
+    by reason (and `pcrc evaluate` reports them); the valid ones read as if the bad ones were
+    not there; no traceback."""
     good = [_joint_state(1_000_000_000 + k * 10_000_000) for k in range(20)]
     bad = [
         good[3][: len(good[3]) // 2],  # truncated
@@ -176,6 +181,19 @@ def test_malformed_messages_are_counted_with_their_reason(tmp_path: Path) -> Non
         "joint_states: missing_field": 1,
     }
     assert fast.message_count == 24 and len(fast.driver["joint_states"]) == 20
+    with pytest.raises(SystemExit):  # the bag has joint states only: no tick for C1
+        main(
+            [
+                "evaluate",
+                str(ROOT / "config" / "anbot_grit_blasting.yaml"),
+                str(tmp_path / "bag"),
+                "-o",
+                str(tmp_path / "out.csv"),
+            ]
+        )
+    err = capsys.readouterr().err
+    assert "2 malformed message(s) dropped (joint_states: truncated)" in err
+    assert "Traceback" not in err
     full = read_bag(tmp_path / "bag", decoder="full")  # rosbags' view of the same bytes
     assert sum(full.invalid.values()) == 4 and len(full.driver["joint_states"]) == 20
     for (sa, fa), (sb, fb) in zip(
