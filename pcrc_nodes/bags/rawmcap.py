@@ -336,10 +336,14 @@ def _read(paths: Sequence[Path], wanted: Callable[[str], bool], *, indexed: bool
     if seen:
         out.start_ns = min(sc.first for sc in seen)
         out.end_ns = max(sc.last for sc in seen)
-    for topic, (msgtype, ts, ss) in collected.items():
-        stamps = np.concatenate(ts)
+    for topic, (msgtype, t_parts, s_parts) in collected.items():
+        stamps = np.concatenate(t_parts)
         order = np.argsort(stamps, kind="stable")
         out.topics[topic] = RawTopic(
-            topic, msgtype, stamps[order], np.concatenate(ss)[order], np.concatenate(ends[topic])[order]
+            topic,
+            msgtype,
+            stamps[order],
+            np.concatenate(s_parts)[order],
+            np.concatenate(ends[topic])[order],
         )
     return out
