@@ -125,6 +125,12 @@ def _csv_rows(p: Path, wanted: Sequence[str]) -> Iterator[tuple[float, dict[str,
                         f"{p}: line {line}, column 't': {t:g} does not increase"
                         f" (previous {last_t:g})"
                     )
+                if last_t is not None and round(t * _NS) <= round(last_t * _NS):
+                    # model time is integer ns: two times closer than that are one stamp
+                    raise InputError(
+                        f"{p}: line {line}, column 't': {t!r} is the same nanosecond as the"
+                        f" previous {last_t!r} (times are resolved to 1 ns)"
+                    )
                 last_t = t
                 yield t, values
         except csv.Error as e:

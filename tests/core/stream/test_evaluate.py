@@ -77,6 +77,10 @@ def test_tolerates_spaces_and_blank_lines(tmp_path: Path) -> None:
             "line 4, column 't': 0.1 does not increase",
         ),
         ("t,path_error,bm,bb\n0.5,0,1,1\n0.4,0,1,1\n", "line 3, column 't': 0.4 does not increase"),
+        (
+            "t,path_error,bm,bb\n0.75,0,1,1\n0.7500000000000001,0,1,1\n",
+            "line 3, column 't': 0.7500000000000001 is the same nanosecond as the previous 0.75",
+        ),
         ("t,path_error,bm,bb\n", "no data rows"),
         ("", "empty file"),
     ],
@@ -90,6 +94,7 @@ def test_tolerates_spaces_and_blank_lines(tmp_path: Path) -> None:
         "nan-time",
         "repeated-time",
         "decreasing-time",
+        "same-nanosecond",
         "header-only",
         "empty",
     ],
