@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections import deque
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -100,6 +101,16 @@ def test_publisher_frames_tare_persisted(context: Context, tmp_path: Path) -> No
         again.destroy_node()
 
 
+def _counted(node: Any) -> int:
+    """Every input message the node has counted, accepted or rejected."""
+    return sum(node.health.accepted.values()) + sum(node.health.rejected.values())
+
+
+def _received(node: ReactionNode) -> int:
+    """Grip sums and wrenches the reaction node holds for its tick or has counted."""
+    return len(node.grip_in) + len(node.force_in) + _counted(node)
+
+
 def test_orientation_published_while_grasped(context: Context, tmp_path: Path) -> None:
     """A grasp at mark 5 gives orientation messages near mark 5; nothing while unloaded."""
     study = make_study(1, seed=0, frames=30)
@@ -119,12 +130,15 @@ def test_orientation_published_while_grasped(context: Context, tmp_path: Path) -
     unloaded = study.sensor.unloaded(10, np.random.default_rng(0))
     try:
         assert spin_until(ex, lambda: pub.get_subscription_count() > 0, 5.0)
-        for i, f in enumerate(unloaded):
-            pub.publish(frame_to_image(1_000_000 * (i + 1), f))
-            ex.spin_once(timeout_sec=0.01)
-        for i, r in enumerate(rows):
-            pub.publish(frame_to_image(1_000_000 * (i + 100), lr.X[r].reshape(10, 16)))
-            ex.spin_once(timeout_sec=0.01)
+        frames = [frame_to_image(1_000_000 * (i + 1), f) for i, f in enumerate(unloaded)]
+        frames += [
+            frame_to_image(1_000_000 * (i + 100), lr.X[r].reshape(10, 16))
+            for i, r in enumerate(rows)
+        ]
+        for msg in frames:  # one at a time: best-effort frames are not queued up to be lost
+            before = _counted(node)
+            pub.publish(msg)
+            spin_until(ex, lambda before=before: _counted(node) > before, 2.0)
         assert spin_until(ex, lambda: len(got) >= len(rows) // 2, 10.0)
         o = orientation_from_msg(got[-1])
         assert abs(o.position - int(lr.y[rows[0]])) % 17 in (0, 1, 16)
@@ -159,7 +173,7 @@ def test_reaction_events_and_grip_signals(context: Context) -> None:
         assert spin_until(
             ex, lambda: ps.get_subscription_count() > 0 and pw.get_subscription_count() > 0, 5.0
         )
-        j = 0
+        j = sent = 0
         for i, tg in enumerate(s.t_grip):
             ns = round(tg * 1e9) + 1
             ps.publish(grip_sum_to_msg(ns, s.f_g[i], s.f_g[i], 0, True))
@@ -169,7 +183,10 @@ def test_reaction_events_and_grip_signals(context: Context) -> None:
                 w.wrench.force.x, w.wrench.force.y, w.wrench.force.z = (float(v) for v in s.f_h[j])
                 pw.publish(w)
                 j += 1
-            ex.spin_once(timeout_sec=0.0)
+                sent += 1
+            sent += 1
+            # wait until the node holds what was sent (readiness, not a sleep)
+            spin_until(ex, lambda sent=sent: _received(node) >= sent, 2.0)
         n_true = sum(1 for e in s.events if e.t < 18.5)
         assert spin_until(ex, lambda: len(events) >= n_true, 15.0), (len(events), n_true)
         kinds = [reaction_from_msg(m).kind for m in events[:n_true]]
