@@ -73,13 +73,28 @@ def _cell(tmp: Path, case_study: str, namespace: str = "/live", clock: str = "/c
     """A cell of trackers, aggregator and arbiter; ``clock`` remaps /clock (a cell of its own
     sim time beside another one)."""
     case = load_case_study(ROOT / case_study)
+    # This test is about the model path being the same live and offline, so the two fallbacks
+    # that trade equality for bounded time are set wide here: a tracker's clock fallback
+    # (tick_delay: compute a tick with what it holds, or pass it over) and the arbiter's
+    # steady-clock watchdog (confidence_budget: robot in control). Under a loaded machine a
+    # process stalled for a second otherwise fired them (seen at load 12-16: ticks passed
+    # over, Omega 100 at t = 10.1; authority messages by "stale" instead of "model"). Both
+    # fallbacks have their own tests (tests/core/chain, tests/safety).
     nodes = [
-        {"name": f"tracker_{c}", "executable": "pcrc-tracker", "parameters": {"component": c}}
+        {
+            "name": f"tracker_{c}",
+            "executable": "pcrc-tracker",
+            "parameters": {"component": c, "tick_delay": 10.0},
+        }
         for c in case.components
     ]
     nodes += [
         {"name": "aggregator", "executable": "pcrc-aggregator"},
-        {"name": "arbiter", "executable": "pcrc-arbiter", "parameters": {"require_switch": False}},
+        {
+            "name": "arbiter",
+            "executable": "pcrc-arbiter",
+            "parameters": {"require_switch": False, "confidence_budget": 5.0},
+        },
     ]
     for n in nodes:
         n["remappings"] = {"/clock": clock}
