@@ -9,18 +9,18 @@ authority_changes:
 - t: 0.01
   to: HUMAN
   rule: A4
-- t: 2.02
+- t: 4.1
   to: ROBOT
   rule: A1
-- t: 3.69
+- t: 4.87
   to: HUMAN
   rule: A3
-- t: 5.69
+- t: 6.87
   to: ROBOT
   rule: A1
-- t: 9.03
+- t: 9.07
   to: HUMAN
   rule: A3
-- t: 11.03
+- t: 11.07
   to: ROBOT
   rule: A1

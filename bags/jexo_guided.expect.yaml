@@ -9,6 +9,9 @@ authority_changes:
 - t: 0.01
   to: HUMAN
   rule: A4
-- t: 2.02
+- t: 4.8
   to: ROBOT
+  rule: A1
+- t: 7.6
+  to: HUMAN
   rule: A1

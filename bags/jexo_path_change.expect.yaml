@@ -9,18 +9,27 @@ authority_changes:
 - t: 0.01
   to: HUMAN
   rule: A4
-- t: 2.02
+- t: 5.1
   to: ROBOT
   rule: A1
-- t: 5.19
+- t: 5.23
   to: HUMAN
   rule: A2
-- t: 6.19
+- t: 6.23
   to: ROBOT
   rule: A1
-- t: 11.51
+- t: 7.8
   to: HUMAN
-  rule: A2
-- t: 12.51
+  rule: A1
+- t: 12.55
   to: ROBOT
+  rule: A1
+- t: 14.3
+  to: HUMAN
+  rule: A1
+- t: 16.8
+  to: ROBOT
+  rule: A1
+- t: 19.0
+  to: HUMAN
   rule: A1

@@ -1,6 +1,7 @@
 """The Jexo exoskeleton cell (extension): from a grip reaction's onset in the data to the mux's
-output changing, live (``pcrc-jexo-sim``, ``pcrc-jexo-assist`` and ``pcrc-mux`` as processes of
-the shipped cell ``jexo_assist``, a seeded ``mixed`` session at real rate).
+output changing, live (the shipped cell ``jexo_assist``, all eleven nodes as processes: simulator,
+grip publisher, orientation, reaction, two trackers, aggregator, arbiter, assist rules, mux; a
+seeded ``mixed`` session at real rate, started once every writer has matched its readers).
 
 For every handover the rules publish (reasons A2 / A3 on ``pcrc/authority``), this process
 records when it received the F_H sample stamped at the detected event's onset (the earlier of
@@ -16,7 +17,7 @@ from __future__ import annotations
 import tempfile
 import time
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 from benchmarks.dds import context, ros_env, spin_until
 from benchmarks.table import Level, Row, percentiles, pick
@@ -29,9 +30,14 @@ GOAL_TICK_P99_MS = 50.0
 _S = 1e-9
 
 
+class _Truth(NamedTuple):
+    t: float
+    kind: Any
+
+
 def _session(
     ctx: Any, domain: int, duration: float, seed: int
-) -> tuple[list[float], list[float], list[Any]]:
+) -> tuple[list[float], list[float], list[Any], list[Any]]:
     import os
 
     from diagnostic_msgs.msg import DiagnosticArray
@@ -45,28 +51,20 @@ def _session(
     from pcrc_msgs_py.contract import QosKind, qos_profile, topic
     from pcrc_msgs_py.grip import reaction_from_msg
     from pcrc_msgs_py.values import stamp_to_ns
+    from pcrc_nodes.bags.jexo import start_when_matched
     from pcrc_nodes.launch.cell import load_cell
     from pcrc_nodes.launch.supervisor import Supervisor
 
     cell, path = load_cell("jexo_assist")
     sim = {"scenario": "mixed", "seed": seed, "duration": duration, "rate": 1.0}
     nodes = [
-        n.model_copy(
-            update={
-                "parameters": {
-                    **n.parameters,
-                    **sim,
-                    "min_subscribers": 2,
-                    "wait_for_guidance": True,
-                }
-            }
-        )
+        n.model_copy(update={"parameters": {**n.parameters, **sim, "start_paused": True}})
         if n.name == "jexo_simulator"
         else n
         for n in cell.nodes
     ]
     cell = cell.model_copy(update={"nodes": nodes, "namespace": ""})
-    node = Node("bench_jexo", context=ctx)
+    node = Node("bench_jexo", context=ctx)  # its subscriptions count as readers below
     ex = SingleThreadedExecutor(context=ctx)
     ex.add_node(node)
     wrench_rx: dict[int, float] = {}  # stamp -> wall arrival
@@ -92,13 +90,19 @@ def _session(
     node.create_subscription(
         JointState, "grip/reaction", react.append, qos_profile(topic("grip/reaction").qos)
     )
+    truth: list[Any] = []
+    node.create_subscription(
+        JointState, "jexo/sim/injected", truth.append, qos_profile(topic("jexo/sim/injected").qos)
+    )
     env = dict(os.environ) | {"ROS_DOMAIN_ID": str(domain)}
     n_steps = round(duration / 0.01)
     with tempfile.TemporaryDirectory() as tmp:
         sup = Supervisor(cell, path.parent, Path(tmp), env=env)
         sup.start()
         try:
-            spin_until(ex, lambda: len(wrench_rx) >= n_steps, duration + 60.0)
+            listening = {"handlebar/wrench", "pcrc/authority", "grip/reaction", "jexo/sim/injected"}
+            start_when_matched(sup, Path(tmp), listening)
+            spin_until(ex, lambda: len(wrench_rx) >= n_steps, duration * 2 + 60.0)
         finally:
             sup.stop()
             ex.shutdown()
@@ -122,15 +126,15 @@ def _session(
             continue
         onset_lat.append(stop - wrench_rx[s_on])
         tick_lat.append((stop - tick_wall) * 1e3)
-    return onset_lat, tick_lat, events
+    return onset_lat, tick_lat, events, [reaction_from_msg(r) for r in truth]
 
 
-def _live_scores(events: list[Any], duration: float, seed: int) -> dict[str, float]:
-    """Precision and recall per kind of the live detections against the injected events."""
+def _live_scores(events: list[Any], injected: list[Any]) -> dict[str, float]:
+    """Precision and recall per kind of the live detections against the injected events (the
+    simulator's ``jexo/sim/injected``: disturbances are injected only while it actuates)."""
     from pcrc_nodes.core.grip.jexo import EventKind
-    from pcrc_nodes.core.sim.jexo import JexoSim
 
-    truth = JexoSim("mixed", seed, duration).events
+    truth = [_Truth(r.stamp_ns * _S, EventKind(r.kind)) for r in injected]
     det = [(e.stamp_ns * _S + min(0.0, e.lead_s or 0.0), e.kind) for e in events]
     used = [False] * len(det)
     correct = {k.value: 0 for k in EventKind}
@@ -160,8 +164,8 @@ def run(level: Level, command: str) -> list[Row]:
     """One live session; rows for onset -> mux and tick -> mux."""
     duration = pick(level, 20.0, 40.0, 450.0)
     with ros_env() as domain, context(domain) as ctx:
-        onset, tick, events = _session(ctx, domain, duration, seed=31)
-    scores = _live_scores(events, duration, seed=31)
+        onset, tick, events, injected = _session(ctx, domain, duration, seed=31)
+    scores = _live_scores(events, injected)
     o50, o99 = percentiles(onset)
     t50, t99 = percentiles(tick)
     return [

@@ -37,8 +37,10 @@ def score_table(logs: list[SessionLog], label: str) -> list[str]:
 
 def sweep_rows(
     field: str, values: list[float], seeds: list[int], duration: float
-) -> list[tuple[float, float, float, int, int]]:
-    """(injected mean s, recall unexpected, recall human, n unexpected, n human) per value."""
+) -> list[tuple[float, float, float, int, int, float, float]]:
+    """(injected mean s, recall unexpected, recall human, n unexpected, n human, mean
+    injected lead t_force - t_grip of the correct detections, median |recovered - injected|
+    lead) per value."""
     base = preset("thesis")
     rows = []
     for v in values:
@@ -46,13 +48,30 @@ def sweep_rows(
         p: JexoParams = base._replace(**{field: (v, sd)})
         logs = [run_session("mixed", s, duration, params=p) for s in seeds]
         rec = dict.fromkeys(EventKind, (0, 0))
+        inj: list[float] = []
+        err: list[float] = []
         for lg in logs:
             for o in outcomes(lg):
                 n, c = rec[o.truth.kind]
-                rec[o.truth.kind] = (n + 1, c + int(o.detected is o.truth.kind))
+                ok = o.detected is o.truth.kind
+                rec[o.truth.kind] = (n + 1, c + int(ok))
+                if ok and o.lead_s is not None:
+                    inj.append(o.truth.lead_s)
+                    err.append(abs(o.lead_s - o.truth.lead_s))
         nu, cu = rec[EventKind.UNEXPECTED]
         nh, ch = rec[EventKind.HUMAN]
-        rows.append((v, cu / nu if nu else float("nan"), ch / nh if nh else float("nan"), nu, nh))
+        nan = float("nan")
+        rows.append(
+            (
+                v,
+                cu / nu if nu else nan,
+                ch / nh if nh else nan,
+                nu,
+                nh,
+                float(np.mean(inj)) if inj else nan,
+                float(np.median(err)) if err else nan,
+            )
+        )
     return rows
 
 
@@ -95,20 +114,24 @@ def main(argv: list[str] | None = None) -> int:
         sw = list(range(200, 200 + a.sweep_seeds))
         print()
         print(
-            "| injected reflex_s (disturbance -> grip; push at 0.35) | recall unexpected | recall human | events (u / h) |"
+            "| injected reflex_s (disturbance -> grip; push at 0.35) | recall unexpected |"
+            " recall human | events (u / h) | injected lead -> recovery error (s) |"
         )
-        print("|---|---|---|---|")
-        for v, ru, rh, nu, nh in sweep_rows(
+        print("|---|---|---|---|---|")
+        for v, ru, rh, nu, nh, li, le in sweep_rows(
             "reflex_s", [0.05, 0.13, 0.25, 0.30, 0.35, 0.45], sw, 60.0
         ):
-            print(f"| {v:.2f} | {_fmt(ru)} | {_fmt(rh)} | {nu} / {nh} |")
+            print(f"| {v:.2f} | {_fmt(ru)} | {_fmt(rh)} | {nu} / {nh} | {li:+.3f} -> {le:.3f} |")
         print()
         print(
-            "| injected follow_s (push -> grip on a path change) | recall unexpected | recall human | events (u / h) |"
+            "| injected follow_s (push -> grip on a path change) | recall unexpected |"
+            " recall human | events (u / h) | injected lead -> recovery error (s) |"
         )
-        print("|---|---|---|---|")
-        for v, ru, rh, nu, nh in sweep_rows("follow_s", [0.0, 0.1, 0.3, 0.5, 0.7, 1.0], sw, 60.0):
-            print(f"| {v:.2f} | {_fmt(ru)} | {_fmt(rh)} | {nu} / {nh} |")
+        print("|---|---|---|---|---|")
+        for v, ru, rh, nu, nh, li, le in sweep_rows(
+            "follow_s", [0.0, 0.1, 0.3, 0.5, 0.7, 1.0], sw, 60.0
+        ):
+            print(f"| {v:.2f} | {_fmt(ru)} | {_fmt(rh)} | {nu} / {nh} | {li:+.3f} -> {le:.3f} |")
     print(f"\n({time.monotonic() - t0:.0f} s)")
     return 0
 

@@ -457,6 +457,31 @@ TOPICS: dict[str, Topic] = {
             msg_type=Float64MultiArray,  # unstamped: the mux judges arrival time
         ),
         Topic(
+            "pcrc/arbiter/authority",
+            "diagnostic_msgs/msg/DiagnosticArray",
+            QosKind.LATCHED,
+            "10 Hz + on change",
+            "HUMAN / ROBOT",
+            "role_change_arbiter (remapped off pcrc/authority in the Jexo cell)",
+            "jexo_assist (the confidence decision of rule A1)",
+            "as pcrc/authority: the arbiter's decision, an input of the cell's rules",
+            msg_type=DiagnosticArray,
+            decode=_authority,
+        ),
+        Topic(
+            "jexo/sim/injected",
+            "sensor_msgs/msg/JointState",
+            QosKind.STREAM,
+            "per event",
+            "s, %",
+            "jexo_simulator (simulation only: the injected truth)",
+            "tests, benchmarks",
+            "stamp = event start; frame_id = kind; as grip/reaction: lead_s = injected"
+            " t_force - t_grip, increase_pct = injected increase",
+            msg_type=JointState,
+            decode=decode_named_values,
+        ),
+        Topic(
             "jexo/guidance/applied",
             "geometry_msgs/msg/WrenchStamped",
             QosKind.STREAM,

@@ -197,14 +197,15 @@ class Reaction:
     increase_pct: float
     baseline: float
     peak: float
+    decided_ns: int = 0  # stamp of the sample the detector decided on (0: not given)
 
 
 def reaction_to_msg(r: Reaction) -> JointState:
     """Encode a reaction event."""
     if r.kind not in _KIND_CODE:
         raise MessageError("bad_kind", r.kind)
-    names = ("kind", "lead_s", "increase_pct", "baseline", "peak", "has_force")
-    values = (
+    names: tuple[str, ...] = ("kind", "lead_s", "increase_pct", "baseline", "peak", "has_force")
+    values: tuple[float, ...] = (
         _KIND_CODE[r.kind],
         0.0 if r.lead_s is None else float(r.lead_s),
         float(r.increase_pct),
@@ -212,6 +213,8 @@ def reaction_to_msg(r: Reaction) -> JointState:
         float(r.peak),
         0.0 if r.lead_s is None else 1.0,
     )
+    if r.decided_ns > 0:
+        names, values = (*names, "decided_s"), (*values, r.decided_ns * 1e-9)
     return to_named_values(NamedValues(r.stamp_ns, names, values, frame=r.kind))
 
 
@@ -229,6 +232,7 @@ def reaction_from_msg(msg: JointState) -> Reaction:
             d["increase_pct"],
             d["baseline"],
             d["peak"],
+            round(d.get("decided_s", 0.0) * 1e9),
         )
     except KeyError as e:
         raise MessageError("missing_name", str(e)) from None

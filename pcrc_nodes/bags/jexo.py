@@ -1,11 +1,13 @@
 """Shipped Jexo bags (the exoskeleton cell, an extension): record a seeded scenario through the
-live cell ``jexo_assist``, and replay the recorded driver inputs through the same
-:class:`~pcrc_nodes.core.act.jexo_assist.AssistPipeline` the assist node runs.
+live cell ``jexo_assist`` (all its nodes), and replay the assist node's recorded inputs through
+the same :class:`~pcrc_nodes.core.act.jexo_assist.AssistPipeline` the assist node runs.
 
-The expectations beside each bag are the authority changes the live rules published on
+The replay feeds the inputs in the order the recorder received them (its log time): the grip
+publisher's frames, the reaction node's events, the arbiter's decision, the laser pose and F_H,
+so an event or a decision acts at the tick after it arrived, as in the live node. The
+expectations beside each bag are the authority changes the live rules published on
 ``pcrc/authority`` (stamp, new authority, rule); a replay must give the same changes, each
-within ``SLACK_S`` (the live node may see the laser pose of the previous step when DDS delivers
-the F_H sample first, which can move a resume by a step or so).
+within ``SLACK_S`` (the recorder and the assist node may receive a message a tick apart).
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ __all__ = [
     "record",
     "replay",
     "replay_series",
+    "start_when_matched",
 ]
 
 #: bag key -> (simulator scenario, seed, duration s)
@@ -34,10 +37,31 @@ JEXO_SCENARIOS: dict[str, tuple[str, int, float]] = {
     "jexo_disturbance": ("disturbance", 4, 20.0),
     "jexo_path_change": ("path_change", 5, 20.0),
 }
-#: driver inputs the replay reads, in the order applied at equal stamps
-INPUTS = ("grip/tare_sum", "jexo/grip/raw", "jexo/laser/pose", "handlebar/wrench")
-RECORDED = (*INPUTS, "jexo/guidance/applied", "jexo/guidance", "pcrc/authority", "grip/reaction")
+#: the assist node's inputs the replay reads
+INPUTS = (
+    "grip/frame",
+    "grip/reaction",
+    "pcrc/arbiter/authority",
+    "jexo/laser/pose",
+    "handlebar/wrench",
+)
+RECORDED = (
+    *INPUTS,
+    "grip/sum",
+    "grip/tare_sum",
+    "jexo/guidance/applied",
+    "jexo/guidance",
+    "jexo/sim/injected",
+    "pcrc/authority",
+    "pcrc/signals",
+    "pcrc/performance",
+    "pcrc/confidence",
+    "pcrc/control_value",
+)
 SLACK_S = 0.05
+#: x real time the bags are recorded at: the cell's eleven processes keep up on a loaded
+#: two-core machine (the stamps are model time, so the bag does not depend on it)
+RECORD_RATE = 0.5
 _NS = 1_000_000_000
 
 
@@ -46,37 +70,70 @@ def _stamp(msg: Any) -> int:
 
 
 def _messages(bag: Path, topics: tuple[str, ...]) -> Iterator[tuple[str, Any]]:
+    for name, _t, m in _logged(bag, topics):
+        yield name, m
+
+
+def _logged(bag: Path, topics: tuple[str, ...]) -> Iterator[tuple[str, int, Any]]:
+    """(topic, log time ns, message) in log-time order."""
     from rosbags.highlevel import AnyReader
     from rosbags.typesys import Stores, get_typestore
 
     with AnyReader([bag], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as r:
         conns = [c for c in r.connections if c.topic.lstrip("/") in topics]
-        for c, _t, raw in r.messages(connections=conns):
-            yield c.topic.lstrip("/"), r.deserialize(raw, c.msgtype)
+        for c, t, raw in r.messages(connections=conns):
+            yield c.topic.lstrip("/"), int(t), r.deserialize(raw, c.msgtype)
+
+
+def _kind(m: Any) -> Any:
+    from pcrc_nodes.core.grip.jexo import EventKind
+
+    kind = str(m.header.frame_id)
+    return None if kind not in {k.value for k in EventKind} else EventKind(kind)
+
+
+def _inputs(bag: Path) -> list[tuple[int, int, str, Any]]:
+    """The assist node's inputs as (model-time stamp ns, order, topic, message), sorted: a
+    reaction by the stamp it was decided at, everything else by its header stamp."""
+    out = []
+    for name, _log, m in _logged(bag, (*INPUTS, "grip/sum")):
+        stamp = _stamp(m)
+        if name == "grip/reaction":
+            vals = dict(zip(m.name, m.position, strict=True))
+            stamp = round(float(vals.get("decided_s", stamp / _NS)) * _NS)
+        out.append((stamp, _ORDER.index(name), name, m))
+    out.sort(key=lambda x: (x[0], x[1]))
+    return out
+
+
+#: at equal stamps: grip first, then the decisions, the pose, and F_H (the tick) last
+_ORDER = ("grip/sum", "grip/frame", "grip/reaction", "pcrc/arbiter/authority", *INPUTS[3:])
 
 
 def replay_series(bag: Path) -> dict[str, Any]:
-    """Replay the bag's inputs through the pipeline; per tick t, authority, reason, and the
-    recorded F_H, F_G and applied F_R for figures."""
-    from pcrc_nodes.core.act.jexo_assist import AssistPipeline
+    """Replay the assist node's recorded inputs through the pipeline in model-time order
+    (events and decisions take effect by their stamps plus the rules' delays, so this is what
+    the live node did whenever they reached it in time); per tick t, authority, reason, and
+    the recorded F_H and F_G (grip/sum) for figures."""
+    from pcrc_nodes.core.act.jexo_assist import AssistPipeline, confidence_decision
 
-    msgs: list[tuple[int, int, str, Any]] = []
-    for name, m in _messages(bag, INPUTS):
-        msgs.append((_stamp(m), INPUTS.index(name), name, m))
-    msgs.sort(key=lambda x: (x[0], x[1]))
     cell = AssistPipeline()
     out: dict[str, list[Any]] = {"t": [], "authority": [], "reason": [], "f_h": [], "f_g": []}
     fg = 0.0
-    for stamp, _, name, m in msgs:
+    for stamp, _, name, m in _inputs(bag):
         t = stamp / _NS
-        if name == "grip/tare_sum":
+        if name == "grip/sum":
             vals = dict(zip(m.name, m.position, strict=True))
-            cell.on_tare(float(vals["tare_sum"]))
-        elif name == "jexo/grip/raw":
+            fg = float(vals.get("F_G", fg))
+        elif name == "grip/frame":
             frame = np.frombuffer(bytes(m.data), dtype=np.uint8).reshape(m.height, m.width)
             cell.on_frame(t, frame)
-            if cell.tare is not None:
-                fg = float(frame.astype(np.int64).sum()) - cell.tare
+        elif name == "grip/reaction":
+            cell.on_reaction(_kind(m), t)
+        elif name == "pcrc/arbiter/authority":
+            st = m.status[0]
+            kv = {v.key: v.value for v in st.values}
+            cell.on_confidence(t, confidence_decision(str(st.message), kv.get("reason", "")))
         elif name == "jexo/laser/pose":
             cell.on_pose(float(m.pose.position.x), float(m.pose.position.y))
         else:
@@ -138,22 +195,30 @@ def check(bag: Path, expected: dict[str, Any]) -> list[str]:
     ]
 
 
-#: writer -> readers it must have matched before the session starts (from /diagnostics)
-_MATCHED = {
-    "/jexo_assist": {"/pcrc/authority": 2, "/grip/reaction": 1, "/jexo/guidance/robot": 1},
+#: writer -> topic -> readers of the cell itself (jexo_assist with its namespace stripped)
+_READERS = {
     "/jexo_simulator": {
-        "/handlebar/wrench": 2,
-        "/jexo/grip/raw": 2,
-        "/jexo/laser/pose": 2,
-        "/grip/tare_sum": 2,
-        "/jexo/guidance/applied": 1,
+        "/handlebar/wrench": 2,  # reaction node, assist
+        "/jexo/grip/raw": 1,  # grip publisher
+        "/jexo/laser/pose": 1,
+        "/grip/tare_sum": 2,  # grip publisher, orientation
+        "/jexo/guidance/applied": 0,
+        "/jexo/sim/injected": 0,
     },
+    "/grip_publisher": {"/grip/frame": 2},  # orientation, assist
+    "/reaction_node": {"/grip/reaction": 1, "/pcrc/signals": 3},  # 2 trackers + itself (bm)
+    "/jexo_assist": {"/pcrc/authority": 1, "/jexo/guidance/robot": 1, "/pcrc/signals": 3},
+    "/tracker_a": {"/pcrc/performance": 1},
+    "/tracker_grip": {"/pcrc/performance": 1},
+    "/aggregator": {"/pcrc/confidence": 1},
+    "/arbiter": {"/pcrc/arbiter/authority": 1, "/pcrc/control_value": 0},
 }
 
 
-def _start_when_matched(rec: Any, sup: Any, logs: Path) -> None:
-    """Wait (60 s at most) until every writer reports its readers matched on /diagnostics,
-    then call the simulator's ~/start."""
+def start_when_matched(sup: Any, logs: Path, listening: set[str], timeout: float = 90.0) -> None:
+    """Wait (``timeout`` s at most) until every writer of the cell reports on /diagnostics
+    that it matched its readers (the cell's own plus one on each topic in ``listening``, a
+    recorder's or a test's), then call the simulator's ~/start (its ``start_paused``)."""
     from diagnostic_msgs.msg import DiagnosticArray
     from std_srvs.srv import Trigger
 
@@ -161,6 +226,10 @@ def _start_when_matched(rec: Any, sup: Any, logs: Path) -> None:
     from pcrc_nodes.nodes.common import MATCHED_KEY
     from pcrc_nodes.tools.graph import ros_session
 
+    want = {
+        node: {t: n + (t.lstrip("/") in listening) for t, n in topics.items()}
+        for node, topics in _READERS.items()
+    }
     seen: dict[str, dict[str, int]] = {}
 
     def on_diag(arr: DiagnosticArray) -> None:
@@ -172,23 +241,25 @@ def _start_when_matched(rec: Any, sup: Any, logs: Path) -> None:
             }
             seen[st.name] = m
 
-    with ros_session("jexo_bag_start") as s:
+    with ros_session("jexo_start") as s:
         s.node.create_subscription(
             DiagnosticArray, "/diagnostics", on_diag, qos_profile(topic("/diagnostics").qos)
         )
         client = s.node.create_client(Trigger, "/jexo_simulator/start")
-        deadline = time.monotonic() + 60.0
+        deadline = time.monotonic() + timeout
 
         def ready() -> bool:
             return client.service_is_ready() and all(
                 seen.get(node, {}).get(t, 0) >= n
-                for node, want in _MATCHED.items()
-                for t, n in want.items()
+                for node, ts in want.items()
+                for t, n in ts.items()
             )
 
         while not ready():
             if time.monotonic() > deadline:
-                raise TimeoutError(f"writers not matched within 60 s: {seen}; logs in {logs}")
+                raise TimeoutError(
+                    f"writers not matched within {timeout:.0f} s: {seen}; logs in {logs}"
+                )
             sup.poll()
             s.executor.spin_once(timeout_sec=0.05)
         future = client.call_async(Trigger.Request())
@@ -214,8 +285,8 @@ def record(key: str, out_dir: Path, logs: Path) -> Path:
         "scenario": scenario,
         "seed": seed,
         "duration": duration,
-        "rate": 1.0,
-        "min_subscribers": 2,  # the assist node and the recorder
+        "rate": RECORD_RATE,
+        "min_subscribers": 3,  # the reaction node, the assist node and the recorder
         "wait_for_guidance": True,
         "start_paused": True,  # started once every recorded writer has matched its readers
     }
@@ -226,15 +297,15 @@ def record(key: str, out_dir: Path, logs: Path) -> Path:
         for n in cell.nodes
     ]
     cell = cell.model_copy(update={"nodes": nodes, "namespace": ""})
-    bag = out_dir / key
+    bag = logs / key  # staged; replaces the shipped bag only once recorded
     with claimed_environment():
         rec = BagRecorder(bag, [f"/{t}" for t in RECORDED], use_sim_time=False).start()
         sup = Supervisor(cell, path.parent, logs, env=dict(os.environ))
         sup.start()
         n_steps = round(duration / 0.01)
         try:
-            _start_when_matched(rec, sup, logs)
-            deadline = time.monotonic() + duration * 3 + 60.0
+            start_when_matched(sup, logs, set(RECORDED))
+            deadline = time.monotonic() + duration / RECORD_RATE * 3 + 60.0
             while rec.counts.get("/handlebar/wrench", 0) < n_steps:
                 if time.monotonic() > deadline:
                     raise TimeoutError(f"{key}: {rec.counts} after {duration * 3 + 60:.0f} s")
@@ -244,7 +315,12 @@ def record(key: str, out_dir: Path, logs: Path) -> Path:
         finally:
             sup.stop()
             rec.stop()
+    import shutil
+
     live = recorded_changes(bag)
+    shutil.rmtree(out_dir / key, ignore_errors=True)
+    shutil.move(str(bag), out_dir / key)
+    bag = out_dir / key
     expect = {
         "scenario": key,
         "cell": "jexo_assist",

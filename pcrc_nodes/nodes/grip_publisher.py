@@ -6,7 +6,11 @@ Sources (parameter ``source``): ``model`` (the seeded synthetic sensor model: gr
 release, again; says so in a warning and on /diagnostics), ``file`` (an .npz of recorded frames)
 or ``plugin``: your hardware reader, ``plugin:=module:Class`` with keyword arguments as a JSON
 object in ``plugin_args``; any object with ``next_frame() -> (10, 16)`` raw values 0..127 fits
-(see ``pcrc_nodes.core.grip.source``). Every frame is checked; bad ones are counted, not sent.
+(see ``pcrc_nodes.core.grip.source``), or ``topic``: raw frames as a hardware driver delivers them,
+``sensor_msgs/Image`` (mono8 10 x 16) on ``raw_topic``, each published on arrival with the
+driver's stamp (no timer: frames stopping means nothing is published). With ``adopt_tare`` the
+node adopts a tare the driver shares on ``grip/tare_sum`` (the sum, spread evenly over the
+cells) instead of taring itself. Every frame is checked; bad ones are counted, not sent.
 A sensor whose frames stay constant or frozen longer than ``dead_after_s`` is reported dead on
 /diagnostics (ERROR) and ``grip/sum`` (``sensor_ok`` 0), and nothing is counted as grasped.
 """
@@ -25,7 +29,15 @@ from sensor_msgs.msg import Image, JointState
 from std_srvs.srv import Trigger
 
 from pcrc_msgs_py.contract import qos_profile, topic
-from pcrc_msgs_py.grip import Tare, frame_to_image, grip_sum_to_msg, tare_to_msg
+from pcrc_msgs_py.errors import MessageError
+from pcrc_msgs_py.grip import (
+    Tare,
+    frame_from_image,
+    frame_to_image,
+    grip_sum_to_msg,
+    tare_from_msg,
+    tare_to_msg,
+)
 from pcrc_nodes.core.grip.errors import DataError, PluginError
 from pcrc_nodes.core.grip.sensor import GRASP_LEVEL
 from pcrc_nodes.core.grip.signal import GraspDetector, SensorWatch
@@ -60,6 +72,8 @@ class GripPublisherConfig:
     auto_tare: bool
     dead_after_s: float
     frame_id: str
+    raw_topic: str = ""
+    adopt_tare: bool = False
 
 
 def load_tare(path: str | Path) -> NDArray[np.float64] | None:
@@ -128,6 +142,15 @@ class GripPublisher(Node):
                 high=60.0,
             ),
             frame_id=declare(self, "frame_id", "handlebar", "header.frame_id of the frames"),
+            raw_topic=declare(
+                self, "raw_topic", "", "source = topic: the driver's raw frames (Image mono8)"
+            ),
+            adopt_tare=declare(
+                self,
+                "adopt_tare",
+                False,
+                "adopt the tare a driver shares on grip/tare_sum instead of taring here",
+            ),
         )
         c = self.config
         self.health = Health(self)
@@ -142,9 +165,13 @@ class GripPublisher(Node):
                 self.source = ArraySource(c.file, c.loop, c.scale or None)
             elif c.source == "plugin":
                 self.source = load_plugin(c.plugin, c.plugin_args)
+            elif c.source == "topic":
+                if not c.raw_topic:
+                    raise ConfigError("parameter raw_topic: empty, needed with source = topic")
             else:
                 raise ConfigError(
-                    f"parameter source = {c.source!r}: expected 'model', 'file' or 'plugin'"
+                    f"parameter source = {c.source!r}: expected 'model', 'file', 'plugin' or"
+                    " 'topic'"
                 )
         except (DataError, PluginError) as e:
             raise ConfigError(str(e)) from None
@@ -170,7 +197,16 @@ class GripPublisher(Node):
         self.pub_sum = self.create_publisher(JointState, ts.name, qos_profile(ts.qos))
         self.pub_tare = self.health.publisher(JointState, "grip/tare_sum")
         self.create_service(Trigger, "grip/tare", self._on_tare)
-        self.create_timer(1.0 / c.rate_hz, self._tick)
+        if c.source == "topic" and source is None:
+            from pcrc_msgs_py.contract import QosKind
+
+            self.create_subscription(Image, c.raw_topic, self._on_raw, qos_profile(QosKind.SENSOR))
+            self._last_raw = -1
+        else:
+            self.create_timer(1.0 / c.rate_hz, self._tick)
+        if c.adopt_tare:
+            tt = topic("grip/tare_sum")
+            self.create_subscription(JointState, tt.name, self._on_driver_tare, qos_profile(tt.qos))
         if self.tare is not None:
             self._share_tare(c.tare_frames)
         self._update_health()
@@ -194,6 +230,32 @@ class GripPublisher(Node):
         stamp = max(1, self.get_clock().now().nanoseconds)
         self.pub_tare.publish(tare_to_msg(Tare(stamp, self.tare_sum, frames, self.tare_how)))
 
+    def _on_driver_tare(self, msg: JointState) -> None:
+        try:
+            tare = tare_from_msg(msg)
+        except MessageError as e:
+            self.health.reject("driver_tare", e.reason, e.detail)
+            return
+        self.tare = np.full((10, 16), tare.tare_sum / 160.0)
+        self.tare_sum, self.tare_how = float(tare.tare_sum), "adopted"
+        self._update_health()
+
+    def _on_raw(self, msg: Image) -> None:
+        try:
+            stamp, raw_frame = frame_from_image(msg)
+            frame = check_frame(raw_frame)
+        except MessageError as e:
+            self.health.reject("source", e.reason, e.detail)
+            return
+        except FrameError as e:
+            self.health.reject("source", e.reason, e.detail)
+            return
+        if stamp <= self._last_raw:
+            self.health.reject("source", "old_stamp")
+            return
+        self._last_raw = stamp
+        self._process(frame, stamp)
+
     def _tick(self) -> None:
         try:
             raw_frame = self.source.next_frame()
@@ -208,6 +270,9 @@ class GripPublisher(Node):
         stamp = self.get_clock().now().nanoseconds
         if stamp <= 0:  # sim time before the first /clock
             return
+        self._process(frame, stamp)
+
+    def _process(self, frame: NDArray[np.uint8], stamp: int) -> None:
         state = self.watch.update(stamp * 1e-9, frame)
         if state.alive != self.sensor_alive:
             self.sensor_alive = state.alive
@@ -233,7 +298,8 @@ class GripPublisher(Node):
         )
         if self.sensor_alive and not grasped:
             self.recent.append(frame)
-            self._maybe_auto_tare()
+            if not self.config.adopt_tare:
+                self._maybe_auto_tare()
         cells = int((frame > GRASP_LEVEL).sum())
         self.pub_frame.publish(frame_to_image(stamp, frame, self.config.frame_id))
         self.pub_sum.publish(

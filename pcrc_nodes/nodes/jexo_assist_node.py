@@ -1,12 +1,15 @@
 """jexo_assist (``pcrc-jexo-assist``): the exoskeleton cell's rules A1-A4 and its guidance law,
 an extension beyond the thesis.
 
-Inputs (model time from their stamps): ``jexo/grip/raw`` (TMMAS frames), ``grip/tare_sum``, ``handlebar/wrench``
-(F_H) and ``jexo/laser/pose``. Runs the dead-sensor watch, the saturation / staleness checks,
-the streaming reaction detector and :class:`pcrc_nodes.core.act.jexo_assist.AssistRules` once per
-F_H sample (the tick), and publishes ``pcrc/authority`` (as an arbiter does: source, sequence,
-epoch) and, while ROBOT, the guide's F_R on ``jexo/guidance/robot`` for ``pcrc-mux`` to gate.
-Decided events go out on ``grip/reaction``. The rules live in the core; this node converts.
+Inputs (model time from their stamps): ``grip/frame`` (the grip publisher's checked TMMAS
+frames: A4's dead, saturated and stale checks), ``grip/reaction`` (the reaction node's decided
+events), the arbiter's authority on ``confidence_topic`` (the confidence decision, an input of
+A1), ``handlebar/wrench`` (F_H: the tick) and ``jexo/laser/pose``. Runs
+:class:`pcrc_nodes.core.act.jexo_assist.AssistPipeline` once per F_H sample and publishes
+``pcrc/authority`` (the cell's authority, as an arbiter does: source, sequence, epoch), while
+ROBOT the guide's F_R on ``jexo/guidance/robot`` for ``pcrc-mux`` to gate, and the path-accuracy
+signals ``path_error``, ``bm``, ``accountable`` on ``pcrc/signals`` for the trackers. The rules
+live in the core; this node converts.
 """
 
 from __future__ import annotations
@@ -20,14 +23,14 @@ from rclpy.node import Node
 from sensor_msgs.msg import Image, JointState
 from std_msgs.msg import Float64MultiArray
 
-from pcrc_msgs_py.authority import AuthorityMsg, to_diagnostic_array
+from pcrc_msgs_py.authority import AuthorityMsg, from_diagnostic_array, to_diagnostic_array
 from pcrc_msgs_py.contract import qos_profile, topic
 from pcrc_msgs_py.errors import MessageError
-from pcrc_msgs_py.grip import Reaction, frame_from_image, reaction_to_msg, tare_from_msg
+from pcrc_msgs_py.grip import frame_from_image, reaction_from_msg
 from pcrc_msgs_py.values import stamp_to_ns
-from pcrc_nodes.core.act.jexo_assist import AssistParams, AssistPipeline
-from pcrc_nodes.core.grip.reaction import ReactionEvent
-from pcrc_nodes.nodes.common import Health, declare, run_node
+from pcrc_nodes.core.act.jexo_assist import AssistParams, AssistPipeline, confidence_decision
+from pcrc_nodes.core.grip.jexo import EventKind
+from pcrc_nodes.nodes.common import Health, SignalPublisher, declare, run_node
 
 __all__ = ["JexoAssistNode", "main"]
 
@@ -100,23 +103,68 @@ class JexoAssistNode(Node):
                 low=0.001,
                 high=60.0,
             ),
+            event_delay_s=declare(
+                self,
+                "event_delay_s",
+                d.event_delay_s,
+                "an event decided at t_d is acted on from t_d + this (model time, s)",
+                low=0.0,
+                high=1.0,
+            ),
+            confidence_delay_s=declare(
+                self,
+                "confidence_delay_s",
+                d.confidence_delay_s,
+                "a confidence decision stamped t_c counts from t_c + this (model time, s)",
+                low=0.0,
+                high=1.0,
+            ),
+            arbiter_timeout_s=declare(
+                self,
+                "arbiter_timeout_s",
+                d.arbiter_timeout_s,
+                "A1: a confidence decision older than this (model time, s) is none",
+                low=0.001,
+                high=60.0,
+            ),
         )
         budget = declare(
             self, "dead_budget_s", 0.5, "A4: constant/frozen frames this long", low=0.001, high=60.0
         )
+        confidence_topic = declare(
+            self,
+            "confidence_topic",
+            "pcrc/arbiter/authority",
+            "the arbiter's authority (remapped off pcrc/authority): the confidence decision",
+        )
+        signal_step = declare(
+            self,
+            "signal_step",
+            0.1,
+            "publish pcrc/signals on stamps that are multiples of this (s): the trackers' grid",
+            low=0.001,
+            high=10.0,
+        )
+        self._signal_step_ns = round(signal_step * 1e9)
         self.cell = AssistPipeline(self.params, budget)
         self.health = Health(self)
         self.pub_auth = self.health.publisher(DiagnosticArray, "pcrc/authority")
         self.pub_cmd = self.health.publisher(Float64MultiArray, "jexo/guidance/robot")
-        self.pub_reaction = self.health.publisher(JointState, "grip/reaction")
+        self.signals = SignalPublisher(self.health)
         for key, mtype, cb in (
-            ("jexo/grip/raw", Image, self._on_frame),
+            ("grip/frame", Image, self._on_frame),
+            ("grip/reaction", JointState, self._on_reaction),
             ("handlebar/wrench", WrenchStamped, self._on_wrench),
             ("jexo/laser/pose", PoseStamped, self._on_pose),
-            ("grip/tare_sum", JointState, self._on_tare),
         ):
             t = topic(key)
             self.create_subscription(mtype, t.name, cb, qos_profile(t.qos))
+        self.create_subscription(
+            DiagnosticArray,
+            confidence_topic,
+            self._on_confidence,
+            qos_profile(topic("pcrc/authority").qos),
+        )
         self._seq = 0
         self._epoch = time.time_ns()
         self._source = self.get_fully_qualified_name()
@@ -135,13 +183,34 @@ class JexoAssistNode(Node):
             return
         self._last_grip_t = t
         self.health.accept("grip_frame")
-        self._emit(self.cell.on_frame(t, frame))
+        self.cell.on_frame(t, frame)
 
-    def _on_tare(self, msg: JointState) -> None:
+    def _on_reaction(self, msg: JointState) -> None:
         try:
-            self.cell.on_tare(tare_from_msg(msg).tare_sum)
+            r = reaction_from_msg(msg)
         except MessageError as e:
-            self.health.reject("tare", e.reason, e.detail)
+            self.health.reject("reaction", e.reason, e.detail)
+            return
+        kind = None if r.kind == "unclassified" else EventKind(r.kind)
+        self.health.accept("reaction")
+        decided = r.decided_ns * _S
+        if decided + self.params.event_delay_s < self._last_force_t:
+            self.health.state["late_events"] = str(
+                int(self.health.state.get("late_events", "0")) + 1
+            )
+        self.cell.on_reaction(kind, decided)
+
+    def _on_confidence(self, msg: DiagnosticArray) -> None:
+        try:
+            m = from_diagnostic_array(msg)
+        except MessageError as e:
+            self.health.reject("confidence", e.reason, e.detail)
+            return
+        self.health.accept("confidence")
+        if m.stamp_ns * _S + self.params.confidence_delay_s < self._last_force_t:
+            n = int(self.health.state.get("late_confidence", "0")) + 1
+            self.health.state["late_confidence"] = str(n)  # acted on later than the replay
+        self.cell.on_confidence(m.stamp_ns * _S, confidence_decision(m.authority, m.reason))
 
     def _on_pose(self, msg: PoseStamped) -> None:
         p = msg.pose.position
@@ -153,7 +222,8 @@ class JexoAssistNode(Node):
     def _on_wrench(self, msg: WrenchStamped) -> None:
         f = msg.wrench.force
         v = (float(f.x), float(f.y), float(f.z))
-        t = stamp_to_ns(msg.header.stamp) * _S
+        stamp = stamp_to_ns(msg.header.stamp)
+        t = stamp * _S
         if not all(np.isfinite(v)) or t <= self._last_force_t:
             self.health.reject("handlebar", "bad_sample")
             return
@@ -167,7 +237,7 @@ class JexoAssistNode(Node):
         self.pub_auth.publish(
             to_diagnostic_array(
                 AuthorityMsg(
-                    stamp_ns=stamp_to_ns(msg.header.stamp),
+                    stamp_ns=stamp,
                     seq=self._seq,
                     source=self._source,
                     authority=d.authority.value,
@@ -181,13 +251,15 @@ class JexoAssistNode(Node):
         self.health.state["state"] = d.state.value
         if tick.command is not None:
             self.pub_cmd.publish(Float64MultiArray(data=[float(x) for x in tick.command]))
-        self._emit(list(tick.events))
-
-    def _emit(self, events: list[ReactionEvent]) -> None:
-        for e in events:
-            kind = e.kind.value if e.kind is not None else "unclassified"
-            r = Reaction(round(e.t_grip * 1e9), kind, e.lead_s, e.increase_pct, e.baseline, e.peak)
-            self.pub_reaction.publish(reaction_to_msg(r))
+        if stamp % self._signal_step_ns:
+            return  # the trackers hold signals on their tick grid: publish only on it
+        self.signals.publish(
+            [
+                (stamp, "path_error", tick.path_error),
+                (stamp, "bm", float(tick.bm)),
+                (stamp, "accountable", float(tick.accountable)),
+            ]
+        )
 
 
 def main(args: list[str] | None = None) -> int:

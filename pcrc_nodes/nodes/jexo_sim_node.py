@@ -26,13 +26,13 @@ from std_msgs.msg import Float64MultiArray
 
 from pcrc_msgs_py import drivers
 from pcrc_msgs_py.contract import QosKind, qos_profile
-from pcrc_msgs_py.grip import Tare, frame_to_image, tare_to_msg
+from pcrc_msgs_py.grip import Reaction, Tare, frame_to_image, reaction_to_msg, tare_to_msg
 from pcrc_msgs_py.values import ns_to_stamp
 from pcrc_nodes.core.sim.jexo import JOINT_NAMES, SCENARIOS, TARE_FRAMES, JexoSim
 from pcrc_nodes.errors import ConfigError
 from pcrc_nodes.nodes.common import Health, declare, run_node, steady_ns
 
-__all__ = ["JexoSimNode", "main"]
+__all__ = ["JexoSimNode", "main", "parse_fault_plan"]
 
 _NS = 1_000_000_000
 _FAULTS = ("none", "dead", "saturated", "stop")
@@ -85,10 +85,23 @@ class JexoSimNode(Node):
         self.grip_fault_at = declare(
             self, "grip_fault_at", 0.0, "model time (s) the fault starts", low=0.0, high=3600.0
         )
+        plan = declare(
+            self,
+            "grip_fault_plan",
+            "",
+            "faults in turn, 'KIND@START:SECONDS,...' (e.g. dead@6:2,stop@12:2); overrides"
+            " grip_fault",
+        )
         if self.grip_fault not in _FAULTS:
             raise ConfigError(
                 f"parameter grip_fault: {self.grip_fault!r}, expected one of {_FAULTS}"
             )
+        #: (kind, start s, end s) of each injected grip-driver fault
+        self.faults: list[tuple[str, float, float]] = (
+            parse_fault_plan(plan)
+            if plan
+            else ([] if self.grip_fault == "none" else [(self.grip_fault, self.grip_fault_at, 1e9)])
+        )
         if scenario not in SCENARIOS:
             raise ConfigError(
                 f"parameter scenario: {scenario!r}, expected one of {sorted(SCENARIOS)}"
@@ -106,6 +119,9 @@ class JexoSimNode(Node):
         self.pub_applied = h.publisher(WrenchStamped, "jexo/guidance/applied")
         self.pub_frame = h.publisher(Image, "jexo/grip/raw")
         self.pub_tare = h.publisher(JointState, "grip/tare_sum")
+        # Simulation only: each injected event once it is injected (the truth for scoring).
+        self.pub_truth = h.publisher(JointState, "jexo/sim/injected")
+        self._told = 0
         # Taken on the bare bar before the session; stamped at the first step (stamps > 0).
         tare_stamp = round(self.sim.params.dt * _NS)
         self.pub_tare.publish(tare_to_msg(Tare(tare_stamp, self.sim.tare, TARE_FRAMES, "auto")))
@@ -181,11 +197,12 @@ class JexoSimNode(Node):
         for k in self.sim.grip_due(st.t):
             tk = float(self.sim.t_grip[k])
             frame = self.sim.frames[k]
-            if self.grip_fault != "none" and tk >= self.grip_fault_at:
-                if self.grip_fault == "stop":
+            fault = next((f for f, a, b in self.faults if a <= tk < b), "none")
+            if fault != "none":
+                if fault == "stop":
                     continue
-                frame = np.zeros_like(frame) if self.grip_fault == "dead" else frame.copy()
-                if self.grip_fault == "saturated":
+                frame = np.zeros_like(frame) if fault == "dead" else frame.copy()
+                if fault == "saturated":
                     frame.reshape(-1)[:60] = 127  # 60 cells at full scale, the rest live
             self.pub_frame.publish(frame_to_image(round(tk * _NS), frame))
         self.pub_joints.publish(
@@ -196,6 +213,41 @@ class JexoSimNode(Node):
         )
         self.pub_wrench.publish(drivers.wrench_msg(stamp, "handlebar", st.f_h))
         self.pub_applied.publish(drivers.wrench_msg(stamp, "wall", st.f_r))
+        self._tell_truth(st.t)
+
+    def _tell_truth(self, t: float) -> None:
+        """Publish the injected events whose start has passed (disturbances are filled in as
+        they start, so the list grows in time order)."""
+        done = [e for e in self.sim.events if e.t <= t]
+        for e in done[self._told :]:
+            self.pub_truth.publish(
+                reaction_to_msg(
+                    Reaction(round(e.t * _NS), e.kind.value, e.lead_s, e.increase_pct, 0.0, 0.0)
+                )
+            )
+        self._told = len(done)
+
+
+def parse_fault_plan(plan: str) -> list[tuple[str, float, float]]:
+    """``'dead@6:2,stop@12:2'`` -> [("dead", 6, 8), ("stop", 12, 14)]; ConfigError names the
+    bad item."""
+    out = []
+    for item in plan.split(","):
+        kind, _, rest = item.strip().partition("@")
+        start, _, length = rest.partition(":")
+        try:
+            a, n = float(start), float(length)
+        except ValueError:
+            raise ConfigError(
+                f"parameter grip_fault_plan: {item!r}, expected KIND@START:SECONDS"
+            ) from None
+        if kind not in _FAULTS[1:] or not (a >= 0 and n > 0):
+            raise ConfigError(
+                f"parameter grip_fault_plan: {item!r}, expected a kind of {_FAULTS[1:]},"
+                " START >= 0 and SECONDS > 0"
+            )
+        out.append((kind, a, a + n))
+    return out
 
 
 def main(args: list[str] | None = None) -> int:

@@ -79,6 +79,14 @@ class ReactionNode(Node):
                     low=0.1,
                     high=10.0,
                 ),
+                force_search_s=declare(
+                    self,
+                    "force_search_s",
+                    d.force_search_s,
+                    "look for the F_H onset within +- this of the grip onset (s)",
+                    low=0.05,
+                    high=5.0,
+                ),
                 force_rise_n=declare(
                     self,
                     "force_rise_n",
@@ -110,8 +118,7 @@ class ReactionNode(Node):
         self._published = -1
         self.health = Health(self)
         self.out = SignalPublisher(self.health)
-        tr = topic("grip/reaction")
-        self.pub = self.create_publisher(JointState, tr.name, qos_profile(tr.qos))
+        self.pub = self.health.publisher(JointState, "grip/reaction")  # matches reported
         for name, typ, cb in (
             ("grip/sum", JointState, self._on_sum),
             ("handlebar/wrench", WrenchStamped, self._on_wrench),
@@ -173,7 +180,7 @@ class ReactionNode(Node):
                 continue
             self.latest = max(self.latest, stamp)
             for e in events:
-                self._publish(e)
+                self._publish(e, stamp)
         if self.latest <= self._published:
             return  # nothing newer was accepted: never publish a stamp twice
         self._published = self.latest
@@ -182,12 +189,20 @@ class ReactionNode(Node):
             [(self.latest, "reflex_rate", v.reflex_rate), (self.latest, "grasp_lost", v.grasp_lost)]
         )
 
-    def _publish(self, e: ReactionEvent) -> None:
+    def _publish(self, e: ReactionEvent, decided_ns: int) -> None:
         self.signals.add_event(e)
         kind = e.kind.value if e.kind is not None else "unclassified"
         self.pub.publish(
             reaction_to_msg(
-                Reaction(round(e.t_grip / _NS), kind, e.lead_s, e.increase_pct, e.baseline, e.peak)
+                Reaction(
+                    round(e.t_grip / _NS),
+                    kind,
+                    e.lead_s,
+                    e.increase_pct,
+                    e.baseline,
+                    e.peak,
+                    decided_ns,
+                )
             )
         )
         self.health.state["last_event"] = kind

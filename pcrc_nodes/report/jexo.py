@@ -24,12 +24,12 @@ _KIND = {1.0: ("unexpected", "#d62728"), -1.0: ("human-started", "#1f77b4")}
 
 
 def is_jexo_bag(bag: Path) -> bool:
-    """True if the bag holds the Jexo driver's grip frames."""
+    """True if the bag holds the Jexo driver's laser point."""
     from rosbags.highlevel import AnyReader
     from rosbags.typesys import Stores, get_typestore
 
     with AnyReader([bag], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as r:
-        return any(c.topic.lstrip("/") == "jexo/grip/raw" for c in r.connections)
+        return any(c.topic.lstrip("/") == "jexo/laser/pose" for c in r.connections)
 
 
 def build_jexo_report(bag: Path, out: Path) -> tuple[Path, list[Path], list[str]]:

@@ -1,5 +1,5 @@
-"""The shipped Jexo bags (recorded through the live jexo_assist cell) replay to the authority
-changes the live rules published, through the same pipeline the assist node runs."""
+"""The shipped Jexo bags (recorded through the whole live jexo_assist cell) replay to the
+authority changes the live rules published, through the same pipeline the assist node runs."""
 
 from __future__ import annotations
 
@@ -11,7 +11,8 @@ import yaml
 from pcrc_nodes.bags.jexo import JEXO_SCENARIOS, check, replay_series
 
 BAGS = Path(__file__).resolve().parents[2] / "bags"
-#: the rules each scenario's live run must show (beyond start-up A4 -> A1)
+#: the event rules each scenario's live run must show (beyond start-up A4 and A1, the
+#: confidence decisions)
 RULES = {"jexo_guided": set(), "jexo_disturbance": {"A3"}, "jexo_path_change": {"A2"}}
 
 
@@ -21,8 +22,9 @@ def test_replay_reproduces_the_live_authority_changes(key: str) -> None:
     expected = yaml.safe_load((BAGS / f"{key}.expect.yaml").read_text(encoding="utf-8"))
     assert check(BAGS / key, expected) == []
     changes = expected["authority_changes"]
-    assert changes[0]["rule"] == "A4" and changes[0]["to"] == "HUMAN"  # SAFE until a tare
-    handovers = {c["rule"] for c in changes if c["to"] == "HUMAN"} - {"A4"}
+    assert changes[0]["rule"] == "A4" and changes[0]["to"] == "HUMAN"  # SAFE at start-up
+    handovers = {c["rule"] for c in changes if c["to"] == "HUMAN"} - {"A4", "A1"}
     assert handovers == RULES[key]
+    assert any(c["rule"] == "A1" and c["to"] == "ROBOT" for c in changes)  # it guided
     series = replay_series(BAGS / key)
     assert len(series["t"]) >= round(expected["duration"] / 0.01) - 1

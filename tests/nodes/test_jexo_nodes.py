@@ -7,10 +7,11 @@ from collections.abc import Iterator
 import numpy as np
 import pytest
 import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import WrenchStamped
 from rclpy.context import Context
 from rclpy.parameter import Parameter
-from sensor_msgs.msg import Image
+from sensor_msgs.msg import Image, JointState
 from std_msgs.msg import Float64MultiArray
 
 from pcrc_msgs_py import drivers
@@ -31,8 +32,9 @@ def context() -> Iterator[Context]:
 
 
 def test_assist_rejects_bad_frames_and_samples_and_stays_safe(context: Context) -> None:
-    """Malformed frames, old stamps and non-finite F_H are counted; without a tare the cell
-    stays SAFE (HUMAN) and sends no guidance."""
+    """Malformed frames, old stamps, non-finite F_H, bad reactions and bad confidence messages
+    are counted; without a confidence decision the cell stays SAFE (HUMAN), sends no guidance
+    and publishes its path signals."""
     n = JexoAssistNode(context=context)
     try:
         bad = Image()
@@ -42,6 +44,8 @@ def test_assist_rejects_bad_frames_and_samples_and_stays_safe(context: Context) 
         good = frame_to_image(20_000_000, np.full((10, 16), 10, dtype=np.uint8))
         n._on_frame(good)
         n._on_frame(good)  # same stamp again
+        n._on_reaction(JointState())  # no names: not a reaction
+        n._on_confidence(DiagnosticArray())  # no status: not an authority
         n._on_pose(drivers.pose_msg(10_000_000, "wall", (0.5, 0.0, 0.0), (0, 0, 0, 1)))
         n._on_wrench(drivers.wrench_msg(30_000_000, "handlebar", (float("nan"), 0.0, 0.0)))
         w: WrenchStamped = drivers.wrench_msg(40_000_000, "handlebar", (1.0, 0.0, 0.0))
@@ -49,7 +53,9 @@ def test_assist_rejects_bad_frames_and_samples_and_stays_safe(context: Context) 
         rej = dict(n.health.rejected)
         assert sum(v for k, v in rej.items() if k.startswith("grip_frame.")) == 2
         assert rej.get("handlebar.bad_sample") == 1
-        assert n.cell.rules.state.value == "safe"  # no tare yet: A4
+        assert sum(v for k, v in rej.items() if k.startswith("reaction.")) == 1
+        assert sum(v for k, v in rej.items() if k.startswith("confidence.")) == 1
+        assert n.cell.rules.state.value == "safe"  # recovering, and no confidence decision
         assert n._seq == 1  # one authority message, HUMAN
     finally:
         n.destroy_node()

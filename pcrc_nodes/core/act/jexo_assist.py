@@ -2,16 +2,22 @@
 
 ROS-free and ticked by the caller with model time (s). Authority ROBOT = the exoskeleton
 guides (F_R active); HUMAN = the guidance yields (transparent admittance: the mux's stop).
+The confidence chain's decision (the arbiter's authority: C4's path accuracy plus the grip
+component, ``config/jexo_assist.yaml``) is an *input*; the event rules override it.
 
-* **A1 (guide)** Start in SAFE; from SAFE or a yield the cell returns to ROBOT only when the
-  grip input is healthy, the laser point has stayed within ``resume_band_m`` of a path for
-  ``resume_settle_s``, and (after a yield) the yield's minimum time has passed.
+* **A1 (confidence decides)** Start in SAFE. Outside the holds below, with healthy grip input
+  and a fresh decision of the confidence model (the arbiter's authority by its model, not by its
+  safety gate, at most ``arbiter_timeout_s`` old), the cell follows it: ROBOT -> GUIDING,
+  HUMAN -> HUMAN_LEADS. Without one it is SAFE. Leaving SAFE or a yield needs the laser point
+  within ``resume_band_m`` of a path for ``resume_settle_s``; the guide then locks the path
+  nearest the point (after a human-started change: the path the human chose).
 * **A2 (human-started change)** A detected human-started event hands control to the human at
-  the tick it is reported (HUMAN); the deviation is not penalised. Guidance resumes by A1, and
-  the guide then locks the path nearest the point: the path the human chose.
+  the tick it is reported (HUMAN), whatever the confidence says, and holds it at least
+  ``human_hold_s``; the deviation is not penalised (``accountable`` is 0 in the hold, so the
+  path-accuracy tracker neither gains nor loses).
 * **A3 (unexpected event)** A detected unexpected event (grip leads F_H) hands control to the
   human at the tick it is reported; the exoskeleton's actuation, and with it the disturbance, is
-  cut by the mux's stop. HUMAN holds for at least ``unexpected_hold_s``.
+  cut by the mux's stop. HUMAN holds for at least ``unexpected_hold_s``. A3 wins over A2.
 * **A4 (bad grip input)** A dead sensor (constant or frozen frames beyond the grip publisher's
   budget), a saturated one (at least ``saturated_cells`` cells at full scale for
   ``saturated_s``), or frames stopping (none for ``stale_s``) puts the cell in SAFE: HUMAN,
@@ -25,7 +31,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from enum import StrEnum
-from typing import Any, NamedTuple
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -45,6 +51,7 @@ __all__ = [
     "Decision",
     "GripFault",
     "GripHealth",
+    "confidence_decision",
 ]
 
 #: Model-time slack (s) of the duration comparisons, so 0.1 s tick grids compare exactly.
@@ -67,8 +74,9 @@ class GripFault(StrEnum):
 class AssistState(StrEnum):
     """The cell's mode."""
 
-    SAFE = "safe"  # A4 or start-up: HUMAN, waiting for A1
-    GUIDING = "guiding"  # ROBOT
+    SAFE = "safe"  # A4, start-up or no confidence decision: HUMAN, waiting for A1
+    GUIDING = "guiding"  # ROBOT: the confidence model gives the exoskeleton control
+    HUMAN_LEADS = "human_leads"  # HUMAN: the confidence model gives the human control
     YIELD_HUMAN = "yield_human"  # A2: HUMAN after a human-started change
     YIELD_UNEXPECTED = "yield_unexpected"  # A3: HUMAN after an unexpected event
 
@@ -85,6 +93,9 @@ class AssistParams:
     resume_settle_s: float = 0.5  # A1: ... for this long
     human_hold_s: float = 1.0  # A2: HUMAN at least this long
     unexpected_hold_s: float = 2.0  # A3: HUMAN at least this long
+    arbiter_timeout_s: float = 0.5  # A1: the confidence decision at most this old
+    event_delay_s: float = 0.05  # an event decided at t_d is heard from t_d + this
+    confidence_delay_s: float = 0.2  # a confidence decision stamped t_c from t_c + this
 
     def __post_init__(self) -> None:
         for name in (
@@ -95,10 +106,15 @@ class AssistParams:
             "resume_settle_s",
             "human_hold_s",
             "unexpected_hold_s",
+            "arbiter_timeout_s",
         ):
             v = getattr(self, name)
             if not (np.isfinite(v) and v > 0):
                 raise ValueError(f"{name} = {v}, expected a finite value > 0")
+        for name in ("event_delay_s", "confidence_delay_s"):
+            v = getattr(self, name)
+            if not (np.isfinite(v) and 0 <= v <= 1.0):
+                raise ValueError(f"{name} = {v}, expected a finite value in 0..1 s")
         if not 0 < self.saturated_cells <= 160:
             raise ValueError(f"saturated_cells = {self.saturated_cells}, expected 1..160")
 
@@ -163,10 +179,16 @@ class AssistRules:
         self.params = params
         self.state = AssistState.SAFE
         self._since = -np.inf  # when the current state began
+        self._hold_until = -np.inf  # no resume before this (A2/A3 holds)
         self._healthy_since: float | None = None
         self._near_since: float | None = None
         self._authority = SAFE_AUTHORITY
         self.counts = AssistCounts()
+
+    @property
+    def accountable(self) -> bool:
+        """False in an A2/A3 hold: the deviation then is not the human's to answer for."""
+        return self.state not in (AssistState.YIELD_HUMAN, AssistState.YIELD_UNEXPECTED)
 
     def tick(
         self,
@@ -174,11 +196,12 @@ class AssistRules:
         fault: GripFault,
         path_distance_m: float,
         events: tuple[EventKind | None, ...] = (),
+        confidence: Authority | None = None,
     ) -> Decision:
-        """Decide at ``t``: the grip verdict, the point's distance to the nearest path, and
-        the kinds of the reaction events reported since the last tick (None: unclassified)."""
+        """Decide at ``t``: the grip verdict, the point's distance to the nearest path, the
+        kinds of the reaction events reported since the last tick (None: unclassified) and
+        the confidence model's fresh decision (None: none)."""
         p = self.params
-        reason = ""
         # A4: bad grip input -> SAFE; events now are discarded.
         if fault is not GripFault.OK:
             self._healthy_since = None
@@ -199,39 +222,50 @@ class AssistRules:
         else:
             self._near_since = None
         kinds = [k for k in events if k is not None]
+        following = (AssistState.GUIDING, AssistState.HUMAN_LEADS)
         if EventKind.UNEXPECTED in kinds:  # A3 wins over A2 (it also cuts the disturbance)
             if self.state is not AssistState.YIELD_UNEXPECTED:
                 self.counts.handovers_unexpected += 1
             self._enter(AssistState.YIELD_UNEXPECTED, t)
+            self._hold(t + p.unexpected_hold_s)
+            if EventKind.HUMAN in kinds:
+                self._hold(t + p.human_hold_s)
             return self._out(t, "A3: unexpected event")
         if EventKind.HUMAN in kinds:
-            if self.state is AssistState.GUIDING:
+            # Whatever the state, no guidance for human_hold_s from the report.
+            self._hold(t + p.human_hold_s)
+            if self.state in following:
                 self.counts.handovers_human += 1
                 self._enter(AssistState.YIELD_HUMAN, t)
                 return self._out(t, "A2: human-started change")
-            if self.state is AssistState.YIELD_HUMAN:
-                self._since = t  # a further change: the hold restarts
-        if self.state is not AssistState.GUIDING:
-            hold = {
-                AssistState.SAFE: 0.0,
-                AssistState.YIELD_HUMAN: p.human_hold_s,
-                AssistState.YIELD_UNEXPECTED: p.unexpected_hold_s,
-            }[self.state]
-            settled = (
-                self._near_since is not None and t - self._near_since >= p.resume_settle_s - _EPS
-            )
-            if recovering:
-                reason = "A4: recovering"
-            elif t - self._since < hold - _EPS:
-                reason = f"{self.state.value}: hold"
-            elif not settled:
-                reason = f"{self.state.value}: point not settled on a path"
-            else:
-                self.counts.resumes += 1
-                self._enter(AssistState.GUIDING, t)
-                return self._out(t, "A1: resume guiding")
-            return self._out(t, reason)
-        return self._out(t, "A1: guiding")
+        if self.state in following:
+            if confidence is None:
+                self._enter(AssistState.SAFE, t)
+                return self._out(t, "A1: no confidence decision")
+            self._follow(t, confidence)
+            return self._out(t, f"A1: confidence gives {confidence.value}")
+        settled = self._near_since is not None and t - self._near_since >= p.resume_settle_s - _EPS
+        if recovering:
+            reason = "A4: recovering"
+        elif t < self._hold_until - _EPS:
+            reason = f"{self.state.value}: hold"
+        elif not settled:
+            reason = f"{self.state.value}: point not settled on a path"
+        elif confidence is None:
+            reason = f"{self.state.value}: no confidence decision"
+        else:
+            self.counts.resumes += 1
+            self._follow(t, confidence)
+            return self._out(t, f"A1: resume, confidence gives {confidence.value}")
+        return self._out(t, reason)
+
+    def _follow(self, t: float, confidence: Authority) -> None:
+        want = AssistState.GUIDING if confidence is Authority.ROBOT else AssistState.HUMAN_LEADS
+        if want is not self.state:
+            self._enter(want, t)
+
+    def _hold(self, until: float) -> None:
+        self._hold_until = max(self._hold_until, until)
 
     def _discard(self, events: tuple[EventKind | None, ...], why: str) -> None:
         if events:
@@ -250,64 +284,83 @@ class AssistRules:
 
 
 class AssistTick(NamedTuple):
-    """What the cell does at one F_H sample: the decision and the guidance command (None:
-    the guidance yields), and the reaction events decided with that sample."""
+    """What the cell does at one F_H sample: the decision, the guidance command (None: the
+    guidance yields) and the path-accuracy signals for the confidence chain."""
 
     decision: Decision
     command: NDArray[np.float64] | None
-    events: tuple[Any, ...]
+    path_error: float  # m, laser point to the path the guide has locked (C4's ``a``)
+    bm: bool  # the grip input is healthy (A4 OK): the operator's hand is readable
+    accountable: bool  # not in an A2/A3 hold (the deviation counts)
+
+
+def confidence_decision(authority: str, reason: str) -> Authority | None:
+    """The arbiter's authority as a confidence decision: only a decision of its model (reason
+    ``model: ...``); one forced by its safety gate (stale input, latch) is none."""
+    if not reason.startswith("model:"):
+        return None
+    try:
+        return Authority(authority)
+    except ValueError:
+        return None
 
 
 class AssistPipeline:
-    """The assist node's work per message, ROS-free (the node and bag replays share it):
-    grip frames through the dead-sensor watch, A4's checks and the reaction detector; one
-    rules tick and one guide command per F_H sample. Detections decided with a sample are
-    acted on at the next tick (as they reach the rules one sample later in the live cell)."""
+    """The assist node's work per message, ROS-free (the node, bag replays and the in-process
+    session share it): grip frames through the dead-sensor watch and A4's checks; reaction
+    events (the reaction node's) and the confidence decision (the arbiter's) kept until the
+    next tick; one rules tick and one guide command per F_H sample."""
 
-    def __init__(
-        self,
-        params: AssistParams = AssistParams(),
-        dead_budget_s: float = 0.5,
-        detector: Any = None,
-    ) -> None:
+    def __init__(self, params: AssistParams = AssistParams(), dead_budget_s: float = 0.5) -> None:
         from pcrc_nodes.core.grip.jexo import JexoParams
-        from pcrc_nodes.core.grip.reaction import ReactionDetector
         from pcrc_nodes.core.grip.signal import SensorWatch
         from pcrc_nodes.core.sim.jexo import PATHS, Guide
-        from pcrc_nodes.core.sim.jexo_session import LIVE_DETECTOR
 
+        self.params = params
         self.jexo = JexoParams()
         self.paths = PATHS
         self.rules = AssistRules(params)
         self.grip = GripHealth(params)
         self.watch = SensorWatch(dead_budget_s)
-        self.detector = ReactionDetector(detector or LIVE_DETECTOR)
-        self.guide = Guide(self.jexo, PATHS)
-        self.tare: float | None = None
+        # The expected path changes only when the cell resumes (A1), never on a confidence edge.
+        self.guide = Guide(self.jexo, PATHS, relock=False)
         self.point: NDArray[np.float64] | None = None
-        self._pending: list[Any] = []
-
-    def on_tare(self, tare_sum: float) -> None:
-        """A tare (the bare bar's sum) arrived."""
-        self.tare = float(tare_sum)
+        self._pending: list[tuple[float, EventKind | None]] = []  # (heard from, kind)
+        self._decisions: list[tuple[float, Authority | None]] = []  # received, not yet heard
+        self._confidence: tuple[float, Authority | None] | None = None
 
     def on_pose(self, x: float, y: float) -> None:
         """The laser point arrived."""
         self.point = np.array([x, y], dtype=float)
 
-    def on_frame(self, t: float, frame: NDArray[np.integer]) -> list[Any]:
-        """A grip frame stamped ``t``; returns the reaction events it decided."""
+    def on_frame(self, t: float, frame: NDArray[np.integer]) -> None:
+        """A grip frame (the grip publisher's) stamped ``t``."""
         alive = self.watch.update(t, frame).alive
         self.grip.frame(t, frame, alive)
-        if not alive or self.tare is None:
-            return []
-        fg = float(np.asarray(frame).astype(np.int64).sum()) - self.tare
-        out = self.detector.push_grip(t, fg)
-        self._pending += out
-        return out
+
+    def on_reaction(self, kind: EventKind | None, decided_t: float = 0.0) -> None:
+        """A reaction event decided at model time ``decided_t`` was reported; the rules hear it
+        at the first tick from ``decided_t + event_delay_s`` (at once if that has passed)."""
+        self._pending.append((decided_t + self.params.event_delay_s, kind))
+
+    def on_confidence(self, t: float, decision: Authority | None) -> None:
+        """The confidence chain's decision stamped ``t`` (None: not a model decision); the
+        rules hear it from ``t + confidence_delay_s``."""
+        self._decisions.append((t, decision))
+
+    def confidence(self, t: float) -> Authority | None:
+        """The fresh confidence decision heard at ``t``, or None."""
+        due = t + _EPS - self.params.confidence_delay_s
+        while self._decisions and self._decisions[0][0] <= due:
+            self._confidence = self._decisions.pop(0)
+        c = self._confidence
+        if c is None or c[1] is None or t - c[0] > self.params.arbiter_timeout_s + _EPS:
+            return None
+        return c[1]
 
     def on_force(self, t: float, f: tuple[float, float, float]) -> AssistTick | None:
         """An F_H sample stamped ``t`` (the tick); None before the first laser pose."""
+        del f  # the tick's clock; F_H itself is the reaction node's input
         if self.point is None:
             return None
         from pcrc_nodes.core.grip.jexo import guidance_force
@@ -315,11 +368,13 @@ class AssistPipeline:
         dist = min(
             float(np.linalg.norm(guidance_force(self.point, p, self.jexo)[1])) for p in self.paths
         )
-        kinds = tuple(e.kind for e in self._pending)
-        self._pending = []
-        fault = self.grip.fault(t) if self.tare is not None else GripFault.NONE_YET
-        d = self.rules.tick(t, fault, dist, kinds)
+        kinds = tuple(k for due, k in self._pending if due <= t + _EPS)
+        self._pending = [(due, k) for due, k in self._pending if due > t + _EPS]
+        fault = self.grip.fault(t)
+        d = self.rules.tick(t, fault, dist, kinds, self.confidence(t))
+        if d.reason.startswith("A1: resume"):
+            self.guide.lock(self.point)
         cmd = self.guide.command(self.point, self.jexo.standoff, d.authority is Authority.ROBOT)
-        new = self.detector.push_force(t, f)
-        self._pending += new
-        return AssistTick(d, cmd, tuple(new))
+        locked = self.paths[self.guide.path]
+        err = float(np.linalg.norm(guidance_force(self.point, locked, self.jexo)[1]))
+        return AssistTick(d, cmd, err, fault is GripFault.OK, self.rules.accountable)

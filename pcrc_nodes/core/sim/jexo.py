@@ -15,9 +15,13 @@ exoskeleton (what pcrc's mux forwarded), so the loop is closed:
   disturbances after the voluntary delay, and starts path changes by pushing toward the other
   loop; while the guidance resists, the push grows by the force the guidance opposes with
   (the human has to overcome it). That added push is the *opposing force* reported per step.
-* F_G (the grip) is rendered in advance by the TMMAS sensor model
-  (:class:`pcrc_nodes.core.grip.sensor.Sensor`) at 50 Hz: the reflex and follow-up timings do
-  not depend on what pcrc does afterwards.
+* F_G (the grip) is rendered by the TMMAS sensor model
+  (:class:`pcrc_nodes.core.grip.sensor.Sensor`) at 50 Hz: in advance for the human's own
+  changes (their follow-up grip does not depend on what pcrc does), and when a disturbance
+  starts for its reflex. The exoskeleton can misbehave only while it actuates: a scheduled
+  disturbance starts at the first actuated step from its time (or is dropped after
+  :data:`DISTURBANCE_WAIT_S`), so :attr:`JexoSim.events` holds the disturbances actually
+  injected, filled in as the session runs.
 
 **Every timing and size of the human is injected** (:class:`InjectedParams`, the ``thesis``
 preset of :data:`pcrc_nodes.core.grip.jexo.PRESETS`): reflex latency ``reflex_s``
@@ -30,7 +34,6 @@ is scored "injected -> recovered", never presented as a finding about people.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
@@ -48,6 +51,7 @@ from pcrc_nodes.core.grip.jexo import (
 from pcrc_nodes.core.grip.sensor import RATE_HZ, Grasp, Hand, Sensor
 
 __all__ = [
+    "DISTURBANCE_WAIT_S",
     "JOINT_NAMES",
     "PATHS",
     "SCENARIOS",
@@ -68,6 +72,9 @@ SCENARIOS: dict[str, tuple[EventKind, ...]] = {
     "mixed": (EventKind.UNEXPECTED, EventKind.HUMAN),
 }
 
+#: A scheduled disturbance that finds the exoskeleton transparent this long (s) is dropped.
+DISTURBANCE_WAIT_S = 4.0
+
 #: Unloaded frames averaged for the tare (1 s at 50 Hz).
 TARE_FRAMES = 50
 
@@ -81,8 +88,8 @@ JOINT_NAMES = ("jexo_shoulder_pan", "jexo_shoulder_tilt", "jexo_elbow")
 _AIM0 = np.array([0.5, -0.36])
 _UPPER_ARM = 0.30  # m
 #: The human's own path keeping (injected): a weak spring toward their path, capped.
-_KEEP_N_PER_M = 40.0
-_KEEP_MAX_N = 5.0
+_KEEP_N_PER_M = 20.0
+_KEEP_MAX_N = 3.0
 _FOREARM = 0.30  # m
 
 
@@ -122,10 +129,14 @@ class Guide:
     locked (guidance resumes on the path the human chose). Inactive: ``None``.
     """
 
-    def __init__(self, params: JexoParams, paths: tuple[F64, ...] = PATHS) -> None:
+    def __init__(
+        self, params: JexoParams, paths: tuple[F64, ...] = PATHS, relock: bool = True
+    ) -> None:
         self.params = params
         self.paths = paths
         self.path = 0
+        #: lock the nearest path on each inactive -> active edge (False: only by :meth:`lock`)
+        self.relock = relock
         self._active = False
 
     def nearest(self, point: F64) -> int:
@@ -133,25 +144,30 @@ class Guide:
         d = [float(np.linalg.norm(guidance_force(point, p, self.params)[1])) for p in self.paths]
         return int(np.argmin(d))
 
+    def lock(self, point: F64) -> None:
+        """Lock the path nearest ``point`` (the cell resumes after a yield)."""
+        self.path = self.nearest(point)
+
     def command(self, point: F64, standoff: float, active: bool) -> F64 | None:
         """The F_R command (3,) N, or None when the guidance yields."""
         if not active:
             self._active = False
             return None
-        if not self._active:
+        if not self._active and self.relock:
             self.path = self.nearest(point)
-            self._active = True
+        self._active = True
         fr, _ = guidance_force(point, self.paths[self.path], self.params, standoff)
         return fr
 
 
-@dataclass(frozen=True, slots=True)
-class _Disturbance:
-    start: float
-    end: float
+class _Disturbance(NamedTuple):
+    start: float  # s: scheduled, then the actual start (the first actuated step from it)
+    duration: float  # s
     force: float  # N
     side: float
-    push: float  # s, the human's corrective push starts
+    push: float  # s after the start, the human's corrective push begins
+    reflex: float  # s after the start, the grip reflex begins
+    pct: float  # % grip increase (Table 3.7)
 
 
 class JexoSim:
@@ -177,6 +193,8 @@ class JexoSim:
         self.sensor = sensor or Sensor(seed)
         self.paths: tuple[F64, ...] = PATHS if scenario in ("path_change", "mixed") else PATHS[:1]
         self.events, self._dist, self._switches, onsets = self._schedule(rng)
+        #: scheduled disturbances not yet started / whether each one started
+        self._dist_started = [False] * len(self._dist)
         self.n_steps = round(duration / p.dt)
         # Everyday force of the human: slow wander and small pushes that change nothing.
         wander = np.clip(np.cumsum(rng.normal(0, 0.08, (self.n_steps, 2)), axis=0), -2.0, 2.0)
@@ -232,26 +250,35 @@ class JexoSim:
                 dur = float(rng.uniform(*p.disturbance_s))
                 mag = float(rng.uniform(*p.disturbance_n))
                 side = float(rng.choice([-1.0, 1.0]))
-                push = s + max(0.2, float(rng.normal(*p.voluntary_s)))
-                dist.append(_Disturbance(s, s + dur, mag, side, push))
-                tg = s + max(0.05, float(rng.normal(*p.reflex_s)))
-                tf = push
+                push = max(0.2, float(rng.normal(*p.voluntary_s)))
+                reflex = max(0.05, float(rng.normal(*p.reflex_s)))
+                # Scheduled; it starts at the first actuated step from ``s`` (see step()).
+                dist.append(_Disturbance(s, dur, mag, side, push, reflex, pct))
             else:
                 mean, sd, lo, hi = p.human_pct
                 pct = float(np.clip(rng.normal(mean, sd), lo, hi))
                 switches.append(s)
                 tg = s + max(0.15, float(rng.normal(*p.follow_s)))
-                tf = s
-            onsets.append((tg, pct))
-            events.append(TrueEvent(s, k, pct, tg, tf))
+                onsets.append((tg, pct))
+                events.append(TrueEvent(s, k, pct, tg, s))
             s += float(rng.uniform(5.0, 9.0))
         return tuple(events), dist, switches, onsets
+
+    def _bump(self, g: F64, onset: float, pct: float) -> None:
+        """Add one reaction's grip rise (Table 3.7 increase ``pct``) from ``onset`` to ``g``."""
+        x = self.t_grip - onset
+        rise = np.clip(x / 0.12, 0.0, 1.0)
+        shape = np.where(
+            x < 0.12, rise * rise * (3 - 2 * rise), np.exp(-np.maximum(x - 0.3, 0.0) / 0.6)
+        )
+        g += self.params.grip_base * pct / 100.0 * np.where(x < 0, 0.0, shape)
 
     def _grip(
         self, rng: np.random.Generator, onsets: list[tuple[float, float]]
     ) -> tuple[F64, NDArray[np.uint8]]:
         p = self.params
         t_grip: F64 = np.arange(round(self.duration * RATE_HZ), dtype=np.float64) / RATE_HZ
+        self.t_grip = t_grip
         g = np.full(t_grip.shape, p.grip_base)
         for _ in range(int(self.duration / 6)):
             c = float(rng.uniform(0, self.duration))
@@ -261,15 +288,26 @@ class JexoSim:
                 * np.exp(-0.5 * ((t_grip - c) / 0.4) ** 2)
             )
         for onset, pct in onsets:
-            x = t_grip - onset
-            rise = np.clip(x / 0.12, 0.0, 1.0)
-            shape = np.where(
-                x < 0.12, rise * rise * (3 - 2 * rise), np.exp(-np.maximum(x - 0.3, 0.0) / 0.6)
-            )
-            g += p.grip_base * pct / 100.0 * np.where(x < 0, 0.0, shape)
-        hand = Hand.random(rng)
-        grasp = Grasp.random(rng, float(rng.uniform(0, 17)))
-        return t_grip, self.sensor.frames(hand, grasp, g, rng)
+            self._bump(g, onset, pct)
+        self._hand = Hand.random(rng)
+        self._grasp = Grasp.random(rng, float(rng.uniform(0, 17)))
+        self._g = g
+        return t_grip, self.sensor.frames(self._hand, self._grasp, g, rng)
+
+    def _start_disturbance(self, k: int, ti: float) -> None:
+        """Disturbance ``k`` starts now (``ti``): fix its times, render its grip reflex into
+        the frames still to come (a seeded re-render of the following 3 s), record the truth."""
+        d = self._dist[k]
+        tg = ti + d.reflex
+        self._dist[k] = d._replace(start=ti)
+        g = self._g
+        self._bump(g, tg, d.pct)
+        k0 = int(np.searchsorted(self.t_grip, ti, side="left"))
+        k1 = min(len(g), k0 + round(3.0 * RATE_HZ))
+        rng = np.random.default_rng([self.seed, 0xD15, k])
+        self.frames[k0:k1] = self.sensor.frames(self._hand, self._grasp, g[k0:k1], rng)
+        ev = TrueEvent(ti, EventKind.UNEXPECTED, d.pct, tg, ti + d.push)
+        self.events = tuple(sorted((*self.events, ev), key=lambda e: e.t))
 
     def grip_due(self, t: float) -> range:
         """Indices of the grip frames stamped in (t - dt, t] (the driver's 50 Hz stream)."""
@@ -309,11 +347,23 @@ class JexoSim:
         keep = np.clip(_KEEP_N_PER_M * D, -_KEEP_MAX_N, _KEEP_MAX_N)
         fh = self._coop + keep + self._wander[self.i]
         fd = np.zeros(2)
-        for d in self._dist:
-            if d.start <= ti < d.end and actuated:
+        for k, d in enumerate(self._dist):
+            if not self._dist_started[k]:
+                # The exoskeleton can misbehave only while it actuates: a scheduled disturbance
+                # starts at the first actuated step from its time, or is dropped after
+                # DISTURBANCE_WAIT_S (never injected, never in the truth).
+                if actuated and d.start <= ti < d.start + DISTURBANCE_WAIT_S:
+                    self._dist_started[k] = True
+                    self._start_disturbance(k, ti)
+                    d = self._dist[k]
+                else:
+                    continue
+            end = d.start + d.duration
+            if d.start <= ti < end and actuated:
                 fd = d.side * d.force * np.array([-tangent[1], tangent[0]])
-            if d.push <= ti < d.end + 1.2:
-                ramp = min(1.0, (ti - d.push) / 0.15)
+            push = d.start + d.push
+            if push <= ti < end + 1.2:
+                ramp = min(1.0, (ti - push) / 0.15)
                 fh = fh + ramp * np.clip(250.0 * D, -30.0, 30.0)
         opposing = 0.0
         sw = self._switches

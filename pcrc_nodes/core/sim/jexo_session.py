@@ -1,11 +1,16 @@
 """The exoskeleton cell closed in one process: simulator, grip checks, reaction detector, the
-cell's rules (A1-A4, :mod:`pcrc_nodes.core.act.jexo_assist`) and the guide, ticked every control
-step. The live graph runs the same pieces as nodes; this runner is for the statistics that do
-not need DDS (precision and recall over many events, the sensitivity sweep) and for tests.
+confidence chain (``config/jexo_assist.yaml``: trackers, aggregator, control value), the cell's
+rules (A1-A4, :mod:`pcrc_nodes.core.act.jexo_assist`) and the guide, ticked every control step.
+The live graph runs the same pieces as nodes (grip publisher, reaction node, trackers,
+aggregator, arbiter, assist node, mux); this runner is for the statistics that do not need DDS
+(precision and recall over many events, the sensitivity sweep) and for tests.
 
-Per tick (``dt`` = the simulator's 10 ms control step): the rules decide from what was reported
-up to the end of the previous step; the guide computes F_R if the authority is ROBOT (else the
-mux's stop: transparent); the simulator steps; its grip frames and F_H go to the detector.
+Per tick (``dt`` = the simulator's 10 ms control step): on the confidence chain's 0.1 s grid the
+model steps on the signals held at the tick (path error, bm and accountable from the assist
+pipeline, reflex_rate from the reaction signals) and its authority is the rules' confidence
+input; the rules decide from what was reported up to the end of the previous step; the guide
+computes F_R if the authority is ROBOT (else the mux's stop: transparent); the simulator steps;
+its grip frames go to the grip checks and, tared, with F_H to the detector.
 """
 
 from __future__ import annotations
@@ -17,11 +22,13 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
-from pcrc_nodes.core.act.jexo_assist import AssistParams, AssistRules, GripHealth
+from pcrc_nodes.core.act.jexo_assist import AssistParams, AssistPipeline, AssistRules
 from pcrc_nodes.core.grip.jexo import EventKind, JexoParams, TrueEvent, guidance_force
 from pcrc_nodes.core.grip.reaction import DetectorConfig, ReactionDetector, ReactionEvent
-from pcrc_nodes.core.grip.signal import SensorWatch
+from pcrc_nodes.core.grip.signal import GripSignals
+from pcrc_nodes.core.model.casestudy import CaseStudy, load_case_study
 from pcrc_nodes.core.model.control import Authority
+from pcrc_nodes.core.model.pipeline import Pipeline
 from pcrc_nodes.core.sim.jexo import Guide, JexoSim
 
 __all__ = [
@@ -30,6 +37,7 @@ __all__ = [
     "FrameFault",
     "SessionLog",
     "Summary",
+    "jexo_case",
     "outcomes",
     "path_distance",
     "run_session",
@@ -67,6 +75,7 @@ class SessionLog:
     point: list[F64] = field(default_factory=list)  # laser point on the wall (m)
     guide_path: list[int] = field(default_factory=list)  # the path the guide has locked
     intended_path: list[int] = field(default_factory=list)  # the human's (truth)
+    confidence: list[tuple[float, float, Authority]] = field(default_factory=list)  # (t, C, model)
     rules: AssistRules | None = None
 
     @property
@@ -84,29 +93,38 @@ def run_session(
     assist: AssistParams | None = None,
     gated: bool = True,
     fault: FrameFault | None = None,
+    case: CaseStudy | None = None,
 ) -> SessionLog:
     """Run one seeded session closed loop; ``gated=False`` lets the guide act throughout (the
     baseline without the cell)."""
     sim = JexoSim(scenario, seed, duration, params)
-    guide = Guide(sim.params, sim.paths)
+    baseline = Guide(sim.params, sim.paths)
     det = ReactionDetector(detector)
-    assist = assist or AssistParams()
-    health = GripHealth(assist)
-    watch = SensorWatch()
-    rules = AssistRules(assist)
-    log = SessionLog(sim, rules=rules)
-    pending: list[ReactionEvent] = []
+    pipe = AssistPipeline(assist or AssistParams())
+    chain = Pipeline(case or jexo_case())
+    t_step = round(chain.case.role_change.t_step / sim.params.dt)
+    reflex = GripSignals(window_s=60.0)
+    log = SessionLog(sim, rules=pipe.rules)
     fg = 0.0
     dt = sim.params.dt
+    signals = {"path_error": 0.0, "bm": 0.0, "accountable": 1.0, "reflex_rate": 0.0}
+    heard = pipe.params.event_delay_s  # the rules hear a detection this long after it
     while not sim.done:
         t = sim.i * dt
-        fault_now = health.fault(t)
-        d = rules.tick(t, fault_now, path_distance(sim.p, sim), tuple(e.kind for e in pending))
-        for e in pending:
-            log.detections.append((t, e))
-        pending = []
-        active = d.authority is Authority.ROBOT or not gated
-        st = sim.step(guide.command(sim.p, sim.standoff, active))
+        pipe.on_pose(float(sim.p[0]), float(sim.p[1]))
+        tick = pipe.on_force(t, (0.0, 0.0, 0.0))
+        assert tick is not None
+        d = tick.decision
+        signals.update(
+            path_error=tick.path_error, bm=float(tick.bm), accountable=float(tick.accountable)
+        )
+        if sim.i % t_step == 0:  # the chain ticks on the signals held at t; the rules hear
+            signals["reflex_rate"] = reflex.values(t).reflex_rate  # its decision next tick
+            r = chain.step(t, {k: signals[k] for k in chain.signals})
+            pipe.on_confidence(t, r.authority)
+            log.confidence.append((t, r.state.C, r.authority))
+        cmd = tick.command if gated else baseline.command(sim.p, sim.standoff, True)
+        st = sim.step(cmd)
         for k in sim.grip_due(st.t):
             tk = float(sim.t_grip[k])
             frame = sim.frames[k]
@@ -115,12 +133,17 @@ def run_session(
                 if got is None:
                     continue
                 frame = got
-            alive = watch.update(tk, frame).alive
-            health.frame(tk, frame, alive)
+            pipe.on_frame(tk, frame)
             fg = float(frame.astype(np.int64).sum()) - sim.tare
-            if alive:
-                pending += det.push_grip(tk, fg)
-        pending += det.push_force(st.t, tuple(float(x) for x in st.f_h))
+            if pipe.watch.state.alive:  # the grip publisher flags dead frames sensor_ok = 0
+                for e in det.push_grip(tk, fg):
+                    log.detections.append((tk + heard, e))
+                    pipe.on_reaction(e.kind, tk)
+                    reflex.add_event(e)
+        for e in det.push_force(st.t, tuple(float(x) for x in st.f_h)):
+            log.detections.append((st.t + heard, e))
+            pipe.on_reaction(e.kind, st.t)
+            reflex.add_event(e)
         log.t.append(st.t)
         log.f_h.append(st.f_h)
         log.f_r.append(st.f_r)
@@ -129,9 +152,17 @@ def run_session(
         log.reason.append(d.reason)
         log.opposing.append(st.opposing_n)
         log.point.append(st.point)
-        log.guide_path.append(guide.path)
+        log.guide_path.append(pipe.guide.path)
         log.intended_path.append(st.intended_path)
     return log
+
+
+def jexo_case() -> CaseStudy:
+    """The cell's confidence case study (``config/jexo_assist.yaml``)."""
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[3]
+    return load_case_study(root / "config" / "jexo_assist.yaml")
 
 
 class EventOutcome(NamedTuple):
@@ -144,6 +175,7 @@ class EventOutcome(NamedTuple):
     handover_s: float | None  # first tick at or after the report with authority HUMAN
     opposing_max_n: float  # the human's largest push against the guidance, event to handover
     pushes_after: int  # ticks with guidance applied after the report, within the hold
+    lead_s: float | None = None  # the matched detection's recovered lead t_force - t_grip (s)
 
 
 def outcomes(log: SessionLog, window: tuple[float, float] = (-0.3, 0.8)) -> list[EventOutcome]:
@@ -162,7 +194,7 @@ def outcomes(log: SessionLog, window: tuple[float, float] = (-0.3, 0.8)) -> list
             if not used[j] and window[0] <= dd <= window[1] and abs(dd) < best_d:
                 best, best_d = j, abs(dd)
         if best < 0:
-            out.append(EventOutcome(te, None, False, None, None, float("nan"), 0))
+            out.append(EventOutcome(te, None, False, None, None, float("nan"), 0, None))
             continue
         used[best] = True
         rep, e = log.detections[best]
@@ -181,6 +213,7 @@ def outcomes(log: SessionLog, window: tuple[float, float] = (-0.3, 0.8)) -> list
                 ho,
                 float(opp[seg].max()) if seg.any() else 0.0,
                 int(np.count_nonzero(applied[after])),
+                e.lead_s,
             )
         )
     return out

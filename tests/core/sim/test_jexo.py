@@ -25,9 +25,11 @@ def test_guidance_is_five_newton_on_the_path() -> None:
 
 
 def test_scenarios_draw_their_kinds_and_are_seeded() -> None:
-    """Each scenario injects only its kinds; one seed gives one session."""
+    """Each scenario injects only its kinds (disturbances as they start, guided throughout
+    here); one seed gives one session."""
     for name, kinds in SCENARIOS.items():
-        sim = JexoSim(name, 3, duration=40.0)
+        sim = JexoSim(name, 3, duration=16.0)
+        _run(sim)
         assert {e.kind for e in sim.events} <= set(kinds)
         assert bool(sim.events) == bool(kinds)
     a, b = JexoSim("mixed", 5, duration=20.0), JexoSim("mixed", 5, duration=20.0)
@@ -51,7 +53,7 @@ def test_guided_session_stays_on_the_path() -> None:
 def test_a_stop_is_transparent_and_cuts_the_disturbance() -> None:
     """A stop (None) applies no F_R and no injected disturbance; actuated steps apply both."""
     sim = JexoSim("disturbance", 2, duration=20.0)
-    d0 = sim.events[0].t
+    d0 = sim._dist[0].start  # scheduled; guided throughout it starts then
     g = Guide(sim.params)
     for _ in range(round((d0 + 0.05) / sim.params.dt)):
         st = sim.step(g.command(sim.p, sim.standoff, True))
@@ -74,6 +76,7 @@ def test_guidance_opposes_a_path_change_and_the_human_pushes_harder() -> None:
 def test_grip_frames_follow_the_injected_onsets() -> None:
     """The tared grip sum rises after each injected grip onset, 50 Hz frames on the step grid."""
     sim = JexoSim("mixed", 6, duration=30.0)
+    _run(sim)
     fg = np.array([sim.f_g(k) for k in range(len(sim.t_grip))])
     for e in sim.events:
         before = fg[(sim.t_grip > e.t_grip - 0.6) & (sim.t_grip < e.t_grip - 0.1)].mean()
@@ -81,3 +84,21 @@ def test_grip_frames_follow_the_injected_onsets() -> None:
         assert after > 1.5 * before
     assert len(sim.grip_due(0.02)) == 1 and len(sim.grip_due(0.01)) == 0
     assert len(sim.events) >= 3
+
+
+def test_a_disturbance_waits_for_actuation_or_is_dropped() -> None:
+    """The exoskeleton misbehaves only while it actuates: transparent throughout, no
+    disturbance is injected (none in the truth, none applied); guided from 1 s after a
+    scheduled start, it starts then, with its reflex after it."""
+    free = JexoSim("disturbance", 2, duration=20.0)
+    steps = _run(free, active=False)
+    assert free.events == () and all(np.allclose(s.f_dist, 0.0) for s in steps)
+    sim = JexoSim("disturbance", 2, duration=20.0)
+    s0 = sim._dist[0].start
+    g = Guide(sim.params)
+    while sim.i * sim.params.dt < s0 + 1.0:
+        sim.step(None)
+    st = sim.step(g.command(sim.p, sim.standoff, True))
+    assert np.linalg.norm(st.f_dist) >= 25.0
+    e = sim.events[0]
+    assert e.t == pytest.approx(s0 + 1.0, abs=0.011) and e.t_grip > e.t
