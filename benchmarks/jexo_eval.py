@@ -36,11 +36,11 @@ def score_table(logs: list[SessionLog], label: str) -> list[str]:
 
 
 def sweep_rows(
-    field: str, values: list[float], seeds: list[int], duration: float
+    field: str, values: list[float], seeds: list[int], duration: float, kind: EventKind
 ) -> list[tuple[float, float, float, int, int, float, float]]:
     """(injected mean s, recall unexpected, recall human, n unexpected, n human, mean
-    injected lead t_force - t_grip of the correct detections, median |recovered - injected|
-    lead) per value."""
+    injected lead t_force - t_grip of the correct detections of ``kind``, their median
+    |recovered - injected| lead) per value."""
     base = preset("thesis")
     rows = []
     for v in values:
@@ -55,7 +55,7 @@ def sweep_rows(
                 n, c = rec[o.truth.kind]
                 ok = o.detected is o.truth.kind
                 rec[o.truth.kind] = (n + 1, c + int(ok))
-                if ok and o.lead_s is not None:
+                if ok and o.lead_s is not None and o.truth.kind is kind:
                     inj.append(o.truth.lead_s)
                     err.append(abs(o.lead_s - o.truth.lead_s))
         nu, cu = rec[EventKind.UNEXPECTED]
@@ -115,21 +115,21 @@ def main(argv: list[str] | None = None) -> int:
         print()
         print(
             "| injected reflex_s (disturbance -> grip; push at 0.35) | recall unexpected |"
-            " recall human | events (u / h) | injected lead -> recovery error (s) |"
+            " recall human | events (u / h) | unexpected: injected lead -> recovery error (s) |"
         )
         print("|---|---|---|---|---|")
         for v, ru, rh, nu, nh, li, le in sweep_rows(
-            "reflex_s", [0.05, 0.13, 0.25, 0.30, 0.35, 0.45], sw, 60.0
+            "reflex_s", [0.05, 0.13, 0.25, 0.30, 0.35, 0.45], sw, 60.0, EventKind.UNEXPECTED
         ):
             print(f"| {v:.2f} | {_fmt(ru)} | {_fmt(rh)} | {nu} / {nh} | {li:+.3f} -> {le:.3f} |")
         print()
         print(
             "| injected follow_s (push -> grip on a path change) | recall unexpected |"
-            " recall human | events (u / h) | injected lead -> recovery error (s) |"
+            " recall human | events (u / h) | human-started: injected lead -> recovery error (s) |"
         )
         print("|---|---|---|---|---|")
         for v, ru, rh, nu, nh, li, le in sweep_rows(
-            "follow_s", [0.0, 0.1, 0.3, 0.5, 0.7, 1.0], sw, 60.0
+            "follow_s", [0.0, 0.1, 0.3, 0.5, 0.7, 1.0], sw, 60.0, EventKind.HUMAN
         ):
             print(f"| {v:.2f} | {_fmt(ru)} | {_fmt(rh)} | {nu} / {nh} | {li:+.3f} -> {le:.3f} |")
     print(f"\n({time.monotonic() - t0:.0f} s)")
