@@ -25,7 +25,9 @@ __all__ = [
     "JEXO_SCENARIOS",
     "SLACK_S",
     "check",
+    "compare",
     "record",
+    "recorded_changes",
     "replay",
     "replay_series",
     "start_when_matched",
@@ -184,7 +186,12 @@ def recorded_changes(bag: Path) -> list[dict[str, Any]]:
 
 def check(bag: Path, expected: dict[str, Any]) -> list[str]:
     """Differences between a replay of ``bag`` and ``expected`` (empty when they agree)."""
-    got = replay(bag)
+    return compare(replay_series(bag), expected)
+
+
+def compare(series: dict[str, Any], expected: dict[str, Any]) -> list[str]:
+    """Differences between a replayed series and ``expected`` (empty when they agree)."""
+    got = _changes(series["t"], series["authority"], series["reason"])
     exp = expected["authority_changes"]
     if len(got) != len(exp):
         return [f"{len(got)} authority changes, expected {len(exp)}: got {got}, expected {exp}"]

@@ -9,6 +9,7 @@ from pathlib import Path
 
 from pcrc_nodes.bags.compress import compress_bag
 from pcrc_nodes.bags.expect import check, expectations, load_expectations, write_expectations
+from pcrc_nodes.bags.jexo import JEXO_SCENARIOS
 from pcrc_nodes.bags.live import SCENARIO_CELLS, SCENARIO_MODES, LiveResult, run_live
 from pcrc_nodes.bags.reader import BagContents, read_bag
 from pcrc_nodes.bags.replay import replay
@@ -16,7 +17,15 @@ from pcrc_nodes.core.model.casestudy import CaseStudy, load_case_study
 from pcrc_nodes.core.model.pipeline import TickResult
 from pcrc_nodes.launch.cell import ROOT, load_cell, resolve
 
-__all__ = ["BAGS", "CheckResult", "case_for", "check_bag", "live_agreement", "record_scenario"]
+__all__ = [
+    "BAGS",
+    "CheckResult",
+    "case_for",
+    "check_bag",
+    "live_agreement",
+    "record_scenario",
+    "shipped_keys",
+]
 
 BAGS = ROOT / "bags"
 _NS = 1_000_000_000
@@ -45,7 +54,11 @@ def record_scenario(
     key: str, *, rate: float = 2.0, seed: int = 0, out: Path = BAGS
 ) -> tuple[Path, LiveResult]:
     """Record scenario ``key`` live into ``out/<key>`` (compressed MCAP) with its expectations
-    beside it; refuses to write them if the live run and the in-process replay disagree."""
+    beside it; refuses to write them if the live run and the in-process replay disagree. The
+    Jexo keys (``JEXO_SCENARIOS``) record through their own cell and simulator
+    (:func:`pcrc_nodes.bags.jexo.record`, at its own rate)."""
+    if key in JEXO_SCENARIOS:
+        return _record_jexo(key, out)
     out.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f"pcrc-{key}-"))
     live = run_live(key, bag=tmp / "raw", logs=tmp / "logs", rate=rate, seed=seed)
@@ -91,10 +104,25 @@ class CheckResult:
 
 
 def check_bag(key: str, bags: Path = BAGS) -> CheckResult:
-    """Replay ``bags/<key>`` in process and compare with its expectations (exactly)."""
+    """Replay ``bags/<key>`` in process and compare with its expectations (exactly; a Jexo
+    bag: its authority changes within the slack of :mod:`pcrc_nodes.bags.jexo`)."""
     import time
 
     t0 = time.perf_counter()
+    if key in JEXO_SCENARIOS:
+        from pcrc_nodes.bags import jexo
+        from pcrc_nodes.core.config.safe_yaml import load_yaml
+
+        exp = load_yaml(bags / f"{key}.expect.yaml", "expectations file")
+        series = jexo.replay_series(bags / key)
+        t = series["t"]
+        return CheckResult(
+            key,
+            len(t),
+            t[-1] - t[0] if t else 0.0,
+            time.perf_counter() - t0,
+            jexo.compare(series, exp),
+        )
     expected = load_expectations(bags / f"{key}.expect.yaml")
     case = load_case_study(ROOT / expected["case_study"])
     results = replay(read_bag(bags / key, outputs=False), case)
@@ -106,3 +134,24 @@ def check_bag(key: str, bags: Path = BAGS) -> CheckResult:
         time.perf_counter() - t0,
         problems,
     )
+
+
+def shipped_keys(bags: Path = BAGS) -> list[str]:
+    """Every scenario with a bag and expectations in ``bags``: the generic simulators' and
+    the Jexo cell's."""
+    keys = [*SCENARIO_CELLS, *JEXO_SCENARIOS]
+    return [k for k in keys if (bags / f"{k}.expect.yaml").exists()]
+
+
+def _record_jexo(key: str, out: Path) -> tuple[Path, LiveResult]:
+    import time
+
+    from pcrc_nodes.bags import jexo
+    from pcrc_nodes.launch.status import CellStatus
+
+    t0 = time.monotonic()
+    out.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory() as tmp:
+        bag = jexo.record(key, out, Path(tmp))
+    changes = [(c["t"], c["to"], c["rule"]) for c in jexo.recorded_changes(bag)]
+    return bag, LiveResult(bag, CellStatus(), changes, time.monotonic() - t0)

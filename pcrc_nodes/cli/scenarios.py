@@ -21,6 +21,12 @@ def list_() -> None:
     for key, (cell, sim, name) in SCENARIO_CELLS.items():
         mode = f" ({SCENARIO_MODES[key]})" if key in SCENARIO_MODES else ""
         click.echo(f"{key:20s} cell {cell:22s} simulator {sim}/{name}{mode}")
+    from pcrc_nodes.bags.jexo import JEXO_SCENARIOS
+
+    for key, (name, seed, duration) in JEXO_SCENARIOS.items():
+        click.echo(
+            f"{key:20s} cell {'jexo_assist':22s} simulator jexo/{name} (seed {seed}, {duration} s)"
+        )
 
 
 @scenarios.command()
@@ -34,10 +40,11 @@ def list_() -> None:
 )
 def record(keys: tuple[str, ...], rate: float) -> None:
     """Record KEYS (default: all) into bags/ with their expectations."""
+    from pcrc_nodes.bags.jexo import JEXO_SCENARIOS
     from pcrc_nodes.bags.scenarios import record_scenario
 
-    for key in keys or tuple(SCENARIO_CELLS):
-        if key not in SCENARIO_CELLS:
+    for key in keys or (*SCENARIO_CELLS, *JEXO_SCENARIOS):
+        if key not in SCENARIO_CELLS and key not in JEXO_SCENARIOS:
             raise click.BadParameter(f"unknown scenario {key!r}; see `pcrc scenarios list`")
         click.echo(f"recording {key} ...")
         path, live = record_scenario(key, rate=rate)
@@ -51,9 +58,9 @@ def record(keys: tuple[str, ...], rate: float) -> None:
 @click.argument("keys", nargs=-1)
 def check_(keys: tuple[str, ...]) -> None:
     """Replay KEYS (default: every shipped bag) in process and compare with the expectations."""
-    from pcrc_nodes.bags.scenarios import BAGS, check_bag
+    from pcrc_nodes.bags.scenarios import check_bag, shipped_keys
 
-    keys = keys or tuple(k for k in SCENARIO_CELLS if (BAGS / f"{k}.expect.yaml").exists())
+    keys = keys or tuple(shipped_keys())
     bad = 0
     for key in keys:
         r = check_bag(key)

@@ -28,3 +28,19 @@ def test_replay_reproduces_the_live_authority_changes(key: str) -> None:
     assert any(c["rule"] == "A1" and c["to"] == "ROBOT" for c in changes)  # it guided
     series = replay_series(BAGS / key)
     assert len(series["t"]) >= round(expected["duration"] / 0.01) - 1
+
+
+def test_common_check_path_covers_the_jexo_bags() -> None:
+    """`pcrc scenarios check` (check_bag, shipped_keys) replays the Jexo bags like the others."""
+    from click.testing import CliRunner
+
+    from pcrc_nodes.bags.scenarios import check_bag, shipped_keys
+    from pcrc_nodes.cli.scenarios import scenarios
+
+    assert set(JEXO_SCENARIOS) <= set(shipped_keys())
+    for key in JEXO_SCENARIOS:
+        r = check_bag(key)
+        assert r.problems == [] and r.ticks >= 1000
+    out = CliRunner().invoke(scenarios, ["check", *sorted(JEXO_SCENARIOS)])
+    assert out.exit_code == 0, out.output
+    assert out.output.count(" ok") == len(JEXO_SCENARIOS)
