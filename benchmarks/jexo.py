@@ -1,5 +1,5 @@
 """The Jexo exoskeleton cell (extension): from a grip reaction's onset in the data to the mux's
-output changing, live (the shipped cell ``jexo_assist``, all eleven nodes as processes: simulator,
+output changing, live (the shipped cell ``jexo_assist``, all ten nodes as processes: simulator,
 grip publisher, orientation, reaction, two trackers, aggregator, arbiter, assist rules, mux; a
 seeded ``mixed`` session at real rate, started once every writer has matched its readers).
 

@@ -38,6 +38,7 @@ JEXO_SCENARIOS: dict[str, tuple[str, int, float]] = {
     "jexo_guided": ("guided", 3, 15.0),
     "jexo_disturbance": ("disturbance", 4, 20.0),
     "jexo_path_change": ("path_change", 5, 20.0),
+    "jexo_mixed": ("mixed", 15, 22.0),
 }
 #: the assist node's inputs the replay reads
 INPUTS = (
@@ -61,7 +62,7 @@ RECORDED = (
     "pcrc/control_value",
 )
 SLACK_S = 0.05
-#: x real time the bags are recorded at: the cell's eleven processes keep up on a loaded
+#: x real time the bags are recorded at: the cell's ten processes keep up on a loaded
 #: two-core machine (the stamps are model time, so the bag does not depend on it)
 RECORD_RATE = 0.5
 _NS = 1_000_000_000

@@ -13,7 +13,12 @@ from pcrc_nodes.bags.jexo import JEXO_SCENARIOS, check, replay_series
 BAGS = Path(__file__).resolve().parents[2] / "bags"
 #: the event rules each scenario's live run must show (beyond start-up A4 and A1, the
 #: confidence decisions)
-RULES = {"jexo_guided": set(), "jexo_disturbance": {"A3"}, "jexo_path_change": {"A2"}}
+RULES = {
+    "jexo_guided": set(),
+    "jexo_disturbance": {"A3"},
+    "jexo_path_change": {"A2"},
+    "jexo_mixed": {"A2", "A3"},
+}
 
 
 @pytest.mark.parametrize("key", sorted(JEXO_SCENARIOS))
