@@ -12,10 +12,10 @@ authority_changes:
 - t: 4.1
   to: ROBOT
   rule: A1
-- t: 4.87
+- t: 4.89
   to: HUMAN
   rule: A3
-- t: 6.87
+- t: 6.89
   to: ROBOT
   rule: A1
 - t: 9.07

@@ -12,6 +12,6 @@ authority_changes:
 - t: 4.8
   to: ROBOT
   rule: A1
-- t: 7.6
+- t: 7.4
   to: HUMAN
   rule: A1

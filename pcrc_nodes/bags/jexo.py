@@ -56,12 +56,15 @@ RECORDED = (
     "jexo/guidance",
     "jexo/sim/injected",
     "pcrc/authority",
+    "pcrc/robot_in_control",
     "pcrc/signals",
     "pcrc/performance",
     "pcrc/confidence",
     "pcrc/control_value",
 )
 SLACK_S = 0.05
+#: the cell's namespace, kept in the recordings (``/jexo/grip/frame``)
+NAMESPACE = "/jexo"
 #: x real time the bags are recorded at: the cell's ten processes keep up on a loaded
 #: two-core machine (the stamps are model time, so the bag does not depend on it)
 RECORD_RATE = 0.5
@@ -83,9 +86,21 @@ def _logged(bag: Path, topics: tuple[str, ...]) -> Iterator[tuple[str, int, Any]
     from rosbags.typesys import Stores, get_typestore
 
     with AnyReader([bag], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as r:
-        conns = [c for c in r.connections if c.topic.lstrip("/") in topics]
+        names = {c.id: contract_name(c.topic, topics) for c in r.connections}
+        conns = [c for c in r.connections if names[c.id] in topics]
         for c, t, raw in r.messages(connections=conns):
-            yield c.topic.lstrip("/"), int(t), r.deserialize(raw, c.msgtype)
+            yield names[c.id], int(t), r.deserialize(raw, c.msgtype)
+
+
+def contract_name(recorded: str, topics: tuple[str, ...], namespace: str = NAMESPACE) -> str:
+    """A recorded topic's contract name: the cell's namespace stripped when what is left is
+    one of ``topics`` (``/jexo/grip/frame`` -> ``grip/frame``; ``/jexo/jexo/laser/pose`` ->
+    ``jexo/laser/pose``; a bag recorded without the namespace keeps ``jexo/laser/pose``)."""
+    name = recorded.lstrip("/")
+    prefix = namespace.strip("/") + "/"
+    if name.startswith(prefix) and name[len(prefix) :] in topics:
+        return name[len(prefix) :]
+    return name
 
 
 def _kind(m: Any) -> Any:
@@ -223,7 +238,9 @@ _READERS = {
 }
 
 
-def start_when_matched(sup: Any, logs: Path, listening: set[str], timeout: float = 90.0) -> None:
+def start_when_matched(
+    sup: Any, logs: Path, listening: set[str], timeout: float = 90.0, namespace: str = ""
+) -> None:
     """Wait (``timeout`` s at most) until every writer of the cell reports on /diagnostics
     that it matched its readers (the cell's own plus one on each topic in ``listening``, a
     recorder's or a test's), then call the simulator's ~/start (its ``start_paused``)."""
@@ -234,8 +251,9 @@ def start_when_matched(sup: Any, logs: Path, listening: set[str], timeout: float
     from pcrc_nodes.nodes.common import MATCHED_KEY
     from pcrc_nodes.tools.graph import ros_session
 
+    ns = namespace.rstrip("/")
     want = {
-        node: {t: n + (t.lstrip("/") in listening) for t, n in topics.items()}
+        ns + node: {ns + t: n + (t.lstrip("/") in listening) for t, n in topics.items()}
         for node, topics in _READERS.items()
     }
     seen: dict[str, dict[str, int]] = {}
@@ -253,7 +271,7 @@ def start_when_matched(sup: Any, logs: Path, listening: set[str], timeout: float
         s.node.create_subscription(
             DiagnosticArray, "/diagnostics", on_diag, qos_profile(topic("/diagnostics").qos)
         )
-        client = s.node.create_client(Trigger, "/jexo_simulator/start")
+        client = s.node.create_client(Trigger, f"{ns}/jexo_simulator/start")
         deadline = time.monotonic() + timeout
 
         def ready() -> bool:
@@ -304,17 +322,17 @@ def record(key: str, out_dir: Path, logs: Path) -> Path:
         else n
         for n in cell.nodes
     ]
-    cell = cell.model_copy(update={"nodes": nodes, "namespace": ""})
+    cell = cell.model_copy(update={"nodes": nodes, "namespace": NAMESPACE})
     bag = logs / key  # staged; replaces the shipped bag only once recorded
     with claimed_environment():
-        rec = BagRecorder(bag, [f"/{t}" for t in RECORDED], use_sim_time=False).start()
+        rec = BagRecorder(bag, [f"{NAMESPACE}/{t}" for t in RECORDED], use_sim_time=False).start()
         sup = Supervisor(cell, path.parent, logs, env=dict(os.environ))
         sup.start()
         n_steps = round(duration / 0.01)
         try:
-            start_when_matched(sup, logs, set(RECORDED))
+            start_when_matched(sup, logs, set(RECORDED), namespace=NAMESPACE)
             deadline = time.monotonic() + duration / RECORD_RATE * 3 + 60.0
-            while rec.counts.get("/handlebar/wrench", 0) < n_steps:
+            while rec.counts.get(f"{NAMESPACE}/handlebar/wrench", 0) < n_steps:
                 if time.monotonic() > deadline:
                     raise TimeoutError(f"{key}: {rec.counts} after {duration * 3 + 60:.0f} s")
                 sup.poll()

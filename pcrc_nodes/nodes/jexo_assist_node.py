@@ -6,7 +6,8 @@ frames: A4's dead, saturated and stale checks), ``grip/reaction`` (the reaction 
 events), the arbiter's authority on ``confidence_topic`` (the confidence decision, an input of
 A1), ``handlebar/wrench`` (F_H: the tick) and ``jexo/laser/pose``. Runs
 :class:`pcrc_nodes.core.act.jexo_assist.AssistPipeline` once per F_H sample and publishes
-``pcrc/authority`` (the cell's authority, as an arbiter does: source, sequence, epoch), while
+``pcrc/authority`` and ``pcrc/robot_in_control`` (the cell's authority, as an arbiter does:
+source, sequence, epoch), while
 ROBOT the guide's F_R on ``jexo/guidance/robot`` for ``pcrc-mux`` to gate, and the path-accuracy
 signals ``path_error``, ``bm``, ``accountable`` on ``pcrc/signals`` for the trackers. The rules
 live in the core; this node converts.
@@ -21,7 +22,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped, WrenchStamped
 from rclpy.node import Node
 from sensor_msgs.msg import Image, JointState
-from std_msgs.msg import Float64MultiArray
+from std_msgs.msg import Bool, Float64MultiArray
 
 from pcrc_msgs_py.authority import AuthorityMsg, from_diagnostic_array, to_diagnostic_array
 from pcrc_msgs_py.contract import qos_profile, topic
@@ -30,6 +31,7 @@ from pcrc_msgs_py.grip import frame_from_image, reaction_from_msg
 from pcrc_msgs_py.values import stamp_to_ns
 from pcrc_nodes.core.act.jexo_assist import AssistParams, AssistPipeline, confidence_decision
 from pcrc_nodes.core.grip.jexo import EventKind
+from pcrc_nodes.core.model.control import Authority
 from pcrc_nodes.nodes.common import Health, SignalPublisher, declare, run_node
 
 __all__ = ["JexoAssistNode", "main"]
@@ -150,6 +152,8 @@ class JexoAssistNode(Node):
         self.health = Health(self)
         self.pub_auth = self.health.publisher(DiagnosticArray, "pcrc/authority")
         self.pub_cmd = self.health.publisher(Float64MultiArray, "jexo/guidance/robot")
+        lock = topic("pcrc/robot_in_control")  # as an arbiter does: True unless HUMAN
+        self.pub_lock = self.create_publisher(Bool, lock.name, qos_profile(lock.qos))
         self.signals = SignalPublisher(self.health)
         for key, mtype, cb in (
             ("grip/frame", Image, self._on_frame),
@@ -249,6 +253,8 @@ class JexoAssistNode(Node):
             )
         )
         self.health.state["state"] = d.state.value
+        if d.changed or self._seq % 10 == 1:
+            self.pub_lock.publish(Bool(data=d.authority is not Authority.HUMAN))
         if tick.command is not None:
             self.pub_cmd.publish(Float64MultiArray(data=[float(x) for x in tick.command]))
         if stamp % self._signal_step_ns:

@@ -29,7 +29,7 @@ def is_jexo_bag(bag: Path) -> bool:
     from rosbags.typesys import Stores, get_typestore
 
     with AnyReader([bag], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as r:
-        return any(c.topic.lstrip("/") == "jexo/laser/pose" for c in r.connections)
+        return any(c.topic.endswith("jexo/laser/pose") for c in r.connections)
 
 
 def build_jexo_report(bag: Path, out: Path) -> tuple[Path, list[Path], list[str]]:
