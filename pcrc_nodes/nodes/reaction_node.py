@@ -17,7 +17,6 @@ from numpy.typing import NDArray
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
-from pcrc_msgs_py.contract import qos_profile, topic
 from pcrc_msgs_py.errors import MessageError
 from pcrc_msgs_py.grip import Reaction, grip_sum_from_values, reaction_to_msg
 from pcrc_msgs_py.values import NamedValues
@@ -89,6 +88,14 @@ class ReactionNode(Node):
                     low=0.1,
                     high=10.0,
                 ),
+                force_search_s=declare(
+                    self,
+                    "force_search_s",
+                    d.force_search_s,
+                    "look for the F_H onset within +- this of the grip onset (s)",
+                    low=0.05,
+                    high=5.0,
+                ),
                 force_rise_n=declare(
                     self,
                     "force_rise_n",
@@ -120,8 +127,7 @@ class ReactionNode(Node):
         self._published = -1
         self.health = Health(self)
         self.out = SignalPublisher(self.health)
-        tr = topic("grip/reaction")
-        self.pub = self.create_publisher(JointState, tr.name, qos_profile(tr.qos))
+        self.pub = self.health.publisher(JointState, "grip/reaction")  # matches reported
         tol = declare_future_tolerance(self)
         h = self.health
         self._on_sum = subscribe(
@@ -183,7 +189,7 @@ class ReactionNode(Node):
                 continue
             self.latest = max(self.latest, stamp)
             for e in events:
-                self._publish(e)
+                self._publish(e, stamp)
         if self.latest <= self._published:
             return  # nothing newer was accepted: never publish a stamp twice
         self._published = self.latest
@@ -192,12 +198,20 @@ class ReactionNode(Node):
             [(self.latest, "reflex_rate", v.reflex_rate), (self.latest, "grasp_lost", v.grasp_lost)]
         )
 
-    def _publish(self, e: ReactionEvent) -> None:
+    def _publish(self, e: ReactionEvent, decided_ns: int) -> None:
         self.signals.add_event(e)
         kind = e.kind.value if e.kind is not None else "unclassified"
         self.pub.publish(
             reaction_to_msg(
-                Reaction(round(e.t_grip / _NS), kind, e.lead_s, e.increase_pct, e.baseline, e.peak)
+                Reaction(
+                    round(e.t_grip / _NS),
+                    kind,
+                    e.lead_s,
+                    e.increase_pct,
+                    e.baseline,
+                    e.peak,
+                    decided_ns,
+                )
             )
         )
         self.health.state["last_event"] = kind
