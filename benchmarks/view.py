@@ -52,7 +52,7 @@ JEXO_LAYOUT_TOPICS = (
     f"{JEXO_NS}/pcrc/robot_in_control",
     f"{JEXO_NS}/handlebar/wrench",
     f"{JEXO_NS}/jexo/guidance/applied",
-    f"{JEXO_NS}/jexo/grip/raw",
+    f"{JEXO_NS}/grip/frame",
     "/diagnostics",
     f"{JEXO_NS}/view/tf",
     f"{JEXO_NS}/view/scene",

@@ -201,7 +201,7 @@ class Bridge:
         self._scene_channel: Any = None
         self._grip_channel: Any = None
         self.grip_force = GripForce()
-        self._grip_topics = (f"{ns}/jexo/grip/raw", f"{ns}/grip/tare_sum")
+        self._grip_topics = (f"{ns}/grip/frame", f"{ns}/grip/tare_sum")
         self._derived_clients: dict[int, set[int]] = {}
         self._last_tf = -1e18
         self.errors = 0

@@ -97,7 +97,7 @@ def export_bag(
     # a Jexo bag without joint states: the scene from the recorded laser point alone
     from_pose = kind.pose_topic is None and joints not in topics
     grip = GripForce() if kind.name == "jexo" else None
-    raw, tare = f"{ns}/jexo/grip/raw", f"{ns}/grip/tare_sum"
+    raw, tare = f"{ns}/grip/frame", f"{ns}/grip/tare_sum"
     try:
         options = MCAPWriteOptions(profile="ros2")
         with foxglove.open_mcap(

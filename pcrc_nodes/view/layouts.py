@@ -8,7 +8,7 @@ scene from ``pcrc view``) and, where the cell has a grip publisher, the TMMAS fr
 through a colour map. The Jexo exoskeleton cell's adds its forces on one plot (F_H and the
 applied F_R in N on the left axis, F_G, the tared grip sum ``view/grip_force`` that ``pcrc view``
 derives, on the right axis), its 3-D scene (its links, the wall, both loops, the laser point)
-and its raw grip frames (``jexo/grip/raw``) as the image; its chain topics (C, C̄, φ, Ω and
+and the grip publisher's frames (``grip/frame``) as the image; its chain topics (C, C̄, φ, Ω and
 ``pcrc/robot_in_control``) are the standard names a tracker, aggregator and arbiter publish. Topic names are the live graph's, which are also the shipped bags', so one
 layout opens both. The layouts are built with the Foxglove SDK's own layout model
 (``foxglove.layouts``), so panel types and field names are Foxglove's, and serialised by it.
@@ -282,7 +282,7 @@ def _jexo_layout(
         title="TMMAS grip frame, raw (10 x 16, P 0..127)",
         config=fl.ImageConfig(
             image_mode=fl.ImageModeConfig(
-                image_topic=f"{ns}/jexo/grip/raw",
+                image_topic=f"{ns}/grip/frame",
                 color_mode="colormap",
                 color_map="turbo",
                 min_value=0.0,

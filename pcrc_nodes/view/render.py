@@ -246,7 +246,7 @@ def read_jexo_view(bag: Path, namespace: str = "/jexo") -> JexoView:
             "handlebar/wrench",
             "jexo/guidance/applied",
             "grip/tare_sum",
-            "jexo/grip/raw",
+            "grip/frame",
             "joint_states",
             "jexo/laser/pose",
         )
@@ -265,7 +265,7 @@ def read_jexo_view(bag: Path, namespace: str = "/jexo") -> JexoView:
             rows.setdefault(n, []).append((_t(m), f.x, f.y))
         elif n == "grip/tare_sum":
             grip.on_tare(m)
-        elif n == "jexo/grip/raw":
+        elif n == "grip/frame":
             value = grip.on_frame(m)
             if value is not None:
                 fg.append((_t(m), value["F_G"]))

@@ -97,18 +97,18 @@ def test_export_refuses_missing_bag_and_existing_output(tmp_path: Path) -> None:
         export_bag(BAG, tmp_path / "y.mcap")
 
 
-def test_jexo_bag_without_namespace_exports_grip_force_and_scene(tmp_path: Path) -> None:
-    """A Jexo bag recorded without a namespace: its namespace is resolved from the bag, F_G of
-    every raw grip frame is the frame's sum minus the recorded tare (stamp for stamp), and the
+def test_jexo_bag_exports_grip_force_and_scene(tmp_path: Path) -> None:
+    """A Jexo bag (recorded in /jexo): F_G of every grip frame is the frame's sum minus the
+    recorded tare (stamp for stamp), and the
     scene's laser point is the recorded laser pose (the bag has no joint states: no arm)."""
     bag = ROOT / "bags" / "jexo_path_change"
     res = export_bag(bag, tmp_path / "jexo.mcap", namespace="/jexo")
     tare, sums = None, {}
     with AnyReader([bag], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as r:
         for conn, _t, raw in r.messages():
-            if conn.topic == "/grip/tare_sum":
+            if conn.topic == "/jexo/grip/tare_sum":
                 tare = r.deserialize(raw, conn.msgtype).position[0]
-            elif conn.topic == "/jexo/grip/raw":
+            elif conn.topic == "/jexo/grip/frame":
                 m = r.deserialize(raw, conn.msgtype)
                 sums[(m.header.stamp.sec, m.header.stamp.nanosec)] = int(m.data.sum())
     assert tare is not None
@@ -116,9 +116,9 @@ def test_jexo_bag_without_namespace_exports_grip_force_and_scene(tmp_path: Path)
     with (tmp_path / "jexo.mcap").open("rb") as f:
         reader = make_reader(f)
         for schema, channel, message in reader.iter_messages(
-            topics=["/view/grip_force", "/view/scene"]
+            topics=["/jexo/view/grip_force", "/jexo/view/scene"]
         ):
-            if channel.topic == "/view/grip_force":
+            if channel.topic == "/jexo/view/grip_force":
                 v = __import__("json").loads(message.data)
                 fg[(v["timestamp"]["sec"], v["timestamp"]["nsec"])] = v["F_G"]
             else:

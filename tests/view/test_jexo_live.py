@@ -37,7 +37,7 @@ NS = "/jexo"
 _PORT = re.compile(r"ws://127\.0\.0\.1:(\d+)")
 AUTH, RAW, TF, FG = (
     f"{NS}/pcrc/authority",
-    f"{NS}/jexo/grip/raw",
+    f"{NS}/grip/frame",
     f"{NS}/view/tf",
     f"{NS}/view/grip_force",
 )
@@ -75,7 +75,7 @@ def test_client_decodes_the_jexo_cell(tmp_path: Path) -> None:
     sup = Supervisor(cell, path.parent, tmp_path / "logs", env=env)
     with collector(env) as col:
         auth = col.listen(DiagnosticArray, AUTH, qos_profile(topic("pcrc/authority").qos))
-        frames = col.listen(Image, RAW, qos_profile(topic("jexo/grip/raw").qos))
+        frames = col.listen(Image, RAW, qos_profile(topic("grip/frame").qos))
         joints = col.listen(
             JointState, f"{NS}/joint_states", qos_profile(topic("joint_states").qos)
         )

@@ -152,7 +152,7 @@ def test_jexo_layout_has_the_panels() -> None:
     left = {s.label for s in forces.config.paths if not s.use_right_y_axis}
     assert right == {"F_G"} and left == {"F_H x", "F_H y", "F_R x", "F_R y"}
     (image,) = [p for p in panels(layout) if json.loads(p.to_json())["panelType"] == "Image"]
-    assert image.config.image_mode.image_topic == "/jexo/jexo/grip/raw"
+    assert image.config.image_mode.image_topic == "/jexo/grip/frame"
     assert image.config.image_mode.color_mode == "colormap"
     (scene,) = [p for p in panels(layout) if json.loads(p.to_json())["panelType"] == "ThreeDee"]
     assert "/jexo/view/scene" in scene.config.topics

@@ -23,15 +23,16 @@ def test_render_draws_the_layout_from_a_bag(tmp_path: Path) -> None:
 
 
 def test_render_draws_the_jexo_layout_from_a_bag(tmp_path: Path) -> None:
-    """jexo_path_change (recorded without a namespace): forces, F_G from the raw frames and the
-    tare, authority with rules, raw frames and laser points are read; a PNG is written."""
+    """jexo_path_change (recorded in the cell's /jexo namespace): forces, F_G from the grip
+    frames and the tare, authority with rules, frames, laser points and the confidence chain
+    are read; a PNG is written."""
     from pcrc_nodes.view.render import read_jexo_view, render_jexo
 
     view = read_jexo_view(ROOT / "bags" / "jexo_path_change")
-    assert view.namespace == ""
+    assert view.namespace == "/jexo"
     assert len(view.f_h) == len(view.f_r) > 1000
     assert len(view.f_g) == len(view.frames) > 500 and view.f_g[:, 1].max() > 0
     assert {a for _, a, _ in view.authority} == {"HUMAN", "ROBOT"}
-    assert view.laser and not view.joints and not len(view.confidence[0])
+    assert view.laser and not view.joints and len(view.confidence[0]) > 100
     out = render_jexo(view, tmp_path / "jexo.png", at=4.9)
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
