@@ -194,28 +194,14 @@ def layout_for_cell(cell_name: str) -> fl.Layout:
     if is_jexo(cell_name):
         return _jexo_layout(ns, plots, states, diagnostics)
     if any(n.executable in ("pcrc-blasting", "pcrc-manipulability") for n in cell.nodes):
-        scene = fl.ThreeDeePanel(
-            title="ANBOT: UR-10 links, wall, expected path, blasting point",
-            config=fl.ThreeDeeConfig(
-                follow_tf="wall",
-                follow_mode="follow-pose",
-                camera_state=fl.ThreeDeeCameraState(
-                    distance=4.0,
-                    perspective=True,
-                    phi=65.0,
-                    theta_offset=20.0,
-                    target_offset=(0.6, -0.6, 0.9),
-                ),
-                topics={
-                    f"{ns}/view/scene": fl.BaseRendererSceneUpdateTopicSettings(visible=True),
-                    f"{ns}/view/markers": fl.BaseRendererRosMarkerTopicSettings(visible=False),
-                },
-                layers={
-                    "grid": fl.BaseRendererGridLayerSettings(
-                        visible=True, frame_id="wall", size=4.0, divisions=8.0
-                    )
-                },
-            ),
+        scene = _scene(
+            ns,
+            "ANBOT: UR-10 links, wall, expected path, blasting point",
+            distance=4.0,
+            phi=65.0,
+            theta_offset=20.0,
+            target=(0.6, -0.6, 0.9),
+            grid=4.0,
         )
         right = _split("column", (1.2, scene), (1.0, right))
     if any(n.executable == "pcrc-grip-publisher" for n in cell.nodes):
@@ -255,28 +241,14 @@ def _jexo_layout(
         right=fl.PlotRightAxis(label="F_G (tared sum)", show_tick_labels=True),
     )
     left = _split("column", *[(1.0, item.content) for item in plots.items], (1.3, forces))
-    scene = fl.ThreeDeePanel(
-        title="Jexo: exoskeleton links, wall, both loops, laser point",
-        config=fl.ThreeDeeConfig(
-            follow_tf="wall",
-            follow_mode="follow-pose",
-            camera_state=fl.ThreeDeeCameraState(
-                distance=2.6,
-                perspective=True,
-                phi=40.0,
-                theta_offset=30.0,
-                target_offset=(0.5, -0.36, 0.2),
-            ),
-            topics={
-                f"{ns}/view/scene": fl.BaseRendererSceneUpdateTopicSettings(visible=True),
-                f"{ns}/view/markers": fl.BaseRendererRosMarkerTopicSettings(visible=False),
-            },
-            layers={
-                "grid": fl.BaseRendererGridLayerSettings(
-                    visible=True, frame_id="wall", size=2.0, divisions=8.0
-                )
-            },
-        ),
+    scene = _scene(
+        ns,
+        "Jexo: exoskeleton links, wall, both loops, laser point",
+        distance=2.6,
+        phi=40.0,
+        theta_offset=30.0,
+        target=(0.5, -0.36, 0.2),
+        grid=2.0,
     )
     grip = fl.ImagePanel(
         title="TMMAS grip frame, raw (10 x 16, P 0..127)",
@@ -292,6 +264,43 @@ def _jexo_layout(
     )
     right = _split("column", (1.6, scene), (1.0, states), (0.9, grip), (1.0, diagnostics))
     return fl.Layout(content=_split("row", (1.2, left), (1.0, right)))
+
+
+def _scene(
+    ns: str,
+    title: str,
+    *,
+    distance: float,
+    phi: float,
+    theta_offset: float,
+    target: tuple[float, float, float],
+    grid: float,
+) -> fl.ThreeDeePanel:
+    """The 3-D panel of a cell: ``pcrc view``'s scene shown (its markers, for RViz, hidden),
+    the camera following the wall frame, a grid of ``grid`` m on the wall."""
+    return fl.ThreeDeePanel(
+        title=title,
+        config=fl.ThreeDeeConfig(
+            follow_tf="wall",
+            follow_mode="follow-pose",
+            camera_state=fl.ThreeDeeCameraState(
+                distance=distance,
+                perspective=True,
+                phi=phi,
+                theta_offset=theta_offset,
+                target_offset=target,
+            ),
+            topics={
+                f"{ns}/view/scene": fl.BaseRendererSceneUpdateTopicSettings(visible=True),
+                f"{ns}/view/markers": fl.BaseRendererRosMarkerTopicSettings(visible=False),
+            },
+            layers={
+                "grid": fl.BaseRendererGridLayerSettings(
+                    visible=True, frame_id="wall", size=grid, divisions=8.0
+                )
+            },
+        ),
+    )
 
 
 def _panels(content: Any) -> list[Any]:

@@ -2,11 +2,8 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterator
-
 import numpy as np
 import pytest
-import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import WrenchStamped
 from rclpy.context import Context
@@ -19,16 +16,6 @@ from pcrc_msgs_py.grip import frame_to_image
 from pcrc_nodes.errors import ConfigError
 from pcrc_nodes.nodes.jexo_assist_node import JexoAssistNode
 from pcrc_nodes.nodes.jexo_sim_node import JexoSimNode
-from tests.nodes.graph import isolated_env
-
-
-@pytest.fixture
-def context() -> Iterator[Context]:
-    env = isolated_env()
-    ctx = Context()
-    rclpy.init(context=ctx, domain_id=int(env["ROS_DOMAIN_ID"]))
-    yield ctx
-    rclpy.try_shutdown(context=ctx)
 
 
 def test_assist_rejects_bad_frames_and_samples_and_stays_safe(context: Context) -> None:
