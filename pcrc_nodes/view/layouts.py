@@ -205,19 +205,7 @@ def layout_for_cell(cell_name: str) -> fl.Layout:
         )
         right = _split("column", (1.2, scene), (1.0, right))
     if any(n.executable == "pcrc-grip-publisher" for n in cell.nodes):
-        grip = fl.ImagePanel(
-            title="TMMAS grip frame (10 x 16, P 0..127)",
-            config=fl.ImageConfig(
-                image_mode=fl.ImageModeConfig(
-                    image_topic=f"{ns}/grip/frame",
-                    color_mode="colormap",
-                    color_map="turbo",
-                    min_value=0.0,
-                    max_value=127.0,
-                )
-            ),
-        )
-        right = _split("column", (3.0, right), (1.0, grip))
+        right = _split("column", (3.0, right), (1.0, _grip_image(ns)))
     return fl.Layout(content=_split("row", (1.2, plots), (1.0, right)))
 
 
@@ -250,8 +238,15 @@ def _jexo_layout(
         target=(0.5, -0.36, 0.2),
         grid=2.0,
     )
-    grip = fl.ImagePanel(
-        title="TMMAS grip frame, raw (10 x 16, P 0..127)",
+    grip = _grip_image(ns)
+    right = _split("column", (1.6, scene), (1.0, states), (0.9, grip), (1.0, diagnostics))
+    return fl.Layout(content=_split("row", (1.2, left), (1.0, right)))
+
+
+def _grip_image(ns: str) -> fl.ImagePanel:
+    """The grip publisher's TMMAS frame (``grip/frame``) through the turbo colour map."""
+    return fl.ImagePanel(
+        title="TMMAS grip frame (10 x 16, P 0..127)",
         config=fl.ImageConfig(
             image_mode=fl.ImageModeConfig(
                 image_topic=f"{ns}/grip/frame",
@@ -262,8 +257,6 @@ def _jexo_layout(
             )
         ),
     )
-    right = _split("column", (1.6, scene), (1.0, states), (0.9, grip), (1.0, diagnostics))
-    return fl.Layout(content=_split("row", (1.2, left), (1.0, right)))
 
 
 def _scene(
