@@ -97,10 +97,13 @@ def test_closed_loop_cell_with_the_ur_profile_against_a_simulated_driver(tmp_pat
                 stream,
             )
 
+            reasons: list[str] = []
+
             def on_authority(arr: DiagnosticArray) -> None:
                 m = consumer.offer(arr, steady_ns())
                 if m is not None:
                     auth.append("ROBOT" if m.robot_in_control else "HUMAN")
+                    reasons.append(m.reason)
 
             node.create_subscription(
                 DiagnosticArray,
@@ -137,6 +140,11 @@ def test_closed_loop_cell_with_the_ur_profile_against_a_simulated_driver(tmp_pat
                         and names <= set(node.get_node_names())
                         and node.count_subscribers(f"{ns}/commands/operator") > 0
                         and bool(out)
+                        # the gate waits only for the switch: every input is fresh, so the press
+                        # below arms it (a press while an input is still starting up would be
+                        # disarmed by that input's stale latch, as on a real pendant)
+                        and bool(reasons)
+                        and reasons[-1] == "enabling switch released"
                     )
 
                 assert col.spin_until(up, 90.0), f"cell not up: {ready.pending()}; logs {tmp_path}"
@@ -149,7 +157,7 @@ def test_closed_loop_cell_with_the_ur_profile_against_a_simulated_driver(tmp_pat
                     sup.poll()
                     return bool(auth) and auth[-1] == "HUMAN"
 
-                assert col.spin_until(human, 30.0), f"no HUMAN authority: {auth[-3:]}"
+                assert col.spin_until(human, 30.0), f"no HUMAN authority: {reasons[-3:]}"
                 t_human = steady_ns()
 
                 def forwarded() -> bool:
