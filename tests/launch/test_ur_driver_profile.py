@@ -148,6 +148,12 @@ def test_closed_loop_cell_with_the_ur_profile_against_a_simulated_driver(tmp_pat
                     )
 
                 assert col.spin_until(up, 90.0), f"cell not up: {ready.pending()}; logs {tmp_path}"
+                # hold the switch released past the arbiter's min_release (0.1 s and two
+                # messages), as an operator does: a shorter release does not arm it (the
+                # hostile-input rule), and the press below would then be ignored for good
+                released_at = steady_ns()
+                assert col.spin_until(lambda: steady_ns() - released_at > 300_000_000, 2.0)
+                assert reasons[-1] == "enabling switch released", reasons[-3:]
                 assert auth and auth[-1] == "ROBOT"  # fail-safe start: the switch not pressed yet
                 # under the fail-safe ROBOT: stops, then the planner's command, never the operator's
                 assert all(d in (PLANNER, [0.0] * 6) for _, d in out), out[-3:]
