@@ -97,6 +97,25 @@ def confusion(logs: list[SessionLog]) -> str:
     return "; ".join(f"{a} -> {b}: {n}" for (a, b), n in sorted(counts.items()))
 
 
+def _print_sweep(
+    field: Literal["reflex_s", "follow_s"],
+    what: str,
+    kind_label: str,
+    values: list[float],
+    seeds: list[int],
+    kind: EventKind,
+) -> None:
+    """One sensitivity table: injected value -> recall per kind, injected -> recovered lead."""
+    print()
+    print(
+        f"| injected {field} ({what}) | recall unexpected |"
+        f" recall human | events (u / h) | {kind_label}: injected lead -> recovery error (s) |"
+    )
+    print("|---|---|---|---|---|")
+    for v, ru, rh, nu, nh, li, le in sweep_rows(field, values, seeds, 60.0, kind):
+        print(f"| {v:.2f} | {_fmt(ru)} | {_fmt(rh)} | {nu} / {nh} | {li:+.3f} -> {le:.3f} |")
+
+
 def main(argv: list[str] | None = None) -> int:
     """Print the tables (markdown)."""
     ap = argparse.ArgumentParser(description=__doc__)
@@ -121,26 +140,22 @@ def main(argv: list[str] | None = None) -> int:
         print(confusion(gated))
     if a.sweep:
         sw = list(range(200, 200 + a.sweep_seeds))
-        print()
-        print(
-            "| injected reflex_s (disturbance -> grip; push at 0.35) | recall unexpected |"
-            " recall human | events (u / h) | unexpected: injected lead -> recovery error (s) |"
+        _print_sweep(
+            "reflex_s",
+            "disturbance -> grip; push at 0.35",
+            "unexpected",
+            [0.05, 0.13, 0.25, 0.30, 0.35, 0.45],
+            sw,
+            EventKind.UNEXPECTED,
         )
-        print("|---|---|---|---|---|")
-        for v, ru, rh, nu, nh, li, le in sweep_rows(
-            "reflex_s", [0.05, 0.13, 0.25, 0.30, 0.35, 0.45], sw, 60.0, EventKind.UNEXPECTED
-        ):
-            print(f"| {v:.2f} | {_fmt(ru)} | {_fmt(rh)} | {nu} / {nh} | {li:+.3f} -> {le:.3f} |")
-        print()
-        print(
-            "| injected follow_s (push -> grip on a path change) | recall unexpected |"
-            " recall human | events (u / h) | human-started: injected lead -> recovery error (s) |"
+        _print_sweep(
+            "follow_s",
+            "push -> grip on a path change",
+            "human-started",
+            [0.0, 0.1, 0.3, 0.5, 0.7, 1.0],
+            sw,
+            EventKind.HUMAN,
         )
-        print("|---|---|---|---|---|")
-        for v, ru, rh, nu, nh, li, le in sweep_rows(
-            "follow_s", [0.0, 0.1, 0.3, 0.5, 0.7, 1.0], sw, 60.0, EventKind.HUMAN
-        ):
-            print(f"| {v:.2f} | {_fmt(ru)} | {_fmt(rh)} | {nu} / {nh} | {li:+.3f} -> {le:.3f} |")
     print(f"\n({time.monotonic() - t0:.0f} s)")
     return 0
 
