@@ -363,18 +363,17 @@ class AssistPipeline:
         del f  # the tick's clock; F_H itself is the reaction node's input
         if self.point is None:
             return None
-        from pcrc_nodes.core.grip.jexo import guidance_force
-
-        dist = min(
-            float(np.linalg.norm(guidance_force(self.point, p, self.jexo)[1])) for p in self.paths
-        )
-        kinds = tuple(k for due, k in self._pending if due <= t + _EPS)
-        self._pending = [(due, k) for due, k in self._pending if due > t + _EPS]
+        # |D| to each path, once per tick: the nearest (A1's band, the lock) and the locked one
+        dists = self.guide.distances(self.point)
+        if self._pending:
+            kinds = tuple(k for due, k in self._pending if due <= t + _EPS)
+            self._pending = [(due, k) for due, k in self._pending if due > t + _EPS]
+        else:
+            kinds = ()
         fault = self.grip.fault(t)
-        d = self.rules.tick(t, fault, dist, kinds, self.confidence(t))
+        d = self.rules.tick(t, fault, min(dists), kinds, self.confidence(t))
         if d.reason.startswith("A1: resume"):
-            self.guide.lock(self.point)
+            self.guide.lock(self.point, dists)
         cmd = self.guide.command(self.point, self.jexo.standoff, d.authority is Authority.ROBOT)
-        locked = self.paths[self.guide.path]
-        err = float(np.linalg.norm(guidance_force(self.point, locked, self.jexo)[1]))
+        err = dists[self.guide.path]
         return AssistTick(d, cmd, err, fault is GripFault.OK, self.rules.accountable)

@@ -17,6 +17,7 @@ scored against them ("injected -> recovered"), never presented as a finding abou
 
 from __future__ import annotations
 
+import math
 from enum import StrEnum
 from typing import NamedTuple
 
@@ -27,6 +28,7 @@ from pcrc_nodes.core.grip.sensor import RATE_HZ, Grasp, Hand, Sensor
 
 __all__ = [
     "PRESETS",
+    "ClosedPath",
     "EventKind",
     "JexoParams",
     "Session",
@@ -124,6 +126,85 @@ def _nearest_on_path(p: F64, path: F64) -> tuple[F64, int]:
     q = a + s[:, None] * ab
     k = int(np.argmin(np.einsum("ij,ij->i", q - p, q - p)))
     return q[k], (k + 1) % len(path)
+
+
+def _norm(x: float, y: float) -> float:
+    """``np.linalg.norm`` of (x, y), bit for bit: it is ``sqrt(v.dot(v))``, and the dot is
+    BLAS's (OpenBLAS fuses it into one multiply-add on some CPUs, so plain float arithmetic
+    can differ from it in the last bit)."""
+    v = np.array((x, y))
+    return math.sqrt(v.dot(v))
+
+
+class ClosedPath:
+    """A closed polyline as plain floats: :func:`_nearest_on_path` and :func:`guidance_force`
+    for one point at a time without building arrays (the assist cell asks them for every F_H
+    sample), giving the same values bit for bit (the same operations in the same order; a
+    test pins it)."""
+
+    __slots__ = ("_segments", "corners")
+
+    def __init__(self, path: F64) -> None:
+        a = np.asarray(path, dtype=np.float64)
+        if a.ndim != 2 or a.shape[1] != 2 or len(a) < 2 or not np.isfinite(a).all():
+            raise ValueError(f"a closed path needs 2 or more finite (x, y) corners, got {a!r}")
+        ab = np.roll(a, -1, axis=0) - a
+        aa = np.einsum("ij,ij->i", ab, ab)
+        if not (aa > 0).all():
+            raise ValueError(f"closed path {a.tolist()} has a segment of length 0")
+        #: the corners as (x, y) floats
+        self.corners: tuple[tuple[float, float], ...] = tuple(
+            (float(x), float(y)) for x, y in a.tolist()
+        )
+        n = len(a)
+        self._segments = tuple(
+            (ax, ay, abx, aby, abab, (k + 1) % n)
+            for k, ((ax, ay), (abx, aby), abab) in enumerate(
+                zip(self.corners, ab.tolist(), aa.tolist(), strict=True)
+            )
+        )
+
+    def nearest(self, x: float, y: float) -> tuple[float, float, int]:
+        """The nearest point on the path to (x, y) and the index of the corner after it (the
+        first segment's on a tie, as ``np.argmin``; NaN for a NaN point)."""
+        best = -1.0
+        bx = by = math.nan
+        nxt = 0
+        for ax, ay, abx, aby, abab, k1 in self._segments:
+            s = ((x - ax) * abx + (y - ay) * aby) / abab
+            s = 0.0 if s < 0.0 else (1.0 if s > 1.0 else s)
+            qx = ax + s * abx
+            qy = ay + s * aby
+            d = (qx - x) * (qx - x) + (qy - y) * (qy - y)
+            if d != d:  # NaN: np.argmin returns the first one
+                return qx, qy, k1
+            if best < 0.0 or d < best:
+                best, bx, by, nxt = d, qx, qy, k1
+        return bx, by, nxt
+
+    def distance(self, x: float, y: float) -> float:
+        """|D|, the distance from (x, y) to the path (``norm(guidance_force(...)[1])``)."""
+        qx, qy, _ = self.nearest(x, y)
+        return _norm(qx - x, qy - y)
+
+    def guidance(
+        self, x: float, y: float, params: JexoParams, standoff: float | None = None
+    ) -> tuple[float, float, float]:
+        """F_R by (3.2)-(3.4) at (x, y), as :func:`guidance_force` gives it."""
+        qx, qy, nxt = self.nearest(x, y)
+        cx, cy = self.corners[nxt]
+        lx, ly = cx - x, cy - y
+        n = _norm(lx, ly)
+        if n > 1e-9:
+            lx, ly = lx / n, ly / n
+        else:
+            lx = ly = 0.0
+        dz = 0.0 if standoff is None else params.standoff - standoff
+        return (
+            params.k_n * (qx - x) + params.k_t * lx,
+            params.k_n * (qy - y) + params.k_t * ly,
+            params.k_p * dz,
+        )
 
 
 def guidance_force(

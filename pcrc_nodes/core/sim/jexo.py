@@ -42,6 +42,7 @@ from numpy.typing import NDArray
 from pcrc_nodes.core.grip.jexo import (
     PATH_A,
     PATH_B,
+    ClosedPath,
     EventKind,
     JexoParams,
     TrueEvent,
@@ -134,19 +135,26 @@ class Guide:
     ) -> None:
         self.params = params
         self.paths = paths
+        #: the paths as plain floats (the same values as ``guidance_force``, cheaper per point)
+        self.lines = tuple(ClosedPath(p) for p in paths)
         self.path = 0
         #: lock the nearest path on each inactive -> active edge (False: only by :meth:`lock`)
         self.relock = relock
         self._active = False
 
-    def nearest(self, point: F64) -> int:
-        """Index of the path nearest ``point``."""
-        d = [float(np.linalg.norm(guidance_force(point, p, self.params)[1])) for p in self.paths]
-        return int(np.argmin(d))
+    def distances(self, point: F64) -> list[float]:
+        """|D| from ``point`` to each path."""
+        x, y = float(point[0]), float(point[1])
+        return [line.distance(x, y) for line in self.lines]
 
-    def lock(self, point: F64) -> None:
+    def nearest(self, point: F64, distances: list[float] | None = None) -> int:
+        """Index of the path nearest ``point`` (``distances``: its :meth:`distances`, if
+        known)."""
+        return int(np.argmin(self.distances(point) if distances is None else distances))
+
+    def lock(self, point: F64, distances: list[float] | None = None) -> None:
         """Lock the path nearest ``point`` (the cell resumes after a yield)."""
-        self.path = self.nearest(point)
+        self.path = self.nearest(point, distances)
 
     def command(self, point: F64, standoff: float, active: bool) -> F64 | None:
         """The F_R command (3,) N, or None when the guidance yields."""
@@ -156,8 +164,8 @@ class Guide:
         if not self._active and self.relock:
             self.path = self.nearest(point)
         self._active = True
-        fr, _ = guidance_force(point, self.paths[self.path], self.params, standoff)
-        return fr
+        x, y = float(point[0]), float(point[1])
+        return np.array(self.lines[self.path].guidance(x, y, self.params, standoff))
 
 
 class _Disturbance(NamedTuple):
