@@ -15,7 +15,7 @@ from __future__ import annotations
 import time
 from collections.abc import Iterator
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 import yaml
@@ -24,6 +24,7 @@ __all__ = [
     "INPUTS",
     "JEXO_SCENARIOS",
     "SLACK_S",
+    "Decoder",
     "check",
     "compare",
     "record",
@@ -63,6 +64,9 @@ RECORDED = (
     "pcrc/control_value",
 )
 SLACK_S = 0.05
+#: ``fast``: the fields the replay reads, straight from the MCAP file's CDR bytes;
+#: ``full``: every message built by rosbags (the reference)
+Decoder = Literal["fast", "full"]
 #: the cell's namespace, kept in the recordings (``/jexo/grip/frame``)
 NAMESPACE = "/jexo"
 #: x real time the bags are recorded at: the cell's ten processes keep up on a loaded
@@ -103,68 +107,107 @@ def contract_name(recorded: str, topics: tuple[str, ...], namespace: str = NAMES
     return name
 
 
-def _kind(m: Any) -> Any:
+def _kind(frame_id: str) -> Any:
     from pcrc_nodes.core.grip.jexo import EventKind
 
-    kind = str(m.header.frame_id)
-    return None if kind not in {k.value for k in EventKind} else EventKind(kind)
-
-
-def _inputs(bag: Path) -> list[tuple[int, int, str, Any]]:
-    """The assist node's inputs as (model-time stamp ns, order, topic, message), sorted: a
-    reaction by the stamp it was decided at, everything else by its header stamp."""
-    out = []
-    for name, _log, m in _logged(bag, (*INPUTS, "grip/sum")):
-        stamp = _stamp(m)
-        if name == "grip/reaction":
-            vals = dict(zip(m.name, m.position, strict=True))
-            stamp = round(float(vals.get("decided_s", stamp / _NS)) * _NS)
-        out.append((stamp, _ORDER.index(name), name, m))
-    out.sort(key=lambda x: (x[0], x[1]))
-    return out
+    return None if frame_id not in {k.value for k in EventKind} else EventKind(frame_id)
 
 
 #: at equal stamps: grip first, then the decisions, the pose, and F_H (the tick) last
 _ORDER = ("grip/sum", "grip/frame", "grip/reaction", "pcrc/arbiter/authority", *INPUTS[3:])
+_SUM, _FRAME, _REACTION, _ARBITER, _POSE, _WRENCH = range(len(_ORDER))
+
+#: One replay input: (model-time stamp ns, its topic's index in ``_ORDER``, its values):
+#: grip/sum F_G (None: the message has none), a frame (height x width uint8), a reaction
+#: (its kind as ``_kind`` reads it), an arbiter decision (authority, reason), a pose (x, y),
+#: a wrench (F_x, F_y, F_z, |F_xy|).
+Event = tuple[int, int, Any]
 
 
-def replay_series(bag: Path) -> dict[str, Any]:
+def _inputs(bag: Path) -> list[Event]:
+    """The assist node's inputs decoded by rosbags, sorted: a reaction by the stamp it was
+    decided at, everything else by its header stamp; at equal stamps by ``_ORDER``, then as
+    the recorder logged them."""
+    out: list[Event] = []
+    for name, _log, m in _logged(bag, _ORDER):
+        stamp = _stamp(m)
+        code = _ORDER.index(name)
+        value: Any
+        if code == _SUM:
+            vals = dict(zip(m.name, m.position, strict=True))
+            value = float(vals["F_G"]) if "F_G" in vals else None
+        elif code == _FRAME:
+            value = np.frombuffer(bytes(m.data), dtype=np.uint8).reshape(m.height, m.width)
+        elif code == _REACTION:
+            vals = dict(zip(m.name, m.position, strict=True))
+            stamp = round(float(vals.get("decided_s", stamp / _NS)) * _NS)
+            value = _kind(str(m.header.frame_id))
+        elif code == _ARBITER:
+            st = m.status[0]
+            kv = {v.key: v.value for v in st.values}
+            value = (str(st.message), kv.get("reason", ""))
+        elif code == _POSE:
+            value = (float(m.pose.position.x), float(m.pose.position.y))
+        else:
+            f = m.wrench.force
+            value = (float(f.x), float(f.y), float(f.z), float(np.hypot(f.x, f.y)))
+        out.append((stamp, code, value))
+    out.sort(key=lambda x: (x[0], x[1]))
+    return out
+
+
+def replay_series(bag: Path, *, decoder: Decoder = "fast") -> dict[str, Any]:
     """Replay the assist node's recorded inputs through the pipeline in model-time order
     (events and decisions take effect by their stamps plus the rules' delays, so this is what
     the live node did whenever they reached it in time); per tick t, authority, reason, and
-    the recorded F_H and F_G (grip/sum) for figures."""
+    the recorded F_H and F_G (grip/sum) for figures.
+
+    ``decoder="fast"`` reads the MCAP file itself and only the fields the pipeline needs,
+    straight from the CDR bytes (:mod:`pcrc_nodes.bags.jexo_fast`); ``"full"`` builds every
+    message with rosbags. Both give the same series (a test pins it on every shipped bag);
+    the fast one hands a bag it cannot read (not MCAP, big-endian CDR) to the full one, and
+    rejects a malformed message with an InputError naming it."""
+    events: list[Event] | None = None
+    if decoder == "fast":
+        from pcrc_nodes.bags.jexo_fast import fast_inputs
+
+        events = fast_inputs(bag)
+    return _run(_inputs(bag) if events is None else events)
+
+
+def _run(events: list[Event]) -> dict[str, Any]:
+    """The inputs through one :class:`AssistPipeline`, as the assist node feeds it."""
     from pcrc_nodes.core.act.jexo_assist import AssistPipeline, confidence_decision
 
     cell = AssistPipeline()
-    out: dict[str, list[Any]] = {"t": [], "authority": [], "reason": [], "f_h": [], "f_g": []}
+    ts: list[float] = []
+    authority: list[str] = []
+    reason: list[str] = []
+    f_h: list[float] = []
+    f_g: list[float] = []
     fg = 0.0
-    for stamp, _, name, m in _inputs(bag):
+    for stamp, code, v in events:
         t = stamp / _NS
-        if name == "grip/sum":
-            vals = dict(zip(m.name, m.position, strict=True))
-            fg = float(vals.get("F_G", fg))
-        elif name == "grip/frame":
-            frame = np.frombuffer(bytes(m.data), dtype=np.uint8).reshape(m.height, m.width)
-            cell.on_frame(t, frame)
-        elif name == "grip/reaction":
-            cell.on_reaction(_kind(m), t)
-        elif name == "pcrc/arbiter/authority":
-            st = m.status[0]
-            kv = {v.key: v.value for v in st.values}
-            cell.on_confidence(t, confidence_decision(str(st.message), kv.get("reason", "")))
-        elif name == "jexo/laser/pose":
-            cell.on_pose(float(m.pose.position.x), float(m.pose.position.y))
-        else:
-            f = m.wrench.force
-            tick = cell.on_force(t, (float(f.x), float(f.y), float(f.z)))
+        if code == _WRENCH:
+            tick = cell.on_force(t, v[:3])
             if tick is None:
                 continue
-            out["t"].append(t)
-            out["authority"].append(tick.decision.authority.value)
-            out["reason"].append(tick.decision.reason)
-            out["f_h"].append(float(np.hypot(f.x, f.y)))
-            out["f_g"].append(fg)
-    return out
+            ts.append(t)
+            authority.append(tick.decision.authority.value)
+            reason.append(tick.decision.reason)
+            f_h.append(v[3])
+            f_g.append(fg)
+        elif code == _POSE:
+            cell.on_pose(v[0], v[1])
+        elif code == _FRAME:
+            cell.on_frame(t, v)
+        elif code == _SUM:
+            fg = fg if v is None else v
+        elif code == _REACTION:
+            cell.on_reaction(v, t)
+        else:
+            cell.on_confidence(t, confidence_decision(v[0], v[1]))
+    return {"t": ts, "authority": authority, "reason": reason, "f_h": f_h, "f_g": f_g}
 
 
 def _changes(ts: list[float], auth: list[str], reasons: list[str]) -> list[dict[str, Any]]:

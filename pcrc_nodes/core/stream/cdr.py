@@ -33,12 +33,14 @@ __all__ = [
     "Group",
     "Schema",
     "decode",
+    "read",
     "walk",
 ]
 
 #: primitive name -> (numpy little-endian dtype, size = alignment)
 _PRIMITIVES: dict[str, tuple[str, int]] = {
     "bool": ("u1", 1),
+    "byte": ("u1", 1),
     "uint8": ("u1", 1),
     "int8": ("i1", 1),
     "uint16": ("<u2", 2),
@@ -52,8 +54,8 @@ _PRIMITIVES: dict[str, tuple[str, int]] = {
 }
 
 #: A field's type: a primitive name, ``"string"``, a nested struct (field list), a sequence
-#: ``("seq", element)`` or a fixed array ``("array", element, n)`` (elements primitive or
-#: string).
+#: ``("seq", element)`` or a fixed array ``("array", element, n)`` (elements primitive,
+#: string, or a struct: element ``i``'s fields are then named ``path[i].field``).
 FieldType = str | tuple[Any, ...]
 #: A struct: its fields in declaration order.
 Schema = tuple[tuple[str, FieldType], ...]
@@ -116,6 +118,22 @@ SCHEMAS: dict[str, Schema] = {
         ("data", ("seq", "float64")),
     ),
     "std_msgs/msg/Bool": (("data", "bool"),),
+    "diagnostic_msgs/msg/DiagnosticArray": (
+        ("header", _HEADER),
+        (
+            "status",
+            (
+                "seq",
+                (
+                    ("level", "byte"),
+                    ("name", "string"),
+                    ("message", "string"),
+                    ("hardware_id", "string"),
+                    ("values", ("seq", (("key", "string"), ("value", "string")))),
+                ),
+            ),
+        ),
+    ),
 }
 _LE = b"\x00\x01"  # CDR_LE encapsulation (options bytes follow and are ignored)
 _U32 = struct.Struct("<I")
@@ -203,6 +221,14 @@ def _walk(
                 if count:
                     raise UnsupportedError(f"{path}: a non-empty sequence of structs")
                 continue
+            if isinstance(elem, tuple):  # a sequence or array of structs
+                if count > end - pos:  # every element takes at least one byte
+                    raise CdrError(
+                        "truncated", f"{path}: {count} elements at byte {pos} past the end {end}"
+                    )
+                for i in range(count):
+                    pos = _walk(buf, pos, end, base, elem, f"{path}[{i}].", out)
+                continue
             if elem == "string":
                 texts = []
                 for i in range(count):
@@ -235,6 +261,33 @@ def walk(buf: bytes, start: int, end: int, schema: Schema) -> _Layout:
     out = _Layout(end=0, structure=[(start, 2)])
     out.end = _walk(buf, start + 4, end, start + 4, schema, "", out)
     return out
+
+
+def read(buf: bytes, start: int, end: int, schema: Schema) -> dict[str, Any]:
+    """Every field of the one message in ``buf[start:end]`` by its dotted path (``status[0].
+    values[3].key``): strings as ``str`` (a tuple for a string sequence), numbers as a tuple
+    (one value for a primitive field). For messages whose strings differ from one to the
+    next, which :func:`decode` could not group; raises CdrError or UnsupportedError."""
+    lay = walk(buf, start, end, schema)
+    out: dict[str, Any] = dict(lay.strings)
+    for path, (off, dtype, count) in lay.numbers.items():
+        out[path] = struct.unpack_from(f"<{count}{_STRUCT[dtype]}", buf, off)
+    return out
+
+
+#: numpy dtype -> struct format character
+_STRUCT = {
+    "u1": "B",
+    "i1": "b",
+    "<u2": "H",
+    "<i2": "h",
+    "<u4": "I",
+    "<i4": "i",
+    "<f4": "f",
+    "<u8": "Q",
+    "<i8": "q",
+    "<f8": "d",
+}
 
 
 @dataclass
