@@ -80,25 +80,39 @@ def replay_once(key: str, *, fast: bool = True) -> dict[str, float]:
 
 
 def _replay_jexo(key: str) -> dict[str, float]:
-    """A Jexo bag through its own replay (`pcrc_nodes.bags.jexo`: reading and the assist
-    pipeline are not split); the duration is the span of the replayed force samples."""
-    from pcrc_nodes.bags.jexo import replay_series
+    """A Jexo bag through its own replay (`pcrc_nodes.bags.jexo`): the inputs read from the
+    CDR bytes (``decode_s``), then fed to the assist pipeline (``model_s``); the duration is
+    the span of the replayed force samples."""
+    from pcrc_nodes.bags.jexo import read_inputs, run_inputs
     from pcrc_nodes.bags.scenarios import BAGS
 
     c0 = time.process_time()
     t0 = time.perf_counter()
-    s = replay_series(BAGS / key)
+    events = read_inputs(BAGS / key)
     t1 = time.perf_counter()
-    c1 = time.process_time()
+    s = run_inputs(events)
+    t2 = time.perf_counter()
+    c2 = time.process_time()
     ts = s["t"]
     return {
-        "decode_s": 0.0,
-        "extract_s": t1 - t0,
-        "model_s": 0.0,
-        "cpu_s": c1 - c0,
+        "decode_s": t1 - t0,
+        "extract_s": 0.0,
+        "model_s": t2 - t1,
+        "cpu_s": c2 - c0,
         "duration_s": (ts[-1] - ts[0]) if ts else 0.0,
         "ticks": float(len(ts)),
+        "messages": float(len(events)),
     }
+
+
+def _replay_jexo_full(key: str) -> float:
+    """Seconds of the rosbags path's replay of Jexo bag ``key`` (the reference)."""
+    from pcrc_nodes.bags.jexo import replay_series
+    from pcrc_nodes.bags.scenarios import BAGS
+
+    t0 = time.perf_counter()
+    replay_series(BAGS / key, decoder="full")
+    return time.perf_counter() - t0
 
 
 def profile(key: str, top: int = 12) -> dict[str, list[dict[str, Any]]]:
@@ -157,11 +171,13 @@ def run(level: Level, command: str, notes: dict[str, Any] | None = None) -> list
         if "messages" in r:
             values["messages"] = r["messages"]
         jexo = _is_jexo(key)
-        if not jexo:
+        if jexo:
+            full_total = _replay_jexo_full(key)
+        else:
             full = replay_once(key, fast=False)
             full_total = full["decode_s"] + full["extract_s"] + full["model_s"]
-            values["x_realtime_full_path"] = full["duration_s"] / full_total
-            values["speedup"] = full_total / total if total else float("nan")
+        values["x_realtime_full_path"] = r["duration_s"] / full_total
+        values["speedup"] = full_total / total if total else float("nan")
         out.append(
             Row(
                 name=f"replay {key}",
@@ -171,7 +187,8 @@ def run(level: Level, command: str, notes: dict[str, Any] | None = None) -> list
                 met=x >= GOAL_X,
                 command=command,
                 note=(
-                    "pcrc_nodes.bags.jexo.replay_series (rosbags decode + AssistPipeline)"
+                    "pcrc_nodes.bags.jexo: fast_inputs (CDR fields, decode_s) + AssistPipeline"
+                    " (model_s); full path: rosbags decode"
                     if jexo
                     else "read_bag (CDR fields) + replay_signals (held samples: extractors,"
                     " tick grid) + Pipeline.step; full path: rosbags decode, every sample"

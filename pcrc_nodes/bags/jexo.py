@@ -25,12 +25,15 @@ __all__ = [
     "JEXO_SCENARIOS",
     "SLACK_S",
     "Decoder",
+    "Event",
     "check",
     "compare",
+    "read_inputs",
     "record",
     "recorded_changes",
     "replay",
     "replay_series",
+    "run_inputs",
     "start_when_matched",
 ]
 
@@ -156,26 +159,32 @@ def _inputs(bag: Path) -> list[Event]:
     return out
 
 
-def replay_series(bag: Path, *, decoder: Decoder = "fast") -> dict[str, Any]:
-    """Replay the assist node's recorded inputs through the pipeline in model-time order
-    (events and decisions take effect by their stamps plus the rules' delays, so this is what
-    the live node did whenever they reached it in time); per tick t, authority, reason, and
-    the recorded F_H and F_G (grip/sum) for figures.
+def read_inputs(bag: Path, *, decoder: Decoder = "fast") -> list[Event]:
+    """The assist node's recorded inputs of ``bag`` as replay events, sorted.
 
     ``decoder="fast"`` reads the MCAP file itself and only the fields the pipeline needs,
     straight from the CDR bytes (:mod:`pcrc_nodes.bags.jexo_fast`); ``"full"`` builds every
-    message with rosbags. Both give the same series (a test pins it on every shipped bag);
+    message with rosbags. Both give the same events (a test pins it on every shipped bag);
     the fast one hands a bag it cannot read (not MCAP, big-endian CDR) to the full one, and
     rejects a malformed message with an InputError naming it."""
-    events: list[Event] | None = None
     if decoder == "fast":
         from pcrc_nodes.bags.jexo_fast import fast_inputs
 
         events = fast_inputs(bag)
-    return _run(_inputs(bag) if events is None else events)
+        if events is not None:
+            return events
+    return _inputs(bag)
 
 
-def _run(events: list[Event]) -> dict[str, Any]:
+def replay_series(bag: Path, *, decoder: Decoder = "fast") -> dict[str, Any]:
+    """Replay the assist node's recorded inputs (:func:`read_inputs`) through the pipeline in
+    model-time order (events and decisions take effect by their stamps plus the rules'
+    delays, so this is what the live node did whenever they reached it in time); per tick t,
+    authority, reason, and the recorded F_H and F_G (grip/sum) for figures."""
+    return run_inputs(read_inputs(bag, decoder=decoder))
+
+
+def run_inputs(events: list[Event]) -> dict[str, Any]:
     """The inputs through one :class:`AssistPipeline`, as the assist node feeds it."""
     from pcrc_nodes.core.act.jexo_assist import AssistPipeline, confidence_decision
 
