@@ -274,3 +274,73 @@ def test_garbage_never_raises(payload: bytes, msgtype: str) -> None:
     assert out.count + len(out.errors) + len(out.fallback) == 1
     for _i, reason, _detail in out.errors:
         assert reason in {"truncated", "bad_string", "bad_encapsulation"}
+
+
+_TEXT = st.text(
+    st.characters(blacklist_categories=("Cs",), blacklist_characters="\x00"), max_size=12
+)
+_KV = st.tuples(_TEXT, _TEXT)
+_STATUS = st.tuples(st.integers(0, 255), _TEXT, _TEXT, _TEXT, st.lists(_KV, max_size=4))
+
+
+def _diagnostic_array(sec: int, frame: str, statuses: list[Any]) -> Any:
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+
+    arr = DiagnosticArray()
+    arr.header.stamp.sec, arr.header.frame_id = sec, frame
+    for level, name, message, hw, values in statuses:
+        s = DiagnosticStatus(level=bytes([level]), name=name, message=message, hardware_id=hw)
+        s.values = [KeyValue(key=k, value=v) for k, v in values]
+        arr.status.append(s)
+    return arr
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(0, 2**31 - 1), _TEXT, st.lists(_STATUS, max_size=3))
+def test_diagnostic_array_reads_what_rosbags_reads(
+    sec: int, frame: str, statuses: list[Any]
+) -> None:
+    """A DiagnosticArray (sequences of structs holding strings) written by rclpy: `read` and
+    `decode` give every field rosbags' own deserializer gives."""
+    raw = serialize_message(_diagnostic_array(sec, frame, statuses))
+    ref = STORE.deserialize_cdr(raw, "diagnostic_msgs/msg/DiagnosticArray")
+    schema = cdr.SCHEMAS["diagnostic_msgs/msg/DiagnosticArray"]
+    m = cdr.read(raw, 0, len(raw), schema)
+    assert m["header.stamp.sec"] == (ref.header.stamp.sec,)
+    assert m["header.frame_id"] == ref.header.frame_id
+    assert len(ref.status) == len(statuses)
+    for i, s in enumerate(ref.status):
+        p = f"status[{i}]."
+        assert m[p + "level"] == (int(s.level) & 0xFF,)  # an octet; rosbags reads it signed
+        assert (m[p + "name"], m[p + "message"], m[p + "hardware_id"]) == (
+            s.name,
+            s.message,
+            s.hardware_id,
+        )
+        got = [(m[f"{p}values[{k}].key"], m[f"{p}values[{k}].value"]) for k in range(len(s.values))]
+        assert got == [(v.key, v.value) for v in s.values]
+        assert f"{p}values[{len(s.values)}].key" not in m
+    assert f"status[{len(ref.status)}].name" not in m
+    out = cdr.decode(raw, [0], [len(raw)], schema)
+    assert out.count == 1 and out.groups[0].strings == {
+        k: v for k, v in m.items() if isinstance(v, str)
+    }
+
+
+def test_a_truncated_diagnostic_array_is_rejected_with_a_reason() -> None:
+    """Every prefix of a DiagnosticArray short of its content is rejected as truncated (by
+    `decode`, counted; by `read`, a CdrError), and a status count past the end is too."""
+    raw = serialize_message(
+        _diagnostic_array(7, "f", [(1, "pcrc/authority", "ROBOT", "/a", [("reason", "model: x")])])
+    )
+    schema = cdr.SCHEMAS["diagnostic_msgs/msg/DiagnosticArray"]
+    full = cdr.walk(raw, 0, len(raw), schema).end
+    for n in range(full):
+        out = cdr.decode(raw, [0], [n], schema)
+        assert [e[1] for e in out.errors] == ["truncated"], n
+        with pytest.raises(cdr.CdrError, match="truncated"):
+            cdr.read(raw, 0, n, schema)
+    huge = bytearray(raw)
+    huge[20:24] = (2**31).to_bytes(4, "little")  # the status count, after "f\0" + padding
+    with pytest.raises(cdr.CdrError, match="status: 2147483648 elements"):
+        cdr.read(bytes(huge), 0, len(huge), schema)
