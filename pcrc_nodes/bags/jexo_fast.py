@@ -194,21 +194,27 @@ def _named(where: str, code: int, g: cdr.Group, stamp: NDArray[np.int64]) -> lis
     return [kind] * len(pos)
 
 
+def _decision_field(path: str) -> bool:
+    """The fields of an arbiter decision the replay reads."""
+    return path.startswith(("header.stamp.", "status[0].values[")) or path == "status[0].message"
+
+
 def _decisions(
     where: str, data: bytes, starts: NDArray[np.int64], ends: NDArray[np.int64]
 ) -> tuple[NDArray[np.int64], list[Any]]:
-    """(stamps, (authority, reason)) of the arbiter's decisions, one message at a time (their
-    strings differ from one to the next)."""
-    schema = cdr.SCHEMAS[_TYPES[_ARBITER]]
+    """(stamps, (authority, reason)) of the arbiter's decisions, walked in lockstep
+    (:func:`~pcrc_nodes.core.stream.cdr.read_all`: their strings differ from one message to
+    the next, so no template groups them)."""
+    rows = cdr.read_all(data, starts, ends, cdr.SCHEMAS[_TYPES[_ARBITER]], _decision_field)
+    if rows.fallback:
+        raise _FallbackError(where)
+    if rows.errors:
+        i, _reason, detail = rows.errors[0]
+        raise _fail(where, i, detail)
     stamps: list[int] = []
     vals: list[Any] = []
-    for i, (s, e) in enumerate(zip(starts.tolist(), ends.tolist(), strict=True)):
-        try:
-            m = cdr.read(data, s, e, schema)
-        except cdr.CdrError as err:
-            raise _fail(where, i, str(err)) from None
-        except cdr.UnsupportedError:
-            raise _FallbackError(where) from None
+    for i, m in enumerate(rows.values):
+        assert m is not None  # neither rejected nor left to rosbags
         if "status[0].message" not in m:
             raise _fail(where, i, "no status")
         stamps.append(m["header.stamp.sec"][0] * _NS + m["header.stamp.nanosec"][0])

@@ -19,7 +19,7 @@ encapsulation) is reported with its reason, never raised past the caller.
 from __future__ import annotations
 
 import struct
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Collection, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -34,6 +34,7 @@ __all__ = [
     "Schema",
     "decode",
     "read",
+    "read_all",
     "walk",
 ]
 
@@ -273,6 +274,236 @@ def read(buf: bytes, start: int, end: int, schema: Schema) -> dict[str, Any]:
     for path, (off, dtype, count) in lay.numbers.items():
         out[path] = struct.unpack_from(f"<{count}{_STRUCT[dtype]}", buf, off)
     return out
+
+
+@dataclass
+class Rows:
+    """The outcome of :func:`read_all`: each message's fields as :func:`read` gives them (None
+    for a rejected message or one left to the full decoder), the messages the caller must
+    decode fully (``fallback``) and the rejected ones with their reasons (``errors``)."""
+
+    values: list[dict[str, Any] | None]
+    fallback: list[int]
+    errors: list[tuple[int, str, str]]
+
+
+def read_all(
+    data: bytes,
+    starts: Sequence[int] | NDArray[np.int64],
+    ends: Sequence[int] | NDArray[np.int64],
+    schema: Schema,
+    fields: Collection[str] | Callable[[str], bool] | None = None,
+) -> Rows:
+    """:func:`read` for many messages of one type whose strings differ from one message to
+    the next (so :func:`decode` cannot group them): the messages are walked in lockstep, one
+    field at a time for all of them with numpy, each message at its own offsets; those
+    sharing a sequence count walk its elements together. Only the ``fields`` asked for (all
+    when None; a collection of paths or a predicate on them) are decoded, but every string is
+    checked (length, NUL, UTF-8) as :func:`walk` checks it. A message the lockstep walk
+    cannot take is walked alone, which says why (a reason in ``errors``, or ``fallback``)."""
+    if fields is None:
+        want: Callable[[str], bool] = _everything
+    elif callable(fields):
+        want = fields
+    else:
+        want = frozenset(fields).__contains__
+    arr = np.frombuffer(data, dtype=np.uint8)
+    s = np.asarray(starts, dtype=np.int64)
+    e = np.asarray(ends, dtype=np.int64)
+    w = _Lockstep(arr, s + 4, e, want)
+    ok = e - s >= 4
+    head = np.flatnonzero(ok)
+    ok[head] = (arr[s[head]] == _LE[0]) & (arr[s[head] + 1] == _LE[1])
+    w.bad |= ~ok
+    idx = np.flatnonzero(ok)
+    w.struct(idx, s[idx] + 4, schema, "")
+    values = w.values(data, len(s))
+    out = Rows(values, [], [])
+    for i in np.flatnonzero(w.bad).tolist():
+        values[i] = None
+        try:
+            values[i] = read(data, int(s[i]), int(e[i]), schema)
+        except CdrError as err:
+            out.errors.append((i, err.reason, str(err)))
+        except UnsupportedError:
+            out.fallback.append(i)
+    return out
+
+
+def _everything(_path: str) -> bool:
+    return True
+
+
+class _Lockstep:
+    """The state of one :func:`read_all` walk: where each wanted value is, per path, as
+    chunks of (message indices, offsets, ...); ``bad`` marks messages to walk alone."""
+
+    def __init__(
+        self, arr: NDArray[np.uint8], base: NDArray[np.int64], end: NDArray[np.int64], want: Any
+    ) -> None:
+        self.arr = arr
+        self.base = base
+        self.end = end
+        self.want = want
+        self.bad = np.zeros(len(end), dtype=bool)
+        #: path -> chunks (messages, offsets, dtype, count)
+        self.numbers: dict[str, list[tuple[NDArray[np.int64], NDArray[np.int64], str, int]]] = {}
+        #: path -> chunks (messages, text starts, text lengths, element or -1, wanted)
+        self.strings: dict[
+            str, list[tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64], int, bool]]
+        ] = {}
+
+    def _keep(
+        self, idx: NDArray[np.int64], pos: NDArray[np.int64], ok: NDArray[np.bool_]
+    ) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+        if ok.all():
+            return idx, pos
+        self.bad[idx[~ok]] = True
+        return idx[ok], pos[ok]
+
+    def _align(self, idx: NDArray[np.int64], pos: NDArray[np.int64], size: int) -> Any:
+        if size == 1:
+            return pos
+        b = self.base[idx]
+        return b + (pos - b + size - 1) // size * size
+
+    def _u32(self, pos: NDArray[np.int64]) -> NDArray[np.int64]:
+        a = self.arr
+        return (
+            a[pos].astype(np.int64)
+            | a[pos + 1].astype(np.int64) << 8
+            | a[pos + 2].astype(np.int64) << 16
+            | a[pos + 3].astype(np.int64) << 24
+        )
+
+    def _count(
+        self, idx: NDArray[np.int64], pos: NDArray[np.int64]
+    ) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]:
+        pos = self._align(idx, pos, 4)
+        idx, pos = self._keep(idx, pos, pos + 4 <= self.end[idx])
+        return idx, pos + 4, self._u32(pos)
+
+    def _string(
+        self, idx: NDArray[np.int64], pos: NDArray[np.int64], path: str, elem: int
+    ) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+        idx, pos, n = self._count(idx, pos)
+        end = pos + n
+        ok = (n > 0) & (end <= self.end[idx])
+        ok[ok] = self.arr[end[ok] - 1] == 0
+        keep = ok.all()
+        idx, pos = self._keep(idx, pos, ok)
+        if not keep:
+            n, end = n[ok], end[ok]
+        self.strings.setdefault(path, []).append((idx, pos, n - 1, elem, bool(self.want(path))))
+        return idx, end
+
+    def struct(
+        self, idx: NDArray[np.int64], pos: NDArray[np.int64], schema: Schema, prefix: str
+    ) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+        for name, ftype in schema:
+            if not len(idx):
+                break
+            path = f"{prefix}{name}"
+            if isinstance(ftype, str):
+                if ftype == "string":
+                    idx, pos = self._string(idx, pos, path, -1)
+                    continue
+                dtype, size = _PRIMITIVES[ftype]
+                pos = self._align(idx, pos, size)
+                idx, pos = self._keep(idx, pos, pos + size <= self.end[idx])
+                if self.want(path):
+                    self.numbers.setdefault(path, []).append((idx, pos, dtype, 1))
+                pos = pos + size
+            elif ftype and isinstance(ftype[0], tuple):  # a nested struct
+                idx, pos = self.struct(idx, pos, ftype, f"{path}.")
+            else:
+                idx, pos = self._sequence(idx, pos, ftype, path)
+        return idx, pos
+
+    def _sequence(
+        self, idx: NDArray[np.int64], pos: NDArray[np.int64], ftype: tuple[Any, ...], path: str
+    ) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+        kind, elem = ftype[0], ftype[1]
+        if kind == "seq":
+            idx, pos, counts = self._count(idx, pos)
+        else:
+            counts = np.full(len(idx), int(ftype[2]), dtype=np.int64)
+        if elem == "empty":  # a non-empty one: walked alone, it falls back
+            return self._keep(idx, pos, counts == 0)
+        if isinstance(elem, tuple):  # structs: at least one byte each
+            ok = counts <= self.end[idx] - pos
+            idx, pos = self._keep(idx, pos, ok)
+            counts = counts[ok]
+        parts_i: list[NDArray[np.int64]] = []
+        parts_p: list[NDArray[np.int64]] = []
+        for c in np.unique(counts).tolist():
+            sel = counts == c
+            i_c, p_c = idx[sel], pos[sel]
+            if isinstance(elem, tuple):
+                for k in range(c):
+                    i_c, p_c = self.struct(i_c, p_c, elem, f"{path}[{k}].")
+            elif elem == "string":
+                if c == 0:  # read gives an empty tuple
+                    zero = np.zeros(len(i_c), dtype=np.int64)
+                    self.strings.setdefault(path, []).append(
+                        (i_c, zero, zero, -2, bool(self.want(path)))
+                    )
+                for k in range(c):
+                    i_c, p_c = self._string(i_c, p_c, path, k)
+            else:
+                dtype, size = _PRIMITIVES[str(elem)]
+                if c:
+                    p_c = self._align(i_c, p_c, size)
+                i_c, p_c = self._keep(i_c, p_c, p_c + c * size <= self.end[i_c])
+                if self.want(path):
+                    self.numbers.setdefault(path, []).append((i_c, p_c, dtype, c))
+                p_c = p_c + c * size
+            parts_i.append(i_c)
+            parts_p.append(p_c)
+        if not parts_i:
+            return idx, pos
+        return np.concatenate(parts_i), np.concatenate(parts_p)
+
+    def values(self, data: bytes, n: int) -> list[dict[str, Any] | None]:
+        """Each message's wanted fields (strings decoded, every string's UTF-8 checked)."""
+        out: list[dict[str, Any]] = [{} for _ in range(n)]
+        bad = self.bad
+        for path, chunks in self.numbers.items():
+            for idx, pos, dtype, count in chunks:
+                width = count * np.dtype(dtype).itemsize
+                rows = self.arr[pos[:, None] + np.arange(width, dtype=np.int64)]
+                vals = np.ascontiguousarray(rows).view(dtype).reshape(len(idx), count).tolist()
+                for i, v in zip(idx.tolist(), vals, strict=True):
+                    out[i][path] = tuple(v)
+        seqs: dict[tuple[int, str], dict[int, str]] = {}
+        for path, schunks in self.strings.items():
+            for idx, start, length, elem, wanted in schunks:
+                if not len(idx) or (elem == -2 and not wanted):
+                    continue
+                if not wanted:  # only checked: ASCII needs no decoding
+                    longest = int(length.max())
+                    cols = np.arange(longest, dtype=np.int64)
+                    where = np.minimum(start[:, None] + cols, len(self.arr) - 1)
+                    high = (self.arr[where] >= 0x80) & (cols < length[:, None])
+                    check = np.flatnonzero(high.any(axis=1))
+                    idx, start, length = idx[check], start[check], length[check]
+                for i, a, m in zip(idx.tolist(), start.tolist(), length.tolist(), strict=True):
+                    try:
+                        text = data[a : a + m].decode("utf-8")
+                    except UnicodeDecodeError:
+                        bad[i] = True
+                        continue
+                    if not wanted:
+                        continue
+                    if elem == -1:
+                        out[i][path] = text
+                    elif elem == -2:
+                        out[i][path] = ()
+                    else:
+                        seqs.setdefault((i, path), {})[elem] = text
+        for (i, path), texts in seqs.items():
+            out[i][path] = tuple(texts[k] for k in range(len(texts)))
+        return [*out]
 
 
 #: numpy dtype -> struct format character

@@ -344,3 +344,108 @@ def test_a_truncated_diagnostic_array_is_rejected_with_a_reason() -> None:
     huge[20:24] = (2**31).to_bytes(4, "little")  # the status count, after "f\0" + padding
     with pytest.raises(cdr.CdrError, match="status: 2147483648 elements"):
         cdr.read(bytes(huge), 0, len(huge), schema)
+
+
+def _concat(raws: list[bytes]) -> tuple[bytes, list[int], list[int]]:
+    blob, starts, ends = b"", [], []
+    for r in raws:
+        starts.append(len(blob))
+        blob += r
+        ends.append(len(blob))
+    return blob, starts, ends
+
+
+def _one_by_one(blob: bytes, starts: list[int], ends: list[int], schema: Any) -> list[Any]:
+    out: list[Any] = []
+    for s, e in zip(starts, ends, strict=True):
+        try:
+            out.append(cdr.read(blob, s, e, schema))
+        except cdr.CdrError as err:
+            out.append(err.reason)
+        except cdr.UnsupportedError:
+            out.append("fallback")
+    return out
+
+
+def _lockstep(blob: bytes, starts: list[int], ends: list[int], schema: Any) -> list[Any]:
+    rows = cdr.read_all(blob, starts, ends, schema)
+    got: list[Any] = list(rows.values)
+    for i, reason, _ in rows.errors:
+        assert got[i] is None
+        got[i] = reason
+    for i in rows.fallback:
+        assert got[i] is None
+        got[i] = "fallback"
+    return got
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    st.lists(
+        st.tuples(st.integers(0, 2**31 - 1), _TEXT, st.lists(_STATUS, max_size=3)),
+        min_size=1,
+        max_size=6,
+    ),
+    st.lists(st.tuples(st.integers(0, 5), st.integers(0, 400), st.integers(0, 255)), max_size=4),
+)
+def test_lockstep_reading_equals_reading_one_by_one(msgs: list[Any], damage: list[Any]) -> None:
+    """Messages of different string lengths and sequence counts, some cut short or with a
+    byte changed: read_all gives each what read gives it alone, or the same reason."""
+    raws = [serialize_message(_diagnostic_array(*m)) for m in msgs]
+    for k, at, byte in damage:
+        if k < len(raws) and raws[k]:
+            r = bytearray(raws[k])
+            r[at % len(r)] = byte
+            raws[k] = bytes(r[: len(r) - at % 7])
+    blob, starts, ends = _concat(raws)
+    schema = cdr.SCHEMAS["diagnostic_msgs/msg/DiagnosticArray"]
+    assert _lockstep(blob, starts, ends, schema) == _one_by_one(blob, starts, ends, schema)
+
+
+def test_lockstep_reading_of_other_types_and_chosen_fields() -> None:
+    """JointStates (string sequences, some empty) and Float64MultiArrays (a struct sequence
+    that must be empty) read in lockstep as one by one; ``fields`` keeps only those asked."""
+    blob, starts, ends, _ = _joint_states(12)
+    js = JointState()
+    js.position = [1.0]
+    raw = serialize_message(js)  # no names: an empty string sequence
+    blob2, s2, e2 = _concat([blob, raw])
+    starts2, ends2 = [*starts, s2[1]], [*ends, e2[1]]
+    schema = cdr.SCHEMAS["sensor_msgs/msg/JointState"]
+    assert _lockstep(blob2, starts2, ends2, schema) == _one_by_one(blob2, starts2, ends2, schema)
+    f = Float64MultiArray()
+    f.data = [1.5]
+    g = Float64MultiArray()
+    g.layout.dim = [MultiArrayDimension(label="x", size=1, stride=1)]
+    fb, fs, fe = _concat([serialize_message(f), serialize_message(g)])
+    schema = cdr.SCHEMAS["std_msgs/msg/Float64MultiArray"]
+    assert _lockstep(fb, fs, fe, schema) == [_one_by_one(fb, fs, fe, schema)[0], "fallback"]
+    rows = cdr.read_all(blob, starts, ends, cdr.SCHEMAS["sensor_msgs/msg/JointState"], ["name"])
+    assert all(set(v or {}) == {"name"} for v in rows.values)
+
+
+def test_lockstep_reading_checks_every_string_utf8() -> None:
+    """A string that is not UTF-8 rejects its message even when it is not asked for."""
+    raw = bytearray(serialize_message(_diagnostic_array(1, "ab", [])))
+    raw[16] = 0xFF  # "ab" -> "\xffb"
+    rows = cdr.read_all(
+        bytes(raw),
+        [0],
+        [len(raw)],
+        cdr.SCHEMAS["diagnostic_msgs/msg/DiagnosticArray"],
+        ["header.stamp.sec"],
+    )
+    assert rows.values == [None] and [e[1] for e in rows.errors] == ["bad_string"]
+
+
+@settings(max_examples=100, deadline=None)
+@given(
+    st.lists(st.binary(max_size=80), min_size=1, max_size=4), st.sampled_from(sorted(cdr.SCHEMAS))
+)
+def test_lockstep_garbage_is_what_reading_one_by_one_says(
+    payloads: list[bytes], msgtype: str
+) -> None:
+    """Random bytes: read_all never raises and agrees with read, message by message."""
+    blob, starts, ends = _concat(payloads)
+    schema = cdr.SCHEMAS[msgtype]
+    assert _lockstep(blob, starts, ends, schema) == _one_by_one(blob, starts, ends, schema)
