@@ -29,6 +29,7 @@ component, ``config/jexo_assist.yaml``) is an *input*; the event rules override 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import NamedTuple
@@ -217,7 +218,7 @@ class AssistRules:
             self._discard(events, "recovering")
             events = ()
         # The point's settling on a path (A1).
-        if np.isfinite(path_distance_m) and path_distance_m <= p.resume_band_m:
+        if math.isfinite(path_distance_m) and path_distance_m <= p.resume_band_m:
             self._near_since = t if self._near_since is None else self._near_since
         else:
             self._near_since = None

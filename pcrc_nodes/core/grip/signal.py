@@ -99,17 +99,33 @@ class SensorWatch:
         self._since: float | None = None
         self._reason = ""
         self._last: NDArray[np.integer] | None = None
+        #: the last frame's bytes, when it was uint8 (np.array_equal of two uint8 frames of
+        #: one length is the equality of their bytes)
+        self._last_bytes: bytes | None = None
         self.state = SensorState(True, "", 0.0)
 
     def update(self, t: float, frame: NDArray[np.integer] | NDArray[np.floating]) -> SensorState:
         """Feed one frame stamped ``t`` (s); the verdict after it."""
         f = np.asarray(frame).reshape(-1)
-        if bool(np.all(f == f[0])):
-            reason = "constant"
-        elif self._last is not None and np.array_equal(f, self._last):
-            reason = "frozen"
+        if f.dtype == np.uint8 and len(f):  # the TMMAS frames: compared as bytes, faster
+            b = f.tobytes()
+            if b.count(b[:1]) == len(b):
+                reason = "constant"
+            elif self._last_bytes is not None:
+                reason = "frozen" if b == self._last_bytes else ""
+            elif self._last is not None and np.array_equal(f, self._last):
+                reason = "frozen"
+            else:
+                reason = ""
+            self._last_bytes = b
         else:
-            reason = ""
+            if bool(np.all(f == f[0])):
+                reason = "constant"
+            elif self._last is not None and np.array_equal(f, self._last):
+                reason = "frozen"
+            else:
+                reason = ""
+            self._last_bytes = None
         self._last = f.copy()
         if not reason:
             self._since, self._reason = None, ""

@@ -46,3 +46,50 @@ def test_check_frame_rejects_what_a_reader_can_get_wrong() -> None:
         with pytest.raises(FrameError) as e:
             check_frame(bad)
         assert e.value.reason == reason
+
+
+class _NumpyWatch(SensorWatch):
+    """The watch's verdicts computed with numpy only (its code before uint8 frames were
+    compared as bytes): the reference."""
+
+    def update(self, t: float, frame: np.ndarray) -> object:  # type: ignore[override]
+        f = np.asarray(frame).reshape(-1)
+        if bool(np.all(f == f[0])):
+            reason = "constant"
+        elif self._last is not None and np.array_equal(f, self._last):
+            reason = "frozen"
+        else:
+            reason = ""
+        self._last = f.copy()
+        if not reason:
+            self._since, self._reason = None, ""
+        else:
+            if self._since is None or reason != self._reason:
+                self._since = t if self._since is None else self._since
+                self._reason = reason
+        return (reason, self._since)
+
+
+def test_uint8_frames_compared_as_bytes_give_the_numpy_verdicts() -> None:
+    """Random runs of live, constant, repeated and other-dtype frames: the same verdict and
+    dead-since time as comparing with numpy, frame by frame."""
+    rng = np.random.default_rng(11)
+    base = rng.integers(0, 127, 160).astype(np.uint8)
+    frames: list[np.ndarray] = []
+    for _ in range(600):
+        k = int(rng.integers(0, 6))
+        if k == 0:
+            frames.append(np.full(160, int(rng.integers(0, 128)), dtype=np.uint8))
+        elif k == 1 and frames:
+            frames.append(frames[-1].copy())  # frozen
+        elif k == 2:
+            frames.append(base.astype(np.int64))  # same values, another dtype
+        elif k == 3:
+            frames.append(base.reshape(10, 16))
+        else:
+            frames.append(rng.integers(0, 127, 160).astype(np.uint8))
+    ours, ref = SensorWatch(0.05), _NumpyWatch(0.05)
+    for i, f in enumerate(frames):
+        s = ours.update(i * 0.02, f)
+        reason, since = ref.update(i * 0.02, f)  # type: ignore[misc]
+        assert (s.reason, ours._since) == (reason, since), i
