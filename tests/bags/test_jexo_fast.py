@@ -73,14 +73,17 @@ def test_series_equal_the_numpy_geometry_series(key: str, monkeypatch: pytest.Mo
     assert replay_series(BAGS / key, decoder="full") == fast
 
 
-def _small_bag(tmp_path: Path, change: dict[tuple[str, int], bytes] | None = None) -> Path:
+def _small_bag(
+    tmp_path: Path, change: dict[tuple[str, int], bytes] | None = None, storage: str = "mcap"
+) -> Path:
     """jexo_mixed's inputs up to its 400th F_H sample (4 s) rewritten as a new bag, message
     ``i`` of a topic replaced by ``change[(topic, i)]``."""
     src = sorted((BAGS / "jexo_mixed").glob("*.mcap"))
     raw = read_mcap(src, lambda t: t in INPUT_TOPICS)
     t_end = int(raw.topics["/jexo/handlebar/wrench"].log_times[399])
     path = tmp_path / "bag"
-    with Writer(path, version=8, storage_plugin=StoragePlugin.MCAP) as w:
+    plugin = StoragePlugin.MCAP if storage == "mcap" else StoragePlugin.SQLITE3
+    with Writer(path, version=8, storage_plugin=plugin) as w:
         for topic in INPUT_TOPICS:
             rt = raw.topics[topic]
             conn = w.add_connection(topic, rt.msgtype, typestore=STORE)
@@ -106,9 +109,14 @@ def _cdr(msg: Any, topic: str) -> bytes:
     return bytes(STORE.serialize_cdr(msg, msgtype))
 
 
-def test_a_rewritten_bag_replays_the_same_both_ways(tmp_path: Path) -> None:
-    """A bag written by rosbags (not the recorder) reads the same both ways."""
-    bag = _small_bag(tmp_path)
+@pytest.mark.parametrize("storage", ["mcap", "sqlite3"])
+def test_a_rewritten_bag_replays_the_same_both_ways(tmp_path: Path, storage: str) -> None:
+    """A bag written by rosbags (not the recorder) reads the same both ways; a sqlite3 one,
+    which the fast reader leaves to rosbags, too."""
+    from pcrc_nodes.bags.jexo_fast import fast_inputs
+
+    bag = _small_bag(tmp_path, storage=storage)
+    assert (fast_inputs(bag) is None) == (storage == "sqlite3")
     fast = read_inputs(bag)
     assert sum(c == 5 for _, c, _ in fast) == 400
     _same_events(fast, read_inputs(bag, decoder="full"))
