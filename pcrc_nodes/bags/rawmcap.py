@@ -118,6 +118,12 @@ class _Scan:
         self.pending: tuple[int, bytes, dict[int, np.ndarray]] | None = None
         #: per channel, messages found by index: (log times, starts, ends)
         self.found: dict[int, list[tuple[np.ndarray, np.ndarray, np.ndarray]]] = {}
+        #: index entries of wanted channels not yet checked against their records: (channel,
+        #: entries, chunk base in the joined data, chunk size); :meth:`check_indexed` checks
+        #: them all at once, once the scan's data is joined
+        self.unchecked: list[tuple[int, np.ndarray, int, int]] = []
+        #: log times of indexed messages, for ``first`` and ``last``
+        self.indexed_times: list[np.ndarray] = []
         self.counted = 0  # messages seen, walked or indexed
         self.schemas: dict[int, str] = {}
         self.channels: dict[int, tuple[str, int]] = {}
@@ -208,49 +214,59 @@ class _Scan:
             return
         base, raw, indexes = self.pending
         self.pending = None
-        found = self._by_index(base, raw, indexes) if indexes else None
-        if found is None:
-            self.records(raw, 0, len(raw), base)
+        if not indexes or any(cid not in self.channels for cid in indexes):
+            self.records(raw, 0, len(raw), base)  # a channel defined inside the chunk: walk
             return
-        for cid, piece in found.items():
-            self.found.setdefault(cid, []).append(piece)
-
-    def _by_index(
-        self, base: int, raw: bytes, indexes: dict[int, np.ndarray]
-    ) -> dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] | None:
-        if any(cid not in self.channels for cid in indexes):
-            return None  # a channel defined inside the chunk: walk it
-        data = np.frombuffer(raw, dtype=np.uint8)
-        size = len(raw)
-        out = {}
-        first, last, n = self.first, self.last, 0
         for cid, entries in indexes.items():
-            n += len(entries)
             if not len(entries):
                 continue
-            times = entries[:, 0]
-            first, last = min(first, int(times.min())), max(last, int(times.max()))
-            if not self.keep.get(cid, False):
-                continue
-            order = np.argsort(entries[:, 1], kind="stable")  # file order, as a walk finds them
-            off = entries[order, 1].astype(np.int64)
-            if off.min() < 0 or off.max() + 31 > size:
-                return None
-            head = data[off[:, None] + np.arange(31)]
-            length = head[:, 1:9].copy().view("<u8")[:, 0].astype(np.int64)
-            ok = (
-                (head[:, 0] == _OP_MESSAGE)
-                & (head[:, 9:11].copy().view("<u2")[:, 0] == cid)
-                & (head[:, 15:23].copy().view("<u8")[:, 0] == times[order])
-                & (length >= 22)
-                & (off + 9 + length <= size)
+            self.counted += len(entries)
+            self.indexed_times.append(entries[:, 0])
+            if self.keep.get(cid, False):
+                self.unchecked.append((cid, entries, base, len(raw)))
+
+    def check_indexed(self, data: NDArray[np.uint8], offset: int) -> None:
+        """Check every indexed entry against the message record it points at, in the joined
+        data (this scan's part starts at ``offset``), and file them under ``found``, each
+        channel in file order as a walk finds them; _IndexMismatchError if one disagrees."""
+        if self.indexed_times:
+            every = np.concatenate(self.indexed_times)
+            self.first = min(self.first, int(every.min()))
+            self.last = max(self.last, int(every.max()))
+        if not self.unchecked:
+            return
+        parts = self.unchecked
+        cids = np.concatenate([np.full(len(e), c, dtype=np.int64) for c, e, _, _ in parts])
+        table = np.concatenate([e for _, e, _, _ in parts])
+        base = np.concatenate([np.full(len(e), b, dtype=np.int64) for _, e, b, _ in parts])
+        limit = np.concatenate([np.full(len(e), b + n, dtype=np.int64) for _, e, b, n in parts])
+        rel = table[:, 1].astype(np.int64)  # an offset past 2**63 turns negative: refused
+        # each channel in file order: by chunk, then by offset in it
+        order = np.lexsort((rel, base, cids))
+        cids, times, base, limit = cids[order], table[order, 0], base[order], limit[order]
+        off = offset + base + rel[order]
+        if (off < offset + base).any() or (off + 31 > offset + limit).any():
+            raise _IndexMismatchError("an index offset past its chunk")
+        head = data[off[:, None] + np.arange(31)]
+        length = head[:, 1:9].copy().view("<u8")[:, 0].astype(np.int64)
+        ok = (
+            (head[:, 0] == _OP_MESSAGE)
+            & (head[:, 9:11].copy().view("<u2")[:, 0] == cids)
+            & (head[:, 15:23].copy().view("<u8")[:, 0] == times)
+            & (length >= 22)
+            & (off + 9 + length <= offset + limit)
+        )
+        if not ok.all():
+            raise _IndexMismatchError("an index entry disagrees with its record")
+        bounds = np.flatnonzero(np.diff(cids)) + 1
+        for lo, hi in zip([0, *bounds.tolist()], [*bounds.tolist(), len(cids)], strict=True):
+            self.found.setdefault(int(cids[lo]), []).append(
+                (
+                    times[lo:hi].astype(np.int64),
+                    off[lo:hi] + 31 - offset,
+                    off[lo:hi] + 9 + length[lo:hi] - offset,
+                )
             )
-            if not ok.all():
-                return None
-            out[cid] = (times[order].astype(np.int64), base + off + 31, base + off + 9 + length)
-        self.first, self.last = first, last
-        self.counted += n
-        return out
 
     def _chunk(self, buf: bytes, body: int, end: int) -> None:
         _start, _end, size, crc = _CHUNK.unpack_from(buf, body)
@@ -308,8 +324,12 @@ def _read(paths: Sequence[Path], wanted: Callable[[str], bool], *, indexed: bool
         if summary is not None and scan.counted != summary[1]:
             raise _IndexMismatchError(f"{path}: {scan.counted} messages, {summary[1]} counted")
         scans.append(scan)
-    out = RawBag(b"")
-    pieces: list[bytes] = []
+    out = RawBag(b"".join(p for scan in scans for p in scan.pieces))
+    joined = np.frombuffer(out.data, dtype=np.uint8)
+    offset = 0
+    for scan in scans:
+        scan.check_indexed(joined, offset)
+        offset += scan.size
     offset = 0
     collected: dict[str, tuple[str, list[NDArray[np.int64]], list[NDArray[np.int64]]]] = {}
     ends: dict[str, list[NDArray[np.int64]]] = {}
@@ -329,9 +349,7 @@ def _read(paths: Sequence[Path], wanted: Callable[[str], bool], *, indexed: bool
             c[1].extend(pieces_t)
             c[2].extend(x + offset for x in pieces_s)
             ends.setdefault(topic, []).extend(x + offset for x in pieces_e)
-        pieces += scan.pieces
         offset += scan.size
-    out.data = b"".join(pieces)
     seen = [sc for sc in scans if sc.last >= 0]
     if seen:
         out.start_ns = min(sc.first for sc in seen)
