@@ -128,21 +128,13 @@ def _nearest_on_path(p: F64, path: F64) -> tuple[F64, int]:
     return q[k], (k + 1) % len(path)
 
 
-def _norm(x: float, y: float) -> float:
-    """``np.linalg.norm`` of (x, y), bit for bit: it is ``sqrt(v.dot(v))``, and the dot is
-    BLAS's (OpenBLAS fuses it into one multiply-add on some CPUs, so plain float arithmetic
-    can differ from it in the last bit)."""
-    v = np.array((x, y))
-    return math.sqrt(v.dot(v))
-
-
 class ClosedPath:
     """A closed polyline as plain floats: :func:`_nearest_on_path` and :func:`guidance_force`
     for one point at a time without building arrays (the assist cell asks them for every F_H
     sample), giving the same values bit for bit (the same operations in the same order; a
-    test pins it)."""
+    test pins it). Not for use by two threads at once (it reuses one scratch vector)."""
 
-    __slots__ = ("_segments", "corners")
+    __slots__ = ("_dot", "_segments", "_v", "corners")
 
     def __init__(self, path: F64) -> None:
         a = np.asarray(path, dtype=np.float64)
@@ -156,6 +148,11 @@ class ClosedPath:
         self.corners: tuple[tuple[float, float], ...] = tuple(
             (float(x), float(y)) for x, y in a.tolist()
         )
+        # |v| as np.linalg.norm computes it, bit for bit: sqrt(v.dot(v)), the dot BLAS's
+        # (OpenBLAS fuses it into one multiply-add on some CPUs, so plain float arithmetic
+        # can differ in the last bit); a reused vector saves building one per call
+        self._v = np.zeros(2)
+        self._dot = self._v.dot
         n = len(a)
         self._segments = tuple(
             (ax, ay, abx, aby, abab, (k + 1) % n)
@@ -185,7 +182,13 @@ class ClosedPath:
     def distance(self, x: float, y: float) -> float:
         """|D|, the distance from (x, y) to the path (``norm(guidance_force(...)[1])``)."""
         qx, qy, _ = self.nearest(x, y)
-        return _norm(qx - x, qy - y)
+        return self._norm(qx - x, qy - y)
+
+    def _norm(self, x: float, y: float) -> float:
+        v = self._v
+        v[0] = x
+        v[1] = y
+        return math.sqrt(self._dot(v))
 
     def guidance(
         self, x: float, y: float, params: JexoParams, standoff: float | None = None
@@ -194,7 +197,7 @@ class ClosedPath:
         qx, qy, nxt = self.nearest(x, y)
         cx, cy = self.corners[nxt]
         lx, ly = cx - x, cy - y
-        n = _norm(lx, ly)
+        n = self._norm(lx, ly)
         if n > 1e-9:
             lx, ly = lx / n, ly / n
         else:
