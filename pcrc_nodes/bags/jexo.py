@@ -189,6 +189,19 @@ def run_inputs(events: list[Event]) -> dict[str, Any]:
     from pcrc_nodes.core.act.jexo_assist import AssistPipeline, confidence_decision
 
     cell = AssistPipeline()
+    # every laser point's |D| to each path at once (the same values the ticks would compute)
+    xs = [v[0] for _, c, v in events if c == _POSE]
+    ys = [v[1] for _, c, v in events if c == _POSE]
+    near = iter(
+        list(
+            zip(
+                *(line.distances(np.array(xs), np.array(ys)) for line in cell.guide.lines),
+                strict=True,
+            )
+        )
+        if xs
+        else []
+    )
     ts: list[float] = []
     authority: list[str] = []
     reason: list[str] = []
@@ -207,7 +220,7 @@ def run_inputs(events: list[Event]) -> dict[str, Any]:
             f_h.append(v[3])
             f_g.append(fg)
         elif code == _POSE:
-            cell.on_pose(v[0], v[1])
+            cell.on_pose(v[0], v[1], next(near))
         elif code == _FRAME:
             cell.on_frame(t, v)
         elif code == _SUM:

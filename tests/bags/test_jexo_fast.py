@@ -14,7 +14,7 @@ from rosbags.typesys import Stores, get_typestore
 
 from pcrc_nodes.bags.jexo import JEXO_SCENARIOS, read_inputs, replay_series, run_inputs
 from pcrc_nodes.bags.rawmcap import read_mcap
-from pcrc_nodes.core.grip.jexo import guidance_force
+from pcrc_nodes.core.grip.jexo import ClosedPath, JexoParams, guidance_force
 from pcrc_nodes.core.sim.jexo import Guide
 from pcrc_nodes.errors import InputError
 
@@ -53,6 +53,14 @@ def _numpy_distances(self: Guide, point: np.ndarray) -> list[float]:
     return [float(np.linalg.norm(guidance_force(point, p, self.params)[1])) for p in self.paths]
 
 
+def _numpy_many(self: ClosedPath, xs: np.ndarray, ys: np.ndarray) -> list[float]:
+    path, params = np.array(self.corners), JexoParams()
+    return [
+        float(np.linalg.norm(guidance_force(np.array([x, y]), path, params)[1]))
+        for x, y in zip(xs.tolist(), ys.tolist(), strict=True)
+    ]
+
+
 def _numpy_command(self: Guide, point: np.ndarray, standoff: float, active: bool) -> Any:
     if not active:
         self._active = False
@@ -69,6 +77,7 @@ def test_series_equal_the_numpy_geometry_series(key: str, monkeypatch: pytest.Mo
     sample) gives the very same series: the plain-float geometry changed no value."""
     fast = replay_series(BAGS / key)
     monkeypatch.setattr(Guide, "distances", _numpy_distances)
+    monkeypatch.setattr(ClosedPath, "distances", _numpy_many)
     monkeypatch.setattr(Guide, "command", _numpy_command)
     assert replay_series(BAGS / key, decoder="full") == fast
 

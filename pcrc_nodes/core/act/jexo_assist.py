@@ -30,6 +30,7 @@ component, ``config/jexo_assist.yaml``) is an *input*; the event rules override 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import NamedTuple
@@ -326,13 +327,17 @@ class AssistPipeline:
         # The expected path changes only when the cell resumes (A1), never on a confidence edge.
         self.guide = Guide(self.jexo, PATHS, relock=False)
         self.point: NDArray[np.float64] | None = None
+        self._dists: list[float] | None = None  # |D| of ``point`` to each path, if given
         self._pending: list[tuple[float, EventKind | None]] = []  # (heard from, kind)
         self._decisions: list[tuple[float, Authority | None]] = []  # received, not yet heard
         self._confidence: tuple[float, Authority | None] | None = None
 
-    def on_pose(self, x: float, y: float) -> None:
-        """The laser point arrived."""
+    def on_pose(self, x: float, y: float, distances: Sequence[float] | None = None) -> None:
+        """The laser point arrived; ``distances``: its |D| to each path, if the caller has
+        them (a replay computes them for all its points at once, ``ClosedPath.distances``;
+        else each tick computes them, ``Guide.distances``: the same values)."""
         self.point = np.array([x, y], dtype=float)
+        self._dists = None if distances is None else list(distances)
 
     def on_frame(self, t: float, frame: NDArray[np.integer]) -> None:
         """A grip frame (the grip publisher's) stamped ``t``."""
@@ -365,7 +370,7 @@ class AssistPipeline:
         if self.point is None:
             return None
         # |D| to each path, once per tick: the nearest (A1's band, the lock) and the locked one
-        dists = self.guide.distances(self.point)
+        dists = self.guide.distances(self.point) if self._dists is None else self._dists
         if self._pending:
             kinds = tuple(k for due, k in self._pending if due <= t + _EPS)
             self._pending = [(due, k) for due, k in self._pending if due > t + _EPS]

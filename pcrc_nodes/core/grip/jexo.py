@@ -184,6 +184,30 @@ class ClosedPath:
         qx, qy, _ = self.nearest(x, y)
         return self._norm(qx - x, qy - y)
 
+    def distances(self, xs: F64, ys: F64) -> list[float]:
+        """:meth:`distance` of many points, bit for bit: the nearest points with numpy
+        (elementwise, the same operations in the same order, the first nearest segment on a
+        tie, a NaN one first), the norms one by one (BLAS's dot)."""
+        x = np.asarray(xs, dtype=np.float64)
+        y = np.asarray(ys, dtype=np.float64)
+        if not len(x):
+            return []
+        qxs, qys, ds = [], [], []
+        for ax, ay, abx, aby, abab, _ in self._segments:
+            s = ((x - ax) * abx + (y - ay) * aby) / abab
+            s = np.where(s < 0.0, 0.0, np.where(s > 1.0, 1.0, s))
+            qx = ax + s * abx
+            qy = ay + s * aby
+            qxs.append(qx)
+            qys.append(qy)
+            ds.append((qx - x) * (qx - x) + (qy - y) * (qy - y))
+        k = np.argmin(np.stack(ds, axis=1), axis=1)
+        rows = np.arange(len(x))
+        dx = (np.stack(qxs, axis=1)[rows, k] - x).tolist()
+        dy = (np.stack(qys, axis=1)[rows, k] - y).tolist()
+        norm = self._norm
+        return [norm(a, b) for a, b in zip(dx, dy, strict=True)]
+
     def _norm(self, x: float, y: float) -> float:
         v = self._v
         v[0] = x

@@ -44,6 +44,27 @@ def test_closed_path_equals_guidance_force_on_many_points() -> None:
             _same(path, x, y, 0.51)
 
 
+@settings(max_examples=100, deadline=None)
+@given(st.lists(st.tuples(_COORD, _COORD), max_size=30), st.booleans())
+def test_many_points_at_once_equal_one_at_a_time(
+    points: list[tuple[float, float]], lower: bool
+) -> None:
+    """ClosedPath.distances (numpy over all points) equals distance point by point, exactly."""
+    line = ClosedPath(PATH_B if lower else PATH_A)
+    xs = np.array([p[0] for p in points], dtype=float)
+    ys = np.array([p[1] for p in points], dtype=float)
+    assert line.distances(xs, ys) == [line.distance(x, y) for x, y in points]
+
+
+def test_many_points_with_nan_equal_one_at_a_time() -> None:
+    """A NaN point gives NaN both ways; the points around it are unaffected."""
+    line = ClosedPath(PATH_A)
+    xs, ys = np.array([0.2, np.nan, 0.7]), np.array([0.1, 0.0, np.nan])
+    got = line.distances(xs, ys)
+    one = [line.distance(x, y) for x, y in zip(xs.tolist(), ys.tolist(), strict=True)]
+    assert np.array_equal(got, one, equal_nan=True) and np.isnan(got[1:]).all()
+
+
 def test_guide_picks_the_path_the_numpy_distances_pick() -> None:
     """Guide.nearest and the distances the assist cell uses are the numpy ones."""
     g = Guide(PARAMS, (PATH_A, PATH_B))
