@@ -71,7 +71,7 @@ def _numpy_command(self: Guide, point: np.ndarray, standoff: float, active: bool
     return guidance_force(point, self.paths[self.path], self.params, standoff)[0]
 
 
-@pytest.mark.parametrize("key", ["jexo_mixed"])
+@pytest.mark.parametrize("key", sorted(JEXO_SCENARIOS))
 def test_series_equal_the_numpy_geometry_series(key: str, monkeypatch: pytest.MonkeyPatch) -> None:
     """The replay with the cell's former numpy path geometry (guidance_force per path and
     sample) gives the very same series: the plain-float geometry changed no value."""
