@@ -214,8 +214,7 @@ def _decisions(
     stamps: list[int] = []
     vals: list[Any] = []
     for i, m in enumerate(rows.values):
-        assert m is not None  # neither rejected nor left to rosbags
-        if "status[0].message" not in m:
+        if m is None or "status[0].message" not in m:  # (None: only if rejected, raised above)
             raise _fail(where, i, "no status")
         stamps.append(m["header.stamp.sec"][0] * _NS + m["header.stamp.nanosec"][0])
         reason = ""
