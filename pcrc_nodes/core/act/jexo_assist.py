@@ -29,6 +29,8 @@ component, ``config/jexo_assist.yaml``) is an *input*; the event rules override 
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import NamedTuple
@@ -217,7 +219,7 @@ class AssistRules:
             self._discard(events, "recovering")
             events = ()
         # The point's settling on a path (A1).
-        if np.isfinite(path_distance_m) and path_distance_m <= p.resume_band_m:
+        if math.isfinite(path_distance_m) and path_distance_m <= p.resume_band_m:
             self._near_since = t if self._near_since is None else self._near_since
         else:
             self._near_since = None
@@ -325,13 +327,17 @@ class AssistPipeline:
         # The expected path changes only when the cell resumes (A1), never on a confidence edge.
         self.guide = Guide(self.jexo, PATHS, relock=False)
         self.point: NDArray[np.float64] | None = None
+        self._dists: list[float] | None = None  # |D| of ``point`` to each path, if given
         self._pending: list[tuple[float, EventKind | None]] = []  # (heard from, kind)
         self._decisions: list[tuple[float, Authority | None]] = []  # received, not yet heard
         self._confidence: tuple[float, Authority | None] | None = None
 
-    def on_pose(self, x: float, y: float) -> None:
-        """The laser point arrived."""
+    def on_pose(self, x: float, y: float, distances: Sequence[float] | None = None) -> None:
+        """The laser point arrived; ``distances``: its |D| to each path, if the caller has
+        them (a replay computes them for all its points at once, ``ClosedPath.distances``;
+        else each tick computes them, ``Guide.distances``: the same values)."""
         self.point = np.array([x, y], dtype=float)
+        self._dists = None if distances is None else list(distances)
 
     def on_frame(self, t: float, frame: NDArray[np.integer]) -> None:
         """A grip frame (the grip publisher's) stamped ``t``."""
@@ -363,18 +369,17 @@ class AssistPipeline:
         del f  # the tick's clock; F_H itself is the reaction node's input
         if self.point is None:
             return None
-        from pcrc_nodes.core.grip.jexo import guidance_force
-
-        dist = min(
-            float(np.linalg.norm(guidance_force(self.point, p, self.jexo)[1])) for p in self.paths
-        )
-        kinds = tuple(k for due, k in self._pending if due <= t + _EPS)
-        self._pending = [(due, k) for due, k in self._pending if due > t + _EPS]
+        # |D| to each path, once per tick: the nearest (A1's band, the lock) and the locked one
+        dists = self.guide.distances(self.point) if self._dists is None else self._dists
+        if self._pending:
+            kinds = tuple(k for due, k in self._pending if due <= t + _EPS)
+            self._pending = [(due, k) for due, k in self._pending if due > t + _EPS]
+        else:
+            kinds = ()
         fault = self.grip.fault(t)
-        d = self.rules.tick(t, fault, dist, kinds, self.confidence(t))
+        d = self.rules.tick(t, fault, min(dists), kinds, self.confidence(t))
         if d.reason.startswith("A1: resume"):
-            self.guide.lock(self.point)
+            self.guide.lock(self.point, dists)
         cmd = self.guide.command(self.point, self.jexo.standoff, d.authority is Authority.ROBOT)
-        locked = self.paths[self.guide.path]
-        err = float(np.linalg.norm(guidance_force(self.point, locked, self.jexo)[1]))
+        err = dists[self.guide.path]
         return AssistTick(d, cmd, err, fault is GripFault.OK, self.rules.accountable)
