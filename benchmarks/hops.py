@@ -44,6 +44,12 @@ class _Timed:
         return getattr(self.pub, name)
 
 
+def _raw(node: Any, key: str) -> bool:
+    """Whether ``node`` subscribes contract topic ``key`` raw (serialized bytes)."""
+    name = node.resolve_topic_name(key)
+    return any(s.raw for s in node.subscriptions if s.topic_name == name)
+
+
 def _case() -> str:
     from pcrc_nodes.launch.cell import ROOT
 
@@ -64,6 +70,7 @@ def _run(ctx: Any, n: int, rounds: int, command: str) -> list[Row]:
     from rclpy.parameter import Parameter
     from sensor_msgs.msg import JointState
 
+    from pcrc_msgs_py.cdr_joint_state import encode_named_values
     from pcrc_msgs_py.contract import qos_profile, topic
     from pcrc_msgs_py.values import NamedValues, to_named_values
     from pcrc_nodes.nodes.aggregator_node import AggregatorNode
@@ -93,14 +100,17 @@ def _run(ctx: Any, n: int, rounds: int, command: str) -> list[Row]:
     case = _case()
     clock_ns = time.time_ns
 
-    def payload(kind: str, stamp: int) -> Any:
+    def values(kind: str, stamp: int) -> NamedValues:
         if kind == "pcrc/signals":
             nv = NamedValues(stamp, ("path_error", "bm", "bb"), (0.01, 1.0, 1.0))
         elif kind == "pcrc/performance":
             nv = NamedValues(stamp, ("a",), (0.9,), (0.0,), (1.0,))
         else:
             nv = NamedValues(stamp, ("C", "phi.a"), (0.9, 0.9))
-        return to_named_values(nv)
+        return nv
+
+    def payload(kind: str, stamp: int) -> Any:
+        return to_named_values(values(kind, stamp))
 
     def pingpong(pub: Any, make: Callable[[int], Any], box: list[int], count: int) -> list[float]:
         out: list[float] = []
@@ -228,11 +238,15 @@ def _run(ctx: Any, n: int, rounds: int, command: str) -> list[Row]:
             beside[which] += pingpong(bare_pubs[which], same_payload, relay_box, per_round)
             drop(relay)
             # the node's own work per message: its subscription callback called directly
-            # (decode, core, encode and publish), no DDS transit, no executor
+            # (decode, core, encode and publish), no DDS transit, no executor, given what its
+            # subscription delivers (the serialized message on a raw subscription)
             callback = getattr(node, callbacks[which])
+            raw = _raw(node, kind)
             later = base + (per_round + 10) * step
             for k in range(per_round):
-                msg = payload(kind, later + k * step)
+                nv = values(kind, later + k * step)
+                # the bytes a publisher puts on the wire (pinned by tests/msgs)
+                msg = encode_named_values(nv) if raw else to_named_values(nv)
                 t0 = time.perf_counter_ns()
                 callback(msg)
                 work[which].append((time.perf_counter_ns() - t0) / 1e3)

@@ -20,6 +20,7 @@ from sensor_msgs.msg import Image, JointState, Joy, Range
 from std_msgs.msg import Bool, Float64MultiArray
 
 from pcrc_msgs_py.authority import from_diagnostic_array
+from pcrc_msgs_py.cdr_joint_state import decode_joint_state_cdr, decode_named_values_cdr
 from pcrc_msgs_py.grip import frame_from_image
 from pcrc_msgs_py.values import (
     decode_joint_state,
@@ -35,6 +36,7 @@ __all__ = [
     "TOPICS",
     "Decoder",
     "QosKind",
+    "RawDecoder",
     "Topic",
     "markdown_table",
     "qos_profile",
@@ -43,6 +45,9 @@ __all__ = [
 
 #: A contract decoder: message -> (stamp ns, domain value); raises MessageError with a reason.
 Decoder = Callable[[Any], tuple[int, Any]]
+#: A raw decoder: serialized CDR bytes -> the same (stamp ns, domain value) as the topic's
+#: decoder gives for the deserialized message, or a MessageError (malformed bytes included).
+RawDecoder = Callable[[bytes], tuple[int, Any]]
 
 
 class QosKind(StrEnum):
@@ -93,6 +98,8 @@ class Topic(NamedTuple):
     #: one stamp-ordered stream per topic (False: several publishers share the topic, each
     #: stamp-ordered per name, e.g. the trackers on ``pcrc/performance``)
     ordered: bool = True
+    #: ``decode`` straight from the serialized bytes (a raw subscription), or None
+    raw_decode: RawDecoder | None = None
 
 
 def _authority(msg: DiagnosticArray) -> tuple[int, Any]:
@@ -115,6 +122,7 @@ TOPICS: dict[str, Topic] = {
             "UR-10 joint positions (names shoulder_pan_joint ... wrist_3_joint, any order)",
             msg_type=JointState,
             decode=decode_joint_state,
+            raw_decode=decode_joint_state_cdr,
         ),
         Topic(
             "handlebar/wrench",
@@ -224,6 +232,7 @@ TOPICS: dict[str, Topic] = {
             "model signals: name[i] = signal name, position[i] = value, stamp = source stamp",
             msg_type=JointState,
             decode=decode_named_values,
+            raw_decode=decode_named_values_cdr,
             ordered=False,
         ),
         Topic(
@@ -238,6 +247,7 @@ TOPICS: dict[str, Topic] = {
             " effort[0] = 1 if any term enabled",
             msg_type=JointState,
             decode=decode_named_values,
+            raw_decode=decode_named_values_cdr,
             ordered=False,
         ),
         Topic(
@@ -251,6 +261,7 @@ TOPICS: dict[str, Topic] = {
             "name = ['C', 'phi.<component>'...], position = values",
             msg_type=JointState,
             decode=decode_named_values,
+            raw_decode=decode_named_values_cdr,
         ),
         Topic(
             "pcrc/control_value",
@@ -263,6 +274,7 @@ TOPICS: dict[str, Topic] = {
             "name = C, C_bar, C_dot_bar, C_ddot_bar, omega1, omega2, omega3, Omega",
             msg_type=JointState,
             decode=decode_named_values,
+            raw_decode=decode_named_values_cdr,
         ),
         Topic(
             "pcrc/authority",
@@ -371,6 +383,7 @@ TOPICS: dict[str, Topic] = {
             " grasped 0)",
             msg_type=JointState,
             decode=decode_named_values,
+            raw_decode=decode_named_values_cdr,
         ),
         Topic(
             "grip/tare_sum",
@@ -383,6 +396,7 @@ TOPICS: dict[str, Topic] = {
             "name = tare_sum (unloaded bar), frames averaged; frame_id = service, file or auto",
             msg_type=JointState,
             decode=decode_named_values,
+            raw_decode=decode_named_values_cdr,
         ),
         Topic(
             "grip/orientation",
@@ -395,6 +409,7 @@ TOPICS: dict[str, Topic] = {
             "name = position (1..17), angle_deg, confidence, p1..p17",
             msg_type=JointState,
             decode=decode_named_values,
+            raw_decode=decode_named_values_cdr,
         ),
         Topic(
             "grip/reaction",
@@ -408,6 +423,7 @@ TOPICS: dict[str, Topic] = {
             " baseline, peak, has_force",
             msg_type=JointState,
             decode=decode_named_values,
+            raw_decode=decode_named_values_cdr,
         ),
         # ---- the Jexo exoskeleton cell (an extension beyond the thesis; README "Exoskeleton cell") ----
         Topic(
@@ -480,6 +496,7 @@ TOPICS: dict[str, Topic] = {
             " t_force - t_grip, increase_pct = injected increase",
             msg_type=JointState,
             decode=decode_named_values,
+            raw_decode=decode_named_values_cdr,
         ),
         Topic(
             "jexo/guidance/applied",

@@ -12,7 +12,8 @@ from typing import Unpack
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
-from pcrc_msgs_py.values import NamedValues, NamedValuesEncoder
+from pcrc_msgs_py.cdr_joint_state import CdrNamedValuesEncoder
+from pcrc_msgs_py.values import NamedValues
 from pcrc_nodes.core.chain.aggregator import AggregatorCore
 from pcrc_nodes.core.model.casestudy import load_case_study
 from pcrc_nodes.errors import ConfigError, PcrcError
@@ -43,7 +44,7 @@ class AggregatorNode(Node):
         self.core = AggregatorCore(
             case.confidence_model(), tuple(case.components), self.health.counts
         )
-        self._encoder = NamedValuesEncoder(("C", *(f"phi.{c}" for c in self.core.components)))
+        self._encoder = CdrNamedValuesEncoder(("C", *(f"phi.{c}" for c in self.core.components)))
         self.pub = self.health.publisher(JointState, "pcrc/confidence")
         self._on_performance = subscribe(
             self, "pcrc/performance", self._performance, self.health, future_tolerance=tolerance

@@ -27,8 +27,9 @@ from pcrc_msgs_py.authority import (
     load_key_from,
     to_diagnostic_array,
 )
+from pcrc_msgs_py.cdr_joint_state import CdrNamedValuesEncoder
 from pcrc_msgs_py.contract import qos_profile, topic
-from pcrc_msgs_py.values import NamedValues, NamedValuesEncoder
+from pcrc_msgs_py.values import NamedValues
 from pcrc_nodes.core.chain.arbiter import CONTROL_NAMES, ArbiterCore, Decision
 from pcrc_nodes.core.model.casestudy import load_case_study
 from pcrc_nodes.core.model.control import Authority, ControlValue
@@ -165,7 +166,7 @@ class ArbiterNode(Node):
         self.pub_lock = self.create_publisher(Bool, topic("pcrc/robot_in_control").name, latched)
         self.pub_cv = self.health.publisher(JointState, "pcrc/control_value")
         self._locks = {True: Bool(data=True), False: Bool(data=False)}
-        self._cv = NamedValuesEncoder(CONTROL_NAMES)
+        self._cv = CdrNamedValuesEncoder(CONTROL_NAMES)
         self._on_confidence = subscribe(
             self,
             "pcrc/confidence",

@@ -25,9 +25,10 @@ from rclpy.parameter import Parameter
 from rclpy.publisher import Publisher
 from rclpy.subscription import Subscription
 
+from pcrc_msgs_py.cdr_joint_state import encode_named_values
 from pcrc_msgs_py.contract import QosKind, qos_profile, topic
 from pcrc_msgs_py.errors import MessageError
-from pcrc_msgs_py.values import NamedValues, ns_to_stamp, to_named_values
+from pcrc_msgs_py.values import NamedValues, ns_to_stamp
 from pcrc_nodes.core.safety.health import LAST_REJECTED_KEY, HealthCounts
 from pcrc_nodes.core.stream.stamps import StampGuard
 from pcrc_nodes.errors import ConfigError, PcrcError
@@ -42,6 +43,7 @@ __all__ = [
     "SignalPublisher",
     "declare",
     "declare_future_tolerance",
+    "decodes",
     "now_ns",
     "run_node",
     "run_nodes",
@@ -140,6 +142,8 @@ def _parameter_error(
 MATCHED_KEY = "matched:"
 #: Default tolerance (s) for stamps ahead of the clock (the tracker's ``future_tolerance``).
 FUTURE_TOLERANCE_S = 1.0
+#: At most one rejection is logged per this many ns (all are counted).
+_LOG_EVERY_NS = 5_000_000_000
 
 
 class Health:
@@ -163,6 +167,7 @@ class Health:
         )
         self._timer = node.create_timer(period_s, self.publish, clock=_STEADY)
         self._watched: list[Publisher] = []
+        self._logged_ns = -_LOG_EVERY_NS  # the last rejection logged (steady ns)
 
     def publisher(self, msg_type: Any, key: str) -> Publisher:
         """A publisher on contract topic ``key`` (its QoS) whose matches are reported."""
@@ -185,9 +190,13 @@ class Health:
         self.counts.reject(what, reason, detail)
 
     def _log(self, what: str, reason: str, detail: str) -> None:
-        self.node.get_logger().warning(
-            f"rejected {what}: {reason} {detail}".rstrip(), throttle_duration_sec=5.0
-        )
+        # throttled here, not by rclpy's throttle filter: rclpy identifies the call site
+        # (inspect, file stats) on every call, about 0.5 ms per rejection under a flood
+        now = time.monotonic_ns()
+        if now - self._logged_ns < _LOG_EVERY_NS:
+            return
+        self._logged_ns = now
+        self.node.get_logger().warning(f"rejected {what}: {reason} {detail}".rstrip())
 
     def publish(self) -> None:
         """Publish the counters."""
@@ -254,6 +263,9 @@ class _Input:
         self.key = key
         self.topic = t
         self.decode = decode
+        # serialized bytes, decoded straight from CDR, when the contract has a raw decoder and
+        # no check needs the message object (a signature verifier reads its fields)
+        self.raw_decode = t.raw_decode if check is None else None
         self.label = what or key.rsplit("/", 1)[-1]
         self.guard = StampGuard(round(future_tolerance * 1e9), ordered=t.ordered)
         self.clock = node.get_clock()
@@ -267,11 +279,16 @@ class _Input:
         self.shared = False  # another member's subscription delivers to this one
 
     def on_message(self, msg: Any) -> None:
-        """The subscription callback: check, decode once, deliver to this input and peers."""
+        """The subscription callback: check, decode once, deliver to this input and peers.
+        ``msg`` is the serialized message on a raw subscription, else the message object (also
+        accepted on a raw one: tests and tools call the callback with either)."""
         try:
-            if self.check is not None:
-                self.check(msg)
-            stamp, value = self.decode(msg)
+            if type(msg) is bytes and self.raw_decode is not None:
+                stamp, value = self.raw_decode(msg)
+            else:
+                if self.check is not None:
+                    self.check(msg)
+                stamp, value = self.decode(msg)
         except MessageError as e:
             self.counts.reject(self.label, e.reason, e.detail)
             for p in self.peers:
@@ -321,18 +338,34 @@ def subscribe(
     count every rejection by reason under ``what`` (default: the topic's last name part).
     Accepted values go to ``on_value(stamp_ns, value, now_ns)`` with the ROS time read once;
     a MessageError it raises is counted as a rejection too. ``check`` (e.g. a signature
-    verifier) sees the raw message first; a MessageError it raises rejects the message.
+    verifier) sees the message object first; a MessageError it raises rejects the message.
+    Topics with a raw decoder in the contract (the JointState ones) are subscribed raw
+    (unless ``check`` is given): the serialized bytes are decoded straight from CDR, with
+    malformed bytes rejected and counted like any other bad message.
     ``wants`` (named-values topics): the names this node reads; a message with none of them
     is checked and counted the same, but not given to ``on_value``."""
     inp = _Input(node, key, on_value, health, what, future_tolerance, check, wants)
     t = inp.topic
-    inp.sub = node.create_subscription(t.msg_type, t.name, inp.on_message, qos_profile(t.qos))
+    inp.sub = node.create_subscription(
+        t.msg_type,
+        t.name,
+        inp.on_message,
+        qos_profile(t.qos),
+        raw=inp.raw_decode is not None,
+    )
     _INPUTS.setdefault(node, []).append(inp)
     return inp.sub
 
 
 def _ignore(_raw: bytes) -> None:
     """A shared member's own subscription: the group's one decoding subscription serves it."""
+
+
+def decodes(sub: Subscription) -> bool:
+    """Whether ``sub`` decodes what it takes (False: a member's placeholder that
+    :func:`share_inputs` left in the graph; both kinds take serialized bytes on JointState
+    topics, so ``sub.raw`` does not tell them apart)."""
+    return sub.callback is not _ignore
 
 
 def share_inputs(nodes: Sequence[Node]) -> int:
@@ -365,7 +398,8 @@ def share_inputs(nodes: Sequence[Node]) -> int:
 
 
 class SignalPublisher:
-    """Publishes extractor output on ``pcrc/signals``: one message per stamp, in order."""
+    """Publishes extractor output on ``pcrc/signals``: one message per stamp, in order
+    (serialized here, :func:`pcrc_msgs_py.cdr_joint_state.encode_named_values`)."""
 
     def __init__(self, health: Health) -> None:
         from sensor_msgs.msg import JointState
@@ -381,7 +415,7 @@ class SignalPublisher:
             values.append(value)
         for stamp in sorted(groups):
             names, values = groups[stamp]
-            self._pub.publish(to_named_values(NamedValues(stamp, tuple(names), tuple(values))))
+            self._pub.publish(encode_named_values(NamedValues(stamp, tuple(names), tuple(values))))
 
 
 #: ``PCRC_EXECUTOR`` values: rclpy's C++ events executor (default) or the Python one.

@@ -13,7 +13,8 @@ from typing import Unpack
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
-from pcrc_msgs_py.values import NamedValues, NamedValuesEncoder
+from pcrc_msgs_py.cdr_joint_state import CdrNamedValuesEncoder
+from pcrc_msgs_py.values import NamedValues
 from pcrc_nodes.core.chain.tracker import Performance, TrackerCore
 from pcrc_nodes.core.model.casestudy import load_case_study
 from pcrc_nodes.core.stream.ticks import HeldSignals
@@ -93,7 +94,7 @@ class TrackerNode(Node):
             health=self.health.counts,
         )
         self.pub = self.health.publisher(JointState, "pcrc/performance")
-        self._encoder = NamedValuesEncoder((self.cfg.component,))
+        self._encoder = CdrNamedValuesEncoder((self.cfg.component,))
         self._on_signals = subscribe(
             self,
             "pcrc/signals",

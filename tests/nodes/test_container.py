@@ -22,7 +22,7 @@ from pcrc_msgs_py.contract import QosKind, qos_profile
 from pcrc_msgs_py.values import NamedValues, ns_to_stamp, to_named_values
 from pcrc_nodes.launch.cell import ROOT, load_cell
 from pcrc_nodes.launch.compose import units
-from pcrc_nodes.nodes.common import share_inputs
+from pcrc_nodes.nodes.common import decodes, share_inputs
 from pcrc_nodes.nodes.container import parse_members, share_clock
 from pcrc_nodes.nodes.tracker_node import TrackerNode
 from tests.nodes.graph import isolated_env
@@ -143,9 +143,9 @@ def test_one_signals_subscription_feeds_each_tracker_its_names(tmp_path: Path) -
             n.get_name()
             for n in nodes
             for s in n.subscriptions
-            if s.topic_name == topic_name and not s.raw
+            if s.topic_name == topic_name and decodes(s)
         ]
-        assert len(decoding) == 1  # the others' stay in the graph, taking raw bytes
+        assert len(decoding) == 1  # the others' stay in the graph, dropping what they take
         assert (
             sum(1 for n in nodes for s in n.subscriptions if s.topic_name == topic_name) == before
         )

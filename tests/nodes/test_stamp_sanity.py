@@ -12,7 +12,9 @@ import rclpy
 from geometry_msgs.msg import WrenchStamped
 from rclpy.context import Context
 from rclpy.parameter import Parameter
+from rclpy.serialization import deserialize_message
 from rclpy.time import Time
+from sensor_msgs.msg import JointState
 
 from pcrc_msgs_py.values import NamedValues, ns_to_stamp, to_named_values
 from pcrc_nodes.launch.cell import ROOT
@@ -28,12 +30,14 @@ MS = 1_000_000
 
 class Box:
     """A publisher stand-in that keeps (stamp ns, position[0]) of what a node publishes
-    (nodes re-use one message object, as a publisher serialises it at once)."""
+    (a message object, or serialized bytes read back with rclpy's own deserializer)."""
 
     def __init__(self) -> None:
         self.msgs: list[tuple[int, float]] = []
 
     def publish(self, msg: Any) -> None:
+        if isinstance(msg, bytes):
+            msg = deserialize_message(msg, JointState)
         self.msgs.append((msg.header.stamp.sec * NS + msg.header.stamp.nanosec, msg.position[0]))
 
 
