@@ -21,9 +21,11 @@ import json
 import math
 import os
 import stat
+import struct
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from functools import lru_cache
 from pathlib import Path
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -33,12 +35,14 @@ from pcrc_msgs_py.errors import MessageError
 from pcrc_msgs_py.values import ns_to_stamp, stamp_to_ns
 
 __all__ = [
+    "BOOL_CDR",
     "EPOCH_TOLERANCE_NS",
     "KEY_FILE_ENV",
     "AuthorityConsumer",
     "AuthorityMsg",
     "KeyFileError",
     "SwitchVerifier",
+    "authority_cdr",
     "from_diagnostic_array",
     "key_file_from",
     "load_key",
@@ -94,6 +98,69 @@ def to_diagnostic_array(m: AuthorityMsg, key: bytes | None = None) -> Diagnostic
     arr.header.stamp = ns_to_stamp(m.stamp_ns)
     arr.status = [st]
     return arr
+
+
+_U32 = struct.Struct("<I")
+_STAMP = struct.Struct("<iI")  # header.stamp sec, nanosec
+_NS = 1_000_000_000
+_INT32_MAX = 2**31 - 1
+
+
+def _cdr_string(text: str) -> bytes:
+    """A CDR string without its alignment: the length with the NUL, the bytes, the NUL."""
+    raw = text.encode("utf-8")
+    return _U32.pack(len(raw) + 1) + raw + b"\x00"
+
+
+_ZEROS = (b"", b"\x00", b"\x00\x00", b"\x00\x00\x00")  # padding by length
+_VALUE_KEYS = tuple(_cdr_string(k) for k in ("seq", "Omega", "model", "reason", "epoch", "sig"))
+
+
+@lru_cache(maxsize=64)
+def _status_head(authority: str, source: str) -> bytes:
+    """Bytes 12.. of an authority message up to its values: the empty frame_id, the status
+    count, level, name, message and hardware_id (the same for every message of a source and
+    decision). The bytes before them (12) are 4-aligned, so this never changes with the stamp."""
+    out = bytearray(b"\x01\x00\x00\x00\x00\x00\x00\x00")  # frame_id "": length 1, NUL, pad
+    out += _U32.pack(1)  # one status
+    out += DiagnosticStatus.OK if authority == "HUMAN" else DiagnosticStatus.WARN  # a byte
+    for text in (STATUS_NAME, authority, source):
+        out += _ZEROS[-(len(out) + 8) % 4]  # this block starts at byte 12, payload at 4
+        out += _cdr_string(text)
+    out += _ZEROS[-(len(out) + 8) % 4]
+    return bytes(out)
+
+
+def authority_cdr(m: AuthorityMsg, key: bytes | None = None) -> bytes:
+    """:func:`to_diagnostic_array` ``(m, key)`` as the CDR bytes its publisher would send
+    (``Publisher.publish(bytes)``): no message objects built, no rclpy conversion. A test pins
+    the bytes against rclpy's and rosbags' serializers."""
+    if m.stamp_ns < 0:
+        raise MessageError("negative_stamp", f"{m.stamp_ns} ns")
+    sec, nsec = divmod(m.stamp_ns, _NS)
+    if sec > _INT32_MAX:
+        raise MessageError("stamp_out_of_range", f"{m.stamp_ns} ns")
+    sig = signature(m, key) if key is not None else m.sig
+    values = [str(m.seq), repr(float(m.Omega)), m.model, m.reason, str(m.epoch)]
+    if sig:
+        values.append(sig)
+    out = bytearray(b"\x00\x01\x00\x00")
+    out += _STAMP.pack(sec, nsec)
+    out += _status_head(m.authority, m.source)
+    out += _U32.pack(len(values))
+    for k, v in zip(_VALUE_KEYS, values, strict=False):
+        out += _ZEROS[-len(out) % 4]  # the payload starts at byte 4: the same alignment
+        out += k
+        out += _ZEROS[-len(out) % 4]
+        raw = v.encode("utf-8")
+        out += _U32.pack(len(raw) + 1)
+        out += raw
+        out.append(0)
+    return bytes(out)
+
+
+#: ``std_msgs/Bool`` as CDR bytes (the ``pcrc/robot_in_control`` lock, published raw)
+BOOL_CDR = {True: b"\x00\x01\x00\x00\x01", False: b"\x00\x01\x00\x00\x00"}
 
 
 def from_diagnostic_array(arr: DiagnosticArray) -> AuthorityMsg:

@@ -21,11 +21,12 @@ from std_msgs.msg import Bool
 from std_srvs.srv import Trigger
 
 from pcrc_msgs_py.authority import (
+    BOOL_CDR,
     AuthorityMsg,
     KeyFileError,
     SwitchVerifier,
+    authority_cdr,
     load_key_from,
-    to_diagnostic_array,
 )
 from pcrc_msgs_py.cdr_joint_state import CdrNamedValuesEncoder
 from pcrc_msgs_py.contract import qos_profile, topic
@@ -50,6 +51,8 @@ __all__ = ["ArbiterConfig", "ArbiterNode", "main"]
 _NS = 1_000_000_000
 #: control_value effort: 1 on Omega (the last value) while the model gives the human control
 _FLAGS = {True: (0.0,) * 7 + (1.0,), False: (0.0,) * 8}
+#: an authority's name (its value, without the enum's Python-level property per message)
+_NAME = {a: a.value for a in Authority}
 
 
 @dataclass(frozen=True, slots=True)
@@ -165,7 +168,6 @@ class ArbiterNode(Node):
         self.pub_auth = self.health.publisher(DiagnosticArray, "pcrc/authority")
         self.pub_lock = self.create_publisher(Bool, topic("pcrc/robot_in_control").name, latched)
         self.pub_cv = self.health.publisher(JointState, "pcrc/control_value")
-        self._locks = {True: Bool(data=True), False: Bool(data=False)}
         self._cv = CdrNamedValuesEncoder(CONTROL_NAMES)
         self._on_confidence = subscribe(
             self,
@@ -200,22 +202,24 @@ class ArbiterNode(Node):
         return self.core.published
 
     def _publish(self, d: Decision) -> None:
+        # serialized here (what to_diagnostic_array's message serializes to): the authority
+        # follows control_value in the same callback, so its build is on the hop too
         self.pub_auth.publish(
-            to_diagnostic_array(
+            authority_cdr(
                 AuthorityMsg(
                     stamp_ns=d.stamp_ns,
                     seq=d.seq,
                     source=self.source,
-                    authority=d.authority.value,
+                    authority=_NAME[d.authority],
                     Omega=d.Omega,
-                    model=d.model.value,
+                    model=_NAME[d.model],
                     reason=d.reason,
                     epoch=self.epoch,
                 ),
                 self.key,
             )
         )
-        self.pub_lock.publish(self._locks[d.authority is not Authority.HUMAN])
+        self.pub_lock.publish(BOOL_CDR[d.authority is not Authority.HUMAN])
         if d.changed:
             self.get_logger().info(
                 f"role change -> {d.authority.value} at t = {d.stamp_ns / _NS:.2f} s ({d.reason})"

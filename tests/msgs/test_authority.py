@@ -10,10 +10,12 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from pcrc_msgs_py.authority import (
+    BOOL_CDR,
     KEY_FILE_ENV,
     AuthorityConsumer,
     AuthorityMsg,
     KeyFileError,
+    authority_cdr,
     from_diagnostic_array,
     key_file_from,
     load_key,
@@ -332,3 +334,76 @@ def test_two_stray_old_epoch_messages_a_timeout_apart_are_not_a_rival_stream() -
     assert c.offer(to_diagnostic_array(stray[0]), 0) is None
     assert c.offer(to_diagnostic_array(stray[1]), 500_000_001) is None
     assert c.robot_in_control(500_000_001)
+
+
+_text = st.text(
+    st.characters(blacklist_categories=("Cs",), blacklist_characters="\x00"), max_size=12
+)
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    st.integers(0, 2**31 * 10**9 - 1),
+    st.integers(0, 2**62),
+    _text,
+    st.sampled_from(["HUMAN", "ROBOT"]),
+    st.floats(allow_nan=False),
+    _text,
+    st.integers(0, 2**63),
+    st.sampled_from([None, b"k" * 16]),
+)
+def test_authority_cdr_is_what_rclpy_serializes(
+    stamp: int,
+    seq: int,
+    source: str,
+    authority: str,
+    omega: float,
+    reason: str,
+    epoch: int,
+    key: bytes | None,
+) -> None:
+    """authority_cdr(m, key) is the serialization of to_diagnostic_array(m, key): rclpy reads
+    the same message, and its bytes differ only in the padding it leaves unset; rosbags
+    writes every byte the same."""
+    from diagnostic_msgs.msg import DiagnosticArray
+    from rclpy.serialization import deserialize_message, serialize_message
+    from rosbags.typesys import Stores, get_typestore
+
+    m = AuthorityMsg(stamp, seq, source, authority, omega, authority, reason, epoch)
+    mine = authority_cdr(m, key)
+    msg = to_diagnostic_array(m, key)
+    assert deserialize_message(mine, DiagnosticArray) == msg
+    theirs = serialize_message(msg)
+    assert len(theirs) >= len(mine)
+    assert all(mine[i] == 0 for i in range(len(mine)) if mine[i] != theirs[i])
+    ts = get_typestore(Stores.ROS2_JAZZY)
+    t = ts.types
+    st_ = msg.header.stamp
+    ref = t["diagnostic_msgs/msg/DiagnosticArray"](
+        header=t["std_msgs/msg/Header"](
+            stamp=t["builtin_interfaces/msg/Time"](sec=st_.sec, nanosec=st_.nanosec), frame_id=""
+        ),
+        status=[
+            t["diagnostic_msgs/msg/DiagnosticStatus"](
+                level=ord(msg.status[0].level),
+                name=msg.status[0].name,
+                message=msg.status[0].message,
+                hardware_id=msg.status[0].hardware_id,
+                values=[
+                    t["diagnostic_msgs/msg/KeyValue"](key=kv.key, value=kv.value)
+                    for kv in msg.status[0].values
+                ],
+            )
+        ],
+    )
+    assert mine == bytes(ts.serialize_cdr(ref, "diagnostic_msgs/msg/DiagnosticArray"))
+
+
+def test_bool_cdr_is_what_rclpy_serializes() -> None:
+    """The robot-in-control lock's bytes deserialize to the Bool they stand for."""
+    from rclpy.serialization import deserialize_message
+    from std_msgs.msg import Bool
+
+    for value, raw in BOOL_CDR.items():
+        assert deserialize_message(raw, Bool) == Bool(data=value)
+        assert len(raw) == 5  # what a typed publisher puts on the wire (no trailing padding)

@@ -137,6 +137,19 @@ class FluidPlace:
             for t in self.terms
             if t.observation.feature is not None
         }
+        # what step() reads per term and window, looked up once (terms are frozen)
+        self._window_obs = {key: Observation(key[0], key[1]) for key in self._windows}
+        self._plan = tuple(
+            (
+                t.name or f"term{i}",
+                t.observation,
+                tuple((_OPS[c.op], c.signal, c.value) for c in t.enable),
+                1.0 if t.kind is TermKind.REWARD else -1.0,
+                isinstance(t.shape, OneShot),
+                t.shape,
+            )
+            for i, t in enumerate(self.terms)
+        )
         self.reset()
 
     def reset(self) -> None:
@@ -150,12 +163,6 @@ class FluidPlace:
         for key, w in self._windows.items():
             self._windows[key] = Window(w.horizon, self.t_ref)
 
-    def _value(self, term: Term, signals: Mapping[str, float]) -> float:
-        obs = term.observation
-        if obs.feature is None:
-            return obs.raw(signals)
-        return self._windows[obs.key].feature(obs.feature)
-
     def step(self, t: float, signals: Mapping[str, float]) -> float:
         """Advance to time ``t`` (s) with the signal values held at ``t``; returns phi.
 
@@ -168,26 +175,35 @@ class FluidPlace:
                 raise ValueError(f"component {self.name!r}: signal {s!r} is {signals[s]}")
         if self.t_last is not None and t <= self.t_last:
             raise ValueError(f"component {self.name!r}: tick {t} does not follow {self.t_last}")
+        window_obs = self._window_obs
         for key, w in self._windows.items():
-            signal, absolute, _ = key
-            w.push(t, Observation(signal, absolute).raw(signals))
+            w.push(t, window_obs[key].raw(signals))
         rate = 0.0  # continuous terms, per t_ref step
         once = 0.0  # one-shot rewards paid this step, not scaled by dt
         any_enabled = False
         observations: dict[str, float] = {}
-        for i, term in enumerate(self.terms):
-            o = self._value(term, signals)
-            observations[term.name or f"term{i}"] = o
-            if not term.enabled(signals):
+        # Term.enabled and Condition.holds inlined over the plan built in __init__
+        # (the same calls in the same order: per tick this is the tracker's main cost)
+        for i, (label, obs, conditions, sign, one_shot, shape) in enumerate(self._plan):
+            if obs.feature is None:
+                o = obs.raw(signals)
+            else:
+                o = self._windows[obs.key].feature(obs.feature)
+            observations[label] = o
+            enabled = True
+            for op, name, value in conditions:
+                if not op(signals[name], value):
+                    enabled = False
+                    break
+            if not enabled:
                 continue
             any_enabled = True
-            sign = 1.0 if term.kind is TermKind.REWARD else -1.0
-            if isinstance(term.shape, OneShot):
+            if one_shot:
                 if not self._paid[i]:
                     self._paid[i] = True
-                    once += sign * term.shape.tau
+                    once += sign * shape.tau
                 continue
-            rate += sign * term.shape(o)
+            rate += sign * shape(o)
         if self.t_last is None:
             flow = 0.0  # t = 0: phi = phi_0; a one-shot condition already true counts as paid
         else:
