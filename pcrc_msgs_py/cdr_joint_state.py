@@ -51,8 +51,8 @@ _HEAD = struct.Struct("<iII")  # stamp.sec, stamp.nanosec, frame_id length (byte
 _U32 = struct.Struct("<I")
 _INT32_MAX = 2**31 - 1
 _LITTLE = sys.byteorder == "little"
-#: (prefix, frame, names, end) of recently decoded name blocks, newest first (see _names;
-#: entries are immutable, so threads sharing the list never see a half-made one)
+#: (prefix, frame, names, end, unique) of recently decoded name blocks, newest first (see
+#: _names; entries are immutable, so threads sharing the list never see a half-made one)
 _RECENT_MAX = 8
 #: float64 arrays this long or shorter unpack with a cached Struct
 _SMALL = 64
@@ -170,7 +170,11 @@ class CdrNamedValuesEncoder:
 # ---------------------------------------------------------------------------------------------
 # reading
 
-_recent: list[tuple[bytes, str, tuple[str, ...], int]] = []
+_recent: list[tuple[bytes, str, tuple[str, ...], int, bool]] = []
+#: (end of the name block, message length) -> the struct of the three float64 sequences last
+#: seen there and their counts (see _sequences)
+_layouts: dict[tuple[int, int], tuple[struct.Struct, int, int, int]] = {}
+_LAYOUTS_MAX = 256
 
 
 def _text(buf: bytes, pos: int, end: int, what: str) -> tuple[str, int]:
@@ -195,14 +199,15 @@ def _text(buf: bytes, pos: int, end: int, what: str) -> tuple[str, int]:
         raise MessageError("bad_string", f"{what}: string at byte {pos} is not UTF-8") from None
 
 
-def _names(buf: bytes, end: int) -> tuple[str, tuple[str, ...], int]:
-    """frame_id, the names and the position after them. A writer sends the same frame and
-    names again and again: when the bytes from the frame_id's length to the last name equal
-    those of a recently decoded message, they decode to the same strings (the alignment is
-    the same, both start at byte 12), so those are reused without reading them again."""
-    for prefix, frame, names, stop in _recent:
+def _names(buf: bytes, end: int) -> tuple[str, tuple[str, ...], int, bool]:
+    """frame_id, the names, the position after them and whether the names are unique. A
+    writer sends the same frame and names again and again: when the bytes from the
+    frame_id's length to the last name equal those of a recently decoded message, they decode
+    to the same strings (the alignment is the same, both start at byte 12), so those are
+    reused without reading them again."""
+    for prefix, frame, names, stop, unique in _recent:
         if buf.startswith(prefix, 12):
-            return frame, names, stop
+            return frame, names, stop, unique
     frame, pos = _text(buf, 12, end, "frame_id")
     pos += _pad(pos, 4)
     if pos + 4 > end:
@@ -217,10 +222,11 @@ def _names(buf: bytes, end: int) -> tuple[str, tuple[str, ...], int]:
         text, pos = _text(buf, pos, end, f"name[{i}]")
         out.append(text)
     names = tuple(out)
+    unique = len(set(names)) == len(names)
     if pos - 12 <= 4096:  # remember ordinary name blocks, not a giant one
-        _recent.insert(0, (bytes(buf[12:pos]), frame, names, pos))
+        _recent.insert(0, (bytes(buf[12:pos]), frame, names, pos, unique))
         del _recent[_RECENT_MAX:]
-    return frame, names, pos
+    return frame, names, pos, unique
 
 
 def _floats(buf: bytes, pos: int, end: int, what: str) -> tuple[tuple[float, ...], int]:
@@ -243,6 +249,45 @@ def _floats(buf: bytes, pos: int, end: int, what: str) -> tuple[tuple[float, ...
     return tuple(a), pos + 8 * n
 
 
+def _sequences(
+    buf: bytes, start: int, end: int
+) -> tuple[tuple[float, ...], tuple[float, ...], tuple[float, ...]]:
+    """position, velocity and effort from ``start`` (the end of the names). A message of the
+    same length whose names end at the same byte usually has the same counts: its three
+    sequences are unpacked with the struct of the last one, in one call, and kept only if
+    the counts read match the struct's (then the layout is the same, so are the values)."""
+    key = (start, end)
+    known = _layouts.get(key)
+    if known is not None:
+        s, n0, n1, n2 = known
+        v = s.unpack_from(buf, start)
+        if v[0] == n0 and v[n0 + 1] == n1 and v[n0 + n1 + 2] == n2:
+            return v[1 : n0 + 1], v[n0 + 2 : n0 + n1 + 2], v[n0 + n1 + 3 :]
+    position, pos = _floats(buf, start, end, "position")
+    velocity, pos = _floats(buf, pos, end, "velocity")
+    effort, pos = _floats(buf, pos, end, "effort")
+    counts = (len(position), len(velocity), len(effort))
+    if len(_layouts) < _LAYOUTS_MAX and max(counts) <= _SMALL:
+        _layouts[key] = (_sequence_struct(start, counts), *counts)
+    return position, velocity, effort
+
+
+@lru_cache(maxsize=_LAYOUTS_MAX)
+def _sequence_struct(start: int, counts: tuple[int, int, int]) -> struct.Struct:
+    """The struct of three float64 sequences of ``counts`` elements from absolute ``start``."""
+    fmt = ["<"]
+    pos = start
+    for n in counts:
+        pad = _pad(pos, 4)
+        fmt.append(f"{pad}xI" if pad else "I")
+        pos += pad + 4
+        if n:
+            pad = _pad(pos, 8)
+            fmt.append(f"{pad}x{n}d" if pad else f"{n}d")
+            pos += pad + 8 * n
+    return struct.Struct("".join(fmt))
+
+
 def read_joint_state(
     buf: bytes,
 ) -> tuple[int, str, tuple[str, ...], tuple[float, ...], tuple[float, ...], tuple[float, ...]]:
@@ -256,10 +301,8 @@ def read_joint_state(
     if buf[:2] != b"\x00\x01":
         return _typed(buf)
     sec, nsec, _ = _HEAD.unpack_from(buf, 4)
-    frame, names, pos = _names(buf, end)
-    position, pos = _floats(buf, pos, end, "position")
-    velocity, pos = _floats(buf, pos, end, "velocity")
-    effort, pos = _floats(buf, pos, end, "effort")
+    frame, names, pos, _unique = _names(buf, end)
+    position, velocity, effort = _sequences(buf, pos, end)
     return sec * _NS + nsec, frame, names, position, velocity, effort
 
 
@@ -298,10 +341,18 @@ def _finite(values: tuple[float, ...], what: str) -> None:
 def named_values_from_cdr(buf: bytes) -> NamedValues:
     """:func:`pcrc_msgs_py.values.from_named_values` of the serialized message: the same
     value, or a MessageError with the same reason, plus rejections of malformed bytes."""
-    stamp, frame, names, values, rates, flags = read_joint_state(buf)
+    end = len(buf)
+    if end < 16 or buf[:2] != b"\x00\x01":
+        stamp, frame, names, values, rates, flags = read_joint_state(buf)
+        unique = len(set(names)) == len(names)
+    else:  # read_joint_state's CDR_LE path, inlined: this runs for every message
+        sec, nsec, _ = _HEAD.unpack_from(buf, 4)
+        stamp = sec * _NS + nsec
+        frame, names, pos, unique = _names(buf, end)
+        values, rates, flags = _sequences(buf, pos, end)
     if len(names) != len(values):
         raise MessageError("size_mismatch", f"{len(names)} names, {len(values)} values")
-    if len(set(names)) != len(names):
+    if not unique:
         raise MessageError("duplicate_name", ", ".join(names))
     for extra, what in ((rates, "velocity"), (flags, "effort")):
         if extra and len(extra) != len(names):

@@ -110,14 +110,20 @@ class TrackerCore:
         out: list[Performance] = []
         place = self.place
         state = ""
+        stale_after = self.stale_after_ns
         for t_ns, held in ticks:
-            stale = [n for n, (s, _) in held.items() if t_ns - s > self.stale_after_ns]
+            values: dict[str, float] = {}
+            stale: list[str] = []
+            for n, (s, v) in held.items():  # one pass: the values, and which are stale
+                if t_ns - s > stale_after:
+                    stale.append(n)
+                values[n] = v
             if stale:
                 names = ", ".join(sorted(stale))
                 health.reject("tick", "stale_input", names)
                 state = "stale: " + names
                 continue
-            phi = place.step(t_ns / _NS, {n: v for n, (_, v) in held.items()})
+            phi = place.step(t_ns / _NS, values)
             out.append(Performance(t_ns, phi, place.last_flow, place.last_enabled))
             state = "tracking"
         if state:

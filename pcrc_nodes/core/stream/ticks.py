@@ -60,17 +60,26 @@ class TickGrid:
         before ``first_ns``: those at or before ``watermark_ns`` (every input has data up to
         there) or before ``now_ns - delay``. Returns (ticks, how many were skipped past
         ``max_catch_up``)."""
-        newest = self.floor(now_ns - self.delay_ns)
+        # floor() and ceil() inlined, max() as comparisons (equal ints either way): the live
+        # tracker asks this on every message and timer tick
+        o = self.origin_ns
+        step = self.step_ns
+        newest = o + (now_ns - self.delay_ns - o) // step * step
         if watermark_ns is not None:
-            newest = max(newest, self.floor(watermark_ns))
-        first = self.ceil(first_ns)
-        start = first if last_ns is None else max(last_ns + self.step_ns, first)
+            w = o + (watermark_ns - o) // step * step
+            if w > newest:
+                newest = w
+        start = o - (-(first_ns - o) // step) * step
+        if last_ns is not None and last_ns + step > start:
+            start = last_ns + step
         if newest < start:
             return [], 0
-        n = (newest - start) // self.step_ns + 1
-        skipped = max(0, n - self.max_catch_up)
-        start += skipped * self.step_ns
-        return list(range(start, newest + 1, self.step_ns)), skipped
+        n = (newest - start) // step + 1
+        skipped = n - self.max_catch_up if n > self.max_catch_up else 0
+        start += skipped * step
+        if start == newest:
+            return [start], skipped
+        return list(range(start, newest + 1, step)), skipped
 
     def held_mask(self, stamps_ns: ArrayLike) -> NDArray[np.bool_]:
         """Which of a stream's samples (stamps strictly increasing) some tick holds: sample
@@ -146,10 +155,11 @@ class HeldSignals(Generic[V]):
         latest one at or before it."""
         edge = before_ns - self.keep_ns
         for name, stamps in self._stamps.items():
-            buf = self._s[name]
-            while len(stamps) > 1 and stamps[1] <= edge:
-                stamps.popleft()
-                buf.popleft()
+            if len(stamps) > 1 and stamps[1] <= edge:
+                buf = self._s[name]
+                while len(stamps) > 1 and stamps[1] <= edge:
+                    stamps.popleft()
+                    buf.popleft()
 
     def trim(self, n: int) -> None:
         """Keep at most the newest ``n`` samples of each signal (a bound while no tick runs)."""
