@@ -212,7 +212,7 @@ class Health:
         vals += [
             KeyValue(key=f"rejected.{k}", value=str(v)) for k, v in sorted(self.rejected.items())
         ]
-        vals += [KeyValue(key=k, value=v) for k, v in sorted(self.state.items())]
+        vals += [KeyValue(key=k, value=v) for k, v in self.counts.state_items()]
         if last:
             vals.append(KeyValue(key=LAST_REJECTED_KEY, value=last))
         vals += [

@@ -76,5 +76,5 @@ class AggregatorCore:
         del self.pending[t]
         self.last_done = t
         C = self.model(phi)
-        self.health.state["C"] = f"{C:.6f}"
+        self.health.gauges["C"] = C
         return Confidence(t, C, tuple(phi[c] for c in self.components))

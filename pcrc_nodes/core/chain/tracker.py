@@ -77,11 +77,13 @@ class TrackerCore:
         held = self.engine.held
         wanted = held.names
         health = self.health
+        add = held.add
+        accept = health.accept
         for name, value in zip(names, values, strict=True):
             if name not in wanted:
                 continue
-            if held.add(name, stamp_ns, value):
-                health.accept(name)
+            if add(name, stamp_ns, value):
+                accept(name)
             else:
                 health.reject(name, "stamp_not_increasing", str(stamp_ns))
         return self.clock(now_ns)  # ticks complete as soon as every input has data up to them
@@ -129,5 +131,5 @@ class TrackerCore:
         if state:
             health.state["state"] = state
         if out:
-            health.state["phi"] = f"{out[-1].phi:.6f}"
+            health.gauges["phi"] = out[-1].phi
         return out

@@ -22,6 +22,9 @@ class HealthCounts:
         self.accepted: Counter[str] = Counter()
         self.rejected: Counter[str] = Counter()
         self.state: dict[str, str] = {}
+        #: numeric state (a tracker's phi, the confidence C), set on every tick and formatted
+        #: only when published (:meth:`state_items`)
+        self.gauges: dict[str, float] = {}
         #: ``what.reason: detail`` of the latest rejection ("" before the first)
         self.last_rejection = ""
         self.on_reject = on_reject
@@ -37,3 +40,10 @@ class HealthCounts:
         self.last_rejection = f"{key}: {detail}" if detail else key
         if self.on_reject is not None:
             self.on_reject(what, reason, detail)
+
+    def state_items(self) -> list[tuple[str, str]]:
+        """The state strings and the gauges (``%.6f``), sorted by key, as published."""
+        items = dict(self.state)
+        for k, v in self.gauges.items():
+            items[k] = f"{v:.6f}"
+        return sorted(items.items())

@@ -141,13 +141,17 @@ class HeldSignals(Generic[V]):
     def held(self, t_ns: int) -> Mapping[str, tuple[int, V]] | None:
         """Each signal's latest (stamp, value) at or before ``t_ns``; None if one has none."""
         out: dict[str, tuple[int, V]] = {}
+        samples = self._s
         for name, stamps in self._stamps.items():
+            if stamps and stamps[-1] <= t_ns:  # the newest (live: nearly always)
+                out[name] = samples[name][-1]
+                continue
             # stamps increase: bisect for the last one at or before t (buffers can be long
             # when one stream runs far ahead of another, e.g. in a replay)
             i = bisect.bisect_right(stamps, t_ns) - 1
             if i < 0:
                 return None
-            out[name] = self._s[name][i]
+            out[name] = samples[name][i]
         return out
 
     def prune(self, before_ns: int) -> None:
@@ -213,11 +217,20 @@ class TickEngine(Generic[V]):
         and how many ticks were skipped past the catch-up bound. A tick at which some signal
         has no sample yet is passed over."""
         held = self.held
-        try:  # first_common_ns() and watermark_ns() in one pass (an empty buffer: none yet)
+        first: int | None = None
+        watermark = 0
+        for b in held._stamps.values():  # first_common_ns() and watermark_ns() in one pass
+            if not b:
+                return [], 0  # a signal without data: no tick yet
+            if first is None:
+                first, watermark = b[0], b[-1]
+            else:
+                if b[0] > first:
+                    first = b[0]
+                if b[-1] < watermark:
+                    watermark = b[-1]
+        if first is None:  # no signals at all: max() of nothing raises, as it always did
             first = max([b[0] for b in held._stamps.values()])
-            watermark = min([b[-1] for b in held._stamps.values()])
-        except IndexError:
-            return [], 0
         ticks, skipped = self.grid.due(now_ns, self.last_ns, first, watermark)
         if not ticks:
             return [], skipped
