@@ -7,7 +7,10 @@ output. A node's hop is the time from the driver's ``publish`` to the node's own
 call (one DDS transit, the executor's dispatch, then decode, model and encode). The bare hop is
 what the smallest relay does: its own rclpy node subscribed with the node's input QoS to the
 same message (same sizes), whose callback publishes the message it received with the node's
-output QoS; it is timed to that ``publish`` call the same way. Each node and its relay are
+output QoS; it is timed to that ``publish`` call the same way (the relay takes the message as
+rclpy's typed subscription delivers it, a deserialized JointState; the pcrc nodes take their
+JointState inputs raw and decode the CDR bytes themselves, see ``pcrc_msgs_py/cdr_joint_state.py``,
+so that saving is theirs). Each node and its relay are
 alone in the executor beside the driver while measured. Messages go one at a time (ping-pong),
 so no queueing inflates either figure. Bare and node rounds alternate, hop by hop, so machine
 noise hits both alike.
@@ -300,7 +303,9 @@ def _run(ctx: Any, n: int, rounds: int, command: str) -> list[Row]:
         note += (
             "; bare_* = the bare relay of this hop's input (same type, QoS, sizes),"
             " bare_beside_node = that relay with this node idle in the executor,"
-            " callback_* = the node's callback alone (decode, core, encode, publish)"
+            " callback_* = the node's callback alone (decode, core, encode, publish), given"
+            " what its subscription takes (the serialized message: JointState inputs are"
+            " subscribed raw and decoded from CDR)"
         )
         rows.append(
             Row(

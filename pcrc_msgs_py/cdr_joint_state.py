@@ -18,7 +18,8 @@ the ones a typed publisher puts on the wire for the equivalent message (a test p
 against ``rclpy.serialization.serialize_message`` and a live publisher), so echo tools and
 typed subscribers see exactly the same messages. Decoding rejects malformed bytes with a
 :class:`MessageError` whose reason is countable (``truncated``, ``bad_string``,
-``bad_encapsulation``: the reasons of the bag reader's ``pcrc_nodes/core/stream/cdr.py``),
+``bad_encapsulation``: the reasons of the bag reader's ``pcrc_nodes/core/stream/cdr.py``;
+``bad_cdr`` when rclpy cannot read another encapsulation either),
 then applies the checks of :func:`pcrc_msgs_py.values.from_named_values` in the same order.
 Other encapsulations (big-endian, XCDR2) go through rclpy's own deserializer.
 """
@@ -313,12 +314,12 @@ def _typed(
     from rclpy.serialization import deserialize_message
     from sensor_msgs.msg import JointState
 
-    if len(buf) < 4 or buf[0] != 0 or buf[1] not in (0, 1, 6, 7, 10, 11):
+    if len(buf) < 4 or buf[0] != 0 or buf[1] > 11:  # RTPS: 0x0000..0x000b are CDR kinds
         raise MessageError("bad_encapsulation", f"encapsulation {bytes(buf[:2]).hex()}")
     try:
         m: Any = deserialize_message(bytes(buf), JointState)
     except Exception as e:  # rclpy raises its own errors for bytes it cannot read
-        raise MessageError("truncated", f"rclpy: {type(e).__name__}") from None
+        raise MessageError("bad_cdr", f"rclpy could not read it: {type(e).__name__}") from None
     st = m.header.stamp
     return (
         int(st.sec) * _NS + int(st.nanosec),

@@ -165,6 +165,7 @@ def _patched(raw: bytes, offset: int, value: bytes) -> bytes:
         (32, b"pa\x00h", "bad_string"),  # a NUL inside name[0]
         (42, b"X", "bad_string"),  # name[0] not NUL-terminated
         (0, b"\x05\x05", "bad_encapsulation"),
+        (0, b"\x00\x00", "bad_cdr"),  # little-endian bytes marked big-endian: rclpy refuses
     ],
 )
 def test_malformed_bytes_are_rejected_with_a_reason(offset: int, value: bytes, reason: str) -> None:
