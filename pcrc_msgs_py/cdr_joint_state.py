@@ -370,9 +370,35 @@ def named_values_from_cdr(buf: bytes) -> NamedValues:
 
 def decode_named_values_cdr(buf: bytes) -> tuple[int, NamedValues]:
     """(stamp ns, named values) from serialized bytes: the raw twin of
-    :func:`pcrc_msgs_py.values.decode_named_values`."""
-    v = named_values_from_cdr(buf)
-    return v.stamp_ns, v
+    :func:`pcrc_msgs_py.values.decode_named_values`. The contract decoder of every message on
+    a named-values topic: :func:`named_values_from_cdr`'s CDR_LE path written out (the same
+    checks in the same order; a test holds the two to the same outcomes)."""
+    end = len(buf)
+    if end < 16 or buf[:2] != b"\x00\x01":
+        v = named_values_from_cdr(buf)
+        return v.stamp_ns, v
+    sec, nsec, _ = _HEAD.unpack_from(buf, 4)
+    stamp = sec * _NS + nsec
+    frame, names, pos, unique = _names(buf, end)
+    values, rates, flags = _sequences(buf, pos, end)
+    n = len(names)
+    if n != len(values):
+        raise MessageError("size_mismatch", f"{n} names, {len(values)} values")
+    if not unique:
+        raise MessageError("duplicate_name", ", ".join(names))
+    if rates and len(rates) != n:
+        raise MessageError("size_mismatch", f"velocity has {len(rates)} entries")
+    if flags and len(flags) != n:
+        raise MessageError("size_mismatch", f"effort has {len(flags)} entries")
+    if not all(map(math.isfinite, values)):
+        _finite(values, "position")
+    if rates and not all(map(math.isfinite, rates)):
+        _finite(rates, "velocity")
+    if flags and not all(map(math.isfinite, flags)):
+        _finite(flags, "effort")
+    if stamp <= 0:
+        raise MessageError("zero_or_negative_stamp", f"stamp {stamp} ns")
+    return stamp, NamedValues(stamp, names, values, rates, flags, frame)
 
 
 def decode_joint_state_cdr(buf: bytes) -> tuple[int, JointPositions]:

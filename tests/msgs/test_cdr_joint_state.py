@@ -20,6 +20,7 @@ from sensor_msgs.msg import JointState
 from pcrc_msgs_py.cdr_joint_state import (
     CdrNamedValuesEncoder,
     decode_joint_state_cdr,
+    decode_named_values_cdr,
     encode_named_values,
     named_values_from_cdr,
     read_joint_state,
@@ -29,6 +30,7 @@ from pcrc_msgs_py.errors import MessageError
 from pcrc_msgs_py.values import (
     NamedValues,
     decode_joint_state,
+    decode_named_values,
     from_named_values,
     ns_to_stamp,
     to_named_values,
@@ -135,6 +137,7 @@ def test_rejections_have_the_typed_decoders_reasons(m: JointState) -> None:
     value, and reject the rest with the same reason."""
     raw = serialize_message(m)
     assert _outcome(named_values_from_cdr, raw) == _outcome(from_named_values, m)
+    assert _outcome(decode_named_values_cdr, raw) == _outcome(decode_named_values, m)
     # joint positions may hold NaN (JointPositions.select rejects it): compare the reprs
     assert repr(_outcome(decode_joint_state_cdr, raw)) == repr(_outcome(decode_joint_state, m))
 
@@ -201,6 +204,10 @@ def test_random_bytes_never_raise_anything_else(tail: bytes, head: bytes) -> Non
     raw = head + tail
     for f in (named_values_from_cdr, decode_joint_state_cdr, read_joint_state):
         _outcome(f, raw)
+    slow = _outcome(named_values_from_cdr, raw)  # the contract decoder's written-out path
+    assert repr(_outcome(decode_named_values_cdr, raw)) == repr(
+        slow if isinstance(slow, tuple) else (slow.stamp_ns, slow)
+    )
 
 
 def test_big_endian_cdr_is_read_through_rclpy() -> None:

@@ -115,10 +115,10 @@ class TrackerCore:
         stale_after = self.stale_after_ns
         for t_ns, held in ticks:
             values: dict[str, float] = {}
-            stale: list[str] = []
+            stale: list[str] | None = None
             for n, (s, v) in held.items():  # one pass: the values, and which are stale
                 if t_ns - s > stale_after:
-                    stale.append(n)
+                    stale = [n] if stale is None else [*stale, n]
                 values[n] = v
             if stale:
                 names = ", ".join(sorted(stale))
