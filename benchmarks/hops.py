@@ -152,7 +152,13 @@ def _run(ctx: Any, n: int, rounds: int, command: str) -> list[Row]:
         return relay, box
 
     def drop(node: Any) -> None:
+        # timers stopped and the node's queued events run while it still exists: the events
+        # executor can dispatch a timer event queued before remove_node (the arbiter's 50 Hz
+        # watchdog then published on a destroyed publisher: InvalidHandle, once in 13 runs today)
+        for t in node.timers:
+            t.cancel()
         ex.remove_node(node)
+        spin_until(ex, lambda: False, 0.05)
         node.destroy_node()
 
     def make_node(which: str) -> tuple[Any, list[int], list[int] | None]:
