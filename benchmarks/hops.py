@@ -7,7 +7,10 @@ output. A node's hop is the time from the driver's ``publish`` to the node's own
 call (one DDS transit, the executor's dispatch, then decode, model and encode). The bare hop is
 what the smallest relay does: its own rclpy node subscribed with the node's input QoS to the
 same message (same sizes), whose callback publishes the message it received with the node's
-output QoS; it is timed to that ``publish`` call the same way. Each node and its relay are
+output QoS; it is timed to that ``publish`` call the same way (the relay takes the message as
+rclpy's typed subscription delivers it, a deserialized JointState; the pcrc nodes take their
+JointState inputs raw and decode the CDR bytes themselves, see ``pcrc_msgs_py/cdr_joint_state.py``,
+so that saving is theirs). Each node and its relay are
 alone in the executor beside the driver while measured. Messages go one at a time (ping-pong),
 so no queueing inflates either figure. Bare and node rounds alternate, hop by hop, so machine
 noise hits both alike.
@@ -44,6 +47,12 @@ class _Timed:
         return getattr(self.pub, name)
 
 
+def _raw(node: Any, key: str) -> bool:
+    """Whether ``node`` subscribes contract topic ``key`` raw (serialized bytes)."""
+    name = node.resolve_topic_name(key)
+    return any(s.raw for s in node.subscriptions if s.topic_name == name)
+
+
 def _case() -> str:
     from pcrc_nodes.launch.cell import ROOT
 
@@ -64,6 +73,7 @@ def _run(ctx: Any, n: int, rounds: int, command: str) -> list[Row]:
     from rclpy.parameter import Parameter
     from sensor_msgs.msg import JointState
 
+    from pcrc_msgs_py.cdr_joint_state import encode_named_values
     from pcrc_msgs_py.contract import qos_profile, topic
     from pcrc_msgs_py.values import NamedValues, to_named_values
     from pcrc_nodes.nodes.aggregator_node import AggregatorNode
@@ -93,14 +103,17 @@ def _run(ctx: Any, n: int, rounds: int, command: str) -> list[Row]:
     case = _case()
     clock_ns = time.time_ns
 
-    def payload(kind: str, stamp: int) -> Any:
+    def values(kind: str, stamp: int) -> NamedValues:
         if kind == "pcrc/signals":
             nv = NamedValues(stamp, ("path_error", "bm", "bb"), (0.01, 1.0, 1.0))
         elif kind == "pcrc/performance":
             nv = NamedValues(stamp, ("a",), (0.9,), (0.0,), (1.0,))
         else:
             nv = NamedValues(stamp, ("C", "phi.a"), (0.9, 0.9))
-        return to_named_values(nv)
+        return nv
+
+    def payload(kind: str, stamp: int) -> Any:
+        return to_named_values(values(kind, stamp))
 
     def pingpong(pub: Any, make: Callable[[int], Any], box: list[int], count: int) -> list[float]:
         out: list[float] = []
@@ -139,7 +152,13 @@ def _run(ctx: Any, n: int, rounds: int, command: str) -> list[Row]:
         return relay, box
 
     def drop(node: Any) -> None:
+        # timers stopped and the node's queued events run while it still exists: the events
+        # executor can dispatch a timer event queued before remove_node (the arbiter's 50 Hz
+        # watchdog then published on a destroyed publisher: InvalidHandle, once in 13 runs today)
+        for t in node.timers:
+            t.cancel()
         ex.remove_node(node)
+        spin_until(ex, lambda: False, 0.05)
         node.destroy_node()
 
     def make_node(which: str) -> tuple[Any, list[int], list[int] | None]:
@@ -228,11 +247,15 @@ def _run(ctx: Any, n: int, rounds: int, command: str) -> list[Row]:
             beside[which] += pingpong(bare_pubs[which], same_payload, relay_box, per_round)
             drop(relay)
             # the node's own work per message: its subscription callback called directly
-            # (decode, core, encode and publish), no DDS transit, no executor
+            # (decode, core, encode and publish), no DDS transit, no executor, given what its
+            # subscription delivers (the serialized message on a raw subscription)
             callback = getattr(node, callbacks[which])
+            raw = _raw(node, kind)
             later = base + (per_round + 10) * step
             for k in range(per_round):
-                msg = payload(kind, later + k * step)
+                nv = values(kind, later + k * step)
+                # the bytes a publisher puts on the wire (pinned by tests/msgs)
+                msg = encode_named_values(nv) if raw else to_named_values(nv)
                 t0 = time.perf_counter_ns()
                 callback(msg)
                 work[which].append((time.perf_counter_ns() - t0) / 1e3)
@@ -286,7 +309,9 @@ def _run(ctx: Any, n: int, rounds: int, command: str) -> list[Row]:
         note += (
             "; bare_* = the bare relay of this hop's input (same type, QoS, sizes),"
             " bare_beside_node = that relay with this node idle in the executor,"
-            " callback_* = the node's callback alone (decode, core, encode, publish)"
+            " callback_* = the node's callback alone (decode, core, encode, publish), given"
+            " what its subscription takes (the serialized message: JointState inputs are"
+            " subscribed raw and decoded from CDR)"
         )
         rows.append(
             Row(

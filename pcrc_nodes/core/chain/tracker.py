@@ -77,11 +77,13 @@ class TrackerCore:
         held = self.engine.held
         wanted = held.names
         health = self.health
+        add = held.add
+        accept = health.accept
         for name, value in zip(names, values, strict=True):
             if name not in wanted:
                 continue
-            if held.add(name, stamp_ns, value):
-                health.accept(name)
+            if add(name, stamp_ns, value):
+                accept(name)
             else:
                 health.reject(name, "stamp_not_increasing", str(stamp_ns))
         return self.clock(now_ns)  # ticks complete as soon as every input has data up to them
@@ -110,18 +112,24 @@ class TrackerCore:
         out: list[Performance] = []
         place = self.place
         state = ""
+        stale_after = self.stale_after_ns
         for t_ns, held in ticks:
-            stale = [n for n, (s, _) in held.items() if t_ns - s > self.stale_after_ns]
+            values: dict[str, float] = {}
+            stale: list[str] | None = None
+            for n, (s, v) in held.items():  # one pass: the values, and which are stale
+                if t_ns - s > stale_after:
+                    stale = [n] if stale is None else [*stale, n]
+                values[n] = v
             if stale:
                 names = ", ".join(sorted(stale))
                 health.reject("tick", "stale_input", names)
                 state = "stale: " + names
                 continue
-            phi = place.step(t_ns / _NS, {n: v for n, (_, v) in held.items()})
+            phi = place.step(t_ns / _NS, values)
             out.append(Performance(t_ns, phi, place.last_flow, place.last_enabled))
             state = "tracking"
         if state:
             health.state["state"] = state
         if out:
-            health.state["phi"] = f"{out[-1].phi:.6f}"
+            health.gauges["phi"] = out[-1].phi
         return out
