@@ -1,5 +1,6 @@
 """Base of the nodes that play a time-stamped stream with its own ``/clock`` (the signal player
-and the cell simulator): wait for subscribers, then publish each sample when due."""
+and the cell simulator): wait for subscribers, then publish each sample when due, waking only
+when a sample or a ``/clock`` is due (the rules: :class:`pcrc_nodes.core.stream.pacing.PlayLoop`)."""
 
 from __future__ import annotations
 
@@ -14,12 +15,15 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from std_srvs.srv import Trigger
 
 from pcrc_msgs_py.values import ns_to_stamp
-from pcrc_nodes.core.stream.pacing import Pacer
+from pcrc_nodes.core.stream.pacing import MIN_WAKE_GAP_NS, Pacer, PlayLoop
 from pcrc_nodes.nodes.common import NodeOptions, declare, steady_ns
 
 __all__ = ["PacedPlayer"]
 
 _NS = 1_000_000_000
+#: ns: the shortest timer re-arm (a wake that is already due fires on the next spin, after
+#: whatever else the executor has waiting)
+_MIN_SLEEP_NS = 1_000
 
 
 class PacedPlayer(Node):
@@ -67,8 +71,6 @@ class PacedPlayer(Node):
                 high=1000.0,
             )
         )
-        self._last_clock = 0
-        self._clock_ns = 0  # the last /clock sent (sim ns)
         self.start_paused = declare(
             self, "start_paused", False, "wait for a call of the ~/start service before playing"
         )
@@ -79,15 +81,21 @@ class PacedPlayer(Node):
         )
         self.done = False
         self._timer: Timer | None = None
+        self._period = 0  # the timer's period now (ns)
         self._pacer: Pacer | None = None
+        self._loop: PlayLoop | None = None
         self._matched: int | None = None
         self._t0: int | None = None
 
     def start_playing(self, stamps_ns: Sequence[int]) -> None:
         """Begin (after the subscriber wait) playing samples with these stamps."""
         self._pacer = Pacer(stamps_ns, self.rate, round(self.tail * _NS))
+        self._loop = PlayLoop(self._pacer, self.clock_period)
+        # one timer, re-armed at every wake for the next one (PlayLoop.next_wake): the player
+        # wakes when a sample or a /clock is due, not on a fixed poll
+        self._period = MIN_WAKE_GAP_NS  # the first wake (the waiting /clock) comes soon
         self._timer = self.create_timer(
-            0.002, self._step, clock=Clock(clock_type=ClockType.STEADY_TIME)
+            self._period / _NS, self._step, clock=Clock(clock_type=ClockType.STEADY_TIME)
         )
 
     def _on_start(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
@@ -112,42 +120,46 @@ class PacedPlayer(Node):
     def finished(self) -> None:
         """Called once when everything has been played."""
 
-    def _send_clock(self, ns: int) -> None:
-        self._clock_ns = ns
-        self.clock_pub.publish(ClockMsg(clock=ns_to_stamp(ns)))
+    def send_clock(self, sim_ns: int) -> None:
+        """Publish ``/clock`` (the :class:`PlayLoop` output)."""
+        self.clock_pub.publish(ClockMsg(clock=ns_to_stamp(sim_ns)))
 
     def _step(self) -> None:
-        pacer = self._pacer
-        assert pacer is not None
+        loop = self._loop
+        assert loop is not None
         now = steady_ns()
         if self._t0 is None:
-            self._send_clock(pacer.stamps[0] - 1)  # sim time starts just before the first sample
+            # waiting: sim time stands just before the first sample, repeated each clock
+            # period for nodes that join late
+            self.send_clock(loop.waiting_clock())
             if self._matched is None:
                 if not self._go or self.subscribers() < self.min_subscribers:
+                    self._sleep(self.clock_period)
                     return
                 self._matched = now
-            if now - self._matched < round(self.start_delay * _NS):
+            left = self._matched + round(self.start_delay * _NS) - now
+            if left > 0:
+                self._sleep(min(left, self.clock_period))
                 return
             self._t0 = now
-        elapsed = now - self._t0
-        due = pacer.due(elapsed)
-        if due and pacer.stamps[due[-1]] - self._clock_ns > self.clock_period * self.rate:
-            # a burst (this process was descheduled): /clock first, or the receivers would see
-            # a whole burst of samples stamped ahead of their clock and reject them as future
-            self._last_clock = now
-            self._send_clock(pacer.sim_time(elapsed))
-        for i in due:
-            self.emit(i, pacer.stamps[i])
-        if now - self._last_clock >= self.clock_period:
-            self._last_clock = now
-            self._send_clock(pacer.sim_time(elapsed))
-        if pacer.finished(elapsed):
-            # the end: the last /clock, then silence (an idle cell must not wake for a clock
-            # that no longer moves), or exit when asked to
+        if loop.step(now - self._t0, self):
+            # the end: the last /clock was sent, then silence (an idle cell must not wake
+            # for a clock that no longer moves), or exit when asked to
             self.done = True
-            self._send_clock(pacer.sim_time(elapsed))
             if self._timer is not None:
                 self._timer.cancel()
             self.finished()
             if self.exit_when_done:
                 self.context.try_shutdown()
+            return
+        self._sleep(self._t0 + loop.next_wake() - steady_ns())
+
+    def _sleep(self, ns: int) -> None:
+        """Re-arm the timer to fire ``ns`` from now (at once if that has passed)."""
+        timer = self._timer
+        assert timer is not None
+        ns = max(ns, _MIN_SLEEP_NS)
+        if ns != self._period:
+            timer.timer_period_ns = ns
+            self._period = ns
+        timer.reset()
