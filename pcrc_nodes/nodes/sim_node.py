@@ -13,11 +13,21 @@ from pcrc_msgs_py.authority import load_key_from, sign_joy
 from pcrc_msgs_py.contract import QosKind, qos_profile, topic
 from pcrc_msgs_py.values import NamedValues, to_named_values
 from pcrc_nodes.core.sim.common import Scenario
+from pcrc_nodes.core.stream.pacing import merge_streams
 from pcrc_nodes.errors import ConfigError
 from pcrc_nodes.nodes.common import NodeOptions, declare, run_node
 from pcrc_nodes.nodes.paced import PacedPlayer
 
-__all__ = ["CELLS", "ClosedLoop", "SimNode", "encoders", "main", "simulate", "streams"]
+__all__ = [
+    "CELLS",
+    "ClosedLoop",
+    "SimNode",
+    "encoders",
+    "main",
+    "scenario_wire",
+    "simulate",
+    "streams",
+]
 
 _NS = 1_000_000_000
 
@@ -119,6 +129,25 @@ def encoders(scenario: Scenario) -> dict[str, tuple[str, type, Encoder]]:
     return {k: table[k] for k in scenario.tracks}
 
 
+def scenario_wire(
+    scenario: Scenario,
+    enc: dict[str, tuple[str, type, Encoder]],
+    events: list[tuple[int, int, int]],
+) -> list[bytes]:
+    """The serialized message of every event ``(stamp, track number, sample)`` of a
+    scenario, built by the track's encoder (``enc``, track name -> encoder) at that stamp."""
+    from rclpy.serialization import serialize_message
+
+    tracks = list(scenario.tracks.items())
+    fields = [(name, list(track.values.items())) for name, track in tracks]
+    out: list[bytes] = []
+    for stamp, k, j in events:
+        name, values = fields[k]
+        sample = {f: v[j] for f, v in values}
+        out.append(serialize_message(enc[name][2](stamp, sample)))
+    return out
+
+
 class SimNode(PacedPlayer):
     """Publishes every track of a scenario in stamp order with /clock; in ``closed_loop``
     mode (ANBOT only) the UR-10 moves by the commands a mux forwards (:class:`ClosedLoop`)."""
@@ -180,17 +209,19 @@ class SimNode(PacedPlayer):
             tname, mtype, enc = self.enc["switches"]
             self.enc["switches"] = (tname, mtype, lambda s, v: sign_joy(enc(s, v), key))
         off = round(self.time_offset * _NS)
-        events: list[tuple[int, int, str, int]] = []
-        for order, (track_name, track) in enumerate(scen.tracks.items()):
-            stamps = np.round(track.times * _NS).astype(np.int64) + off
-            events += [(int(s), order, track_name, i) for i, s in enumerate(stamps)]
-        events.sort()
-        self.events = events
+        tracks = list(scen.tracks.items())
+        events = merge_streams(
+            (np.round(track.times * _NS).astype(np.int64) + off).tolist() for _, track in tracks
+        )
         self.scenario = scen
         self.pubs = {
             k: self.create_publisher(mtype, topic(tname).name, qos_profile(topic(tname).qos))
             for k, (tname, mtype, _) in self.enc.items()
         }
+        # every message built and serialized now, once: playing is then a raw publish per
+        # sample (the same bytes the encoders' messages serialize to)
+        self.wire = scenario_wire(scen, self.enc, events)
+        self.wire_pubs = [self.pubs[tracks[k][0]] for _, k, _ in events]
         self.get_logger().info(
             f"{cell}/{name} seed {seed}: {scen.duration:.1f} s, {len(events)} messages"
         )
@@ -200,10 +231,7 @@ class SimNode(PacedPlayer):
         if self.loop is not None:
             self.loop.emit(i, stamp_ns)
             return
-        _, _, track_name, j = self.events[i]
-        track = self.scenario.tracks[track_name]
-        sample = {k: v[j] for k, v in track.values.items()}
-        self.pubs[track_name].publish(self.enc[track_name][2](stamp_ns, sample))
+        self.wire_pubs[i].publish(self.wire[i])
 
     def subscribers(self) -> int:
         # every track's topic must be heard (e.g. by a recorder) before the scenario starts

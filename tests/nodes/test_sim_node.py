@@ -1,23 +1,26 @@
 """The cell simulator goes quiet when its scenario ends (the probe saw /clock at 500 Hz
-forever after the end), and exits when asked to; its switch stream can be signed."""
+forever after the end), and exits when asked to; its switch stream can be signed; what it
+plays is, message for message, what its encoders build, in stamp order."""
 
 from __future__ import annotations
 
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.serialization import deserialize_message
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import Joy
 
 from pcrc_msgs_py.authority import SwitchVerifier
 from pcrc_msgs_py.contract import qos_profile, topic
-from pcrc_nodes.nodes.sim_node import SimNode
+from pcrc_nodes.nodes.sim_node import SimNode, encoders, simulate
 from tests.helpers.dds import claim_domain, ros_ctx, ros_domain_id, subprocess_env, wait_for
 from tests.helpers.processes import PCRC, child
 
@@ -105,3 +108,31 @@ def test_sim_signs_switches_with_the_key(ros_ctx: Context, tmp_path: Path) -> No
         listener.destroy_node()
     for m in got:
         v.check(m)  # raises on any unsigned or wrongly signed message
+
+
+def test_sim_plays_the_encoders_messages_in_stamp_order(ros_ctx: Context) -> None:
+    """exp2: the prebuilt wire bytes are, event by event, the message the encoder builds for
+    that track and sample (what the per-sample emit published), sorted by (stamp, track)."""
+    sim = SimNode(
+        context=ros_ctx,
+        parameter_overrides=[Parameter("cell", value="anbot"), Parameter("scenario", value="exp2")],
+    )
+    try:
+        scen = simulate("anbot", "exp2", 0)
+        enc = encoders(scen)
+        off = round(sim.time_offset * 1e9)
+        old = []
+        for order, (name, track) in enumerate(scen.tracks.items()):
+            stamps = np.round(track.times * 1e9).astype(np.int64) + off
+            old += [(int(s), order, name, j) for j, s in enumerate(stamps)]
+        old.sort()
+        assert sim._pacer is not None and list(sim._pacer.stamps) == [e[0] for e in old]
+        assert len(sim.wire) == len(old) == 22_625
+        for i, (stamp, _, name, j) in enumerate(old):
+            sample = {k: v[j] for k, v in scen.tracks[name].values.items()}
+            # as messages: the serializer leaves padding bytes unset, so bytes may differ there
+            msg = enc[name][2](stamp, sample)
+            assert deserialize_message(sim.wire[i], type(msg)) == msg, (i, name)
+            assert sim.wire_pubs[i] is sim.pubs[name]
+    finally:
+        sim.destroy_node()
