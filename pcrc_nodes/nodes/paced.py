@@ -87,10 +87,11 @@ class PacedPlayer(Node):
         self._matched: int | None = None
         self._t0: int | None = None
 
-    def start_playing(self, stamps_ns: Sequence[int]) -> None:
-        """Begin (after the subscriber wait) playing samples with these stamps."""
+    def start_playing(self, stamps_ns: Sequence[int], streams: Sequence[int] | None = None) -> None:
+        """Begin (after the subscriber wait) playing samples with these stamps (of these
+        streams: see :meth:`unheard_streams`)."""
         self._pacer = Pacer(stamps_ns, self.rate, round(self.tail * _NS))
-        self._loop = PlayLoop(self._pacer, self.clock_period)
+        self._loop = PlayLoop(self._pacer, self.clock_period, streams=streams)
         # one timer, re-armed at every wake for the next one (PlayLoop.next_wake): the player
         # wakes when a sample or a /clock is due, not on a fixed poll
         self._period = MIN_WAKE_GAP_NS  # the first wake (the waiting /clock) comes soon
@@ -119,6 +120,11 @@ class PacedPlayer(Node):
 
     def finished(self) -> None:
         """Called once when everything has been played."""
+
+    def unheard_streams(self) -> set[int]:
+        """Streams (numbers given to :meth:`start_playing`) that nobody subscribes now: the
+        player need not wake for their samples (see :class:`PlayLoop`)."""
+        return set()
 
     def send_clock(self, sim_ns: int) -> None:
         """Publish ``/clock`` (the :class:`PlayLoop` output)."""
@@ -152,6 +158,7 @@ class PacedPlayer(Node):
             if self.exit_when_done:
                 self.context.try_shutdown()
             return
+        loop.unheard = self.unheard_streams()
         self._sleep(self._t0 + loop.next_wake() - steady_ns())
 
     def _sleep(self, ns: int) -> None:

@@ -222,10 +222,11 @@ class SimNode(PacedPlayer):
         # sample (the same bytes the encoders' messages serialize to)
         self.wire = scenario_wire(scen, self.enc, events)
         self.wire_pubs = [self.pubs[tracks[k][0]] for _, k, _ in events]
+        self.track_pubs = [self.pubs[t] for t, _ in tracks]
         self.get_logger().info(
             f"{cell}/{name} seed {seed}: {scen.duration:.1f} s, {len(events)} messages"
         )
-        self.start_playing([e[0] for e in events])
+        self.start_playing([e[0] for e in events], [e[1] for e in events])
 
     def emit(self, i: int, stamp_ns: int) -> None:
         if self.loop is not None:
@@ -240,6 +241,13 @@ class SimNode(PacedPlayer):
 
     def finished(self) -> None:
         self.get_logger().info("scenario finished")
+
+    def unheard_streams(self) -> set[int]:
+        # a track nobody subscribes (a C4 cell reads the pose and the switches, not the
+        # joints or the wrench) needs no wake of its own: its samples go with the next one
+        if self.loop is not None:
+            return set()
+        return {k for k, p in enumerate(self.track_pubs) if p.get_subscription_count() == 0}
 
 
 #: the closed-loop event grid (s): every stream's period is a multiple

@@ -88,13 +88,30 @@ class PlayLoop:
     descheduled), ``/clock`` first, or receivers would see the batch stamped ahead of their
     clock and reject it as future; at the end, the final ``/clock`` (the end of the tail),
     then nothing.
+
+    With ``streams`` (the stream number of each sample), the player may name streams that
+    nobody hears (:attr:`unheard`, e.g. topics without a subscription): it does not wake for
+    their samples, which go out, still due and in stamp order, with the next wake it makes
+    for anything else (at most a clock period later; nobody can tell).
     """
 
     def __init__(
-        self, pacer: Pacer, clock_period_ns: int, min_gap_ns: int = MIN_WAKE_GAP_NS
+        self,
+        pacer: Pacer,
+        clock_period_ns: int,
+        min_gap_ns: int = MIN_WAKE_GAP_NS,
+        streams: Sequence[int] | None = None,
     ) -> None:
         if clock_period_ns <= 0:
             raise ValueError(f"clock period must be > 0 ns, got {clock_period_ns}")
+        if streams is not None and len(streams) != len(pacer.stamps):
+            raise ValueError(f"{len(streams)} stream numbers for {len(pacer.stamps)} samples")
+        #: streams whose samples need no wake of their own (set by the player at any time)
+        self.unheard: set[int] = set()
+        self._by_stream: dict[int, list[int]] = {}
+        for i, k in enumerate(streams or ()):
+            self._by_stream.setdefault(k, []).append(i)
+        self._cursor = dict.fromkeys(self._by_stream, 0)
         self.pacer = pacer
         self.clock_period_ns = clock_period_ns
         self.min_gap_ns = min_gap_ns
@@ -132,17 +149,31 @@ class PlayLoop:
 
     def next_wake(self) -> int:
         """Elapsed wall ns of the next :meth:`step` that has anything to send: the next
-        sample, the next periodic ``/clock`` or the end, whichever is first, but at least
-        ``min_gap_ns`` after the last step."""
+        sample (of a stream heard), the next periodic ``/clock`` or the end, whichever is
+        first, but at least ``min_gap_ns`` after the last step."""
         pacer = self.pacer
-        if pacer.next < len(pacer.stamps):
-            first = pacer.wall_at(pacer.stamps[pacer.next])
-        else:
-            first = pacer.wall_at(pacer.end_ns)
+        i = self._next_heard()
+        first = pacer.wall_at(pacer.end_ns if i is None else pacer.stamps[i])
         first = min(first, self._next_clock)
         if self._last_wake is not None:
             first = max(first, self._last_wake + self.min_gap_ns)
         return first
+
+    def _next_heard(self) -> int | None:
+        """The next sample to wake for: the next one of a stream not :attr:`unheard`."""
+        pacer = self.pacer
+        n, nxt = len(pacer.stamps), pacer.next
+        if not self.unheard or not self._by_stream:
+            return nxt if nxt < n else None
+        best: int | None = None
+        for k, idx in self._by_stream.items():
+            c = self._cursor[k]
+            while c < len(idx) and idx[c] < nxt:
+                c += 1
+            self._cursor[k] = c
+            if k not in self.unheard and c < len(idx) and idx[c] < n:
+                best = idx[c] if best is None else min(best, idx[c])
+        return best
 
     def _clock(self, sim_ns: int, out: Output) -> None:
         self.clock_ns = sim_ns

@@ -4,6 +4,7 @@ sends every sample once, in stamp order, never early and at most one wake gap la
 
 from __future__ import annotations
 
+import functools
 import random
 from dataclasses import dataclass, field
 
@@ -38,14 +39,22 @@ class Recorder:
         return [(k, v) for k, v, w in self.sent if w == wake]
 
 
-def exp2_stamps() -> list[int]:
-    """The ANBOT exp2 scenario's merged stamps, as the cell simulator plays them (offset 10 s)."""
+@functools.cache
+def exp2_events() -> list[tuple[int, int, int]]:
+    """The ANBOT exp2 scenario's merged (stamp, track, sample) events, as the cell simulator
+    plays them (offset 10 s; tracks joint_states, nozzle_pose, handlebar_wrench, switches)."""
     scen = simulate("exp2", 0)
+    assert list(scen.tracks) == ["joint_states", "nozzle_pose", "handlebar_wrench", "switches"]
     off = 10 * S
     per_track = [
         (np.round(t.times * S).astype(np.int64) + off).tolist() for t in scen.tracks.values()
     ]
-    return [e[0] for e in merge_streams(per_track)]
+    return merge_streams(per_track)
+
+
+def exp2_stamps() -> list[int]:
+    """The stamps of :func:`exp2_events`."""
+    return [e[0] for e in exp2_events()]
 
 
 def play(
@@ -153,6 +162,53 @@ def test_exp2_samples_go_out_when_the_old_poll_sent_them(rate: float) -> None:
     assert new_c == sorted(new_c) and old_c == sorted(old_c)
 
 
+def test_unheard_streams_get_no_wakes_of_their_own() -> None:
+    """exp2 with nobody on the joints and the wrench (a C4 cell): 60 wakes a second (pose and
+    switches) instead of 200; every sample still once, in order, never early; the heard ones
+    on time, the unheard ones within a clock period."""
+    events = exp2_events()
+    stamps = [e[0] for e in events]
+    pacer = Pacer(stamps, 1.0, S)
+    loop = PlayLoop(pacer, PERIOD, streams=[e[1] for e in events])
+    loop.unheard = {0, 2}
+    rec, wakes = play(loop, jitter_ns=300_000)
+    check_stream(rec, pacer, stamps, PERIOD + MIN_WAKE_GAP_NS + 300_000)
+    sent = [w for k, _, w in rec.sent if k == "sample"]
+    heard = [
+        w - pacer.wall_at(st) for (st, k, _), w in zip(events, sent, strict=True) if k in (1, 3)
+    ]
+    assert max(heard) <= 300_000  # pose and switches exactly when due (+ the wake jitter)
+    assert len(wakes) / (wakes[-1] / S) == pytest.approx(60, abs=2)
+
+
+def test_a_stream_heard_again_gets_its_wakes_back() -> None:
+    """Tick by tick: stream 1 unheard, its sample waits for the next wake; heard, it wakes."""
+    s0 = S
+    stamps = [s0, s0 + 10 * MS, s0 + 20 * MS, s0 + 30 * MS, s0 + 50 * MS]
+    pacer = Pacer(stamps, 1.0, 0)
+    loop = PlayLoop(pacer, PERIOD, streams=[0, 1, 0, 1, 1])
+    rec = Recorder()
+
+    def wake(at: int) -> list[tuple[str, int]]:
+        rec.wake = at
+        loop.step(at, rec)
+        return rec.at(at)
+
+    loop.unheard = {1}
+    assert wake(0) == [("sample", s0), ("clock", s0)]
+    assert loop.next_wake() == 20 * MS  # not 10 ms: that sample is on the unheard stream
+    assert wake(20 * MS) == [("sample", s0 + 10 * MS), ("sample", s0 + 20 * MS)]
+    assert loop.next_wake() == 40 * MS  # only the clock is left to wake for
+    loop.unheard = set()  # a subscriber came
+    assert loop.next_wake() == 30 * MS
+    assert wake(30 * MS) == [("sample", s0 + 30 * MS)]
+    assert loop.next_wake() == 40 * MS
+    assert wake(40 * MS) == [("clock", s0 + 40 * MS)]
+    assert loop.next_wake() == 50 * MS
+    assert wake(50 * MS) == [("sample", s0 + 50 * MS), ("clock", s0 + 50 * MS)]  # the end
+    assert loop.done
+
+
 def test_descheduled_player_sends_clock_before_the_burst() -> None:
     """A stall of 0.5 s: one /clock first, then the whole burst, all samples still in order."""
     stamps = exp2_stamps()[:2000]  # ~10 s of exp2
@@ -256,7 +312,9 @@ def test_wall_at_is_the_first_wall_time_the_stamp_is_due(
     assert e == 0 or pacer.sim_time(e - 1) < start + later
 
 
-def test_play_loop_rejects_a_clock_period_of_zero() -> None:
-    """A /clock period must be positive."""
+def test_play_loop_rejects_a_bad_clock_period_or_stream_list() -> None:
+    """A /clock period must be positive, and every sample needs its stream number."""
     with pytest.raises(ValueError, match="clock period"):
         PlayLoop(Pacer([0], 1.0), 0)
+    with pytest.raises(ValueError, match="2 stream numbers for 1 samples"):
+        PlayLoop(Pacer([0], 1.0), PERIOD, streams=[0, 1])
