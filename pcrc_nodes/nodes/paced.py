@@ -1,29 +1,34 @@
 """Base of the nodes that play a time-stamped stream with its own ``/clock`` (the signal player
 and the cell simulator): wait for subscribers, then publish each sample when due, waking only
-when a sample or a ``/clock`` is due (the rules: :class:`pcrc_nodes.core.stream.pacing.PlayLoop`)."""
+when a sample or a ``/clock`` is due (the rules: :class:`pcrc_nodes.core.stream.pacing.PlayLoop`).
+
+The playing runs in a thread of its own that sleeps until the next wake, not in an executor
+timer: an events-executor timer re-armed for each wake costs a hand-over between its timer
+thread and the executor thread per wake, about three times the CPU of a thread's own sleep
+(1.4 against 0.5 % of a core at 60 Hz). The executor still serves the node's services and
+parameters; what a subclass shares between its callbacks and :meth:`PacedPlayer.emit` it
+guards itself (:class:`pcrc_nodes.nodes.sim_node.ClosedLoop`)."""
 
 from __future__ import annotations
 
+import threading
 from collections.abc import Sequence
 from typing import Unpack
 
-from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
-from rclpy.timer import Timer
 from rosgraph_msgs.msg import Clock as ClockMsg
 from std_srvs.srv import Trigger
 
 from pcrc_msgs_py.values import ns_to_stamp
-from pcrc_nodes.core.stream.pacing import MIN_WAKE_GAP_NS, Pacer, PlayLoop
+from pcrc_nodes.core.stream.pacing import Pacer, PlayLoop
 from pcrc_nodes.nodes.common import NodeOptions, declare, steady_ns
 
 __all__ = ["PacedPlayer"]
 
 _NS = 1_000_000_000
-#: ns: the shortest timer re-arm (a wake that is already due fires on the next spin, after
-#: whatever else the executor has waiting)
-_MIN_SLEEP_NS = 1_000
+#: s to wait for the player thread when the node is destroyed
+_JOIN_S = 5.0
 
 
 class PacedPlayer(Node):
@@ -80,8 +85,8 @@ class PacedPlayer(Node):
             ClockMsg, "/clock", QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
         )
         self.done = False
-        self._timer: Timer | None = None
-        self._period = 0  # the timer's period now (ns)
+        self._thread: threading.Thread | None = None
+        self._stop = threading.Event()
         self._pacer: Pacer | None = None
         self._loop: PlayLoop | None = None
         self._matched: int | None = None
@@ -92,12 +97,22 @@ class PacedPlayer(Node):
         streams: see :meth:`unheard_streams`)."""
         self._pacer = Pacer(stamps_ns, self.rate, round(self.tail * _NS))
         self._loop = PlayLoop(self._pacer, self.clock_period, streams=streams)
-        # one timer, re-armed at every wake for the next one (PlayLoop.next_wake): the player
-        # wakes when a sample or a /clock is due, not on a fixed poll
-        self._period = MIN_WAKE_GAP_NS  # the first wake (the waiting /clock) comes soon
-        self._timer = self.create_timer(
-            self._period / _NS, self._step, clock=Clock(clock_type=ClockType.STEADY_TIME)
+        self._thread = threading.Thread(
+            target=self._play, name=f"{self.get_name()} player", daemon=True
         )
+        self._thread.start()
+
+    def stop_playing(self) -> None:
+        """Stop the player thread (at once, wherever it is) and wait for it."""
+        self._stop.set()
+        th = self._thread
+        if th is not None and th is not threading.current_thread():
+            th.join(_JOIN_S)
+
+    def destroy_node(self) -> None:
+        """Stop playing, then destroy the node (no publish on a destroyed publisher)."""
+        self.stop_playing()
+        super().destroy_node()  # type: ignore[no-untyped-call]  # rclpy ships no hints here
 
     def _on_start(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
         response.success = not self._go
@@ -130,7 +145,23 @@ class PacedPlayer(Node):
         """Publish ``/clock`` (the :class:`PlayLoop` output)."""
         self.clock_pub.publish(ClockMsg(clock=ns_to_stamp(sim_ns)))
 
-    def _step(self) -> None:
+    def _play(self) -> None:
+        """The player thread: step, sleep until the next wake, until done or stopped."""
+        try:
+            while not self._stop.is_set():
+                ns = self._step()
+                if ns is None:
+                    return
+                if ns > 0:
+                    self._stop.wait(ns / _NS)
+        except Exception as e:  # the thread's last word: one line, never a traceback
+            if self._stop.is_set() or not self.context.ok():
+                return  # shutting down while a publish was under way: a clean stop
+            self.get_logger().error(f"player stopped: {type(e).__name__}: {e}")
+            self.context.try_shutdown()
+
+    def _step(self) -> int | None:
+        """One wake: send what is due; ns until the next wake, None once finished."""
         loop = self._loop
         assert loop is not None
         now = steady_ns()
@@ -140,33 +171,19 @@ class PacedPlayer(Node):
             self.send_clock(loop.waiting_clock())
             if self._matched is None:
                 if not self._go or self.subscribers() < self.min_subscribers:
-                    self._sleep(self.clock_period)
-                    return
+                    return self.clock_period
                 self._matched = now
             left = self._matched + round(self.start_delay * _NS) - now
             if left > 0:
-                self._sleep(min(left, self.clock_period))
-                return
+                return min(left, self.clock_period)
             self._t0 = now
         if loop.step(now - self._t0, self):
             # the end: the last /clock was sent, then silence (an idle cell must not wake
             # for a clock that no longer moves), or exit when asked to
             self.done = True
-            if self._timer is not None:
-                self._timer.cancel()
             self.finished()
             if self.exit_when_done:
                 self.context.try_shutdown()
-            return
+            return None
         loop.unheard = self.unheard_streams()
-        self._sleep(self._t0 + loop.next_wake() - steady_ns())
-
-    def _sleep(self, ns: int) -> None:
-        """Re-arm the timer to fire ``ns`` from now (at once if that has passed)."""
-        timer = self._timer
-        assert timer is not None
-        ns = max(ns, _MIN_SLEEP_NS)
-        if ns != self._period:
-            timer.timer_period_ns = ns
-            self._period = ns
-        timer.reset()
+        return self._t0 + loop.next_wake() - steady_ns()

@@ -3,6 +3,7 @@ with ``/clock``, paced at ``rate`` x real time (`pcrc sim CELL --scenario NAME`)
 
 from __future__ import annotations
 
+import threading
 from collections.abc import Callable
 from typing import Any, Unpack
 
@@ -332,6 +333,8 @@ class ClosedLoop:
         cmd_qos = qos_profile(QosKind.SENSOR)
         node.create_subscription(Float64MultiArray, cmd_topic, self._on_command, cmd_qos)
         self.ended = False
+        #: the model is advanced by the player thread and commanded by the executor's
+        self.lock = threading.Lock()
         node.get_logger().info(
             f"anbot closed loop, operator intent {intent}, seed {seed}: at most"
             f" {self.sim.duration:.1f} s; obeying {node.resolve_topic_name(cmd_topic)}"
@@ -343,13 +346,25 @@ class ClosedLoop:
 
     def _on_command(self, msg: Any) -> None:
         try:
-            self.sim.forwarded(self.sim.t, msg.data)
+            with self.lock:  # the player thread advances the same model (emit)
+                self.sim.forwarded(self.sim.t, msg.data)
         except ValueError as e:
             self.health.reject("command", "bad_command", str(e))
             return
         self.health.accept("command")
 
     def emit(self, i: int, stamp_ns: int) -> None:
+        with self.lock:
+            msg = self._message(i, stamp_ns)
+        self.pubs[self.events[i][2]].publish(msg)
+        sim = self.sim
+        if sim.finished and not self.ended:
+            self.ended = True
+            self.health.state["finished_at"] = f"{sim.t:.3f}"
+            self.node.end_at(stamp_ns)
+
+    def _message(self, i: int, stamp_ns: int) -> Any:
+        """Advance the model to event ``i`` and build its message (and the planner's)."""
         from pcrc_nodes.core.observe.kinematics import JOINT_NAMES, quat_xyzw_from_matrix
 
         sim = self.sim
@@ -370,11 +385,7 @@ class ClosedLoop:
             msg = drivers.wrench_msg(stamp_ns, "nozzle", force, torque)
         else:
             msg = drivers.joy_msg(stamp_ns, drivers.switch_buttons(list(sim.switches())))
-        self.pubs[kind].publish(msg)
-        if sim.finished and not self.ended:
-            self.ended = True
-            self.health.state["finished_at"] = f"{sim.t:.3f}"
-            self.node.end_at(stamp_ns)
+        return msg
 
 
 def main(args: list[str] | None = None) -> int:
