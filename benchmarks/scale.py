@@ -163,7 +163,10 @@ def cells(
                     + ")"
                     if res["cpu_by_kind"]
                     else ""
-                ),
+                )
+                + f"; the measuring process (not counted) {res['measuring_cpu_pct']:.0f} %"
+                + f"; load average {res['load'][0]:.1f} at the window's start,"
+                f" {res['load'][1]:.1f} at its end",
             )
         )
         if slipped:
@@ -207,6 +210,8 @@ def cells_at(
     late: dict[str, list[float]] = {ns: [] for ns in namespaces}
     clock: dict[str, int] = dict.fromkeys(namespaces, 0)
     ready, ready_s, pending, cpu_pct = False, 0.0, ["not started"], float("nan")
+    measuring_pct = float("nan")
+    load = (float("nan"), float("nan"))  # 1-min load average at the window's start and end
     by_label: dict[str, float] = {}
     with ros_env() as domain:
         ctx = open_context(domain)
@@ -280,6 +285,7 @@ def cells_at(
             ready = spin_until(ex, readiness.ready, ready_timeout or 30.0 + 15.0 * k)
             ready_s = time.monotonic() - t0
             pending = readiness.pending()
+            readiness.destroy()  # 5 nodes a cell report each second: not ours to decode now
             if ready:
                 for f in feeders:
                     f.start()
@@ -288,9 +294,12 @@ def cells_at(
                 for ns in namespaces:
                     late[ns].clear()
                 before, t_cpu = _cpu_seconds(), time.monotonic()
+                own, load_start = time.process_time(), os.getloadavg()[0]
                 spin_until(ex, lambda: False, window)
                 after = _cpu_seconds()
+                load = (load_start, os.getloadavg()[0])
                 wall = time.monotonic() - t_cpu
+                measuring_pct = 100.0 * (time.process_time() - own) / wall
                 for key, (label, secs) in after.items():
                     if key in before:
                         by_label[label] = by_label.get(label, 0.0) + secs - before[key][1]
@@ -314,6 +323,8 @@ def cells_at(
         "processes": len(sups[0].procs) + 1 if sups else 0,
         "cpu_pct": cpu_pct,
         "cpu_by_kind": by_label,
+        "measuring_cpu_pct": measuring_pct,
+        "load": load,
     }
 
 
