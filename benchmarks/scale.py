@@ -242,7 +242,7 @@ def cells_at(
                         "seed": 0,
                         "rate": 1.0,
                         "min_subscribers": 0,
-                        "start_paused": False,
+                        "start_paused": True,
                         "start_delay": 0.5,
                         "exit_when_done": True,
                         "use_sim_time": False,
@@ -280,15 +280,30 @@ def cells_at(
                 )
             readiness = ChainReadiness(node, namespaces, 1)
             t0 = time.monotonic()
+            # the simulators start with the cells, paused: each builds its scenario (seconds of
+            # CPU under load) while the chains match, repeats its waiting /clock, and plays when
+            # its ~/start service is called
             for s in sups:
                 s.start()
-            ready = spin_until(ex, readiness.ready, ready_timeout or 30.0 + 15.0 * k)
+            for f in feeders:
+                f.start()
+
+            def waiting() -> bool:
+                return all(clock[ns] for ns in namespaces)
+
+            ready = spin_until(
+                ex, lambda: waiting() and readiness.ready(), ready_timeout or 30.0 + 15.0 * k
+            )
             ready_s = time.monotonic() - t0
-            pending = readiness.pending()
+            pending = readiness.pending() + [
+                f"{ns}: simulator not up" for ns in namespaces if not clock[ns]
+            ]
             readiness.destroy()  # 5 nodes a cell report each second: not ours to decode now
             if ready:
-                for f in feeders:
-                    f.start()
+                ready = _start_simulators(node, ex, namespaces)
+                if not ready:
+                    pending = ["a simulator did not answer its ~/start call"]
+            if ready:
                 # wait for the first control value of every cell, then measure a window
                 spin_until(ex, lambda: all(late[ns] for ns in namespaces), 30.0)
                 for ns in namespaces:
@@ -326,6 +341,25 @@ def cells_at(
         "measuring_cpu_pct": measuring_pct,
         "load": load,
     }
+
+
+def _start_simulators(node: Any, ex: Any, namespaces: list[str], timeout: float = 30.0) -> bool:
+    """Call every paused simulator's ``~/start``, one after the other (cells are not in step);
+    True once each answered."""
+    from std_srvs.srv import Trigger
+
+    clients = [node.create_client(Trigger, f"{ns}/simulator/start") for ns in namespaces]
+    try:
+        if not spin_until(ex, lambda: all(c.service_is_ready() for c in clients), timeout):
+            return False
+        for c in clients:
+            future = c.call_async(Trigger.Request())
+            if not spin_until(ex, future.done, timeout):
+                return False
+        return True
+    finally:
+        for c in clients:
+            node.destroy_client(c)
 
 
 def _cpu_seconds() -> dict[tuple[int, float], tuple[str, float]]:
