@@ -14,7 +14,7 @@ from typing import Any
 from benchmarks.dds import close_context, open_context, ros_env, spin_until
 from benchmarks.table import Level, Row, percentiles, pick
 
-__all__ = ["cells_at", "run", "synthetic_case"]
+__all__ = ["cells_at", "idle_row", "run", "synthetic_case"]
 
 NAME = "scale"
 _T_STEP_MS = 100.0
@@ -186,10 +186,16 @@ def cells(
 
 
 def cells_at(
-    k: int, window: float, ready_timeout: float | None = None, compose: bool = False
+    k: int,
+    window: float,
+    ready_timeout: float | None = None,
+    compose: bool = False,
+    play: bool = True,
 ) -> dict[str, Any]:
     """Start ``k`` namespaced C4 cells, measure the lateness of their control values for
-    ``window`` s once every chain matched, and stop everything within a bounded time."""
+    ``window`` s once every chain matched, and stop everything within a bounded time.
+    ``play`` False: the simulators stay paused (the cells idle on their waiting ``/clock``),
+    for what the cells spend without data."""
     from rclpy.node import Node
     from rclpy.qos import QoSProfile, ReliabilityPolicy
     from rosgraph_msgs.msg import Clock as ClockMsg
@@ -299,13 +305,14 @@ def cells_at(
                 f"{ns}: simulator not up" for ns in namespaces if not clock[ns]
             ]
             readiness.destroy()  # 5 nodes a cell report each second: not ours to decode now
-            if ready:
+            if ready and play:
                 ready = _start_simulators(node, ex, namespaces)
                 if not ready:
                     pending = ["a simulator did not answer its ~/start call"]
-            if ready:
+            if ready and play:
                 # wait for the first control value of every cell, then measure a window
                 spin_until(ex, lambda: all(late[ns] for ns in namespaces), 30.0)
+            if ready:
                 for ns in namespaces:
                     late[ns].clear()
                 before, t_cpu = _cpu_seconds(), time.monotonic()
@@ -341,6 +348,25 @@ def cells_at(
         "measuring_cpu_pct": measuring_pct,
         "load": load,
     }
+
+
+def idle_row(k: int, command: str, compose: bool, window: float = 10.0) -> Row:
+    """CPU of ``k`` C4 cells that are up and matched but get no data: their simulators stay
+    paused, repeating the waiting ``/clock`` (timers, ``/clock`` and diagnostics alone)."""
+    mode = "composed" if compose else "process per node"
+    res = cells_at(k, window, compose=compose, play=False)
+    return Row(
+        name=f"cells {k} x C4 idle ({mode})",
+        values={"cpu_pct_one_core": res["cpu_pct"]}
+        | {f"{n}_pct": v for n, v in sorted(res["cpu_by_kind"].items())},
+        unit="% of one core",
+        goal="report",
+        met=None,
+        command=command,
+        note=f"{k} cells matched ({'yes' if res['ready'] else 'NO'}), simulators paused (each"
+        f" repeats its waiting /clock at 25 Hz), {window:g} s window; load average"
+        f" {res['load'][0]:.1f} at its start, {res['load'][1]:.1f} at its end",
+    )
 
 
 def _start_simulators(node: Any, ex: Any, namespaces: list[str], timeout: float = 30.0) -> bool:
@@ -387,8 +413,9 @@ def _kind(cmd: list[str]) -> str:
 
 
 def main(argv: list[str] | None = None) -> None:
-    """``python -m benchmarks.scale --cells 8 [--compose]``: only the cell rows, for the
-    counts given (full-size window), printed as a Markdown table."""
+    """``python -m benchmarks.scale --cells 8 [--compose] [--idle]``: only the cell rows, for
+    the counts given (full-size window), printed as a Markdown table; ``--idle``: what the
+    cells spend with their simulators paused instead."""
     import argparse
     import shlex
     import sys
@@ -398,10 +425,16 @@ def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(prog="python -m benchmarks.scale", description=main.__doc__)
     ap.add_argument("--cells", type=int, nargs="+", required=True, help="cell counts to run")
     ap.add_argument("--compose", action="store_true", help="composed cells (default: per node)")
+    ap.add_argument(
+        "--idle", action="store_true", help="simulators paused: the cells' CPU without data"
+    )
     args = ap.parse_args(argv)
     command = "python -m benchmarks.scale " + shlex.join(sys.argv[1:] if argv is None else argv)
     table = Table(command=command)
-    table.add(cells(Level.FULL, command, compose=args.compose, counts=tuple(args.cells)))
+    if args.idle:
+        table.add([idle_row(k, command, args.compose) for k in args.cells])
+    else:
+        table.add(cells(Level.FULL, command, compose=args.compose, counts=tuple(args.cells)))
     print(table.markdown())
     for r in table.rows:
         print(f"{r.name}: {r.note}")
