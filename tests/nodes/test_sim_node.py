@@ -136,3 +136,45 @@ def test_sim_plays_the_encoders_messages_in_stamp_order(ros_ctx: Context) -> Non
             assert sim.wire_pubs[i] is sim.pubs[name]
     finally:
         sim.destroy_node()
+
+
+def test_destroying_a_playing_sim_stops_its_player_thread(ros_ctx: Context) -> None:
+    """Mid-scenario, destroy_node stops and joins the player thread at once (it sleeps
+    between wakes, it does not finish the scenario first), and nothing is published after."""
+    sim = SimNode(
+        context=ros_ctx,
+        parameter_overrides=[
+            Parameter("cell", value="anbot"),
+            Parameter("scenario", value="exp2"),
+            Parameter("start_delay", value=0.0),
+        ],
+    )
+    listener = Node("listener", context=ros_ctx)
+    clocks: list[float] = []
+    listener.create_subscription(
+        ClockMsg,
+        "/clock",
+        lambda m: clocks.append(time.monotonic()),
+        QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE),
+    )
+    ex = SingleThreadedExecutor(context=ros_ctx)
+    ex.add_node(listener)
+    destroyed = False
+    try:
+        assert wait_for(lambda: len(clocks) >= 10, 30.0, ex), "the sim never played"
+        thread = sim._thread
+        assert thread is not None and thread.is_alive()
+        t0 = time.monotonic()
+        sim.destroy_node()
+        destroyed = True
+        took = time.monotonic() - t0
+        assert not thread.is_alive() and took < 1.0, took
+        assert not sim.done  # stopped, not finished: exp2 runs 77 s
+        gone = time.monotonic()
+        wait_for(lambda: False, 0.5, ex)
+        assert [t for t in clocks if t > gone + 0.1] == []
+    finally:
+        ex.shutdown()
+        if not destroyed:
+            sim.destroy_node()
+        listener.destroy_node()
