@@ -3,6 +3,7 @@ with ``/clock``, paced at ``rate`` x real time (`pcrc sim CELL --scenario NAME`)
 
 from __future__ import annotations
 
+import threading
 from collections.abc import Callable
 from typing import Any, Unpack
 
@@ -13,11 +14,21 @@ from pcrc_msgs_py.authority import load_key_from, sign_joy
 from pcrc_msgs_py.contract import QosKind, qos_profile, topic
 from pcrc_msgs_py.values import NamedValues, to_named_values
 from pcrc_nodes.core.sim.common import Scenario
+from pcrc_nodes.core.stream.pacing import merge_streams
 from pcrc_nodes.errors import ConfigError
 from pcrc_nodes.nodes.common import NodeOptions, declare, run_node
 from pcrc_nodes.nodes.paced import PacedPlayer
 
-__all__ = ["CELLS", "ClosedLoop", "SimNode", "encoders", "main", "simulate", "streams"]
+__all__ = [
+    "CELLS",
+    "ClosedLoop",
+    "SimNode",
+    "encoders",
+    "main",
+    "scenario_wire",
+    "simulate",
+    "streams",
+]
 
 _NS = 1_000_000_000
 
@@ -119,6 +130,25 @@ def encoders(scenario: Scenario) -> dict[str, tuple[str, type, Encoder]]:
     return {k: table[k] for k in scenario.tracks}
 
 
+def scenario_wire(
+    scenario: Scenario,
+    enc: dict[str, tuple[str, type, Encoder]],
+    events: list[tuple[int, int, int]],
+) -> list[bytes]:
+    """The serialized message of every event ``(stamp, track number, sample)`` of a
+    scenario, built by the track's encoder (``enc``, track name -> encoder) at that stamp."""
+    from rclpy.serialization import serialize_message
+
+    tracks = list(scenario.tracks.items())
+    fields = [(name, list(track.values.items())) for name, track in tracks]
+    out: list[bytes] = []
+    for stamp, k, j in events:
+        name, values = fields[k]
+        sample = {f: v[j] for f, v in values}
+        out.append(serialize_message(enc[name][2](stamp, sample)))
+    return out
+
+
 class SimNode(PacedPlayer):
     """Publishes every track of a scenario in stamp order with /clock; in ``closed_loop``
     mode (ANBOT only) the UR-10 moves by the commands a mux forwards (:class:`ClosedLoop`)."""
@@ -180,30 +210,30 @@ class SimNode(PacedPlayer):
             tname, mtype, enc = self.enc["switches"]
             self.enc["switches"] = (tname, mtype, lambda s, v: sign_joy(enc(s, v), key))
         off = round(self.time_offset * _NS)
-        events: list[tuple[int, int, str, int]] = []
-        for order, (track_name, track) in enumerate(scen.tracks.items()):
-            stamps = np.round(track.times * _NS).astype(np.int64) + off
-            events += [(int(s), order, track_name, i) for i, s in enumerate(stamps)]
-        events.sort()
-        self.events = events
+        tracks = list(scen.tracks.items())
+        events = merge_streams(
+            (np.round(track.times * _NS).astype(np.int64) + off).tolist() for _, track in tracks
+        )
         self.scenario = scen
         self.pubs = {
             k: self.create_publisher(mtype, topic(tname).name, qos_profile(topic(tname).qos))
             for k, (tname, mtype, _) in self.enc.items()
         }
+        # every message built and serialized now, once: playing is then a raw publish per
+        # sample (the same bytes the encoders' messages serialize to)
+        self.wire = scenario_wire(scen, self.enc, events)
+        self.wire_pubs = [self.pubs[tracks[k][0]] for _, k, _ in events]
+        self.track_pubs = [self.pubs[t] for t, _ in tracks]
         self.get_logger().info(
             f"{cell}/{name} seed {seed}: {scen.duration:.1f} s, {len(events)} messages"
         )
-        self.start_playing([e[0] for e in events])
+        self.start_playing([e[0] for e in events], [e[1] for e in events])
 
     def emit(self, i: int, stamp_ns: int) -> None:
         if self.loop is not None:
             self.loop.emit(i, stamp_ns)
             return
-        _, _, track_name, j = self.events[i]
-        track = self.scenario.tracks[track_name]
-        sample = {k: v[j] for k, v in track.values.items()}
-        self.pubs[track_name].publish(self.enc[track_name][2](stamp_ns, sample))
+        self.wire_pubs[i].publish(self.wire[i])
 
     def subscribers(self) -> int:
         # every track's topic must be heard (e.g. by a recorder) before the scenario starts
@@ -212,6 +242,13 @@ class SimNode(PacedPlayer):
 
     def finished(self) -> None:
         self.get_logger().info("scenario finished")
+
+    def unheard_streams(self) -> set[int]:
+        # a track nobody subscribes (a C4 cell reads the pose and the switches, not the
+        # joints or the wrench) needs no wake of its own: its samples go with the next one
+        if self.loop is not None:
+            return set()
+        return {k for k, p in enumerate(self.track_pubs) if p.get_subscription_count() == 0}
 
 
 #: the closed-loop event grid (s): every stream's period is a multiple
@@ -296,6 +333,8 @@ class ClosedLoop:
         cmd_qos = qos_profile(QosKind.SENSOR)
         node.create_subscription(Float64MultiArray, cmd_topic, self._on_command, cmd_qos)
         self.ended = False
+        #: the model is advanced by the player thread and commanded by the executor's
+        self.lock = threading.Lock()
         node.get_logger().info(
             f"anbot closed loop, operator intent {intent}, seed {seed}: at most"
             f" {self.sim.duration:.1f} s; obeying {node.resolve_topic_name(cmd_topic)}"
@@ -307,13 +346,25 @@ class ClosedLoop:
 
     def _on_command(self, msg: Any) -> None:
         try:
-            self.sim.forwarded(self.sim.t, msg.data)
+            with self.lock:  # the player thread advances the same model (emit)
+                self.sim.forwarded(self.sim.t, msg.data)
         except ValueError as e:
             self.health.reject("command", "bad_command", str(e))
             return
         self.health.accept("command")
 
     def emit(self, i: int, stamp_ns: int) -> None:
+        with self.lock:
+            msg = self._message(i, stamp_ns)
+        self.pubs[self.events[i][2]].publish(msg)
+        sim = self.sim
+        if sim.finished and not self.ended:
+            self.ended = True
+            self.health.state["finished_at"] = f"{sim.t:.3f}"
+            self.node.end_at(stamp_ns)
+
+    def _message(self, i: int, stamp_ns: int) -> Any:
+        """Advance the model to event ``i`` and build its message (and the planner's)."""
         from pcrc_nodes.core.observe.kinematics import JOINT_NAMES, quat_xyzw_from_matrix
 
         sim = self.sim
@@ -334,11 +385,7 @@ class ClosedLoop:
             msg = drivers.wrench_msg(stamp_ns, "nozzle", force, torque)
         else:
             msg = drivers.joy_msg(stamp_ns, drivers.switch_buttons(list(sim.switches())))
-        self.pubs[kind].publish(msg)
-        if sim.finished and not self.ended:
-            self.ended = True
-            self.health.state["finished_at"] = f"{sim.t:.3f}"
-            self.node.end_at(stamp_ns)
+        return msg
 
 
 def main(args: list[str] | None = None) -> int:
