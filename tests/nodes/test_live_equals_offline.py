@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import math
+import os
 import random
 from pathlib import Path
 
@@ -16,11 +17,12 @@ from pcrc_msgs_py.authority import from_diagnostic_array
 from pcrc_msgs_py.contract import qos_profile, topic
 from pcrc_msgs_py.values import from_named_values
 from pcrc_nodes.core.model.casestudy import load_case_study
-from pcrc_nodes.core.model.pipeline import Pipeline, summarise
+from pcrc_nodes.core.model.pipeline import Pipeline, TickResult, summarise
 from pcrc_nodes.core.stream.evaluate import evaluate_samples, read_signals_csv
 from pcrc_nodes.launch.cell import ROOT, NodeSpec, load_cell, node_command
 from pcrc_nodes.launch.ready import ChainReadiness
 from pcrc_nodes.launch.supervisor import Supervisor
+from tests.helpers.dds import claim_domain, subprocess_env
 from tests.nodes.graph import collector, isolated_env
 
 pytestmark = [pytest.mark.dds, pytest.mark.slow]
@@ -110,15 +112,16 @@ def _cell(tmp: Path, case_study: str, namespace: str = "/live", clock: str = "/c
     return path
 
 
+# C4 with the default (events) executor, one process per node, is /cell_a of the side-by-side
+# graph below (the same cell, samples and player), checked there with the same assertions.
 @pytest.mark.parametrize(
     ("case_study", "make_csv", "executor", "compose"),
     [
-        ("config/anbot_role_change.yaml", _c4_csv, "events", False),
         ("config/smart_hoist.yaml", _c2_csv, "events", False),
         ("config/anbot_role_change.yaml", _c4_csv, "single", False),
         ("config/smart_hoist.yaml", _c2_csv, "events", True),
     ],
-    ids=["C4", "C2", "C4-single-threaded-executor", "C2-composed"],
+    ids=["C2", "C4-single-threaded-executor", "C2-composed"],
 )
 def test_live_graph_reproduces_offline_decisions(
     tmp_path: Path, case_study: str, make_csv, executor: str, compose: bool
@@ -175,6 +178,13 @@ def test_live_graph_reproduces_offline_decisions(
             feed.stop()
             sup.stop()
 
+    _assert_live_equals_offline(offline, cv, auth)
+
+
+def _assert_live_equals_offline(
+    offline: list[TickResult], cv: list[JointState], auth: list[DiagnosticArray]
+) -> None:
+    """Every offline tick's Omega and C live, and the authority messages agree with it."""
     live = {from_named_values(m).stamp_ns: from_named_values(m).as_dict() for m in cv}
     matched = 0
     for r in offline:
@@ -217,12 +227,23 @@ def _c4_csv_late(path: Path) -> None:
     path.write_text("\n".join(lines) + "\n")
 
 
-def test_two_cells_side_by_side_do_not_mix(tmp_path: Path) -> None:
-    """Two C4 cells in one graph (namespaces /cell_a, /cell_b) fed different streams each
-    reproduce their own offline decisions."""
+@pytest.fixture(scope="module")
+def side_by_side(
+    tmp_path_factory: pytest.TempPathFactory,
+) -> dict[str, tuple[list[TickResult], list[JointState], list[DiagnosticArray]]]:
+    """Two C4 cells in one graph (namespaces /cell_a, /cell_b, a sim clock each) fed different
+    streams, run once: per namespace the offline ticks, the live control values and the live
+    authority messages (the collector joins before either cell starts)."""
+    tmp_path = tmp_path_factory.mktemp("side_by_side")
     case_study = "config/anbot_role_change.yaml"
+    with claim_domain() as domain:  # held for the whole run, released before the tests
+        return _run_side_by_side(tmp_path, case_study, subprocess_env(domain, dict(os.environ)))
+
+
+def _run_side_by_side(
+    tmp_path: Path, case_study: str, env: dict[str, str]
+) -> dict[str, tuple[list[TickResult], list[JointState], list[DiagnosticArray]]]:
     case = load_case_study(ROOT / case_study)
-    env = isolated_env()
     runs = {}
     for ns, make in (("/cell_a", _c4_csv), ("/cell_b", _c4_csv_late)):
         csv = tmp_path / f"{ns[1:]}.csv"
@@ -242,14 +263,16 @@ def test_two_cells_side_by_side_do_not_mix(tmp_path: Path) -> None:
                 env=env,
             ),
         )
-    assert _runs([r.authority.value for r in runs["/cell_a"][0]]) != [] and (
-        [c.t for c in summarise(runs["/cell_a"][0]).changes]
-        != [c.t for c in summarise(runs["/cell_b"][0]).changes]
-    ), "the two streams must lead to different decisions"
     with collector(env) as col:
         cvs = {
             ns: col.listen(
                 JointState, f"{ns}/pcrc/control_value", qos_profile(topic("pcrc/control_value").qos)
+            )
+            for ns in runs
+        }
+        auths = {
+            ns: col.listen(
+                DiagnosticArray, f"{ns}/pcrc/authority", qos_profile(topic("pcrc/authority").qos)
             )
             for ns in runs
         }
@@ -275,10 +298,30 @@ def test_two_cells_side_by_side_do_not_mix(tmp_path: Path) -> None:
             for _, sup, feed in runs.values():
                 feed.stop()
                 sup.stop()
-    for ns, (offline, _, _) in runs.items():
-        live = {
-            from_named_values(m).stamp_ns: from_named_values(m).as_dict()["Omega"] for m in cvs[ns]
-        }
+    return {ns: (r[0], cvs[ns], auths[ns]) for ns, r in runs.items()}
+
+
+def test_live_c4_cell_reproduces_offline_decisions(
+    side_by_side: dict[str, tuple[list[TickResult], list[JointState], list[DiagnosticArray]]],
+) -> None:
+    """Every tick's Omega and authority from the live C4 processes (default executor, one
+    process per node: /cell_a of the shared graph) equals pcrc evaluate's."""
+    offline, cv, auth = side_by_side["/cell_a"]
+    assert {r.authority.value for r in offline} == {"HUMAN", "ROBOT"}, "input must exercise both"
+    _assert_live_equals_offline(offline, cv, auth)
+
+
+def test_two_cells_side_by_side_do_not_mix(
+    side_by_side: dict[str, tuple[list[TickResult], list[JointState], list[DiagnosticArray]]],
+) -> None:
+    """Two C4 cells in one graph (namespaces /cell_a, /cell_b) fed different streams each
+    reproduce their own offline decisions."""
+    offline_a, offline_b = side_by_side["/cell_a"][0], side_by_side["/cell_b"][0]
+    assert _runs([r.authority.value for r in offline_a]) != [] and (
+        [c.t for c in summarise(offline_a).changes] != [c.t for c in summarise(offline_b).changes]
+    ), "the two streams must lead to different decisions"
+    for ns, (offline, cv, _) in side_by_side.items():
+        live = {from_named_values(m).stamp_ns: from_named_values(m).as_dict()["Omega"] for m in cv}
         pairs = [
             (live[k], r.state.Omega) for r in offline if (k := round((r.t + OFFSET) * 1e9)) in live
         ]
