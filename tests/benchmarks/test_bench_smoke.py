@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import math
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
@@ -74,13 +75,39 @@ def test_core_benchmark_rows(name: str) -> None:
     _check_rows(name, table.rows)
 
 
+#: the benchmarks over DDS, longest smoke run first (so the lanes end about together)
+DDS_BENCHMARKS = ["load", "view", "jexo", "scale", "hops", "netns", "e2e", "mux"]
+#: run alone, before the others: its live session must detect the injected reactions, and a
+#: stage started beside it took the CPU it needs (seen: no onset detected, p50 nan)
+SOLO = {"jexo"}
+#: the other stages run this many at once: each is its own process tree on a DDS domain it
+#: claims itself (pcrc_nodes.tools.domains), with its own deadline from the runner; the smoke
+#: run asserts no timing, so running them side by side only shortens this module's wall time
+LANES = 2
+
+
+@pytest.fixture(scope="module")
+def dds_rows(request: pytest.FixtureRequest) -> dict[str, list[Row]]:
+    """The smoke rows of every DDS benchmark selected in this session (``-k NAME`` runs one)."""
+    wanted = {
+        item.callspec.params["name"]
+        for item in request.session.items
+        if item.originalname == "test_dds_benchmark_rows" and hasattr(item, "callspec")
+    }
+    rows = {n: run_all([n], Level.SMOKE).rows for n in DDS_BENCHMARKS if n in wanted & SOLO}
+    rest = [n for n in DDS_BENCHMARKS if n in wanted - SOLO]
+    with ThreadPoolExecutor(max_workers=LANES, thread_name_prefix="bench-lane") as pool:
+        tables = pool.map(lambda n: run_all([n], Level.SMOKE), rest)
+        rows |= {n: t.rows for n, t in zip(rest, tables, strict=True)}
+    return rows
+
+
 @pytest.mark.dds
 @pytest.mark.slow
-@pytest.mark.parametrize("name", ["hops", "e2e", "mux", "jexo", "load", "scale", "netns", "view"])
-def test_dds_benchmark_rows(name: str) -> None:
+@pytest.mark.parametrize("name", DDS_BENCHMARKS)
+def test_dds_benchmark_rows(name: str, dds_rows: dict[str, list[Row]]) -> None:
     """The benchmarks over DDS (own domain, processes stopped) give every row with numbers."""
-    table = run_all([name], Level.SMOKE)
-    _check_rows(name, table.rows)
+    _check_rows(name, dds_rows[name])
 
 
 def test_table_json_and_markdown(tmp_path: Path) -> None:
