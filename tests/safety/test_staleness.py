@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import statistics
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 
 import pytest
 import rclpy
@@ -66,19 +66,11 @@ class Rig:
         self.stamp = 10**9
         self.last_conf = 0.0
 
-    def spin_for(
-        self,
-        seconds: float,
-        *,
-        feed: bool = False,
-        switch: int | None = None,
-        until: Callable[[], bool] | None = None,
-    ) -> None:
-        """Spin, publishing confidence 1.0 at 10 Hz (and a switch state at 20 Hz) if asked;
-        for ``seconds``, or as soon as ``until()`` holds (``seconds`` is then the deadline)."""
+    def spin_for(self, seconds: float, *, feed: bool = False, switch: int | None = None) -> None:
+        """Spin, publishing confidence 1.0 at 10 Hz (and a switch state at 20 Hz) if asked."""
         end = time.monotonic() + seconds
         next_conf = next_sw = time.monotonic()
-        while time.monotonic() < end and not (until is not None and until()):
+        while time.monotonic() < end:
             now = time.monotonic()
             if feed and now >= next_conf:
                 self.stamp += 100_000_000
@@ -119,14 +111,10 @@ def test_fail_safe_start_then_stale_bound_over_trials(ctx: Context) -> None:
         for trial in range(10):
             if trial:
                 rig.arbiter.gate.rearm()  # the operator's acknowledgement (~/rearm)
-            # condition waits: the same deadlines as before, left as soon as the outcome is in
-            rig.spin_for(0.6, feed=True, until=lambda: rig.authority() == "HUMAN")
+            rig.spin_for(0.6, feed=True)
             assert rig.authority() == "HUMAN", f"trial {trial}: {rig.auth[-1]}"
+            rig.spin_for(BUDGET + 3 * TICK)
             t_silent = rig.last_conf  # the last valid confidence sample
-            rig.spin_for(
-                BUDGET + 3 * TICK,
-                until=lambda t0=t_silent: any(t > t0 and a == "ROBOT" for t, a, _ in rig.auth),
-            )
             robot = next(t for t, a, _ in rig.auth if t > t_silent and a == "ROBOT")
             latencies.append(robot - t_silent)
             rig.spin_for(0.5, feed=True)  # fresh data alone does not give control back
