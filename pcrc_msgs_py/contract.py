@@ -115,11 +115,13 @@ TOPICS: dict[str, Topic] = {
             "joint_states",
             "sensor_msgs/msg/JointState",
             QosKind.STREAM,
-            "125 Hz",
+            "125 Hz (UR-10), 100 Hz (Jexo)",
             "rad, rad/s",
-            "UR driver / sim",
-            "manipulability_extractor",
-            "UR-10 joint positions (names shoulder_pan_joint ... wrist_3_joint, any order)",
+            "UR driver / sim / Jexo sim",
+            "manipulability_extractor, pcrc view",
+            "robot joint positions: the UR-10's (names shoulder_pan_joint ... wrist_3_joint, any"
+            " order), or in the Jexo cell the exoskeleton's (jexo_shoulder_pan, jexo_shoulder_tilt,"
+            " jexo_elbow: config/urdf/jexo.urdf)",
             msg_type=JointState,
             decode=decode_joint_state,
             raw_decode=decode_joint_state_cdr,

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import pytest
 from geometry_msgs.msg import PoseStamped
@@ -89,3 +90,11 @@ def test_contract_table_names_every_topic() -> None:
     table = markdown_table()
     for name in TOPICS:
         assert f"`{name}`" in table
+
+
+def test_readme_wire_contract_is_the_generated_table() -> None:
+    """The README's wire-contract table is the contract's table verbatim (no row drifts)."""
+    readme = (Path(__file__).parents[2] / "README.md").read_text(encoding="utf-8")
+    rows = [line for line in markdown_table().splitlines() if line.startswith("|")]
+    assert rows
+    assert [r for r in rows if r not in readme] == []
