@@ -26,7 +26,6 @@ Other encapsulations (big-endian, XCDR2) go through rclpy's own deserializer.
 
 from __future__ import annotations
 
-import math
 import struct
 import sys
 from array import array
@@ -35,7 +34,7 @@ from functools import lru_cache
 from typing import Any
 
 from pcrc_msgs_py.errors import MessageError
-from pcrc_msgs_py.values import JointPositions, NamedValues
+from pcrc_msgs_py.values import JointPositions, NamedValues, checked_named_values
 
 __all__ = [
     "CdrNamedValuesEncoder",
@@ -101,7 +100,13 @@ def _name_block(frame: str, names: tuple[str, ...]) -> bytes:
 def _tail(start: int, counts: tuple[int, int, int]) -> struct.Struct:
     """The struct of stamp, name block (``start - 12`` bytes) and the three float64 sequences
     of ``counts`` elements, for a name block ending at absolute byte ``start``."""
-    fmt = ["<4siI", f"{start - 12}s"]
+    return struct.Struct(f"<4siI{start - 12}s" + _sequences_format(start, counts))
+
+
+def _sequences_format(start: int, counts: tuple[int, int, int]) -> str:
+    """The struct format (no byte order) of three float64 sequences of ``counts`` elements
+    from absolute byte ``start``, each length and array at its CDR alignment."""
+    fmt = []
     pos = start
     for n in counts:
         pad = _pad(pos, 4)
@@ -111,7 +116,7 @@ def _tail(start: int, counts: tuple[int, int, int]) -> struct.Struct:
             pad = _pad(pos, 8)
             fmt.append(f"{pad}x{n}d" if pad else f"{n}d")
             pos += pad + 8 * n
-    return struct.Struct("".join(fmt))
+    return "".join(fmt)
 
 
 def _stamp(stamp_ns: int) -> tuple[int, int]:
@@ -276,17 +281,7 @@ def _sequences(
 @lru_cache(maxsize=_LAYOUTS_MAX)
 def _sequence_struct(start: int, counts: tuple[int, int, int]) -> struct.Struct:
     """The struct of three float64 sequences of ``counts`` elements from absolute ``start``."""
-    fmt = ["<"]
-    pos = start
-    for n in counts:
-        pad = _pad(pos, 4)
-        fmt.append(f"{pad}xI" if pad else "I")
-        pos += pad + 4
-        if n:
-            pad = _pad(pos, 8)
-            fmt.append(f"{pad}x{n}d" if pad else f"{n}d")
-            pos += pad + 8 * n
-    return struct.Struct("".join(fmt))
+    return struct.Struct("<" + _sequences_format(start, counts))
 
 
 def read_joint_state(
@@ -331,14 +326,6 @@ def _typed(
     )
 
 
-def _finite(values: tuple[float, ...], what: str) -> None:
-    if all(map(math.isfinite, values)):
-        return
-    for i, v in enumerate(values):
-        if not math.isfinite(v):
-            raise MessageError("non_finite", f"{what}[{i}] = {v}")
-
-
 def named_values_from_cdr(buf: bytes) -> NamedValues:
     """:func:`pcrc_msgs_py.values.from_named_values` of the serialized message: the same
     value, or a MessageError with the same reason, plus rejections of malformed bytes."""
@@ -351,21 +338,7 @@ def named_values_from_cdr(buf: bytes) -> NamedValues:
         stamp = sec * _NS + nsec
         frame, names, pos, unique = _names(buf, end)
         values, rates, flags = _sequences(buf, pos, end)
-    if len(names) != len(values):
-        raise MessageError("size_mismatch", f"{len(names)} names, {len(values)} values")
-    if not unique:
-        raise MessageError("duplicate_name", ", ".join(names))
-    for extra, what in ((rates, "velocity"), (flags, "effort")):
-        if extra and len(extra) != len(names):
-            raise MessageError("size_mismatch", f"{what} has {len(extra)} entries")
-    _finite(values, "position")
-    if rates:
-        _finite(rates, "velocity")
-    if flags:
-        _finite(flags, "effort")
-    if stamp <= 0:
-        raise MessageError("zero_or_negative_stamp", f"stamp {stamp} ns")
-    return NamedValues(stamp, names, values, rates, flags, frame)
+    return checked_named_values(stamp, names, values, rates, flags, frame, unique=unique)
 
 
 def decode_named_values_cdr(buf: bytes) -> tuple[int, NamedValues]:
@@ -381,24 +354,7 @@ def decode_named_values_cdr(buf: bytes) -> tuple[int, NamedValues]:
     stamp = sec * _NS + nsec
     frame, names, pos, unique = _names(buf, end)
     values, rates, flags = _sequences(buf, pos, end)
-    n = len(names)
-    if n != len(values):
-        raise MessageError("size_mismatch", f"{n} names, {len(values)} values")
-    if not unique:
-        raise MessageError("duplicate_name", ", ".join(names))
-    if rates and len(rates) != n:
-        raise MessageError("size_mismatch", f"velocity has {len(rates)} entries")
-    if flags and len(flags) != n:
-        raise MessageError("size_mismatch", f"effort has {len(flags)} entries")
-    if not all(map(math.isfinite, values)):
-        _finite(values, "position")
-    if rates and not all(map(math.isfinite, rates)):
-        _finite(rates, "velocity")
-    if flags and not all(map(math.isfinite, flags)):
-        _finite(flags, "effort")
-    if stamp <= 0:
-        raise MessageError("zero_or_negative_stamp", f"stamp {stamp} ns")
-    return stamp, NamedValues(stamp, names, values, rates, flags, frame)
+    return stamp, checked_named_values(stamp, names, values, rates, flags, frame, unique=unique)
 
 
 def decode_joint_state_cdr(buf: bytes) -> tuple[int, JointPositions]:

@@ -141,35 +141,48 @@ class NamedValuesEncoder:
         return m
 
 
-def from_named_values(msg: JointState) -> NamedValues:
-    """Decode and validate a named-values JointState."""
-    # rosidl fields are typed by their setters: names are str, the arrays hold floats
-    names = tuple(msg.name)
-    values = tuple(msg.position)
-    if len(names) != len(values):
-        raise MessageError("size_mismatch", f"{len(names)} names, {len(values)} values")
-    if len(set(names)) != len(names):
+def checked_named_values(
+    stamp_ns: int,
+    names: tuple[str, ...],
+    values: tuple[float, ...],
+    rates: tuple[float, ...],
+    flags: tuple[float, ...],
+    frame: str,
+    *,
+    unique: bool | None = None,
+) -> NamedValues:
+    """The named-values contract's checks, in their order (sizes, duplicate names, finite
+    values, the stamp), shared by the message-object and the CDR decoders; ``unique`` says
+    whether the names are distinct when the caller knows already."""
+    n = len(names)
+    if n != len(values):
+        raise MessageError("size_mismatch", f"{n} names, {len(values)} values")
+    if not (unique if unique is not None else len(set(names)) == n):
         raise MessageError("duplicate_name", ", ".join(names))
-    velocity = msg.velocity
-    effort = msg.effort
-    rates = tuple(velocity) if velocity else ()
-    flags = tuple(effort) if effort else ()
     for extra, what in ((rates, "velocity"), (flags, "effort")):
-        if extra and len(extra) != len(names):
+        if extra and len(extra) != n:
             raise MessageError("size_mismatch", f"{what} has {len(extra)} entries")
     _finite(values, "position")
     if rates:
         _finite(rates, "velocity")
     if flags:
         _finite(flags, "effort")
+    return NamedValues(_check_stamp(stamp_ns), names, values, rates, flags, frame)
+
+
+def from_named_values(msg: JointState) -> NamedValues:
+    """Decode and validate a named-values JointState."""
+    # rosidl fields are typed by their setters: names are str, the arrays hold floats
+    velocity = msg.velocity
+    effort = msg.effort
     header = msg.header
     stamp = header.stamp
-    return NamedValues(
-        _check_stamp(stamp.sec * _NS + stamp.nanosec),
-        names,
-        values,
-        rates,
-        flags,
+    return checked_named_values(
+        stamp.sec * _NS + stamp.nanosec,
+        tuple(msg.name),
+        tuple(msg.position),
+        tuple(velocity) if velocity else (),
+        tuple(effort) if effort else (),
         header.frame_id,
     )
 
