@@ -59,8 +59,11 @@ def _decode_one(msg: Any, msgtype: str) -> cdr.Group:
 
 
 finite = st.floats(allow_nan=False, allow_infinity=False, width=64)
-#: ROS strings are C strings: no NUL inside
-text = st.text(alphabet=st.characters(blacklist_characters="\x00"), max_size=12)
+#: ROS strings are C strings: no NUL inside; UTF-8 text, so no lone surrogates (rclpy refuses
+#: to serialize them: a generated '\ud800' frame failed the test in a clean-clone run)
+text = st.text(
+    alphabet=st.characters(blacklist_categories=("Cs",), blacklist_characters="\x00"), max_size=12
+)
 names = st.lists(text, max_size=7)
 
 
@@ -276,11 +279,8 @@ def test_garbage_never_raises(payload: bytes, msgtype: str) -> None:
         assert reason in {"truncated", "bad_string", "bad_encapsulation"}
 
 
-_TEXT = st.text(
-    st.characters(blacklist_categories=("Cs",), blacklist_characters="\x00"), max_size=12
-)
-_KV = st.tuples(_TEXT, _TEXT)
-_STATUS = st.tuples(st.integers(0, 255), _TEXT, _TEXT, _TEXT, st.lists(_KV, max_size=4))
+_KV = st.tuples(text, text)
+_STATUS = st.tuples(st.integers(0, 255), text, text, text, st.lists(_KV, max_size=4))
 
 
 def _diagnostic_array(sec: int, frame: str, statuses: list[Any]) -> Any:
@@ -296,7 +296,7 @@ def _diagnostic_array(sec: int, frame: str, statuses: list[Any]) -> Any:
 
 
 @settings(max_examples=60, deadline=None)
-@given(st.integers(0, 2**31 - 1), _TEXT, st.lists(_STATUS, max_size=3))
+@given(st.integers(0, 2**31 - 1), text, st.lists(_STATUS, max_size=3))
 def test_diagnostic_array_reads_what_rosbags_reads(
     sec: int, frame: str, statuses: list[Any]
 ) -> None:
@@ -382,7 +382,7 @@ def _lockstep(blob: bytes, starts: list[int], ends: list[int], schema: Any) -> l
 @settings(max_examples=40, deadline=None)
 @given(
     st.lists(
-        st.tuples(st.integers(0, 2**31 - 1), _TEXT, st.lists(_STATUS, max_size=3)),
+        st.tuples(st.integers(0, 2**31 - 1), text, st.lists(_STATUS, max_size=3)),
         min_size=1,
         max_size=6,
     ),
