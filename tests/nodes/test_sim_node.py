@@ -29,6 +29,19 @@ pytestmark = pytest.mark.dds
 __all__ = ["ros_ctx", "ros_domain_id"]  # the fixtures
 
 
+def _clock_listener(ctx: Context) -> tuple[Node, list[float]]:
+    """A node noting the arrival time (monotonic) of every /clock message."""
+    listener = Node("listener", context=ctx)
+    clocks: list[float] = []
+    listener.create_subscription(
+        ClockMsg,
+        "/clock",
+        lambda m: clocks.append(time.monotonic()),
+        QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE),
+    )
+    return listener, clocks
+
+
 def test_sim_stops_publishing_clock_when_the_scenario_ends(ros_ctx: Context) -> None:
     """After 'scenario finished' no /clock message arrives for a second (was 500 Hz)."""
     sim = SimNode(
@@ -41,14 +54,7 @@ def test_sim_stops_publishing_clock_when_the_scenario_ends(ros_ctx: Context) -> 
             Parameter("tail", value=0.2),
         ],
     )
-    listener = Node("listener", context=ros_ctx)
-    clocks: list[float] = []
-    listener.create_subscription(
-        ClockMsg,
-        "/clock",
-        lambda m: clocks.append(time.monotonic()),
-        QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE),
-    )
+    listener, clocks = _clock_listener(ros_ctx)
     ex = SingleThreadedExecutor(context=ros_ctx)
     ex.add_node(sim)
     ex.add_node(listener)
@@ -149,14 +155,7 @@ def test_destroying_a_playing_sim_stops_its_player_thread(ros_ctx: Context) -> N
             Parameter("start_delay", value=0.0),
         ],
     )
-    listener = Node("listener", context=ros_ctx)
-    clocks: list[float] = []
-    listener.create_subscription(
-        ClockMsg,
-        "/clock",
-        lambda m: clocks.append(time.monotonic()),
-        QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE),
-    )
+    listener, clocks = _clock_listener(ros_ctx)
     ex = SingleThreadedExecutor(context=ros_ctx)
     ex.add_node(listener)
     destroyed = False
