@@ -3,7 +3,9 @@
 Subscribes ``pcrc/confidence`` (and ``switches`` where the cell has an enabling switch);
 publishes ``pcrc/control_value`` every tick and ``pcrc/authority`` + ``pcrc/robot_in_control``
 (reliable, transient-local) every tick and at once on any change. A steady-clock watchdog drives
-robot-in-control within one watchdog period of an input exceeding its staleness budget.
+robot-in-control as an input exceeds its staleness budget: its one-shot timer is set, after
+every call, for the core's next deadline (:meth:`ArbiterCore.watchdog_due_ns`), so it wakes
+only when a verdict can change, not on a fixed period.
 The rules are :class:`pcrc_nodes.core.chain.arbiter.ArbiterCore`'s; this node keeps only the
 subscriptions, the steady-clock timer that calls the core, and the publishers.
 """
@@ -53,6 +55,8 @@ _NS = 1_000_000_000
 _FLAGS = {True: (0.0,) * 7 + (1.0,), False: (0.0,) * 8}
 #: an authority's name (its value, without the enum's Python-level property per message)
 _NAME = {a: a.value for a in Authority}
+#: the watchdog's shortest and longest sleep (steady ns): deadlines come sooner than 10 s
+_MIN_SLEEP_NS, _MAX_SLEEP_NS = 1_000_000, 10 * _NS
 
 
 @dataclass(frozen=True, slots=True)
@@ -116,7 +120,8 @@ class ArbiterNode(Node):
                 self,
                 "watchdog_period",
                 0.02,
-                "s (steady clock) between watchdog checks",
+                "s (steady clock): the watchdog re-publishes the authority at most this long"
+                " after a tick period without a message (staleness restricts at its deadline)",
                 low=0.001,
                 high=1.0,
             ),
@@ -159,6 +164,7 @@ class ArbiterNode(Node):
             round(case.role_change.t_step * _NS),
             enable_button=self.cfg.enable_button,
             panic_button=self.cfg.panic_button,
+            republish_grace_ns=round(self.cfg.watchdog_period * _NS),
             health=self.health.counts,
         )
         self.source = self.get_fully_qualified_name()
@@ -186,10 +192,11 @@ class ArbiterNode(Node):
                 check=self.switch_auth.check if self.switch_auth is not None else None,
             ).callback
         self.create_service(Trigger, "~/rearm", self._on_rearm)
-        self.create_timer(
-            self.cfg.watchdog_period, self._watchdog, clock=Clock(clock_type=ClockType.STEADY_TIME)
-        )
         self._publish(self.core.start(steady_ns()))
+        self._wd_period = self._sleep_ns()
+        self._wd = self.create_timer(
+            self._wd_period / _NS, self._watchdog, clock=Clock(clock_type=ClockType.STEADY_TIME)
+        )
 
     @property
     def gate(self) -> AuthorityGate:
@@ -252,11 +259,13 @@ class ArbiterNode(Node):
         d = self.core.tick(now)
         if d is not None:
             self._publish(d)
+            self._rearm_watchdog()
 
     def _switches(self, stamp_ns: int, buttons: tuple[int, ...], now_ns: int) -> None:
         d = self.core.switches(buttons, steady_ns())
         if d is not None:
             self._publish(d)
+        self._rearm_watchdog()
 
     def _on_rearm(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
         response.success = self.core.rearm()
@@ -271,6 +280,22 @@ class ArbiterNode(Node):
         d = self.core.watchdog(steady_ns())
         if d is not None:
             self._publish(d)
+        self._rearm_watchdog()
+
+    def _sleep_ns(self) -> int:
+        """Steady ns until the core's next watchdog deadline (1 ms to 10 s)."""
+        return min(max(self.core.watchdog_due_ns() - steady_ns(), _MIN_SLEEP_NS), _MAX_SLEEP_NS)
+
+    def _rearm_watchdog(self) -> None:
+        """Set the watchdog's timer for the core's next deadline: after each of its calls, and
+        after each input (an input moves deadlines later; a timer left as it was would wake
+        early, check, and sleep again)."""
+        period = self._sleep_ns()
+        timer = self._wd
+        if period != self._wd_period:
+            timer.timer_period_ns = period
+            self._wd_period = period
+        timer.reset()
 
 
 def main(args: list[str] | None = None) -> int:

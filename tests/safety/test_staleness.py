@@ -12,6 +12,7 @@ import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
+from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState, Joy
@@ -34,7 +35,7 @@ TICK = 0.1
 class Rig:
     """An arbiter and a test node (confidence + switch publisher, authority listener)."""
 
-    def __init__(self, ctx: Context, require_switch: bool) -> None:
+    def __init__(self, ctx: Context, require_switch: bool, executor: str = "single") -> None:
         self.arbiter = ArbiterNode(
             context=ctx,
             parameter_overrides=[
@@ -60,7 +61,13 @@ class Rig:
             ),
             qos_profile(topic("pcrc/authority").qos),
         )
-        self.ex = SingleThreadedExecutor(context=ctx)
+        # the events executor is what node processes spin in (make_executor); its timers run
+        # from a C++ timers thread, so the watchdog's re-armed one-shot timer is tested there too
+        self.ex = (
+            EventsExecutor(context=ctx)
+            if executor == "events"
+            else SingleThreadedExecutor(context=ctx)
+        )
         self.ex.add_node(self.arbiter)
         self.ex.add_node(self.node)
         self.stamp = 10**9
@@ -100,10 +107,11 @@ def ctx() -> Iterator[Context]:
     rclpy.try_shutdown(context=c)
 
 
-def test_fail_safe_start_then_stale_bound_over_trials(ctx: Context) -> None:
+@pytest.mark.parametrize("executor", ["events", "single"])
+def test_fail_safe_start_then_stale_bound_over_trials(ctx: Context, executor: str) -> None:
     """Robot at start; HUMAN once data flows; after the input goes silent, ROBOT within the
     budget plus one tick, in every one of 10 trials; control returns only after rearm."""
-    rig = Rig(ctx, require_switch=False)
+    rig = Rig(ctx, require_switch=False, executor=executor)
     try:
         rig.spin_for(0.3)
         assert rig.authority() == "ROBOT", "the arbiter starts with the robot in control"
@@ -121,7 +129,8 @@ def test_fail_safe_start_then_stale_bound_over_trials(ctx: Context) -> None:
             assert rig.authority() == "ROBOT"
         print(
             f"stale -> ROBOT after the last confidence sample: max {max(latencies) * 1000:.0f} ms, "
-            f"median {statistics.median(latencies) * 1000:.0f} ms (budget {BUDGET * 1000:.0f} ms)"
+            f"median {statistics.median(latencies) * 1000:.0f} ms (budget {BUDGET * 1000:.0f} ms,"
+            f" {executor} executor)"
         )
         assert max(latencies) <= BUDGET + TICK
         assert min(latencies) >= BUDGET - TICK  # not before the budget: no spurious trips

@@ -2,15 +2,18 @@
 watchdog rules that decide what authority to publish and when.
 
 Inputs are the confidence samples (stamp, C), the enabling-switch buttons, the operator's
-re-arm and the watchdog's periodic call, each with the local steady-clock time; outputs are
-the control state to publish and the authority decisions to publish, in order. The rules:
+re-arm and the watchdog's calls, each with the local steady-clock time; outputs are the
+control state to publish and the authority decisions to publish, in order. The rules:
 
-* **restrict at once**: a decision that takes authority from the human (stale input, panic,
-  released switch) is published by the next watchdog call, or at once on a panic;
+* **restrict at once**: a decision that takes authority from the human is published in the
+  call that makes it due: a released or squeezed switch in :meth:`ArbiterCore.switches`, a
+  stale input in the watchdog call at its deadline (:meth:`ArbiterCore.watchdog_due_ns`: the
+  node's steady timer runs then, not on a fixed period);
 * **grant only on a tick**: authority goes to the human only with a confidence sample (a
   tick), never from the watchdog;
-* **re-publish**: with nothing published for a tick period, the watchdog publishes the
-  current authority again (consumers time out without it);
+* **re-publish**: with nothing published for a tick period and ``republish_grace`` (a late
+  tick is not raced), the watchdog publishes the current authority again (consumers time out
+  without it);
 * staleness, latching and re-arming are :class:`pcrc_nodes.core.safety.gate.AuthorityGate`'s.
 """
 
@@ -54,13 +57,17 @@ class ArbiterCore:
         *,
         enable_button: int = 0,
         panic_button: int = 1,
+        republish_grace_ns: int = 20_000_000,
         health: HealthCounts | None = None,
     ) -> None:
+        if republish_grace_ns < 0:
+            raise ValueError(f"republish_grace_ns must be >= 0, got {republish_grace_ns}")
         self.control = control
         self.gate = gate
         self.t_step_ns = t_step_ns
         self.enable_button = enable_button
         self.panic_button = panic_button
+        self.republish_grace_ns = republish_grace_ns
         self.health = health if health is not None else HealthCounts()
         self.seq = 0
         self.model = Authority.ROBOT
@@ -109,8 +116,9 @@ class ArbiterCore:
         return self._decide(d.authority, d.reason, now_ns)
 
     def switches(self, buttons: Sequence[int], now_ns: int) -> Decision | None:
-        """Enabling-switch buttons: a panic while the human holds control is published at
-        once; otherwise the gate only notes the position (the next tick or watchdog acts)."""
+        """Enabling-switch buttons: a panic or a release while the human holds control is
+        published at once (as is any other restriction then due); otherwise the gate only
+        notes the position (a press grants nothing until the next tick)."""
         try:
             pos = switch_position(buttons, self.enable_button, self.panic_button)
         except ValueError as e:
@@ -118,18 +126,39 @@ class ArbiterCore:
             return None
         self.health.accept("switches")
         self.gate.switch_position(pos, now_ns)
-        if pos is SwitchPosition.PANIC and self.published is Authority.HUMAN:
+        if self.published is not Authority.HUMAN:
+            return None
+        if pos is SwitchPosition.PANIC:
             return self._decide(Authority.ROBOT, "panic (switch squeezed)", now_ns)
+        d = self.gate.decide(self.model, now_ns)
+        if d.authority is Authority.ROBOT:
+            return self._decide(Authority.ROBOT, d.reason, now_ns)  # released: at once
         return None
 
     def watchdog(self, now_ns: int) -> Decision | None:
-        """The periodic check: restrict at once, re-publish when quiet, never grant."""
+        """The timed check: restrict at once, re-publish when quiet, never grant."""
         d = self.gate.decide(self.model, now_ns)
         if d.authority is not self.published and d.authority is Authority.ROBOT:
             return self._decide(Authority.ROBOT, d.reason, now_ns)  # restrict at once
-        if now_ns - self.last_pub_ns > self.t_step_ns and self.published is not None:
+        quiet = now_ns - self.last_pub_ns
+        if quiet > self.t_step_ns + self.republish_grace_ns and self.published is not None:
             return self._decide(self.published, d.reason, now_ns)
         return None
+
+    def watchdog_due_ns(self) -> int:
+        """When :meth:`watchdog` must next run, absent new input (steady ns): the first
+        input's staleness deadline (1 ns past its budget after its last arrival: there the
+        gate restricts and latches) or, if earlier, the re-publish time (a tick period, 1 ns
+        and ``republish_grace_ns`` after the last message). Inputs and messages only move these
+        later, and a switch restricts in its own call, so a node that runs the watchdog at
+        this time (and again when it returns) restricts as early as a check every
+        nanosecond would."""
+        due = self.last_pub_ns + self.t_step_ns + 1 + self.republish_grace_ns
+        for name, budget in self.gate.budgets_ns.items():
+            rx = self.gate.last_arrival_ns(name)
+            if rx is not None and rx + budget + 1 < due:
+                due = rx + budget + 1
+        return due
 
     def rearm(self) -> bool:
         """The operator's acknowledgement (``~/rearm``); False where the cell re-arms by the

@@ -120,6 +120,10 @@ class AuthorityGate:
             raise KeyError(f"unknown gate input {name!r}; known {sorted(self.budgets_ns)}")
         self._rx[name] = now_ns
 
+    def last_arrival_ns(self, name: str) -> int | None:
+        """When valid data from input ``name`` last arrived (None: not yet)."""
+        return self._rx.get(name)
+
     def switch_position(self, position: SwitchPosition, now_ns: int) -> None:
         """The enabling switch's position arrived at ``now_ns``."""
         self.switch.update(position, now_ns)

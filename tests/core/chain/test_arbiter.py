@@ -70,20 +70,60 @@ def test_start_up_release_press_grants_on_a_tick_only() -> None:
     assert r.core.seq == 2
 
 
-def test_stale_confidence_restricts_at_the_next_watchdog() -> None:
-    """Confidence silent past its 0.5 s budget: the watchdog takes control at once."""
+def test_stale_confidence_restricts_at_its_deadline() -> None:
+    """Confidence silent past its 0.5 s budget: the watchdog, run at the deadline the core
+    names, takes control at once."""
     r = Run(_core())
     r.core.start(0)
     r.at(10).switch(RELEASED)
     r.at(20).switch(MIDDLE)
     assert _is(r.at(40).tick(), H, "model")  # HUMAN
+    assert r.core.watchdog_due_ns() == 160 * MS + 1  # re-publish: 40 + 100 + 20 grace, 1 ns
     r.at(240).switch(MIDDLE)  # the switch stays fresh
     r.at(440).switch(MIDDLE)
     assert _is(r.at(450).watchdog(), H, "model")  # quiet > one tick: re-publish HUMAN
+    assert r.core.watchdog_due_ns() == 540 * MS + 1  # now the confidence's: 40 + 500, 1 ns
     assert r.at(540).watchdog() is None  # 500 ms after the tick: still within budget
-    r.at(600).switch(MIDDLE)
-    assert _is(r.at(541).watchdog(), R, "waiting for fresh confidence")  # stale: ROBOT now
+    r.now += 1  # the deadline
+    assert _is(r.watchdog(), R, "waiting for fresh confidence")  # stale: ROBOT now
     assert r.core.gate.latched  # and latched
+
+
+def test_a_release_restricts_in_its_own_call() -> None:
+    """Releasing (or squeezing) the switch while the human holds control gives ROBOT in the
+    switch's own call, not at a later watchdog; while the robot holds it, nothing is said."""
+    r = Run(_core())
+    r.core.start(0)
+    assert r.at(10).switch(RELEASED) is None  # robot in control: the gate notes it
+    r.at(20).switch(MIDDLE)
+    assert _is(r.at(40).tick(), H, "model")  # HUMAN
+    assert r.at(50).switch(MIDDLE) is None  # still enabling: nothing to say
+    assert _is(r.at(60).switch(RELEASED), R, "enabling switch released")  # at once
+    assert r.at(70).switch(RELEASED) is None  # already ROBOT
+    assert r.at(80).switch(MIDDLE) is None  # pressed again: armed, no grant from a switch
+    assert _is(r.at(90).tick(), H, "model")  # the next tick grants (a release is no trip)
+    assert _is(r.at(100).switch(PANIC), R, "panic")  # squeezed: at once too
+
+
+def test_watchdog_due_is_the_first_deadline_and_never_early() -> None:
+    """The core's next watchdog time is the earliest of each input's staleness deadline and
+    the re-publish time; a watchdog call before it changes nothing."""
+    r = Run(_core())
+    r.core.start(0)
+    assert r.core.watchdog_due_ns() == 120 * MS + 1  # only the re-publish: no input yet
+    r.at(10).switch(RELEASED)
+    assert r.core.watchdog_due_ns() == 120 * MS + 1  # switch's deadline 260 ms is later
+    r.at(20).switch(MIDDLE)
+    r.at(40).tick()  # HUMAN at 40
+    for ms in range(40, 161, 10):
+        assert r.at(ms).watchdog() is None  # before the due time: nothing
+    r.at(160)
+    r.now += 1
+    assert _is(r.watchdog(), H, "model")  # the re-publish, at its time
+    assert r.core.watchdog_due_ns() == 270 * MS + 1  # the switch's: 20 + 250, 1 ns
+    r.at(270)
+    r.now += 1
+    assert _is(r.watchdog(), R, "waiting for fresh switch")
 
 
 def test_after_a_stale_trip_control_returns_only_after_release_and_press() -> None:
