@@ -11,9 +11,9 @@ output QoS; it is timed to that ``publish`` call the same way (the relay takes t
 rclpy's typed subscription delivers it, a deserialized JointState; the pcrc nodes take their
 JointState inputs raw and decode the CDR bytes themselves, see ``pcrc_msgs_py/cdr_joint_state.py``,
 so that saving is theirs). Each node and its relay are
-alone in the executor beside the driver while measured. Messages go one at a time (ping-pong),
-so no queueing inflates either figure. Bare and node rounds alternate, hop by hop, so machine
-noise hits both alike.
+in the executor beside the driver and measured in turn, one message each (bare, node, bare,
+node, ...): messages go one at a time (ping-pong), so no queueing inflates either figure, and
+the machine's drift and noise hit both alike.
 """
 
 from __future__ import annotations
@@ -198,53 +198,36 @@ def _run(ctx: Any, n: int, rounds: int, command: str) -> list[Row]:
     bare: dict[str, list[float]] = {w: [] for w in kinds}
     hops: dict[str, list[float]] = {w: [] for w in kinds}
     arbiter_auth: list[float] = []
-    beside: dict[str, list[float]] = {w: [] for w in kinds}
     work: dict[str, list[float]] = {w: [] for w in kinds}
     per_round = max(1, n // rounds)
     for _ in range(rounds):
         for which, (kind, _out) in kinds.items():
-
-            def same_payload(k: int, kind: str = kind) -> Any:
-                return payload(kind, clock_ns() // step * step + k * step)
-
-            # 1. the bare relay alone in the executor (beside the driver)
+            # the node and its bare relay side by side in the executor, measured message by
+            # message in turn: bare, node, bare, node ... so drift and the machine's noise (a
+            # DDS thread moved to the other core, a frequency change) hit both alike
             relay, relay_box = make_relay(which)
-            wait_matched(bare_pubs[which])
-            bare[which] += pingpong(bare_pubs[which], same_payload, relay_box, per_round)
-            drop(relay)
-            # 2. the pcrc node alone in the executor (beside the driver)
             node, box, extra = make_node(which)
+            wait_matched(bare_pubs[which])
             wait_matched(pubs[kind])
             # every node is new, so stamps start near the wall clock each round (within the
             # nodes' future_tolerance of 60 s for the whole round)
             base = (clock_ns() // step + 5) * step
-            if which == "arbiter" and extra is not None:
-                t_before = len(extra)
-                sends: list[int] = []
-
-                def make(
-                    k: int, base: int = base, kind: str = kind, sends: list[int] = sends
-                ) -> Any:
-                    sends.append(time.perf_counter_ns())
-                    return payload(kind, base + k * step)
-
-                hops[which] += pingpong(pubs[kind], make, box, per_round)
-                auth = extra[t_before:]
+            bare_pub, node_pub = bare_pubs[which], pubs[kind]
+            auth_before = len(extra) if extra is not None else 0
+            sends: list[int] = []
+            for k in range(per_round):
+                bare[which] += pingpong(
+                    bare_pub, lambda _k, kind=kind: payload(kind, clock_ns()), relay_box, 1
+                )
+                msg = payload(kind, base + k * step)
+                sends.append(time.perf_counter_ns())
+                hops[which] += pingpong(node_pub, lambda _k, msg=msg: msg, box, 1)
+            if extra is not None:
                 # authority follows control value in the same callback (start-up one dropped)
+                auth = extra[auth_before:]
                 arbiter_auth += [
-                    (a - s) / 1e6 for a, s in zip(auth[-len(sends) :], sends, strict=False)
+                    (a - t) / 1e6 for a, t in zip(auth[-len(sends) :], sends, strict=False)
                 ]
-            else:
-
-                def shifted(k: int, base: int = base, kind: str = kind) -> Any:
-                    return payload(kind, base + k * step)
-
-                hops[which] += pingpong(pubs[kind], shifted, box, per_round)
-            # 3. the bare relay again with this node idle beside it: what one more node (its
-            # timers, services, /diagnostics) costs the executor, whatever the node does
-            relay, relay_box = make_relay(which)
-            wait_matched(bare_pubs[which])
-            beside[which] += pingpong(bare_pubs[which], same_payload, relay_box, per_round)
             drop(relay)
             # the node's own work per message: its subscription callback called directly
             # (decode, core, encode and publish), no DDS transit, no executor, given what its
@@ -255,9 +238,9 @@ def _run(ctx: Any, n: int, rounds: int, command: str) -> list[Row]:
             for k in range(per_round):
                 nv = values(kind, later + k * step)
                 # the bytes a publisher puts on the wire (pinned by tests/msgs)
-                msg = encode_named_values(nv) if raw else to_named_values(nv)
+                wire = encode_named_values(nv) if raw else to_named_values(nv)
                 t0 = time.perf_counter_ns()
-                callback(msg)
+                callback(wire)
                 work[which].append((time.perf_counter_ns() - t0) / 1e3)
             drop(node)
     drop(drv)
@@ -293,11 +276,8 @@ def _run(ctx: Any, n: int, rounds: int, command: str) -> list[Row]:
             "added_p50_ms": p50 - m50,
             "n": float(len(lat)),
         }
-        s50, _ = percentiles(beside[which])
         w50, w99 = percentiles(work[which])
         vals |= {
-            "bare_beside_node_p50_ms": s50,
-            "ratio_p50_beside": p50 / s50,
             "callback_p50_us": w50,
             "callback_p99_us": w99,
         }
@@ -307,8 +287,8 @@ def _run(ctx: Any, n: int, rounds: int, command: str) -> list[Row]:
             vals |= {"authority_p50_ms": a50, "authority_p99_ms": a99}
             note += " (control_value; authority_* = to the authority publish)"
         note += (
-            "; bare_* = the bare relay of this hop's input (same type, QoS, sizes),"
-            " bare_beside_node = that relay with this node idle in the executor,"
+            "; bare_* = the bare relay of this hop's input (same type, QoS, sizes), in the"
+            " executor beside the node and measured in turn with it, message by message;"
             " callback_* = the node's callback alone (decode, core, encode, publish), given"
             " what its subscription takes (the serialized message: JointState inputs are"
             " subscribed raw and decoded from CDR)"
