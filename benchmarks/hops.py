@@ -126,6 +126,9 @@ def _run(ctx: Any, n: int, rounds: int, command: str) -> list[Row]:
                 out.append((box[before] - t0) / 1e6)
         return out
 
+    def ping_one(pub: Any, msg: Any, box: list[int]) -> list[float]:
+        return pingpong(pub, lambda _k: msg, box, 1)
+
     def wait_matched(pub: Any) -> None:
         spin_until(ex, lambda: pub.get_subscription_count() > 0, 10.0)
         spin_until(ex, lambda: False, 0.3)  # let discovery settle (bounded)
@@ -216,12 +219,10 @@ def _run(ctx: Any, n: int, rounds: int, command: str) -> list[Row]:
             auth_before = len(extra) if extra is not None else 0
             sends: list[int] = []
             for k in range(per_round):
-                bare[which] += pingpong(
-                    bare_pub, lambda _k, kind=kind: payload(kind, clock_ns()), relay_box, 1
-                )
+                bare[which] += ping_one(bare_pub, payload(kind, clock_ns()), relay_box)
                 msg = payload(kind, base + k * step)
                 sends.append(time.perf_counter_ns())
-                hops[which] += pingpong(node_pub, lambda _k, msg=msg: msg, box, 1)
+                hops[which] += ping_one(node_pub, msg, box)
             if extra is not None:
                 # authority follows control value in the same callback (start-up one dropped)
                 auth = extra[auth_before:]
