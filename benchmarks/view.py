@@ -115,6 +115,11 @@ def _label(cmd: str) -> str:
     return cmd.split()[0].rsplit("/", 1)[-1] if cmd else "?"
 
 
+#: s of an ANBOT session outside the four windows: the bridge's start-up and the client's
+#: subscribing between windows
+_ANBOT_SPARE_S = 12.0
+
+
 def run(level: Level, command: str) -> list[Row]:
     """Measure the windows beside each cell within the stage's deadline."""
     window = pick(level, 3.0, 12.0, 30.0)
@@ -191,9 +196,15 @@ class _Windows:
 
 
 def _anbot(window: float, deadline: float, command: str) -> list[Row]:
-    """The ANBOT suite (run_live of anbot_normal) alone, then beside the bridge."""
-    from pcrc_nodes.bags.live import run_live
+    """The ANBOT suite (run_live of anbot_normal) alone, then beside the bridge; the windows
+    are shortened to fit the scenario (its four windows and the bridge's start-up inside it:
+    the full level's 30 s windows outlast anbot_normal's 63 s)."""
+    from pcrc_nodes.bags.live import SCENARIO_CELLS, SCENARIO_MODES, run_live
+    from pcrc_nodes.nodes.sim_node import streams
 
+    _cell, sim_cell, scenario = SCENARIO_CELLS[KEY]
+    duration, _ = streams(sim_cell, scenario, 0, SCENARIO_MODES.get(KEY, "open_loop"))
+    window = min(window, (duration - _ANBOT_SPARE_S) / 4)
     logs = Path(tempfile.mkdtemp(prefix="pcrc-bench-view-"))
     stop, started, failed = threading.Event(), threading.Event(), threading.Event()
     sampler = _Sampler()
