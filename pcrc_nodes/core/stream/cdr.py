@@ -3,7 +3,7 @@
 A ROS 2 message on the wire (and in a rosbag2 bag) is XCDR1: a 4-byte encapsulation header
 (``00 01 00 00`` for little-endian CDR), then the fields in declaration order, each primitive
 aligned to its size *relative to the payload start* (byte 4), strings as a uint32 length
-(the NUL included) followed by the bytes, sequences as a uint32 count followed by the
+(the NUL included; a length of 0 reads as "", as Fast CDR reads it) followed by the bytes, sequences as a uint32 count followed by the
 elements. :data:`SCHEMAS` describes the driver types the pcrc extractors read.
 
 :func:`decode` decodes many messages of one type at once. It walks one message as a
@@ -171,8 +171,9 @@ def _string(buf: bytes, pos: int, end: int, path: str, out: _Layout) -> tuple[st
         raise CdrError("truncated", f"{path}: string length at byte {pos} past the end {end}")
     (n,) = _U32.unpack_from(buf, pos)
     pos += 4
-    if n == 0:
-        raise CdrError("bad_string", f"{path}: string of length 0 (no NUL) at byte {pos - 4}")
+    if n == 0:  # Fast CDR writes at least the NUL, but reads a length of 0 as ""
+        out.structure.append((pos - 4, 4))
+        return "", pos
     if pos + n > end:
         raise CdrError("truncated", f"{path}: string of {n} bytes at byte {pos} past the end")
     if buf[pos + n - 1] != 0:
@@ -388,13 +389,16 @@ class _Lockstep:
     ) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
         idx, pos, n = self._count(idx, pos)
         end = pos + n
-        ok = (n > 0) & (end <= self.end[idx])
-        ok[ok] = self.arr[end[ok] - 1] == 0
+        full = n > 0  # a length of 0 reads as "", as Fast CDR reads it
+        ok = end <= self.end[idx]
+        check = ok & full
+        ok[check] = self.arr[end[check] - 1] == 0
         keep = ok.all()
         idx, pos = self._keep(idx, pos, ok)
         if not keep:
             n, end = n[ok], end[ok]
-        self.strings.setdefault(path, []).append((idx, pos, n - 1, elem, bool(self.want(path))))
+        length = np.maximum(n - 1, 0)
+        self.strings.setdefault(path, []).append((idx, pos, length, elem, bool(self.want(path))))
         return idx, end
 
     def struct(

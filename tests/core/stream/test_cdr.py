@@ -258,14 +258,55 @@ def test_wrong_lengths_and_headers_are_rejected_with_their_reasons() -> None:
     no_nul = bytearray(raw)
     no_nul[16 + 4] = ord("x")  # "base\0" -> "basex"
     assert reasons(bytes(no_nul)) == (["bad_string"], [])
-    empty = bytearray(raw)
-    empty[12:16] = (0).to_bytes(4, "little")
-    assert reasons(bytes(empty))[0][0] in ("bad_string", "truncated")
+    no_nul_empty = bytearray(raw)
+    no_nul_empty[12:20] = (1).to_bytes(4, "little") + b"x\0\0\0"  # length 1, byte "x"
+    assert reasons(bytes(no_nul_empty)) == (["bad_string"], [])
     big_count = bytearray(raw)
     big_count[28:32] = (2**31).to_bytes(4, "little")  # position count (after 0 names at 24)
     assert reasons(bytes(big_count)) == (["truncated"], [])
     assert reasons(b"\x07\x07\x00\x00" + bytes(raw[4:])) == (["bad_encapsulation"], [])
     assert reasons(b"\x00\x00\x00\x00" + bytes(raw[4:])) == ([], [0])
+
+
+def test_a_zero_length_string_reads_as_empty_as_rclpy_reads_it() -> None:
+    """A string whose length field is 0 (no NUL; Fast CDR writes 1 for ""): rclpy's
+    deserialize_message reads "", and so do decode, read and read_all, the fields after it
+    intact."""
+    from rclpy.serialization import deserialize_message
+
+    m = JointState()
+    m.header.frame_id = "base"
+    m.name = ["a", "bb"]
+    m.position = [1.0, 2.0]
+    raw = serialize_message(m)
+    assert raw[12:16] == (5).to_bytes(4, "little") and raw[16:21] == b"base\0"
+    zero = raw[:12] + (0).to_bytes(4, "little") + raw[24:]  # frame_id: length 0, no bytes
+    ref = deserialize_message(zero, JointState)
+    assert ref.header.frame_id == "" and list(ref.name) == ["a", "bb"]
+    schema = cdr.SCHEMAS["sensor_msgs/msg/JointState"]
+    got = cdr.read(zero, 0, len(zero), schema)
+    assert got["header.frame_id"] == ref.header.frame_id
+    assert got["name"] == tuple(ref.name) and got["position"] == tuple(ref.position)
+    out = cdr.decode(zero, [0], [len(zero)], schema)
+    assert out.errors == [] and out.fallback == []
+    assert out.groups[0].strings["header.frame_id"] == ""
+    assert out.groups[0].numbers["position"].tolist() == [list(ref.position)]
+    blob, starts, ends = _concat([zero, raw, zero])
+    rows = cdr.read_all(blob, starts, ends, schema)
+    assert rows.errors == [] and [r["header.frame_id"] for r in rows.values] == ["", "base", ""]
+    assert all(r["name"] == ("a", "bb") for r in rows.values)
+    m = JointState()
+    m.header.frame_id = "base"
+    m.name = ["", "bb"]
+    one = serialize_message(m)
+    assert one[28:33] == (1).to_bytes(4, "little") + b"\0"  # "": length 1, NUL (+ padding)
+    names = one[:28] + (0).to_bytes(4, "little") + one[36:]  # names[0]: length 0
+    ref = deserialize_message(names, JointState)
+    assert list(ref.name) == ["", "bb"]
+    assert cdr.read(names, 0, len(names), schema)["name"] == ("", "bb")
+    blob, starts, ends = _concat([names, one, names])
+    rows = cdr.read_all(blob, starts, ends, schema)
+    assert rows.errors == [] and [r["name"] for r in rows.values] == [("", "bb")] * 3
 
 
 @settings(max_examples=100, deadline=None)
