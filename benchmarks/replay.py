@@ -81,14 +81,14 @@ def replay_once(key: str, *, fast: bool = True) -> dict[str, float]:
 
 def _replay_jexo(key: str) -> dict[str, float]:
     """A Jexo bag through its own replay (`pcrc_nodes.bags.jexo`): the inputs read from the
-    CDR bytes (``decode_s``), then fed to the assist pipeline (``model_s``); the duration is
+    CDR bytes through the assist node's checks (``decode_s``), then fed to the assist pipeline (``model_s``); the duration is
     the span of the replayed force samples."""
     from pcrc_nodes.bags.jexo import read_inputs, run_inputs
     from pcrc_nodes.bags.scenarios import BAGS
 
     c0 = time.process_time()
     t0 = time.perf_counter()
-    events = read_inputs(BAGS / key)
+    events = read_inputs(BAGS / key).events
     t1 = time.perf_counter()
     s = run_inputs(events)
     t2 = time.perf_counter()

@@ -23,7 +23,7 @@ import os
 import stat
 import struct
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
@@ -43,6 +43,7 @@ __all__ = [
     "KeyFileError",
     "SwitchVerifier",
     "authority_cdr",
+    "authority_from_fields",
     "from_diagnostic_array",
     "key_file_from",
     "load_key",
@@ -165,12 +166,35 @@ BOOL_CDR = {True: b"\x00\x01\x00\x00\x01", False: b"\x00\x01\x00\x00\x00"}
 
 def from_diagnostic_array(arr: DiagnosticArray) -> AuthorityMsg:
     """Decode and validate an authority decision."""
-    if len(arr.status) != 1 or arr.status[0].name != STATUS_NAME:
-        raise MessageError("not_authority", f"{len(arr.status)} statuses")
+    if len(arr.status) != 1:
+        return authority_from_fields(stamp_to_ns(arr.header.stamp), len(arr.status), "", "", "", {})
     st = arr.status[0]
-    if st.message not in _AUTHORITIES:
-        raise MessageError("bad_authority", repr(st.message))
-    kv = {v.key: v.value for v in st.values}
+    return authority_from_fields(
+        stamp_to_ns(arr.header.stamp),
+        1,
+        st.name,
+        st.message,
+        st.hardware_id,
+        {v.key: v.value for v in st.values},
+    )
+
+
+def authority_from_fields(
+    stamp_ns: int,
+    statuses: int,
+    name: str,
+    message: str,
+    hardware_id: str,
+    kv: Mapping[str, str],
+) -> AuthorityMsg:
+    """:func:`from_diagnostic_array` of a DiagnosticArray's fields (how many statuses, the
+    first one's name, message, hardware_id and its values by key, the last of a repeated
+    key), with its checks in their order: what a decoder reading the fields itself (the Jexo
+    bag replay's) calls."""
+    if statuses != 1 or name != STATUS_NAME:
+        raise MessageError("not_authority", f"{statuses} statuses")
+    if message not in _AUTHORITIES:
+        raise MessageError("bad_authority", repr(message))
     try:
         seq = int(kv["seq"])
         omega = float(kv["Omega"])
@@ -180,10 +204,10 @@ def from_diagnostic_array(arr: DiagnosticArray) -> AuthorityMsg:
     if math.isnan(omega):
         raise MessageError("non_finite", "Omega")
     return AuthorityMsg(
-        stamp_ns=stamp_to_ns(arr.header.stamp),
+        stamp_ns=stamp_ns,
         seq=seq,
-        source=str(st.hardware_id),
-        authority=str(st.message),
+        source=str(hardware_id),
+        authority=str(message),
         Omega=omega,
         model=kv.get("model", ""),
         reason=kv.get("reason", ""),

@@ -40,6 +40,7 @@ __all__ = [
     "Orientation",
     "Reaction",
     "Tare",
+    "check_frame",
     "frame_from_image",
     "frame_to_image",
     "grip_sum_from_msg",
@@ -48,6 +49,8 @@ __all__ = [
     "orientation_from_msg",
     "orientation_to_msg",
     "reaction_from_msg",
+    "reaction_from_values",
+    "reaction_time_ns",
     "reaction_to_msg",
     "tare_from_msg",
     "tare_from_values",
@@ -57,6 +60,7 @@ __all__ = [
 FRAME_ENCODING = "mono8"
 ROWS, COLS, P_MAX = 10, 16, 127
 _KIND_CODE = {"unexpected": 1.0, "human_initiated": -1.0, "unclassified": 0.0}
+_KIND_OF_CODE = {c: k for k, c in _KIND_CODE.items()}
 
 
 def frame_to_image(stamp_ns: int, frame: NDArray[np.uint8], frame_id: str = "handlebar") -> Image:
@@ -76,19 +80,40 @@ def frame_to_image(stamp_ns: int, frame: NDArray[np.uint8], frame_id: str = "han
 
 def frame_from_image(msg: Image) -> tuple[int, NDArray[np.uint8]]:
     """(stamp ns, 10 x 16 uint8 frame) from an Image; rejects other shapes and encodings."""
-    if msg.encoding != FRAME_ENCODING:
-        raise MessageError("bad_encoding", f"{msg.encoding!r}, expected {FRAME_ENCODING!r}")
-    if (msg.height, msg.width) != (ROWS, COLS):
-        raise MessageError("bad_shape", f"{msg.height} x {msg.width}, expected {ROWS} x {COLS}")
-    if msg.step != COLS or len(msg.data) != ROWS * COLS:
-        raise MessageError("bad_size", f"step {msg.step}, {len(msg.data)} bytes")
-    f = np.frombuffer(bytes(msg.data), dtype=np.uint8).reshape(ROWS, COLS)
-    if int(f.max()) > P_MAX:
-        raise MessageError("out_of_range", f"cell value {int(f.max())} > {P_MAX}")
+    data = bytes(msg.data)
+    size = len(data)
+    shaped = size == ROWS * COLS
+    f = np.frombuffer(data, dtype=np.uint8).reshape(ROWS, COLS) if shaped else None
     ns = stamp_to_ns(msg.header.stamp)
-    if ns <= 0:
-        raise MessageError("zero_or_negative_stamp", f"stamp {ns} ns")
+    check_frame(
+        ns,
+        msg.encoding,
+        msg.height,
+        msg.width,
+        msg.step,
+        size,
+        int(f.max()) if f is not None else 0,
+    )
+    assert f is not None  # (check_frame rejects any other size)
     return ns, f.copy()
+
+
+def check_frame(
+    stamp_ns: int, encoding: str, height: int, width: int, step: int, size: int, peak: int
+) -> None:
+    """The frame contract's checks on an Image's fields (``size`` data bytes, ``peak`` its
+    largest cell, read only when the size is right), in their order: MessageError with the
+    reason, or None. :func:`frame_from_image` and the Jexo bag replay's decoders call it."""
+    if encoding != FRAME_ENCODING:
+        raise MessageError("bad_encoding", f"{encoding!r}, expected {FRAME_ENCODING!r}")
+    if (height, width) != (ROWS, COLS):
+        raise MessageError("bad_shape", f"{height} x {width}, expected {ROWS} x {COLS}")
+    if step != COLS or size != ROWS * COLS:
+        raise MessageError("bad_size", f"step {step}, {size} bytes")
+    if peak > P_MAX:
+        raise MessageError("out_of_range", f"cell value {peak} > {P_MAX}")
+    if stamp_ns <= 0:
+        raise MessageError("zero_or_negative_stamp", f"stamp {stamp_ns} ns")
 
 
 def grip_sum_to_msg(
@@ -210,6 +235,12 @@ class Reaction:
     decided_ns: int = 0  # stamp of the sample the detector decided on (0: not given)
 
 
+def reaction_time_ns(r: Reaction) -> int:
+    """When the event was decided (``decided_s``), or its stamp (the grip onset) when the
+    message does not say: the time the assist rules act on it from."""
+    return r.decided_ns if r.decided_ns > 0 else r.stamp_ns
+
+
 def reaction_to_msg(r: Reaction) -> JointState:
     """Encode a reaction event."""
     if r.kind not in _KIND_CODE:
@@ -230,10 +261,22 @@ def reaction_to_msg(r: Reaction) -> JointState:
 
 def reaction_from_msg(msg: JointState) -> Reaction:
     """Decode ``grip/reaction``."""
-    v = from_named_values(msg)
+    return reaction_from_values(from_named_values(msg))
+
+
+def reaction_from_values(v: NamedValues) -> Reaction:
+    """:func:`reaction_from_msg` of the decoded named values: the kind is the ``kind`` value
+    (``header.frame_id`` only names it for a reader), MessageError ``bad_kind`` when it is
+    none of +1, -1, 0 and ``missing_name`` when a value is missing."""
     d = v.as_dict()
     try:
-        kind = {c: k for k, c in _KIND_CODE.items()}[d["kind"]]
+        code = d["kind"]
+    except KeyError as e:
+        raise MessageError("missing_name", str(e)) from None
+    kind = _KIND_OF_CODE.get(code)
+    if kind is None:
+        raise MessageError("bad_kind", f"kind = {code}")
+    try:
         has = d["has_force"] >= 0.5
         return Reaction(
             v.stamp_ns,

@@ -15,10 +15,12 @@ from __future__ import annotations
 import time
 from collections.abc import Iterator
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, Literal, NamedTuple
 
 import numpy as np
 import yaml
+
+from pcrc_nodes.core.safety.health import HealthCounts
 
 __all__ = [
     "INPUTS",
@@ -26,6 +28,7 @@ __all__ = [
     "SLACK_S",
     "Decoder",
     "Event",
+    "JexoInputs",
     "check",
     "compare",
     "read_inputs",
@@ -110,27 +113,52 @@ def contract_name(recorded: str, topics: tuple[str, ...], namespace: str = NAMES
     return name
 
 
-def _kind(frame_id: str) -> Any:
+def _kind(kind: str) -> Any:
+    """A decoded reaction's kind (``Reaction.kind``: from its ``kind`` value) as the assist
+    node hands it to the pipeline: None for ``unclassified``."""
     from pcrc_nodes.core.grip.jexo import EventKind
 
-    return None if frame_id not in {k.value for k in EventKind} else EventKind(frame_id)
+    return None if kind == "unclassified" else EventKind(kind)
 
 
 #: at equal stamps: grip first, then the decisions, the pose, and F_H (the tick) last
 _ORDER = ("grip/sum", "grip/frame", "grip/reaction", "pcrc/arbiter/authority", *INPUTS[3:])
 _SUM, _FRAME, _REACTION, _ARBITER, _POSE, _WRENCH = range(len(_ORDER))
+_FRAME_SHAPE = (10, 16)  # the frame contract's (pcrc_msgs_py.grip)
+_FRAME_SIZE = _FRAME_SHAPE[0] * _FRAME_SHAPE[1]
 
 #: One replay input: (model-time stamp ns, its topic's index in ``_ORDER``, its values):
-#: grip/sum F_G (None: the message has none), a frame (height x width uint8), a reaction
-#: (its kind as ``_kind`` reads it), an arbiter decision (authority, reason), a pose (x, y),
-#: a wrench (F_x, F_y, F_z, |F_xy|).
+#: grip/sum F_G (None: the message has none), a frame (10 x 16 uint8), a reaction (its kind
+#: as ``_kind`` gives it), an arbiter decision (authority, reason), a pose (x, y), a wrench
+#: (F_x, F_y, F_z, |F_xy|).
 Event = tuple[int, int, Any]
 
 
-def _inputs(bag: Path) -> list[Event]:
-    """The assist node's inputs decoded by rosbags, sorted: a reaction by the stamp it was
-    decided at, everything else by its header stamp; at equal stamps by ``_ORDER``, then as
-    the recorder logged them."""
+class JexoInputs(NamedTuple):
+    """A bag's replay inputs: the events the assist node accepts, sorted, and its counters
+    (accepted and rejected messages by ``input.reason``, as the live node counts them)."""
+
+    events: list[Event]
+    counts: HealthCounts
+
+    @property
+    def rejected(self) -> dict[str, int]:
+        """Rejected messages by ``input.reason`` (``grip_frame.old_stamp``)."""
+        return dict(sorted(self.counts.rejected.items()))
+
+
+def _inputs(bag: Path) -> JexoInputs:
+    """The assist node's inputs decoded by rosbags, each through the node's checks
+    (:class:`~pcrc_nodes.core.act.jexo_inputs.AssistInputs`, in log-time order per topic),
+    the accepted ones sorted: a reaction by the time it was decided, everything else by its
+    header stamp; at equal stamps by ``_ORDER``, then as the recorder logged them."""
+    from pcrc_msgs_py.authority import authority_from_fields
+    from pcrc_msgs_py.errors import MessageError
+    from pcrc_msgs_py.grip import check_frame, reaction_from_values, reaction_time_ns
+    from pcrc_msgs_py.values import checked_named_values
+    from pcrc_nodes.core.act.jexo_inputs import CONFIDENCE, GRIP_FRAME, REACTION, AssistInputs
+
+    inputs = AssistInputs()
     out: list[Event] = []
     for name, _log, m in _logged(bag, _ORDER):
         stamp = _stamp(m)
@@ -140,33 +168,75 @@ def _inputs(bag: Path) -> list[Event]:
             vals = dict(zip(m.name, m.position, strict=True))
             value = float(vals["F_G"]) if "F_G" in vals else None
         elif code == _FRAME:
-            value = np.frombuffer(bytes(m.data), dtype=np.uint8).reshape(m.height, m.width)
+            data = m.data
+            size = len(data)
+            try:
+                peak = int(data.max()) if size == _FRAME_SIZE else 0
+                check_frame(stamp, m.encoding, m.height, m.width, m.step, size, peak)
+            except MessageError as e:
+                inputs.reject(GRIP_FRAME, e.reason, e.detail)
+                continue
+            if not inputs.frame(stamp):
+                continue
+            value = np.frombuffer(bytes(data), dtype=np.uint8).reshape(_FRAME_SHAPE)
         elif code == _REACTION:
-            vals = dict(zip(m.name, m.position, strict=True))
-            stamp = round(float(vals.get("decided_s", stamp / _NS)) * _NS)
-            value = _kind(str(m.header.frame_id))
+            try:
+                r = reaction_from_values(
+                    checked_named_values(
+                        stamp,
+                        tuple(m.name),
+                        tuple(m.position.tolist()),
+                        tuple(m.velocity.tolist()),
+                        tuple(m.effort.tolist()),
+                        str(m.header.frame_id),
+                    )
+                )
+            except MessageError as e:
+                inputs.reject(REACTION, e.reason, e.detail)
+                continue
+            inputs.reaction()
+            stamp = reaction_time_ns(r)
+            value = _kind(r.kind)
         elif code == _ARBITER:
-            st = m.status[0]
-            kv = {v.key: v.value for v in st.values}
-            value = (str(st.message), kv.get("reason", ""))
+            st = m.status[0] if len(m.status) == 1 else None
+            try:
+                a = authority_from_fields(
+                    stamp,
+                    len(m.status),
+                    "" if st is None else str(st.name),
+                    "" if st is None else str(st.message),
+                    "" if st is None else str(st.hardware_id),
+                    {} if st is None else {v.key: v.value for v in st.values},
+                )
+            except MessageError as e:
+                inputs.reject(CONFIDENCE, e.reason, e.detail)
+                continue
+            inputs.confidence()
+            value = (a.authority, a.reason)
         elif code == _POSE:
             value = (float(m.pose.position.x), float(m.pose.position.y))
+            if not inputs.pose(*value):
+                continue
         else:
             f = m.wrench.force
             value = (float(f.x), float(f.y), float(f.z), float(np.hypot(f.x, f.y)))
+            if not inputs.force(stamp, *value[:3]):
+                continue
         out.append((stamp, code, value))
     out.sort(key=lambda x: (x[0], x[1]))
-    return out
+    return JexoInputs(out, inputs.counts)
 
 
-def read_inputs(bag: Path, *, decoder: Decoder = "fast") -> list[Event]:
-    """The assist node's recorded inputs of ``bag`` as replay events, sorted.
+def read_inputs(bag: Path, *, decoder: Decoder = "fast") -> JexoInputs:
+    """The assist node's recorded inputs of ``bag`` as replay events, sorted, with what the
+    node's checks rejected (:class:`JexoInputs`).
 
     ``decoder="fast"`` reads the MCAP file itself and only the fields the pipeline needs,
     straight from the CDR bytes (:mod:`pcrc_nodes.bags.jexo_fast`); ``"full"`` builds every
     message with rosbags. Both give the same events (a test pins it on every shipped bag);
     the fast one hands a bag it cannot read (not MCAP, big-endian CDR) to the full one, and
-    rejects a malformed message with an InputError naming it."""
+    rejects a message that is not CDR with an InputError naming it; a message the live node
+    would reject (a repeated stamp, a NaN, a wrong shape or kind) is left out and counted."""
     if decoder == "fast":
         from pcrc_nodes.bags.jexo_fast import fast_inputs
 
@@ -180,8 +250,10 @@ def replay_series(bag: Path, *, decoder: Decoder = "fast") -> dict[str, Any]:
     """Replay the assist node's recorded inputs (:func:`read_inputs`) through the pipeline in
     model-time order (events and decisions take effect by their stamps plus the rules'
     delays, so this is what the live node did whenever they reached it in time); per tick t,
-    authority, reason, and the recorded F_H and F_G (grip/sum) for figures."""
-    return run_inputs(read_inputs(bag, decoder=decoder))
+    authority, reason, and the recorded F_H and F_G (grip/sum) for figures; ``rejected``:
+    the inputs the node's checks rejected, by ``input.reason``."""
+    inputs = read_inputs(bag, decoder=decoder)
+    return {**run_inputs(inputs.events), "rejected": inputs.rejected}
 
 
 def run_inputs(events: list[Event]) -> dict[str, Any]:

@@ -1,12 +1,16 @@
 """The Jexo replay's inputs read fast: the raw messages of the bag's MCAP file
 (:func:`~pcrc_nodes.bags.rawmcap.read_mcap`, no rosbags metadata parsing) and only the fields
 the assist pipeline reads, a whole topic at a time, straight from the CDR bytes
-(:mod:`pcrc_nodes.core.stream.cdr`). It gives the events :func:`pcrc_nodes.bags.jexo._inputs`
-builds through rosbags, in the same order (a test pins it on every shipped bag).
+(:mod:`pcrc_nodes.core.stream.cdr`), each message through the assist node's own checks (the
+contract's decoders' field-level checks in ``pcrc_msgs_py`` and
+:class:`~pcrc_nodes.core.act.jexo_inputs.AssistInputs`). It gives the events and rejections
+:func:`pcrc_nodes.bags.jexo._inputs` gives through rosbags, in the same order (a test pins it
+on every shipped bag and on bags with bad messages).
 
-A message that is not valid CDR for its type, or lacks a field the replay reads, is an
-:class:`~pcrc_nodes.errors.InputError` naming the topic, the message and the reason (the
-rosbags path raises on it too, but with rosbags' own exception).
+A message that is not valid CDR for its type, or a grip/sum whose values do not line up (the
+figures' F_G, not a node input), is an :class:`~pcrc_nodes.errors.InputError` naming the
+topic, the message and the reason (the rosbags path raises on it too, but with rosbags' own
+exception).
 """
 
 from __future__ import annotations
@@ -17,20 +21,27 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from pcrc_msgs_py.authority import authority_from_fields
+from pcrc_msgs_py.errors import MessageError
+from pcrc_msgs_py.grip import check_frame, reaction_from_values, reaction_time_ns
+from pcrc_msgs_py.values import checked_named_values
 from pcrc_nodes.bags.jexo import (
     _ARBITER,
     _FRAME,
+    _FRAME_SHAPE,
+    _FRAME_SIZE,
     _NS,
     _ORDER,
     _POSE,
     _REACTION,
     _SUM,
     _WRENCH,
-    Event,
+    JexoInputs,
     _kind,
     contract_name,
 )
 from pcrc_nodes.bags.rawmcap import McapError, RawBag, read_mcap
+from pcrc_nodes.core.act.jexo_inputs import CONFIDENCE, GRIP_FRAME, REACTION, AssistInputs
 from pcrc_nodes.core.stream import cdr
 from pcrc_nodes.errors import InputError
 
@@ -40,8 +51,8 @@ _STAMP = ("header.stamp.sec", "header.stamp.nanosec")
 #: the numeric fields read per input (strings come with every group)
 _FIELDS = {
     _SUM: ("position",),
-    _FRAME: ("height", "width", "data"),
-    _REACTION: ("position",),
+    _FRAME: ("height", "width", "step", "data"),
+    _REACTION: ("position", "velocity", "effort"),
     _POSE: ("pose.position.x", "pose.position.y"),
     _WRENCH: ("wrench.force.x", "wrench.force.y", "wrench.force.z"),
 }
@@ -60,10 +71,11 @@ class _FallbackError(Exception):
     """The bag holds what this reader does not handle: the rosbags path reads it."""
 
 
-def fast_inputs(bag: Path) -> list[Event] | None:
-    """The replay's input events of ``bag``, sorted as :func:`pcrc_nodes.bags.jexo._inputs`
-    sorts them, or None when the bag is not one this reader handles (the caller then uses
-    rosbags); InputError names a malformed message."""
+def fast_inputs(bag: Path) -> JexoInputs | None:
+    """The replay's inputs of ``bag``, through the assist node's checks and sorted as
+    :func:`pcrc_nodes.bags.jexo._inputs` gives them, or None when the bag is not one this
+    reader handles (the caller then uses rosbags); InputError names a message that is not
+    CDR (or a grip/sum without its values)."""
     from pcrc_nodes.bags.reader import _mcap_files
 
     files = _mcap_files(Path(bag))
@@ -85,11 +97,12 @@ def fast_inputs(bag: Path) -> list[Event] | None:
         return None
 
 
-def _events(bag: Path, raw: RawBag, names: dict[str, int]) -> list[Event]:
-    stamps: list[NDArray[np.int64]] = []
-    codes: list[NDArray[np.int64]] = []
-    logged: list[NDArray[np.int64]] = []
-    values: list[Any] = []
+#: one decoded message: its values, or the MessageError the node's decoder raises on it
+_Decoded = Any
+
+
+def _events(bag: Path, raw: RawBag, names: dict[str, int]) -> JexoInputs:
+    per_code: dict[int, list[tuple[NDArray[np.int64], NDArray[np.int64], list[_Decoded]]]] = {}
     for topic, rt in raw.topics.items():
         key = names[topic]
         if rt.msgtype != _TYPES[key]:
@@ -99,18 +112,74 @@ def _events(bag: Path, raw: RawBag, names: dict[str, int]) -> list[Event]:
             stamp, vals = _decisions(where, raw.data, rt.starts, rt.ends)
         else:
             stamp, vals = _decode(where, key, raw.data, rt.starts, rt.ends)
+        per_code.setdefault(key, []).append((stamp, rt.log_times, vals))
+    inputs = AssistInputs()
+    stamps: list[NDArray[np.int64]] = []
+    codes: list[NDArray[np.int64]] = []
+    logged: list[NDArray[np.int64]] = []
+    values: list[Any] = []
+    for key in sorted(per_code):
+        parts = per_code[key]
+        stamp = np.concatenate([p[0] for p in parts])
+        log = np.concatenate([p[1] for p in parts])
+        vals = [v for p in parts for v in p[2]]
+        # the node's checks in the order it receives the messages (a topic recorded under
+        # two names: merged in log-time order)
+        order = np.argsort(log, kind="stable") if len(parts) > 1 else None
+        if order is not None:
+            stamp, log = stamp[order], log[order]
+            vals = [vals[i] for i in order.tolist()]
+        keep = _accept(inputs, key, stamp, vals)
+        if not keep.all():
+            stamp, log = stamp[keep], log[keep]
+            vals = [v for v, k in zip(vals, keep.tolist(), strict=True) if k]
         stamps.append(stamp)
         codes.append(np.full(len(stamp), key, dtype=np.int64))
-        logged.append(rt.log_times)
+        logged.append(log)
         values += vals
     if not stamps:
-        return []
+        return JexoInputs([], inputs.counts)
     stamp = np.concatenate(stamps)
     code = np.concatenate(codes)
-    # ties: by topic, then in log-time order (a topic recorded under two names: merged)
+    # ties: by topic, then in log-time order
     order = np.lexsort((np.concatenate(logged), code, stamp))
     s, c = stamp.tolist(), code.tolist()
-    return [(s[i], c[i], values[i]) for i in order.tolist()]
+    return JexoInputs([(s[i], c[i], values[i]) for i in order.tolist()], inputs.counts)
+
+
+def _accept(
+    inputs: AssistInputs, code: int, stamp: NDArray[np.int64], vals: list[_Decoded]
+) -> NDArray[np.bool_]:
+    """Which messages of one input the assist node accepts, in arrival order (its checks
+    count the rest); a reaction's value becomes its kind, its stamp when it was decided."""
+    n = len(vals)
+    keep = np.ones(n, dtype=bool)
+    if code == _SUM:
+        return keep
+    what = {_FRAME: GRIP_FRAME, _REACTION: REACTION, _ARBITER: CONFIDENCE}.get(code)
+    st = stamp.tolist()
+    if code == _POSE:
+        for i, v in enumerate(vals):
+            keep[i] = inputs.pose(v[0], v[1])
+    elif code == _WRENCH:
+        for i, v in enumerate(vals):
+            keep[i] = inputs.force(st[i], v[0], v[1], v[2])
+    else:
+        assert what is not None
+        for i, v in enumerate(vals):
+            if isinstance(v, MessageError):
+                inputs.reject(what, v.reason, v.detail)
+                keep[i] = False
+            elif code == _FRAME:
+                keep[i] = inputs.frame(st[i])
+            elif code == _REACTION:
+                inputs.reaction()
+                stamp[i] = reaction_time_ns(v)
+                vals[i] = _kind(v.kind)
+            else:
+                inputs.confidence()
+                vals[i] = (v.authority, v.reason)
+    return keep
 
 
 def _fail(where: str, index: int, reason: str) -> InputError:
@@ -120,7 +189,8 @@ def _fail(where: str, index: int, reason: str) -> InputError:
 def _decode(
     where: str, code: int, data: bytes, starts: NDArray[np.int64], ends: NDArray[np.int64]
 ) -> tuple[NDArray[np.int64], list[Any]]:
-    """(stamps, values) of one fixed-layout input topic, in log-time order."""
+    """(stamps, values) of one fixed-layout input topic, in log-time order (a value: what the
+    replay reads, or the MessageError the node's decoder raises)."""
     out = cdr.decode(data, starts, ends, cdr.SCHEMAS[_TYPES[code]], (*_STAMP, *_FIELDS[code]))
     if out.fallback:
         raise _FallbackError(where)
@@ -150,61 +220,94 @@ def _decode(
                 zip(fx.tolist(), fy.tolist(), fz.tolist(), np.hypot(fx, fy).tolist(), strict=True)
             )
         elif code == _FRAME:
-            rows = _frames(where, g)
+            rows = _frames(g, stamp[g.index])
+        elif code == _SUM:
+            rows = _sums(where, g)
         else:
-            rows = _named(where, code, g, stamp)
+            rows = _reactions(g, stamp[g.index])
         for i, r in zip(idx, rows, strict=True):
             vals[i] = r
     return stamp, vals
 
 
-def _frames(where: str, g: cdr.Group) -> list[NDArray[np.uint8]]:
-    """Each message's data as its height x width frame."""
+def _frames(g: cdr.Group, stamp: NDArray[np.int64]) -> list[Any]:
+    """Each message's data as its 10 x 16 frame, or the frame contract's MessageError
+    (:func:`~pcrc_msgs_py.grip.check_frame`, the node's check)."""
     data = g.numbers["data"]
-    h = g.numbers["height"][:, 0]
-    w = g.numbers["width"][:, 0]
-    bad = np.flatnonzero(h.astype(np.int64) * w != data.shape[1])
-    if len(bad):
-        k = int(bad[0])
-        raise _fail(
-            where, int(g.index[k]), f"{h[k]} x {w[k]} frame with {data.shape[1]} data bytes"
-        )
-    if len(set(h.tolist())) == 1 and len(set(w.tolist())) == 1:
-        return list(data.reshape(len(data), int(h[0]), int(w[0])))
-    return [row.reshape(int(a), int(b)) for row, a, b in zip(data, h, w, strict=True)]
+    h = g.numbers["height"][:, 0].tolist()
+    w = g.numbers["width"][:, 0].tolist()
+    step = g.numbers["step"][:, 0].tolist()
+    encoding = str(g.strings["encoding"])
+    size = data.shape[1]
+    sized = size == _FRAME_SIZE
+    peaks = data.max(axis=1).tolist() if sized and len(data) else [0] * len(data)
+    frames = list(data.reshape(len(data), *_FRAME_SHAPE)) if sized else [None] * len(data)
+    out: list[Any] = []
+    for k, ns in enumerate(stamp.tolist()):
+        try:
+            check_frame(ns, encoding, h[k], w[k], step[k], size, peaks[k])
+        except MessageError as e:
+            out.append(e)
+            continue
+        out.append(frames[k])
+    return out
 
 
-def _named(where: str, code: int, g: cdr.Group, stamp: NDArray[np.int64]) -> list[Any]:
-    """grip/sum's F_G, or a reaction's kind with its stamp set to when it was decided."""
+def _rows(g: cdr.Group, field: str) -> list[tuple[float, ...]]:
+    return [tuple(r) for r in g.numbers[field].tolist()]
+
+
+def _sums(where: str, g: cdr.Group) -> list[Any]:
+    """grip/sum's F_G (the figures' F_G: not an input the node checks)."""
     names = g.strings["name"]
     pos = g.numbers["position"]
     if len(names) != pos.shape[1]:
         raise _fail(where, int(g.index[0]), f"{len(names)} names but {pos.shape[1]} positions")
-    col = {n: k for k, n in enumerate(names)}
-    if code == _SUM:
-        if "F_G" not in col:
-            return [None] * len(pos)
-        return pos[:, col["F_G"]].tolist()  # type: ignore[no-any-return]
-    if "decided_s" in col:
-        decided = pos[:, col["decided_s"]].tolist()
-    else:
-        decided = (stamp[g.index] / _NS).tolist()
-    stamp[g.index] = [round(float(d) * _NS) for d in decided]
-    kind = _kind(str(g.strings["header.frame_id"]))
-    return [kind] * len(pos)
+    if "F_G" not in names:
+        return [None] * len(pos)
+    return pos[:, list(names).index("F_G")].tolist()  # type: ignore[no-any-return]
+
+
+def _reactions(g: cdr.Group, stamp: NDArray[np.int64]) -> list[Any]:
+    """Each reaction as the node decodes it (:func:`~pcrc_msgs_py.grip.reaction_from_values`
+    of the checked named values), or the MessageError it raises."""
+    names = tuple(g.strings["name"])
+    frame = str(g.strings["header.frame_id"])
+    unique = len(set(names)) == len(names)
+    out: list[Any] = []
+    for ns, pos, vel, eff in zip(
+        stamp.tolist(),
+        _rows(g, "position"),
+        _rows(g, "velocity"),
+        _rows(g, "effort"),
+        strict=True,
+    ):
+        try:
+            v = checked_named_values(ns, names, pos, vel, eff, frame, unique=unique)
+            out.append(reaction_from_values(v))
+        except MessageError as e:
+            out.append(e)
+    return out
 
 
 def _decision_field(path: str) -> bool:
-    """The fields of an arbiter decision the replay reads."""
-    return path.startswith(("header.stamp.", "status[0].values[")) or path == "status[0].message"
+    """The fields of an arbiter decision the node's decoder reads (``status[1].level``: to
+    count the statuses)."""
+    return path.startswith(("header.stamp.", "status[0].values[")) or path in _STATUS_FIELDS
+
+
+_STATUS_FIELDS = frozenset(
+    ("status[0].name", "status[0].message", "status[0].hardware_id", "status[1].level")
+)
 
 
 def _decisions(
     where: str, data: bytes, starts: NDArray[np.int64], ends: NDArray[np.int64]
 ) -> tuple[NDArray[np.int64], list[Any]]:
-    """(stamps, (authority, reason)) of the arbiter's decisions, walked in lockstep
-    (:func:`~pcrc_nodes.core.stream.cdr.read_all`: their strings differ from one message to
-    the next, so no template groups them)."""
+    """(stamps, decoded authority or MessageError) of the arbiter's decisions, walked in
+    lockstep (:func:`~pcrc_nodes.core.stream.cdr.read_all`: their strings differ from one
+    message to the next, so no template groups them), each through the node's decoder's
+    checks (:func:`~pcrc_msgs_py.authority.authority_from_fields`)."""
     rows = cdr.read_all(data, starts, ends, cdr.SCHEMAS[_TYPES[_ARBITER]], _decision_field)
     if rows.fallback:
         raise _FallbackError(where)
@@ -213,15 +316,27 @@ def _decisions(
         raise _fail(where, i, detail)
     stamps: list[int] = []
     vals: list[Any] = []
-    for i, m in enumerate(rows.values):
-        if m is None or "status[0].message" not in m:  # (None: only if rejected, raised above)
-            raise _fail(where, i, "no status")
-        stamps.append(m["header.stamp.sec"][0] * _NS + m["header.stamp.nanosec"][0])
-        reason = ""
+    for m in rows.values:
+        assert m is not None  # (None: only if rejected, raised above)
+        stamp = m["header.stamp.sec"][0] * _NS + m["header.stamp.nanosec"][0]
+        stamps.append(stamp)
+        statuses = 0 if "status[0].name" not in m else 2 if "status[1].level" in m else 1
+        kv: dict[str, str] = {}
         k = 0
         while f"status[0].values[{k}].key" in m:
-            if m[f"status[0].values[{k}].key"] == "reason":
-                reason = m[f"status[0].values[{k}].value"]  # the last one, as a dict keeps
+            kv[m[f"status[0].values[{k}].key"]] = m[f"status[0].values[{k}].value"]
             k += 1
-        vals.append((m["status[0].message"], reason))
+        try:
+            vals.append(
+                authority_from_fields(
+                    stamp,
+                    statuses,
+                    m.get("status[0].name", ""),
+                    m.get("status[0].message", ""),
+                    m.get("status[0].hardware_id", ""),
+                    kv,
+                )
+            )
+        except MessageError as e:
+            vals.append(e)
     return np.array(stamps, dtype=np.int64), vals

@@ -28,9 +28,10 @@ from std_msgs.msg import Bool, Float64MultiArray
 from pcrc_msgs_py.authority import AuthorityMsg, from_diagnostic_array, to_diagnostic_array
 from pcrc_msgs_py.contract import qos_profile, topic
 from pcrc_msgs_py.errors import MessageError
-from pcrc_msgs_py.grip import frame_from_image, reaction_from_msg
+from pcrc_msgs_py.grip import frame_from_image, reaction_from_msg, reaction_time_ns
 from pcrc_msgs_py.values import stamp_to_ns
 from pcrc_nodes.core.act.jexo_assist import AssistParams, AssistPipeline, confidence_decision
+from pcrc_nodes.core.act.jexo_inputs import CONFIDENCE, GRIP_FRAME, REACTION, AssistInputs
 from pcrc_nodes.core.grip.jexo import EventKind
 from pcrc_nodes.core.model.control import Authority
 from pcrc_nodes.nodes.common import Health, NodeOptions, SignalPublisher, declare, run_node
@@ -173,32 +174,32 @@ class JexoAssistNode(Node):
         self._seq = 0
         self._epoch = time.time_ns()
         self._source = self.get_fully_qualified_name()
-        self._last_grip_t = -np.inf
-        self._last_force_t = -np.inf
+        # the acceptance rules the Jexo bag replay applies too, counted on this node's health
+        self.inputs = AssistInputs(self.health.counts)
+
+    @property
+    def _last_force_t(self) -> float:
+        last = self.inputs.last_force_ns
+        return -np.inf if last is None else last * _S
 
     def _on_frame(self, msg: Image) -> None:
         try:
             stamp, frame = frame_from_image(msg)
         except MessageError as e:
-            self.health.reject("grip_frame", e.reason, e.detail)
+            self.inputs.reject(GRIP_FRAME, e.reason, e.detail)
             return
-        t = stamp * _S
-        if t <= self._last_grip_t:
-            self.health.reject("grip_frame", "old_stamp")
-            return
-        self._last_grip_t = t
-        self.health.accept("grip_frame")
-        self.cell.on_frame(t, frame)
+        if self.inputs.frame(stamp):
+            self.cell.on_frame(stamp * _S, frame)
 
     def _on_reaction(self, msg: JointState) -> None:
         try:
             r = reaction_from_msg(msg)
         except MessageError as e:
-            self.health.reject("reaction", e.reason, e.detail)
+            self.inputs.reject(REACTION, e.reason, e.detail)
             return
         kind = None if r.kind == "unclassified" else EventKind(r.kind)
-        self.health.accept("reaction")
-        decided = r.decided_ns * _S
+        self.inputs.reaction()
+        decided = reaction_time_ns(r) * _S
         if decided + self.params.event_delay_s < self._last_force_t:
             self.health.state["late_events"] = str(
                 int(self.health.state.get("late_events", "0")) + 1
@@ -209,9 +210,9 @@ class JexoAssistNode(Node):
         try:
             m = from_diagnostic_array(msg)
         except MessageError as e:
-            self.health.reject("confidence", e.reason, e.detail)
+            self.inputs.reject(CONFIDENCE, e.reason, e.detail)
             return
-        self.health.accept("confidence")
+        self.inputs.confidence()
         if m.stamp_ns * _S + self.params.confidence_delay_s < self._last_force_t:
             n = int(self.health.state.get("late_confidence", "0")) + 1
             self.health.state["late_confidence"] = str(n)  # acted on later than the replay
@@ -219,22 +220,16 @@ class JexoAssistNode(Node):
 
     def _on_pose(self, msg: PoseStamped) -> None:
         p = msg.pose.position
-        if not (np.isfinite(p.x) and np.isfinite(p.y)):
-            self.health.reject("laser_pose", "non_finite")
-            return
-        self.cell.on_pose(p.x, p.y)
+        if self.inputs.pose(p.x, p.y):
+            self.cell.on_pose(p.x, p.y)
 
     def _on_wrench(self, msg: WrenchStamped) -> None:
         f = msg.wrench.force
         v = (float(f.x), float(f.y), float(f.z))
         stamp = stamp_to_ns(msg.header.stamp)
-        t = stamp * _S
-        if not all(np.isfinite(v)) or t <= self._last_force_t:
-            self.health.reject("handlebar", "bad_sample")
+        if not self.inputs.force(stamp, *v):
             return
-        self._last_force_t = t
-        self.health.accept("handlebar")
-        tick = self.cell.on_force(t, v)
+        tick = self.cell.on_force(stamp * _S, v)
         if tick is None:
             return
         d = tick.decision

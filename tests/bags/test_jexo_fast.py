@@ -42,11 +42,14 @@ def _same_events(a: list[Any], b: list[Any]) -> None:
 
 @pytest.mark.parametrize("key", sorted(JEXO_SCENARIOS))
 def test_fast_reader_gives_the_rosbags_inputs_and_series(key: str) -> None:
-    """Same events in the same order, and the same series, exactly, both ways."""
+    """Same events in the same order, the same counted inputs, and the same series, exactly,
+    both ways."""
     fast = read_inputs(BAGS / key)
     full = read_inputs(BAGS / key, decoder="full")
-    _same_events(fast, full)
-    assert run_inputs(fast) == run_inputs(full)
+    _same_events(fast.events, full.events)
+    assert fast.counts.accepted == full.counts.accepted
+    assert fast.rejected == full.rejected == {}  # the live cell's own messages: none rejected
+    assert run_inputs(fast.events) == run_inputs(full.events)
 
 
 def _numpy_distances(self: Guide, point: np.ndarray) -> list[float]:
@@ -127,34 +130,43 @@ def test_a_rewritten_bag_replays_the_same_both_ways(tmp_path: Path, storage: str
     bag = _small_bag(tmp_path, storage=storage)
     assert (fast_inputs(bag) is None) == (storage == "sqlite3")
     fast = read_inputs(bag)
-    assert sum(c == 5 for _, c, _ in fast) == 400
-    _same_events(fast, read_inputs(bag, decoder="full"))
+    assert sum(c == 5 for _, c, _ in fast.events) == 400
+    _same_events(fast.events, read_inputs(bag, decoder="full").events)
 
 
 def _bad() -> dict[str, tuple[tuple[str, int], bytes]]:
-    """Malformed messages, by what must be named: truncated CDR, a status-less decision, a
-    frame whose data is not height x width, names and positions of different lengths."""
+    """Malformed messages, by what must be named: truncated CDR, a grip/sum's names and
+    positions of different lengths (the figures' F_G: no node input)."""
     _, pose = _message("/jexo/jexo/laser/pose", 5)
-    arb, _ = _message("/jexo/pcrc/arbiter/authority", 2)
-    arb.status = []
-    frame, _ = _message("/jexo/grip/frame", 4)
-    frame.width = 15
     gsum, _ = _message("/jexo/grip/sum", 6)
     gsum.position = gsum.position[:-1]
     return {
         "truncated": (("/jexo/jexo/laser/pose", 5), pose[:40]),
-        "no status": (("/jexo/pcrc/arbiter/authority", 2), _cdr(arb, "")),
-        "10 x 15 frame with 160 data bytes": (
-            ("/jexo/grip/frame", 4),
-            _cdr(frame, "/jexo/grip/frame"),
-        ),
         "names but": (("/jexo/grip/sum", 6), _cdr(gsum, "/jexo/grip/sum")),
     }
 
 
-@pytest.mark.parametrize(
-    "what", ["truncated", "no status", "10 x 15 frame with 160 data bytes", "names but"]
-)
+def test_messages_the_node_rejects_are_counted_not_raised(tmp_path: Path) -> None:
+    """A status-less decision and a 10 x 15 frame (valid CDR the live node rejects) are left
+    out and counted by the node's reasons, the same both ways."""
+    arb, _ = _message("/jexo/pcrc/arbiter/authority", 2)
+    arb.status = []
+    frame, _ = _message("/jexo/grip/frame", 4)
+    frame.width = 15
+    change = {
+        ("/jexo/pcrc/arbiter/authority", 2): _cdr(arb, ""),
+        ("/jexo/grip/frame", 4): _cdr(frame, "/jexo/grip/frame"),
+    }
+    bag = _small_bag(tmp_path, change)
+    fast, full = read_inputs(bag), read_inputs(bag, decoder="full")
+    want = {"confidence.not_authority": 1, "grip_frame.bad_shape": 1}
+    assert fast.rejected == full.rejected == want
+    _same_events(fast.events, full.events)
+    clean = read_inputs(_small_bag(tmp_path / "clean"))
+    assert len(clean.events) - len(fast.events) == 2
+
+
+@pytest.mark.parametrize("what", ["truncated", "names but"])
 def test_a_malformed_message_is_an_input_error_naming_it(tmp_path: Path, what: str) -> None:
     """InputError with the bag, the topic, the message's index and the reason; through
     `pcrc report` one line on stderr and exit code 2, no traceback."""
