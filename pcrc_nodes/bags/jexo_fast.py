@@ -97,22 +97,20 @@ def fast_inputs(bag: Path) -> JexoInputs | None:
         return None
 
 
-#: one decoded message: its values, or the MessageError the node's decoder raises on it
-_Decoded = Any
-
-
 def _events(bag: Path, raw: RawBag, names: dict[str, int]) -> JexoInputs:
-    per_code: dict[int, list[tuple[NDArray[np.int64], NDArray[np.int64], list[_Decoded]]]] = {}
+    per_code: dict[int, list[tuple[NDArray[np.int64], NDArray[np.int64], Any]]] = {}
     for topic, rt in raw.topics.items():
         key = names[topic]
         if rt.msgtype != _TYPES[key]:
             raise _FallbackError(f"{topic}: {rt.msgtype}")
         where = f"{bag}: {topic}"
-        if key == _ARBITER:
-            stamp, vals = _decisions(where, raw.data, rt.starts, rt.ends)
-        else:
-            stamp, vals = _decode(where, key, raw.data, rt.starts, rt.ends)
-        per_code.setdefault(key, []).append((stamp, rt.log_times, vals))
+        # (the values of a pose or F_H topic: a float array, one row per message)
+        decoded = (
+            _decisions(where, raw.data, rt.starts, rt.ends)
+            if key == _ARBITER
+            else _decode(where, key, raw.data, rt.starts, rt.ends)
+        )
+        per_code.setdefault(key, []).append((decoded[0], rt.log_times, decoded[1]))
     inputs = AssistInputs()
     stamps: list[NDArray[np.int64]] = []
     codes: list[NDArray[np.int64]] = []
@@ -122,17 +120,24 @@ def _events(bag: Path, raw: RawBag, names: dict[str, int]) -> JexoInputs:
         parts = per_code[key]
         stamp = np.concatenate([p[0] for p in parts])
         log = np.concatenate([p[1] for p in parts])
-        vals = [v for p in parts for v in p[2]]
+        rows = key in (_POSE, _WRENCH)
+        vals: Any = (
+            np.concatenate([p[2] for p in parts]) if rows else [v for p in parts for v in p[2]]
+        )
         # the node's checks in the order it receives the messages (a topic recorded under
         # two names: merged in log-time order)
         order = np.argsort(log, kind="stable") if len(parts) > 1 else None
         if order is not None:
             stamp, log = stamp[order], log[order]
-            vals = [vals[i] for i in order.tolist()]
+            vals = vals[order] if rows else [vals[i] for i in order.tolist()]
         keep = _accept(inputs, key, stamp, vals)
         if not keep.all():
             stamp, log = stamp[keep], log[keep]
-            vals = [v for v, k in zip(vals, keep.tolist(), strict=True) if k]
+            vals = (
+                vals[keep] if rows else [v for v, k in zip(vals, keep.tolist(), strict=True) if k]
+            )
+        if rows:  # pose (x, y), F_H (F_x, F_y, F_z, |F_xy|) tuples
+            vals = list(zip(*np.asarray(vals).T.tolist(), strict=True)) if len(vals) else []
         stamps.append(stamp)
         codes.append(np.full(len(stamp), key, dtype=np.int64))
         logged.append(log)
@@ -147,38 +152,33 @@ def _events(bag: Path, raw: RawBag, names: dict[str, int]) -> JexoInputs:
     return JexoInputs([(s[i], c[i], values[i]) for i in order.tolist()], inputs.counts)
 
 
-def _accept(
-    inputs: AssistInputs, code: int, stamp: NDArray[np.int64], vals: list[_Decoded]
-) -> NDArray[np.bool_]:
+def _accept(inputs: AssistInputs, code: int, stamp: NDArray[np.int64], vals: Any) -> Any:
     """Which messages of one input the assist node accepts, in arrival order (its checks
     count the rest); a reaction's value becomes its kind, its stamp when it was decided."""
-    n = len(vals)
-    keep = np.ones(n, dtype=bool)
     if code == _SUM:
-        return keep
-    what = {_FRAME: GRIP_FRAME, _REACTION: REACTION, _ARBITER: CONFIDENCE}.get(code)
-    st = stamp.tolist()
+        return np.ones(len(vals), dtype=bool)
     if code == _POSE:
-        for i, v in enumerate(vals):
-            keep[i] = inputs.pose(v[0], v[1])
-    elif code == _WRENCH:
-        for i, v in enumerate(vals):
-            keep[i] = inputs.force(st[i], v[0], v[1], v[2])
-    else:
-        assert what is not None
-        for i, v in enumerate(vals):
-            if isinstance(v, MessageError):
-                inputs.reject(what, v.reason, v.detail)
-                keep[i] = False
-            elif code == _FRAME:
-                keep[i] = inputs.frame(st[i])
-            elif code == _REACTION:
-                inputs.reaction()
-                stamp[i] = reaction_time_ns(v)
-                vals[i] = _kind(v.kind)
-            else:
-                inputs.confidence()
-                vals[i] = (v.authority, v.reason)
+        return inputs.poses(vals[:, :2])
+    if code == _WRENCH:
+        return inputs.forces(stamp, vals[:, :3])
+    what = {_FRAME: GRIP_FRAME, _REACTION: REACTION, _ARBITER: CONFIDENCE}[code]
+    keep = np.array([not isinstance(v, MessageError) for v in vals], dtype=bool)
+    for v in vals:
+        if isinstance(v, MessageError):  # the decoder's rejections: no stamp state
+            inputs.reject(what, v.reason, v.detail)
+    if code == _FRAME:
+        ok = np.flatnonzero(keep)
+        keep[ok] = inputs.frames(stamp[ok])
+        return keep
+    for i in np.flatnonzero(keep).tolist():
+        v = vals[i]
+        if code == _REACTION:
+            inputs.reaction()
+            stamp[i] = reaction_time_ns(v)
+            vals[i] = _kind(v.kind)
+        else:
+            inputs.confidence()
+            vals[i] = (v.authority, v.reason)
     return keep
 
 
@@ -188,7 +188,7 @@ def _fail(where: str, index: int, reason: str) -> InputError:
 
 def _decode(
     where: str, code: int, data: bytes, starts: NDArray[np.int64], ends: NDArray[np.int64]
-) -> tuple[NDArray[np.int64], list[Any]]:
+) -> tuple[NDArray[np.int64], Any]:
     """(stamps, values) of one fixed-layout input topic, in log-time order (a value: what the
     replay reads, or the MessageError the node's decoder raises)."""
     out = cdr.decode(data, starts, ends, cdr.SCHEMAS[_TYPES[code]], (*_STAMP, *_FIELDS[code]))
@@ -199,6 +199,8 @@ def _decode(
         raise _fail(where, i, detail)
     n = len(starts)
     stamp = np.zeros(n, dtype=np.int64)
+    if code in (_POSE, _WRENCH):
+        return stamp, _floats(code, out.groups, stamp, n)
     vals: list[Any] = [None] * n
     for g in out.groups:
         v = g.numbers
@@ -206,20 +208,8 @@ def _decode(
             "header.stamp.nanosec"
         ][:, 0].astype(np.int64)
         idx = g.index.tolist()
-        if code == _POSE:
-            rows: list[Any] = list(
-                zip(
-                    v["pose.position.x"][:, 0].tolist(),
-                    v["pose.position.y"][:, 0].tolist(),
-                    strict=True,
-                )
-            )
-        elif code == _WRENCH:
-            fx, fy, fz = (v[f"wrench.force.{a}"][:, 0] for a in "xyz")
-            rows = list(
-                zip(fx.tolist(), fy.tolist(), fz.tolist(), np.hypot(fx, fy).tolist(), strict=True)
-            )
-        elif code == _FRAME:
+        rows: list[Any]
+        if code == _FRAME:
             rows = _frames(g, stamp[g.index])
         elif code == _SUM:
             rows = _sums(where, g)
@@ -228,6 +218,27 @@ def _decode(
         for i, r in zip(idx, rows, strict=True):
             vals[i] = r
     return stamp, vals
+
+
+def _floats(
+    code: int, groups: list[cdr.Group], stamp: NDArray[np.int64], n: int
+) -> NDArray[np.float64]:
+    """Stamps (into ``stamp``) and values of a pose topic (rows x, y) or an F_H topic (rows
+    F_x, F_y, F_z, |F_xy|), one row per message."""
+    out = np.zeros((n, 2 if code == _POSE else 4))
+    for g in groups:
+        v = g.numbers
+        stamp[g.index] = v["header.stamp.sec"][:, 0].astype(np.int64) * _NS + v[
+            "header.stamp.nanosec"
+        ][:, 0].astype(np.int64)
+        if code == _POSE:
+            out[g.index, 0] = v["pose.position.x"][:, 0]
+            out[g.index, 1] = v["pose.position.y"][:, 0]
+        else:
+            fx, fy, fz = (v[f"wrench.force.{a}"][:, 0] for a in "xyz")
+            out[g.index, 0], out[g.index, 1], out[g.index, 2] = fx, fy, fz
+            out[g.index, 3] = np.hypot(fx, fy)
+    return out
 
 
 def _frames(g: cdr.Group, stamp: NDArray[np.int64]) -> list[Any]:
@@ -242,6 +253,13 @@ def _frames(g: cdr.Group, stamp: NDArray[np.int64]) -> list[Any]:
     sized = size == _FRAME_SIZE
     peaks = data.max(axis=1).tolist() if sized and len(data) else [0] * len(data)
     frames = list(data.reshape(len(data), *_FRAME_SHAPE)) if sized else [None] * len(data)
+    if len(data) and len(set(h)) == len(set(w)) == len(set(step)) == 1:
+        # one call for the group: its largest cell and earliest stamp pass iff every one does
+        try:
+            check_frame(min(stamp.tolist()), encoding, h[0], w[0], step[0], size, max(peaks))
+            return frames
+        except MessageError:
+            pass  # each one says which fails, and why
     out: list[Any] = []
     for k, ns in enumerate(stamp.tolist()):
         try:
@@ -301,6 +319,12 @@ _STATUS_FIELDS = frozenset(
 )
 
 
+#: the paths of a decision's first values (key, value), formatted once
+_VALUE_PATHS = tuple(
+    (f"status[0].values[{k}].key", f"status[0].values[{k}].value") for k in range(16)
+)
+
+
 def _decisions(
     where: str, data: bytes, starts: NDArray[np.int64], ends: NDArray[np.int64]
 ) -> tuple[NDArray[np.int64], list[Any]]:
@@ -322,10 +346,15 @@ def _decisions(
         stamps.append(stamp)
         statuses = 0 if "status[0].name" not in m else 2 if "status[1].level" in m else 1
         kv: dict[str, str] = {}
-        k = 0
-        while f"status[0].values[{k}].key" in m:
-            kv[m[f"status[0].values[{k}].key"]] = m[f"status[0].values[{k}].value"]
-            k += 1
+        for key, value in _VALUE_PATHS:
+            if key not in m:
+                break
+            kv[m[key]] = m[value]
+        else:
+            k = len(_VALUE_PATHS)
+            while f"status[0].values[{k}].key" in m:
+                kv[m[f"status[0].values[{k}].key"]] = m[f"status[0].values[{k}].value"]
+                k += 1
         try:
             vals.append(
                 authority_from_fields(

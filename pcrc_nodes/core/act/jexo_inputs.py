@@ -18,6 +18,9 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+from numpy.typing import NDArray
+
 from pcrc_nodes.core.safety.health import HealthCounts
 
 __all__ = [
@@ -86,3 +89,40 @@ class AssistInputs:
         self.last_force_ns = stamp_ns
         self.counts.accept(HANDLEBAR)
         return True
+
+    # -- a whole stream at once (a replay): the same outcome and counts as the calls above
+    # message by message, at numpy speed when every message is accepted
+
+    def frames(self, stamps: NDArray[np.int64]) -> NDArray[np.bool_]:
+        """:meth:`frame` of each decoded frame in turn."""
+        last = self.last_frame_ns
+        n = len(stamps)
+        if n and (last is None or stamps[0] > last) and bool((stamps[1:] > stamps[:-1]).all()):
+            self.last_frame_ns = int(stamps[-1])
+            self.counts.accepted[GRIP_FRAME] += n
+            return np.ones(n, dtype=bool)
+        return np.array([self.frame(s) for s in stamps.tolist()], dtype=bool)
+
+    def poses(self, xy: NDArray[np.float64]) -> NDArray[np.bool_]:
+        """:meth:`pose` of each laser point (rows x, y) in turn."""
+        if bool(np.isfinite(xy).all()):
+            return np.ones(len(xy), dtype=bool)
+        return np.array([self.pose(x, y) for x, y in xy.tolist()], dtype=bool)
+
+    def forces(self, stamps: NDArray[np.int64], f: NDArray[np.float64]) -> NDArray[np.bool_]:
+        """:meth:`force` of each F_H sample (rows F_x, F_y, F_z) in turn."""
+        last = self.last_force_ns
+        n = len(stamps)
+        if (
+            n
+            and (last is None or stamps[0] > last)
+            and bool((stamps[1:] > stamps[:-1]).all())
+            and bool(np.isfinite(f).all())
+        ):
+            self.last_force_ns = int(stamps[-1])
+            self.counts.accepted[HANDLEBAR] += n
+            return np.ones(n, dtype=bool)
+        return np.array(
+            [self.force(s, *v) for s, v in zip(stamps.tolist(), f.tolist(), strict=True)],
+            dtype=bool,
+        )
