@@ -98,6 +98,8 @@ def _logged(bag: Path, topics: tuple[str, ...]) -> Iterator[tuple[str, int, Any]
     with AnyReader([bag], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as r:
         names = {c.id: contract_name(c.topic, topics) for c in r.connections}
         conns = [c for c in r.connections if names[c.id] in topics]
+        if not conns:  # (rosbags reads every connection when given none)
+            return
         for c, t, raw in r.messages(connections=conns):
             yield names[c.id], int(t), r.deserialize(raw, c.msgtype)
 

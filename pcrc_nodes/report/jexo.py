@@ -15,7 +15,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from pcrc_nodes.bags.jexo import _messages, _stamp, replay, replay_series
+from pcrc_nodes.bags.jexo import _changes, _messages, _stamp, replay_series
 
 __all__ = ["build_jexo_report", "is_jexo_bag"]
 
@@ -78,8 +78,14 @@ def build_jexo_report(bag: Path, out: Path) -> tuple[Path, list[Path], list[str]
     png = out / "jexo.png"
     fig.savefig(png, dpi=110)
     plt.close(fig)
-    changes = replay(bag)
+    changes = _changes(s["t"], s["authority"], s["reason"])
     lines = [f"{len(t)} ticks, {len(events)} detected events, {len(changes)} authority changes"]
+    rejected = s["rejected"]
+    if rejected:  # left out of the replay, as the live assist node leaves them out
+        lines.append(
+            f"{sum(rejected.values())} input message(s) rejected as the assist node rejects them: "
+            + ", ".join(f"{k} {n}" for k, n in rejected.items())
+        )
     lines += [f"t = {c['t']:.2f} s -> {c['to']} ({c['rule']})" for c in changes]
     index = out / "index.html"
     body = "".join(f"<li>{html.escape(x)}</li>" for x in lines)

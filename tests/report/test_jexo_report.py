@@ -18,3 +18,16 @@ def test_report_of_a_jexo_bag_draws_the_one_axis_figure(tmp_path: Path) -> None:
     assert (tmp_path / "jexo.png").stat().st_size > 10_000
     assert "-> HUMAN (A3)" in r.output
     assert (tmp_path / "index.html").read_text(encoding="utf-8").count("<li>") >= 4
+
+
+def test_report_of_a_bag_with_bad_messages_lists_the_rejections(tmp_path: Path) -> None:
+    """The messages the assist node rejects are left out and listed, by input and reason."""
+    from tests.helpers.jexo_faults import faulted_bag
+
+    bag, want = faulted_bag(tmp_path)
+    r = CliRunner().invoke(report, [str(bag), "-o", str(tmp_path / "out")])
+    assert r.exit_code == 0, r.output
+    line = next(x for x in r.output.splitlines() if "rejected as the assist node" in x)
+    assert line.startswith(f"{sum(want.values())} input message(s) rejected")
+    assert all(f"{k} {n}" in line for k, n in want.items())
+    assert line in (tmp_path / "out" / "index.html").read_text(encoding="utf-8")
