@@ -2,12 +2,22 @@
 live cell ``jexo_assist`` (all its nodes), and replay the assist node's recorded inputs through
 the same :class:`~pcrc_nodes.core.act.jexo_assist.AssistPipeline` the assist node runs.
 
-The replay feeds the inputs in the order the recorder received them (its log time): the grip
-publisher's frames, the reaction node's events, the arbiter's decision, the laser pose and F_H,
-so an event or a decision acts at the tick after it arrived, as in the live node. The
-expectations beside each bag are the authority changes the live rules published on
-``pcrc/authority`` (stamp, new authority, rule); a replay must give the same changes, each
-within ``SLACK_S`` (the recorder and the assist node may receive a message a tick apart).
+Each input message first goes through the assist node's own checks, per topic in the order
+the recorder received them: the contract decoders' field-level checks (``check_frame``,
+``checked_named_values`` + ``reaction_from_values``, ``authority_from_fields`` in
+``pcrc_msgs_py``) and :class:`~pcrc_nodes.core.act.jexo_inputs.AssistInputs` (old or repeated
+stamps, non-finite poses and forces), the very functions the node calls; what they reject is
+left out and counted by ``input.reason`` as the node counts it (:class:`JexoInputs`,
+``replay_series(...)["rejected"]``, ``pcrc report``). A reaction's kind is its ``kind`` value,
+as the node reads it (``header.frame_id`` only names it for a reader).
+
+The accepted inputs (the grip publisher's frames, the reaction node's events, the arbiter's
+decisions, the laser pose and F_H) are fed in model-time order: events and decisions take
+effect from their stamps plus the rules' delays, so this is what the live node did whenever
+they reached it in time. The expectations beside each bag are the authority changes the live
+rules published on ``pcrc/authority`` (stamp, new authority, rule); a replay must give the
+same changes, each within ``SLACK_S`` (the recorder and the assist node may receive a message
+a tick apart).
 """
 
 from __future__ import annotations
