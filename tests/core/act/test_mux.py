@@ -167,7 +167,10 @@ class World:
 
     def next_msg(self, role: Authority, t: int, new_epoch: bool) -> AuthorityMsg:
         if new_epoch:
-            self.epoch += 1_000_000_000
+            # a restart's epoch is the system clock at its start, as the arbiter's: later than
+            # the last, never seconds ahead of the clock (eleven restarts 1 s apart each had
+            # run 11 s ahead, past the consumer's future-epoch tolerance, found by Hypothesis)
+            self.epoch = max(self.epoch + 1, time.time_ns())
             self.seq = 0
         self.seq += 1
         self.stamp = max(self.stamp, t)
