@@ -72,6 +72,15 @@ class Rig:
         self.ex.add_node(self.node)
         self.stamp = 10**9
         self.last_conf = 0.0
+        # the watchdog's calls into the core, counted: it wakes at deadlines, not on a period
+        self.watchdog_calls = 0
+        core_watchdog = self.arbiter.core.watchdog
+
+        def counted(now_ns: int) -> object:
+            self.watchdog_calls += 1
+            return core_watchdog(now_ns)
+
+        self.arbiter.core.watchdog = counted  # type: ignore[method-assign]
 
     def spin_for(self, seconds: float, *, feed: bool = False, switch: int | None = None) -> None:
         """Spin, publishing confidence 1.0 at 10 Hz (and a switch state at 20 Hz) if asked."""
@@ -116,12 +125,17 @@ def test_fail_safe_start_then_stale_bound_over_trials(ctx: Context, executor: st
         rig.spin_for(0.3)
         assert rig.authority() == "ROBOT", "the arbiter starts with the robot in control"
         latencies = []
+        woke: list[int] = []
         for trial in range(10):
             if trial:
                 rig.arbiter.gate.rearm()  # the operator's acknowledgement (~/rearm)
             rig.spin_for(0.6, feed=True)
             assert rig.authority() == "HUMAN", f"trial {trial}: {rig.auth[-1]}"
+            calls = rig.watchdog_calls
             rig.spin_for(BUDGET + 3 * TICK)
+            # silent 0.8 s: the deadline, then a re-publish every 0.12 s (never a wake-up loop
+            # on a deadline already judged; a 50 Hz poll would have made 40 calls)
+            woke.append(rig.watchdog_calls - calls)
             t_silent = rig.last_conf  # the last valid confidence sample
             robot = next(t for t, a, _ in rig.auth if t > t_silent and a == "ROBOT")
             latencies.append(robot - t_silent)
@@ -130,8 +144,9 @@ def test_fail_safe_start_then_stale_bound_over_trials(ctx: Context, executor: st
         print(
             f"stale -> ROBOT after the last confidence sample: max {max(latencies) * 1000:.0f} ms, "
             f"median {statistics.median(latencies) * 1000:.0f} ms (budget {BUDGET * 1000:.0f} ms,"
-            f" {executor} executor)"
+            f" {executor} executor; watchdog calls per silent 0.8 s {min(woke)}-{max(woke)})"
         )
+        assert max(woke) <= 12, f"watchdog calls per silent 0.8 s: {woke}"
         assert max(latencies) <= BUDGET + TICK
         assert min(latencies) >= BUDGET - TICK  # not before the budget: no spurious trips
     finally:

@@ -77,6 +77,8 @@ class ArbiterCore:
         self.published: Authority | None = None
         self.last_pub_ns = 0
         self._tick_due = False
+        #: when the gate last judged every input's staleness (a watchdog call or a tick)
+        self._checked_ns: int | None = None
 
     def start(self, now_ns: int) -> Decision:
         """The start-up message: the robot in control (a start is a fail-safe)."""
@@ -113,6 +115,7 @@ class ArbiterCore:
             return None
         self._tick_due = False
         d = self.gate.decide(self.model, now_ns)
+        self._checked_ns = now_ns
         return self._decide(d.authority, d.reason, now_ns)
 
     def switches(self, buttons: Sequence[int], now_ns: int) -> Decision | None:
@@ -138,6 +141,7 @@ class ArbiterCore:
     def watchdog(self, now_ns: int) -> Decision | None:
         """The timed check: restrict at once, re-publish when quiet, never grant."""
         d = self.gate.decide(self.model, now_ns)
+        self._checked_ns = now_ns
         if d.authority is not self.published and d.authority is Authority.ROBOT:
             return self._decide(Authority.ROBOT, d.reason, now_ns)  # restrict at once
         quiet = now_ns - self.last_pub_ns
@@ -147,17 +151,23 @@ class ArbiterCore:
 
     def watchdog_due_ns(self) -> int:
         """When :meth:`watchdog` must next run, absent new input (steady ns): the first
-        input's staleness deadline (1 ns past its budget after its last arrival: there the
-        gate restricts and latches) or, if earlier, the re-publish time (a tick period, 1 ns
-        and ``republish_grace_ns`` after the last message). Inputs and messages only move these
-        later, and a switch restricts in its own call, so a node that runs the watchdog at
-        this time (and again when it returns) restricts as early as a check every
-        nanosecond would."""
+        input's staleness deadline not yet judged (1 ns past its budget after its last
+        arrival: there the gate restricts and latches) or, if earlier, the re-publish time (a
+        tick period, 1 ns and ``republish_grace_ns`` after the last message). A deadline is
+        judged once a watchdog call or a tick at or after it has run; it is then never due
+        again (a stale input stays stale until it arrives: no check can change that), so the
+        time returned is never one already judged. Inputs and messages only move these later,
+        and a switch restricts in its own call, so a node that runs the watchdog at this time
+        (and again when it returns) restricts as early as a check every nanosecond would."""
         due = self.last_pub_ns + self.t_step_ns + 1 + self.republish_grace_ns
+        checked = self._checked_ns
         for name, budget in self.gate.budgets_ns.items():
             rx = self.gate.last_arrival_ns(name)
-            if rx is not None and rx + budget + 1 < due:
-                due = rx + budget + 1
+            if rx is None:
+                continue
+            deadline = rx + budget + 1
+            if deadline < due and (checked is None or deadline > checked):
+                due = deadline
         return due
 
     def rearm(self) -> bool:

@@ -211,3 +211,30 @@ def test_decisions_are_numbered_and_stamped_with_the_newest_tick() -> None:
     assert d is not None and (d.seq, d.stamp_ns) == (2, r.stamp)
     w = r.at(200).watchdog()  # quiet for more than a tick: re-publish
     assert w is not None and (w.seq, w.stamp_ns, w.authority) == (3, r.stamp, H)
+
+
+def test_a_judged_deadline_is_never_due_again() -> None:
+    """After a stale trip the next watchdog time is the re-publish, not the passed deadline
+    (which would wake the node at once, over and over, while the input stays silent); a
+    deadline that passed with no check yet is still due, and is judged by the call."""
+    r = Run(_core(require_switch=False))
+    r.core.start(0)
+    assert _is(r.at(10).tick(), H, "model")  # HUMAN at 10; confidence deadline 510 ms + 1 ns
+    r.at(300).watchdog()  # re-publish (quiet 290 ms)
+    assert r.core.watchdog_due_ns() == 420 * MS + 1  # re-publish: 300 + 100 + 20, 1 ns
+    r.at(420)
+    r.now += 1
+    r.watchdog()  # re-publish again
+    assert r.core.watchdog_due_ns() == 510 * MS + 1  # the confidence's, not yet judged
+    assert _is(r.at(700).watchdog(), R, "waiting for fresh confidence")  # late: still judged
+    due = r.core.watchdog_due_ns()
+    assert due == 820 * MS + 1 and due > r.now  # 700 + 120, 1 ns: the passed one is done
+    for _ in range(10):  # silent on: one re-publish per 120 ms (and 1 ns), never sooner
+        r.now = due - 1
+        assert r.watchdog() is None  # 1 ns early: nothing
+        r.now = due
+        assert _is(r.watchdog(), R, "waiting for fresh confidence")
+        due, last = r.core.watchdog_due_ns(), due
+        assert due == last + 120 * MS + 1
+    assert _is(r.at(2010).tick(), R, "latched after stale confidence")  # it came back: latched
+    assert r.core.watchdog_due_ns() == 2130 * MS + 1  # re-publish; new deadline 2510 is later
