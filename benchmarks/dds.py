@@ -6,6 +6,7 @@ from __future__ import annotations
 import os
 import signal
 import subprocess
+import tempfile
 import time
 from collections.abc import Callable, Container, Iterator, Sequence, Sized
 from contextlib import contextmanager, suppress
@@ -15,10 +16,12 @@ from typing import Any
 from pcrc_nodes.tools.domains import claim_domain, claimed_environment
 
 __all__ = [
+    "LOGS_ENV",
     "Procs",
     "claim_domain",
     "close_context",
     "context",
+    "logs_dir",
     "open_context",
     "ros_env",
     "spin_until",
@@ -26,6 +29,16 @@ __all__ = [
 
 #: claim a domain and set it in os.environ for the block (shared with tests and demos)
 ros_env = claimed_environment
+
+#: the folder a stage's node logs go under (set by the runner for each stage process)
+LOGS_ENV = "PCRC_BENCH_LOGS"
+
+
+def logs_dir(prefix: str) -> Path:
+    """A new folder for the logs of the processes a benchmark starts: under the runner's folder
+    for this stage (``$PCRC_BENCH_LOGS``: removed after the stage unless it failed), else in
+    the system's temporary folder (a benchmark module run on its own)."""
+    return Path(tempfile.mkdtemp(prefix=prefix, dir=os.environ.get(LOGS_ENV) or None))
 
 
 def open_context(domain: int) -> Any:

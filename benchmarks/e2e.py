@@ -13,13 +13,12 @@ import argparse
 import json
 import os
 import sys
-import tempfile
 import time
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from benchmarks.dds import Procs, context, holds, ros_env, spin_until
+from benchmarks.dds import Procs, context, holds, logs_dir, ros_env, spin_until
 from benchmarks.table import Level, Row, percentiles, pick
 
 __all__ = ["node_commands", "probe", "run"]
@@ -181,7 +180,7 @@ def measure(n: int, logs: Path, transports: str | None = None) -> dict[str, Any]
 def run(level: Level, command: str) -> list[Row]:
     """E2E on one host, cross-process (default transports: shared memory on one host)."""
     n = pick(level, 20, 150, 400)
-    logs = Path(tempfile.mkdtemp(prefix="pcrc-bench-e2e-"))
+    logs = logs_dir("pcrc-bench-e2e-")
     res = measure(n, logs)
     return [_row("e2e signals->authority (1 host)", res, n, command, "separate processes")]
 

@@ -6,13 +6,11 @@ switches at their driver rates; nothing is recorded."""
 from __future__ import annotations
 
 import dataclasses
-import tempfile
 import threading
 import time
-from pathlib import Path
 from typing import Any
 
-from benchmarks.dds import ros_env
+from benchmarks.dds import logs_dir, ros_env
 from benchmarks.table import Level, Row, pick
 
 __all__ = ["run"]
@@ -73,7 +71,7 @@ def _suite(compose: bool, window: float, command: str, share: bool = True) -> Ro
 
     from pcrc_nodes.bags.live import run_live
 
-    logs = Path(tempfile.mkdtemp(prefix="pcrc-bench-load-"))
+    logs = logs_dir("pcrc-bench-load-")
     stop = threading.Event()
     started = threading.Event()
     error: list[BaseException] = []
@@ -248,7 +246,7 @@ def _tracker_cpu(clock: bool, hz: float, secs: float) -> float:
     from pcrc_msgs_py.contract import qos_profile, topic
     from pcrc_msgs_py.values import NamedValues, ns_to_stamp, to_named_values
 
-    logs = Path(tempfile.mkdtemp(prefix="pcrc-bench-wake-"))
+    logs = logs_dir("pcrc-bench-wake-")
     _, cmd = node_commands()[0]
     cmd = [c if c != "use_sim_time:=false" else f"use_sim_time:={str(clock).lower()}" for c in cmd]
     with ros_env() as domain, Procs(logs) as procs, context(domain) as ctx:

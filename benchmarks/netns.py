@@ -13,12 +13,11 @@ import os
 import shutil
 import subprocess
 import sys
-import tempfile
 from contextlib import suppress
 from pathlib import Path
 from typing import Any
 
-from benchmarks.dds import Procs, claim_domain
+from benchmarks.dds import Procs, claim_domain, logs_dir
 from benchmarks.e2e import _row, measure, node_commands
 from benchmarks.table import Level, Row, percentiles, pick
 
@@ -76,7 +75,7 @@ def run(level: Level, command: str) -> list[Row]:
     """Added latency of two hosts (namespaces over veth, UDPv4) over one host (UDPv4)."""
     rounds = pick(level, 1, 1, 2)  # alternate one host / two hosts so noise hits both
     n = pick(level, 20, 120, 150)
-    logs = Path(tempfile.mkdtemp(prefix="pcrc-bench-netns-"))
+    logs = logs_dir("pcrc-bench-netns-")
     tag = f"{os.getpid() % 100000}"
     a, b = f"pcrcA{tag}", f"pcrcB{tag}"
     va, vb = f"pva{tag}", f"pvb{tag}"

@@ -5,9 +5,11 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import dataclasses
 import json
 import os
 import shlex
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -16,6 +18,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
+from benchmarks.dds import LOGS_ENV
 from benchmarks.table import Level, Row, Table, pick
 
 __all__ = ["BENCHMARKS", "DEADLINE_S", "DEFAULT_JSON", "main", "run_all", "run_stage"]
@@ -76,10 +79,39 @@ def run_stage(
     under it and becomes one failed row."""
     import psutil
 
+    # the logs of the processes the stage starts: removed after a stage that ran, kept (and
+    # named in its row) after one that errored or timed out
+    logs = Path(tempfile.mkdtemp(prefix=f"pcrc-bench-{name}-logs-"))
+    rows, notes = _run_stage(name, level, command, deadline, module, logs, psutil)
+    if any(r.met is False and r.note.startswith(("error:", "timed out")) for r in rows):
+        if any(logs.iterdir()):
+            rows = [
+                dataclasses.replace(r, note=f"{r.note}; the stage's logs: {logs}")
+                if r.note.startswith(("error:", "timed out"))
+                else r
+                for r in rows
+            ]
+        else:
+            logs.rmdir()
+    else:
+        shutil.rmtree(logs, ignore_errors=True)
+    return rows, notes
+
+
+def _run_stage(
+    name: str,
+    level: Level,
+    command: str,
+    deadline: float,
+    module: str | None,
+    logs: Path,
+    psutil: Any,
+) -> tuple[list[Row], dict[str, Any]]:
     with tempfile.TemporaryDirectory(prefix=f"pcrc-bench-{name}-") as tmp:
         result = Path(tmp) / "result.json"
         env = dict(os.environ)
         env["PYTHONPATH"] = os.pathsep.join(p for p in (str(REPO), env.get("PYTHONPATH", "")) if p)
+        env[LOGS_ENV] = str(logs)
         proc = subprocess.Popen(
             [
                 sys.executable,

@@ -6,12 +6,10 @@ before ticks slip (lateness of ``control_value`` stamps behind the cell's sim cl
 from __future__ import annotations
 
 import os
-import tempfile
 import time
-from pathlib import Path
 from typing import Any
 
-from benchmarks.dds import close_context, open_context, ros_env, spin_until
+from benchmarks.dds import close_context, logs_dir, open_context, ros_env, spin_until
 from benchmarks.table import Level, Row, percentiles, pick
 
 __all__ = ["cells_at", "idle_row", "run", "synthetic_case"]
@@ -208,7 +206,7 @@ def cells_at(
     from pcrc_nodes.launch.supervisor import Supervisor
     from pcrc_nodes.nodes.common import make_executor
 
-    logs = Path(tempfile.mkdtemp(prefix=f"pcrc-bench-cells{k}-"))
+    logs = logs_dir(f"pcrc-bench-cells{k}-")
     base_cell, path = load_cell("anbot_role_change")
     sups: list[Any] = []
     feeders: list[Any] = []

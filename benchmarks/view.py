@@ -17,13 +17,11 @@ from __future__ import annotations
 import re
 import subprocess
 import sys
-import tempfile
 import threading
 import time
-from pathlib import Path
 from typing import Any
 
-from benchmarks.dds import ros_env
+from benchmarks.dds import logs_dir, ros_env
 from benchmarks.table import Level, Row, pick
 
 __all__ = ["run"]
@@ -205,7 +203,7 @@ def _anbot(window: float, deadline: float, command: str) -> list[Row]:
     _cell, sim_cell, scenario = SCENARIO_CELLS[KEY]
     duration, _ = streams(sim_cell, scenario, 0, SCENARIO_MODES.get(KEY, "open_loop"))
     window = min(window, (duration - _ANBOT_SPARE_S) / 4)
-    logs = Path(tempfile.mkdtemp(prefix="pcrc-bench-view-"))
+    logs = logs_dir("pcrc-bench-view-")
     stop, started, failed = threading.Event(), threading.Event(), threading.Event()
     sampler = _Sampler()
     w = _Windows(sampler, failed, window)
@@ -269,7 +267,7 @@ def _jexo(window: float, deadline: float, command: str) -> list[Row]:
         for n in cell.nodes
     ]
     cell = cell.model_copy(update={"nodes": nodes})
-    logs = Path(tempfile.mkdtemp(prefix="pcrc-bench-view-jexo-"))
+    logs = logs_dir("pcrc-bench-view-jexo-")
     with ros_env() as domain, context(domain) as ctx:
         node = Node("bench_view_jexo", context=ctx)
         ex = SingleThreadedExecutor(context=ctx)

@@ -3,6 +3,7 @@ hangs is killed with what it started and reported as timed out, and the run goes
 
 from __future__ import annotations
 
+import shutil
 import time
 from pathlib import Path
 
@@ -25,7 +26,7 @@ def test_hanging_stage_is_killed_and_reported(
         "hang", Level.SMOKE, "cmd", 4.0, module="tests.benchmarks.hanging_stage"
     )
     took = time.monotonic() - t0
-    assert [r.note for r in rows] == ["timed out after 4 s (killed)"]
+    assert [r.note for r in rows] == ["timed out after 4 s (killed)"]  # it wrote no logs
     assert rows[0].met is False and rows[0].values == {"deadline_s": 4.0}
     assert notes == {}
     assert took < 4.0 + 15.0  # the deadline, plus SIGTERM's grace and interpreter start-up
@@ -38,6 +39,33 @@ def test_stage_rows_come_back_from_their_process() -> None:
     table = run_all(["orientation"], Level.SMOKE, deadlines={"orientation": 120.0})
     assert [r.name for r in table.rows][:1] == ["orientation svm"]
     assert "orientation_seconds" in table.notes
+
+
+def test_a_stage_logs_go_after_it_ran_and_stay_named_when_it_failed(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The logs of what a stage started live in a folder of the runner's: removed once the
+    stage has run (nothing piles up in /tmp), kept and named in the row when it errored."""
+    where = tmp_path / "logs_path"
+    monkeypatch.setenv("PCRC_TEST_PIDFILE", str(where))
+    rows, _ = run_stage(
+        "logging", Level.SMOKE, "cmd", 60.0, module="tests.benchmarks.logging_stage"
+    )
+    assert [r.name for r in rows] == ["logging"]
+    logs = Path(where.read_text(encoding="utf-8"))
+    assert not logs.exists() and not logs.parent.exists()  # the stage's folder is gone
+    monkeypatch.setenv("PCRC_TEST_FAIL", "1")
+    rows, _ = run_stage(
+        "logging", Level.SMOKE, "cmd", 60.0, module="tests.benchmarks.logging_stage"
+    )
+    logs = Path(where.read_text(encoding="utf-8"))
+    try:
+        assert (logs / "node.log").read_text(encoding="utf-8") == "a node's log\n"
+        assert [r.note for r in rows] == [
+            f"error: RuntimeError('the stage failed'); the stage's logs: {logs.parent}"
+        ]
+    finally:
+        shutil.rmtree(logs.parent)
 
 
 def test_every_stage_has_a_deadline() -> None:
