@@ -50,7 +50,8 @@ class StampGuard:
         clocked = now_ns > 0
         if clocked and self._unclocked:
             self.revalidate(now_ns)
-        if stamp_ns > future_limit(now_ns, self.tolerance_ns, self.system_ns):
+        # future_limit() inlined: this runs for every message every node takes
+        if stamp_ns > (now_ns if clocked else self.system_ns()) + self.tolerance_ns:
             return "future_stamp" if clocked else "future_stamp_system_clock"
         if not self.ordered:
             return None
@@ -60,7 +61,7 @@ class StampGuard:
         self.last[stream] = stamp_ns
         if not clocked:
             self._unclocked.add(stream)
-        else:
+        elif self._unclocked:
             self._unclocked.discard(stream)
         return None
 
