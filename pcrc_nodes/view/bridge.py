@@ -6,6 +6,12 @@ decoded on the way); channels appear and disappear with the graph's publishers; 
 subscribed only while a Foxglove client subscribes its channel. Image topics (the best-effort
 ``grip/frame``) are forwarded at most ``frame_rate`` times a second.
 
+The subscriptions live on a second node that no executor spins: a timer drains them every
+``drain_period`` (every queued message, in order, none skipped), so a message costs one take
+instead of one executor wake-up each. The inputs of the derived channels that no client
+subscribes (``joint_states``, ``nozzle/pose``) are read with a queue of one, newest only, once
+per frame.
+
 Derived channels, since the wheels ship no ``tf2_msgs``: ``<ns>/view/tf`` (``foxglove.
 FrameTransforms``: wall -> base_link -> every UR-10 link from ``joint_states`` through
 Pinocchio, wall -> nozzle from ``nozzle/pose``) and ``<ns>/view/scene`` (``foxglove.
@@ -69,6 +75,10 @@ __all__ = [
 ]
 
 _IMAGE = "sensor_msgs/msg/Image"
+#: ROS queue of a forwarded topic: a second of a 100 Hz topic between two drains (images: 10,
+#: as before, they are large and throttled anyway)
+_DEPTH = 100
+_IMAGE_DEPTH = 10
 
 
 class ViewConfig(NamedTuple):
@@ -83,6 +93,8 @@ class ViewConfig(NamedTuple):
     tf_rate: float = 20.0
     #: how often the graph is re-read for new and vanished topics, s
     discovery_period: float = 1.0
+    #: how often the subscribed topics are drained (every queued message forwarded), s
+    drain_period: float = 0.025
     geometry: CellGeometry | None = None
 
 
@@ -166,6 +178,12 @@ class _Bridged:
     min_period: float = 0.0
     last_sent: float = -1e18
     sub: Any = None
+    #: "all": every message is taken (forwarded or fed to F_G); "latest": a queue of one, the
+    #: newest only (a derived channel's input no client subscribes)
+    mode: str = ""
+    depth: int = _DEPTH
+    #: the newest message taken, not yet derived from (joint states, nozzle pose)
+    latest: bytes | None = None
     forwarded: int = 0
     dropped: int = 0
     clients: set[int] = field(default_factory=set)
@@ -203,11 +221,23 @@ class Bridge:
         self.grip_force = GripForce()
         self._grip_topics = (f"{ns}/grip/frame", f"{ns}/grip/tare_sum")
         self._derived_clients: dict[int, set[int]] = {}
-        self._last_tf = -1e18
         self.errors = 0
         self._markers: Any = None  # created once the cell shows a robot (joint_states)
+        # the subscriptions' node: never spun, so no message wakes the executor; drained below
+        self._poll_node = Node(
+            f"{node.get_name()}_poll",
+            context=node.context,
+            start_parameter_services=False,
+            enable_rosout=False,
+        )
         node.create_timer(config.discovery_period, self._guarded(self.discover))
         node.create_timer(0.05, self._guarded(self.apply_requests))
+        self._drain_timer = node.create_timer(config.drain_period, self._guarded(self.drain))
+        self._frames_timer = node.create_timer(
+            1.0 / config.tf_rate, self._guarded(self.send_derived)
+        )
+        self._drain_timer.cancel()  # running only while some topic is subscribed
+        self._frames_timer.cancel()  # running only while a client wants frames or the scene
         self.discover()
 
     def _guarded(self, step: Callable[[], None]) -> Callable[[], None]:
@@ -237,7 +267,7 @@ class Bridge:
                 continue
             if any(p.startswith("_") for p in name.split("/")):
                 continue
-            if not self.node.get_publishers_info_by_topic(name):
+            if not self.node.count_publishers(name):
                 continue
             present[name] = types[0]
         for name in list(self._bridged):
@@ -273,15 +303,16 @@ class Bridge:
             message_encoding="cdr",
             schema=foxglove.Schema(name=type_name, encoding="ros2msg", data=schema.encode()),
         )
-        period = 1.0 / self.config.frame_rate if type_name == _IMAGE else 0.0
-        b = _Bridged(name, type_name, channel, min_period=period)
+        image = type_name == _IMAGE
+        period = 1.0 / self.config.frame_rate if image else 0.0
+        b = _Bridged(
+            name, type_name, channel, min_period=period, depth=_IMAGE_DEPTH if image else _DEPTH
+        )
         self._bridged[name] = b
         self._by_channel[channel.id()] = b
 
     def _close(self, b: _Bridged) -> None:
-        if b.sub is not None:
-            self.node.destroy_subscription(b.sub)
-            b.sub = None
+        self._unsubscribe(b)
         if b.channel is not None:
             self._by_channel.pop(b.channel.id(), None)
             b.channel.close()
@@ -361,54 +392,101 @@ class Bridge:
         ]
 
     def _reconcile(self) -> None:
-        """Hold a ROS subscription exactly for the topics some client needs."""
+        """Hold a ROS subscription exactly for the topics some client needs: every message of
+        a forwarded topic (and of the grip topics behind F_G), the newest of a derived
+        channel's input that is not forwarded."""
         derived, grip = self._derived_wanted(), self._grip_wanted()
         for b in list(self._bridged.values()):
             if b.channel is None:
                 continue
-            need = (
-                bool(b.clients)
-                or (derived and b.topic in (self._joint_topic, self._pose_topic))
-                or (grip and b.topic in self._grip_topics)
+            mode = (
+                "all"
+                if b.clients or (grip and b.topic in self._grip_topics)
+                else "latest"
+                if derived and b.topic in (self._joint_topic, self._pose_topic)
+                else ""
             )
-            if need and b.sub is None:
-                qos = adapted_qos(self.node.get_publishers_info_by_topic(b.topic), depth=10)
-                b.sub = self.node.create_subscription(
+            if mode != b.mode:
+                self._unsubscribe(b)
+            if mode and b.sub is None:
+                qos = adapted_qos(
+                    self.node.get_publishers_info_by_topic(b.topic),
+                    depth=b.depth if mode == "all" else 1,
+                )
+                b.sub = self._poll_node.create_subscription(
                     _MSG_CLASSES.get(b.type) or _message_class(b.type),
                     b.topic,
-                    functools.partial(self._on_raw, b),
+                    _never_called,  # the node is not spun: `drain` takes the messages
                     qos,
                     raw=True,
                 )
-            elif not need and b.sub is not None:
-                self.node.destroy_subscription(b.sub)
-                b.sub = None
+                b.mode = mode
+        _run_while(self._drain_timer, any(b.mode == "all" for b in self._bridged.values()))
+        _run_while(self._frames_timer, derived)
+
+    def _unsubscribe(self, b: _Bridged) -> None:
+        if b.sub is not None:
+            self._poll_node.destroy_subscription(b.sub)
+        b.sub, b.mode, b.latest = None, "", None
 
     # -- data --------------------------------------------------------------------------------
 
-    def _on_raw(self, b: _Bridged, data: bytes) -> None:
+    def drain(self) -> None:
+        """Take every queued message of the forwarded topics, in order, and pass each on."""
+        for b in list(self._bridged.values()):
+            if b.mode == "all":
+                self._drain(b)
+
+    def _drain(self, b: _Bridged) -> None:
+        # at most a queue's worth: a topic faster than the taking cannot hold the loop
+        for _ in range(b.depth if b.mode == "all" else 1):
+            sub = b.sub
+            if sub is None:
+                return
+            with sub.handle:
+                got = sub.handle.take_message(sub.msg_type, True)
+            if got is None:
+                return
+            self._on_raw(b, got[0])
+
+    def send_derived(self) -> None:
+        """Frames and scene from the newest joint state (and nozzle pose), if a new one came."""
+        if not self._derived_wanted():
+            return
+        joints = self._bridged.get(self._joint_topic)
+        pose = self._bridged.get(self._pose_topic) if self._pose_topic else None
+        for b in (pose, joints):
+            if b is not None and b.mode:
+                self._drain(b)
+        if pose is not None and pose.latest is not None:
+            data, pose.latest = pose.latest, None
+            self._guarded_message(pose, self._on_pose, data)
+        if joints is not None and joints.latest is not None:
+            data, joints.latest = joints.latest, None
+            self._guarded_message(joints, self._send_frames, data)
+
+    def _guarded_message(self, b: _Bridged, step: Callable[[bytes], None], data: bytes) -> None:
         try:
-            self._forward(b, data)
+            step(data)
         except Exception as e:  # a bad message never stops the bridge: counted, said once
             self.errors += 1
             if self.errors == 1:
                 self._log(f"dropped a message of {b.topic}: {type(e).__name__}: {e}")
 
+    def _on_raw(self, b: _Bridged, data: bytes) -> None:
+        self._guarded_message(b, functools.partial(self._forward, b), data)
+
     def _forward(self, b: _Bridged, data: bytes) -> None:
-        now = time.monotonic()
         if b.clients:
+            now = time.monotonic()
             if now - b.last_sent >= b.min_period:
                 b.last_sent = now
                 b.channel.log(data, log_time=time.time_ns())
                 b.forwarded += 1
             else:
                 b.dropped += 1
-        if b.topic == self._joint_topic and self._derived_wanted():
-            if now - self._last_tf >= 1.0 / self.config.tf_rate:
-                self._last_tf = now
-                self._send_frames(data)
-        elif b.topic == self._pose_topic and self._derived_wanted():
-            self._on_pose(data)
+        if b.topic == self._joint_topic or b.topic == self._pose_topic:
+            b.latest = data  # derived from at the next frame (`send_derived`)
         elif b.topic in self._grip_topics and self._grip_wanted():
             self._on_grip(b.topic, data)
 
@@ -446,6 +524,21 @@ class Bridge:
         for ch in self._channels_derived():
             ch.close()
         self._tf_channel = self._scene_channel = self._grip_channel = None
+        self._drain_timer.cancel()
+        self._frames_timer.cancel()
+        self._poll_node.destroy_node()
+
+
+def _never_called(_data: bytes) -> None:
+    """The callback of a subscription on the unspun node (rclpy wants one)."""
+
+
+def _run_while(timer: Any, wanted: bool) -> None:
+    """Run ``timer`` while ``wanted``, else hold it."""
+    if wanted and timer.is_canceled():
+        timer.reset()
+    elif not wanted and not timer.is_canceled():
+        timer.cancel()
 
 
 _MSG_CLASSES: dict[str, Any] = {}
