@@ -1,0 +1,57 @@
+"""`pcrc view` drains its subscriptions on a timer instead of waking per message: a 100 Hz
+stream still reaches the client whole, every message once, in the order it was published."""
+
+from __future__ import annotations
+
+import re
+import time
+
+import pytest
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
+
+from pcrc_nodes.view.client import FoxgloveClient, decoder_for
+from tests.helpers.processes import PCRC, child
+from tests.nodes.graph import collector, isolated_env
+
+pytestmark = [pytest.mark.dds, pytest.mark.slow]
+
+NS = "/drain"
+N = 300
+
+
+def test_every_message_of_a_100_hz_stream_arrives_once_in_order() -> None:
+    """300 reliable JointStates at 100 Hz (several per 25 ms drain) are all delivered over the
+    WebSocket, each once, in publication order, with the bytes the publisher sent."""
+    env = isolated_env()
+    name = f"{NS}/seq"
+    with collector(env) as col, child([*PCRC, "view", NS, "--port", "0"], env=env) as view:
+        pub = col.node.create_publisher(
+            JointState, name, QoSProfile(depth=N, reliability=ReliabilityPolicy.RELIABLE)
+        )
+        pub.publish(JointState(name=["seq"], position=[-1.0]))  # advertises the topic
+        assert view.wait_for_line(r"ws://127\.0\.0\.1:\d+", 60.0), view.err
+        m = re.search(r"ws://127\.0\.0\.1:(\d+)", view.err)
+        assert m is not None
+        client = FoxgloveClient(f"ws://127.0.0.1:{m[1]}")
+        try:
+            assert client.poll_until(lambda: client.channel(name) is not None, 30.0), view.err
+            channel = client.channel(name)
+            client.subscribe([channel["id"]])
+            # the bridge's reliable reader is matched: from here on nothing published is missed
+            assert col.spin_until(lambda: pub.get_subscription_count() > 0, 30.0), view.err
+            for i in range(N):
+                pub.publish(JointState(name=["seq"], position=[float(i)]))
+                client.poll(0.0)
+                time.sleep(0.01)  # paces the stream at 100 Hz, the Jexo's rate
+            decode = decoder_for(channel)
+
+            def seqs() -> list[float]:
+                msgs = client.messages.get(channel["id"], [])
+                return [decode(x.payload).position[0] for x in msgs]
+
+            assert client.poll_until(lambda: seqs().count(float(N - 1)) >= 1, 30.0), seqs()[-5:]
+        finally:
+            client.close()
+    got = [s for s in seqs() if s >= 0]
+    assert got == [float(i) for i in range(N)], (len(got), got[:5], got[-5:])
