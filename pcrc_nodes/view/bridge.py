@@ -29,7 +29,6 @@ applies, so every ROS call stays on the executor's thread.
 
 from __future__ import annotations
 
-import functools
 import json
 import logging
 import queue
@@ -438,16 +437,20 @@ class Bridge:
                 self._drain(b)
 
     def _drain(self, b: _Bridged) -> None:
-        # at most a queue's worth: a topic faster than the taking cannot hold the loop
-        for _ in range(b.depth if b.mode == "all" else 1):
-            sub = b.sub
-            if sub is None:
-                return
-            with sub.handle:
-                got = sub.handle.take_message(sub.msg_type, True)
-            if got is None:
-                return
-            self._on_raw(b, got[0])
+        sub = b.sub
+        if sub is None:
+            return
+        handle, msg_type = sub.handle, sub.msg_type
+        with handle:
+            # at most a queue's worth: a topic faster than the taking cannot hold the loop
+            for _ in range(b.depth if b.mode == "all" else 1):
+                got = handle.take_message(msg_type, True)
+                if got is None:
+                    return
+                try:
+                    self._forward(b, got[0])
+                except Exception as e:  # a bad message never stops the bridge
+                    self._dropped(b, e)
 
     def send_derived(self) -> None:
         """Frames and scene from the newest joint state (and nozzle pose), if a new one came."""
@@ -468,13 +471,14 @@ class Bridge:
     def _guarded_message(self, b: _Bridged, step: Callable[[bytes], None], data: bytes) -> None:
         try:
             step(data)
-        except Exception as e:  # a bad message never stops the bridge: counted, said once
-            self.errors += 1
-            if self.errors == 1:
-                self._log(f"dropped a message of {b.topic}: {type(e).__name__}: {e}")
+        except Exception as e:  # a bad message never stops the bridge
+            self._dropped(b, e)
 
-    def _on_raw(self, b: _Bridged, data: bytes) -> None:
-        self._guarded_message(b, functools.partial(self._forward, b), data)
+    def _dropped(self, b: _Bridged, e: Exception) -> None:
+        """Count a message that could not be passed on; say the first."""
+        self.errors += 1
+        if self.errors == 1:
+            self._log(f"dropped a message of {b.topic}: {type(e).__name__}: {e}")
 
     def _forward(self, b: _Bridged, data: bytes) -> None:
         if b.clients:
