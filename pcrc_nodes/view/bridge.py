@@ -42,7 +42,7 @@ from typing import Any, NamedTuple
 import foxglove
 from foxglove.channels import FrameTransformsChannel, SceneUpdateChannel
 from foxglove.websocket import ChannelView, Client
-from geometry_msgs.msg import Point, PoseStamped
+from geometry_msgs.msg import Point
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
@@ -51,6 +51,7 @@ from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import Marker, MarkerArray
 
 from pcrc_nodes.tools.graph import adapted_qos
+from pcrc_nodes.view.cdr import joint_state, pose_stamped
 from pcrc_nodes.view.derive import (
     GRIP_FORCE_SCHEMA,
     Deriver,
@@ -504,10 +505,10 @@ class Bridge:
             self._grip_channel.log(json.dumps(value).encode(), log_time=time.time_ns())
 
     def _on_pose(self, data: bytes) -> None:
-        self.deriver.on_pose(deserialize_message(data, PoseStamped))
+        self.deriver.on_pose(pose_stamped(data))
 
     def _send_frames(self, data: bytes) -> None:
-        msg = deserialize_message(data, JointState)
+        msg = joint_state(data)
         frames = self.deriver.frames(msg)
         if frames is None:
             return
