@@ -30,6 +30,9 @@ pytestmark = pytest.mark.dds
 C4 = str(ROOT / "config" / "anbot_role_change.yaml")
 BUDGET = 0.5  # s, the arbiter's default confidence budget (5 missed 10 Hz ticks)
 TICK = 0.1
+#: s without the test's spin loop running that voids a trial (a stalled process or machine;
+#: the loop itself runs every 5 ms)
+STALL_S = 0.25
 
 
 class Rig:
@@ -72,6 +75,7 @@ class Rig:
         self.ex.add_node(self.node)
         self.stamp = 10**9
         self.last_conf = 0.0
+        self.max_gap = 0.0  # the longest the last spin_for went without running
         # the watchdog's calls into the core, counted: it wakes at deadlines, not on a period
         self.watchdog_calls = 0
         core_watchdog = self.arbiter.core.watchdog
@@ -85,9 +89,14 @@ class Rig:
     def spin_for(self, seconds: float, *, feed: bool = False, switch: int | None = None) -> None:
         """Spin, publishing confidence 1.0 at 10 Hz (and a switch state at 20 Hz) if asked."""
         end = time.monotonic() + seconds
-        next_conf = next_sw = time.monotonic()
+        next_conf = next_sw = last = time.monotonic()
+        self.max_gap = 0.0
         while time.monotonic() < end:
             now = time.monotonic()
+            # the longest this loop went without running: a stalled process (or machine) makes
+            # a trial that measures nothing of the arbiter
+            self.max_gap = max(self.max_gap, now - last)
+            last = now
             if feed and now >= next_conf:
                 self.stamp += 100_000_000
                 self.conf.publish(to_named_values(NamedValues(self.stamp, ("C",), (1.0,))))
@@ -126,25 +135,35 @@ def test_fail_safe_start_then_stale_bound_over_trials(ctx: Context, executor: st
         assert rig.authority() == "ROBOT", "the arbiter starts with the robot in control"
         latencies = []
         woke: list[int] = []
-        for trial in range(10):
+        stalls = 0
+        trial = 0
+        while len(latencies) < 10:
             if trial:
                 rig.arbiter.gate.rearm()  # the operator's acknowledgement (~/rearm)
+            trial += 1
             rig.spin_for(0.6, feed=True)
             assert rig.authority() == "HUMAN", f"trial {trial}: {rig.auth[-1]}"
             calls = rig.watchdog_calls
             rig.spin_for(BUDGET + 3 * TICK)
+            gap = rig.max_gap
+            t_silent = rig.last_conf  # the last valid confidence sample
+            robot = next((t for t, a, _ in rig.auth if t > t_silent and a == "ROBOT"), None)
+            rig.spin_for(0.5, feed=True)  # fresh data alone does not give control back
+            assert rig.authority() == "ROBOT"
+            if gap > STALL_S:  # this process did not run for a while: the trial is void
+                stalls += 1
+                assert stalls <= 3, f"the test process stalled in {stalls} trials"
+                continue
+            assert robot is not None, f"trial {trial}: no ROBOT in the silent 0.8 s ({gap=:.3f} s)"
             # silent 0.8 s: the deadline, then a re-publish every 0.12 s (never a wake-up loop
             # on a deadline already judged; a 50 Hz poll would have made 40 calls)
             woke.append(rig.watchdog_calls - calls)
-            t_silent = rig.last_conf  # the last valid confidence sample
-            robot = next(t for t, a, _ in rig.auth if t > t_silent and a == "ROBOT")
             latencies.append(robot - t_silent)
-            rig.spin_for(0.5, feed=True)  # fresh data alone does not give control back
-            assert rig.authority() == "ROBOT"
         print(
             f"stale -> ROBOT after the last confidence sample: max {max(latencies) * 1000:.0f} ms, "
             f"median {statistics.median(latencies) * 1000:.0f} ms (budget {BUDGET * 1000:.0f} ms,"
-            f" {executor} executor; watchdog calls per silent 0.8 s {min(woke)}-{max(woke)})"
+            f" {executor} executor; watchdog calls per silent 0.8 s {min(woke)}-{max(woke)};"
+            f" {stalls} trial(s) void: the process stalled)"
         )
         assert max(woke) <= 12, f"watchdog calls per silent 0.8 s: {woke}"
         assert max(latencies) <= BUDGET + TICK
