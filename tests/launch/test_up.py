@@ -272,6 +272,16 @@ def test_killed_launcher_leaves_no_orphan_nodes(tmp_path: Path) -> None:
         proc.kill()
         proc.wait(30)
     _gone, alive = psutil.wait_procs(children, timeout=30)
+
+    def running(c: psutil.Process) -> bool:
+        # a dead grandchild stays a zombie until the machine's init reaps it, which it may
+        # be slow to do (this VM's PID 1): dead either way, no orphan node
+        try:
+            return c.status() != psutil.STATUS_ZOMBIE
+        except psutil.NoSuchProcess:
+            return False
+
+    alive = [c for c in alive if running(c)]
     for c in alive:
         c.kill()
     assert not alive, f"orphans left: {[c.pid for c in alive]}"
