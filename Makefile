@@ -1,28 +1,60 @@
 # The two README commands: `make demo` (main job) and `make test` (the tests).
-# Both bootstrap a local virtual environment on a fresh machine.
+# Both build a local virtual environment from the lock file on a fresh machine.
 PY ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
+LOCK := requirements/lock.txt
 STAMP := $(VENV)/.installed
+# uv installs the lock; it is itself pinned here (bootstrapped by pip, once per venv)
+UV_VERSION := 0.13.15
+UV := $(BIN)/uv
+EXTRAS := --extra dev --extra ray
 
-.PHONY: demo test lint bench clean
+.PHONY: demo test check docs lock upgrade-latest lint bench clean
 
-$(STAMP): pyproject.toml
+# The venv is rebuilt from scratch whenever the lock or pyproject changes, so it holds exactly
+# the lock's versions (hash-checked) and pcrc itself, editable.
+$(STAMP): $(LOCK) pyproject.toml
+	rm -rf $(VENV)
 	$(PY) -m venv $(VENV)
-	$(BIN)/pip install -q --upgrade pip
-	$(BIN)/pip install -q -e ".[dev]"
+	$(BIN)/pip install -q "uv==$(UV_VERSION)"
+	$(UV) pip install -q --python $(BIN)/python --require-hashes -r $(LOCK)
+	$(UV) pip install -q --python $(BIN)/python --no-deps -e .
 	touch $(STAMP)
 
 demo: $(STAMP)
 	$(BIN)/pcrc demo
 
+# everything, as CI runs it: lint, types, the docs build and the whole suite
 test: $(STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/mypy
 	$(BIN)/pytest -q
 
+# for iterating: lint, types and the tests that start no DDS participant (under 3 minutes)
+check: $(STAMP)
+	$(BIN)/ruff check .
+	$(BIN)/mypy
+	$(BIN)/pytest -q -m "not dds and not slow" -p no:cacheprovider
+
+# refresh the lock to the newest releases pyproject's ranges allow (commit the result)
+lock: $(STAMP)
+	$(UV) pip compile pyproject.toml $(EXTRAS) --python-version 3.11 --generate-hashes \
+	  --upgrade --custom-compile-command "make lock" -q -o $(LOCK)
+
+# not the CI path: a throw-away venv with the newest releases pyproject allows, to try them
+upgrade-latest:
+	rm -rf .venv-latest
+	$(PY) -m venv .venv-latest
+	.venv-latest/bin/pip install -q "uv==$(UV_VERSION)"
+	.venv-latest/bin/uv pip install -q --python .venv-latest/bin/python --upgrade -e ".[dev,ray]"
+	.venv-latest/bin/ruff check . && .venv-latest/bin/mypy && .venv-latest/bin/pytest -q -m "not dds and not slow"
+
+lint: $(STAMP)
+	$(BIN)/ruff check .
+
 bench: $(STAMP)
 	$(BIN)/python -m benchmarks
 
 clean:
-	rm -rf $(VENV) out
+	rm -rf $(VENV) .venv-latest out

@@ -405,8 +405,8 @@ def summarise_recovery(rows: Sequence[Recovery]) -> list[RecoverySummary]:
             RecoverySummary(
                 k,
                 len(r),
-                float(np.mean([x.injected_lead_s for x in r]) * 1e3),
-                float(np.mean([x.recovered_lead_s for x in r]) * 1e3),
+                float(np.mean(np.array([x.injected_lead_s for x in r], dtype=float))) * 1e3,
+                float(np.mean(np.array([x.recovered_lead_s for x in r], dtype=float))) * 1e3,
                 float(le.mean()),
                 float(le.std()),
                 float(np.abs(le).mean()),
