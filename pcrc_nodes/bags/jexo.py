@@ -524,7 +524,9 @@ def main(argv: list[str] | None = None) -> int:
         print("usage: python -m pcrc_nodes.bags.jexo record|check [KEY ...]", file=sys.stderr)
         return 2
     keys = args[1:] or list(JEXO_SCENARIOS)
-    root = Path(__file__).resolve().parents[2] / "bags"
+    from pcrc_nodes.bags.scenarios import BAGS
+
+    root = BAGS
     bad = 0
     for key in keys:
         if args[0] == "record":

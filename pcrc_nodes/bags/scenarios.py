@@ -16,6 +16,7 @@ from pcrc_nodes.bags.replay import replay
 from pcrc_nodes.core.model.casestudy import CaseStudy, load_case_study
 from pcrc_nodes.core.model.pipeline import TickResult
 from pcrc_nodes.launch.cell import ROOT, load_cell, resolve
+from pcrc_nodes.resources import bags_dir
 
 __all__ = [
     "BAGS",
@@ -27,7 +28,8 @@ __all__ = [
     "shipped_keys",
 ]
 
-BAGS = ROOT / "bags"
+#: The shipped bags: the repository's bags/ (too large for the wheel; None-safe outside a checkout)
+BAGS = bags_dir() or ROOT / "bags"
 _NS = 1_000_000_000
 
 

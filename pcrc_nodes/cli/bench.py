@@ -13,13 +13,13 @@ __all__ = ["bench", "benchmarks_root"]
 def benchmarks_root() -> Path:
     """The repository whose ``benchmarks/`` to run: the checkout pcrc is installed from
     (editable install), else the current directory; a clear error when neither has it."""
-    from pcrc_nodes.launch.cell import ROOT
+    from pcrc_nodes.resources import checkout
 
-    for root in (ROOT, Path.cwd()):
-        if (root / "benchmarks" / "runner.py").is_file():
+    for root in (checkout(), Path.cwd()):
+        if root is not None and (root / "benchmarks" / "runner.py").is_file():
             return root
     raise click.ClickException(
-        f"no benchmarks/ found beside the pcrc sources ({ROOT}) or in {Path.cwd()}: the"
+        f"no benchmarks/ found beside the pcrc sources ({checkout()}) or in {Path.cwd()}: the"
         " benchmarks are not installed with the package; run pcrc bench (or python -m"
         " benchmarks) from a source checkout installed with pip install -e ."
     )

@@ -32,7 +32,7 @@ __all__ = ["demo"]
     "-o",
     "--output",
     type=click.Path(file_okay=False, path_type=Path),
-    default=ROOT / "out" / "demo",
+    default=Path("out") / "demo",
     show_default=True,
 )
 @click.option(

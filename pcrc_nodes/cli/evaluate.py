@@ -8,6 +8,7 @@ from pathlib import Path
 
 import click
 
+from pcrc_nodes.cli.types import ShippedFile
 from pcrc_nodes.core.model.casestudy import CaseStudy, load_case_study
 from pcrc_nodes.core.model.pipeline import Summariser, TickResult
 from pcrc_nodes.core.stream.evaluate import (
@@ -22,7 +23,7 @@ __all__ = ["bag_path", "evaluate", "inputs_of", "refuse_overwriting"]
 
 
 @click.command()
-@click.argument("config", type=click.Path(exists=True, dir_okay=False, path_type=Path))
+@click.argument("config", type=ShippedFile("case-study"))
 @click.argument("source", metavar="INPUT", type=click.Path(exists=True, path_type=Path))
 @click.option(
     "-o",
@@ -39,7 +40,7 @@ __all__ = ["bag_path", "evaluate", "inputs_of", "refuse_overwriting"]
     help="Refuse inputs whose time span needs more ticks (catches t in ns or ms).",
 )
 def evaluate(config: Path, source: Path, output: Path, max_ticks: int) -> None:
-    """Run the case study CONFIG over logged data INPUT on the model's tick grid, write OUTPUT
+    """Run the case study CONFIG (a path, or a shipped name) over logged data INPUT on the model's tick grid, write OUTPUT
     and print a summary. INPUT is a CSV (column 't' in s plus one column per signal the config
     names) or a rosbag2 bag (directory, or the .mcap / .db3 file itself), whose driver topics
     go through the same extractors the live nodes run."""

@@ -6,6 +6,8 @@ from pathlib import Path
 
 import click
 
+from pcrc_nodes.cli.types import ShippedFile
+
 __all__ = ["report"]
 
 
@@ -14,7 +16,7 @@ __all__ = ["report"]
 @click.option("-o", "--output", type=click.Path(file_okay=False, path_type=Path), required=True)
 @click.option(
     "--config",
-    type=click.Path(exists=True, dir_okay=False, path_type=Path),
+    type=ShippedFile("case-study"),
     default=None,
     help="Case study (default: from the bag's expectations or streams).",
 )

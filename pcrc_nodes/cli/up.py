@@ -13,7 +13,7 @@ import click
 
 from pcrc_nodes.cli.types import SECONDS
 from pcrc_nodes.errors import PcrcError
-from pcrc_nodes.launch.cell import ROOT, load_cell
+from pcrc_nodes.launch.cell import load_cell
 from pcrc_nodes.launch.errors import NodeDiedError
 from pcrc_nodes.launch.ready import ChainReadiness
 from pcrc_nodes.launch.status import StatusListener
@@ -63,7 +63,7 @@ def up(
         profile, _ = load_driver(driver)
         spec = apply_driver(spec, profile)
     stamp = datetime.now().strftime("%Y%m%d-%H%M%S")
-    logs = log_dir or ROOT / "out" / "logs" / f"{spec.cell}-{stamp}"
+    logs = log_dir or Path("out") / "logs" / f"{spec.cell}-{stamp}"
     sup = Supervisor(spec, path.parent, logs, compose=compose)
     groups = [f"{p.name} ({', '.join(p.nodes)})" for p in sup.procs if p.nodes != (p.name,)]
     click.echo(

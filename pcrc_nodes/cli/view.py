@@ -12,6 +12,8 @@ from typing import Any
 
 import click
 
+from pcrc_nodes.cli.types import ShippedFile
+
 __all__ = ["view"]
 
 
@@ -58,7 +60,7 @@ def _executor(context: Any) -> Any:
 )
 @click.option(
     "--params-file",
-    type=click.Path(exists=True, dir_okay=False, path_type=Path),
+    type=ShippedFile("params"),
     default=None,
     help="Parameter file whose 'blasting' node gives the wall and path "
     "(default: the ANBOT cell's, as config/params/anbot.yaml).",

@@ -19,6 +19,7 @@ from pcrc_nodes.core.config.cell import (
 )
 from pcrc_nodes.core.model.casestudy import load_case_study
 from pcrc_nodes.errors import ConfigError
+from pcrc_nodes.resources import share_dir
 
 __all__ = [
     "ARBITER",
@@ -36,9 +37,10 @@ __all__ = [
     "validation_context",
 ]
 
-#: The project root (where config/ lives); relative paths in cells resolve against the
+#: The folder holding the shipped config/ (`pcrc_nodes.resources.share_dir`: the checkout, a
+#: wheel's or a colcon install's share/pcrc); relative paths in cells resolve against the
 #: current directory first, then here.
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = share_dir()
 
 #: Executables whose node can run in a composed group (``pcrc-container``): executable ->
 #: ``module:NodeClass``. The players (``pcrc-sim``, ``pcrc-signal-player``) are not: they shut
@@ -67,10 +69,12 @@ def validation_context() -> dict[str, object]:
 
 
 def find_executable(name: str) -> str | None:
-    """A console script beside the running interpreter (the venv), else on PATH."""
-    here = Path(sys.executable).parent / name
-    if here.is_file() and os.access(here, os.X_OK):
-        return str(here)
+    """A console script beside the running interpreter (the venv), else where a colcon
+    install puts it (``install/pcrc/lib/pcrc/``, beside its ``share/pcrc``), else on PATH."""
+    for folder in (Path(sys.executable).parent, share_dir().parents[1] / "lib" / "pcrc"):
+        here = folder / name
+        if here.is_file() and os.access(here, os.X_OK):
+            return str(here)
     return shutil.which(name)
 
 

@@ -75,10 +75,14 @@ class Child:
 
 
 @contextmanager
-def child(argv: Sequence[str], env: dict[str, str] | None = None) -> Iterator[Child]:
-    """Start ``argv`` on the current DDS domain (or ``env``); stopped when the block ends."""
+def child(
+    argv: Sequence[str], env: dict[str, str] | None = None, cwd: str | None = None
+) -> Iterator[Child]:
+    """Start ``argv`` on the current DDS domain (or ``env``), in ``cwd``; stopped when the
+    block ends."""
     proc = subprocess.Popen(
         list(argv),
+        cwd=cwd,
         env=env if env is not None else subprocess_env(),
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,

@@ -38,5 +38,13 @@ def parse_case_study(data: Any, source: str = "<config>") -> CaseStudy:
 
 
 def load_case_study(path: str | Path) -> CaseStudy:
-    """Read and validate a case-study YAML file."""
-    return load(path, CaseStudy, what="case study")
+    """Read and validate a case-study YAML file: a path, or the name of a shipped one
+    (``anbot_role_change`` for ``config/anbot_role_change.yaml``, `pcrc_nodes.resources`)."""
+    p = Path(path)
+    if not p.exists() and len(p.parts) == 1 and str(path):
+        from pcrc_nodes.resources import config_dir
+
+        shipped = config_dir() / (p.name if p.suffix else f"{p.name}.yaml")
+        if shipped.is_file():
+            p = shipped
+    return load(p, CaseStudy, what="case study")

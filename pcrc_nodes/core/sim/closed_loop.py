@@ -439,11 +439,10 @@ def dwell_study(case: CaseStudy, dwells: Sequence[float], seed: int = 0) -> list
 
 if __name__ == "__main__":
     import sys
-    from pathlib import Path
 
     from pcrc_nodes.core.model.casestudy import load_case_study
+    from pcrc_nodes.resources import shipped
 
-    root = Path(__file__).resolve().parents[3]
-    cfg = sys.argv[1] if len(sys.argv) > 1 else str(root / "config" / "anbot_closed_loop.yaml")
+    cfg = sys.argv[1] if len(sys.argv) > 1 else str(shipped("anbot_closed_loop.yaml"))
     for line in dwell_study(load_case_study(cfg), (0.0, 1.0, 2.0, 4.0)):
         print(line)

@@ -159,10 +159,9 @@ def run_session(
 
 def jexo_case() -> CaseStudy:
     """The cell's confidence case study (``config/jexo_assist.yaml``)."""
-    from pathlib import Path
+    from pcrc_nodes.resources import shipped
 
-    root = Path(__file__).resolve().parents[3]
-    return load_case_study(root / "config" / "jexo_assist.yaml")
+    return load_case_study(shipped("jexo_assist.yaml"))
 
 
 class EventOutcome(NamedTuple):
