@@ -25,17 +25,24 @@ $(STAMP): $(LOCK) pyproject.toml
 demo: $(STAMP)
 	$(BIN)/pcrc demo
 
-# everything, as CI runs it: lint, types, the docs build and the whole suite
+# pytest: the 25 slowest tests printed, JUnit XML under out/test-results/
+PYTEST := $(BIN)/pytest -q --durations=25
+# the tests that start no DDS participant run on every core; the live ones one at a time,
+# since their timing bounds are measured against a machine that is not also running the rest
+UNIT := -n auto -m "not dds"
+
+# everything, as CI runs it: lint, types and the whole suite
 test: $(STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/mypy
-	$(BIN)/pytest -q
+	$(PYTEST) $(UNIT) --junitxml=out/test-results/unit.xml
+	$(PYTEST) -m dds --junitxml=out/test-results/dds.xml
 
-# for iterating: lint, types and the tests that start no DDS participant (under 3 minutes)
+# for iterating: lint, types and the tests that need no DDS and are not slow (under 3 minutes)
 check: $(STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/mypy
-	$(BIN)/pytest -q -m "not dds and not slow" -p no:cacheprovider
+	$(PYTEST) -n auto -m "not dds and not slow" --junitxml=out/test-results/check.xml
 
 # refresh the lock to the newest releases pyproject's ranges allow (commit the result)
 lock: $(STAMP)

@@ -245,6 +245,7 @@ CASES = [
 ]
 
 
+@pytest.mark.dds  # publishes over DDS to capture the bytes
 def test_the_wire_carries_exactly_these_bytes() -> None:
     """Live: a typed publisher puts exactly the encoder's bytes on the wire, and bytes
     published raw reach a typed subscriber (topic echo) as the message to_named_values

@@ -18,6 +18,8 @@ from pcrc_nodes.core.model.control import ControlValue
 from pcrc_nodes.launch.cell import ROOT
 from pcrc_nodes.nodes.arbiter_node import ArbiterNode
 
+pytestmark = pytest.mark.dds  # starts DDS participants (a node in an executor)
+
 NS = 1_000_000_000
 
 

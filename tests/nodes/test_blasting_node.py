@@ -14,6 +14,8 @@ from pcrc_nodes.core.sim.anbot import BASE, Q_SEED, arm
 from pcrc_nodes.errors import ConfigError
 from pcrc_nodes.nodes.blasting_node import BlastingNode
 
+pytestmark = pytest.mark.dds  # starts DDS participants (a node in an executor)
+
 #: the UR controller's base frame in the ANBOT wall frame: base_link turned 180 deg about z
 T_WALL_BASE = BASE @ np.diag([-1.0, -1.0, 1.0, 1.0])
 

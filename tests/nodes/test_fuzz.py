@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from rclpy.context import Context
@@ -17,6 +18,8 @@ from pcrc_nodes.launch.cell import ROOT
 from pcrc_nodes.nodes.aggregator_node import AggregatorNode
 from pcrc_nodes.nodes.arbiter_node import ArbiterNode
 from pcrc_nodes.nodes.tracker_node import TrackerNode
+
+pytestmark = pytest.mark.dds  # starts DDS participants (a node in an executor)
 
 C4 = str(ROOT / "config" / "anbot_role_change.yaml")
 

@@ -17,6 +17,8 @@ from pcrc_nodes.errors import ConfigError
 from pcrc_nodes.nodes.jexo_assist_node import JexoAssistNode
 from pcrc_nodes.nodes.jexo_sim_node import JexoSimNode
 
+pytestmark = pytest.mark.dds  # starts DDS participants (a node in an executor)
+
 
 def test_assist_rejects_bad_frames_and_samples_and_stays_safe(context: Context) -> None:
     """Malformed frames, old stamps, non-finite F_H, bad reactions and bad confidence messages

@@ -19,6 +19,8 @@ from pcrc_nodes.nodes.jexo_assist_node import JexoAssistNode
 from tests.helpers.bags import read_bag
 from tests.helpers.jexo_faults import faulted_bag
 
+pytestmark = pytest.mark.dds  # starts DDS participants (a node in an executor)
+
 _NS = 1_000_000_000
 
 

@@ -23,6 +23,8 @@ from pcrc_nodes.launch.cell import ROOT, NodeSpec
 from pcrc_nodes.nodes.common import steady_ns
 from pcrc_nodes.nodes.mux_node import MSG_TYPES, MuxNode, parse_sources
 
+pytestmark = pytest.mark.dds  # starts DDS participants (a node in an executor)
+
 JOINTS = ["shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint"]
 
 

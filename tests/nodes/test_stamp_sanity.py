@@ -22,6 +22,8 @@ from pcrc_nodes.nodes.force_node import ForceNode
 from pcrc_nodes.nodes.tracker_node import TrackerNode
 from pcrc_nodes.tools.domains import claim_domain
 
+pytestmark = pytest.mark.dds  # starts DDS participants (a node in an executor)
+
 C4 = str(ROOT / "config" / "anbot_role_change.yaml")
 NS = 1_000_000_000
 Y2033 = 1_988_000_000 * NS  # 2032-12-31

@@ -21,6 +21,8 @@ from pcrc_nodes.tools.graph import (
 )
 from tests.helpers.dds import wait_for
 
+pytestmark = pytest.mark.dds  # starts DDS participants (a node in an executor)
+
 
 def _offer(rel: ReliabilityPolicy, dur: DurabilityPolicy) -> TopicEndpointInfo:
     return TopicEndpointInfo(qos_profile=QoSProfile(depth=1, reliability=rel, durability=dur))
