@@ -19,6 +19,9 @@ import pytest
 from tests.helpers.dds import claim_domain, subprocess_env
 from tests.helpers.processes import run_pcrc
 
+pytestmark = pytest.mark.slow  # about 40 CLI subprocesses
+
+
 ROOT = Path(__file__).resolve().parents[2]
 C4 = ROOT / "config" / "anbot_role_change.yaml"
 C3 = ROOT / "config" / "teleop_maze.yaml"

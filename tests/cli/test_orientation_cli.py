@@ -38,6 +38,7 @@ def lab(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
     return data, model
 
 
+@pytest.mark.slow  # trains on a generated lab data set
 def test_train_on_lab_data_saves_safe_model(lab: tuple[Path, Path]) -> None:
     """train --data fits on the file's LF frames and records where the model came from."""
     data, model = lab
@@ -198,6 +199,7 @@ def test_generated_data_train_test_and_generate(tmp_path: Path) -> None:
         assert f["X"].shape == (2 * 51 * 3 + 2 * 17 * 3, 10, 16) and set(f["set"]) == {1, 2}
 
 
+@pytest.mark.slow  # the whole orientation evaluation
 def test_evaluate_generated_prints_both_tables_beside_thesis(tmp_path: Path) -> None:
     """evaluate on generated data prints scenario 1 and 2 with the thesis's numbers."""
     out = _run(

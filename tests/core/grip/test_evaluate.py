@@ -16,6 +16,7 @@ def table() -> dict[tuple[Scenario, Variant], Summary]:
     return {(r.scenario, r.variant): r for r in rows}
 
 
+@pytest.mark.slow  # trains every classifier on every scenario
 @pytest.mark.parametrize("sc", list(Scenario))
 def test_svm_beats_bayes(table, sc):  # type: ignore[no-untyped-def]
     """SVM is more accurate than Bayesian inference, exact and within 1, with or without PCA."""

@@ -80,6 +80,7 @@ def test_nozzle_pose_is_the_kinematics_of_the_joint_states(name: str) -> None:
             np.testing.assert_allclose(R, T[:3, :3], atol=1e-9)
 
 
+@pytest.mark.slow  # every scenario simulated twice
 def test_scenarios_are_deterministic_in_the_seed() -> None:
     """Same seed, same streams; another seed, another operator."""
     a, b, c = scenario("exp1"), anbot.simulate("exp1", 0), scenario("exp1", 1)

@@ -20,6 +20,7 @@ def mixed() -> list:  # type: ignore[type-arg]
     return [run_session("mixed", seed, 60.0) for seed in (11, 12, 13)]
 
 
+@pytest.mark.slow  # seeded sessions of the whole Jexo cell
 def test_detections_hand_over_within_one_tick_and_before_the_bound(mixed: list) -> None:  # type: ignore[type-arg]
     """Every correctly detected event hands over at its report tick; the guidance pushes at
     most one tick after a human-started change is reported, and the human's push against it
