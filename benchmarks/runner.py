@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from benchmarks.dds import LOGS_ENV
+from benchmarks.page import DEFAULT_PAGE
 from benchmarks.table import Level, Row, Table, pick
 
 __all__ = ["BENCHMARKS", "DEADLINE_S", "DEFAULT_JSON", "main", "run_all", "run_stage"]
@@ -183,8 +184,12 @@ def run_all(
 ) -> Table:
     """Run ``names`` in order, each in its own process with its deadline (``deadlines``
     overrides :data:`DEADLINE_S`); a benchmark that fails or times out becomes a failed row."""
+    from benchmarks.page import git_commit
+
     table = Table(command=command)
     table.notes["loadavg_start"] = list(os.getloadavg())
+    table.notes["git_commit"] = git_commit(REPO)
+    table.notes["level"] = level.value
     for name in names:
         cmd = command_for(name, level)
         deadline = (deadlines or {}).get(name, deadline_for(name, level))
@@ -210,13 +215,31 @@ def main(argv: Sequence[str] | None = None) -> int:
         "--only", nargs="+", choices=sorted(BENCHMARKS), metavar="NAME", help="run only these"
     )
     ap.add_argument("--json", type=Path, default=DEFAULT_JSON, help="where the JSON goes")
+    ap.add_argument(
+        "--page",
+        type=Path,
+        default=None,
+        help=f"the results page to write (default: {DEFAULT_PAGE} when every stage runs,"
+        " none with --only)",
+    )
     args = ap.parse_args(argv)
-    return execute(args.only, args.quick, args.json, list(sys.argv[1:] if argv is None else argv))
+    argv_list = list(sys.argv[1:] if argv is None else argv)
+    return execute(args.only, args.quick, args.json, argv_list, args.page)
 
 
-def execute(only: Sequence[str] | None, quick: bool, json_path: Path, argv: list[str]) -> int:
-    """Shared by ``python -m benchmarks`` and ``pcrc bench``."""
+def execute(
+    only: Sequence[str] | None,
+    quick: bool,
+    json_path: Path,
+    argv: list[str],
+    page: Path | None = None,
+) -> int:
+    """Shared by ``python -m benchmarks`` and ``pcrc bench``. Writes the results page
+    (:mod:`benchmarks.page`) to ``page``, by default ``docs/benchmarks.md`` of the checkout
+    when every stage ran."""
     from rich.console import Console
+
+    from benchmarks.page import write
 
     console = Console()
     names = [n for n in BENCHMARKS if not only or n in only]
@@ -231,5 +254,10 @@ def execute(only: Sequence[str] | None, quick: bool, json_path: Path, argv: list
             console.print(f"[dim]{r.name}: {r.note}[/dim]")
     table.write(json_path)
     console.print(f"JSON: {json_path}  ({table.notes['total_seconds']} s)")
+    if page is None and not only:
+        page = REPO / DEFAULT_PAGE
+    if page is not None:
+        write(table.to_json(), page)
+        console.print(f"results page: {page}")
     errored = any(r.met is False and r.note.startswith(("error:", "timed out")) for r in table.rows)
     return 1 if errored else 0
