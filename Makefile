@@ -29,7 +29,12 @@ demo: $(STAMP)
 test: $(STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/mypy
+	$(MAKE) docs
 	$(BIN)/pytest -q
+
+# the manual (mkdocs.yml, docs/), strict: a broken link or a missing page is an error
+docs: $(STAMP)
+	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict -d out/site
 
 # for iterating: lint, types and the tests that start no DDS participant (under 3 minutes)
 check: $(STAMP)

@@ -33,6 +33,6 @@ role_change:                               # (5.23), (5.24)
   horizon: 2.0
   # Extension beyond the thesis: at least t_H = 2 s (the control value's horizon, n_C = 20
   # ticks) between two changes of the model's decision, so each decision is taken on a window
-  # of confidence samples all recorded under the controller the previous one chose (README,
-  # "Running beside a real UR-10").
+  # of confidence samples all recorded under the controller the previous one chose (docs/guides/closed-loop.md,
+  # "Minimum dwell").
   min_dwell: 2.0

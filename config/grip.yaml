@@ -1,7 +1,7 @@
 # Standard ROS 2 parameter file for the grip nodes (thesis ch. 3): usable with `--params-file`.
 # Topics: grip/frame, grip/sum, grip/tare_sum (grip_publisher) -> grip/orientation (orientation_node),
 # grip/sum + handlebar/wrench + pcrc/signals(bm) -> grip/reaction, pcrc/signals (reaction_node).
-# A real sensor: copy this file and set source, plugin/file and model (README, "Grip perception").
+# A real sensor: copy this file and set source, plugin/file and model (docs/guides/grip-data.md).
 /**/grip_publisher:
   ros__parameters:
     source: model            # model (SYNTHETIC sensor model, flagged) | file (.npz of frames) | plugin

@@ -8,7 +8,7 @@
 # The cell (config/cells/jexo_assist.yaml) runs it: trackers a and grip, the aggregator and the
 # arbiter; the arbiter's decision (Omega < 0: ROBOT = the exoskeleton guides; Omega >= 0: HUMAN =
 # the guidance yields) is an input of the rules A1-A4 in pcrc-jexo-assist, which override it on
-# detected events and bad grip input (README "Exoskeleton cell (extension)").
+# detected events and bad grip input (docs/guides/exoskeleton.md).
 # Signals: path_error, bm and accountable from pcrc-jexo-assist; reflex_rate from the reaction
 # node. A detected human-started change (A2) or unexpected event (A3) sets accountable = 0 for
 # its hold, so the deviation is not penalised (the component neither gains nor loses).

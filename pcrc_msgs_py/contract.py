@@ -2,7 +2,8 @@
 
 Topic names are relative (no leading slash) so a cell's namespace (``--ros-args -r __ns:=/cell1``)
 moves the whole graph; ``/diagnostics`` and ``/clock`` stay global as in every ROS 2 system.
-The README's contract table is generated from this module (``python -m pcrc_msgs_py.contract``).
+The manual's topic reference (docs/reference/topics.md) is generated from this module
+(``python -m pcrc_nodes.tools.docgen``; ``python -m pcrc_msgs_py.contract`` prints the table).
 """
 
 from __future__ import annotations
@@ -525,7 +526,7 @@ def topic(name: str) -> Topic:
 
 
 def markdown_table() -> str:
-    """The contract as a Markdown table (pasted into the README)."""
+    """The contract as a Markdown table."""
     head = "| topic | type | QoS | rate | units | producer | consumers | meaning |"
     rows = [head, "|" + "---|" * 8]
     for t in TOPICS.values():

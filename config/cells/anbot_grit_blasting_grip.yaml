@@ -9,7 +9,7 @@ case_study: config/anbot_grit_blasting_grip.yaml
 use_sim_time: true
 parameter_files: [config/params/anbot.yaml, config/grip.yaml]
 restart: {policy: on-failure, max_restarts: 3}
-compose: true  # each arbiter alone, the other nodes in one process (README: Composed cells)
+compose: true  # each arbiter alone, the other nodes in one process (docs/guides/composing.md)
 nodes:
   - {name: switches, executable: pcrc-switches, case_study: false}
   - {name: blasting, executable: pcrc-blasting, case_study: false}

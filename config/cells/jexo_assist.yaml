@@ -6,8 +6,8 @@
 # the guidance. The arbiter's decision is an input of the rules (its authority is remapped to
 # pcrc/arbiter/authority): ROBOT = the exoskeleton guides (F_R forwarded), HUMAN = the mux's stop
 # (all zeros) = transparent admittance; detected events and bad grip input override it, and
-# jexo_assist publishes the cell's authority on pcrc/authority. Rules: README "Exoskeleton cell
-# (extension)"; every number below is a parameter of those rules.
+# jexo_assist publishes the cell's authority on pcrc/authority. Rules: docs/guides/exoskeleton.md
+# ("Who guides"); every number below is a parameter of those rules.
 cell: jexo_assist
 description: Jexo exoskeleton guidance gated by confidence and grip reactions (extension)
 namespace: /jexo

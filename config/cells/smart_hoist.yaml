@@ -7,7 +7,7 @@ case_study: config/smart_hoist.yaml
 use_sim_time: true
 parameter_files: [config/params/no_switch.yaml]
 restart: {policy: on-failure, max_restarts: 3}
-compose: true  # each arbiter alone, the other nodes in one process (README: Composed cells)
+compose: true  # each arbiter alone, the other nodes in one process (docs/guides/composing.md)
 nodes:
   - {name: extractor, executable: pcrc-hoist, case_study: false}
   - {name: tracker_i, executable: pcrc-tracker, parameters: {component: i}}

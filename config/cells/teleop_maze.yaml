@@ -7,7 +7,7 @@ case_study: config/teleop_maze.yaml
 use_sim_time: true
 parameter_files: [config/params/no_switch.yaml]
 restart: {policy: on-failure, max_restarts: 3}
-compose: true  # each arbiter alone, the other nodes in one process (README: Composed cells)
+compose: true  # each arbiter alone, the other nodes in one process (docs/guides/composing.md)
 nodes:
   - {name: tracker_D, executable: pcrc-tracker, parameters: {component: D}}
   - {name: tracker_f, executable: pcrc-tracker, parameters: {component: f}}

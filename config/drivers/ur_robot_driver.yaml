@@ -12,8 +12,8 @@
 #                                              (rad/s, joint order of the controller's 'joints')
 # The enabling switches on the UR's digital inputs arrive as ur_msgs/IOStates on
 # /io_and_status_controller/io_states, which the pip wheels cannot load: a relay in the lab's
-# full ROS install republishes them as sensor_msgs/Joy on <namespace>/switches (README,
-# "Running beside a real UR-10").
+# full ROS install republishes them as sensor_msgs/Joy on <namespace>/switches (docs/guides/ur10.md,
+# "Beside a real UR-10").
 #
 # A cell overlay, keyed by pcrc executable: `pcrc up anbot_closed_loop --driver ur_robot_driver`
 # (also anbot_role_change, anbot_grit_blasting). Names are absolute: the driver runs in the root
