@@ -20,6 +20,9 @@ theme:
   palette:
     primary: indigo
 
+extra_css:
+  - stylesheets/extra.css
+
 hooks:
   - docs/_hooks/shared_images.py  # the Foxglove renders under config/foxglove/, not copied
 

@@ -65,7 +65,7 @@ def _cell(text: object) -> str:
 def _values(values: dict[str, float]) -> str:
     from benchmarks.table import _fmt
 
-    return ", ".join(f"{k} {_fmt(float(v))}" for k, v in values.items())
+    return "<br>".join(f"{k} {_fmt(float(v))}" for k, v in values.items())
 
 
 def _met(met: bool | None) -> str:
@@ -87,7 +87,7 @@ def render(data: dict[str, Any]) -> str:
         " run the benchmarks again. -->",
         "",
         "Written by the benchmark runner from the run below; what each figure means and what"
-        " limits it is in [Benchmark notes](benchmarks-notes.md).",
+        " limits it is in [What the figures mean](benchmarks-notes.md).",
         "",
         "| run | |",
         "|---|---|",
@@ -123,7 +123,7 @@ def render(data: dict[str, Any]) -> str:
         ]
         for r in stage_rows:
             out.append(
-                f"| {_cell(r.get('name', ''))} | {_cell(_values(r.get('values', {})))}"
+                f"| {_cell(r.get('name', ''))} | {_values(r.get('values', {}))}"
                 f" | {_cell(r.get('unit', ''))} | {_cell(r.get('goal', ''))}"
                 f" | {_met(r.get('met'))} | {_cell(r.get('note', ''))} |"
             )

@@ -19,7 +19,6 @@ from pathlib import Path
 from typing import Any
 
 from benchmarks.dds import LOGS_ENV
-from benchmarks.page import DEFAULT_PAGE
 from benchmarks.table import Level, Row, Table, pick
 
 __all__ = ["BENCHMARKS", "DEADLINE_S", "DEFAULT_JSON", "main", "run_all", "run_stage"]
@@ -209,6 +208,8 @@ def run_all(
 def main(argv: Sequence[str] | None = None) -> int:
     """Run, print the table (rich) and write the JSON; exit 0 unless a benchmark errored or
     timed out."""
+    from benchmarks.page import DEFAULT_PAGE
+
     ap = argparse.ArgumentParser(prog="python -m benchmarks", description=__doc__)
     ap.add_argument("--quick", action="store_true", help="tiny configurations (< ~2 min)")
     ap.add_argument(
@@ -239,7 +240,7 @@ def execute(
     when every stage ran."""
     from rich.console import Console
 
-    from benchmarks.page import write
+    from benchmarks.page import DEFAULT_PAGE, write
 
     console = Console()
     names = [n for n in BENCHMARKS if not only or n in only]

@@ -75,15 +75,32 @@ def topics_page() -> str:
         " QoS. How the authority message is laid out is in"
         " [The wire contract](../concepts/wire-contract.md).",
         "",
-        "| topic | type | QoS | rate | units | published by | read by | meaning |",
-        "|---|---|---|---|---|---|---|---|",
+        "| topic | type | QoS | rate |",
+        "|---|---|---|---|",
     ]
     for t in TOPICS.values():
+        anchor = t.name.strip("/").replace("/", "-").replace("_", "-")
         out.append(
-            f"| `{t.name}` | `{t.type}` | {_cell(t.qos.value)} | {_cell(t.rate)}"
-            f" | {_cell(t.units)} | {_cell(t.producer)} | {_cell(t.consumers)}"
-            f" | {_cell(t.meaning)} |"
+            f"| [`{t.name}`](#{anchor}) | `{t.type}` | {_cell(t.qos.value)} | {_cell(t.rate)} |"
         )
+    out.append("")
+    for t in TOPICS.values():
+        anchor = t.name.strip("/").replace("/", "-").replace("_", "-")
+        out += [
+            f"## `{t.name}` {{#{anchor}}}",
+            "",
+            _cell(t.meaning),
+            "",
+            "| | |",
+            "|---|---|",
+            f"| type | `{t.type}` |",
+            f"| QoS | {_cell(t.qos.value)} |",
+            f"| rate | {_cell(t.rate)} |",
+            f"| units | {_cell(t.units)} |",
+            f"| published by | {_cell(t.producer)} |",
+            f"| read by | {_cell(t.consumers)} |",
+            "",
+        ]
     return "\n".join(out) + "\n"
 
 
