@@ -31,11 +31,12 @@ def test_schema_files_are_committed() -> None:
 
 
 def test_every_topic_has_a_row() -> None:
-    """A topic added to the contract without regenerating the page fails here by name."""
+    """A topic added to the contract without regenerating the page fails here by name (each
+    topic has a section of its own)."""
     from pcrc_msgs_py.contract import TOPICS
 
     page = (DOCS / "reference" / "topics.md").read_text(encoding="utf-8")
-    missing = [name for name in TOPICS if f"| `{name}` |" not in page]
+    missing = [name for name in TOPICS if f"## `{name}`" not in page]
     assert not missing, f"topics without a row: {missing}; {_FIX}"
 
 
