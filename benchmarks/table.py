@@ -73,7 +73,7 @@ class Table:
         return t
 
     def markdown(self) -> str:
-        """The rows as a Markdown table (for the README)."""
+        """The rows as one Markdown table."""
         lines = ["| name | values | unit | goal | met |", "|---|---|---|---|---|"]
         lines += ["| " + " | ".join(r.cells()) + " |" for r in self.rows]
         return "\n".join(lines)

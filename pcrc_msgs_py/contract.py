@@ -428,7 +428,7 @@ TOPICS: dict[str, Topic] = {
             decode=decode_named_values,
             raw_decode=decode_named_values_cdr,
         ),
-        # ---- the Jexo exoskeleton cell (an extension beyond the thesis; README "Exoskeleton cell") ----
+        # ---- the Jexo exoskeleton cell (an extension beyond the thesis; docs/guides/exoskeleton.md) ----
         Topic(
             "jexo/laser/pose",
             "geometry_msgs/msg/PoseStamped",

@@ -194,7 +194,8 @@ def _closed_loop(output: Path, rate: float, seed: int) -> None:
         (
             "the live arbiter followed the model until the switch release"
             + (
-                f" (NO: fail-safe at t = {trip[0]:.1f} s, {trip[1]}: see README, Under load)"
+                f" (NO: fail-safe at t = {trip[0]:.1f} s, {trip[1]}:"
+                " see docs/guides/closed-loop.md, Under load)"
                 if trip
                 else ""
             ),

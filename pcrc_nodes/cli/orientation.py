@@ -1,6 +1,6 @@
 """`pcrc orientation`: hand-orientation classifiers on TMMAS frames (thesis 3.2), and grip reactions.
 
-Every command runs on your own frames (``--data FILE.npz``, the README's schema, cut from a bag
+Every command runs on your own frames (``--data FILE.npz``, the manual's schema, cut from a bag
 with ``extract``) or, without it, on the synthetic TMMAS sensor model's seeded subjects, which
 each output says.
 """
@@ -64,7 +64,7 @@ def orientation() -> None:
 
 
 def _read_lab(path: Path, scale: float | None) -> LabDataset:
-    """A lab's .npz (README schema), validated; warnings go to stderr."""
+    """A lab's .npz (the manual's schema), validated; warnings go to stderr."""
     ds = read_npz(path, scale)
     for w in ds.warnings:
         click.echo(f"warning: {w}", err=True)
@@ -74,7 +74,7 @@ def _read_lab(path: Path, scale: float | None) -> LabDataset:
 _DATA = click.option(
     "--data",
     type=click.Path(exists=True, dir_okay=False, path_type=Path),
-    help="Your frames: an .npz with X, y, grasp, subject[, set] (README schema).",
+    help="Your frames: an .npz with X, y, grasp, subject[, set] (the manual's schema).",
 )
 _SCALE = click.option(
     "--scale",
@@ -499,7 +499,7 @@ def extract(
     trim_s: float,
     output: Path | None,
 ) -> None:
-    """Cut labelled frames from a recorded bag of grip/frame into an .npz (README schema)."""
+    """Cut labelled frames from a recorded bag of grip/frame into an .npz (the manual's schema)."""
     from pcrc_nodes.core.grip.extract import extract as cut
     from pcrc_nodes.core.grip.extract import read_frames, suggest_ranges
 
@@ -544,7 +544,7 @@ def extract(
 @click.option("--seed", default=0, show_default=True)
 @click.option("-o", "--output", type=click.Path(dir_okay=False, path_type=Path), required=True)
 def generate(n_subjects: int, frames: int, seed: int, output: Path) -> None:
-    """Write a synthetic study (sensor model) in the README's .npz schema, LF and LR sets."""
+    """Write a synthetic study (sensor model) in the manual's .npz schema, LF and LR sets."""
     from pcrc_nodes.core.grip.dataset import concat
 
     study = make_study(n_subjects, seed, frames=frames)

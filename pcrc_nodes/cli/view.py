@@ -129,7 +129,7 @@ def view(
             stop_on_signals(stop),
             ros_session(f"_pcrc_view_{os.getpid()}") as session,
         ):
-            # the C++ events executor halves rclpy's cost per received message (see README)
+            # the C++ events executor halves rclpy's cost per received message (docs/guides/composing.md)
             session.executor.remove_node(session.node)
             executor = _executor(session.context)
             executor.add_node(session.node)

@@ -86,15 +86,22 @@ def test_pose_rejects_non_unit_quaternion() -> None:
 
 
 def test_contract_table_names_every_topic() -> None:
-    """The README table is generated from the contract and lists every topic."""
+    """The printed contract table (python -m pcrc_msgs_py.contract) lists every topic."""
     table = markdown_table()
     for name in TOPICS:
         assert f"`{name}`" in table
 
 
-def test_readme_wire_contract_is_the_generated_table() -> None:
-    """The README's wire-contract table is the contract's table verbatim (no row drifts)."""
+def test_readme_wire_contract_rows_agree_with_the_contract() -> None:
+    """Each row of the README's short wire-contract table names a contract topic with its
+    type and QoS (no row drifts from pcrc_msgs_py.contract)."""
     readme = (Path(__file__).parents[2] / "README.md").read_text(encoding="utf-8")
-    rows = [line for line in markdown_table().splitlines() if line.startswith("|")]
-    assert rows
-    assert [r for r in rows if r not in readme] == []
+    section = readme[readme.index("## The wire contract") :]
+    section = section[: section.index("\n## ", 3)]
+    rows = [line.split(" | ") for line in section.splitlines() if line.startswith("| `")]
+    assert len(rows) >= 3
+    for cells in rows:
+        name, typ, qos = cells[0].strip("| `"), cells[1].strip("`"), cells[2]
+        t = TOPICS[name]
+        assert typ == t.type.replace("/msg/", "/"), name
+        assert qos.startswith(t.qos.value), name

@@ -137,10 +137,11 @@ def test_authority_through_the_consumer_and_counters(context: Context) -> None:
     node.destroy_node()
 
 
-def test_readme_cell_snippet_is_a_valid_mux_node() -> None:
-    """The README's example mux entry parses as a cell node and its parameters build sources."""
-    text = (ROOT / "README.md").read_text(encoding="utf-8")
-    section = text[text.index("## Command mux (pcrc-mux)") : text.index("## Safety")]
+def test_manual_cell_snippet_is_a_valid_mux_node() -> None:
+    """The manual's example mux entry (docs/guides/closed-loop.md) parses as a cell node and its
+    parameters build sources."""
+    text = (ROOT / "docs" / "guides" / "closed-loop.md").read_text(encoding="utf-8")
+    section = text[text.index("## The command mux") : text.index("## Minimum dwell")]
     (snippet,) = re.findall(r"```yaml\n(.*?)```", section, flags=re.S)
     (entry,) = yaml.safe_load(snippet)
     spec = NodeSpec.model_validate(entry)

@@ -140,7 +140,7 @@ def read_npz(
         if missing:
             raise DataError(
                 f"{where}: missing array(s) {', '.join(missing)} (an orientation .npz holds X, y,"
-                " grasp, subject; see the README)"
+                " grasp, subject; see docs/guides/grip-data.md)"
             )
         try:
             X = validate_frames(np.asarray(f["X"]), where, scale)
