@@ -35,8 +35,13 @@ UNIT := -n auto -m "not dds"
 test: $(STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/mypy
+	$(MAKE) docs
 	$(PYTEST) $(UNIT) --junitxml=out/test-results/unit.xml
 	$(PYTEST) -m dds --junitxml=out/test-results/dds.xml
+
+# the manual (mkdocs.yml, docs/), strict: a broken link or a missing page is an error
+docs: $(STAMP)
+	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict -d out/site
 
 # for iterating: lint, types and the tests that need no DDS and are not slow (under 3 minutes)
 check: $(STAMP)
