@@ -22,6 +22,7 @@ from std_msgs.msg import Bool, Float64MultiArray
 from pcrc_msgs_py.authority import from_diagnostic_array
 from pcrc_msgs_py.cdr_joint_state import decode_joint_state_cdr, decode_named_values_cdr
 from pcrc_msgs_py.grip import frame_from_image
+from pcrc_msgs_py.share import share_from_diagnostic_array
 from pcrc_msgs_py.values import (
     decode_joint_state,
     decode_joy,
@@ -105,6 +106,11 @@ class Topic(NamedTuple):
 def _authority(msg: DiagnosticArray) -> tuple[int, Any]:
     a = from_diagnostic_array(msg)
     return a.stamp_ns, a
+
+
+def _share(msg: DiagnosticArray) -> tuple[int, Any]:
+    m = share_from_diagnostic_array(msg)
+    return m.stamp_ns, m
 
 
 TOPICS: dict[str, Topic] = {
@@ -301,6 +307,33 @@ TOPICS: dict[str, Topic] = {
             "twist_mux-style lock",
             "true while the robot holds control (a mux lock input)",
             msg_type=Bool,
+        ),
+        Topic(
+            "pcrc/robot_share",
+            "diagnostic_msgs/msg/DiagnosticArray",
+            QosKind.LATCHED,
+            "with each pcrc/authority message",
+            "alpha [0, 1], g (0, 1]",
+            "role_change_arbiter",
+            "command mux (blend, scale)",
+            "status[0]: message = alpha, hardware_id = source node, values seq (the authority's),"
+            " alpha, scale (g), authority, epoch, sig (signed like pcrc/authority)",
+            msg_type=DiagnosticArray,
+            decode=_share,
+        ),
+        Topic(
+            "pcrc/damping_gain",
+            "sensor_msgs/msg/JointState",
+            QosKind.STREAM,
+            "with each pcrc/authority message",
+            "1 (damping multiplier)",
+            "role_change_arbiter",
+            "admittance drivers (closed-loop UR-10, Jexo)",
+            "name = [damping_gain], position = [1 / g]: the admittance damping factor; 1 ="
+            " today's damping, more = more resistance as confidence falls",
+            msg_type=JointState,
+            decode=decode_named_values,
+            raw_decode=decode_named_values_cdr,
         ),
         Topic(
             "/diagnostics",

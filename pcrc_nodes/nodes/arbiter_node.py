@@ -32,8 +32,10 @@ from pcrc_msgs_py.authority import (
 )
 from pcrc_msgs_py.cdr_joint_state import CdrNamedValuesEncoder
 from pcrc_msgs_py.contract import qos_profile, topic
+from pcrc_msgs_py.share import ShareMsg, share_to_diagnostic_array
 from pcrc_msgs_py.values import NamedValues
 from pcrc_nodes.core.chain.arbiter import CONTROL_NAMES, ArbiterCore, Decision
+from pcrc_nodes.core.chain.share import ShareArbiter
 from pcrc_nodes.core.model.casestudy import load_case_study
 from pcrc_nodes.core.model.control import Authority, ControlValue
 from pcrc_nodes.core.safety.gate import AuthorityGate
@@ -167,6 +169,7 @@ class ArbiterNode(Node):
             republish_grace_ns=round(self.cfg.watchdog_period * _NS),
             health=self.health.counts,
         )
+        self.share = ShareArbiter(self.core, case.shared_control.params())
         self.source = self.get_fully_qualified_name()
         # a restart is a new epoch: consumers then accept the sequence starting again at 1
         self.epoch = int(Clock(clock_type=ClockType.SYSTEM_TIME).now().nanoseconds)
@@ -174,6 +177,11 @@ class ArbiterNode(Node):
         self.pub_auth = self.health.publisher(DiagnosticArray, "pcrc/authority")
         self.pub_lock = self.create_publisher(Bool, topic("pcrc/robot_in_control").name, latched)
         self.pub_cv = self.health.publisher(JointState, "pcrc/control_value")
+        self.pub_share = self.create_publisher(
+            DiagnosticArray, topic("pcrc/robot_share").name, latched
+        )
+        self.pub_damping = self.health.publisher(JointState, "pcrc/damping_gain")
+        self._damping = CdrNamedValuesEncoder(("damping_gain",))
         self._cv = CdrNamedValuesEncoder(CONTROL_NAMES)
         self._on_confidence = subscribe(
             self,
@@ -227,10 +235,31 @@ class ArbiterNode(Node):
             )
         )
         self.pub_lock.publish(BOOL_CDR[d.authority is not Authority.HUMAN])
+        self._publish_share(d)
         if d.changed:
             self.get_logger().info(
                 f"role change -> {d.authority.value} at t = {d.stamp_ns / _NS:.2f} s ({d.reason})"
             )
+
+    def _publish_share(self, d: Decision) -> None:
+        """alpha and g beside the authority (same seq, epoch and key), after it: the authority's
+        hop is not lengthened; and g as the admittance damping gain 1 / g."""
+        v = self.share.value(d, steady_ns())
+        self.pub_share.publish(
+            share_to_diagnostic_array(
+                ShareMsg(
+                    stamp_ns=d.stamp_ns,
+                    seq=d.seq,
+                    source=self.source,
+                    alpha=v.alpha,
+                    scale=v.scale,
+                    authority=_NAME[d.authority],
+                    epoch=self.epoch,
+                ),
+                self.key,
+            )
+        )
+        self.pub_damping.publish(self._damping.encode(d.stamp_ns, (v.damping_gain,)))
 
     def _confidence(self, stamp_ns: int, nv: NamedValues, now_ns: int) -> None:
         now = steady_ns()

@@ -21,6 +21,7 @@ from pcrc_nodes.core.model.confidence import ConfidenceModel
 from pcrc_nodes.core.model.control import ControlParams, gain_for
 from pcrc_nodes.core.model.fluid import Condition, FluidPlace, Observation, Term, TermKind
 from pcrc_nodes.core.model.shapes import Bell, Constant, Logistic, OneShot, Shape
+from pcrc_nodes.core.model.share import ShareParams
 from pcrc_nodes.core.model.windows import Feature
 
 __all__ = [
@@ -30,6 +31,7 @@ __all__ = [
     "ComponentSpec",
     "ConfidenceSpec",
     "RoleChangeSpec",
+    "SharedControlSpec",
     "SignalSpec",
     "TermSpec",
 ]
@@ -216,6 +218,38 @@ class RoleChangeSpec(StrictModel):
         )
 
 
+class SharedControlSpec(StrictModel):
+    """Shared control beyond the switch (optional; the defaults are the thesis's switch): the
+    robot share alpha's ramp and rate limit, and the confidence speed scale g
+    (:mod:`pcrc_nodes.core.model.share`)."""
+
+    #: Omega units over which alpha ramps from 0 (Omega >= 0) to 1 (Omega <= -band); 0: alpha
+    #: is the authority bit
+    band: NonNegative = 0.0
+    #: the largest |d alpha / dt|, 1/s of model time; absent: no limit
+    max_rate: Positive | None = None
+    #: g = g_min at Cbar <= c_low, 1 at Cbar >= c_high, linear between; g_min 1: no scaling
+    c_low: Annotated[float, Field(ge=0.0, le=1.0)] = 0.3
+    c_high: Annotated[float, Field(ge=0.0, le=1.0)] = 0.7
+    g_min: Annotated[float, Field(gt=0.0, le=1.0)] = 1.0
+
+    @model_validator(mode="after")
+    def _order(self) -> SharedControlSpec:
+        if not self.c_low < self.c_high:
+            raise ValueError(f"c_low = {self.c_low} must be below c_high = {self.c_high}")
+        return self
+
+    def params(self) -> ShareParams:
+        """The typed share parameters."""
+        return ShareParams(
+            band=self.band,
+            max_rate=math.inf if self.max_rate is None else self.max_rate,
+            c_low=self.c_low,
+            c_high=self.c_high,
+            g_min=self.g_min,
+        )
+
+
 class CaseStudy(StrictModel):
     """A whole case study: signals, components, confidence and role change."""
 
@@ -227,6 +261,8 @@ class CaseStudy(StrictModel):
     components: dict[str, ComponentSpec]
     confidence: ConfidenceSpec = Field(default_factory=ConfidenceSpec)
     role_change: RoleChangeSpec
+    #: an extension beyond the thesis; the defaults keep the switch
+    shared_control: SharedControlSpec = Field(default_factory=SharedControlSpec)
 
     @model_validator(mode="after")
     def _consistent(self) -> CaseStudy:
