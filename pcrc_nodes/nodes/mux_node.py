@@ -33,6 +33,7 @@ from pcrc_nodes.core.act.mux import CommandMux, MuxSource, MuxTiming, Verdict
 from pcrc_nodes.core.model.control import Authority
 from pcrc_nodes.errors import ConfigError
 from pcrc_nodes.nodes.common import Health, NodeOptions, declare, run_node, steady_ns
+from pcrc_nodes.nodes.mux_shared import MODES, SharedModes, check_mode
 
 __all__ = ["MSG_TYPES", "MuxConfig", "MuxNode", "build_consumer", "main", "offer_authority"]
 
@@ -279,6 +280,7 @@ class MuxNode(Node):
             self, self.cfg.authority_source, self.cfg.authority_timeout, key
         )
         self.health = Health(self)
+        self.shared = self._shared_modes()
         self._type = MSG_TYPES[msg_type]
         self._check = _check(msg_type, self.cfg.stop_size)
         self._hold: dict[str, float] = {}  # measured joint positions (JointTrajectory stops)
@@ -314,7 +316,10 @@ class MuxNode(Node):
     def _on_authority(self, arr: DiagnosticArray) -> None:
         now = steady_ns()
         before = dict(self.consumer.rejected)
-        if offer_authority(self.consumer, self.mux, arr, now):
+        if self.shared is not None and self.shared.blend is not None:  # blend: the verdicts
+            if self.shared.authority(arr, now):
+                self._stop(now)
+        elif offer_authority(self.consumer, self.mux, arr, now):
             self._stop(now)
         grew = [k for k, v in self.consumer.rejected.items() if v != before.get(k, 0)]
         if grew:
@@ -328,6 +333,9 @@ class MuxNode(Node):
             self.health.reject(f"command.{name}", reason)
             return
         now = steady_ns()
+        if self.shared is not None:  # blend or scale
+            self.shared.command(index, msg, now)
+            return
         verdict = self.mux.command(index, now)
         if self.mux.take_stop():
             self._stop(now)
@@ -342,6 +350,11 @@ class MuxNode(Node):
 
     def _tick(self) -> None:
         now = steady_ns()
+        if self.shared is not None:  # blend or scale
+            self.shared.tick(now)
+            if now - self._last_state_ns > _NS // 2:
+                self._refresh_state(now)
+            return
         switched = self.mux.switching(now)
         if self.mux.tick(now):
             self._publish_stop()
@@ -350,6 +363,45 @@ class MuxNode(Node):
             self.health.publish()
         if now - self._last_state_ns > _NS // 2:
             self._refresh_state(now)
+
+    # -- shared control (blend, scale) -------------------------------------------------------
+
+    def _shared_modes(self) -> SharedModes | None:
+        """The ``mode`` parameter: None for switch mode (today's), else blend or scale."""
+        mode = declare(self, "mode", "switch", f"one of {', '.join(MODES)}")
+        interface = declare(
+            self,
+            "command_interface",
+            "velocity",
+            "what a float64_multi_array command sets (velocity, position, effort);"
+            " blend and scale take velocity only",
+        )
+        v_max = declare(
+            self,
+            "v_max",
+            math.inf,
+            "scale mode: the largest command norm (HUMAN: times g), inf: no limit",
+        )
+        jump = declare(
+            self,
+            "blend_jump",
+            0.5,
+            "blend mode: an alpha change larger than this at once is a switch (stop and hold)",
+            low=0.01,
+            high=0.99,
+        )
+        check_mode(mode, self.cfg.msg_type, interface)
+        if not v_max > 0:
+            raise ConfigError(f"parameter v_max: {v_max}, expected > 0 (inf: no limit)")
+        return None if mode == "switch" else SharedModes(self, mode, v_max, jump)
+
+    def now_ns(self) -> int:
+        """The mux's steady clock (ns)."""
+        return steady_ns()
+
+    def publish_stop_now(self, now: int) -> None:
+        """A stop outside the output timer (a switch), reported at once."""
+        self._stop(now)
 
     # -- output ------------------------------------------------------------------------------
 
@@ -412,6 +464,8 @@ class MuxNode(Node):
         st["authority_seq"] = "" if last is None else str(last.seq)
         for why, n in self.consumer.rejected.items():
             st[f"authority_rejected.{why}"] = str(n)
+        if self.shared is not None:
+            self.shared.report(st, now)
 
 
 def main(args: list[str] | None = None) -> int:

@@ -1,0 +1,246 @@
+"""The blending and scaling mux: shared control of velocity commands, and when to stop.
+
+ROS-free, like :mod:`pcrc_nodes.core.act.mux`: the node says what arrived and when (local
+steady-clock ns) and gives, at every call, the *verdict* on the robot share alpha (``None``: no
+valid share or authority in force; see :func:`effective_alpha`), never a single message.
+
+**blend** (:class:`BlendMux`) publishes, on its output timer, ``(1 - alpha) u_H + alpha u_R``
+component-wise, with u_H and u_R the newest commands of the HUMAN and ROBOT sources (the first
+listed fresh source of each role, as in switch mode). The rules:
+
+* a stop whenever no valid alpha is in force: loss of the share or of the authority gives a stop
+  within their timeout plus one output period;
+* a weighted source (weight > 0) must be fresh: its newest command arrived within
+  ``command_timeout``; at 0 < alpha < 1 a stale source gives a stop (its term is never
+  extrapolated); at alpha = 0 or 1 only the weighted source matters, and the output is its
+  command exactly;
+* nothing is repeated: an output is published only when a weighted source has a command not used
+  by an earlier output (otherwise the tick publishes nothing; the sources' freshness then decides
+  when it stops);
+* a jump of alpha by more than ``jump`` (0 <-> 1 under a switching arbiter), and the first valid
+  alpha, is a switch: a stop at once, then the hold of switch mode (``switch_hold``) during which
+  only stops go out, and only commands that arrive after it are used. So at alpha in {0, 1}
+  blend mode's output is, tick by tick, switch mode's.
+
+**scale** (:func:`scale_to`) is switch mode with the human's forwarded command scaled down
+(direction kept) to ``|u| <= v_max * g``; the robot's to ``|u| <= v_max``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from enum import StrEnum
+from typing import NamedTuple
+
+from pcrc_nodes.core.act.mux import MuxSource, MuxTiming
+from pcrc_nodes.core.model.control import Authority
+
+__all__ = [
+    "BlendMux",
+    "BlendOutput",
+    "BlendStatus",
+    "OutputKind",
+    "blend",
+    "effective_alpha",
+    "scale_to",
+]
+
+#: consumer states that mean "nothing valid in force": stop
+_NOTHING = frozenset({"none", "timeout"})
+
+
+def effective_alpha(share_state: str, alpha: float, authority_state: str) -> float | None:
+    """The alpha a blending mux obeys, from its two consumers' verdicts: ``None`` (stop) when
+    either has nothing fresh (``none``, ``timeout``), 1 (the robot alone) when either has seen a
+    contradiction (``conflict``), else the share's alpha."""
+    if share_state in _NOTHING or authority_state in _NOTHING:
+        return None
+    if share_state == "conflict" or authority_state == "conflict":
+        return 1.0
+    return alpha
+
+
+def blend(u_h: Sequence[float], u_r: Sequence[float], alpha: float) -> tuple[float, ...]:
+    """``(1 - alpha) u_h + alpha u_r`` component-wise, each component clamped between the two
+    sources' (rounding never leaves their interval); alpha 0 or 1 gives a source exactly."""
+    if alpha == 0.0:
+        return tuple(u_h)
+    if alpha == 1.0:
+        return tuple(u_r)
+    out = []
+    for h, r in zip(u_h, u_r, strict=True):
+        v = h + alpha * (r - h)
+        out.append(min(max(v, min(h, r)), max(h, r)))
+    return tuple(out)
+
+
+def scale_to(u: Sequence[float], limit: float) -> tuple[float, ...]:
+    """``u`` scaled down uniformly (direction kept) so its Euclidean norm is at most ``limit``."""
+    norm = math.sqrt(math.fsum(x * x for x in u))
+    if norm <= limit:
+        return tuple(u)
+    k = limit / norm
+    return tuple(x * k for x in u)
+
+
+class OutputKind(StrEnum):
+    """What one output tick publishes."""
+
+    STOP = "stop"
+    BLEND = "blend"
+    NONE = "none"  # nothing new to publish (and nothing stale): publish nothing
+
+
+class BlendOutput(NamedTuple):
+    """One tick's output: its kind and, for BLEND, the values."""
+
+    kind: OutputKind
+    values: tuple[float, ...] = ()
+    alpha: float | None = None
+
+
+@dataclass(slots=True)
+class BlendStatus:
+    """Counters for ``/diagnostics``."""
+
+    outputs: int = 0
+    stops: int = 0
+    switches: int = 0
+    used: list[int] = field(default_factory=list)  # commands used in an output, per source
+    stopped_by: dict[str, int] = field(default_factory=dict)
+
+
+class BlendMux:
+    """The blend rules' state machine; every method takes the local steady time of its event."""
+
+    def __init__(
+        self, sources: Sequence[MuxSource], timing: MuxTiming, *, jump: float = 0.5
+    ) -> None:
+        if not sources:
+            raise ValueError("a mux needs at least one source")
+        names = [s.name for s in sources]
+        if len(set(names)) != len(names):
+            raise ValueError(f"source names must be unique, got {names}")
+        if not 0.0 < jump < 1.0:
+            raise ValueError(f"jump = {jump}, expected 0 < jump < 1")
+        self.sources = tuple(sources)
+        self.timing = timing
+        self.jump = jump
+        self._alpha: float | None = None  # the alpha last applied
+        self._hold_until = 0
+        self._stop_due = False
+        self._rx: list[int | None] = [None] * len(sources)
+        self._cmd: list[tuple[float, ...]] = [()] * len(sources)
+        self._used: list[bool] = [True] * len(sources)
+        self.status = BlendStatus(used=[0] * len(sources))
+
+    # -- inputs ------------------------------------------------------------------------------
+
+    def command(self, index: int, values: Sequence[float], now_ns: int) -> None:
+        """A valid command from source ``index`` arrived (it is used at the next output)."""
+        self._rx[index] = now_ns
+        self._cmd[index] = tuple(values)
+        self._used[index] = False
+
+    def share(self, alpha: float | None, now_ns: int) -> bool:
+        """The verdict changed (a share or authority message was judged): True, publish a stop
+        now (a switch: the first valid alpha, a jump, or the loss of alpha)."""
+        self._apply(alpha, now_ns)
+        return self._take_stop()
+
+    def tick(self, alpha: float | None, now_ns: int) -> BlendOutput:
+        """The output timer fired with the verdict ``alpha`` in force: what to publish."""
+        self._apply(alpha, now_ns)
+        if self._take_stop():
+            return self._stop("switch")
+        a = self._alpha
+        if a is None:
+            return self._stop("no valid alpha")
+        if now_ns < self._hold_until:
+            return self._stop("switch hold")
+        weighted = [(Authority.HUMAN, 1.0 - a), (Authority.ROBOT, a)]
+        picked: dict[Authority, int] = {}
+        for role, w in weighted:
+            if w > 0.0:
+                i = self.active(role, now_ns)
+                if i is None:
+                    return self._stop(f"no fresh {role.value} source")
+                picked[role] = i
+        if all(self._used[i] for i in picked.values()):
+            return BlendOutput(OutputKind.NONE, alpha=a)
+        h, r = picked.get(Authority.HUMAN), picked.get(Authority.ROBOT)
+        if h is not None and r is not None:
+            if len(self._cmd[h]) != len(self._cmd[r]):
+                return self._stop("size mismatch")
+            values = blend(self._cmd[h], self._cmd[r], a)
+        else:
+            values = self._cmd[h if h is not None else r]  # type: ignore[index]
+        for i in picked.values():
+            if not self._used[i]:
+                self.status.used[i] += 1
+            self._used[i] = True
+        self.status.outputs += 1
+        return BlendOutput(OutputKind.BLEND, values, a)
+
+    # -- state -------------------------------------------------------------------------------
+
+    @property
+    def alpha(self) -> float | None:
+        """The alpha last applied (None: none valid)."""
+        return self._alpha
+
+    def active(self, role: Authority, now_ns: int) -> int | None:
+        """The first listed fresh source of ``role`` (used since the hold), or None."""
+        for i, s in enumerate(self.sources):
+            rx = self._rx[i]
+            if (
+                s.role is role
+                and rx is not None
+                and rx >= self._hold_until
+                and now_ns - rx <= self.timing.command_timeout_ns
+            ):
+                return i
+        return None
+
+    def reason(self, now_ns: int) -> str:
+        """Why the output is what it is (for ``/diagnostics``)."""
+        a = self._alpha
+        if a is None:
+            return "stop: no valid alpha"
+        if now_ns < self._hold_until:
+            return "stop: switch hold"
+        return f"blending at alpha {a:.3f}"
+
+    # -- rules -------------------------------------------------------------------------------
+
+    def _apply(self, alpha: float | None, now_ns: int) -> None:
+        if alpha is not None and not (math.isfinite(alpha) and 0.0 <= alpha <= 1.0):
+            alpha = None  # never trusted: a bad verdict is no verdict
+        prev = self._alpha
+        if alpha is None:
+            if prev is not None:
+                self._switch(now_ns)
+        elif prev is None or abs(alpha - prev) > self.jump:
+            self._switch(now_ns)
+        self._alpha = alpha
+
+    def _switch(self, now_ns: int) -> None:
+        self._hold_until = now_ns + self.timing.switch_hold_ns
+        self._stop_due = True
+        self.status.switches += 1
+
+    def _take_stop(self) -> bool:
+        if not self._stop_due:
+            return False
+        self._stop_due = False
+        self.status.stops += 1
+        self.status.stopped_by["switch"] = self.status.stopped_by.get("switch", 0) + 1
+        return True
+
+    def _stop(self, why: str) -> BlendOutput:
+        if why != "switch":
+            self.status.stops += 1
+            self.status.stopped_by[why] = self.status.stopped_by.get(why, 0) + 1
+        return BlendOutput(OutputKind.STOP, alpha=self._alpha)

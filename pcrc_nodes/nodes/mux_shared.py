@@ -1,0 +1,206 @@
+"""The command mux's shared-control modes, ``blend`` and ``scale`` (``pcrc-mux mode:=...``).
+
+Both read ``pcrc/robot_share`` through a :class:`~pcrc_msgs_py.share.ShareConsumer` (the
+authority's source, key and timeout) and act only on its verdict combined with the authority
+consumer's (:func:`pcrc_nodes.core.act.blend.effective_alpha`), never on a single message:
+
+* ``blend``: :class:`pcrc_nodes.core.act.blend.BlendMux` at the output rate;
+* ``scale``: switch mode's rules (:class:`pcrc_nodes.core.act.mux.CommandMux`), the forwarded
+  command scaled to ``|u| <= v_max * g`` (HUMAN) or ``|u| <= v_max`` (ROBOT); a human command
+  without a valid share is replaced by a stop.
+
+Velocity commands only (``twist``, ``twist_stamped``, ``float64_multi_array`` with
+``command_interface`` ``velocity``): anything else is refused at start-up with one line.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING, Any
+
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import Twist, TwistStamped
+from std_msgs.msg import Float64MultiArray
+
+from pcrc_msgs_py.contract import qos_profile, topic
+from pcrc_msgs_py.share import ShareConsumer
+from pcrc_nodes.core.act.blend import BlendMux, OutputKind, effective_alpha, scale_to
+from pcrc_nodes.core.act.mux import Verdict
+from pcrc_nodes.core.model.control import Authority
+from pcrc_nodes.errors import ConfigError
+
+if TYPE_CHECKING:
+    from pcrc_nodes.nodes.mux_node import MuxNode
+
+__all__ = ["MODES", "VELOCITY_TYPES", "SharedModes", "check_mode"]
+
+#: the mux's modes: ``switch`` (the default, today's), ``blend`` and ``scale``
+MODES = ("switch", "blend", "scale")
+#: command types blend and scale accept
+VELOCITY_TYPES = ("twist", "twist_stamped", "float64_multi_array")
+
+
+def check_mode(mode: str, msg_type: str, interface: str) -> None:
+    """Refuse a mode the command type cannot take, with one line."""
+    if mode not in MODES:
+        raise ConfigError(f"parameter mode: {mode!r}, expected one of {list(MODES)}")
+    if mode == "switch":
+        return
+    if msg_type not in VELOCITY_TYPES or interface != "velocity":
+        what = msg_type if msg_type not in VELOCITY_TYPES else f"{msg_type} ({interface})"
+        raise ConfigError(
+            f"parameter mode: {mode!r} blends or scales velocity commands only"
+            f" ({', '.join(VELOCITY_TYPES)} with command_interface velocity), got {what}:"
+            " a position command is not a velocity to weigh"
+        )
+
+
+def _twist_values(t: Twist) -> tuple[float, ...]:
+    return (t.linear.x, t.linear.y, t.linear.z, t.angular.x, t.angular.y, t.angular.z)
+
+
+def _set_twist(t: Twist, v: Sequence[float]) -> None:
+    t.linear.x, t.linear.y, t.linear.z, t.angular.x, t.angular.y, t.angular.z = (
+        float(x) for x in v
+    )
+
+
+class SharedModes:
+    """``blend`` or ``scale`` for a :class:`MuxNode` (which keeps switch mode's own code)."""
+
+    def __init__(self, node: MuxNode, mode: str, v_max: float, jump: float) -> None:
+        self.node = node
+        self.mode = mode
+        self.v_max = v_max
+        cfg = node.cfg
+        self.share = ShareConsumer(
+            source=node.consumer.source,
+            timeout_ns=node.consumer.timeout_ns,
+            key=node.consumer.key,
+        )
+        self.blend = BlendMux(cfg.sources, cfg.timing, jump=jump) if mode == "blend" else None
+        self.values: Callable[[Any], tuple[float, ...]] = (
+            (lambda m: tuple(m.data))
+            if cfg.msg_type == "float64_multi_array"
+            else (lambda m: _twist_values(m.twist))
+            if cfg.msg_type == "twist_stamped"
+            else _twist_values
+        )
+        self.scaled_human = 0
+        self.unscaled_stops = 0
+        node.create_subscription(
+            DiagnosticArray,
+            topic("pcrc/robot_share").name,
+            self._on_share,
+            qos_profile(topic("pcrc/robot_share").qos),
+        )
+
+    # -- verdicts ----------------------------------------------------------------------------
+
+    def alpha(self, now_ns: int) -> float | None:
+        """The alpha in force now (None: stop), from both consumers' verdicts."""
+        v = self.share.verdict(now_ns)
+        return effective_alpha(v.state, v.alpha, self.node.consumer.state(now_ns))
+
+    def _on_share(self, arr: DiagnosticArray) -> None:
+        now = self.node.now_ns()
+        before = dict(self.share.rejected)
+        self.share.offer(arr, now)
+        grew = [k for k, n in self.share.rejected.items() if n != before.get(k, 0)]
+        if grew:
+            self.node.health.reject("robot_share", grew[0])
+        else:
+            self.node.health.accept("robot_share")
+        if self.blend is not None and self.blend.share(self.alpha(now), now):
+            self.node.publish_stop_now(now)
+
+    def authority(self, arr: DiagnosticArray, now_ns: int) -> bool:
+        """Blend mode: an authority message through the mux's consumer, then the verdict
+        re-judged; True: publish a stop now (a switch)."""
+        self.node.consumer.offer(arr, now_ns)
+        assert self.blend is not None
+        return self.blend.share(self.alpha(now_ns), now_ns)
+
+    # -- commands and ticks ------------------------------------------------------------------
+
+    def command(self, index: int, msg: Any, now_ns: int) -> None:
+        """A valid command from source ``index`` arrived."""
+        node = self.node
+        if self.blend is not None:
+            self.blend.command(index, self.values(msg), now_ns)
+            return
+        verdict = node.mux.command(index, now_ns)
+        if node.mux.take_stop():
+            node.publish_stop_now(now_ns)
+        if verdict is not Verdict.FORWARDED:
+            return
+        role = node.cfg.sources[index].role
+        limit = self.v_max
+        if role is Authority.HUMAN:
+            v = self.share.verdict(now_ns)
+            if not v.valid:
+                self.unscaled_stops += 1
+                node.pub.publish(node.stop_message())
+                return
+            limit = self.v_max * v.scale
+            self.scaled_human += 1
+        if math.isinf(limit):
+            node.pub.publish(msg)
+            return
+        node.pub.publish(self.message(scale_to(self.values(msg), limit)))
+
+    def tick(self, now_ns: int) -> None:
+        """The output timer: blend's output, or switch mode's stop rule (scale)."""
+        node = self.node
+        if self.blend is None:
+            if node.mux.tick(now_ns):
+                node.pub.publish(node.stop_message())
+            return
+        out = self.blend.tick(self.alpha(now_ns), now_ns)
+        if out.kind is OutputKind.STOP:
+            node.pub.publish(node.stop_message())
+        elif out.kind is OutputKind.BLEND:
+            node.pub.publish(self.message(out.values))
+
+    def message(self, values: Sequence[float]) -> Any:
+        """A command of the mux's type carrying ``values``."""
+        node = self.node
+        kind = node.cfg.msg_type
+        if kind == "float64_multi_array":
+            return Float64MultiArray(data=[float(x) for x in values])
+        if kind == "twist":
+            t = Twist()
+            _set_twist(t, values)
+            return t
+        m = TwistStamped()
+        m.header.stamp = node.get_clock().now().to_msg()
+        m.header.frame_id = node.cfg.frame_id
+        _set_twist(m.twist, values)
+        return m
+
+    def report(self, st: dict[str, str], now_ns: int) -> None:
+        """This mode's lines in the mux's ``/diagnostics`` state."""
+        st["mode"] = self.mode
+        v = self.share.verdict(now_ns)
+        st["share"] = v.state
+        st["alpha"] = "" if not v.valid else repr(v.alpha)
+        st["scale"] = repr(v.scale)
+        for why, n in self.share.rejected.items():
+            st[f"share_rejected.{why}"] = str(n)
+        if self.blend is not None:
+            b = self.blend.status
+            st["reason"] = self.blend.reason(now_ns)
+            st["blend.outputs"] = str(b.outputs)
+            st["stops"] = str(b.stops)
+            st["switches"] = str(b.switches)
+            for i, s in enumerate(node_sources(self.node)):
+                st[f"used.{s}"] = str(b.used[i])
+        else:
+            st["scale.human"] = str(self.scaled_human)
+            st["scale.stops"] = str(self.unscaled_stops)
+
+
+def node_sources(node: MuxNode) -> tuple[str, ...]:
+    """The mux's source names."""
+    return tuple(s.name for s in node.cfg.sources)

@@ -1,0 +1,267 @@
+"""The blending mux (pcrc_nodes/core/act/blend.py), tick by tick with the expected output beside
+each tick, and as Hypothesis properties over interleavings of verdicts, commands and silences."""
+
+from __future__ import annotations
+
+import time
+
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from pcrc_msgs_py.authority import AuthorityConsumer, AuthorityMsg, to_diagnostic_array
+from pcrc_msgs_py.share import ShareConsumer, ShareMsg, share_to_diagnostic_array
+from pcrc_nodes.core.act.blend import (
+    BlendMux,
+    OutputKind,
+    blend,
+    effective_alpha,
+    scale_to,
+)
+from pcrc_nodes.core.act.mux import CommandMux, MuxSource, MuxTiming
+from pcrc_nodes.core.model.control import Authority
+
+MS = 1_000_000
+H, R = Authority.HUMAN, Authority.ROBOT
+SOURCES = (MuxSource("operator", H), MuxSource("planner", R))
+PERIOD = 8 * MS
+TIMEOUT = 500 * MS
+OP, PL = 0, 1
+STOP, BLEND, NONE = OutputKind.STOP, OutputKind.BLEND, OutputKind.NONE
+
+
+def bmux(hold_ms: int = 200) -> BlendMux:
+    return BlendMux(SOURCES, MuxTiming(100 * MS, TIMEOUT, hold_ms * MS, PERIOD))
+
+
+def test_verdicts_combine_to_stop_robot_or_alpha() -> None:
+    """Nothing fresh in either consumer: stop; a conflict in either: alpha 1; else the share."""
+    assert effective_alpha("none", 0.3, "HUMAN") is None
+    assert effective_alpha("ok", 0.3, "timeout") is None
+    assert effective_alpha("conflict", 1.0, "HUMAN") == 1.0
+    assert effective_alpha("ok", 0.3, "conflict") == 1.0
+    assert effective_alpha("ok", 0.3, "ROBOT") == 0.3
+
+
+def test_blend_tick_by_tick() -> None:
+    """First alpha: stop and hold; then the blend of fresh commands, each used once."""
+    m = bmux()
+    assert m.tick(None, 0).kind is STOP  # no alpha yet
+    assert m.share(0.25, 10 * MS)  # first valid alpha: a switch, stop at once
+    m.command(OP, (1.0, 0.0), 20 * MS)
+    assert m.tick(0.25, 24 * MS).kind is STOP  # hold (and the command is from inside it)
+    m.command(OP, (1.0, 0.0), 212 * MS)
+    assert m.tick(0.25, 216 * MS).kind is STOP  # no fresh planner command yet: stop
+    m.command(PL, (5.0, 4.0), 218 * MS)
+    out = m.tick(0.25, 224 * MS)
+    assert out.kind is BLEND and out.values == (2.0, 1.0)  # 0.75 * (1, 0) + 0.25 * (5, 4)
+    assert m.tick(0.25, 232 * MS).kind is NONE  # nothing new: nothing published
+    m.command(PL, (1.0, 4.0), 236 * MS)
+    assert m.tick(0.3, 240 * MS).values == (1.0, 1.2)  # the operator's fresh one is reused
+    assert m.tick(0.3, 320 * MS).kind is STOP  # operator's command 108 ms old: stale
+    assert m.status.used == [1, 2]
+
+
+def test_at_alpha_one_only_the_robot_matters() -> None:
+    """alpha 1: a silent operator does not stop the planner's commands, passed exactly."""
+    m = bmux(hold_ms=0)
+    m.share(1.0, 0)
+    m.command(PL, (0.1, 0.2, 0.3), 4 * MS)
+    assert m.tick(1.0, 8 * MS).values == (0.1, 0.2, 0.3)
+
+
+def test_jump_is_a_switch_small_steps_are_not() -> None:
+    """0.2 -> 0.4: blending on; 0.4 -> 1.0: a stop and the hold."""
+    m = bmux(hold_ms=100)
+    m.share(0.2, 0)
+    m.command(OP, (0.0,), 101 * MS)
+    m.command(PL, (1.0,), 101 * MS)
+    assert m.tick(0.4, 104 * MS).values == (0.4,)
+    assert m.share(1.0, 110 * MS)  # a jump: stop at once
+    m.command(PL, (1.0,), 112 * MS)
+    assert m.tick(1.0, 120 * MS).kind is STOP  # in the hold
+    m.command(PL, (1.0,), 211 * MS)
+    assert m.tick(1.0, 216 * MS).values == (1.0,)
+    assert m.status.switches == 2
+
+
+def test_scale_limits_the_norm_and_keeps_direction() -> None:
+    """|u| <= limit, direction kept; within the limit unchanged."""
+    assert scale_to((3.0, 4.0), 10.0) == (3.0, 4.0)
+    assert scale_to((3.0, 4.0), 1.0) == (0.6000000000000001, 0.8)
+    assert blend((1.0, -1.0), (3.0, 1.0), 0.5) == (2.0, 0.0)
+
+
+# -- Hypothesis properties ---------------------------------------------------------------------
+
+vec = st.lists(st.floats(-10.0, 10.0), min_size=3, max_size=3).map(tuple)
+events = st.lists(
+    st.tuples(
+        st.integers(1, 40),  # ms since the previous event
+        st.sampled_from(["op", "pl", "tick", "alpha", "silence"]),
+        vec,
+        st.floats(0.0, 1.0),
+    ),
+    min_size=1,
+    max_size=120,
+)
+
+
+@settings(max_examples=300, deadline=None)
+@given(events)
+def test_each_output_component_lies_between_the_weighted_sources(evs) -> None:  # type: ignore[no-untyped-def]
+    """Every blended component is between the two weighted sources' values used."""
+    m = bmux(hold_ms=0)
+    t, alpha = 0, 0.5
+    cmd: dict[int, tuple[float, ...]] = {}
+    for dt, kind, v, a in evs:
+        t += dt * MS
+        if kind in ("op", "pl"):
+            i = OP if kind == "op" else PL
+            m.command(i, v, t)
+            cmd[i] = v
+        elif kind == "alpha":
+            alpha = a
+            m.share(alpha, t)
+        elif kind == "tick":
+            out = m.tick(alpha, t)
+            if out.kind is BLEND:
+                w = out.alpha
+                assert w is not None
+                for k, x in enumerate(out.values):
+                    vals = [cmd[i][k] for i, wi in ((OP, 1 - w), (PL, w)) if wi > 0]
+                    assert min(vals) <= x <= max(vals)
+
+
+@settings(max_examples=300, deadline=None)
+@given(events)
+def test_no_stale_source_is_used_between_zero_and_one(evs) -> None:  # type: ignore[no-untyped-def]
+    """At 0 < alpha < 1 an output comes only while both sources' newest commands are fresh."""
+    m = bmux(hold_ms=0)
+    t, alpha = 0, 0.5
+    rx: dict[int, int] = {}
+    for dt, kind, v, a in evs:
+        t += dt * MS
+        if kind in ("op", "pl"):
+            i = OP if kind == "op" else PL
+            m.command(i, v, t)
+            rx[i] = t
+        elif kind == "alpha":
+            alpha = a
+            m.share(alpha, t)
+        elif kind == "tick":
+            out = m.tick(alpha, t)
+            if out.kind is BLEND and out.alpha is not None and 0.0 < out.alpha < 1.0:
+                assert all(i in rx and t - rx[i] <= 100 * MS for i in (OP, PL))
+
+
+def _signed_pair(seq: int, stamp: int, alpha: float, key: bytes, epoch: int):  # type: ignore[no-untyped-def]
+    a = AuthorityMsg(stamp, seq, "/arb", "ROBOT" if alpha > 0 else "HUMAN", 0.0, "ROBOT", "", epoch)
+    s = ShareMsg(stamp, seq, "/arb", alpha, 1.0, a.authority, epoch)
+    return to_diagnostic_array(a, key), share_to_diagnostic_array(s, key)
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    msgs=st.integers(1, 30),
+    gap_ms=st.integers(1, 120),
+    lose=st.sampled_from(["share", "authority", "both"]),
+    alpha=st.floats(0.0, 1.0),
+    phase=st.integers(0, PERIOD - 1),
+)
+def test_loss_of_alpha_or_authority_stops_within_timeout_plus_one_period(
+    msgs: int, gap_ms: int, lose: str, alpha: float, phase: int
+) -> None:
+    """Signed share and authority through their consumers every gap; then one of them (or both)
+    falls silent: the first stop comes by its last arrival + timeout + one output period."""
+    key, epoch = b"k" * 32, time.time_ns()
+    ac = AuthorityConsumer(source="/arb", timeout_ns=TIMEOUT, key=key)
+    sc = ShareConsumer(source="/arb", timeout_ns=TIMEOUT, key=key)
+    m = bmux(hold_ms=0)
+    t, last = 0, {"share": 0, "authority": 0}
+    for k in range(1, msgs + 1):
+        t = k * gap_ms * MS
+        arr_a, arr_s = _signed_pair(k, t, alpha, key, epoch)
+        assert ac.offer(arr_a, t) is not None and sc.offer(arr_s, t) is not None
+        last = {"share": t, "authority": t}
+    # the source that keeps going
+    keeps = {"share": "authority", "authority": "share"}.get(lose)
+    lost_at = last["share"] if lose != "authority" else last["authority"]
+    tick = lost_at + phase
+    k = msgs
+    stopped_at = None
+    while tick <= lost_at + TIMEOUT + 2 * PERIOD:
+        while keeps is not None and (k + 1) * gap_ms * MS <= tick:
+            k += 1
+            arr_a, arr_s = _signed_pair(k, k * gap_ms * MS, alpha, key, epoch)
+            (ac if keeps == "authority" else sc).offer(
+                arr_a if keeps == "authority" else arr_s, k * gap_ms * MS
+            )
+        m.command(OP, (1.0, 1.0, 1.0), tick)
+        m.command(PL, (2.0, 2.0, 2.0), tick)
+        v = sc.verdict(tick)
+        a = effective_alpha(v.state, v.alpha, ac.state(tick))
+        if m.tick(a, tick).kind is STOP and tick > lost_at:
+            stopped_at = tick
+            break
+        tick += PERIOD
+    assert stopped_at is not None
+    assert stopped_at <= lost_at + TIMEOUT + PERIOD
+
+
+switch_events = st.lists(
+    st.tuples(
+        st.integers(1, 60),
+        st.sampled_from(["op", "pl", "auth0", "auth1", "quiet"]),
+        vec,
+    ),
+    min_size=1,
+    max_size=150,
+)
+
+
+@settings(max_examples=300, deadline=None)
+@given(switch_events, st.sampled_from([0, 200]))
+def test_at_alpha_zero_or_one_blend_equals_switch_mode(evs, hold_ms: int) -> None:  # type: ignore[no-untyped-def]
+    """alpha in {0, 1} (the switching arbiter): at each tick blend publishes the command switch
+    mode forwarded since the previous tick (or a stop exactly when switch mode stops, or nothing
+    when it forwards nothing); each switch's immediate stop too. Sources send at most one
+    command per output period."""
+    timing = MuxTiming(100 * MS, TIMEOUT, hold_ms * MS, PERIOD)
+    sw, bl = CommandMux(SOURCES, timing), BlendMux(SOURCES, timing)
+    t, next_tick, auth_rx, alpha = 0, PERIOD, None, 0.0
+    forwarded: list[tuple[float, ...]] = []
+    sent = {OP: -PERIOD, PL: -PERIOD}
+
+    def verdict(now: int) -> float | None:
+        return alpha if auth_rx is not None and now - auth_rx <= TIMEOUT else None
+
+    for dt, kind, v in evs:
+        t += dt * MS
+        while next_tick <= t:  # the output timer
+            stop_sw = sw.tick(next_tick)
+            out = bl.tick(verdict(next_tick), next_tick)
+            if forwarded:
+                assert out.kind is BLEND and out.values == forwarded[-1]
+                assert len(forwarded) == 1
+            elif stop_sw:
+                assert out.kind is STOP
+            else:
+                assert out.kind is NONE
+            forwarded.clear()
+            next_tick += PERIOD
+        if kind.startswith("auth"):
+            alpha = float(kind[-1])
+            auth_rx = t
+            stop_now = sw.authority(R if alpha == 1.0 else H, t)
+            assert bl.share(verdict(t), t) == stop_now
+        elif kind in ("op", "pl"):
+            i = OP if kind == "op" else PL
+            if t - sent[i] < PERIOD or t == next_tick - PERIOD:
+                continue  # at most one per period, never on a tick's instant
+            sent[i] = t
+            verdict_ = sw.command(i, t)
+            if sw.take_stop():  # the authority lapsed meanwhile: a switch in both
+                assert bl.share(verdict(t), t)
+            bl.command(i, v, t)
+            if verdict_.value == "forwarded":
+                forwarded.append(v)
