@@ -39,6 +39,11 @@ _COMMANDS: dict[str, tuple[str, str, str]] = {
     "bench": ("pcrc_nodes.cli.bench", "bench", "Run the benchmarks and print the table."),
     "view": ("pcrc_nodes.cli.view", "view", "Serve the live graph to Foxglove (WebSocket)."),
     "config": ("pcrc_nodes.cli.config", "config", "Check config files; their JSON Schemas."),
+    "study": (
+        "pcrc_nodes.cli.study",
+        "study",
+        "Shared-control study: switch, dwell, blend, scale.",
+    ),
 }
 
 

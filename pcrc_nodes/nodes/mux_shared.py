@@ -4,7 +4,8 @@ Both read ``pcrc/robot_share`` through a :class:`~pcrc_msgs_py.share.ShareConsum
 authority's source, key and timeout) and act only on its verdict combined with the authority
 consumer's (:func:`pcrc_nodes.core.act.blend.effective_alpha`), never on a single message:
 
-* ``blend``: :class:`pcrc_nodes.core.act.blend.BlendMux` at the output rate;
+* ``blend``: :class:`pcrc_nodes.core.act.blend.BlendMux`: a blend on arrival once every
+  weighted source has a new command, stops on the output timer;
 * ``scale``: switch mode's rules (:class:`pcrc_nodes.core.act.mux.CommandMux`), the forwarded
   command scaled to ``|u| <= v_max * g`` (HUMAN) or ``|u| <= v_max`` (ROBOT); a human command
   without a valid share is replaced by a stop.
@@ -128,7 +129,11 @@ class SharedModes:
         """A valid command from source ``index`` arrived."""
         node = self.node
         if self.blend is not None:
-            self.blend.command(index, self.values(msg), now_ns)
+            out = self.blend.command(index, self.values(msg), self.alpha(now_ns), now_ns)
+            if self.blend.take_stop():
+                node.publish_stop_now(now_ns)
+            if out.kind is OutputKind.BLEND:
+                node.pub.publish(self.message(out.values))
             return
         verdict = node.mux.command(index, now_ns)
         if node.mux.take_stop():
@@ -151,17 +156,14 @@ class SharedModes:
         node.pub.publish(self.message(scale_to(self.values(msg), limit)))
 
     def tick(self, now_ns: int) -> None:
-        """The output timer: blend's output, or switch mode's stop rule (scale)."""
+        """The output timer: blend's or switch mode's (scale) stop rule."""
         node = self.node
         if self.blend is None:
             if node.mux.tick(now_ns):
                 node.pub.publish(node.stop_message())
             return
-        out = self.blend.tick(self.alpha(now_ns), now_ns)
-        if out.kind is OutputKind.STOP:
+        if self.blend.tick(self.alpha(now_ns), now_ns).kind is OutputKind.STOP:
             node.pub.publish(node.stop_message())
-        elif out.kind is OutputKind.BLEND:
-            node.pub.publish(self.message(out.values))
 
     def message(self, values: Sequence[float]) -> Any:
         """A command of the mux's type carrying ``values``."""

@@ -38,7 +38,8 @@ def test_position_interfaces_are_refused_with_one_line(context: Context, mode: s
 
 
 def test_blend_mode_publishes_the_weighted_sum(context: Context) -> None:
-    """alpha 0.25 accepted (share and authority): after the switch's stop, the blend at a tick."""
+    """alpha 0.25 accepted (share and authority): after the switch's stop, the blend as soon
+    as both sources have sent."""
     node = make(context, msg_type="float64_multi_array", stop_size=2, mode="blend")
     sent: list[Any] = []
     node.pub.publish = sent.append  # type: ignore[method-assign]
@@ -50,10 +51,9 @@ def test_blend_mode_publishes_the_weighted_sum(context: Context) -> None:
     node.shared._on_share(s)  # the first valid alpha: a switch, a stop at once
     n = len(sent)
     node._on_command(0, "operator", Float64MultiArray(data=[1.0, 0.0]))
+    assert len(sent) == n  # the operator's alone: nothing (the planner's is needed)
     node._on_command(1, "planner", Float64MultiArray(data=[5.0, 4.0]))
-    assert len(sent) == n  # commands alone publish nothing in blend mode
-    node._tick()
-    assert list(sent[-1].data) == [2.0, 1.0]
+    assert list(sent[-1].data) == [2.0, 1.0] and len(sent) == n + 1
     node._refresh_state(node.now_ns())
     st = node.health.state
     assert (st["mode"], st["share"], st["alpha"]) == ("blend", "ok", "0.25")

@@ -4,23 +4,24 @@ ROS-free, like :mod:`pcrc_nodes.core.act.mux`: the node says what arrived and wh
 steady-clock ns) and gives, at every call, the *verdict* on the robot share alpha (``None``: no
 valid share or authority in force; see :func:`effective_alpha`), never a single message.
 
-**blend** (:class:`BlendMux`) publishes, on its output timer, ``(1 - alpha) u_H + alpha u_R``
-component-wise, with u_H and u_R the newest commands of the HUMAN and ROBOT sources (the first
-listed fresh source of each role, as in switch mode). The rules:
+**blend** (:class:`BlendMux`) publishes ``(1 - alpha) u_H + alpha u_R`` component-wise, with
+u_H and u_R the newest commands of the HUMAN and ROBOT sources (the first listed fresh source
+of each role, as in switch mode). The rules:
 
-* a stop whenever no valid alpha is in force: loss of the share or of the authority gives a stop
-  within their timeout plus one output period;
-* a weighted source (weight > 0) must be fresh: its newest command arrived within
-  ``command_timeout``; at 0 < alpha < 1 a stale source gives a stop (its term is never
-  extrapolated); at alpha = 0 or 1 only the weighted source matters, and the output is its
-  command exactly;
-* nothing is repeated: an output is published only when a weighted source has a command not used
-  by an earlier output (otherwise the tick publishes nothing; the sources' freshness then decides
-  when it stops);
+* an output goes out when a command arrives and every weighted source (weight > 0) then has a
+  fresh command (arrived within ``command_timeout``) not used by an earlier output: each
+  command is used at most once, nothing is repeated, and the output keeps the pace of the
+  slower weighted source (both at the UR controller's 125 Hz: 125 Hz) with one hop of latency,
+  as switch mode forwards on arrival;
+* the output timer publishes a stop every output period whenever no valid alpha is in force
+  (loss of the share or of the authority gives a stop within their timeout plus one output
+  period) or a weighted source is stale: at 0 < alpha < 1 a stale source gives a stop (its
+  term is never extrapolated); at alpha = 0 or 1 only the weighted source matters, and the
+  output is its command exactly, on its arrival;
 * a jump of alpha by more than ``jump`` (0 <-> 1 under a switching arbiter), and the first valid
   alpha, is a switch: a stop at once, then the hold of switch mode (``switch_hold``) during which
   only stops go out, and only commands that arrive after it are used. So at alpha in {0, 1}
-  blend mode's output is, tick by tick, switch mode's.
+  blend mode's output is switch mode's, message for message.
 
 **scale** (:func:`scale_to`) is switch mode with the human's forwarded command scaled down
 (direction kept) to ``|u| <= v_max * g``; the robot's to ``|u| <= v_max``.
@@ -90,7 +91,7 @@ class OutputKind(StrEnum):
 
     STOP = "stop"
     BLEND = "blend"
-    NONE = "none"  # nothing new to publish (and nothing stale): publish nothing
+    NONE = "none"  # nothing to publish
 
 
 class BlendOutput(NamedTuple):
@@ -138,51 +139,70 @@ class BlendMux:
 
     # -- inputs ------------------------------------------------------------------------------
 
-    def command(self, index: int, values: Sequence[float], now_ns: int) -> None:
-        """A valid command from source ``index`` arrived (it is used at the next output)."""
+    def command(
+        self, index: int, values: Sequence[float], alpha: float | None, now_ns: int
+    ) -> BlendOutput:
+        """A valid command from source ``index`` arrived with verdict ``alpha`` in force: the
+        blend to publish now, or NONE. Afterwards :meth:`take_stop` says whether the verdict
+        changed into a switch meanwhile (publish a stop now)."""
+        self._apply(alpha, now_ns)
         self._rx[index] = now_ns
         self._cmd[index] = tuple(values)
         self._used[index] = False
+        a = self._alpha
+        if a is None or now_ns < self._hold_until:
+            return BlendOutput(OutputKind.NONE, alpha=a)
+        picked = self._picked(a, now_ns)
+        if picked is None or index not in picked.values():
+            return BlendOutput(OutputKind.NONE, alpha=a)
+        if not all(not self._used[i] for i in picked.values()):
+            return BlendOutput(OutputKind.NONE, alpha=a)  # waiting for the other's new one
+        h, r = picked.get(Authority.HUMAN), picked.get(Authority.ROBOT)
+        if h is not None and r is not None:
+            if len(self._cmd[h]) != len(self._cmd[r]):
+                self.status.stopped_by["size mismatch"] = (
+                    self.status.stopped_by.get("size mismatch", 0) + 1
+                )
+                return BlendOutput(OutputKind.NONE, alpha=a)
+            out = blend(self._cmd[h], self._cmd[r], a)
+        else:
+            out = self._cmd[index]
+        for i in picked.values():
+            self._used[i] = True
+            self.status.used[i] += 1
+        self.status.outputs += 1
+        return BlendOutput(OutputKind.BLEND, out, a)
 
     def share(self, alpha: float | None, now_ns: int) -> bool:
         """The verdict changed (a share or authority message was judged): True, publish a stop
         now (a switch: the first valid alpha, a jump, or the loss of alpha)."""
         self._apply(alpha, now_ns)
-        return self._take_stop()
+        return self.take_stop()
 
     def tick(self, alpha: float | None, now_ns: int) -> BlendOutput:
-        """The output timer fired with the verdict ``alpha`` in force: what to publish."""
+        """The output timer fired with the verdict ``alpha`` in force: a stop, or NONE (the
+        blends go out on arrival)."""
         self._apply(alpha, now_ns)
-        if self._take_stop():
-            return self._stop("switch")
+        if self.take_stop():
+            return BlendOutput(OutputKind.STOP, alpha=self._alpha)
         a = self._alpha
         if a is None:
             return self._stop("no valid alpha")
         if now_ns < self._hold_until:
             return self._stop("switch hold")
-        weighted = [(Authority.HUMAN, 1.0 - a), (Authority.ROBOT, a)]
-        picked: dict[Authority, int] = {}
-        for role, w in weighted:
-            if w > 0.0:
-                i = self.active(role, now_ns)
-                if i is None:
-                    return self._stop(f"no fresh {role.value} source")
-                picked[role] = i
-        if all(self._used[i] for i in picked.values()):
-            return BlendOutput(OutputKind.NONE, alpha=a)
-        h, r = picked.get(Authority.HUMAN), picked.get(Authority.ROBOT)
-        if h is not None and r is not None:
-            if len(self._cmd[h]) != len(self._cmd[r]):
-                return self._stop("size mismatch")
-            values = blend(self._cmd[h], self._cmd[r], a)
-        else:
-            values = self._cmd[h if h is not None else r]  # type: ignore[index]
-        for i in picked.values():
-            if not self._used[i]:
-                self.status.used[i] += 1
-            self._used[i] = True
-        self.status.outputs += 1
-        return BlendOutput(OutputKind.BLEND, values, a)
+        if self._picked(a, now_ns) is None:
+            return self._stop("stale source")
+        return BlendOutput(OutputKind.NONE, alpha=a)
+
+    def take_stop(self) -> bool:
+        """True once after a switch (the first valid alpha, a jump, the loss of alpha):
+        publish a stop now (counted)."""
+        if not self._stop_due:
+            return False
+        self._stop_due = False
+        self.status.stops += 1
+        self.status.stopped_by["switch"] = self.status.stopped_by.get("switch", 0) + 1
+        return True
 
     # -- state -------------------------------------------------------------------------------
 
@@ -231,16 +251,18 @@ class BlendMux:
         self._stop_due = True
         self.status.switches += 1
 
-    def _take_stop(self) -> bool:
-        if not self._stop_due:
-            return False
-        self._stop_due = False
-        self.status.stops += 1
-        self.status.stopped_by["switch"] = self.status.stopped_by.get("switch", 0) + 1
-        return True
+    def _picked(self, a: float, now_ns: int) -> dict[Authority, int] | None:
+        """The active source of each weighted role, or None when one has no fresh source."""
+        picked: dict[Authority, int] = {}
+        for role, w in ((Authority.HUMAN, 1.0 - a), (Authority.ROBOT, a)):
+            if w > 0.0:
+                i = self.active(role, now_ns)
+                if i is None:
+                    return None
+                picked[role] = i
+        return picked
 
     def _stop(self, why: str) -> BlendOutput:
-        if why != "switch":
-            self.status.stops += 1
-            self.status.stopped_by[why] = self.status.stopped_by.get(why, 0) + 1
+        self.status.stops += 1
+        self.status.stopped_by[why] = self.status.stopped_by.get(why, 0) + 1
         return BlendOutput(OutputKind.STOP, alpha=self._alpha)

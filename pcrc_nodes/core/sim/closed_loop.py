@@ -229,6 +229,9 @@ class ClosedLoopAnbot:
         self.force = np.zeros(3)  # operator wrench, world axes
         self.torque = np.zeros(3)
         self._closed = bool(np.allclose(self.path.vertices[0], self.path.vertices[-1]))
+        #: the admittance damping's factor (pcrc/damping_gain, 1 / g): 1 is today's damping;
+        #: more makes the handlebar stiffer, so the operator feels the robot's doubt
+        self.damping_gain = 1.0
         #: progress of the nozzle: arc length of the blasting point's nearest loop point,
         #: continued across the loop's closing corner
         self.here = 0.0
@@ -273,9 +276,12 @@ class ClosedLoopAnbot:
         return R.T @ self.force, R.T @ self.torque
 
     def human_command(self) -> FloatArray:
-        """The admittance command: joint velocities for ``v = F / damping``."""
+        """The admittance command: joint velocities for ``v = F / (damping * damping_gain)``."""
         cfg = self.cfg
-        twist = np.concatenate([self.force / cfg.admittance, self.torque / cfg.rot_admittance])
+        k = self.damping_gain
+        twist = np.concatenate(
+            [self.force / (cfg.admittance * k), self.torque / (cfg.rot_admittance * k)]
+        )
         qd = twist_to_joint_velocities(self.robot, self.q, twist, cfg.dls_damping)
         return limit_joint_velocities(qd, self.limits)
 

@@ -17,7 +17,7 @@ from pcrc_nodes.core.act.blend import (
     effective_alpha,
     scale_to,
 )
-from pcrc_nodes.core.act.mux import CommandMux, MuxSource, MuxTiming
+from pcrc_nodes.core.act.mux import CommandMux, MuxSource, MuxTiming, Verdict
 from pcrc_nodes.core.model.control import Authority
 
 MS = 1_000_000
@@ -43,44 +43,42 @@ def test_verdicts_combine_to_stop_robot_or_alpha() -> None:
 
 
 def test_blend_tick_by_tick() -> None:
-    """First alpha: stop and hold; then the blend of fresh commands, each used once."""
+    """First alpha: stop and hold; then a blend as soon as both sources have a new command,
+    each command used once; a stale source: stops."""
     m = bmux()
     assert m.tick(None, 0).kind is STOP  # no alpha yet
     assert m.share(0.25, 10 * MS)  # first valid alpha: a switch, stop at once
-    m.command(OP, (1.0, 0.0), 20 * MS)
-    assert m.tick(0.25, 24 * MS).kind is STOP  # hold (and the command is from inside it)
-    m.command(OP, (1.0, 0.0), 212 * MS)
-    assert m.tick(0.25, 216 * MS).kind is STOP  # no fresh planner command yet: stop
-    m.command(PL, (5.0, 4.0), 218 * MS)
-    out = m.tick(0.25, 224 * MS)
+    assert m.command(OP, (1.0, 0.0), 0.25, 20 * MS).kind is NONE  # inside the hold
+    assert m.tick(0.25, 24 * MS).kind is STOP  # hold
+    assert m.command(OP, (1.0, 0.0), 0.25, 212 * MS).kind is NONE  # no planner command yet
+    assert m.tick(0.25, 216 * MS).kind is STOP  # no fresh planner command: stop
+    out = m.command(PL, (5.0, 4.0), 0.25, 218 * MS)  # both new: the blend, at once
     assert out.kind is BLEND and out.values == (2.0, 1.0)  # 0.75 * (1, 0) + 0.25 * (5, 4)
-    assert m.tick(0.25, 232 * MS).kind is NONE  # nothing new: nothing published
-    m.command(PL, (1.0, 4.0), 236 * MS)
-    assert m.tick(0.3, 240 * MS).values == (1.0, 1.2)  # the operator's fresh one is reused
-    assert m.tick(0.3, 320 * MS).kind is STOP  # operator's command 108 ms old: stale
-    assert m.status.used == [1, 2]
+    assert m.tick(0.25, 224 * MS).kind is NONE  # both fresh: no stop, nothing repeated
+    assert m.command(PL, (1.0, 4.0), 0.3, 226 * MS).kind is NONE  # the operator's is used
+    assert m.command(OP, (1.0, 0.0), 0.3, 230 * MS).values == (1.0, 1.2)
+    assert m.tick(0.3, 332 * MS).kind is STOP  # operator's newest 102 ms old: stale
+    assert m.status.used == [2, 2] and m.status.outputs == 2
 
 
 def test_at_alpha_one_only_the_robot_matters() -> None:
     """alpha 1: a silent operator does not stop the planner's commands, passed exactly."""
     m = bmux(hold_ms=0)
     m.share(1.0, 0)
-    m.command(PL, (0.1, 0.2, 0.3), 4 * MS)
-    assert m.tick(1.0, 8 * MS).values == (0.1, 0.2, 0.3)
+    assert m.command(PL, (0.1, 0.2, 0.3), 1.0, 4 * MS).values == (0.1, 0.2, 0.3)
+    assert m.tick(1.0, 8 * MS).kind is NONE
 
 
 def test_jump_is_a_switch_small_steps_are_not() -> None:
     """0.2 -> 0.4: blending on; 0.4 -> 1.0: a stop and the hold."""
     m = bmux(hold_ms=100)
     m.share(0.2, 0)
-    m.command(OP, (0.0,), 101 * MS)
-    m.command(PL, (1.0,), 101 * MS)
-    assert m.tick(0.4, 104 * MS).values == (0.4,)
+    m.command(OP, (0.0,), 0.2, 101 * MS)
+    assert m.command(PL, (1.0,), 0.4, 101 * MS).values == (0.4,)
     assert m.share(1.0, 110 * MS)  # a jump: stop at once
-    m.command(PL, (1.0,), 112 * MS)
-    assert m.tick(1.0, 120 * MS).kind is STOP  # in the hold
-    m.command(PL, (1.0,), 211 * MS)
-    assert m.tick(1.0, 216 * MS).values == (1.0,)
+    assert m.command(PL, (1.0,), 1.0, 112 * MS).kind is NONE  # in the hold
+    assert m.tick(1.0, 120 * MS).kind is STOP
+    assert m.command(PL, (1.0,), 1.0, 211 * MS).values == (1.0,)
     assert m.status.switches == 2
 
 
@@ -117,19 +115,19 @@ def test_each_output_component_lies_between_the_weighted_sources(evs) -> None:  
         t += dt * MS
         if kind in ("op", "pl"):
             i = OP if kind == "op" else PL
-            m.command(i, v, t)
+            out = m.command(i, v, alpha, t)
             cmd[i] = v
-        elif kind == "alpha":
-            alpha = a
-            m.share(alpha, t)
-        elif kind == "tick":
-            out = m.tick(alpha, t)
             if out.kind is BLEND:
                 w = out.alpha
                 assert w is not None
                 for k, x in enumerate(out.values):
                     vals = [cmd[i][k] for i, wi in ((OP, 1 - w), (PL, w)) if wi > 0]
                     assert min(vals) <= x <= max(vals)
+        elif kind == "alpha":
+            alpha = a
+            m.share(alpha, t)
+        elif kind == "tick":
+            m.tick(alpha, t)
 
 
 @settings(max_examples=300, deadline=None)
@@ -143,14 +141,16 @@ def test_no_stale_source_is_used_between_zero_and_one(evs) -> None:  # type: ign
         t += dt * MS
         if kind in ("op", "pl"):
             i = OP if kind == "op" else PL
-            m.command(i, v, t)
+            out = m.command(i, v, alpha, t)
             rx[i] = t
+            if out.kind is BLEND and out.alpha is not None and 0.0 < out.alpha < 1.0:
+                assert all(i in rx and t - rx[i] <= 100 * MS for i in (OP, PL))
         elif kind == "alpha":
             alpha = a
             m.share(alpha, t)
         elif kind == "tick":
             out = m.tick(alpha, t)
-            if out.kind is BLEND and out.alpha is not None and 0.0 < out.alpha < 1.0:
+            if 0.0 < alpha < 1.0 and out.kind is not STOP and m.alpha == alpha:
                 assert all(i in rx and t - rx[i] <= 100 * MS for i in (OP, PL))
 
 
@@ -196,10 +196,10 @@ def test_loss_of_alpha_or_authority_stops_within_timeout_plus_one_period(
             (ac if keeps == "authority" else sc).offer(
                 arr_a if keeps == "authority" else arr_s, k * gap_ms * MS
             )
-        m.command(OP, (1.0, 1.0, 1.0), tick)
-        m.command(PL, (2.0, 2.0, 2.0), tick)
         v = sc.verdict(tick)
         a = effective_alpha(v.state, v.alpha, ac.state(tick))
+        m.command(OP, (1.0, 1.0, 1.0), a, tick)
+        m.command(PL, (2.0, 2.0, 2.0), a, tick)
         if m.tick(a, tick).kind is STOP and tick > lost_at:
             stopped_at = tick
             break
@@ -210,7 +210,7 @@ def test_loss_of_alpha_or_authority_stops_within_timeout_plus_one_period(
 
 switch_events = st.lists(
     st.tuples(
-        st.integers(1, 60),
+        st.integers(0, 60),
         st.sampled_from(["op", "pl", "auth0", "auth1", "quiet"]),
         vec,
     ),
@@ -222,15 +222,13 @@ switch_events = st.lists(
 @settings(max_examples=300, deadline=None)
 @given(switch_events, st.sampled_from([0, 200]))
 def test_at_alpha_zero_or_one_blend_equals_switch_mode(evs, hold_ms: int) -> None:  # type: ignore[no-untyped-def]
-    """alpha in {0, 1} (the switching arbiter): at each tick blend publishes the command switch
-    mode forwarded since the previous tick (or a stop exactly when switch mode stops, or nothing
-    when it forwards nothing); each switch's immediate stop too. Sources send at most one
-    command per output period."""
+    """alpha in {0, 1} (the switching arbiter's share): message for message, blend forwards
+    exactly the commands switch mode forwards, when it does, and stops exactly when it stops
+    (at a switch, at a lapse and on the output timer)."""
     timing = MuxTiming(100 * MS, TIMEOUT, hold_ms * MS, PERIOD)
     sw, bl = CommandMux(SOURCES, timing), BlendMux(SOURCES, timing)
     t, next_tick, auth_rx, alpha = 0, PERIOD, None, 0.0
-    forwarded: list[tuple[float, ...]] = []
-    sent = {OP: -PERIOD, PL: -PERIOD}
+    forwards = 0
 
     def verdict(now: int) -> float | None:
         return alpha if auth_rx is not None and now - auth_rx <= TIMEOUT else None
@@ -238,16 +236,8 @@ def test_at_alpha_zero_or_one_blend_equals_switch_mode(evs, hold_ms: int) -> Non
     for dt, kind, v in evs:
         t += dt * MS
         while next_tick <= t:  # the output timer
-            stop_sw = sw.tick(next_tick)
             out = bl.tick(verdict(next_tick), next_tick)
-            if forwarded:
-                assert out.kind is BLEND and out.values == forwarded[-1]
-                assert len(forwarded) == 1
-            elif stop_sw:
-                assert out.kind is STOP
-            else:
-                assert out.kind is NONE
-            forwarded.clear()
+            assert (out.kind is STOP) == sw.tick(next_tick)
             next_tick += PERIOD
         if kind.startswith("auth"):
             alpha = float(kind[-1])
@@ -256,12 +246,10 @@ def test_at_alpha_zero_or_one_blend_equals_switch_mode(evs, hold_ms: int) -> Non
             assert bl.share(verdict(t), t) == stop_now
         elif kind in ("op", "pl"):
             i = OP if kind == "op" else PL
-            if t - sent[i] < PERIOD or t == next_tick - PERIOD:
-                continue  # at most one per period, never on a tick's instant
-            sent[i] = t
-            verdict_ = sw.command(i, t)
-            if sw.take_stop():  # the authority lapsed meanwhile: a switch in both
-                assert bl.share(verdict(t), t)
-            bl.command(i, v, t)
-            if verdict_.value == "forwarded":
-                forwarded.append(v)
+            fwd = sw.command(i, t) is Verdict.FORWARDED
+            out = bl.command(i, v, verdict(t), t)
+            assert bl.take_stop() == sw.take_stop()
+            assert (out.kind is BLEND) == fwd
+            if fwd:
+                assert out.values == v
+                forwards += 1
