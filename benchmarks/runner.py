@@ -36,6 +36,8 @@ BENCHMARKS: dict[str, str] = {
     "netns": "benchmarks.netns",
     "view": "benchmarks.view",
     "memory": "benchmarks.memory",
+    "blend": "benchmarks.blend",
+    "study": "benchmarks.study",
 }
 DEFAULT_JSON = Path("out/bench.json")
 
@@ -61,6 +63,8 @@ DEADLINE_S: dict[str, tuple[float, float, float]] = {
     "jexo": (120.0, 240.0, 1500.0),  # full: one 450 s live session at real rate
     "view": (180.0, 300.0, 600.0),
     "memory": (120.0, 240.0, 600.0),
+    "blend": (120.0, 240.0, 480.0),
+    "study": (240.0, 480.0, 1800.0),  # full: 32 sessions of about 4 s CPU each
 }
 #: the repository root: a stage's process imports ``benchmarks`` from here
 REPO = Path(__file__).resolve().parents[1]

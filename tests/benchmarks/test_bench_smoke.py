@@ -47,6 +47,8 @@ EXPECTED: dict[str, list[str]] = {
         "view bridge CPU, every channel",
     ],
     "memory": ["evaluate memory"],
+    "blend": ["hop mux blend vs switch"],
+    "study": ["study switch ", "study blend ", "study lowest mean"],
 }
 
 
@@ -68,7 +70,9 @@ def test_every_benchmark_is_listed() -> None:
     assert set(EXPECTED) == set(BENCHMARKS)
 
 
-@pytest.mark.parametrize("name", ["orientation", "replay", "memory"])
+@pytest.mark.parametrize(
+    "name", ["orientation", "replay", "memory", pytest.param("study", marks=pytest.mark.slow)]
+)
 def test_core_benchmark_rows(name: str) -> None:
     """The benchmarks without DDS give every row with numeric values."""
     table = run_all([name], Level.SMOKE)
@@ -76,7 +80,7 @@ def test_core_benchmark_rows(name: str) -> None:
 
 
 #: the benchmarks over DDS, longest smoke run first (so the lanes end about together)
-DDS_BENCHMARKS = ["load", "view", "jexo", "scale", "hops", "netns", "e2e", "mux"]
+DDS_BENCHMARKS = ["load", "view", "jexo", "scale", "hops", "netns", "e2e", "mux", "blend"]
 #: run alone, before the others: its live session must detect the injected reactions, and a
 #: stage started beside it took the CPU it needs (seen: no onset detected, p50 nan)
 SOLO = {"jexo"}

@@ -211,6 +211,10 @@ class BlendMux:
         """The alpha last applied (None: none valid)."""
         return self._alpha
 
+    def has_new(self, index: int) -> bool:
+        """Whether source ``index``'s newest command has not been used by an output yet."""
+        return self._rx[index] is not None and not self._used[index]
+
     def active(self, role: Authority, now_ns: int) -> int | None:
         """The first listed fresh source of ``role`` (used since the hold), or None."""
         for i, s in enumerate(self.sources):
