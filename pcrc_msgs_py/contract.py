@@ -322,15 +322,16 @@ TOPICS: dict[str, Topic] = {
             decode=_share,
         ),
         Topic(
-            "pcrc/damping_gain",
+            "pcrc/shared_control",
             "sensor_msgs/msg/JointState",
             QosKind.STREAM,
             "with each pcrc/authority message",
-            "1 (damping multiplier)",
+            "1",
             "role_change_arbiter",
-            "admittance drivers (closed-loop UR-10, Jexo)",
-            "name = [damping_gain], position = [1 / g]: the admittance damping factor; 1 ="
-            " today's damping, more = more resistance as confidence falls",
+            "admittance drivers (closed-loop UR-10, Jexo), plots",
+            "name = [alpha, scale, damping_gain]: pcrc/robot_share's alpha and g as numbers, and"
+            " 1 / g, the factor an admittance driver multiplies its damping by (1 = today's;"
+            " more = more resistance as confidence falls); unsigned: a mux reads pcrc/robot_share",
             msg_type=JointState,
             decode=decode_named_values,
             raw_decode=decode_named_values_cdr,

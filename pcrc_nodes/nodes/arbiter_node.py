@@ -180,8 +180,8 @@ class ArbiterNode(Node):
         self.pub_share = self.create_publisher(
             DiagnosticArray, topic("pcrc/robot_share").name, latched
         )
-        self.pub_damping = self.health.publisher(JointState, "pcrc/damping_gain")
-        self._damping = CdrNamedValuesEncoder(("damping_gain",))
+        self.pub_shared = self.health.publisher(JointState, "pcrc/shared_control")
+        self._shared = CdrNamedValuesEncoder(("alpha", "scale", "damping_gain"))
         self._cv = CdrNamedValuesEncoder(CONTROL_NAMES)
         self._on_confidence = subscribe(
             self,
@@ -243,7 +243,8 @@ class ArbiterNode(Node):
 
     def _publish_share(self, d: Decision) -> None:
         """alpha and g beside the authority (same seq, epoch and key), after it: the authority's
-        hop is not lengthened; and g as the admittance damping gain 1 / g."""
+        hop is not lengthened; and alpha, g and the admittance damping gain 1 / g as numbers
+        (``pcrc/shared_control``)."""
         v = self.share.value(d, steady_ns())
         self.pub_share.publish(
             share_to_diagnostic_array(
@@ -259,7 +260,9 @@ class ArbiterNode(Node):
                 self.key,
             )
         )
-        self.pub_damping.publish(self._damping.encode(d.stamp_ns, (v.damping_gain,)))
+        self.pub_shared.publish(
+            self._shared.encode(d.stamp_ns, (v.alpha, v.scale, v.damping_gain))
+        )
 
     def _confidence(self, stamp_ns: int, nv: NamedValues, now_ns: int) -> None:
         now = steady_ns()

@@ -2,7 +2,8 @@
 
 Each layout shows the confidence C, its mean C̄ and every φ (plots of ``pcrc/confidence`` and
 ``pcrc/control_value``, indexed by the names the aggregator and the arbiter publish), Ω with its
-three terms, the authority and who commands (a state-transition panel of ``pcrc/authority`` and
+three terms, the robot share alpha beside the authority (``pcrc/shared_control``), the authority
+and who commands (a state-transition panel of ``pcrc/authority`` and
 ``pcrc/robot_in_control``), the diagnostics, and for the ANBOT cells the 3-D scene (frames and
 scene from ``pcrc view``) and, where the cell has a grip publisher, the TMMAS frame as an image
 through a colour map. The Jexo exoskeleton cell's adds its forces on one plot (F_H and the
@@ -36,6 +37,7 @@ __all__ = [
     "message_paths",
     "panels",
     "render",
+    "share_topics",
     "shipped_cells",
     "write_all",
 ]
@@ -110,6 +112,13 @@ def chain_topics(cell_name: str) -> set[str]:
     return out
 
 
+def share_topics(cell_name: str) -> set[str]:
+    """The layout's shared-control topics (``pcrc/shared_control``: alpha and g beside the
+    authority), newer than the shipped bags: a bag recorded before them cannot carry them."""
+    cell, _ = load_cell(cell_name)
+    return {f"{cell.namespace.rstrip('/')}/pcrc/shared_control"}
+
+
 def _split(
     direction: Literal["row", "column"], *items: tuple[float, fl.Content]
 ) -> fl.SplitContainer:
@@ -126,6 +135,7 @@ def layout_for_cell(cell_name: str) -> fl.Layout:
     ns = cell.namespace.rstrip("/")
     conf, cv = f"{ns}/pcrc/confidence", f"{ns}/pcrc/control_value"
     auth, lock = f"{ns}/pcrc/authority", f"{ns}/pcrc/robot_in_control"
+    shared = f"{ns}/pcrc/shared_control"
     idx = {n: i for i, n in enumerate(CONTROL_VALUE_NAMES)}
     plots = _split(
         "column",
@@ -159,6 +169,19 @@ def layout_for_cell(cell_name: str) -> fl.Layout:
                 ],
                 None,
                 None,
+            ),
+        ),
+        (
+            0.8,
+            _plot(
+                "robot share α beside the authority: 0 human, 1 robot; g the speed scale",
+                [
+                    _value(f"{shared}.position[0]", "alpha", 0),
+                    _value(f"{shared}.position[1]", "scale", 1),
+                    _value(f"{lock}.data", "robot in control", 2),
+                ],
+                0.0,
+                1.0,
             ),
         ),
     )

@@ -25,6 +25,7 @@ from pcrc_nodes.view.layouts import (
     message_paths,
     panels,
     render,
+    share_topics,
     shipped_cells,
 )
 
@@ -186,7 +187,7 @@ def test_layout_paths_resolve_in_shipped_bag(bag: Path, tmp_path: Path) -> None:
     if any("/view/" in t for t in wanted):
         mcap_file = export_bag(bag, tmp_path / "export.mcap", namespace=ns).path
     present, first = _first_messages(mcap_file, wanted)
-    allowed = {here(t) for t in chain_topics(cell)}
+    allowed = {here(t) for t in chain_topics(cell) | share_topics(cell)}
     assert wanted - present <= allowed, sorted(wanted - present - allowed)
     for topic in wanted & present:
         assert topic in first, f"{topic}: no message in {bag.name}"

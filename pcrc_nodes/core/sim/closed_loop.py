@@ -229,7 +229,7 @@ class ClosedLoopAnbot:
         self.force = np.zeros(3)  # operator wrench, world axes
         self.torque = np.zeros(3)
         self._closed = bool(np.allclose(self.path.vertices[0], self.path.vertices[-1]))
-        #: the admittance damping's factor (pcrc/damping_gain, 1 / g): 1 is today's damping;
+        #: the admittance damping's factor (``damping_gain`` on pcrc/shared_control, 1 / g): 1 is today's damping;
         #: more makes the handlebar stiffer, so the operator feels the robot's doubt
         self.damping_gain = 1.0
         #: progress of the nozzle: arc length of the blasting point's nearest loop point,
