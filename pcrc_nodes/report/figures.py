@@ -19,6 +19,7 @@ from numpy.typing import NDArray
 from pcrc_nodes.core.model.casestudy import CaseStudy
 from pcrc_nodes.core.model.control import Authority
 from pcrc_nodes.core.model.pipeline import TickResult
+from pcrc_nodes.core.model.share import RobotShare
 
 __all__ = ["SECTION_COLOURS", "components_figure", "control_figure", "wall_figure"]
 
@@ -131,10 +132,15 @@ def control_figure(
         a.grid(alpha=0.3)
     strip = axes[4]
     _robot_spans(strip, t, robot)
-    strip.set_yticks([])
-    strip.set_ylabel("robot", rotation=0, ha="right", va="center")
+    share = RobotShare(case.shared_control.params())  # the model's alpha (the gate open)
+    alpha = [share.update(x, True).alpha for x in st]
+    strip.plot(t, alpha, color="tab:green", lw=1.2, label="alpha (robot share)")
+    strip.set_ylim(-0.05, 1.05)
+    strip.set_yticks([0, 1])
+    strip.set_ylabel("robot, alpha", rotation=0, ha="right", va="center")
     strip.set_xlabel(
-        "time (s)   (bands: sections 1-4 green, red, blue, purple; strip: robot in control)"
+        "time (s)   (bands: sections 1-4 green, red, blue, purple; strip: robot in control,"
+        " green: robot share alpha)"
     )
     fig.suptitle(f"{case.title or case.name}: confidence and control value", fontsize=11)
     fig.tight_layout()
