@@ -105,3 +105,33 @@ def test_default_alpha_is_the_authority_bit(cs: list[float]) -> None:
     for k, c in enumerate(cs):
         s = cv.update(0.1 * k, c)
         assert share.update(s, True).alpha == (1.0 if s.authority is Authority.ROBOT else 0.0)
+
+
+def test_case_study_shared_control_section(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    """shared_control is optional (the switch); given, it is validated with a located line."""
+    import yaml
+
+    from pcrc_nodes.core.model.casestudy import load_case_study
+    from pcrc_nodes.errors import ConfigError
+    from pcrc_nodes.launch.cell import ROOT
+
+    base = yaml.safe_load((ROOT / "config" / "anbot_closed_loop.yaml").read_text())
+    assert load_case_study(ROOT / "config" / "anbot_closed_loop.yaml").shared_control.params() == (
+        ShareParams()
+    )
+    base["shared_control"] = {"band": 100, "max_rate": 1.0, "g_min": 0.25}
+    good = tmp_path / "good.yaml"
+    good.write_text(yaml.safe_dump(base))
+    p = load_case_study(good).shared_control.params()
+    assert (p.band, p.max_rate, p.g_min, p.is_switch) == (100.0, 1.0, 0.25, False)
+    for bad, where in (
+        ({"band": -1}, "shared_control.band"),
+        ({"c_low": 0.8, "c_high": 0.7}, "shared_control"),
+        ({"bandwidth": 3}, "shared_control.bandwidth"),
+    ):
+        base["shared_control"] = bad
+        f = tmp_path / "bad.yaml"
+        f.write_text(yaml.safe_dump(base))
+        with pytest.raises(ConfigError, match=where) as e:
+            load_case_study(f)
+        assert "bad.yaml" in str(e.value)
