@@ -260,9 +260,7 @@ class ArbiterNode(Node):
                 self.key,
             )
         )
-        self.pub_shared.publish(
-            self._shared.encode(d.stamp_ns, (v.alpha, v.scale, v.damping_gain))
-        )
+        self.pub_shared.publish(self._shared.encode(d.stamp_ns, (v.alpha, v.scale, v.damping_gain)))
 
     def _confidence(self, stamp_ns: int, nv: NamedValues, now_ns: int) -> None:
         now = steady_ns()

@@ -192,6 +192,15 @@ class SharedModes:
             st[f"share_rejected.{why}"] = str(n)
         if self.blend is not None:
             b = self.blend.status
+            st["authority"] = self.node.consumer.state(now_ns)  # the verdict blend obeys
+            a = self.blend.alpha
+            weighted = (
+                []
+                if a is None
+                else [r for r, w in ((Authority.HUMAN, 1 - a), (Authority.ROBOT, a)) if w > 0]
+            )
+            active = [self.blend.active(r, now_ns) for r in weighted]
+            st["active"] = ",".join(self.node.cfg.sources[i].name for i in active if i is not None)
             st["reason"] = self.blend.reason(now_ns)
             st["blend.outputs"] = str(b.outputs)
             st["stops"] = str(b.stops)

@@ -57,6 +57,7 @@ def test_blend_mode_publishes_the_weighted_sum(context: Context) -> None:
     node._refresh_state(node.now_ns())
     st = node.health.state
     assert (st["mode"], st["share"], st["alpha"]) == ("blend", "ok", "0.25")
+    assert (st["authority"], st["active"]) == ("ROBOT", "operator,planner")
     node.destroy_node()
 
 
