@@ -39,6 +39,9 @@ _COMMANDS: dict[str, tuple[str, str, str]] = {
     "bench": ("pcrc_nodes.cli.bench", "bench", "Run the benchmarks and print the table."),
     "view": ("pcrc_nodes.cli.view", "view", "Serve the live graph to Foxglove (WebSocket)."),
     "config": ("pcrc_nodes.cli.config", "config", "Check config files; their JSON Schemas."),
+    "fit": ("pcrc_nodes.cli.fit", "fit", "Tune a case study to labelled sessions (Optuna)."),
+    "fit-study": ("pcrc_nodes.cli.fit", "fit_study", "Generate a labelled C4 study to fit."),
+    "sweep": ("pcrc_nodes.cli.sweep", "sweep", "What-if tables and heatmaps over parameters."),
 }
 
 
