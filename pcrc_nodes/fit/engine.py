@@ -12,7 +12,7 @@ from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
 from typing import Any, Protocol
 
-from pcrc_nodes.core.fit.chain import Signals
+from pcrc_nodes.core.fit.chain import Model, Signals
 from pcrc_nodes.core.fit.labels import Timeline
 from pcrc_nodes.core.fit.trial import Outcome, evaluate_one
 from pcrc_nodes.core.model.casestudy import CaseStudy, parse_case_study
@@ -49,8 +49,8 @@ def _chunks(indices: Sequence[int], n: int) -> list[list[int]]:
 def _run_chunk(
     work: Sequence[Work], case_data: dict[str, Any], chunk: Sequence[int], event_weight: float
 ) -> list[Outcome]:
-    case = parse_case_study(case_data, "<candidate>")
-    return [evaluate_one(case, work[i][0], work[i][1], event_weight) for i in chunk]
+    model = Model.of(parse_case_study(case_data, "<candidate>"))
+    return [evaluate_one(model, work[i][0], work[i][1], event_weight) for i in chunk]
 
 
 class InlineEngine:
@@ -61,7 +61,8 @@ class InlineEngine:
         self.event_weight = event_weight
 
     def run(self, case: CaseStudy, indices: Sequence[int]) -> list[Outcome]:
-        return [evaluate_one(case, *self.work[i], self.event_weight) for i in indices]
+        model = Model.of(case)
+        return [evaluate_one(model, *self.work[i], self.event_weight) for i in indices]
 
     def close(self) -> None:
         pass
@@ -178,8 +179,8 @@ class RayEngine:
 def _ray_chunk(
     case_data: dict[str, Any], chunk: list[int], event_weight: float, *work: Work
 ) -> list[Outcome]:
-    case = parse_case_study(case_data, "<candidate>")
-    return [evaluate_one(case, w[0], w[1], event_weight) for w in work]
+    model = Model.of(parse_case_study(case_data, "<candidate>"))
+    return [evaluate_one(model, w[0], w[1], event_weight) for w in work]
 
 
 def make_engine(

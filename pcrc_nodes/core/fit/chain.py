@@ -20,11 +20,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pcrc_nodes.core.model.casestudy import CaseStudy
-from pcrc_nodes.core.model.fluid import Condition, TermKind
+from pcrc_nodes.core.model.confidence import ConfidenceModel
+from pcrc_nodes.core.model.control import ControlParams
+from pcrc_nodes.core.model.fluid import Condition, FluidPlace, TermKind
 from pcrc_nodes.core.model.shapes import Bell, Constant, Logistic, OneShot, Shape
 from pcrc_nodes.core.model.windows import Feature
 
-__all__ = ["ChainResult", "Signals", "run_chain"]
+__all__ = ["ChainResult", "Model", "Signals", "run_chain"]
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -108,16 +110,25 @@ def _window_sum(x: FloatArray, start: NDArray[np.intp], stop: NDArray[np.intp]) 
     width = int(lengths.max(initial=0))
     if width == 0 or len(x) == 0:
         return out
+    full = lengths == width
+    if width <= len(x):
+        sums = np.lib.stride_tricks.sliding_window_view(x, width).sum(axis=1)
+        out[full] = sums[stop[full] - width]
+    else:
+        full[:] = False
+    part = np.flatnonzero(~full & (lengths > 0))
+    if len(part) == 0:
+        return out
     padded = np.concatenate([np.zeros(width), x])
     step = max(1, _CHUNK_CELLS // width)
     offsets = np.arange(width)
-    for lo in range(0, n, step):
-        hi = min(n, lo + step)
+    for lo in range(0, len(part), step):
+        rows = part[lo : lo + step]
         # cells stop-width .. stop-1 of x, shifted by the padding; those before start are 0
-        idx = (stop[lo:hi] - width)[:, None] + offsets[None, :] + width
+        idx = (stop[rows] - width)[:, None] + offsets[None, :] + width
         vals = padded[idx]
-        mask = offsets[None, :] >= (width - lengths[lo:hi])[:, None]
-        out[lo:hi] = np.where(mask, vals, 0.0).sum(axis=1)
+        mask = offsets[None, :] >= (width - lengths[rows])[:, None]
+        out[rows] = np.where(mask, vals, 0.0).sum(axis=1)
     return out
 
 
@@ -155,9 +166,8 @@ def _enabled(conditions: tuple[Condition, ...], signals: Signals) -> BoolArray:
     return mask
 
 
-def _fluid(case: CaseStudy, name: str, signals: Signals) -> FloatArray:
-    """phi of component ``name`` at every tick (4.2, 4.3)."""
-    place = case.fluid_place(name)
+def _fluid(place: FluidPlace, signals: Signals) -> FloatArray:
+    """phi of one component's fluid place at every tick (4.2, 4.3)."""
     t = signals.times
     n = len(t)
     rate = np.zeros(n)
@@ -186,16 +196,46 @@ def _fluid(case: CaseStudy, name: str, signals: Signals) -> FloatArray:
         scale[1:] = (t[1:] - t[:-1]) / place.t_ref
         rounded = np.round(scale)
         scale = np.where(np.abs(scale - rounded) < 1e-9, rounded, scale)
-    flow = (rate * scale + once).tolist()
-    phi = np.empty(n)
-    level = place.initial
-    out = phi  # the clamped recursion (4.3): a loop over floats
-    for i in range(1, n):
-        level = min(1.0, max(0.0, level + flow[i]))
-        out[i] = level
-    if n:
-        phi[0] = place.initial
-    return phi
+    return _clamped_sum(place.initial, rate * scale + once)
+
+
+def _clamped_sum(initial: float, flow: FloatArray) -> FloatArray:
+    """phi_0 = initial, phi_k = clamp(phi_{k-1} + flow_k, 0, 1) (4.3): the one recursion of
+    the chain. Between clamps it is a running sum (numpy's accumulate adds left to right, the
+    same additions as the fluid place's step, so the same bits); stretches where the level
+    sits at 1 (or 0) and the flow keeps it there are filled at once."""
+    n = len(flow)
+    out = np.empty(n)
+    if n == 0:
+        return out
+    out[0] = level = initial
+    i, block = 1, 256
+    while i < n:
+        j = min(n, i + block)
+        f0 = flow[i]
+        if (level == 1.0 and f0 >= 0.0) or (level == 0.0 and f0 <= 0.0):
+            seg = flow[i:j]
+            leave = seg < 0.0 if level == 1.0 else seg > 0.0
+            k = int(np.argmax(leave)) if leave.any() else len(seg)
+            out[i : i + k] = level
+            i += k
+            block = min(block * 2, 1 << 16) if k == len(seg) else block
+            continue
+        run = np.add.accumulate(np.concatenate(([level], flow[i:j])))[1:]
+        outside = (run > 1.0) | (run < 0.0)
+        if outside.any():
+            k = int(np.argmax(outside))
+            out[i : i + k] = run[:k]
+            level = 1.0 if run[k] > 1.0 else 0.0
+            out[i + k] = level
+            i += k + 1
+            block = max(64, block // 2)
+        else:
+            out[i:j] = run
+            level = float(run[-1])
+            i = j
+            block = min(block * 2, 1 << 16)
+    return out
 
 
 def _sigmoid(wmax: float, gain: float, x: FloatArray) -> FloatArray:
@@ -205,14 +245,38 @@ def _sigmoid(wmax: float, gain: float, x: FloatArray) -> FloatArray:
     return np.where(z > 700.0, -wmax, out)
 
 
-def run_chain(case: CaseStudy, signals: Signals) -> ChainResult:
+@dataclass(frozen=True, slots=True)
+class Model:
+    """A case study's model built once for many sessions: its fluid places, confidence model,
+    control parameters and the kA, kB solved from c_thresh (5.24)."""
+
+    places: Mapping[str, FluidPlace]
+    confidence: ConfidenceModel
+    params: ControlParams
+    k: tuple[float, float]
+
+    @classmethod
+    def of(cls, case: CaseStudy) -> Model:
+        """The model of ``case``."""
+        params = case.role_change.params()
+        return cls(
+            places={name: case.fluid_place(name) for name in case.components},
+            confidence=case.confidence_model(),
+            params=params,
+            k=params.k,
+        )
+
+
+def run_chain(case: CaseStudy | Model, signals: Signals) -> ChainResult:
     """The case study's model over a whole session of ``signals``."""
+    m = case if isinstance(case, Model) else Model.of(case)
     t = np.asarray(signals.times, dtype=float)
     n = len(t)
-    if n and np.any(np.diff(t) <= 0):
+    dt = np.diff(t)
+    if n and np.any(dt <= 0):
         raise ValueError("tick times must increase")
-    phi = {name: _fluid(case, name, signals) for name in case.components}
-    model = case.confidence_model()
+    phi = {name: _fluid(place, signals) for name, place in m.places.items()}
+    model = m.confidence
     crit = np.ones(n)
     for c in model.critical:
         crit = crit * phi[c]
@@ -223,13 +287,12 @@ def run_chain(case: CaseStudy, signals: Signals) -> ChainResult:
         C = (model.c_min + (1.0 - model.c_min) * weighted) * crit
     else:
         C = crit
-    p = case.role_change.params()
-    kA, kB = p.k
+    p = m.params
+    kA, kB = m.k
     nc = p.n_c
     k = np.arange(n)
     c_start = np.maximum(k - nc + 1, 0)
     c_bar = _window_sum(C, c_start, k + 1) / (k - c_start + 1)
-    dt = np.diff(t)
     cdot = np.diff(C) / dt  # cdot[j-1] belongs to sample j
     cddot = np.diff(cdot) / dt[1:]  # cddot[j-2] belongs to sample j
     # the last n_C - 1 first differences and n_C - 2 second differences, at most those so far

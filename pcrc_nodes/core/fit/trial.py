@@ -8,7 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pcrc_nodes.core.fit.chain import ChainResult, Signals, run_chain
+from pcrc_nodes.core.fit.chain import ChainResult, Model, Signals, run_chain
 from pcrc_nodes.core.fit.labels import Timeline
 from pcrc_nodes.core.fit.objective import Agreement, agreement
 from pcrc_nodes.core.model.casestudy import CaseStudy
@@ -30,7 +30,7 @@ class Outcome:
 def outcome_of(r: ChainResult, label: Timeline | None, event_weight: float) -> Outcome:
     """The outcome of a chain result, scored against ``label`` when there is one."""
     t = r.t
-    robot_time = float(np.sum(np.diff(t)[r.robot[:-1]])) if len(t) > 1 else 0.0
+    robot_time = float(np.sum((t[1:] - t[:-1])[r.robot[:-1]])) if len(t) > 1 else 0.0
     changes = int(np.count_nonzero(r.robot[1:] != r.robot[:-1]))
     agree = None
     if label is not None:
@@ -47,7 +47,7 @@ def outcome_of(r: ChainResult, label: Timeline | None, event_weight: float) -> O
 
 
 def evaluate_one(
-    case: CaseStudy, signals: Signals, label: Timeline | None, event_weight: float = 0.5
+    case: CaseStudy | Model, signals: Signals, label: Timeline | None, event_weight: float = 0.5
 ) -> Outcome:
     """The candidate ``case`` over one session."""
     return outcome_of(run_chain(case, signals), label, event_weight)
