@@ -84,7 +84,7 @@ def search(
     sampler = optuna.samplers.TPESampler(seed=seed, n_startup_trials=min(10, max(2, trials // 4)))
     study = optuna.create_study(
         study_name=study_name,
-        storage=storage,
+        storage=open_storage(storage),
         direction="maximize",
         sampler=sampler,
         load_if_exists=True,
@@ -158,6 +158,25 @@ def eta_text(start: float, done: int, total: int) -> str:
         return "?"
     left = (time.monotonic() - start) / done * (total - done)
     return f"{left:.0f} s" if math.isfinite(left) else "?"
+
+
+def open_storage(url: str) -> Any:
+    """Optuna's SQLite storage at ``url`` in WAL mode with ``synchronous=NORMAL``: a commit per
+    trial without an fsync each (which made a fit wait on the disk four fifths of its time);
+    a crash loses at most the last trials, and a rerun resumes from what was stored."""
+    import optuna
+    from sqlalchemy import event
+
+    def pragmas(conn: Any, _record: Any) -> None:
+        cur = conn.cursor()
+        cur.execute("PRAGMA journal_mode=WAL")
+        cur.execute("PRAGMA synchronous=NORMAL")
+        cur.close()
+
+    storage = optuna.storages.RDBStorage(url)
+    event.listen(storage.engine, "connect", pragmas)
+    storage.engine.dispose()  # connections opened before the listener get the pragmas too
+    return storage
 
 
 def storage_url(path: Path) -> str:

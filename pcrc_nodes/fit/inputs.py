@@ -54,7 +54,13 @@ def load_study(
         by_path = {t.path.resolve(): (i, t) for i, t in enumerate(load_labels(labels_file)[1])}
         for p, s, t in zip(paths, signals, timelines, strict=True):
             index = by_path[p.resolve()][0]
-            t.check_span(float(s.times[0]), float(s.times[-1]), str(labels_file), index)
+            t.check_span(
+                float(s.times[0]),
+                float(s.times[-1]),
+                str(labels_file),
+                index,
+                slack=case.role_change.t_step,
+            )
     return Study(paths, signals, timelines)
 
 

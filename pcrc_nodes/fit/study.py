@@ -41,7 +41,7 @@ def _intervals(t: np.ndarray, robot: np.ndarray) -> list[list[float]]:
             out.append([round(start, 6), round(tt, 6)])
             start = None
     if start is not None:
-        out.append([round(start, 6), round(float(t[-1]) + 1e-3, 6)])
+        out.append([round(start, 6), round(float(t[-1]) + 0.05, 6)])  # end exclusive
     return out
 
 

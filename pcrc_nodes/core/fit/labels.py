@@ -132,10 +132,11 @@ class Timeline:
             out[t >= c.t] = c.to == "ROBOT"
         return out
 
-    def check_span(self, t0: float, t1: float, source: str, index: int) -> None:
-        """ConfigError when a label lies outside the session's ticks ``t0 .. t1``."""
+    def check_span(self, t0: float, t1: float, source: str, index: int, slack: float = 0.0) -> None:
+        """ConfigError when a label lies outside the session's ticks ``t0 .. t1`` (an interval
+        may end up to ``slack``, one tick, after the last tick: its end is exclusive)."""
         lo, hi = self.label.span()
-        if lo < t0 or hi > t1:
+        if lo < t0 or hi > t1 + slack:
             bad = lo if lo < t0 else hi
             raise ConfigError(
                 f"{source}: sessions[{index}]: label at t = {bad:g} s is outside the session"

@@ -34,9 +34,9 @@ def outcome_of(r: ChainResult, label: Timeline | None, event_weight: float) -> O
     changes = int(np.count_nonzero(r.robot[1:] != r.robot[:-1]))
     agree = None
     if label is not None:
-        agree = agreement(
-            t, r.robot, label.robot_at(t), label.label.events(), label.tolerance, event_weight
-        )
+        # an interval that runs past the last tick ends with the session, not by a change
+        events = [e for e in label.label.events() if e[0] <= t[-1]]
+        agree = agreement(t, r.robot, label.robot_at(t), events, label.tolerance, event_weight)
     return Outcome(
         duration=float(t[-1] - t[0]) if len(t) else 0.0,
         robot_time=robot_time,
