@@ -36,6 +36,7 @@ BENCHMARKS: dict[str, str] = {
     "netns": "benchmarks.netns",
     "view": "benchmarks.view",
     "memory": "benchmarks.memory",
+    "fit": "benchmarks.fit",
 }
 DEFAULT_JSON = Path("out/bench.json")
 
@@ -61,6 +62,7 @@ DEADLINE_S: dict[str, tuple[float, float, float]] = {
     "jexo": (120.0, 240.0, 1500.0),  # full: one 450 s live session at real rate
     "view": (180.0, 300.0, 600.0),
     "memory": (120.0, 240.0, 600.0),
+    "fit": (240.0, 480.0, 1200.0),  # Ray's start-up is most of smoke
 }
 #: the repository root: a stage's process imports ``benchmarks`` from here
 REPO = Path(__file__).resolve().parents[1]

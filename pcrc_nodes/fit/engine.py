@@ -96,7 +96,7 @@ class LocalEngine:
         data = case.model_dump(mode="json", exclude_none=True)
         futures = [
             self._pool.submit(_worker_chunk, data, c, self.event_weight)
-            for c in _chunks(indices, self.workers * 2)
+            for c in _chunks(indices, self.workers)
         ]
         return [o for f in futures for o in f.result()]
 

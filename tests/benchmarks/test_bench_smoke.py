@@ -47,6 +47,13 @@ EXPECTED: dict[str, list[str]] = {
         "view bridge CPU, every channel",
     ],
     "memory": ["evaluate memory"],
+    "fit": [
+        "fit model-only trial, one core",
+        "fit signal extraction",
+        "fit local workers 1 -> 2",
+        "fit Ray (local, 2 workers) vs local engine",
+        "fit Optuna TPE + SQLite per trial",
+    ],
 }
 
 
@@ -68,7 +75,9 @@ def test_every_benchmark_is_listed() -> None:
     assert set(EXPECTED) == set(BENCHMARKS)
 
 
-@pytest.mark.parametrize("name", ["orientation", "replay", "memory"])
+@pytest.mark.parametrize(
+    "name", ["orientation", "replay", "memory", pytest.param("fit", marks=pytest.mark.slow)]
+)
 def test_core_benchmark_rows(name: str) -> None:
     """The benchmarks without DDS give every row with numeric values."""
     table = run_all([name], Level.SMOKE)
