@@ -168,7 +168,78 @@ def write_sweep(
             w.writerow([*p.values, *vals, p.rejected])
     if len(axes) in (1, 2):
         written += _figures(out, axes, pooled, metrics)
+        if len(names) <= MAX_SESSION_PANELS:
+            written += _session_figures(out, axes, points, names, metrics)
     return written
+
+
+#: per-session heatmaps are drawn for at most this many sessions (the table has every one)
+MAX_SESSION_PANELS = 16
+
+
+def _session_metric(o: Outcome, metric: str) -> float:
+    if metric == "robot_share":
+        return o.robot_time / o.duration if o.duration > 0 else 0.0
+    if metric == "changes_per_session":
+        return float(o.changes)
+    if metric == "min_confidence":
+        return o.min_confidence
+    return o.agreement.score if o.agreement is not None else float("nan")
+
+
+def _session_figures(
+    out: Path,
+    axes: Sequence[Axis],
+    points: Sequence[GridPoint],
+    names: Sequence[str],
+    metrics: Sequence[str],
+) -> list[Path]:
+    """One figure per metric with a panel per session (heatmap for two axes, line for one)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    shape = [len(a.values) for a in axes]
+    cols = min(4, len(names))
+    rows = -(-len(names) // cols)
+    files = []
+    for metric in metrics:
+        fig, grid_axes = plt.subplots(
+            rows, cols, figsize=(3.2 * cols, 2.6 * rows), squeeze=False, sharex=True, sharey=True
+        )
+        for i, name in enumerate(names):
+            ax = grid_axes[i // cols][i % cols]
+            vals = np.array(
+                [
+                    np.nan if p.outcomes is None else _session_metric(p.outcomes[i], metric)
+                    for p in points
+                ]
+            ).reshape(shape)
+            if len(axes) == 1:
+                ax.plot(axes[0].values, vals, "o-")
+            else:
+                ax.imshow(
+                    vals.T,
+                    origin="lower",
+                    aspect="auto",
+                    cmap="viridis",
+                    extent=(0, shape[0], 0, shape[1]),
+                )
+            ax.set_title(name, fontsize=8)
+        for j in range(len(names), rows * cols):
+            grid_axes[j // cols][j % cols].axis("off")
+        fig.suptitle(
+            f"{metric} per session (x: {axes[0].path}"
+            + (f", y: {axes[1].path})" if len(axes) == 2 else ")"),
+            fontsize=9,
+        )
+        fig.tight_layout()
+        f = out / f"per_session_{metric}.png"
+        fig.savefig(f, dpi=90)
+        plt.close(fig)
+        files.append(f)
+    return files
 
 
 def _figures(

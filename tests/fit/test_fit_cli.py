@@ -240,4 +240,5 @@ def test_sweep_tables_and_heatmaps(tmp_path: Path, capsys: pytest.CaptureFixture
     assert len(sessions) == 1 + 6 * 6
     for m in ("robot_share", "changes_per_session", "min_confidence", "agreement"):
         assert (out / f"{m}.png").is_file()
+        assert (out / f"per_session_{m}.png").is_file()
     assert "pooled over 6 session(s)" in capsys.readouterr().out
