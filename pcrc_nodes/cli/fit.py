@@ -21,10 +21,10 @@ if TYPE_CHECKING:
     from pcrc_nodes.fit.engine import Work
     from pcrc_nodes.fit.fitting import SearchResult
 
-__all__ = ["ENGINE_OPTIONS", "fit", "fit_study"]
+__all__ = ["engine_options", "fit", "fit_study"]
 
 
-def ENGINE_OPTIONS(f: click.decorators.FC) -> click.decorators.FC:  # noqa: N802 - a decorator
+def engine_options(f: click.decorators.FC) -> click.decorators.FC:
     """--engine, --workers, --address."""
     f = click.option(
         "--address",
@@ -86,7 +86,7 @@ def ENGINE_OPTIONS(f: click.decorators.FC) -> click.decorators.FC:  # noqa: N802
 )
 @click.option("--name", default=None, help="Study name (default: the output's stem).")
 @click.option("--quiet", is_flag=True, help="No progress bar.")
-@ENGINE_OPTIONS
+@engine_options
 def fit(
     case_study: Path,
     sessions: tuple[Path, ...],

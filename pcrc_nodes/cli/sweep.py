@@ -6,7 +6,7 @@ from pathlib import Path
 
 import click
 
-from pcrc_nodes.cli.fit import ENGINE_OPTIONS
+from pcrc_nodes.cli.fit import engine_options
 from pcrc_nodes.core.model.casestudy import load_case_study
 
 __all__ = ["sweep"]
@@ -49,7 +49,7 @@ __all__ = ["sweep"]
     show_default=True,
 )
 @click.option("--quiet", is_flag=True, help="No progress bar.")
-@ENGINE_OPTIONS
+@engine_options
 def sweep(
     case_study: Path,
     sessions: tuple[Path, ...],
