@@ -114,9 +114,11 @@ def sweep(
         table.add_column(col, justify="right")
     from pcrc_nodes.fit.sweep import pooled_metrics
 
+    rejected: list[str] = []
     for p in points:
         if p.outcomes is None:
-            table.add_row(*(f"{v:.4g}" for v in p.values), f"rejected: {p.rejected}")
+            table.add_row(*(f"{v:.4g}" for v in p.values), *(["rejected"] * len(metrics)))
+            rejected.append(f"{', '.join(f'{v:.4g}' for v in p.values)}: {p.rejected}")
             continue
         m = pooled_metrics(p.outcomes)
         cells = [
@@ -128,4 +130,6 @@ def sweep(
             cells.append(f"{m['agreement']:.4f}")
         table.add_row(*(f"{v:.4g}" for v in p.values), *cells)
     Console(width=120).print(table)
+    for line in rejected:
+        click.echo(f"rejected by the schema: {line}")
     click.echo(f"{len(files)} file(s) -> {out}")
