@@ -5,10 +5,13 @@ does not depend on the engine or the number of workers."""
 
 from __future__ import annotations
 
+import contextlib
 import os
+import signal
 import socket
+import threading
 import time
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from typing import Any, Protocol
 
@@ -106,7 +109,7 @@ class LocalEngine:
 
 def _check_reachable(address: str, timeout: float) -> None:
     """InputError in one line unless ``host:port`` accepts a TCP connection in ``timeout``."""
-    host, _, port = address.rpartition(":")
+    host, _, port = address.removeprefix("ray://").rpartition(":")
     if not host or not port.isdigit():
         raise InputError(f"--address {address!r}: expected HOST:PORT of a Ray cluster's head")
     try:
@@ -116,6 +119,31 @@ def _check_reachable(address: str, timeout: float) -> None:
         raise InputError(
             f"--address {address}: Ray cluster not reachable ({e.strerror or e})"
         ) from None
+
+
+class _StartTimeoutError(Exception):
+    """Ray's start-up ran over its deadline."""
+
+
+@contextlib.contextmanager
+def _deadline(seconds: float) -> Iterator[None]:
+    """Raise _StartTimeoutError in the main thread after ``seconds`` (SIGALRM). ray.init must run in
+    the main thread (from another one its GCS connection failed and Ray ended the process), and
+    it has no overall deadline of its own; elsewhere than the main thread there is no bound."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def fire(_signum: int, _frame: object) -> None:
+        raise _StartTimeoutError
+
+    old = signal.signal(signal.SIGALRM, fire)
+    signal.setitimer(signal.ITIMER_REAL, seconds)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0.0)
+        signal.signal(signal.SIGALRM, old)
 
 
 class RayEngine:
@@ -151,14 +179,16 @@ class RayEngine:
         else:
             kwargs["address"] = address
         try:
-            ray.init(**kwargs)
-        except Exception as e:
-            raise InputError(
-                f"--engine ray: cannot start or join Ray: {e}".splitlines()[0]
-            ) from None
-        if time.monotonic() - t0 > timeout:
-            ray.shutdown()
-            raise InputError(f"--engine ray: Ray took over {timeout:g} s to start")
+            with _deadline(timeout):
+                ray.init(**kwargs)
+        except _StartTimeoutError:
+            with contextlib.suppress(Exception):
+                ray.shutdown()
+            raise InputError(f"--engine ray: Ray did not start within {timeout:g} s") from None
+        except Exception as e:  # Ray raises many kinds: each becomes one line
+            why = str(e).strip().splitlines() or [type(e).__name__]
+            raise InputError(f"--engine ray: cannot start or join Ray: {why[0]}") from None
+        self.start_s = time.monotonic() - t0
         self.workers = max(1, int(ray.cluster_resources().get("CPU", workers)))
         self.event_weight = event_weight
         self._refs = [ray.put(w) for w in work]
