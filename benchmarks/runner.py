@@ -38,6 +38,7 @@ BENCHMARKS: dict[str, str] = {
     "memory": "benchmarks.memory",
     "blend": "benchmarks.blend",
     "study": "benchmarks.study",
+    "fit": "benchmarks.fit",
 }
 DEFAULT_JSON = Path("out/bench.json")
 
@@ -65,6 +66,7 @@ DEADLINE_S: dict[str, tuple[float, float, float]] = {
     "memory": (120.0, 240.0, 600.0),
     "blend": (120.0, 240.0, 480.0),
     "study": (240.0, 480.0, 1800.0),  # full: 32 sessions of about 4 s CPU each
+    "fit": (240.0, 480.0, 1200.0),  # Ray's start-up is most of smoke
 }
 #: the repository root: a stage's process imports ``benchmarks`` from here
 REPO = Path(__file__).resolve().parents[1]

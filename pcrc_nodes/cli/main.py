@@ -44,6 +44,9 @@ _COMMANDS: dict[str, tuple[str, str, str]] = {
         "study",
         "Shared-control study: switch, dwell, blend, scale.",
     ),
+    "fit": ("pcrc_nodes.cli.fit", "fit", "Tune a case study to labelled sessions (Optuna)."),
+    "fit-study": ("pcrc_nodes.cli.fit", "fit_study", "Generate a labelled C4 study to fit."),
+    "sweep": ("pcrc_nodes.cli.sweep", "sweep", "What-if tables and heatmaps over parameters."),
 }
 
 

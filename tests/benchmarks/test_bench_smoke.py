@@ -49,6 +49,13 @@ EXPECTED: dict[str, list[str]] = {
     "memory": ["evaluate memory"],
     "blend": ["hop mux blend vs switch"],
     "study": ["study switch ", "study blend ", "study lowest mean"],
+    "fit": [
+        "fit model-only trial, one core",
+        "fit signal extraction",
+        "fit local workers 1 -> 2",
+        "fit Ray (local, 2 workers) vs local engine",
+        "fit Optuna TPE + SQLite per trial",
+    ],
 }
 
 
@@ -71,7 +78,14 @@ def test_every_benchmark_is_listed() -> None:
 
 
 @pytest.mark.parametrize(
-    "name", ["orientation", "replay", "memory", pytest.param("study", marks=pytest.mark.slow)]
+    "name",
+    [
+        "orientation",
+        "replay",
+        "memory",
+        pytest.param("study", marks=pytest.mark.slow),
+        pytest.param("fit", marks=pytest.mark.slow),
+    ],
 )
 def test_core_benchmark_rows(name: str) -> None:
     """The benchmarks without DDS give every row with numeric values."""
