@@ -105,6 +105,9 @@ def _logged(bag: Path, topics: tuple[str, ...]) -> Iterator[tuple[str, int, Any]
     from rosbags.highlevel import AnyReader
     from rosbags.typesys import Stores, get_typestore
 
+    from pcrc_nodes.bags.inflate import check_bag
+
+    check_bag(bag)
     with AnyReader([bag], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as r:
         names = {c.id: contract_name(c.topic, topics) for c in r.connections}
         conns = [c for c in r.connections if names[c.id] in topics]

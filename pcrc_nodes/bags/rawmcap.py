@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
+from pcrc_nodes.bags.inflate import check_chunks, inflate
 from pcrc_nodes.errors import InputError
 
 __all__ = ["McapError", "RawBag", "RawTopic", "read_mcap"]
@@ -67,20 +68,6 @@ def _string(buf: bytes | memoryview, pos: int) -> tuple[str, int]:
     return bytes(buf[pos + 4 : pos + 4 + n]).decode("utf-8"), pos + 4 + n
 
 
-def _decompress(data: bytes, compression: str, size: int) -> bytes:
-    if compression == "":
-        return data
-    if compression == "zstd":
-        import zstandard
-
-        return zstandard.ZstdDecompressor().decompress(data, max_output_size=size)
-    if compression == "lz4":
-        import lz4.frame
-
-        return bytes(lz4.frame.decompress(data))
-    raise McapError(f"unsupported chunk compression {compression!r}")
-
-
 class _IndexMismatchError(Exception):
     """The message indexes do not account for every message: scan again without them."""
 
@@ -111,7 +98,8 @@ class _Scan:
     ``indexed``, a chunk followed by message-index records is not walked: its wanted messages
     are found at the indexed offsets, all at once."""
 
-    def __init__(self, wanted: Callable[[str], bool], indexed: bool = False) -> None:
+    def __init__(self, path: Path, wanted: Callable[[str], bool], indexed: bool = False) -> None:
+        self.path = path
         self.wanted = wanted
         self.indexed = indexed
         #: chunk not yet read (base in the joined data, its records), with its indexes
@@ -275,14 +263,9 @@ class _Scan:
         pos += 8
         if pos + clen > end:
             raise McapError(f"chunk data at byte {pos} runs past its record")
-        try:
-            raw = _decompress(bytes(buf[pos : pos + clen]), compression, size)
-        except McapError:
-            raise
-        except Exception as e:  # zstandard / lz4 raise their own types
-            raise McapError(f"chunk at byte {body}: {e}") from None
-        if len(raw) != size:
-            raise McapError(f"chunk at byte {body}: {len(raw)} bytes, expected {size}")
+        raw = inflate(
+            bytes(buf[pos : pos + clen]), compression, size, f"{self.path}: chunk at byte {body}"
+        )
         if crc and zlib.crc32(raw) != crc:
             raise McapError(f"chunk at byte {body}: CRC mismatch")
         base = self.size
@@ -315,8 +298,9 @@ def _read(paths: Sequence[Path], wanted: Callable[[str], bool], *, indexed: bool
         blob = path.read_bytes()
         if not blob.startswith(MAGIC):
             raise McapError(f"{path}: not an MCAP file")
+        check_chunks(blob, str(path))
         summary = _summary(blob) if indexed else None
-        scan = _Scan(wanted, indexed=summary is not None)
+        scan = _Scan(path, wanted, indexed=summary is not None)
         if summary is not None:
             for a, b in summary[0]:  # channels and schemas up front
                 scan.records(blob, a, b, 0)

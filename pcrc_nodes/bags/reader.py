@@ -26,6 +26,7 @@ import yaml
 from numpy.typing import NDArray
 
 from pcrc_msgs_py.contract import TOPICS
+from pcrc_nodes.bags.inflate import check_bag
 from pcrc_nodes.bags.rawmcap import McapError, RawBag, read_mcap
 from pcrc_nodes.core.observe.kinematics import JOINT_NAMES
 from pcrc_nodes.core.stream import cdr
@@ -173,6 +174,7 @@ def _read_full(p: Path, outputs: bool) -> BagContents:
     """Every wanted message built by rosbags, its fields picked by :func:`_fields`."""
     from rosbags.highlevel import AnyReader
 
+    check_bag(p)
     try:
         reader = AnyReader([p], default_typestore=_typestore())
         reader.open()

@@ -225,11 +225,11 @@ def test(
     X = te.X.astype(np.float64)
     y = m.predict_sequence(X, te.grasp) if isinstance(m, OrientationBayes) else m.predict_fast(X)
     click.echo(
-        f"{meta['variant']} ({meta['source']}) on {what}, {te.n} frames: exact"
+        f"{meta.get('variant', '?')} ({meta.get('source', '?')}) on {what}, {te.n} frames: exact"
         f" {exact_accuracy(te.y, y):.2%}, within-1 {within1_accuracy(te.y, y):.2%}"
     )
     console = Console()
-    console.print(_class_table([(str(meta["variant"]), te.y, y)], "Per class (true mark)"))
+    console.print(_class_table([(str(meta.get("variant", "?")), te.y, y)], "Per class (true mark)"))
     t = Table(title="Per subject")
     for col in ("subject", "frames", "exact %", "within-1 %"):
         t.add_column(col, justify="right")
@@ -242,7 +242,7 @@ def test(
             f"{within1_accuracy(te.y[k], y[k]) * 100:.1f}",
         )
     console.print(t)
-    _confusion_png(confusion_png, [[(f"{meta['variant']} on {what}", te.y, y)]])
+    _confusion_png(confusion_png, [[(f"{meta.get('variant', '?')} on {what}", te.y, y)]])
     click.echo(f"confusion matrix -> {confusion_png}")
 
 

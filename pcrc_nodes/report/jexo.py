@@ -28,6 +28,9 @@ def is_jexo_bag(bag: Path) -> bool:
     from rosbags.highlevel import AnyReader
     from rosbags.typesys import Stores, get_typestore
 
+    from pcrc_nodes.bags.inflate import check_bag
+
+    check_bag(bag)
     with AnyReader([bag], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as r:
         return any(c.topic.endswith("jexo/laser/pose") for c in r.connections)
 

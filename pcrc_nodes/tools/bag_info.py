@@ -8,6 +8,7 @@ from typing import NamedTuple
 
 from rosbags.rosbag2 import Reader, ReaderError
 
+from pcrc_nodes.bags.inflate import check_bag
 from pcrc_nodes.tools.errors import BagError
 
 __all__ = ["BagInfo", "TopicSummary", "format_bag_info", "open_bag", "read_bag_info"]
@@ -43,6 +44,7 @@ class BagInfo(NamedTuple):
 
 def open_bag(path: Path | str) -> Reader:
     """An opened rosbags `Reader`, or `BagError` naming the path and what is wrong."""
+    check_bag(Path(path))
     try:
         reader = Reader(Path(path))
         reader.open()

@@ -27,6 +27,8 @@ from foxglove.mcap import MCAPWriteOptions
 from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_typestore
 
+from pcrc_nodes.bags.damaged import damaged_bag, reason
+from pcrc_nodes.bags.inflate import check_bag
 from pcrc_nodes.bags.reader import _split
 from pcrc_nodes.errors import InputError
 from pcrc_nodes.view.derive import (
@@ -83,11 +85,12 @@ def export_bag(
     copied = transforms = 0
     if out.exists() and not overwrite:
         raise InputError(f"{out}: exists; remove it or write elsewhere (-o)")
+    check_bag(bag)
     try:
         reader = AnyReader([bag], default_typestore=get_typestore(Stores.ROS2_JAZZY))
         reader.open()
     except Exception as e:  # rosbags raises its own errors for a missing or broken bag
-        raise InputError(f"{bag}: cannot open as a rosbag2 bag: {e}") from None
+        raise InputError(f"{bag}: cannot open as a rosbag2 bag: {reason(e)}") from None
     topics = {c.topic for c in reader.connections}
     ns = bag_namespace(topics, namespace)
     kind = kind_for_topics(topics, ns, geometry)
@@ -99,66 +102,70 @@ def export_bag(
     grip = GripForce() if kind.name == "jexo" else None
     raw, tare = f"{ns}/grip/frame", f"{ns}/grip/tare_sum"
     try:
-        options = MCAPWriteOptions(profile="ros2")
-        with foxglove.open_mcap(
-            out, allow_overwrite=overwrite, context=ctx, writer_options=options
-        ):
-            channels = {}
-            for conn in reader.connections:
-                text = conn.msgdef.data if conn.msgdef and conn.msgdef.data else None
-                channels[conn.id] = foxglove.Channel(
-                    conn.topic,
-                    message_encoding="cdr",
-                    schema=foxglove.Schema(
-                        name=conn.msgtype,
-                        encoding="ros2msg",
-                        data=(text or ros2msg_schema(conn.msgtype)).encode(),
-                    ),
-                    context=ctx,
-                )
-            tf = FrameTransformsChannel(f"{ns}/view/tf", context=ctx)
-            scene = SceneUpdateChannel(f"{ns}/view/scene", context=ctx)
-            grip_ch = None
-            if grip is not None:
-                grip_ch = foxglove.Channel(
-                    f"{ns}/view/grip_force",
-                    message_encoding="json",
-                    schema=foxglove.Schema(
-                        name="pcrc.GripForce",
-                        encoding="jsonschema",
-                        data=json.dumps(GRIP_FORCE_SCHEMA).encode(),
-                    ),
-                    context=ctx,
-                )
-            last = -period
-            for conn, t_ns, data in reader.messages():
-                channels[conn.id].log(bytes(data), log_time=t_ns)
-                copied += 1
-                if grip is not None and grip_ch is not None and conn.topic in (raw, tare):
-                    msg = reader.deserialize(data, conn.msgtype)
-                    if conn.topic == tare:
-                        grip.on_tare(msg)
-                    elif (value := grip.on_frame(msg)) is not None:
-                        grip_ch.log(json.dumps(value).encode(), log_time=t_ns)
-                if conn.topic == pose and (kind.pose_topic is not None or from_pose):
-                    msg = reader.deserialize(data, conn.msgtype)
-                    fresh = deriver.on_pose(msg) and t_ns - last >= period
-                    if fresh and from_pose and deriver.nozzle is not None:
+        with damaged_bag(bag):
+            options = MCAPWriteOptions(profile="ros2")
+            with foxglove.open_mcap(
+                out, allow_overwrite=overwrite, context=ctx, writer_options=options
+            ):
+                channels = {}
+                for conn in reader.connections:
+                    text = conn.msgdef.data if conn.msgdef and conn.msgdef.data else None
+                    channels[conn.id] = foxglove.Channel(
+                        conn.topic,
+                        message_encoding="cdr",
+                        schema=foxglove.Schema(
+                            name=conn.msgtype,
+                            encoding="ros2msg",
+                            data=(text or ros2msg_schema(conn.msgtype)).encode(),
+                        ),
+                        context=ctx,
+                    )
+                tf = FrameTransformsChannel(f"{ns}/view/tf", context=ctx)
+                scene = SceneUpdateChannel(f"{ns}/view/scene", context=ctx)
+                grip_ch = None
+                if grip is not None:
+                    grip_ch = foxglove.Channel(
+                        f"{ns}/view/grip_force",
+                        message_encoding="json",
+                        schema=foxglove.Schema(
+                            name="pcrc.GripForce",
+                            encoding="jsonschema",
+                            data=json.dumps(GRIP_FORCE_SCHEMA).encode(),
+                        ),
+                        context=ctx,
+                    )
+                last = -period
+                for conn, t_ns, data in reader.messages():
+                    channels[conn.id].log(bytes(data), log_time=t_ns)
+                    copied += 1
+                    if grip is not None and grip_ch is not None and conn.topic in (raw, tare):
+                        msg = reader.deserialize(data, conn.msgtype)
+                        if conn.topic == tare:
+                            grip.on_tare(msg)
+                        elif (value := grip.on_frame(msg)) is not None:
+                            grip_ch.log(json.dumps(value).encode(), log_time=t_ns)
+                    if conn.topic == pose and (kind.pose_topic is not None or from_pose):
+                        msg = reader.deserialize(data, conn.msgtype)
+                        fresh = deriver.on_pose(msg) and t_ns - last >= period
+                        if fresh and from_pose and deriver.nozzle is not None:
+                            last = t_ns
+                            stamp = stamp_ns(msg)
+                            tf.log(frame_transforms(stamp, [deriver.nozzle]), log_time=t_ns)
+                            scene.log(deriver.scene(stamp), log_time=t_ns)
+                            transforms += 1
+                    elif conn.topic == joints and t_ns - last >= period:
+                        msg = reader.deserialize(data, conn.msgtype)
+                        frames = deriver.frames(msg)
+                        if frames is None:
+                            continue
                         last = t_ns
                         stamp = stamp_ns(msg)
-                        tf.log(frame_transforms(stamp, [deriver.nozzle]), log_time=t_ns)
+                        tf.log(frame_transforms(stamp, frames), log_time=t_ns)
                         scene.log(deriver.scene(stamp), log_time=t_ns)
                         transforms += 1
-                elif conn.topic == joints and t_ns - last >= period:
-                    msg = reader.deserialize(data, conn.msgtype)
-                    frames = deriver.frames(msg)
-                    if frames is None:
-                        continue
-                    last = t_ns
-                    stamp = stamp_ns(msg)
-                    tf.log(frame_transforms(stamp, frames), log_time=t_ns)
-                    scene.log(deriver.scene(stamp), log_time=t_ns)
-                    transforms += 1
+    except InputError:
+        out.unlink(missing_ok=True)  # a half-written copy is no copy
+        raise
     finally:
         reader.close()
     return ExportResult(out, copied, transforms, transforms, dict(deriver.rejected))

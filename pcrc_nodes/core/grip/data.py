@@ -17,14 +17,17 @@ Frames in volts or another unit are refused unless a ``scale`` is given explicit
 
 from __future__ import annotations
 
+import zipfile
+from collections.abc import Mapping
 from pathlib import Path
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
 
 from pcrc_nodes.core.grip.dataset import OrientationSet
 from pcrc_nodes.core.grip.errors import DataError
+from pcrc_nodes.core.grip.npz import NpzError, read_members
 from pcrc_nodes.core.grip.sensor import COLS, N_POSITIONS, P_MAX, ROWS
 
 __all__ = [
@@ -70,6 +73,15 @@ def validate_frames(
         raise DataError(f"{where}: X holds no frames")
     if a.dtype.kind not in "biuf":
         raise DataError(f"{where}: X must be numeric, got dtype {a.dtype}")
+    if a.dtype.kind in "biu" and scale is None:  # integers: no float copy (8 times the size)
+        lo_i, hi_i = int(a.min()), int(a.max())
+        if lo_i < 0 or hi_i > P_MAX:
+            n_bad = int(np.count_nonzero((a < 0) | (a > P_MAX)))
+            raise DataError(
+                f"{where}: {n_bad} cell values outside 0..{P_MAX} (min {lo_i}, max {hi_i});"
+                " nothing is clipped or wrapped"
+            )
+        return a.astype(np.uint8)
     v = a.astype(np.float64)
     bad = ~np.isfinite(v)
     if bad.any():
@@ -106,7 +118,7 @@ def constant_frames(X: NDArray[np.uint8]) -> NDArray[np.bool_]:
     return out
 
 
-def _ints(f: np.lib.npyio.NpzFile, key: str, n: int, where: str) -> NDArray[np.int64]:
+def _ints(f: Mapping[str, NDArray[Any]], key: str, n: int, where: str) -> NDArray[np.int64]:
     a = np.asarray(f[key])
     if a.shape != (n,):
         raise DataError(f"{where}: {key} must be ({n},) like X, got {a.shape}")
@@ -128,29 +140,24 @@ def read_npz(
     p = Path(path)
     where = str(p)
     try:
-        f = np.load(p, allow_pickle=False)
+        f = read_members(p, ("X", "y", "grasp", "subject", "set"), optional=("set",))
     except FileNotFoundError:
         raise DataError(f"{where}: no such file") from None
-    except (OSError, ValueError) as e:
+    except (OSError, EOFError, zipfile.BadZipFile) as e:
         raise DataError(f"{where}: not a readable .npz ({e})") from None
-    if not isinstance(f, np.lib.npyio.NpzFile):
-        raise DataError(f"{where}: a single array, expected an .npz with X, y, grasp, subject")
-    with f:
-        missing = [k for k in ("X", "y", "grasp", "subject") if k not in f.files]
-        if missing:
+    except NpzError as e:
+        if str(e).endswith(": missing"):
             raise DataError(
-                f"{where}: missing array(s) {', '.join(missing)} (an orientation .npz holds X, y,"
-                " grasp, subject; see the README)"
-            )
-        try:
-            X = validate_frames(np.asarray(f["X"]), where, scale)
-            n = len(X)
-            y = _ints(f, "y", n, where)
-            grasp = _ints(f, "grasp", n, where)
-            subject = _ints(f, "subject", n, where)
-            set_ = _ints(f, "set", n, where) if "set" in f.files else None
-        except ValueError as e:  # an object array (pickled data) or a damaged member
-            raise DataError(f"{where}: unreadable array ({e})") from None
+                f"{where}: missing array {str(e).removesuffix(': missing')} (an orientation .npz"
+                " holds X, y, grasp, subject; see the README)"
+            ) from None
+        raise DataError(f"{where}: unreadable array {e}") from None
+    X = validate_frames(f["X"], where, scale)
+    n = len(X)
+    y = _ints(f, "y", n, where)
+    grasp = _ints(f, "grasp", n, where)
+    subject = _ints(f, "subject", n, where)
+    set_ = _ints(f, "set", n, where) if "set" in f else None
     if not np.all((y >= 1) & (y <= N_POSITIONS)):
         bad = np.unique(y[(y < 1) | (y > N_POSITIONS)])
         raise DataError(f"{where}: y must hold marks 1..17, found {bad[:5].tolist()}")

@@ -140,9 +140,12 @@ def read_frames(
     from rosbags.highlevel import AnyReader
     from rosbags.typesys import Stores, get_typestore
 
+    from pcrc_nodes.bags.inflate import check_bag
+
     p = Path(bag)
     if not p.exists():
         raise DataError(f"{p}: no such bag")
+    check_bag(p)
     try:
         reader = AnyReader([p], default_typestore=get_typestore(Stores.ROS2_JAZZY))
         reader.open()

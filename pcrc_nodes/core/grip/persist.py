@@ -26,6 +26,7 @@ from numpy.typing import NDArray
 from pcrc_nodes import __version__
 from pcrc_nodes.core.grip.classify import OrientationBayes, OrientationSVM
 from pcrc_nodes.core.grip.errors import ModelError
+from pcrc_nodes.core.grip.npz import NpzError, member_names, read_members
 
 __all__ = ["FORMAT", "FORMAT_VERSION", "load_model", "save_model"]
 
@@ -106,44 +107,84 @@ def _json_default(o: object) -> object:
     raise TypeError(f"{type(o).__name__} is not JSON serialisable")
 
 
-def _read(p: Path) -> tuple[dict[str, Any], dict[str, NDArray[Any]]]:
+#: the most bytes ``meta.json`` may hold, and how deep its JSON may nest
+_META_BYTES = 1 << 20
+_META_DEPTH = 32
+
+
+def _refuse_constant(name: str) -> float:
+    raise ValueError(f"{name} is not a finite number")
+
+
+def _depth(text: str) -> int:
+    """How deep the JSON ``text`` nests (brackets outside strings), without parsing it."""
+    depth = most = 0
+    in_str = esc = False
+    for ch in text:
+        if in_str:
+            if esc:
+                esc = False
+            elif ch == "\\":
+                esc = True
+            elif ch == '"':
+                in_str = False
+        elif ch == '"':
+            in_str = True
+        elif ch in "[{":
+            depth += 1
+            most = max(most, depth)
+        elif ch in "]}":
+            depth -= 1
+    return most
+
+
+def _meta(p: Path) -> dict[str, Any]:
     try:
-        f = np.load(p, allow_pickle=False)
+        raw = read_members(p, [_META], text=[_META])[_META]
     except FileNotFoundError:
         raise ModelError(f"{p}: no such model file") from None
-    except (OSError, ValueError, EOFError, zipfile.BadZipFile) as e:
-        # A pickle (e.g. an old joblib model) lands here: numpy refuses to unpickle it.
+    except (OSError, EOFError, zipfile.BadZipFile) as e:
+        # A pickle (e.g. an old joblib model) lands here: it is no zip of arrays.
         raise ModelError(
             f"{p}: not a pcrc model file ({e}); pickled models are refused, retrain with"
             " `pcrc orientation train`"
         ) from None
-    if not isinstance(f, np.lib.npyio.NpzFile):
-        raise ModelError(f"{p}: a bare array, not a pcrc model file")
-    with f:
-        if _META not in f.files:
-            raise ModelError(f"{p}: not a pcrc orientation model (no {_META})")
-        try:
-            arrays = {k: np.asarray(f[k]) for k in f.files}
-        except (ValueError, OSError, zipfile.BadZipFile) as e:  # object arrays need pickle
-            raise ModelError(
-                f"{p}: refused, an array cannot be read without pickle ({e})"
-            ) from None
-    raw = arrays.pop(_META)
-    if raw.dtype.kind != "U" or raw.shape != ():
-        raise ModelError(f"{p}: {_META} must be one JSON string")
+    except NpzError as e:
+        if str(e) == f"{_META}: missing":
+            raise ModelError(f"{p}: not a pcrc orientation model (no {_META})") from None
+        raise ModelError(f"{p}: {e}") from None
+    if raw.shape != () or raw.nbytes > 4 * _META_BYTES:
+        raise ModelError(f"{p}: {_META} must be one JSON string of at most {_META_BYTES} bytes")
+    text = str(raw)
+    if _depth(text) > _META_DEPTH:
+        raise ModelError(f"{p}: {_META} nests deeper than {_META_DEPTH} levels")
     try:
-        meta = json.loads(str(raw))
+        meta = json.loads(text, parse_constant=_refuse_constant)
     except json.JSONDecodeError as e:
         raise ModelError(f"{p}: {_META} is not valid JSON ({e})") from None
+    except (ValueError, RecursionError) as e:
+        raise ModelError(f"{p}: {_META}: {e}") from None
     if not isinstance(meta, dict):
         raise ModelError(f"{p}: {_META} must be a JSON object")
-    return meta, arrays
+    return meta
 
 
-def load_model(path: str | Path) -> tuple[Model, dict[str, Any]]:
-    """Read a model file; ModelError names the file and what is wrong with it."""
-    p = Path(path)
-    meta, arrays = _read(p)
+def _array_names(meta: dict[str, Any]) -> tuple[str, ...]:
+    """The arrays a model of ``meta``'s kind holds (KeyError / ValueError if it names none)."""
+    hyper = meta["hyperparameters"]
+    est = meta.get("estimator")
+    if est == "OrientationSVM":
+        names: tuple[str, ...] = _SVM_ARRAYS
+    elif est == "OrientationBayes":
+        names = _BAYES_ARRAYS[str(hyper["likelihood"])]
+    else:
+        raise ValueError(f"estimator {est!r}, expected OrientationSVM or OrientationBayes")
+    return names + _PCA_ARRAYS if bool(hyper["pca"]) else names
+
+
+def _read(p: Path) -> tuple[dict[str, Any], dict[str, NDArray[Any]]]:
+    """The metadata and the arrays it calls for, nothing else (other members are not read)."""
+    meta = _meta(p)
     if meta.get("format") != FORMAT:
         raise ModelError(f"{p}: format {meta.get('format')!r}, expected {FORMAT!r}")
     version = meta.get("format_version")
@@ -152,13 +193,33 @@ def load_model(path: str | Path) -> tuple[Model, dict[str, Any]]:
             f"{p}: model format version {version!r}, this pcrc reads version {FORMAT_VERSION};"
             " retrain with `pcrc orientation train`"
         )
-    for a in arrays.values():
-        if a.dtype.kind not in "biuf":
-            raise ModelError(f"{p}: arrays must be numeric, found dtype {a.dtype}")
+    try:
+        names = _array_names(meta)
+    except (KeyError, TypeError, ValueError, OverflowError) as e:
+        raise ModelError(f"{p}: inconsistent model file ({type(e).__name__}: {e})") from None
+    try:
+        extra = sorted(set(member_names(p)) - {_META, *names})
+        if extra:
+            raise ModelError(f"{p}: refused, members pcrc does not write: {', '.join(extra)}")
+        arrays = read_members(p, names)
+    except (OSError, EOFError, zipfile.BadZipFile) as e:
+        raise ModelError(f"{p}: unreadable model file ({e})") from None
+    except NpzError as e:
+        raise ModelError(f"{p}: refused, array {e}") from None
+    for k, a in arrays.items():
+        if a.dtype.kind == "f" and not np.isfinite(a).all():
+            raise ModelError(f"{p}: array {k} holds NaN or inf")
+    return meta, arrays
+
+
+def load_model(path: str | Path) -> tuple[Model, dict[str, Any]]:
+    """Read a model file; ModelError names the file and what is wrong with it."""
+    p = Path(path)
+    meta, arrays = _read(p)
     try:
         model = _rebuild(meta, arrays)
         _check(model)
-    except (KeyError, TypeError, ValueError) as e:
+    except (KeyError, TypeError, ValueError, OverflowError) as e:
         raise ModelError(f"{p}: inconsistent model file ({type(e).__name__}: {e})") from None
     return model, meta
 
@@ -229,3 +290,14 @@ def _check(m: Model) -> None:
         have = getattr(m, k).shape
         if have != want:
             raise ValueError(f"{k} is {have}, expected {want}")
+    if m.classes_.dtype.kind not in "iu" or np.unique(m.classes_).size != n_class:
+        raise ValueError(f"classes_ must be distinct integer marks, got dtype {m.classes_.dtype}")
+    if isinstance(m, OrientationSVM):
+        n_sv = m.support_vectors_.shape[0]
+        starts = np.asarray(m.sv_starts_)
+        if n_class and (starts[0] != 0 or (np.diff(starts) < 0).any() or starts[-1] > n_sv):
+            raise ValueError("sv_starts_ must rise from 0 within the support vectors")
+        for k in ("pair_i_", "pair_j_"):
+            idx = np.asarray(getattr(m, k))
+            if idx.size and (idx.min() < 0 or idx.max() >= n_class):
+                raise ValueError(f"{k} must index the {n_class} classes")

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import importlib
 import json
+import zipfile
 from pathlib import Path
 from typing import Any, Protocol
 
@@ -20,6 +21,7 @@ from numpy.typing import NDArray
 
 from pcrc_nodes.core.grip.data import validate_frames
 from pcrc_nodes.core.grip.errors import DataError, PluginError
+from pcrc_nodes.core.grip.npz import read_members
 from pcrc_nodes.core.grip.sensor import (
     COLS,
     P_MAX,
@@ -146,11 +148,12 @@ class ArraySource:
     def __init__(self, path: str | Path, loop: bool = True, scale: float | None = None) -> None:
         p = Path(path)
         try:
-            with np.load(p, allow_pickle=False) as f:
-                key = "frames" if "frames" in f else "X"
-                a = np.asarray(f[key])
-        except (OSError, ValueError, KeyError, AttributeError) as e:
+            f = read_members(p, ("frames", "X"), optional=("frames", "X"))
+        except (OSError, ValueError, EOFError, zipfile.BadZipFile) as e:  # NpzError too
             raise DataError(f"{p}: cannot read frames ({e})") from None
+        if not f:
+            raise DataError(f"{p}: cannot read frames (no array 'frames' or 'X')")
+        a = f["frames"] if "frames" in f else f["X"]
         self.frames = validate_frames(a, str(p), scale).reshape(-1, ROWS, COLS)
         self.loop = loop
         self._i = 0

@@ -61,7 +61,9 @@ def test_round_trip_predicts_the_same(
         assert all(f[k].dtype.kind in "biufU" for k in f.files)
 
 
-def test_pickle_payload_refused_without_running(tmp_path: Path) -> None:
+def test_pickle_payload_refused_without_running(
+    tmp_path: Path, data: tuple[np.ndarray, np.ndarray, np.ndarray]
+) -> None:
     """A crafted pickle (the old joblib format) is refused, and its payload never runs."""
     marker = tmp_path / "marker"
     evil = tmp_path / "model.npz"
@@ -71,8 +73,12 @@ def test_pickle_payload_refused_without_running(tmp_path: Path) -> None:
     assert not marker.exists()
     # The same payload as an object array inside an .npz is refused too.
     boxed = tmp_path / "boxed.npz"
-    np.savez(boxed, **{"meta.json": np.array("{}"), "classes_": np.array([_Payload(marker)])})
-    with pytest.raises(ModelError, match="without pickle"):
+    save_model(boxed, OrientationBayes().fit(data[0], data[1]), {})
+    with np.load(boxed, allow_pickle=False) as f:
+        arrays = {k: f[k] for k in f.files}
+    arrays["classes_"] = np.array([_Payload(marker)])
+    np.savez(boxed, **arrays)
+    with pytest.raises(ModelError, match="classes_: dtype object"):
         load_model(boxed)
     assert not marker.exists()
     pickle.loads(pickle.dumps(_Payload(marker)))  # the payload is real: unpickling runs it
