@@ -245,4 +245,11 @@ def reindex(bag_path: Path) -> None:
         raise click.ClickException(str(e)) from None
     per = ", ".join(f"{t}: {n}" for t, n in sorted(s.per_topic.items()))
     tail = f"; {s.dropped_bytes} bytes of a cut-off tail dropped" if s.dropped_bytes else ""
-    _err(f"reindexed {s.path} ({s.storage}): {s.messages} messages ({per}){tail}")
+    bad = ""
+    if s.dropped_chunks:
+        at, why = s.dropped_chunks[0]
+        bad = (
+            f"; {len(s.dropped_chunks)} of {s.chunks} chunks dropped, unreadable (first at byte"
+            f" {at}: {why})"
+        )
+    _err(f"reindexed {s.path} ({s.storage}): kept {s.messages} messages ({per}){bad}{tail}")

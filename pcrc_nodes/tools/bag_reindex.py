@@ -13,6 +13,7 @@ from __future__ import annotations
 import shutil
 import sqlite3
 import struct
+import zlib
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -23,6 +24,7 @@ from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, W
 from rosbags.rosbag2.storage_mcap import get_qos
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
+from pcrc_nodes.bags.inflate import InflateError, inflate
 from pcrc_nodes.tools.errors import BagError
 
 if TYPE_CHECKING:
@@ -45,6 +47,9 @@ class ReindexSummary:
     messages: int
     per_topic: dict[str, int] = field(default_factory=dict)
     dropped_bytes: int = 0  # of a truncated / corrupt tail
+    chunks: int = 0  # chunk records met, good or bad
+    #: chunks that could not be read and were skipped: (byte offset, reason)
+    dropped_chunks: list[tuple[int, str]] = field(default_factory=list)
 
 
 class _Buf:
@@ -70,14 +75,6 @@ class _Buf:
 
     def string(self) -> str:
         return self.take(self.u32()).decode("utf-8")
-
-
-def _zstd_decompress(data: bytes) -> bytes:
-    try:
-        from compression import zstd  # type: ignore[import-not-found]  # Python 3.14
-    except ImportError:
-        from backports import zstd  # as rosbags
-    return bytes(zstd.decompress(data))
 
 
 def _records(data: bytes, start: int) -> Iterator[tuple[int, bytes, int]]:
@@ -126,23 +123,39 @@ def _inner(op: int, content: bytes) -> Iterator[_Event]:
     elif op == 0x05:  # message
         cid, _seq, log_time, _pub = b.u16(), b.u32(), b.u64(), b.u64()
         yield _Message(cid, log_time, content[b.pos :])
-    elif op == 0x06:  # chunk
+    elif op == 0x06:  # chunk: bounded by its own stated size (pcrc_nodes.bags.inflate)
         b.u64(), b.u64()
-        size, _crc = b.u64(), b.u32()
+        size, crc = b.u64(), b.u32()
         compression = b.string()
-        raw = b.take(b.u64())
-        if compression == "zstd":
-            raw = _zstd_decompress(raw)
-            if len(raw) != size:
-                raise ValueError("chunk size mismatch")
-        elif compression == "lz4":
-            import lz4.frame
-
-            raw = lz4.frame.decompress(raw)
-        elif compression:
-            raise ValueError(f"unsupported chunk compression {compression!r}")
+        raw = inflate(b.take(b.u64()), compression, size)
+        if crc and zlib.crc32(raw) != crc:
+            raise ValueError("CRC mismatch")
+        events: list[_Event] = []
         for iop, icontent, _ in _records(raw, 0):
-            yield from _inner(iop, icontent)
+            events.extend(_inner(iop, icontent))
+        yield from events
+
+
+def _summary_definitions(data: bytes) -> list[_Event]:
+    """The schema and channel records of the file's summary, when its footer is intact: the
+    summary repeats them, so the messages of good chunks stay readable when the chunk that
+    first defined their channel is the bad one."""
+    fpos = len(data) - len(_MAGIC) - 29
+    if fpos <= len(_MAGIC) or not data.endswith(_MAGIC) or data[fpos] != 0x02:
+        return []
+    (start,) = _U64.unpack_from(data, fpos + 9)
+    if not len(_MAGIC) <= start < fpos:
+        return []
+    out: list[_Event] = []
+    for op, content, end in _records(data[:fpos], start):
+        if op in (0x03, 0x04):
+            try:
+                out.extend(_inner(op, content))
+            except (ValueError, struct.error):
+                continue
+        if end >= fpos:
+            break
+    return out
 
 
 def _rihs01(msgtype: str, msgdef: str) -> str:
@@ -179,16 +192,27 @@ def _reindex_mcap(bag: Path, mcap: Path) -> ReindexSummary:
     writer = Writer(out_dir, version=8, storage_plugin=StoragePlugin.MCAP)
     writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
     writer.open()
-    total = 0
+    total = n_chunks = 0
+    dropped: list[tuple[int, str]] = []
+    for ev in _summary_definitions(data):
+        if isinstance(ev, _Schema):
+            schemas[ev.sid] = (ev.name, ev.text)
+        elif isinstance(ev, _Channel):
+            channels[ev.cid] = (ev.sid, ev.topic, ev.meta)
     try:
         for op, content, end in _records(data, len(_MAGIC)):
             if op in (0x02, 0x0F):  # footer / data end: the summary follows, rebuilt anyway
                 good_end = len(data)
                 break
+            n_chunks += op == 0x06
             try:
                 events = list(_inner(op, content))
-            except Exception:
-                break  # a corrupt record: recovery stops here
+            except (InflateError, ValueError, struct.error) as e:  # UnicodeDecodeError too
+                if op == 0x06:  # a bad chunk: its framing holds, so the next ones are read
+                    dropped.append((end - 9 - len(content), str(e).removeprefix("chunk: ")))
+                    good_end = end
+                    continue
+                break  # a corrupt record of another kind: recovery stops here
             for ev in events:
                 if isinstance(ev, _Schema):
                     schemas[ev.sid] = (ev.name, ev.text)
@@ -215,6 +239,13 @@ def _reindex_mcap(bag: Path, mcap: Path) -> ReindexSummary:
                     total += 1
             good_end = end
         writer.close()
+        if total == 0 and (dropped or good_end < len(data)):
+            what = f"{len(dropped)} of {n_chunks} chunks unreadable" if dropped else "nothing"
+            raise BagError(
+                f"{mcap}: no message could be kept ({what}; {len(data) - good_end} bytes of a"
+                f" cut-off tail); the file is left as it was"
+                + (f"; first bad chunk at byte {dropped[0][0]}: {dropped[0][1]}" if dropped else "")
+            )
     except BaseException:
         shutil.rmtree(tmp_root, ignore_errors=True)
         raise
@@ -226,7 +257,7 @@ def _reindex_mcap(bag: Path, mcap: Path) -> ReindexSummary:
     (out_dir / f"{mcap.stem}.mcap").replace(mcap)
     (out_dir / "metadata.yaml").replace(bag / "metadata.yaml")
     shutil.rmtree(tmp_root, ignore_errors=True)
-    return ReindexSummary(bag, "mcap", total, counts, len(data) - good_end)
+    return ReindexSummary(bag, "mcap", total, counts, len(data) - good_end, n_chunks, dropped)
 
 
 def _sqlite_metadata(db: Path) -> tuple[str, int, dict[str, int]]:

@@ -95,3 +95,73 @@ def test_not_an_mcap_is_refused(tmp_path: Path) -> None:
     tmp_path.mkdir()
     with pytest.raises(BagError, match="found none"):
         reindex(tmp_path)
+
+
+def test_a_bad_chunk_is_skipped_and_the_next_ones_kept(
+    tmp_path: Path, original: list[tuple[str, int, bytes]]
+) -> None:
+    """The first of the six chunks is a bomb (3 GiB of zeros in a frame claiming its old
+    size): reindex drops that chunk alone and keeps every message of the five after it, byte
+    for byte (issue 22, finding 6; before, it kept none and reported success)."""
+    from tests.helpers.crafted import GIB, bomb_mcap, chunks
+
+    bag = tmp_path / "b"
+    bag.mkdir()
+    data = EXP2.read_bytes()
+    (bag / "b.mcap").write_bytes(bomb_mcap(data, 3 * GIB))
+    s = reindex(bag)
+    assert s.chunks == len(chunks(data)) == 6
+    assert [at for at, _ in s.dropped_chunks] == [chunks(data)[0].record]
+    assert "decompresses to more than" in s.dropped_chunks[0][1]
+    got = _messages(bag)
+    first_chunk = _messages_of_chunk(data, 0)
+    assert Counter(got) == Counter(original) - Counter(first_chunk)
+    assert len(got) == s.messages > 0.6 * len(original)
+    print(f"kept {s.messages} of {len(original)} messages; dropped {s.dropped_chunks}")
+
+
+def _messages_of_chunk(data: bytes, k: int) -> list[tuple[str, int, bytes]]:
+    """The messages of chunk ``k`` alone: the file cut right after that chunk and reindexed
+    (chunk 0 holds the channels, so that is what a cut after it recovers)."""
+    import tempfile
+
+    from tests.helpers.crafted import chunks
+
+    assert k == 0
+    c = chunks(data)[0]
+    with tempfile.TemporaryDirectory() as d:
+        bag = Path(d) / "c"
+        bag.mkdir()
+        (bag / "c.mcap").write_bytes(data[: c.data + c.data_len + 1])
+        reindex(bag)
+        return _messages(bag)
+
+
+def test_nothing_kept_is_an_error_and_the_file_stays(tmp_path: Path) -> None:
+    """Every chunk a bomb: reindex keeps nothing, says so (BagError, exit 1) and leaves the
+    file as it was, with no .orig and no half-written bag."""
+    from tests.helpers.crafted import GIB, bomb_mcap
+
+    bag = tmp_path / "b"
+    bag.mkdir()
+    bad = bomb_mcap(EXP2.read_bytes(), GIB, which=tuple(range(6)))
+    (bag / "b.mcap").write_bytes(bad)
+    with pytest.raises(BagError, match=r"no message could be kept \(6 of 6 chunks unreadable"):
+        reindex(bag)
+    assert sorted(p.name for p in tmp_path.rglob("*")) == ["b", "b.mcap"]
+    assert (bag / "b.mcap").read_bytes() == bad
+
+
+def test_reindex_of_a_bomb_stays_under_1_gib(tmp_path: Path) -> None:
+    """`pcrc bag reindex` on the bomb bag, run under a 1 GiB address-space cap: exit 0, the
+    kept and dropped chunks on one line, peak RSS under 1 GiB."""
+    from tests.helpers.crafted import GIB, bomb_mcap, run_limited
+
+    bag = tmp_path / "b"
+    bag.mkdir()
+    (bag / "b.mcap").write_bytes(bomb_mcap(EXP2.read_bytes(), 3 * GIB))
+    o = run_limited(["bag", "reindex", str(bag)], address_space=GIB)
+    print(f"exit {o.code}, peak RSS {o.max_rss / 2**20:.0f} MiB, {o.seconds:.1f} s: {o.stderr}")
+    assert o.code == 0, o.stderr
+    assert "1 of 6 chunks dropped, unreadable (first at byte" in o.stderr
+    assert o.max_rss < GIB
