@@ -105,10 +105,14 @@ def _logged(bag: Path, topics: tuple[str, ...]) -> Iterator[tuple[str, int, Any]
     from rosbags.highlevel import AnyReader
     from rosbags.typesys import Stores, get_typestore
 
+    from pcrc_nodes.bags.damaged import damaged_bag
     from pcrc_nodes.bags.inflate import check_bag
 
     check_bag(bag)
-    with AnyReader([bag], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as r:
+    with (
+        damaged_bag(bag),
+        AnyReader([bag], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as r,
+    ):
         names = {c.id: contract_name(c.topic, topics) for c in r.connections}
         conns = [c for c in r.connections if names[c.id] in topics]
         if not conns:  # (rosbags reads every connection when given none)

@@ -22,6 +22,7 @@ from matplotlib.patches import Rectangle
 from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_typestore
 
+from pcrc_nodes.bags.damaged import damaged_bag
 from pcrc_nodes.bags.inflate import check_bag
 from pcrc_nodes.bags.reader import BagContents
 from pcrc_nodes.core.observe.blasting import (
@@ -98,6 +99,11 @@ class CommandTrack:
 def command_track(bag: str | Path) -> CommandTrack | None:
     """The mux outputs of a closed-loop bag with their sources (None without a mux output)."""
     check_bag(Path(bag))
+    with damaged_bag(bag):
+        return _command_track(bag)
+
+
+def _command_track(bag: str | Path) -> CommandTrack | None:
     reader = AnyReader([Path(bag)], default_typestore=get_typestore(Stores.ROS2_JAZZY))
     reader.open()
     try:

@@ -30,8 +30,13 @@ def is_jexo_bag(bag: Path) -> bool:
 
     from pcrc_nodes.bags.inflate import check_bag
 
+    from pcrc_nodes.bags.damaged import damaged_bag
+
     check_bag(bag)
-    with AnyReader([bag], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as r:
+    with (
+        damaged_bag(bag),
+        AnyReader([bag], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as r,
+    ):
         return any(c.topic.endswith("jexo/laser/pose") for c in r.connections)
 
 

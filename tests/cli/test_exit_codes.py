@@ -16,12 +16,25 @@ from pathlib import Path
 
 import pytest
 
+from tests.helpers.crafted import (
+    data_file,
+    lying_record_bag,
+    lying_string_bag,
+    model_array,
+    model_file,
+    model_meta,
+    npy,
+    npy_header,
+    truncated_bag,
+)
 from tests.helpers.dds import claim_domain, subprocess_env
 from tests.helpers.processes import run_pcrc
 
 ROOT = Path(__file__).resolve().parents[2]
 C4 = ROOT / "config" / "anbot_role_change.yaml"
 C3 = ROOT / "config" / "teleop_maze.yaml"
+EXP2 = ROOT / "bags" / "anbot_exp2"
+JEXO = ROOT / "bags" / "jexo_guided"
 
 #: lines that count as the one error line
 _ERROR = re.compile(r"^(Error: |pcrc: error: |pcrc node: error: )")
@@ -193,7 +206,61 @@ CASES = [
     # ---- sim
     Case("sim with an unknown scenario", lambda d: ["sim", "maze", "-s", "nope"],
          2, r"pcrc node: error: .*nope", dds=True),
+    # ---- damaged files (issue 22, finding 5: each was exit 70, or an empty reason)
+    Case("report on a bag cut off by a killed recorder", lambda d: ["report", truncated_bag(EXP2, d / "cut"), "-o", d / "rep"],
+         2, r"cut.*(not a readable rosbag2 bag|unreadable MCAP)"),
+    Case("evaluate on a bag cut off by a killed recorder", lambda d: ["evaluate", C4, truncated_bag(EXP2, d / "cut"), "-o", d / "o.csv"],
+         2, r"cut.*not a readable rosbag2 bag"),
+    Case("report on a CDR sequence length of 2**32-1", lambda d: ["report", _lying_commands(d), "-o", d / "rep"],
+         2, r"seq: not a readable rosbag2 bag: AnyReaderError: Invalid sequence length 4294967295"),
+    Case("view --bag on a CDR string length of 2**32-1", lambda d: ["view", "--bag", lying_string_bag(EXP2, d / "str"), "-o", d / "v.mcap"],
+         2, r"str: not a readable rosbag2 bag: \w+"),
+    Case("view --bag on a message record of 2**40 bytes", lambda d: ["view", "--bag", lying_record_bag(JEXO, d / "rec"), "-o", d / "v.mcap"],
+         2, r"rec: not a readable rosbag2 bag: \w+"),
+    Case("model with a declared shape of 72.8 TiB", lambda d: ["orientation", "test", "--model", _model(d, support_vectors_=npy_header((10**13,))), "--n-subjects", "2"],
+         2, r"support_vectors_: shape \(10000000000000,\) of float64 needs 80000000000000 bytes"),
+    Case("model with meta.json nested 100 000 deep", lambda d: ["orientation", "test", "--model", _model(d, **{"meta.json": npy("[" * 100_000 + "]" * 100_000)}), "--n-subjects", "2"],
+         2, r"meta\.json nests deeper than 32 levels"),
+    Case("model with float classes_", lambda d: ["orientation", "test", "--model", _model(d, classes_=npy(model_array("classes_") + 0.5)), "--n-subjects", "2"],
+         2, r"classes_ must be distinct integer marks, got dtype float64"),
+    Case("model with a NaN support vector", lambda d: ["orientation", "test", "--model", _model(d, support_vectors_=npy(_nan_sv())), "--n-subjects", "2"],
+         2, r"array support_vectors_ holds NaN or inf"),
+    Case("model with NaN in meta.json", lambda d: ["orientation", "test", "--model", _model(d, **{"meta.json": npy(_nan_meta())}), "--n-subjects", "2"],
+         2, r"meta\.json: NaN is not a finite number"),
+    Case("data with a declared shape of 10**12 frames", lambda d: ["orientation", "test", "--model", _model(d), "--data", data_file(d / "big.npz", X=npy_header((10**12, 160), "|u1"))],
+         2, r"big\.npz: unreadable array X: shape \(1000000000000, 160\) of uint8 needs"),
+    Case("data that is not a zip", lambda d: ["orientation", "test", "--model", _model(d), "--data", _not_zip(d)],
+         2, r"notzip\.npz: not a readable \.npz"),
 ]  # fmt: skip
+
+
+def _lying_commands(d: Path) -> Path:
+    """The closed-loop bag with every Float64MultiArray command claiming 2**32-1 dimensions."""
+    src = ROOT / "bags" / "anbot_closed_loop"
+    f64 = "std_msgs/msg/Float64MultiArray"
+    return lying_string_bag(src, d / "seq", msgtype=f64, offset=4, every=True)
+
+
+def _model(d: Path, **replace: bytes) -> Path:
+    return model_file(d / "model.npz", **replace)
+
+
+def _nan_sv() -> object:
+    sv = model_array("support_vectors_").copy()
+    sv[0, 0] = float("nan")
+    return sv
+
+
+def _nan_meta() -> str:
+    import json
+
+    return json.dumps(model_meta(fitted=model_meta()["fitted"] | {"gamma_": float("nan")}))
+
+
+def _not_zip(d: Path) -> Path:
+    p = d / "notzip.npz"
+    p.write_bytes(b"PK\x03\x04" + b"\x00" * 40)
+    return p
 
 
 def _loose_key(d: Path) -> Path:

@@ -215,9 +215,19 @@ def truncated_bag(src: Path, dst: Path, fraction: float = 0.6) -> Path:
     return dst
 
 
-def lying_string_bag(src: Path, dst: Path, length: int = 2**32 - 1) -> Path:
-    """A copy of bag ``src`` in which the first message of every topic has a header.frame_id
-    whose CDR length field says ``length`` (every message there starts with a Header)."""
+def lying_string_bag(
+    src: Path,
+    dst: Path,
+    length: int = 2**32 - 1,
+    *,
+    msgtype: str | None = None,
+    offset: int = 12,
+    every: bool = False,
+) -> Path:
+    """A copy of bag ``src`` in which a CDR length field (u32 at byte ``offset`` of the
+    message) says ``length``: by default header.frame_id of the first message of every topic
+    (every message there starts with a Header); with ``msgtype``, of the messages of that type
+    only (``every``: all of them, not only the first of each topic)."""
     from rosbags.rosbag2 import Reader
 
     from pcrc_nodes.bags.compress import write_rows
@@ -226,9 +236,10 @@ def lying_string_bag(src: Path, dst: Path, length: int = 2**32 - 1) -> Path:
         seen: set[int] = set()
         for c, t, raw in r.messages():
             data = bytes(raw)
-            if c.id not in seen and c.msgtype != "rosgraph_msgs/msg/Clock":
+            hit = c.msgtype == msgtype if msgtype else c.msgtype != "rosgraph_msgs/msg/Clock"
+            if hit and (every or c.id not in seen):
                 seen.add(c.id)
-                data = data[:12] + _U32.pack(length) + data[16:]
+                data = data[:offset] + _U32.pack(length) + data[offset + 4 :]
             yield t, c.id, data
 
     dst.parent.mkdir(parents=True, exist_ok=True)
