@@ -254,7 +254,8 @@ def _nan_sv() -> object:
 def _nan_meta() -> str:
     import json
 
-    return json.dumps(model_meta(fitted=model_meta()["fitted"] | {"gamma_": float("nan")}))
+    fitted = dict(model_meta()["fitted"])  # type: ignore[call-overload]
+    return json.dumps(model_meta(fitted=fitted | {"gamma_": float("nan")}))
 
 
 def _not_zip(d: Path) -> Path:
