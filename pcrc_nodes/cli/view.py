@@ -120,7 +120,7 @@ def view(
             " hosts, with no authentication (the default 127.0.0.1 keeps it on this machine)",
             err=True,
         )
-    ServerLog.install(lambda line: click.echo(f"pcrc view: {line}", err=True))
+    server_log = ServerLog.install(lambda line: click.echo(f"pcrc view: {line}", err=True))
     requests: queue.SimpleQueue[tuple[str, int, int]] = queue.SimpleQueue()
     server = start_server(config, RequestListener(requests))  # BindError -> exit 2, graph untouched
     stop = threading.Event()
@@ -133,7 +133,7 @@ def view(
             session.executor.remove_node(session.node)
             executor = _executor(session.context)
             executor.add_node(session.node)
-            bridge = Bridge(session.node, config, requests)
+            bridge = Bridge(session.node, config, requests, server_log=server_log)
             click.echo(
                 f"pcrc view: serving {namespace or 'every topic'} on "
                 f"ws://{host}:{server.port} (Foxglove: open connection, then a layout from "

@@ -40,6 +40,7 @@ from dataclasses import dataclass, field
 from typing import Any, NamedTuple
 
 import foxglove
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from foxglove.channels import FrameTransformsChannel, SceneUpdateChannel
 from foxglove.websocket import ChannelView, Client
 from geometry_msgs.msg import Point
@@ -50,6 +51,7 @@ from sensor_msgs.msg import Image, JointState
 from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import Marker, MarkerArray
 
+from pcrc_msgs_py.contract import QosKind, qos_profile
 from pcrc_nodes.tools.graph import adapted_qos
 from pcrc_nodes.view.cdr import joint_state, pose_stamped
 from pcrc_nodes.view.derive import (
@@ -62,6 +64,7 @@ from pcrc_nodes.view.derive import (
 )
 from pcrc_nodes.view.errors import BindError
 from pcrc_nodes.view.frames import WORLD_FRAME
+from pcrc_nodes.view.loglimit import LogLimit
 from pcrc_nodes.view.scene import CellGeometry
 from pcrc_nodes.view.schemas import ros2msg_schema
 
@@ -71,6 +74,7 @@ __all__ = [
     "ServerLog",
     "ViewConfig",
     "marker_array",
+    "server_log_diagnostics",
     "start_server",
 ]
 
@@ -115,16 +119,20 @@ def start_server(config: ViewConfig, listener: Any, name: str = "pcrc view") -> 
 
 class ServerLog(logging.Handler):
     """The SDK server's log (Python logger ``foxglove``) as pcrc view's own one-line messages:
-    who connected, who left and how (a client gone without a closing handshake is said so)."""
+    who connected, who left and how (a client gone without a closing handshake is said so).
+    Its warnings and errors (one per malformed client message, one per failed send) pass
+    through a :class:`~pcrc_nodes.view.loglimit.LogLimit`: a few lines per client and reason,
+    then one a period, all counted (``limit.counts()``, on ``/diagnostics``)."""
 
     _REGISTERED = re.compile(r"Registered client (\S+)")
     _ERROR = re.compile(r"Error receiving from client (\S+?): (.+)")
     _UNREGISTERED = re.compile(r"Unregistered client (\S+)")
 
-    def __init__(self, write: Callable[[str], None]) -> None:
+    def __init__(self, write: Callable[[str], None], limit: LogLimit | None = None) -> None:
         super().__init__(logging.INFO)
         self._write = write
         self._abrupt: dict[str, str] = {}
+        self.limit = limit or LogLimit()
 
     @classmethod
     def install(cls, write: Callable[[str], None]) -> ServerLog:
@@ -150,8 +158,13 @@ class ServerLog(logging.Handler):
                 + (f" abruptly ({how})" if how else "")
                 + "; its subscriptions are dropped, the cell is not affected"
             )
-        elif record.levelno >= logging.WARNING:
-            self._write(f"server: {text}")
+            if (held := self.limit.leave(m[1])) is not None:
+                self._write(held)
+        elif (
+            record.levelno >= logging.WARNING
+            and (line := self.limit.offer(text, record.created)) is not None
+        ):
+            self._write(f"server: {line}")
 
 
 class RequestListener:
@@ -202,6 +215,7 @@ class Bridge:
         config: ViewConfig,
         requests: queue.SimpleQueue[tuple[str, int, int]],
         log: Callable[[str], None] | None = None,
+        server_log: ServerLog | None = None,
     ) -> None:
         self.node = node
         self.config = config
@@ -236,6 +250,13 @@ class Bridge:
         self._frames_timer = node.create_timer(
             1.0 / config.tf_rate, self._guarded(self.send_derived)
         )
+        self._server_log = server_log
+        self._diagnostics: Any = None
+        if server_log is not None:  # the server's refusals, counted, once a second
+            self._diagnostics = node.create_publisher(
+                DiagnosticArray, "/diagnostics", qos_profile(QosKind.STREAM)
+            )
+            node.create_timer(1.0, self._guarded(self.publish_diagnostics))
         self._drain_timer.cancel()  # running only while some topic is subscribed
         self._frames_timer.cancel()  # running only while a client wants frames or the scene
         self.discover()
@@ -518,6 +539,18 @@ class Bridge:
         if self._scene_channel is not None:
             self._scene_channel.log(self.deriver.scene(stamp), log_time=log_time)
 
+    def publish_diagnostics(self) -> None:
+        """The server log's counts by reason on ``/diagnostics`` (WARN once any was seen)."""
+        if self._server_log is None or self._diagnostics is None:
+            return
+        self._diagnostics.publish(
+            server_log_diagnostics(
+                self._server_log.limit,
+                self.node.get_name(),
+                self.node.get_clock().now().nanoseconds,
+            )
+        )
+
     def stats(self) -> dict[str, tuple[int, int]]:
         """Per bridged topic: messages forwarded and dropped by the throttle."""
         return {b.topic: (b.forwarded, b.dropped) for b in self._bridged.values()}
@@ -532,6 +565,29 @@ class Bridge:
         self._drain_timer.cancel()
         self._frames_timer.cancel()
         self._poll_node.destroy_node()
+
+
+def server_log_diagnostics(limit: LogLimit, name: str, stamp_ns: int) -> DiagnosticArray:
+    """One DiagnosticStatus for the server log's counts: totals, then the 10 most frequent
+    reasons (``seen N, held back M``)."""
+    counts = limit.counts()
+    seen = sum(c.seen for c in counts)
+    held = sum(c.held for c in counts)
+    st = DiagnosticStatus()
+    st.name = f"{name}: client messages"
+    st.level = DiagnosticStatus.WARN if seen else DiagnosticStatus.OK
+    st.message = (
+        f"{seen} server errors/warnings ({held} log lines held back)" if seen else "no errors"
+    )
+    st.values = [KeyValue(key="seen", value=str(seen)), KeyValue(key="held_back", value=str(held))]
+    st.values += [
+        KeyValue(key=f"reason: {c.reason}", value=f"seen {c.seen}, held back {c.held}")
+        for c in counts[:10]
+    ]
+    arr = DiagnosticArray()
+    arr.header.stamp.sec, arr.header.stamp.nanosec = divmod(max(0, stamp_ns), 1_000_000_000)
+    arr.status = [st]
+    return arr
 
 
 def _never_called(_data: bytes) -> None:
