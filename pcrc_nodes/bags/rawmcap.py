@@ -264,7 +264,10 @@ class _Scan:
         if pos + clen > end:
             raise McapError(f"chunk data at byte {pos} runs past its record")
         raw = inflate(
-            bytes(buf[pos : pos + clen]), compression, size, f"{self.path}: chunk at byte {body}"
+            bytes(buf[pos : pos + clen]),
+            compression,
+            size,
+            f"{self.path}: chunk at byte {body - 9}",
         )
         if crc and zlib.crc32(raw) != crc:
             raise McapError(f"chunk at byte {body}: CRC mismatch")

@@ -28,9 +28,8 @@ def is_jexo_bag(bag: Path) -> bool:
     from rosbags.highlevel import AnyReader
     from rosbags.typesys import Stores, get_typestore
 
-    from pcrc_nodes.bags.inflate import check_bag
-
     from pcrc_nodes.bags.damaged import damaged_bag
+    from pcrc_nodes.bags.inflate import check_bag
 
     check_bag(bag)
     with (
