@@ -467,6 +467,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--at", type=float, default=None, help="scene instant (s, header stamp)")
     ap.add_argument("--namespace", default=None, help="default: /anbot, or /jexo for a Jexo bag")
     args = ap.parse_args(argv)
+    from pcrc_nodes.bags.inflate import check_bag
+
+    check_bag(args.bag)  # bounded decompression for every rosbags read below
     title = f"{args.bag.name}: the Foxglove layout's panels, rendered with matplotlib (Foxglove cannot run here)"
     with AnyReader([args.bag], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as reader:
         jexo = any(c.topic.endswith("jexo/laser/pose") for c in reader.connections)
