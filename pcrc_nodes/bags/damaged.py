@@ -10,6 +10,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
+from pcrc_nodes.bags.inflate import InflateError
 from pcrc_nodes.errors import InputError, PcrcError
 
 __all__ = ["damaged_bag", "library_errors", "reason"]
@@ -59,6 +60,10 @@ def damaged_bag(path: Path | str, what: str = "not a readable rosbag2 bag") -> I
     ``path``; pcrc's own errors pass through."""
     try:
         yield
+    except InflateError as e:  # rosbags' chunks are bounded without knowing the file
+        if str(e).startswith(str(path)):
+            raise
+        raise InflateError(f"{path}: {e}") from None
     except PcrcError:
         raise
     except library_errors() as e:

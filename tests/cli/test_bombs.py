@@ -132,4 +132,5 @@ def test_bomb_is_refused_under_a_memory_cap(bomb: Bomb, outcomes: dict[str, Limi
     lines = [x for x in o.stderr.splitlines() if _ERROR.match(x)]
     assert len(lines) == 1, o.stderr[-2000:]
     assert re.search(bomb.message, lines[0]), lines[0]
+    assert "/bombs" in lines[0]  # the line names the file
     assert o.max_rss < GIB
