@@ -28,7 +28,14 @@ def is_jexo_bag(bag: Path) -> bool:
     from rosbags.highlevel import AnyReader
     from rosbags.typesys import Stores, get_typestore
 
-    with AnyReader([bag], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as r:
+    from pcrc_nodes.bags.damaged import damaged_bag
+    from pcrc_nodes.bags.inflate import check_bag
+
+    check_bag(bag)
+    with (
+        damaged_bag(bag),
+        AnyReader([bag], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as r,
+    ):
         return any(c.topic.endswith("jexo/laser/pose") for c in r.connections)
 
 
