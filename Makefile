@@ -12,13 +12,18 @@ EXTRAS := --extra dev --extra ray
 
 .PHONY: demo test check docs lock upgrade-latest lint bench clean
 
+# Bytecode is compiled once and kept (the venv at install, pcrc's own modules on first import):
+# with PYTHONDONTWRITEBYTECODE set, every node process the tests start would compile rclpy,
+# numpy, scipy and pcrc again, about 2 s of CPU each
+unexport PYTHONDONTWRITEBYTECODE
+
 # The venv is rebuilt from scratch whenever the lock or pyproject changes, so it holds exactly
 # the lock's versions (hash-checked) and pcrc itself, editable.
 $(STAMP): $(LOCK) pyproject.toml
 	rm -rf $(VENV)
 	$(PY) -m venv $(VENV)
 	$(BIN)/pip install -q "uv==$(UV_VERSION)"
-	$(UV) pip install -q --python $(BIN)/python --require-hashes -r $(LOCK)
+	$(UV) pip install -q --python $(BIN)/python --require-hashes --compile-bytecode -r $(LOCK)
 	$(UV) pip install -q --python $(BIN)/python --no-deps -e .
 	touch $(STAMP)
 
