@@ -366,12 +366,19 @@ class AuthorityConsumer:
     _rival: tuple[int, int, int, int, int] | None = field(default=None, kw_only=True, repr=False)
 
     def offer(self, arr: DiagnosticArray, now_ns: int) -> AuthorityMsg | None:
-        """Check a received message at local steady time ``now_ns``; returns it if accepted."""
+        """Check a message that arrived at local steady time ``now_ns``; returns it if
+        accepted. ``now_ns`` is the arrival (the middleware's receive time where the node has
+        it), not when the callback ran: freshness is counted from arrival."""
         try:
             m = from_diagnostic_array(arr)
         except MessageError as e:
             self._reject(e.reason)
             return None
+        return self.offer_msg(m, now_ns)
+
+    def offer_msg(self, m: AuthorityMsg, now_ns: int) -> AuthorityMsg | None:
+        """:meth:`offer` of a decoded message (what a decoder reading the fields itself, or a
+        model of the consumer, calls)."""
         if self.source is not None and m.source != self.source:
             self._reject("wrong_source")
             return None

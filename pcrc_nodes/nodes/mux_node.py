@@ -1,6 +1,6 @@
 """command_mux (``pcrc-mux``): forwards commands only from the source whose role holds authority.
 
-Subscribes ``pcrc/authority`` (judged by ``AuthorityConsumer``: source, sequence, epoch) and N
+Subscribes ``pcrc/authority`` (judged by ``AuthorityConsumer``, whose verdict the core obeys) and N
 command topics of one type, each with a role (HUMAN or ROBOT); publishes ``output_topic``: the
 authorised source's fresh commands as they arrive, or a stop at ``output_rate`` whenever nothing
 may be forwarded. The rules live in :mod:`pcrc_nodes.core.act.mux`; this node converts and publishes.
@@ -27,7 +27,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from pcrc_msgs_py.authority import AuthorityConsumer, KeyFileError, load_key_from
+from pcrc_msgs_py.authority import AuthorityConsumer, AuthorityMsg, KeyFileError, load_key_from
 from pcrc_msgs_py.contract import QosKind, qos_profile, topic
 from pcrc_nodes.core.act.mux import CommandMux, MuxSource, MuxTiming, Verdict
 from pcrc_nodes.core.model.control import Authority
@@ -144,13 +144,21 @@ def build_consumer(
 
 
 def offer_authority(
-    consumer: AuthorityConsumer, mux: CommandMux, arr: DiagnosticArray, now_ns: int
+    consumer: AuthorityConsumer,
+    mux: CommandMux,
+    arr: DiagnosticArray | AuthorityMsg,
+    now_ns: int,
 ) -> bool:
-    """An authority message through the consumer into the mux; True: publish a stop now."""
-    m = consumer.offer(arr, now_ns)
-    if m is None:
-        return mux.take_stop()
-    return mux.authority(Authority.HUMAN if not m.robot_in_control else Authority.ROBOT, now_ns)
+    """An authority message (or one already decoded) that arrived at ``now_ns`` through the
+    consumer; the mux then obeys the consumer's verdict (accepted or not, the message may have
+    changed it: a contradiction is a conflict). True: publish a stop now."""
+    mux.refresh(now_ns)  # a lapse before this message is a switch too
+    if isinstance(arr, AuthorityMsg):
+        consumer.offer_msg(arr, now_ns)
+    else:
+        consumer.offer(arr, now_ns)
+    mux.refresh(now_ns)
+    return mux.take_stop()
 
 
 def _finite(values: Sequence[float]) -> bool:
@@ -263,7 +271,6 @@ class MuxNode(Node):
             raise ConfigError(
                 "parameter joint_names: a joint_trajectory mux needs the joints, got []"
             )
-        self.mux = CommandMux(self.cfg.sources, self.cfg.timing)
         key_file = declare(
             self,
             "authority_key_file",
@@ -278,6 +285,7 @@ class MuxNode(Node):
         self.consumer = build_consumer(
             self, self.cfg.authority_source, self.cfg.authority_timeout, key
         )
+        self.mux = CommandMux(self.cfg.sources, self.cfg.timing, self.consumer)
         self.health = Health(self)
         self._type = MSG_TYPES[msg_type]
         self._check = _check(msg_type, self.cfg.stop_size)

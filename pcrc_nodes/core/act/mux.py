@@ -3,9 +3,13 @@
 ROS-free: the node tells the core what arrived and when (local steady-clock ns), the core says
 whether to forward a command or publish a stop. The rules:
 
-* Authority is the newest *accepted* authority message (the node filters them through
-  ``AuthorityConsumer``: source, sequence, epoch). It is valid for ``authority_timeout`` after
-  its arrival; without valid authority nothing is forwarded.
+* Authority is the consumer's *verdict* (``AuthorityConsumer.state``, read through
+  :class:`AuthorityJudge` at every event), never a single accepted message: ``HUMAN`` or
+  ``ROBOT`` while a fresh accepted message says so and nothing contradicted the stream within
+  ``authority_timeout``; anything else (``none``, ``timeout``, ``conflict``: a second
+  publisher under the arbiter's name) is no valid authority, so the operator's source is never
+  forwarded and the output is a stop until the timeout passes clean. The rule and its timeout
+  exist once, in the consumer.
 * A command is forwarded only from the source whose role holds valid authority, at its arrival
   and at most once (nothing is ever re-sent, so a stale command is never forwarded again).
   Several sources of one role: the first listed that is fresh wins (twist_mux-style priority).
@@ -26,10 +30,24 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from enum import StrEnum
+from typing import Protocol
 
 from pcrc_nodes.core.model.control import Authority
 
-__all__ = ["CommandMux", "MuxSource", "MuxStatus", "MuxTiming", "Verdict"]
+__all__ = ["AuthorityJudge", "CommandMux", "MuxSource", "MuxStatus", "MuxTiming", "Verdict"]
+
+
+#: the judge's clean verdicts; every other state is no valid authority
+_CLEAN = {a.value: a for a in Authority}
+
+
+class AuthorityJudge(Protocol):
+    """Whose verdict on authority the mux obeys: ``pcrc_msgs_py.authority.AuthorityConsumer``
+    (built with ``MuxTiming.authority_timeout_ns``), fed by the node with each message."""
+
+    def state(self, now_ns: int) -> str:
+        """``HUMAN`` or ``ROBOT`` (clean), else why not: ``none``, ``timeout``, ``conflict``."""
+        ...
 
 
 @dataclass(frozen=True, slots=True)
@@ -61,7 +79,7 @@ class Verdict(StrEnum):
     """What happened to one command."""
 
     FORWARDED = "forwarded"
-    NO_AUTHORITY = "no_authority"  # no valid authority message
+    NO_AUTHORITY = "no_authority"  # no clean verdict: none, timed out or in conflict
     NOT_AUTHORISED = "not_authorised"  # its role does not hold authority
     SWITCH_HOLD = "switch_hold"  # its role just got authority: still in the hold
     LOWER_PRIORITY = "lower_priority"  # a higher-priority source of the same role is fresh
@@ -81,7 +99,9 @@ class MuxStatus:
 class CommandMux:
     """The mux's state machine; every method takes the local steady time of its event."""
 
-    def __init__(self, sources: Sequence[MuxSource], timing: MuxTiming) -> None:
+    def __init__(
+        self, sources: Sequence[MuxSource], timing: MuxTiming, judge: AuthorityJudge
+    ) -> None:
         if not sources:
             raise ValueError("a mux needs at least one source")
         names = [s.name for s in sources]
@@ -89,8 +109,7 @@ class CommandMux:
             raise ValueError(f"source names must be unique, got {names}")
         self.sources = tuple(sources)
         self.timing = timing
-        self._auth: Authority | None = None  # newest accepted authority
-        self._auth_rx: int | None = None
+        self.judge = judge
         self._role: Authority | None = None  # the role the mux currently lets through
         self._hold_until = 0
         self._stop_due = False  # a switch happened: one stop goes out at once
@@ -99,12 +118,11 @@ class CommandMux:
 
     # -- inputs ------------------------------------------------------------------------------
 
-    def authority(self, role: Authority, now_ns: int) -> bool:
-        """An accepted authority message saying ``role`` arrived; True: publish a stop now."""
-        self._update_role(now_ns)  # a lapse before this message is a switch too
-        self._auth, self._auth_rx = role, now_ns
+    def refresh(self, now_ns: int) -> None:
+        """Apply the judge's verdict at ``now_ns``; a change is a switch (then
+        :meth:`take_stop` says True). The node calls it before handing an authority message to
+        the judge (a lapse before the message is a switch too) and after it."""
         self._update_role(now_ns)
-        return self.take_stop()
 
     def command(self, index: int, now_ns: int) -> Verdict:
         """A valid command from source ``index`` arrived: forward it now, or why not.
@@ -145,10 +163,9 @@ class CommandMux:
     # -- state -------------------------------------------------------------------------------
 
     def valid_authority(self, now_ns: int) -> Authority | None:
-        """The authority to obey now, or None when no accepted message is within its timeout."""
-        if self._auth_rx is None or now_ns - self._auth_rx > self.timing.authority_timeout_ns:
-            return None
-        return self._auth
+        """The authority to obey now: the judge's clean verdict, or None (none, timed out, or
+        in conflict)."""
+        return _CLEAN.get(self.judge.state(now_ns))
 
     def active(self, now_ns: int) -> int | None:
         """The source whose commands are forwarded now, or None (then the output is a stop)."""
@@ -170,7 +187,10 @@ class CommandMux:
         """Why the output is what it is now (for ``/diagnostics``)."""
         role = self.valid_authority(now_ns)
         if role is None:
-            return "stop: no valid authority"
+            state = self.judge.state(now_ns)
+            if state == "conflict":
+                return "stop: authority conflict (a second publisher under the arbiter's name)"
+            return f"stop: no valid authority ({state})"
         if self._role is not None and now_ns < self._hold_until:
             return f"stop: switch hold to {role.value}"
         i = self.active(now_ns)
