@@ -25,7 +25,12 @@ from rclpy.node import Node
 from sensor_msgs.msg import Image, JointState
 from std_msgs.msg import Bool, Float64MultiArray
 
-from pcrc_msgs_py.authority import AuthorityMsg, from_diagnostic_array, to_diagnostic_array
+from pcrc_msgs_py.authority import (
+    AuthorityConsumer,
+    AuthorityMsg,
+    from_diagnostic_array,
+    to_diagnostic_array,
+)
 from pcrc_msgs_py.contract import qos_profile, topic
 from pcrc_msgs_py.errors import MessageError
 from pcrc_msgs_py.grip import frame_from_image, reaction_from_msg, reaction_time_ns
@@ -34,7 +39,14 @@ from pcrc_nodes.core.act.jexo_assist import AssistParams, AssistPipeline, confid
 from pcrc_nodes.core.act.jexo_inputs import CONFIDENCE, GRIP_FRAME, REACTION, AssistInputs
 from pcrc_nodes.core.grip.jexo import EventKind
 from pcrc_nodes.core.model.control import Authority
-from pcrc_nodes.nodes.common import Health, NodeOptions, SignalPublisher, declare, run_node
+from pcrc_nodes.nodes.common import (
+    Health,
+    NodeOptions,
+    SignalPublisher,
+    declare,
+    run_node,
+    steady_ns,
+)
 
 __all__ = ["JexoAssistNode", "main"]
 
@@ -149,7 +161,19 @@ class JexoAssistNode(Node):
             low=0.001,
             high=10.0,
         )
+        confidence_source = declare(
+            self,
+            "confidence_source",
+            "",
+            "the arbiter's node name its authority must come from ('' = any)",
+        )
         self._signal_step_ns = round(signal_step * 1e9)
+        # the confidence stream judged as a mux judges authority: a contradiction (a second
+        # publisher under the arbiter's name) means no confidence decision until it passes
+        self.consumer = AuthorityConsumer(
+            source=confidence_source or None,
+            timeout_ns=round(self.params.arbiter_timeout_s * 1e9),
+        )
         self.cell = AssistPipeline(self.params, budget)
         self.health = Health(self)
         self.pub_auth = self.health.publisher(DiagnosticArray, "pcrc/authority")
@@ -212,6 +236,11 @@ class JexoAssistNode(Node):
         except MessageError as e:
             self.inputs.reject(CONFIDENCE, e.reason, e.detail)
             return
+        before = dict(self.consumer.rejected)
+        if self.consumer.offer_msg(m, steady_ns()) is None:
+            grew = [k for k, v in self.consumer.rejected.items() if v != before.get(k, 0)]
+            self.inputs.reject(CONFIDENCE, grew[0] if grew else "rejected")
+            return
         self.inputs.confidence()
         if m.stamp_ns * _S + self.params.confidence_delay_s < self._last_force_t:
             n = int(self.health.state.get("late_confidence", "0")) + 1
@@ -229,7 +258,8 @@ class JexoAssistNode(Node):
         stamp = stamp_to_ns(msg.header.stamp)
         if not self.inputs.force(stamp, *v):
             return
-        tick = self.cell.on_force(stamp * _S, v)
+        clean = self.consumer.state(steady_ns()) in ("HUMAN", "ROBOT")
+        tick = self.cell.on_force(stamp * _S, v, confidence_clean=clean)
         if tick is None:
             return
         d = tick.decision

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pytest
 from diagnostic_msgs.msg import DiagnosticArray
@@ -75,3 +77,41 @@ def test_sim_refuses_unknown_scenario_and_fault(context: Context) -> None:
         JexoSimNode(context=context, parameter_overrides=[Parameter("scenario", value="x")])
     with pytest.raises(ConfigError, match="parameter grip_fault"):
         JexoSimNode(context=context, parameter_overrides=[Parameter("grip_fault", value="x")])
+
+
+def test_assist_drops_the_confidence_decision_on_a_forged_contradiction(
+    context: Context,
+) -> None:
+    """The arbiter's confidence stream goes through an AuthorityConsumer: while a second
+    publisher under the arbiter's name contradicts it (a forged ROBOT with a newer epoch, then
+    the genuine stream's older one), each F_H tick has no confidence decision (A1: SAFE), and
+    the contradicting messages are counted, never handed to the rules."""
+    from pcrc_msgs_py.authority import AuthorityMsg, to_diagnostic_array
+
+    n = JexoAssistNode(context=context)
+    seen: list[bool] = []
+    real = n.cell.on_force
+
+    def spy(t: float, f: tuple[float, float, float], confidence_clean: bool = True) -> Any:
+        seen.append(confidence_clean)
+        return real(t, f, confidence_clean)
+
+    n.cell.on_force = spy  # type: ignore[method-assign]
+    src, epoch = "/jexo/arbiter", 1_000
+    try:
+        n._on_pose(drivers.pose_msg(10_000_000, "wall", (0.5, 0.0, 0.0), (0, 0, 0, 1)))
+        n._on_confidence(
+            to_diagnostic_array(AuthorityMsg(1, 1, src, "HUMAN", 1.0, "HUMAN", "model: x", epoch))
+        )
+        n._on_wrench(drivers.wrench_msg(20_000_000, "handlebar", (1.0, 0.0, 0.0)))
+        forged = AuthorityMsg(2, 1, src, "ROBOT", -9.0, "ROBOT", "model: forged", epoch + 1)
+        n._on_confidence(to_diagnostic_array(forged))  # a newer epoch: accepted, for now
+        n._on_confidence(  # the genuine arbiter goes on: older epoch, a contradiction
+            to_diagnostic_array(AuthorityMsg(3, 2, src, "HUMAN", 1.0, "HUMAN", "model: x", epoch))
+        )
+        n._on_wrench(drivers.wrench_msg(30_000_000, "handlebar", (1.0, 0.0, 0.0)))
+        assert seen == [True, False]
+        assert n.health.rejected.get("confidence.old_epoch") == 1
+        assert n.cell.rules.state.value == "safe"
+    finally:
+        n.destroy_node()

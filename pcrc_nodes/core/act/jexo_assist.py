@@ -364,8 +364,13 @@ class AssistPipeline:
             return None
         return c[1]
 
-    def on_force(self, t: float, f: tuple[float, float, float]) -> AssistTick | None:
-        """An F_H sample stamped ``t`` (the tick); None before the first laser pose."""
+    def on_force(
+        self, t: float, f: tuple[float, float, float], confidence_clean: bool = True
+    ) -> AssistTick | None:
+        """An F_H sample stamped ``t`` (the tick); None before the first laser pose.
+        ``confidence_clean``: the authority consumer's verdict on the confidence stream is
+        clean now (False: none, timed out, or a conflict, a second publisher under the
+        arbiter's name): then this tick has no confidence decision (A1: SAFE)."""
         del f  # the tick's clock; F_H itself is the reaction node's input
         if self.point is None:
             return None
@@ -377,7 +382,8 @@ class AssistPipeline:
         else:
             kinds = ()
         fault = self.grip.fault(t)
-        d = self.rules.tick(t, fault, min(dists), kinds, self.confidence(t))
+        confidence = self.confidence(t) if confidence_clean else None
+        d = self.rules.tick(t, fault, min(dists), kinds, confidence)
         if d.reason.startswith("A1: resume"):
             self.guide.lock(self.point, dists)
         cmd = self.guide.command(self.point, self.jexo.standoff, d.authority is Authority.ROBOT)
