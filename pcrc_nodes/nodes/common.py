@@ -9,7 +9,7 @@ import signal
 import sys
 import time
 import weakref
-from collections.abc import Callable, Collection, Sequence
+from collections.abc import Callable, Collection, Mapping, Sequence
 from typing import Any, TypedDict, TypeVar
 
 import rclpy
@@ -41,6 +41,7 @@ __all__ = [
     "Health",
     "NodeOptions",
     "SignalPublisher",
+    "arrival_ns",
     "declare",
     "declare_future_tolerance",
     "decodes",
@@ -79,6 +80,24 @@ def steady_ns() -> int:
     CLOCK_MONOTONIC as rclpy's STEADY_TIME clock (its timers), read without a C call into
     rcl (0.1 against 1 µs: the arbiter and the mux read it per message)."""
     return time.monotonic_ns()
+
+
+#: the most an arrival is believed to precede its callback (a system clock that jumped ahead
+#: between the two would make a message look older; older than this it is stale anyway)
+_MAX_QUEUED_NS = 60_000_000_000
+
+
+def arrival_ns(info: Mapping[str, Any] | None, now_ns: int) -> int:
+    """When the middleware received a message, on the steady clock: ``now_ns`` (the callback's
+    steady time) less how long the message waited, from rmw's ``received_timestamp`` in the
+    ``MessageInfo`` a wait-set executor hands a two-argument callback (system clock ns, as
+    Fast DDS stamps it). Without one (or with a system clock that went back meanwhile), the
+    callback's own time: a queued message then looks fresher than it is, never staler."""
+    rx = 0 if info is None else info.get("received_timestamp") or 0
+    if not isinstance(rx, int) or rx <= 0:
+        return now_ns
+    waited = time.time_ns() - rx
+    return now_ns - min(max(waited, 0), _MAX_QUEUED_NS)
 
 
 def now_ns(clock: Clock) -> int:
@@ -422,15 +441,16 @@ class SignalPublisher:
 EXECUTORS = ("events", "single")
 
 
-def make_executor(context: Any = None) -> Any:
-    """The executor a pcrc node spins in (in ``context``, default rclpy's), from
+def make_executor(context: Any = None, choice: str | None = None) -> Any:
+    """The executor a pcrc node spins in (in ``context``, default rclpy's): ``choice``, else
     ``PCRC_EXECUTOR`` (events | single).
 
     The events executor (rclpy >= 7.1.4) dispatches in C++: a tracker spends about half the CPU
     per received message of the SingleThreadedExecutor's Python wait loop (see ``benchmarks/
     load.py``), and the live C1 suite about half in total. ``single`` is the fallback.
     """
-    choice = os.environ.get("PCRC_EXECUTOR", EXECUTORS[0])
+    if choice is None:
+        choice = os.environ.get("PCRC_EXECUTOR", EXECUTORS[0])
     if choice not in EXECUTORS:
         raise ConfigError(f"PCRC_EXECUTOR = {choice!r}: expected one of {', '.join(EXECUTORS)}")
     if choice == "events":
@@ -440,16 +460,20 @@ def make_executor(context: Any = None) -> Any:
     return SingleThreadedExecutor(context=context)
 
 
-def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> int:
+def run_node(
+    factory: Callable[[], Node], args: Sequence[str] | None = None, executor: str | None = None
+) -> int:
     """Init rclpy, spin the node until Ctrl-C / SIGTERM, shut down cleanly; exit code (2 and
-    one line on stderr for a configuration error, a :class:`PcrcError`)."""
-    return run_nodes([factory], args)
+    one line on stderr for a configuration error, a :class:`PcrcError`). ``executor``: see
+    :func:`make_executor` (None: ``PCRC_EXECUTOR``)."""
+    return run_nodes([factory], args, executor=executor)
 
 
 def run_nodes(
     factories: Sequence[Callable[[], Node]],
     args: Sequence[str] | None = None,
     setup: Callable[[list[Node]], object] | None = None,
+    executor: str | None = None,
 ) -> int:
     """:func:`run_node` for several nodes in one process and one context (a composed group):
     one executor spins them all (``setup`` sees them first); the first configuration error
@@ -463,7 +487,7 @@ def run_nodes(
             nodes.append(factory())
         if setup is not None:
             setup(nodes)
-        ex = make_executor()
+        ex = make_executor(choice=executor)
         for node in nodes:
             ex.add_node(node)
         try:

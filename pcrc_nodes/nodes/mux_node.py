@@ -9,7 +9,7 @@ may be forwarded. The rules live in :mod:`pcrc_nodes.core.act.mux`; this node co
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from functools import partial
 from typing import Any, Unpack
@@ -32,7 +32,14 @@ from pcrc_msgs_py.contract import QosKind, qos_profile, topic
 from pcrc_nodes.core.act.mux import CommandMux, MuxSource, MuxTiming, Verdict
 from pcrc_nodes.core.model.control import Authority
 from pcrc_nodes.errors import ConfigError
-from pcrc_nodes.nodes.common import Health, NodeOptions, declare, run_node, steady_ns
+from pcrc_nodes.nodes.common import (
+    Health,
+    NodeOptions,
+    arrival_ns,
+    declare,
+    run_node,
+    steady_ns,
+)
 
 __all__ = ["MSG_TYPES", "MuxConfig", "MuxNode", "build_consumer", "main", "offer_authority"]
 
@@ -148,17 +155,30 @@ def offer_authority(
     mux: CommandMux,
     arr: DiagnosticArray | AuthorityMsg,
     now_ns: int,
+    rx_ns: int | None = None,
 ) -> bool:
-    """An authority message (or one already decoded) that arrived at ``now_ns`` through the
-    consumer; the mux then obeys the consumer's verdict (accepted or not, the message may have
+    """An authority message (or one already decoded), received at ``rx_ns`` (default
+    ``now_ns``) and read at ``now_ns``, through the consumer (its freshness counts from the
+    arrival); the mux then obeys the consumer's verdict (accepted or not, the message may have
     changed it: a contradiction is a conflict). True: publish a stop now."""
     mux.refresh(now_ns)  # a lapse before this message is a switch too
+    rx = now_ns if rx_ns is None else min(rx_ns, now_ns)
     if isinstance(arr, AuthorityMsg):
-        consumer.offer_msg(arr, now_ns)
+        consumer.offer_msg(arr, rx)
     else:
-        consumer.offer(arr, now_ns)
+        consumer.offer(arr, rx)
     mux.refresh(now_ns)
     return mux.take_stop()
+
+
+def _with_info(fn: Callable[[Any, Mapping[str, Any] | None], None]) -> Any:
+    """``fn`` as a callback of exactly two parameters, which rclpy calls with the message and
+    its MessageInfo (a callback that can take one gets the message alone)."""
+
+    def callback(msg: Any, info: Mapping[str, Any]) -> None:
+        fn(msg, info)
+
+    return callback
 
 
 def _finite(values: Sequence[float]) -> bool:
@@ -292,17 +312,19 @@ class MuxNode(Node):
         self._hold: dict[str, float] = {}  # measured joint positions (JointTrajectory stops)
         self._last_state_ns = 0
         self.pub = self.create_publisher(self._type, self.cfg.output_topic, OUTPUT_QOS)
+        # two-argument callbacks: rclpy hands them the MessageInfo with the middleware's
+        # receive time (a wait-set executor does; see main())
         self.create_subscription(
             DiagnosticArray,
             topic("pcrc/authority").name,
-            self._on_authority,
+            _with_info(self._on_authority),
             qos_profile(topic("pcrc/authority").qos),
         )
         for i, (src, name) in enumerate(zip(self.cfg.sources, topics, strict=True)):
             self.create_subscription(
                 self._type,
                 name,
-                partial(self._on_command, i, src.name),
+                _with_info(partial(self._on_command, i, src.name)),
                 qos_profile(QosKind.SENSOR),  # best effort: matches any command publisher
             )
         if msg_type == "joint_trajectory":
@@ -319,10 +341,10 @@ class MuxNode(Node):
 
     # -- callbacks ---------------------------------------------------------------------------
 
-    def _on_authority(self, arr: DiagnosticArray) -> None:
+    def _on_authority(self, arr: DiagnosticArray, info: Mapping[str, Any] | None = None) -> None:
         now = steady_ns()
         before = dict(self.consumer.rejected)
-        if offer_authority(self.consumer, self.mux, arr, now):
+        if offer_authority(self.consumer, self.mux, arr, now, arrival_ns(info, now)):
             self._stop(now)
         grew = [k for k, v in self.consumer.rejected.items() if v != before.get(k, 0)]
         if grew:
@@ -330,13 +352,15 @@ class MuxNode(Node):
         else:
             self.health.accept("authority")
 
-    def _on_command(self, index: int, name: str, msg: Any) -> None:
+    def _on_command(
+        self, index: int, name: str, msg: Any, info: Mapping[str, Any] | None = None
+    ) -> None:
         reason = self._check(msg)
         if reason is not None:
             self.health.reject(f"command.{name}", reason)
             return
         now = steady_ns()
-        verdict = self.mux.command(index, now)
+        verdict = self.mux.command(index, now, arrival_ns(info, now))
         if self.mux.take_stop():
             self._stop(now)
         if verdict is Verdict.FORWARDED:
@@ -423,8 +447,13 @@ class MuxNode(Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    """Console script ``pcrc-mux``."""
-    return run_node(MuxNode, args)
+    """Console script ``pcrc-mux``: spun by the wait-set executor, not the events executor.
+    It serves the output timer and every subscription once per wait, so a flood on one command
+    topic cannot queue ahead of the authority or the stops (the events executor's one FIFO
+    queue let a flood delay the first stop to 753 ms after the last authority against a 508 ms
+    bound), and it hands the callbacks the receive time (rclpy 7.1's events executor fails
+    on two-argument callbacks)."""
+    return run_node(MuxNode, args, executor="single")
 
 
 if __name__ == "__main__":

@@ -16,6 +16,9 @@ whether to forward a command or publish a stop. The rules:
 * On a change of the authorised role (including loss of authority) the mux publishes a stop at
   once and forwards the new role's source only from ``switch_hold`` after the change, and only
   commands that arrive from then on.
+* Freshness counts from arrival: the node hands the judge each authority message with the
+  middleware's receive time, and each command with its own, so a message that waited behind a
+  flood is not made fresh by being read late (a stale command is ``STALE``).
 * Whenever nothing may be forwarded (no valid authority, in the hold, no fresh source of the
   authorised role) the output timer publishes a stop every output period: silence or loss of
   authority gives a stop within ``authority_timeout`` + one output period, a stale active source
@@ -83,6 +86,7 @@ class Verdict(StrEnum):
     NOT_AUTHORISED = "not_authorised"  # its role does not hold authority
     SWITCH_HOLD = "switch_hold"  # its role just got authority: still in the hold
     LOWER_PRIORITY = "lower_priority"  # a higher-priority source of the same role is fresh
+    STALE = "stale"  # it arrived more than command_timeout before it could be judged
 
 
 @dataclass(slots=True)
@@ -124,13 +128,17 @@ class CommandMux:
         the judge (a lapse before the message is a switch too) and after it."""
         self._update_role(now_ns)
 
-    def command(self, index: int, now_ns: int) -> Verdict:
-        """A valid command from source ``index`` arrived: forward it now, or why not.
+    def command(self, index: int, now_ns: int, rx_ns: int | None = None) -> Verdict:
+        """A valid command from source ``index``, received at ``rx_ns`` (default ``now_ns``),
+        is judged at ``now_ns``: forward it now, or why not. Its freshness counts from its
+        arrival, so a command that waited in a queue is not made fresh by being read late.
 
         Afterwards :meth:`take_stop` says whether the authority lapsed meanwhile (stop now)."""
         self._update_role(now_ns)
-        self._rx[index] = now_ns
-        verdict = self._judge(index, now_ns)
+        rx = now_ns if rx_ns is None else min(rx_ns, now_ns)
+        prev = self._rx[index]
+        self._rx[index] = rx if prev is None else max(prev, rx)
+        verdict = self._judge(index, now_ns, rx)
         if verdict is Verdict.FORWARDED:
             self.status.forwarded[index] += 1
         else:
@@ -209,14 +217,16 @@ class CommandMux:
         self._stop_due = True
         self.status.switches += 1
 
-    def _judge(self, index: int, now_ns: int) -> Verdict:
+    def _judge(self, index: int, now_ns: int, rx: int) -> Verdict:
         role = self._role
         if role is None:
             return Verdict.NO_AUTHORITY
         if self.sources[index].role is not role:
             return Verdict.NOT_AUTHORISED
-        if now_ns < self._hold_until:
+        if now_ns < self._hold_until or rx < self._hold_until:
             return Verdict.SWITCH_HOLD
+        if now_ns - rx > self.timing.command_timeout_ns:
+            return Verdict.STALE
         if self.active(now_ns) != index:
             return Verdict.LOWER_PRIORITY
         return Verdict.FORWARDED

@@ -280,3 +280,40 @@ def test_no_operator_command_while_the_verdict_is_not_clean_human(
     cell = Cell(hold_ms, key)
     play(cell, plan)
     assert not cell.violations, cell.violations[:3]
+
+
+# --- freshness from arrival (item 2) --------------------------------------------------------
+
+
+def test_authority_freshness_counts_from_arrival_not_from_the_late_callback() -> None:
+    """Tick by tick: the last authority message arrived at 0 but its callback ran 60 ms later
+    (behind a flood). The timeout counts from the arrival: forwarding until 500 ms, a stop at
+    the first tick after it (504 ms), not at 564 ms as a callback-time count would give."""
+    m, c = rig(hold_ms=0)
+    msg = AuthorityMsg(0, 1, SRC, "HUMAN", 50.0, "HUMAN", "model: high", GENUINE_EPOCH)
+    assert offer_authority(c, m, msg, 60 * MS, rx_ns=0)  # read late: the switch's stop
+    assert m.command(OP, 61 * MS, rx_ns=60 * MS) is Verdict.FORWARDED
+    t = 64 * MS
+    while t <= 500 * MS:
+        assert not m.tick(t), t
+        assert m.command(OP, t + 1, rx_ns=t) is Verdict.FORWARDED
+        t += PERIOD
+    assert t == 504 * MS
+    assert m.tick(t)  # the first tick past 0 + 500 ms: a stop
+    assert m.command(OP, t + 1, rx_ns=t) is Verdict.NO_AUTHORITY
+    assert c.state(t) == "timeout"
+
+
+def test_a_command_read_late_is_judged_by_its_arrival() -> None:
+    """A command that arrived 150 ms before its callback ran (command_timeout 100 ms) is stale,
+    never forwarded; one that waited 50 ms is forwarded; one that arrived before a switch is
+    held; a late callback never makes a source's newest arrival older."""
+    m, c = rig(hold_ms=200)
+    msg = AuthorityMsg(0, 1, SRC, "HUMAN", 50.0, "HUMAN", "model: high", GENUINE_EPOCH)
+    offer_authority(c, m, msg, 0)
+    assert m.command(OP, 190 * MS, rx_ns=150 * MS) is Verdict.SWITCH_HOLD  # before the hold's end
+    assert m.command(OP, 400 * MS, rx_ns=250 * MS) is Verdict.STALE
+    assert m.tick(400 * MS)  # no fresh source: a stop
+    assert m.command(OP, 410 * MS, rx_ns=360 * MS) is Verdict.FORWARDED
+    assert m.command(OP, 420 * MS, rx_ns=300 * MS) is Verdict.STALE  # itself 120 ms old
+    assert m.active(460 * MS) == OP and m.active(461 * MS) is None  # the newest stays 360
