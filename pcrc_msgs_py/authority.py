@@ -32,7 +32,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from sensor_msgs.msg import Joy
 
 from pcrc_msgs_py.errors import MessageError
-from pcrc_msgs_py.values import ns_to_stamp, stamp_to_ns
+from pcrc_msgs_py.values import MAX_WIRE_INT, ns_to_stamp, stamp_to_ns
 
 __all__ = [
     "BOOL_CDR",
@@ -201,8 +201,11 @@ def authority_from_fields(
         epoch = int(kv.get("epoch", "0"))
     except (KeyError, ValueError) as e:
         raise MessageError("bad_fields", str(e)) from None
-    if math.isnan(omega):
+    if not math.isfinite(omega):
         raise MessageError("non_finite", "Omega")
+    for what, n in (("stamp", stamp_ns), ("seq", seq), ("epoch", epoch)):
+        if not 0 <= n <= MAX_WIRE_INT:  # checked before any arithmetic on it
+            raise MessageError("out_of_range", f"{what} = {n}")
     return AuthorityMsg(
         stamp_ns=stamp_ns,
         seq=seq,

@@ -28,6 +28,7 @@ from sensor_msgs.msg import Image, JointState
 
 from pcrc_msgs_py.errors import MessageError
 from pcrc_msgs_py.values import (
+    MAX_STAMP_S,
     NamedValues,
     from_named_values,
     ns_to_stamp,
@@ -276,6 +277,9 @@ def reaction_from_values(v: NamedValues) -> Reaction:
     kind = _KIND_OF_CODE.get(code)
     if kind is None:
         raise MessageError("bad_kind", f"kind = {code}")
+    decided_s = d.get("decided_s", 0.0)
+    if not 0.0 <= decided_s <= MAX_STAMP_S:  # finite, but past any stamp: never arithmetic
+        raise MessageError("out_of_range", f"decided_s = {decided_s}")
     try:
         has = d["has_force"] >= 0.5
         return Reaction(
@@ -285,7 +289,7 @@ def reaction_from_values(v: NamedValues) -> Reaction:
             d["increase_pct"],
             d["baseline"],
             d["peak"],
-            round(d.get("decided_s", 0.0) * 1e9),
+            round(decided_s * 1e9),
         )
     except KeyError as e:
         raise MessageError("missing_name", str(e)) from None

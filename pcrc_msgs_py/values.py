@@ -22,6 +22,10 @@ from sensor_msgs.msg import JointState, Joy, Range
 from pcrc_msgs_py.errors import MessageError
 
 __all__ = [
+    "MAX_STAMP_NS",
+    "MAX_STAMP_S",
+    "MAX_WIRE_FLOAT",
+    "MAX_WIRE_INT",
     "JointPositions",
     "NamedValues",
     "NamedValuesEncoder",
@@ -44,6 +48,15 @@ __all__ = [
 
 _NS = 1_000_000_000
 
+#: the range every number from the wire is checked against before arithmetic: integer
+#: nanoseconds, sequence numbers and epochs fit a signed 64-bit integer (what rmw, rosbag2 and
+#: the CDR readers hold them in); a time in seconds stays below the same bound
+MAX_WIRE_INT = 2**63 - 1
+MAX_STAMP_NS = MAX_WIRE_INT
+MAX_STAMP_S = MAX_STAMP_NS / _NS
+#: the largest magnitude a float from the wire may have (positions, forces, named values)
+MAX_WIRE_FLOAT = 1e150
+
 
 def stamp_to_ns(stamp: TimeMsg) -> int:
     """A header stamp in integer nanoseconds."""
@@ -64,11 +77,15 @@ def _check_stamp(ns: int) -> int:
 
 
 def _finite(values: Sequence[float], what: str) -> None:
-    if all(map(math.isfinite, values)):  # the common case, without a Python loop
-        return
+    """Every value finite and within +-MAX_WIRE_FLOAT (so squares and sums of a few stay
+    finite in the arithmetic after: a 1e300 N force made |F| overflow to inf)."""
+    if all(map(math.isfinite, values)) and max(map(abs, values), default=0.0) <= MAX_WIRE_FLOAT:
+        return  # the common case, without a Python loop
     for i, v in enumerate(values):
         if not math.isfinite(v):
             raise MessageError("non_finite", f"{what}[{i}] = {v}")
+        if abs(v) > MAX_WIRE_FLOAT:
+            raise MessageError("out_of_range", f"{what}[{i}] = {v}")
 
 
 @dataclass(frozen=True, slots=True)

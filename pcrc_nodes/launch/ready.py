@@ -79,7 +79,7 @@ class ChainReadiness:
             got = {
                 kv.key[len(MATCHED_KEY) :]: int(kv.value)
                 for kv in st.values
-                if kv.key.startswith(MATCHED_KEY) and kv.value.isdigit()
+                if kv.key.startswith(MATCHED_KEY) and kv.value.isdigit() and len(kv.value) < 19
             }
             if got:
                 self.matched[st.name] = got

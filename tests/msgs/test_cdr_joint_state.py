@@ -28,6 +28,7 @@ from pcrc_msgs_py.cdr_joint_state import (
 from pcrc_msgs_py.contract import QosKind, qos_profile
 from pcrc_msgs_py.errors import MessageError
 from pcrc_msgs_py.values import (
+    MAX_WIRE_FLOAT,
     NamedValues,
     decode_joint_state,
     decode_named_values,
@@ -44,7 +45,8 @@ JS = "sensor_msgs/msg/JointState"
 texts = st.text(
     st.characters(blacklist_categories=("Cs",), blacklist_characters="\x00"), max_size=9
 )
-finite = st.floats(allow_nan=False, allow_infinity=False)
+#: what the decoders accept: finite, within +-MAX_WIRE_FLOAT
+finite = st.floats(-MAX_WIRE_FLOAT, MAX_WIRE_FLOAT)
 
 
 @st.composite

@@ -14,6 +14,7 @@ from sensor_msgs.msg import JointState
 from pcrc_msgs_py.contract import TOPICS, markdown_table
 from pcrc_msgs_py.errors import MessageError
 from pcrc_msgs_py.values import (
+    MAX_WIRE_FLOAT,
     NamedValues,
     from_named_values,
     joint_positions,
@@ -23,7 +24,7 @@ from pcrc_msgs_py.values import (
     to_named_values,
 )
 
-finite = st.floats(allow_nan=False, allow_infinity=False, width=64)
+finite = st.floats(-MAX_WIRE_FLOAT, MAX_WIRE_FLOAT, width=64)  # what the decoders accept
 
 
 @given(
