@@ -317,3 +317,38 @@ def test_a_command_read_late_is_judged_by_its_arrival() -> None:
     assert m.command(OP, 410 * MS, rx_ns=360 * MS) is Verdict.FORWARDED
     assert m.command(OP, 420 * MS, rx_ns=300 * MS) is Verdict.STALE  # itself 120 ms old
     assert m.active(460 * MS) == OP and m.active(461 * MS) is None  # the newest stays 360
+
+
+# --- two arbiters under one name (item 8) ---------------------------------------------------
+
+
+def test_two_arbiters_under_one_name_stop_the_mux_while_both_run() -> None:
+    """Two ``pcrc up`` of one cell in one domain: two arbiters publish under the same name, each
+    in order at 10 Hz, with their own epochs (their start times), one saying HUMAN and one
+    ROBOT. The mux follows neither blindly: from the second one's first message it stops, and
+    stays stopped (no operator, no planner) for as long as both run; once the newer one is
+    stopped, the older is followed again after its rival timeout and a clean timeout."""
+    m, c = rig(hold_ms=200)
+    older, newer = GENUINE_EPOCH, GENUINE_EPOCH + 30 * S
+    forwarded: dict[str, list[int]] = {"operator": [], "planner": []}
+    seq = {older: 0, newer: 0}
+    for t in range(0, 6000 * MS, 4 * MS):
+        for epoch, role, phase in ((older, "ROBOT", 0), (newer, "HUMAN", 48 * MS)):
+            running = epoch == older or 1000 * MS <= t < 4000 * MS
+            if running and t % (100 * MS) == phase:
+                seq[epoch] += 1
+                msg = AuthorityMsg(t, seq[epoch], SRC, role, 0.0, role, "model: x", epoch)
+                offer_authority(c, m, msg, t)
+        if t % PERIOD == 0:
+            m.tick(t)
+            for src, name in ((OP, "operator"), (PL, "planner")):
+                if m.command(src, t + src) is Verdict.FORWARDED:
+                    forwarded[name].append(t)
+    assert forwarded["operator"] == []
+    # the planner before the second arbiter, none while both run, again after the newer left
+    assert (
+        forwarded["planner"] and max(t for t in forwarded["planner"] if t < 1050 * MS) < 1050 * MS
+    )
+    assert not [t for t in forwarded["planner"] if 1050 * MS <= t < 4000 * MS]
+    assert min(t for t in forwarded["planner"] if t >= 4000 * MS) < 5500 * MS
+    assert c.conflicts >= 25
