@@ -66,6 +66,7 @@ class Rig:
     conflict_reports: int = 0
     genuine_on: bool = True
     forged: int = 0
+    env: dict[str, str] = field(default_factory=dict)  # the domain's, for child processes
 
     def __post_init__(self) -> None:
         n = self.node
@@ -143,7 +144,7 @@ def live_mux(tmp_path: Path, **extra: object) -> Iterator[tuple[Rig, Node, Singl
                 node = Node("cell_side", context=ctxs[0])
                 ex = SingleThreadedExecutor(context=ctxs[0])
                 ex.add_node(node)
-                rig = Rig(node, ex)
+                rig = Rig(node, ex, env=env)
                 rogue = Node("rogue", context=ctxs[1])
                 rex = SingleThreadedExecutor(context=ctxs[1])
                 rex.add_node(rogue)
@@ -212,3 +213,42 @@ def test_a_forged_stream_forwards_no_operator_command(tmp_path: Path) -> None:
     print(f"forged stream: {seq} forgeries, {forwarded} operator commands forwarded")
     assert forwarded == 0
     assert rig.conflict_reports >= 1
+
+
+def _arbiter(env: dict[str, str]) -> list[str]:
+    """A real pcrc-arbiter process named ``arbiter`` (C4; no confidence: ROBOT at 10 Hz)."""
+    from pcrc_nodes.launch.cell import ROOT
+
+    c4 = str(ROOT / "config" / "anbot_role_change.yaml")
+    return [sys.executable, "-m", "pcrc_nodes.nodes.arbiter_node", "--ros-args",
+            "-r", "__node:=arbiter", "-p", f"case_study:={c4}"]  # fmt: skip
+
+
+@pytest.mark.dds
+@pytest.mark.slow
+def test_two_arbiters_under_one_name_stop_the_mux(tmp_path: Path) -> None:
+    """Two real arbiter processes under one name (what two ``pcrc up`` of one cell in one
+    domain give): while both run the mux forwards nothing (conflict), following neither; once
+    the second is stopped the first is followed again and the planner forwarded."""
+    with live_mux(tmp_path) as (rig, _rogue, _rex):
+        env = rig.env
+        rig.genuine_on = False  # the rig's stand-in falls silent; real arbiters take over
+        with child(_arbiter(env), env) as first:
+            assert rig.spin_until(
+                lambda: (
+                    rig.conflict_reports == 0
+                    and bool(rig.planner_between(steady_ns() - 300 * MS, 2**63) > 10)
+                ),
+                20.0,
+            ), first.err[-2000:]
+            with child(_arbiter(env), env) as second:
+                # wait for the second one's participant to publish: the mux's report says so
+                assert rig.spin_until(lambda: rig.conflict_reports > 0, 20.0), second.err[-2000:]
+                t0 = steady_ns()
+                rig.spin_for(2.0)
+                both = rig.planner_between(t0, steady_ns()) + rig.operator_between(t0, 2**63)
+            t1 = steady_ns()
+            back = rig.spin_until(lambda: rig.planner_between(t1, 2**63) >= 5, 10.0)
+    print(f"two arbiters: {both} commands forwarded in 2 s while both ran")
+    assert both == 0
+    assert back, "the remaining arbiter was never followed again"
