@@ -60,6 +60,10 @@ class Extracted(NamedTuple):
     per_row: tuple[int, ...]  # frames found for each label row
 
 
+#: the largest grasp / subject / position number a labels CSV may hold
+_MAX_LABEL_INT = 2**31 - 1
+
+
 def read_labels(path: str | Path) -> list[LabelRow]:
     """Parse a labels CSV; DataError names the file, line and column of any problem."""
     p = Path(path)
@@ -87,18 +91,21 @@ def read_labels(path: str | Path) -> list[LabelRow]:
 
         def num(name: str, line: int = line, cells: list[str] = cells) -> float:
             raw = cells[col[name]].strip()
+            shown = raw if len(raw) <= 40 else f"{raw[:40]}... ({len(raw)} characters)"
             try:
                 v = float(raw)
             except ValueError:
-                raise DataError(f"{p}:{line}: {name} = {raw!r} is not a number") from None
+                raise DataError(f"{p}:{line}: {name} = {shown!r} is not a number") from None
             if not np.isfinite(v):
-                raise DataError(f"{p}:{line}: {name} = {raw!r} is not finite")
+                raise DataError(f"{p}:{line}: {name} = {shown!r} is not finite")
             return v
 
         def integer(name: str, line: int = line) -> int:
             v = num(name)
             if v != int(v):
                 raise DataError(f"{p}:{line}: {name} = {v:g} must be an integer")
+            if abs(v) > _MAX_LABEL_INT:  # stored in int32/int64 arrays: checked before
+                raise DataError(f"{p}:{line}: {name} = {v:g} is out of range (|n| <= 2^31-1)")
             return int(v)
 
         start, end = num("start_s"), num("end_s")

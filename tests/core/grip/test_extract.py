@@ -71,3 +71,27 @@ def test_suggest_ranges_finds_each_grasp(tmp_path: Path) -> None:
     assert len(found) == len(truth)
     for (a, b), (ta, tb) in zip(found, truth, strict=True):
         assert abs(a - ta) < 1e-6 and abs(b - tb) < 1e-6
+
+
+HEAD = "start_s,end_s,position,grasp,subject\n"
+
+
+@pytest.mark.parametrize(
+    ("body", "match"),
+    [
+        ("0,1,1,99999999999999999999999,1\n", r"grasp = 1e\+23 is out of range"),  # was exit 70
+        ("0,1,1,1,-3000000000\n", r"subject = -3e\+09 is out of range"),
+        ("0,1,1,1," + "9" * 100_000 + "\n", r"\(100000 characters\)' is not finite"),
+        ("0,1,1," + "x" * 5000 + ",1\n", r"grasp = 'x{40}\.\.\. \(5000 characters\)' is not a"),
+        ("nan,inf,1,1,1\n", "start_s = 'nan' is not finite"),
+        ("1e300,1e301,1e300,1,1\n", r"position = 1e\+300 is out of range"),
+    ],
+)
+def test_crafted_label_csvs_are_one_line_errors(tmp_path: Path, body: str, match: str) -> None:
+    """Crafted labels (numbers past int32, 100 000-digit numbers, NaN, 1e300): a DataError naming
+    the file, line and column, with a long value cut short, never an internal error."""
+    f = tmp_path / "labels.csv"
+    f.write_text(HEAD + body, encoding="utf-8")
+    with pytest.raises(DataError, match=match) as e:
+        read_labels(f)
+    assert "\n" not in str(e.value) and len(str(e.value)) < 300
