@@ -78,3 +78,24 @@ def test_bad_profiles_name_the_file_and_the_key(tmp_path: Path) -> None:
         load_driver(str(p))
     with pytest.raises(ConfigError, match="no such driver profile; shipped: ur_robot_driver"):
         load_driver("nosuch")
+
+
+@pytest.mark.parametrize(
+    ("text", "match"),
+    [
+        # a 5000-digit integer: Python's int() limit was an uncaught ValueError (exit 70)
+        ("nodes:\n  pcrc-mux:\n    parameters: {big: " + "9" * 5000 + "}\n", "cannot hold"),
+        # empty and malformed names only failed once the node started (a half-started cell)
+        ('nodes:\n  pcrc-mux:\n    remappings: {"": ""}\n', "'' is not a valid ROS 2 name"),
+        ('nodes:\n  pcrc-mux:\n    remappings: {cmd_out: "bad name!"}\n', "'bad name!'"),
+        ("nodes:\n  pcrc-mux:\n    remappings: {cmd_out: /a//b}\n", "'/a//b'"),
+        ("nodes: " + "[" * 5000 + "]" * 5000 + "\n", "nested too deeply"),
+    ],
+)
+def test_crafted_profiles_are_one_line_config_errors(tmp_path: Path, text: str, match: str) -> None:
+    """Crafted driver profiles (probe of issue 22): a ConfigError naming the file, one line."""
+    f = tmp_path / "crafted.yaml"
+    f.write_text("driver: crafted\n" + text, encoding="utf-8")
+    with pytest.raises(ConfigError, match=match) as e:
+        load_driver(str(f))
+    assert str(f) in str(e.value) and "\n" not in str(e.value).strip()

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import difflib
 import math
+import re
 from collections.abc import Callable, Collection, Mapping
 from typing import Annotated, Any, ClassVar, Literal
 
@@ -41,6 +42,21 @@ __all__ = [
 ]
 
 _NAME = r"^[A-Za-z][A-Za-z0-9_]*$"
+#: a topic name a remapping may name: ROS 2 name tokens (letters, digits, ``_``) separated by
+#: ``/``, optionally absolute (``/``) or private (``~/``), or ``__node`` / ``__ns``
+_TOPIC = re.compile(r"^(~/|/)?[A-Za-z_][A-Za-z0-9_]*(/[A-Za-z_][A-Za-z0-9_]*)*$")
+
+
+def _remap_names(v: dict[str, str]) -> dict[str, str]:
+    """Both sides of every remapping a valid ROS 2 name (an empty or malformed one would only
+    fail once the node starts, leaving a half-started cell)."""
+    for k, to in v.items():
+        if k in ("__node", "__ns"):
+            continue  # rcl checks a node name or namespace itself, before the middleware
+        for side in (k, to):
+            if not _TOPIC.fullmatch(side):
+                raise ValueError(f"remapping {k!r} -> {to!r}: {side!r} is not a valid ROS 2 name")
+    return v
 
 _SCALAR_SCHEMA: list[dict[str, Any]] = [
     {"type": "boolean"},
@@ -130,6 +146,8 @@ class NodeSpec(StrictModel):
     remappings: dict[str, str] = Field(default_factory=dict)
     case_study: bool = True  # pass the cell's case_study parameter
 
+    _remappings = field_validator("remappings")(_remap_names)
+
     @field_validator("executable")
     @classmethod
     def _exists(cls, v: str, info: ValidationInfo) -> str:
@@ -217,6 +235,8 @@ class DriverNode(StrictModel):
 
     parameters: dict[str, ParamValue] = Field(default_factory=dict)
     remappings: dict[str, str] = Field(default_factory=dict)
+
+    _remappings = field_validator("remappings")(_remap_names)
 
 
 class DriverProfile(StrictModel):

@@ -92,6 +92,8 @@ def load_yaml_text(
         raise ConfigError(f"{source}: not valid YAML: {_short(str(e))}") from None
     except RecursionError:
         raise ConfigError(f"{source}: YAML nested too deeply") from None
+    except ValueError as e:  # an integer of more than 4300 digits (Python's own limit)
+        raise ConfigError(f"{source}: a value YAML cannot hold: {_short(str(e), 120)}") from None
     except ConfigError as e:
         if str(e).startswith(source):
             raise
