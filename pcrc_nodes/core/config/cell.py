@@ -58,6 +58,7 @@ def _remap_names(v: dict[str, str]) -> dict[str, str]:
                 raise ValueError(f"remapping {k!r} -> {to!r}: {side!r} is not a valid ROS 2 name")
     return v
 
+
 _SCALAR_SCHEMA: list[dict[str, Any]] = [
     {"type": "boolean"},
     {"type": "integer"},
