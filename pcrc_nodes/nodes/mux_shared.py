@@ -125,8 +125,9 @@ class SharedModes:
 
     # -- commands and ticks ------------------------------------------------------------------
 
-    def command(self, index: int, msg: Any, now_ns: int) -> None:
-        """A valid command from source ``index`` arrived."""
+    def command(self, index: int, msg: Any, now_ns: int, rx_ns: int | None = None) -> None:
+        """A valid command from source ``index`` arrived (at ``rx_ns``, the middleware's
+        receive time on the steady clock, when known)."""
         node = self.node
         if self.blend is not None:
             out = self.blend.command(index, self.values(msg), self.alpha(now_ns), now_ns)
@@ -135,7 +136,7 @@ class SharedModes:
             if out.kind is OutputKind.BLEND:
                 node.pub.publish(self.message(out.values))
             return
-        verdict = node.mux.command(index, now_ns)
+        verdict = node.mux.command(index, now_ns, rx_ns)
         if node.mux.take_stop():
             node.publish_stop_now(now_ns)
         if verdict is not Verdict.FORWARDED:

@@ -155,7 +155,8 @@ class _Cell:
             output_period_ns=_PERIOD_NS,
         )
         self.mode = mode
-        self.switch = CommandMux(self.SOURCES, timing) if mode.mux != "blend" else None
+        self.judge = _SessionJudge(timing.authority_timeout_ns)
+        self.switch = CommandMux(self.SOURCES, timing, self.judge) if mode.mux != "blend" else None
         self.blend = BlendMux(self.SOURCES, timing) if mode.mux == "blend" else None
         self.authority = Authority.ROBOT
         self.alpha = 1.0
@@ -171,10 +172,30 @@ class _Cell:
             self.changes.append(now / _NS)
         self.authority, self.alpha, self.scale = d.authority, v.alpha, v.scale
         if self.switch is not None:
-            self.stop_now |= self.switch.authority(d.authority, now)
+            self.judge.heard(d.authority, now)
+            self.switch.refresh(now)
+            self.stop_now |= self.switch.take_stop()
         else:
             assert self.blend is not None
             self.stop_now |= self.blend.share(self.alpha, now)
+
+
+class _SessionJudge:
+    """The mux's verdict in the in-process session: the arbiter's newest decision, which a
+    genuine in-process stream never contradicts, until ``timeout_ns`` passes without one."""
+
+    def __init__(self, timeout_ns: int) -> None:
+        self.timeout_ns = timeout_ns
+        self.authority: Authority | None = None
+        self.at_ns = 0
+
+    def heard(self, authority: Authority, now_ns: int) -> None:
+        self.authority, self.at_ns = authority, now_ns
+
+    def state(self, now_ns: int) -> str:
+        if self.authority is None:
+            return "none"
+        return "timeout" if now_ns - self.at_ns > self.timeout_ns else self.authority.value
 
 
 def run_session(
