@@ -25,6 +25,8 @@ from pcrc_msgs_py.errors import MessageError
 from pcrc_msgs_py.grip import reaction_from_msg
 from pcrc_nodes.launch.cell import COMPOSABLE, ROOT
 
+pytestmark = pytest.mark.dds  # builds every node in a context of its own
+
 C4 = str(ROOT / "config" / "anbot_role_change.yaml")
 
 #: every node class the project runs, with the parameters it needs to start in-process

@@ -208,6 +208,19 @@ def test_loss_of_alpha_or_authority_stops_within_timeout_plus_one_period(
     assert stopped_at <= lost_at + TIMEOUT + PERIOD
 
 
+class _Judge:
+    """Switch mode's verdict on a genuine stream: the newest role until TIMEOUT passes."""
+
+    def __init__(self) -> None:
+        self.role: Authority | None = None
+        self.at = 0
+
+    def state(self, now_ns: int) -> str:
+        if self.role is None:
+            return "none"
+        return "timeout" if now_ns - self.at > TIMEOUT else self.role.value
+
+
 switch_events = st.lists(
     st.tuples(
         st.integers(0, 60),
@@ -226,7 +239,8 @@ def test_at_alpha_zero_or_one_blend_equals_switch_mode(evs, hold_ms: int) -> Non
     exactly the commands switch mode forwards, when it does, and stops exactly when it stops
     (at a switch, at a lapse and on the output timer)."""
     timing = MuxTiming(100 * MS, TIMEOUT, hold_ms * MS, PERIOD)
-    sw, bl = CommandMux(SOURCES, timing), BlendMux(SOURCES, timing)
+    judge = _Judge()
+    sw, bl = CommandMux(SOURCES, timing, judge), BlendMux(SOURCES, timing)
     t, next_tick, auth_rx, alpha = 0, PERIOD, None, 0.0
     forwards = 0
 
@@ -242,7 +256,9 @@ def test_at_alpha_zero_or_one_blend_equals_switch_mode(evs, hold_ms: int) -> Non
         if kind.startswith("auth"):
             alpha = float(kind[-1])
             auth_rx = t
-            stop_now = sw.authority(R if alpha == 1.0 else H, t)
+            judge.role, judge.at = (R if alpha == 1.0 else H), t
+            sw.refresh(t)
+            stop_now = sw.take_stop()
             assert bl.share(verdict(t), t) == stop_now
         elif kind in ("op", "pl"):
             i = OP if kind == "op" else PL
