@@ -17,6 +17,8 @@ from pcrc_msgs_py.share import ShareMsg, share_to_diagnostic_array
 from pcrc_nodes.errors import ConfigError
 from tests.nodes.test_mux_node import JOINTS, make
 
+pytestmark = pytest.mark.dds  # mux nodes in an executor
+
 
 def _pair(seq: int, alpha: float, scale: float = 1.0, who: str = "ROBOT") -> tuple[Any, Any]:
     epoch = time.time_ns()
