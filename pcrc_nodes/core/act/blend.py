@@ -35,7 +35,7 @@ from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import NamedTuple
 
-from pcrc_nodes.core.act.mux import MuxSource, MuxTiming
+from pcrc_nodes.core.act.mux import MuxSource, MuxTiming, fresh_source
 from pcrc_nodes.core.model.control import Authority
 
 __all__ = [
@@ -217,16 +217,7 @@ class BlendMux:
 
     def active(self, role: Authority, now_ns: int) -> int | None:
         """The first listed fresh source of ``role`` (used since the hold), or None."""
-        for i, s in enumerate(self.sources):
-            rx = self._rx[i]
-            if (
-                s.role is role
-                and rx is not None
-                and rx >= self._hold_until
-                and now_ns - rx <= self.timing.command_timeout_ns
-            ):
-                return i
-        return None
+        return fresh_source(self.sources, self._rx, role, self._hold_until, self.timing, now_ns)
 
     def reason(self, now_ns: int) -> str:
         """Why the output is what it is (for ``/diagnostics``)."""

@@ -37,7 +37,15 @@ from typing import Protocol
 
 from pcrc_nodes.core.model.control import Authority
 
-__all__ = ["AuthorityJudge", "CommandMux", "MuxSource", "MuxStatus", "MuxTiming", "Verdict"]
+__all__ = [
+    "AuthorityJudge",
+    "CommandMux",
+    "MuxSource",
+    "MuxStatus",
+    "MuxTiming",
+    "Verdict",
+    "fresh_source",
+]
 
 
 #: the judge's clean verdicts; every other state is no valid authority
@@ -98,6 +106,29 @@ class MuxStatus:
     stops: int = 0
     switches: int = 0
     blocked_by: dict[str, int] = field(default_factory=dict)
+
+
+def fresh_source(
+    sources: Sequence[MuxSource],
+    rx: Sequence[int | None],
+    role: Authority,
+    hold_until_ns: int,
+    timing: MuxTiming,
+    now_ns: int,
+) -> int | None:
+    """The first listed source of ``role`` whose newest command (received at ``rx[i]``)
+    came after the switch hold and is still fresh at ``now_ns``; None if there is none. The
+    freshness rule of switch mode and of blend mode (`pcrc_nodes.core.act.blend`)."""
+    for i, s in enumerate(sources):
+        t = rx[i]
+        if (
+            s.role is role
+            and t is not None
+            and t >= hold_until_ns
+            and now_ns - t <= timing.command_timeout_ns
+        ):
+            return i
+    return None
 
 
 class CommandMux:
@@ -180,16 +211,7 @@ class CommandMux:
         role = self._role
         if role is None or now_ns < self._hold_until:
             return None
-        for i, s in enumerate(self.sources):
-            rx = self._rx[i]
-            if (
-                s.role is role
-                and rx is not None
-                and rx >= self._hold_until
-                and now_ns - rx <= self.timing.command_timeout_ns
-            ):
-                return i
-        return None
+        return fresh_source(self.sources, self._rx, role, self._hold_until, self.timing, now_ns)
 
     def reason(self, now_ns: int) -> str:
         """Why the output is what it is now (for ``/diagnostics``)."""
