@@ -261,8 +261,12 @@ def _reindex_mcap(bag: Path, mcap: Path) -> ReindexSummary:
 
 
 def _sqlite_metadata(db: Path) -> tuple[str, int, dict[str, int]]:
-    """metadata.yaml (rosbag2 version 8) for what ``db`` has committed."""
-    con = sqlite3.connect(f"file:{db}?mode=ro", uri=True)
+    """metadata.yaml (rosbag2 version 8) for what ``db`` has committed.
+
+    The connection may write: a recorder killed inside a transaction leaves a hot journal,
+    which SQLite rolls back (keeping exactly what was committed) when the file is next opened,
+    and a read-only connection cannot ("attempt to write a readonly database")."""
+    con = sqlite3.connect(db)
     try:
         topics = con.execute(
             "SELECT id, name, type, serialization_format, offered_qos_profiles,"
