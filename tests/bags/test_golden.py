@@ -1,0 +1,27 @@
+"""Every shipped bag reads, replays and evaluates bit for bit as it did before the replay
+pipeline was rebuilt (digests in tests/bags/golden.json, from :mod:`tests.bags.golden`)."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from tests.bags.golden import GOLDEN, compute
+
+WANT: dict[str, dict[str, str]] = json.loads(GOLDEN.read_text(encoding="utf-8"))
+
+
+def test_every_shipped_bag_has_digests() -> None:
+    """The digests cover all 14 shipped bags."""
+    from pcrc_nodes.bags.scenarios import shipped_keys
+
+    assert sorted(WANT) == sorted(shipped_keys())
+    assert len(WANT) == 14
+
+
+@pytest.mark.parametrize("key", sorted(WANT))
+def test_outputs_are_bit_identical(key: str) -> None:
+    """Samples, signals, decisions, `pcrc evaluate` CSVs (every case study) and Jexo series."""
+    got = compute([key])[key]
+    assert {n: got.get(n) for n in WANT[key]} == WANT[key]
