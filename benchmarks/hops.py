@@ -9,7 +9,7 @@ what the smallest relay does: its own rclpy node subscribed with the node's inpu
 same message (same sizes), whose callback publishes the message it received with the node's
 output QoS; it is timed to that ``publish`` call the same way (the relay takes the message as
 rclpy's typed subscription delivers it, a deserialized JointState; the pcrc nodes take their
-JointState inputs raw and decode the CDR bytes themselves, see ``pcrc_msgs_py/cdr_joint_state.py``,
+JointState inputs raw and decode the CDR bytes themselves, see ``pcrc_msgs_py/cdr/joint_state.py``,
 so that saving is theirs). Each node and its relay are
 in the executor beside the driver and measured in turn, one message each (bare, node, bare,
 node, ...): messages go one at a time (ping-pong), so no queueing inflates either figure, and
@@ -73,7 +73,7 @@ def _run(ctx: Any, n: int, rounds: int, command: str) -> list[Row]:
     from rclpy.parameter import Parameter
     from sensor_msgs.msg import JointState
 
-    from pcrc_msgs_py.cdr_joint_state import encode_named_values
+    from pcrc_msgs_py.cdr.joint_state import encode_named_values
     from pcrc_msgs_py.contract import qos_profile, topic
     from pcrc_msgs_py.values import NamedValues, to_named_values
     from pcrc_nodes.nodes.aggregator_node import AggregatorNode

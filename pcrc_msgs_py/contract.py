@@ -20,7 +20,7 @@ from sensor_msgs.msg import Image, JointState, Joy, Range
 from std_msgs.msg import Bool, Float64MultiArray
 
 from pcrc_msgs_py.authority import from_diagnostic_array
-from pcrc_msgs_py.cdr_joint_state import decode_joint_state_cdr, decode_named_values_cdr
+from pcrc_msgs_py.cdr.joint_state import decode_joint_state_cdr, decode_named_values_cdr
 from pcrc_msgs_py.grip import frame_from_image
 from pcrc_msgs_py.values import (
     decode_joint_state,

@@ -1,7 +1,7 @@
 """The Jexo replay's inputs read fast: the raw messages of the bag's MCAP file
 (:func:`~pcrc_nodes.bags.rawmcap.read_mcap`, no rosbags metadata parsing) and only the fields
 the assist pipeline reads, a whole topic at a time, straight from the CDR bytes
-(:mod:`pcrc_nodes.core.stream.cdr`), each message through the assist node's own checks (the
+(:mod:`pcrc_msgs_py.cdr.columns`), each message through the assist node's own checks (the
 contract's decoders' field-level checks in ``pcrc_msgs_py`` and
 :class:`~pcrc_nodes.core.act.jexo_inputs.AssistInputs`). It gives the events and rejections
 :func:`pcrc_nodes.bags.jexo._inputs` gives through rosbags, in the same order (a test pins it
@@ -22,6 +22,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pcrc_msgs_py.authority import authority_from_fields
+from pcrc_msgs_py.cdr import SCHEMAS
+from pcrc_msgs_py.cdr import columns as cdr
 from pcrc_msgs_py.errors import MessageError
 from pcrc_msgs_py.grip import check_frame, reaction_from_values, reaction_time_ns
 from pcrc_msgs_py.values import checked_named_values
@@ -42,7 +44,6 @@ from pcrc_nodes.bags.jexo import (
 )
 from pcrc_nodes.bags.rawmcap import McapError, RawBag, read_mcap
 from pcrc_nodes.core.act.jexo_inputs import CONFIDENCE, GRIP_FRAME, REACTION, AssistInputs
-from pcrc_nodes.core.stream import cdr
 from pcrc_nodes.errors import InputError
 
 __all__ = ["fast_inputs"]
@@ -191,7 +192,7 @@ def _decode(
 ) -> tuple[NDArray[np.int64], Any]:
     """(stamps, values) of one fixed-layout input topic, in log-time order (a value: what the
     replay reads, or the MessageError the node's decoder raises)."""
-    out = cdr.decode(data, starts, ends, cdr.SCHEMAS[_TYPES[code]], (*_STAMP, *_FIELDS[code]))
+    out = cdr.decode(data, starts, ends, SCHEMAS[_TYPES[code]], (*_STAMP, *_FIELDS[code]))
     if out.fallback:
         raise _FallbackError(where)
     if out.errors:
@@ -329,10 +330,10 @@ def _decisions(
     where: str, data: bytes, starts: NDArray[np.int64], ends: NDArray[np.int64]
 ) -> tuple[NDArray[np.int64], list[Any]]:
     """(stamps, decoded authority or MessageError) of the arbiter's decisions, walked in
-    lockstep (:func:`~pcrc_nodes.core.stream.cdr.read_all`: their strings differ from one
+    lockstep (:func:`~pcrc_msgs_py.cdr.columns.read_all`: their strings differ from one
     message to the next, so no template groups them), each through the node's decoder's
     checks (:func:`~pcrc_msgs_py.authority.authority_from_fields`)."""
-    rows = cdr.read_all(data, starts, ends, cdr.SCHEMAS[_TYPES[_ARBITER]], _decision_field)
+    rows = cdr.read_all(data, starts, ends, SCHEMAS[_TYPES[_ARBITER]], _decision_field)
     if rows.fallback:
         raise _FallbackError(where)
     if rows.errors:

@@ -3,7 +3,7 @@
 A small reader of the MCAP container (https://mcap.dev/spec): it scans the data section once,
 decompresses the chunks (zstd, lz4 or none, checking their CRC), and keeps, for each channel
 of interest, each message's log time and where its payload sits in the concatenation of the
-chunk records. A replay then decodes whole topics at once (:mod:`pcrc_nodes.core.stream.cdr`)
+chunk records. A replay then decodes whole topics at once (:mod:`pcrc_msgs_py.cdr.columns`)
 instead of building one object per message, and skips rosbags' metadata parsing, which on the
 shipped bags costs more than reading them.
 """

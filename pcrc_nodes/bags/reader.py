@@ -6,7 +6,7 @@ replay does not depend on when the recorder received each message.
 
 Two decoders give the same samples. The fast one (the default, for MCAP bags) reads the raw
 messages itself (:mod:`pcrc_nodes.bags.rawmcap`) and decodes only the fields the extractors
-read, a whole topic at a time, straight from the CDR bytes (:mod:`pcrc_nodes.core.stream.cdr`),
+read, a whole topic at a time, straight from the CDR bytes (:mod:`pcrc_msgs_py.cdr.columns`),
 into :class:`~pcrc_nodes.core.stream.replay.Columns`. The full one builds every message with
 rosbags and picks the fields from it; it serves other storage, types and messages the fast one
 does not handle (big-endian CDR, non-empty struct sequences), and is the reference the fast
@@ -25,10 +25,11 @@ import numpy as np
 import yaml
 from numpy.typing import NDArray
 
+from pcrc_msgs_py.cdr import SCHEMAS
+from pcrc_msgs_py.cdr import columns as cdr
 from pcrc_msgs_py.contract import TOPICS
 from pcrc_nodes.bags.rawmcap import McapError, RawBag, read_mcap
 from pcrc_nodes.core.observe.kinematics import JOINT_NAMES
-from pcrc_nodes.core.stream import cdr
 from pcrc_nodes.core.stream.replay import Columns, DriverSample, held_samples
 from pcrc_nodes.errors import InputError
 
@@ -337,7 +338,7 @@ def _decode_stream(
 ) -> tuple[NDArray[np.int64], Sequence[tuple[int, dict[str, Any]]]]:
     """(header stamps, samples) of one driver topic, in log-time order; malformed messages
     are counted in ``out.invalid`` and left out."""
-    schema = cdr.SCHEMAS.get(msgtype)
+    schema = SCHEMAS.get(msgtype)
     fields = (*_STAMP, *_FIELDS.get(name, ()))
     decoded = cdr.decode(data, starts, ends, schema, fields) if schema is not None else None
     if decoded is None or decoded.fallback:

@@ -30,7 +30,7 @@ from pcrc_msgs_py.authority import (
     authority_cdr,
     load_key_from,
 )
-from pcrc_msgs_py.cdr_joint_state import CdrNamedValuesEncoder
+from pcrc_msgs_py.cdr.joint_state import CdrNamedValuesEncoder
 from pcrc_msgs_py.contract import qos_profile, topic
 from pcrc_msgs_py.values import NamedValues
 from pcrc_nodes.core.chain.arbiter import CONTROL_NAMES, ArbiterCore, Decision

@@ -25,7 +25,7 @@ from rclpy.parameter import Parameter
 from rclpy.publisher import Publisher
 from rclpy.subscription import Subscription
 
-from pcrc_msgs_py.cdr_joint_state import encode_named_values
+from pcrc_msgs_py.cdr.joint_state import encode_named_values
 from pcrc_msgs_py.contract import QosKind, qos_profile, topic
 from pcrc_msgs_py.errors import MessageError
 from pcrc_msgs_py.values import NamedValues, ns_to_stamp
@@ -399,7 +399,7 @@ def share_inputs(nodes: Sequence[Node]) -> int:
 
 class SignalPublisher:
     """Publishes extractor output on ``pcrc/signals``: one message per stamp, in order
-    (serialized here, :func:`pcrc_msgs_py.cdr_joint_state.encode_named_values`)."""
+    (serialized here, :func:`pcrc_msgs_py.cdr.joint_state.encode_named_values`)."""
 
     def __init__(self, health: Health) -> None:
         from sensor_msgs.msg import JointState

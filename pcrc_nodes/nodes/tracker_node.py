@@ -13,7 +13,7 @@ from typing import Unpack
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
-from pcrc_msgs_py.cdr_joint_state import CdrNamedValuesEncoder
+from pcrc_msgs_py.cdr.joint_state import CdrNamedValuesEncoder
 from pcrc_msgs_py.values import NamedValues
 from pcrc_nodes.core.chain.tracker import Performance, TrackerCore
 from pcrc_nodes.core.model.casestudy import load_case_study

@@ -37,6 +37,7 @@ import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from types import SimpleNamespace
 from typing import Any, NamedTuple
 
 import foxglove
@@ -50,8 +51,9 @@ from sensor_msgs.msg import Image, JointState
 from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import Marker, MarkerArray
 
+from pcrc_msgs_py.cdr.joint_state import read_joint_state
+from pcrc_msgs_py.cdr.pose import read_pose_stamped
 from pcrc_nodes.tools.graph import adapted_qos
-from pcrc_nodes.view.cdr import joint_state, pose_stamped
 from pcrc_nodes.view.derive import (
     GRIP_FORCE_SCHEMA,
     Deriver,
@@ -70,7 +72,9 @@ __all__ = [
     "RequestListener",
     "ServerLog",
     "ViewConfig",
+    "joint_state",
     "marker_array",
+    "pose_stamped",
     "start_server",
 ]
 
@@ -579,3 +583,26 @@ def marker_array(g: CellGeometry) -> MarkerArray:
         path.points = [Point(x=float(x), y=float(y), z=float(z)) for x, y, z in points]
         markers.append(path)
     return MarkerArray(markers=markers)
+
+
+def joint_state(data: bytes) -> SimpleNamespace:
+    """``header``, ``name`` and ``position`` of a serialized JointState, with the attribute
+    paths of the message :class:`Deriver` reads (decoded by pcrc's CDR codec)."""
+    stamp, frame, names, position, _v, _e = read_joint_state(data)
+    sec, nanosec = divmod(stamp, 1_000_000_000)
+    header = SimpleNamespace(stamp=SimpleNamespace(sec=sec, nanosec=nanosec), frame_id=frame)
+    return SimpleNamespace(header=header, name=list(names), position=list(position))
+
+
+def pose_stamped(data: bytes) -> SimpleNamespace:
+    """``header`` and ``pose`` of a serialized PoseStamped, as :func:`joint_state`."""
+    m = read_pose_stamped(data)
+    (px, py, pz), (qx, qy, qz, qw) = m.position, m.orientation
+    stamp = SimpleNamespace(sec=m.sec, nanosec=m.nanosec)
+    return SimpleNamespace(
+        header=SimpleNamespace(stamp=stamp, frame_id=m.frame_id),
+        pose=SimpleNamespace(
+            position=SimpleNamespace(x=px, y=py, z=pz),
+            orientation=SimpleNamespace(x=qx, y=qy, z=qz, w=qw),
+        ),
+    )

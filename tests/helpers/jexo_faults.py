@@ -17,7 +17,7 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 from sensor_msgs.msg import JointState
 
-from pcrc_msgs_py.cdr_joint_state import encode_named_values
+from pcrc_msgs_py.cdr.joint_state import encode_named_values
 from pcrc_msgs_py.values import NamedValues
 from pcrc_nodes.bags.rawmcap import read_mcap
 from pcrc_nodes.launch.cell import ROOT

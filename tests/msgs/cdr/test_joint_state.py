@@ -17,7 +17,7 @@ from rclpy.serialization import deserialize_message, serialize_message
 from rosbags.typesys import Stores, get_typestore
 from sensor_msgs.msg import JointState
 
-from pcrc_msgs_py.cdr_joint_state import (
+from pcrc_msgs_py.cdr.joint_state import (
     CdrNamedValuesEncoder,
     decode_joint_state_cdr,
     decode_named_values_cdr,

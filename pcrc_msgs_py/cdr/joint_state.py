@@ -16,12 +16,10 @@ Fast DDS puts it on the wire):
 alignment counted from the byte after the encapsulation, padding zero. The bytes written are
 the ones a typed publisher puts on the wire for the equivalent message (a test pins them
 against ``rclpy.serialization.serialize_message`` and a live publisher), so echo tools and
-typed subscribers see exactly the same messages. Decoding rejects malformed bytes with a
-:class:`MessageError` whose reason is countable (``truncated``, ``bad_string``,
-``bad_encapsulation``: the reasons of the bag reader's ``pcrc_nodes/core/stream/cdr.py``;
-``bad_cdr`` when rclpy cannot read another encapsulation either),
+typed subscribers see exactly the same messages. Decoding follows :mod:`pcrc_msgs_py.cdr.wire`
+(the rules and rejection reasons every pcrc CDR reader shares: other CDR kinds such as
+big-endian go through rclpy's own deserializer, ``bad_cdr`` if it cannot read them either),
 then applies the checks of :func:`pcrc_msgs_py.values.from_named_values` in the same order.
-Other encapsulations (big-endian, XCDR2) go through rclpy's own deserializer.
 """
 
 from __future__ import annotations
@@ -33,7 +31,8 @@ from collections.abc import Sequence
 from functools import lru_cache
 from typing import Any
 
-from pcrc_msgs_py.errors import MessageError
+from pcrc_msgs_py.cdr.wire import CDR_LE as _CDR_LE
+from pcrc_msgs_py.cdr.wire import MessageError, is_other_cdr, read_string
 from pcrc_msgs_py.values import JointPositions, NamedValues, checked_named_values
 
 __all__ = [
@@ -46,7 +45,6 @@ __all__ = [
 ]
 
 _NS = 1_000_000_000
-_CDR_LE = b"\x00\x01\x00\x00"
 _HEAD = struct.Struct("<iII")  # stamp.sec, stamp.nanosec, frame_id length (bytes 4..16)
 _U32 = struct.Struct("<I")
 _INT32_MAX = 2**31 - 1
@@ -77,6 +75,8 @@ def _string_bytes(text: str, what: str) -> bytes:
         raw = text.encode("utf-8")
     except (AttributeError, UnicodeEncodeError):
         raise MessageError("bad_string", f"{what}: {text!r} is not encodable text") from None
+    if 0 in raw:  # rclpy would send the text cut at the NUL; no reader here accepts it
+        raise MessageError("bad_string", f"{what}: {text!r} holds a NUL")
     return _U32.pack(len(raw) + 1) + raw + b"\x00"
 
 
@@ -183,28 +183,6 @@ _layouts: dict[tuple[int, int], tuple[struct.Struct, int, int, int]] = {}
 _LAYOUTS_MAX = 256
 
 
-def _text(buf: bytes, pos: int, end: int, what: str) -> tuple[str, int]:
-    """The string whose length field is at ``pos`` (4-aligned), and the position after it."""
-    if pos + 4 > end:
-        raise MessageError("truncated", f"{what}: string length at byte {pos} past the end {end}")
-    (n,) = _U32.unpack_from(buf, pos)
-    pos += 4
-    if n == 0:  # Fast CDR writes at least the NUL; it reads a 0 length as ""
-        return "", pos
-    if n > end - pos:
-        raise MessageError("truncated", f"{what}: string of {n} bytes at byte {pos} past the end")
-    stop = pos + n - 1
-    if buf[stop] != 0:
-        raise MessageError("bad_string", f"{what}: string at byte {pos} is not NUL-terminated")
-    raw = buf[pos:stop]
-    if 0 in raw:
-        raise MessageError("bad_string", f"{what}: string at byte {pos} holds a NUL")
-    try:
-        return raw.decode("utf-8"), stop + 1
-    except UnicodeDecodeError:
-        raise MessageError("bad_string", f"{what}: string at byte {pos} is not UTF-8") from None
-
-
 def _names(buf: bytes, end: int) -> tuple[str, tuple[str, ...], int, bool]:
     """frame_id, the names, the position after them and whether the names are unique. A
     writer sends the same frame and names again and again: when the bytes from the
@@ -214,7 +192,7 @@ def _names(buf: bytes, end: int) -> tuple[str, tuple[str, ...], int, bool]:
     for prefix, frame, names, stop, unique in _recent:
         if buf.startswith(prefix, 12):
             return frame, names, stop, unique
-    frame, pos = _text(buf, 12, end, "frame_id")
+    frame, pos = read_string(buf, 12, end, "frame_id")
     pos += _pad(pos, 4)
     if pos + 4 > end:
         raise MessageError("truncated", f"name: count at byte {pos} past the end {end}")
@@ -225,7 +203,7 @@ def _names(buf: bytes, end: int) -> tuple[str, tuple[str, ...], int, bool]:
     out = []
     for i in range(count):
         pos += _pad(pos, 4)
-        text, pos = _text(buf, pos, end, f"name[{i}]")
+        text, pos = read_string(buf, pos, end, f"name[{i}]")
         out.append(text)
     names = tuple(out)
     unique = len(set(names)) == len(names)
@@ -309,7 +287,7 @@ def _typed(
     from rclpy.serialization import deserialize_message
     from sensor_msgs.msg import JointState
 
-    if len(buf) < 4 or buf[0] != 0 or buf[1] > 11:  # RTPS: 0x0000..0x000b are CDR kinds
+    if len(buf) < 4 or not is_other_cdr(buf):
         raise MessageError("bad_encapsulation", f"encapsulation {bytes(buf[:2]).hex()}")
     try:
         m: Any = deserialize_message(bytes(buf), JointState)

@@ -1,19 +1,23 @@
-"""Read chosen fields of ROS 2 CDR messages straight from their bytes (no ROS, numpy only).
+"""Chosen fields of many ROS 2 CDR messages of one type, straight from their bytes (numpy
+only): what a replay reads a whole topic at a time.
 
 A ROS 2 message on the wire (and in a rosbag2 bag) is XCDR1: a 4-byte encapsulation header
 (``00 01 00 00`` for little-endian CDR), then the fields in declaration order, each primitive
 aligned to its size *relative to the payload start* (byte 4), strings as a uint32 length
-(the NUL included; a length of 0 reads as "", as Fast CDR reads it) followed by the bytes, sequences as a uint32 count followed by the
-elements. :data:`SCHEMAS` describes the driver types the pcrc extractors read.
+(the NUL included) followed by the bytes, sequences as a uint32 count followed by the
+elements. :data:`~pcrc_msgs_py.cdr.schemas.SCHEMAS` describes the types pcrc reads; the rules
+for encapsulations, strings and lengths, and the rejection reasons, are
+:mod:`pcrc_msgs_py.cdr.wire`'s, shared with the hop readers.
 
 :func:`decode` decodes many messages of one type at once. It walks one message as a
 *template* and records where every numeric value sits; every other message of the same length
 whose layout bytes (the CDR header, string lengths and contents, sequence counts) equal the
 template's has the same layout, so its values are gathered with numpy at the template's offsets, for the whole group
 at once (padding and trailing bytes may differ: writers such as Fast CDR leave them unset).
-Messages that match no template are walked one by one. A malformed message
-(truncated, a length or count past its end, a string without its NUL, an unknown
-encapsulation) is reported with its reason, never raised past the caller.
+Messages that match no template are walked one by one. A malformed message is reported with
+its reason, never raised past the caller; one in another CDR kind (big-endian, XCDR2) or with a
+non-empty struct sequence where the schema allows none is left to the full decoder
+(``fallback``).
 """
 
 from __future__ import annotations
@@ -26,126 +30,23 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from pcrc_msgs_py.cdr.schemas import PRIMITIVES, Schema
+from pcrc_msgs_py.cdr.wire import MessageError, decode_text, is_other_cdr, read_string
+
 __all__ = [
-    "SCHEMAS",
-    "CdrError",
     "Decoded",
     "Group",
-    "Schema",
+    "Rows",
+    "UnsupportedError",
     "decode",
     "read",
     "read_all",
     "walk",
 ]
 
-#: primitive name -> (numpy little-endian dtype, size = alignment)
-_PRIMITIVES: dict[str, tuple[str, int]] = {
-    "bool": ("u1", 1),
-    "byte": ("u1", 1),
-    "uint8": ("u1", 1),
-    "int8": ("i1", 1),
-    "uint16": ("<u2", 2),
-    "int16": ("<i2", 2),
-    "uint32": ("<u4", 4),
-    "int32": ("<i4", 4),
-    "float32": ("<f4", 4),
-    "uint64": ("<u8", 8),
-    "int64": ("<i8", 8),
-    "float64": ("<f8", 8),
-}
-
-#: A field's type: a primitive name, ``"string"``, a nested struct (field list), a sequence
-#: ``("seq", element)`` or a fixed array ``("array", element, n)`` (elements primitive,
-#: string, or a struct: element ``i``'s fields are then named ``path[i].field``).
-FieldType = str | tuple[Any, ...]
-#: A struct: its fields in declaration order.
-Schema = tuple[tuple[str, FieldType], ...]
-
-_TIME: Schema = (("sec", "int32"), ("nanosec", "uint32"))
-_HEADER: Schema = (("stamp", _TIME), ("frame_id", "string"))
-_VEC3: Schema = (("x", "float64"), ("y", "float64"), ("z", "float64"))
-_QUAT: Schema = (("x", "float64"), ("y", "float64"), ("z", "float64"), ("w", "float64"))
-_POSE: Schema = (("position", _VEC3), ("orientation", _QUAT))
-_TWIST: Schema = (("linear", _VEC3), ("angular", _VEC3))
-
-#: The message types pcrc decodes itself (ROS 2 Jazzy definitions; a test checks them
-#: against rosbags' type store).
-SCHEMAS: dict[str, Schema] = {
-    "sensor_msgs/msg/JointState": (
-        ("header", _HEADER),
-        ("name", ("seq", "string")),
-        ("position", ("seq", "float64")),
-        ("velocity", ("seq", "float64")),
-        ("effort", ("seq", "float64")),
-    ),
-    "geometry_msgs/msg/PoseStamped": (("header", _HEADER), ("pose", _POSE)),
-    "geometry_msgs/msg/WrenchStamped": (
-        ("header", _HEADER),
-        ("wrench", (("force", _VEC3), ("torque", _VEC3))),
-    ),
-    "sensor_msgs/msg/Joy": (
-        ("header", _HEADER),
-        ("axes", ("seq", "float32")),
-        ("buttons", ("seq", "int32")),
-    ),
-    "nav_msgs/msg/Odometry": (
-        ("header", _HEADER),
-        ("child_frame_id", "string"),
-        ("pose", (("pose", _POSE), ("covariance", ("array", "float64", 36)))),
-        ("twist", (("twist", _TWIST), ("covariance", ("array", "float64", 36)))),
-    ),
-    "sensor_msgs/msg/Range": (
-        ("header", _HEADER),
-        ("radiation_type", "uint8"),
-        ("field_of_view", "float32"),
-        ("min_range", "float32"),
-        ("max_range", "float32"),
-        ("range", "float32"),
-        ("variance", "float32"),
-    ),
-    "sensor_msgs/msg/Image": (
-        ("header", _HEADER),
-        ("height", "uint32"),
-        ("width", "uint32"),
-        ("encoding", "string"),
-        ("is_bigendian", "uint8"),
-        ("step", "uint32"),
-        ("data", ("seq", "uint8")),
-    ),
-    # MultiArrayLayout.dim is a sequence of structs: decoded here only when empty (as every
-    # pcrc publisher sends it); otherwise the caller falls back to the full decoder.
-    "std_msgs/msg/Float64MultiArray": (
-        ("layout", (("dim", ("seq", "empty")), ("data_offset", "uint32"))),
-        ("data", ("seq", "float64")),
-    ),
-    "std_msgs/msg/Bool": (("data", "bool"),),
-    "diagnostic_msgs/msg/DiagnosticArray": (
-        ("header", _HEADER),
-        (
-            "status",
-            (
-                "seq",
-                (
-                    ("level", "byte"),
-                    ("name", "string"),
-                    ("message", "string"),
-                    ("hardware_id", "string"),
-                    ("values", ("seq", (("key", "string"), ("value", "string")))),
-                ),
-            ),
-        ),
-    ),
-}
 _LE = b"\x00\x01"  # CDR_LE encapsulation (options bytes follow and are ignored)
 _U32 = struct.Struct("<I")
-
-
-class CdrError(ValueError):
-    """A message is not valid CDR for its type; ``reason`` is a short countable label."""
-
-    def __init__(self, reason: str, detail: str) -> None:
-        super().__init__(f"{reason}: {detail}")
-        self.reason = reason
+_PRIMITIVES = PRIMITIVES
 
 
 class UnsupportedError(Exception):
@@ -167,23 +68,9 @@ class _Layout:
 
 
 def _string(buf: bytes, pos: int, end: int, path: str, out: _Layout) -> tuple[str, int]:
-    if pos + 4 > end:
-        raise CdrError("truncated", f"{path}: string length at byte {pos} past the end {end}")
-    (n,) = _U32.unpack_from(buf, pos)
-    pos += 4
-    if n == 0:  # Fast CDR writes at least the NUL, but reads a length of 0 as ""
-        out.structure.append((pos - 4, 4))
-        return "", pos
-    if pos + n > end:
-        raise CdrError("truncated", f"{path}: string of {n} bytes at byte {pos} past the end")
-    if buf[pos + n - 1] != 0:
-        raise CdrError("bad_string", f"{path}: string at byte {pos} is not NUL-terminated")
-    try:
-        text = bytes(buf[pos : pos + n - 1]).decode("utf-8")
-    except UnicodeDecodeError:
-        raise CdrError("bad_string", f"{path}: string at byte {pos} is not UTF-8") from None
-    out.structure.append((pos - 4, 4 + n))
-    return text, pos + n
+    text, stop = read_string(buf, pos, end, path)
+    out.structure.append((pos, stop - pos))
+    return text, stop
 
 
 def _align(pos: int, base: int, size: int) -> int:
@@ -203,7 +90,7 @@ def _walk(
             dtype, size = _PRIMITIVES[ftype]
             pos = _align(pos, base, size)
             if pos + size > end:
-                raise CdrError("truncated", f"{path}: {ftype} at byte {pos} past the end {end}")
+                raise MessageError("truncated", f"{path}: {ftype} at byte {pos} past the end {end}")
             out.numbers[path] = (pos, dtype, 1)
             pos += size
         elif ftype and isinstance(ftype[0], tuple):  # a nested struct
@@ -213,7 +100,9 @@ def _walk(
             if kind == "seq":
                 pos = _align(pos, base, 4)
                 if pos + 4 > end:
-                    raise CdrError("truncated", f"{path}: sequence count at byte {pos} past end")
+                    raise MessageError(
+                        "truncated", f"{path}: sequence count at byte {pos} past end"
+                    )
                 (count,) = _U32.unpack_from(buf, pos)
                 out.structure.append((pos, 4))
                 pos += 4
@@ -225,7 +114,7 @@ def _walk(
                 continue
             if isinstance(elem, tuple):  # a sequence or array of structs
                 if count > end - pos:  # every element takes at least one byte
-                    raise CdrError(
+                    raise MessageError(
                         "truncated", f"{path}: {count} elements at byte {pos} past the end {end}"
                     )
                 for i in range(count):
@@ -243,7 +132,7 @@ def _walk(
             if count:
                 pos = _align(pos, base, size)
             if pos + count * size > end:
-                raise CdrError(
+                raise MessageError(
                     "truncated", f"{path}: {count} x {elem} at byte {pos} past the end {end}"
                 )
             out.numbers[path] = (pos, dtype, count)
@@ -254,12 +143,12 @@ def _walk(
 def walk(buf: bytes, start: int, end: int, schema: Schema) -> _Layout:
     """The layout of the message in ``buf[start:end]`` (its encapsulation header included)."""
     if end - start < 4:
-        raise CdrError("truncated", f"{end - start} bytes, shorter than the CDR header")
+        raise MessageError("truncated", f"{end - start} bytes, shorter than the CDR header")
     head = bytes(buf[start : start + 2])
     if head != _LE:
-        if head == b"\x00\x00":
-            raise UnsupportedError("big-endian CDR")
-        raise CdrError("bad_encapsulation", f"encapsulation {head.hex()} is not CDR")
+        if is_other_cdr(head):
+            raise UnsupportedError(f"encapsulation {head.hex()}: not CDR_LE")
+        raise MessageError("bad_encapsulation", f"encapsulation {head.hex()} is not CDR")
     out = _Layout(end=0, structure=[(start, 2)])
     out.end = _walk(buf, start + 4, end, start + 4, schema, "", out)
     return out
@@ -269,7 +158,7 @@ def read(buf: bytes, start: int, end: int, schema: Schema) -> dict[str, Any]:
     """Every field of the one message in ``buf[start:end]`` by its dotted path (``status[0].
     values[3].key``): strings as ``str`` (a tuple for a string sequence), numbers as a tuple
     (one value for a primitive field). For messages whose strings differ from one to the
-    next, which :func:`decode` could not group; raises CdrError or UnsupportedError."""
+    next, which :func:`decode` could not group; raises MessageError or UnsupportedError."""
     lay = walk(buf, start, end, schema)
     out: dict[str, Any] = dict(lay.strings)
     for path, (off, dtype, count) in lay.numbers.items():
@@ -324,7 +213,7 @@ def read_all(
         values[i] = None
         try:
             values[i] = read(data, int(s[i]), int(e[i]), schema)
-        except CdrError as err:
+        except MessageError as err:
             out.errors.append((i, err.reason, str(err)))
         except UnsupportedError:
             out.fallback.append(i)
@@ -484,18 +373,19 @@ class _Lockstep:
             for idx, start, length, elem, wanted in schunks:
                 if not len(idx) or (elem == -2 and not wanted):
                     continue
-                if not wanted:  # only checked: ASCII needs no decoding
+                if not wanted:  # only checked: ASCII without a NUL needs no decoding
                     longest = int(length.max())
                     cols = np.arange(longest, dtype=np.int64)
                     where = np.minimum(start[:, None] + cols, len(self.arr) - 1)
-                    high = (self.arr[where] >= 0x80) & (cols < length[:, None])
-                    check = np.flatnonzero(high.any(axis=1))
+                    byte = self.arr[where]
+                    odd = ((byte >= 0x80) | (byte == 0)) & (cols < length[:, None])
+                    check = np.flatnonzero(odd.any(axis=1))
                     idx, start, length = idx[check], start[check], length[check]
                 for i, a, m in zip(idx.tolist(), start.tolist(), length.tolist(), strict=True):
                     try:
-                        text = data[a : a + m].decode("utf-8")
-                    except UnicodeDecodeError:
-                        bad[i] = True
+                        text = decode_text(data[a : a + m], path, a)
+                    except MessageError:
+                        bad[i] = True  # walked alone, it says why
                         continue
                     if not wanted:
                         continue
@@ -583,7 +473,7 @@ def decode(
         todo[i] = False
         try:
             lay = walk(data, int(s[i]), int(e[i]), schema)
-        except CdrError as err:
+        except MessageError as err:
             out.errors.append((i, err.reason, str(err)))
             continue
         except UnsupportedError:

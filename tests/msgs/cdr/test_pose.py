@@ -1,4 +1,5 @@
-"""The bridge's CDR readers of JointState and PoseStamped give what rclpy deserialises."""
+"""The PoseStamped hop reader (and the bridge's JointState and PoseStamped views of the
+codec) give what rclpy deserialises, and reject bad bytes with the codec's reasons."""
 
 from __future__ import annotations
 
@@ -9,7 +10,9 @@ from geometry_msgs.msg import PoseStamped
 from rclpy.serialization import serialize_message
 from sensor_msgs.msg import JointState
 
-from pcrc_nodes.view.cdr import joint_state, pose_stamped
+from pcrc_msgs_py.cdr.pose import read_pose_stamped
+from pcrc_msgs_py.errors import MessageError
+from pcrc_nodes.view.bridge import joint_state, pose_stamped
 
 
 @pytest.mark.parametrize(
@@ -46,11 +49,38 @@ def test_pose_stamped_reads_as_rclpy_writes(frame: str) -> None:
     assert (gp.x, gp.y, gp.z, go.x, go.y, go.z, go.w) == (0.1, -0.2, 3.0, 0.0, 0.6, 0.0, 0.8)
 
 
-def test_truncated_or_foreign_bytes_raise_value_error() -> None:
-    """Bytes cut short or without a CDR header are a ValueError, never a struct error."""
+def test_big_endian_pose_goes_through_rclpy() -> None:
+    """A CDR_BE PoseStamped (rosbags writes one) reads as its little-endian twin."""
+    from rosbags.typesys import Stores, get_typestore
+
+    ts = get_typestore(Stores.ROS2_JAZZY)
+    t = ts.types
+    msg = t["geometry_msgs/msg/PoseStamped"](
+        header=t["std_msgs/msg/Header"](
+            stamp=t["builtin_interfaces/msg/Time"](sec=5, nanosec=6), frame_id="wall"
+        ),
+        pose=t["geometry_msgs/msg/Pose"](
+            position=t["geometry_msgs/msg/Point"](x=1.25, y=-2.0, z=0.5),
+            orientation=t["geometry_msgs/msg/Quaternion"](x=0.0, y=0.6, z=0.0, w=0.8),
+        ),
+    )
+    be = bytes(ts.serialize_cdr(msg, "geometry_msgs/msg/PoseStamped", little_endian=False))
+    le = bytes(ts.serialize_cdr(msg, "geometry_msgs/msg/PoseStamped"))
+    assert be[:2] == b"\x00\x00"
+    assert read_pose_stamped(be) == read_pose_stamped(le)
+    assert read_pose_stamped(le) == (5, 6, "wall", (1.25, -2.0, 0.5), (0.0, 0.6, 0.0, 0.8))
+
+
+def test_truncated_or_foreign_bytes_are_rejected_with_a_reason() -> None:
+    """Bytes cut short or without a CDR header raise MessageError (a ValueError) with one of
+    the codec's reasons, never a struct error."""
     data = serialize_message(JointState(name=["a", "b"], position=[1.0, 2.0]))
     for cut in (50, 30, 10, 6):  # in the positions, the names, the header, the stamp
-        with pytest.raises(ValueError, match=r"CDR|string"):
+        with pytest.raises(MessageError, match="truncated"):
             joint_state(data[:cut])
-    with pytest.raises(ValueError, match="CDR encapsulation"):
+    pose = serialize_message(PoseStamped())
+    for cut in range(len(pose)):
+        with pytest.raises(MessageError, match="truncated"):
+            read_pose_stamped(pose[:cut])
+    with pytest.raises(MessageError, match="bad_encapsulation"):
         pose_stamped(b"\x07\x07\x00\x00" + bytes(64))

@@ -17,7 +17,8 @@ from rosbags.typesys.base import Nodetype
 from sensor_msgs.msg import Image, JointState, Joy, Range
 from std_msgs.msg import Bool, Float64MultiArray, MultiArrayDimension
 
-from pcrc_nodes.core.stream import cdr
+from pcrc_msgs_py.cdr import SCHEMAS, MessageError
+from pcrc_msgs_py.cdr import columns as cdr
 
 STORE = get_typestore(Stores.ROS2_JAZZY)
 
@@ -39,11 +40,11 @@ def _expand(msgtype: str) -> tuple[tuple[str, Any], ...]:
     return tuple((name, one(node)) for name, node in STORE.fielddefs[msgtype][1])
 
 
-@pytest.mark.parametrize("msgtype", sorted(cdr.SCHEMAS))
+@pytest.mark.parametrize("msgtype", sorted(SCHEMAS))
 def test_schemas_are_the_jazzy_definitions(msgtype: str) -> None:
     """Every schema has the fields, types and order of rosbags' Jazzy type store (the one
     liberty: a struct sequence that must be empty, MultiArrayLayout.dim)."""
-    ours = cdr.SCHEMAS[msgtype]
+    ours = SCHEMAS[msgtype]
     theirs = _expand(msgtype)
     if msgtype == "std_msgs/msg/Float64MultiArray":
         assert theirs[0][1][0][1][0] == "seq"  # dim: a sequence of MultiArrayDimension
@@ -53,7 +54,7 @@ def test_schemas_are_the_jazzy_definitions(msgtype: str) -> None:
 
 def _decode_one(msg: Any, msgtype: str) -> cdr.Group:
     raw = serialize_message(msg)
-    out = cdr.decode(raw, [0], [len(raw)], cdr.SCHEMAS[msgtype])
+    out = cdr.decode(raw, [0], [len(raw)], SCHEMAS[msgtype])
     assert out.errors == [] and out.fallback == [] and len(out.groups) == 1
     return out.groups[0]
 
@@ -171,7 +172,7 @@ def test_a_non_empty_struct_sequence_falls_back() -> None:
     f.layout.dim = [MultiArrayDimension(label="x", size=2, stride=2)]
     f.data = [1.0, 2.0]
     raw = serialize_message(f)
-    out = cdr.decode(raw, [0], [len(raw)], cdr.SCHEMAS["std_msgs/msg/Float64MultiArray"])
+    out = cdr.decode(raw, [0], [len(raw)], SCHEMAS["std_msgs/msg/Float64MultiArray"])
     assert out.fallback == [0] and out.groups == [] and out.errors == []
 
 
@@ -195,7 +196,7 @@ def test_messages_of_several_layouts_are_grouped_and_each_read_right() -> None:
     """Interleaved layouts: each message lands in the group of its own layout, with its own
     stamp, names and values, whatever the group."""
     blob, starts, ends, msgs = _joint_states(40)
-    out = cdr.decode(blob, starts, ends, cdr.SCHEMAS["sensor_msgs/msg/JointState"])
+    out = cdr.decode(blob, starts, ends, SCHEMAS["sensor_msgs/msg/JointState"])
     assert out.errors == [] and out.fallback == [] and out.count == 40
     assert len(out.groups) == 4
     seen = set()
@@ -209,7 +210,7 @@ def test_messages_of_several_layouts_are_grouped_and_each_read_right() -> None:
             assert g.numbers["position"][row].tolist() == list(m.position)
             seen.add(i)
     assert seen == set(range(40))
-    few = cdr.decode(blob, starts, ends, cdr.SCHEMAS["sensor_msgs/msg/JointState"], max_templates=1)
+    few = cdr.decode(blob, starts, ends, SCHEMAS["sensor_msgs/msg/JointState"], max_templates=1)
     assert few.count == 40 and sorted(i for g in few.groups for i in g.index.tolist()) == list(
         range(40)
     )
@@ -228,7 +229,7 @@ def test_every_truncation_is_rejected_with_a_reason() -> None:
     # pad 2 | count 4 | 2 float64 (8-aligned from byte 4: at 60) 16 | 2 empty counts 8
     content = 4 + 8 + 9 + 3 + 4 + 13 + 3 + 10 + 2 + 4 + 16 + 8
     assert content == 84 <= len(raw)
-    schema = cdr.SCHEMAS["sensor_msgs/msg/JointState"]
+    schema = SCHEMAS["sensor_msgs/msg/JointState"]
     blob = raw + raw  # bytes after each prefix, so a reader running past its end would see them
     for n in range(len(raw) + 1):
         out = cdr.decode(blob, [len(raw)], [len(raw) + n], schema)
@@ -246,7 +247,7 @@ def test_wrong_lengths_and_headers_are_rejected_with_their_reasons() -> None:
     m.header.frame_id = "base"
     m.position = [1.0]
     raw = bytearray(serialize_message(m))
-    schema = cdr.SCHEMAS["sensor_msgs/msg/JointState"]
+    schema = SCHEMAS["sensor_msgs/msg/JointState"]
 
     def reasons(b: bytes) -> tuple[list[str], list[int]]:
         out = cdr.decode(b, [0], [len(b)], schema)
@@ -283,7 +284,7 @@ def test_a_zero_length_string_reads_as_empty_as_rclpy_reads_it() -> None:
     zero = raw[:12] + (0).to_bytes(4, "little") + raw[24:]  # frame_id: length 0, no bytes
     ref = deserialize_message(zero, JointState)
     assert ref.header.frame_id == "" and list(ref.name) == ["a", "bb"]
-    schema = cdr.SCHEMAS["sensor_msgs/msg/JointState"]
+    schema = SCHEMAS["sensor_msgs/msg/JointState"]
     got = cdr.read(zero, 0, len(zero), schema)
     assert got["header.frame_id"] == ref.header.frame_id
     assert got["name"] == tuple(ref.name) and got["position"] == tuple(ref.position)
@@ -310,11 +311,11 @@ def test_a_zero_length_string_reads_as_empty_as_rclpy_reads_it() -> None:
 
 
 @settings(max_examples=100, deadline=None)
-@given(st.binary(max_size=120), st.sampled_from(sorted(cdr.SCHEMAS)))
+@given(st.binary(max_size=120), st.sampled_from(sorted(SCHEMAS)))
 def test_garbage_never_raises(payload: bytes, msgtype: str) -> None:
     """Random bytes are decoded, rejected with a reason or left to the full decoder; the
     reader itself never raises."""
-    out = cdr.decode(payload, [0], [len(payload)], cdr.SCHEMAS[msgtype])
+    out = cdr.decode(payload, [0], [len(payload)], SCHEMAS[msgtype])
     assert out.count + len(out.errors) + len(out.fallback) == 1
     for _i, reason, _detail in out.errors:
         assert reason in {"truncated", "bad_string", "bad_encapsulation"}
@@ -345,7 +346,7 @@ def test_diagnostic_array_reads_what_rosbags_reads(
     `decode` give every field rosbags' own deserializer gives."""
     raw = serialize_message(_diagnostic_array(sec, frame, statuses))
     ref = STORE.deserialize_cdr(raw, "diagnostic_msgs/msg/DiagnosticArray")
-    schema = cdr.SCHEMAS["diagnostic_msgs/msg/DiagnosticArray"]
+    schema = SCHEMAS["diagnostic_msgs/msg/DiagnosticArray"]
     m = cdr.read(raw, 0, len(raw), schema)
     assert m["header.stamp.sec"] == (ref.header.stamp.sec,)
     assert m["header.frame_id"] == ref.header.frame_id
@@ -374,16 +375,16 @@ def test_a_truncated_diagnostic_array_is_rejected_with_a_reason() -> None:
     raw = serialize_message(
         _diagnostic_array(7, "f", [(1, "pcrc/authority", "ROBOT", "/a", [("reason", "model: x")])])
     )
-    schema = cdr.SCHEMAS["diagnostic_msgs/msg/DiagnosticArray"]
+    schema = SCHEMAS["diagnostic_msgs/msg/DiagnosticArray"]
     full = cdr.walk(raw, 0, len(raw), schema).end
     for n in range(full):
         out = cdr.decode(raw, [0], [n], schema)
         assert [e[1] for e in out.errors] == ["truncated"], n
-        with pytest.raises(cdr.CdrError, match="truncated"):
+        with pytest.raises(MessageError, match="truncated"):
             cdr.read(raw, 0, n, schema)
     huge = bytearray(raw)
     huge[20:24] = (2**31).to_bytes(4, "little")  # the status count, after "f\0" + padding
-    with pytest.raises(cdr.CdrError, match="status: 2147483648 elements"):
+    with pytest.raises(MessageError, match="status: 2147483648 elements"):
         cdr.read(bytes(huge), 0, len(huge), schema)
 
 
@@ -401,7 +402,7 @@ def _one_by_one(blob: bytes, starts: list[int], ends: list[int], schema: Any) ->
     for s, e in zip(starts, ends, strict=True):
         try:
             out.append(cdr.read(blob, s, e, schema))
-        except cdr.CdrError as err:
+        except MessageError as err:
             out.append(err.reason)
         except cdr.UnsupportedError:
             out.append("fallback")
@@ -439,7 +440,7 @@ def test_lockstep_reading_equals_reading_one_by_one(msgs: list[Any], damage: lis
             r[at % len(r)] = byte
             raws[k] = bytes(r[: len(r) - at % 7])
     blob, starts, ends = _concat(raws)
-    schema = cdr.SCHEMAS["diagnostic_msgs/msg/DiagnosticArray"]
+    schema = SCHEMAS["diagnostic_msgs/msg/DiagnosticArray"]
     assert _lockstep(blob, starts, ends, schema) == _one_by_one(blob, starts, ends, schema)
 
 
@@ -452,16 +453,16 @@ def test_lockstep_reading_of_other_types_and_chosen_fields() -> None:
     raw = serialize_message(js)  # no names: an empty string sequence
     blob2, s2, e2 = _concat([blob, raw])
     starts2, ends2 = [*starts, s2[1]], [*ends, e2[1]]
-    schema = cdr.SCHEMAS["sensor_msgs/msg/JointState"]
+    schema = SCHEMAS["sensor_msgs/msg/JointState"]
     assert _lockstep(blob2, starts2, ends2, schema) == _one_by_one(blob2, starts2, ends2, schema)
     f = Float64MultiArray()
     f.data = [1.5]
     g = Float64MultiArray()
     g.layout.dim = [MultiArrayDimension(label="x", size=1, stride=1)]
     fb, fs, fe = _concat([serialize_message(f), serialize_message(g)])
-    schema = cdr.SCHEMAS["std_msgs/msg/Float64MultiArray"]
+    schema = SCHEMAS["std_msgs/msg/Float64MultiArray"]
     assert _lockstep(fb, fs, fe, schema) == [_one_by_one(fb, fs, fe, schema)[0], "fallback"]
-    rows = cdr.read_all(blob, starts, ends, cdr.SCHEMAS["sensor_msgs/msg/JointState"], ["name"])
+    rows = cdr.read_all(blob, starts, ends, SCHEMAS["sensor_msgs/msg/JointState"], ["name"])
     assert all(set(v or {}) == {"name"} for v in rows.values)
 
 
@@ -473,20 +474,18 @@ def test_lockstep_reading_checks_every_string_utf8() -> None:
         bytes(raw),
         [0],
         [len(raw)],
-        cdr.SCHEMAS["diagnostic_msgs/msg/DiagnosticArray"],
+        SCHEMAS["diagnostic_msgs/msg/DiagnosticArray"],
         ["header.stamp.sec"],
     )
     assert rows.values == [None] and [e[1] for e in rows.errors] == ["bad_string"]
 
 
 @settings(max_examples=100, deadline=None)
-@given(
-    st.lists(st.binary(max_size=80), min_size=1, max_size=4), st.sampled_from(sorted(cdr.SCHEMAS))
-)
+@given(st.lists(st.binary(max_size=80), min_size=1, max_size=4), st.sampled_from(sorted(SCHEMAS)))
 def test_lockstep_garbage_is_what_reading_one_by_one_says(
     payloads: list[bytes], msgtype: str
 ) -> None:
     """Random bytes: read_all never raises and agrees with read, message by message."""
     blob, starts, ends = _concat(payloads)
-    schema = cdr.SCHEMAS[msgtype]
+    schema = SCHEMAS[msgtype]
     assert _lockstep(blob, starts, ends, schema) == _one_by_one(blob, starts, ends, schema)
