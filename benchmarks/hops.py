@@ -10,10 +10,11 @@ same message (same sizes), whose callback publishes the message it received with
 output QoS; it is timed to that ``publish`` call the same way (the relay takes the message as
 rclpy's typed subscription delivers it, a deserialized JointState; the pcrc nodes take their
 JointState inputs raw and decode the CDR bytes themselves, see ``pcrc_msgs_py/cdr/joint_state.py``,
-so that saving is theirs). Each node and its relay are
-in the executor beside the driver and measured in turn, one message each (bare, node, bare,
-node, ...): messages go one at a time (ping-pong), so no queueing inflates either figure, and
-the machine's drift and noise hit both alike.
+so that saving is theirs). The second baseline is the true floor of a Python node: a raw-bytes
+relay, subscribed raw, publishing the bytes it received (no decode, no encode). Each node and its
+two relays are in the executor beside the driver and measured in turn, one message each (bare,
+raw, node, bare, raw, node, ...): messages go one at a time (ping-pong), so no queueing inflates
+any figure, and the machine's drift and noise hit all alike.
 """
 
 from __future__ import annotations
@@ -29,6 +30,8 @@ __all__ = ["run"]
 
 NAME = "hops"
 GOAL_RATIO = 1.5
+#: a hop against the raw-bytes relay (issue 23's goal)
+GOAL_RAW_RATIO = 1.2
 _NS = 1_000_000_000
 
 
@@ -99,6 +102,10 @@ def _run(ctx: Any, n: int, rounds: int, command: str) -> list[Row]:
         which: drv.create_publisher(JointState, f"bench/bare_{which}/in", qos_profile(topic(k).qos))
         for which, (k, _) in kinds.items()
     }
+    raw_pubs = {
+        which: drv.create_publisher(JointState, f"bench/raw_{which}/in", qos_profile(topic(k).qos))
+        for which, (k, _) in kinds.items()
+    }
     step = 100_000_000  # t_step 0.1 s of the C4 case study
     case = _case()
     clock_ns = time.time_ns
@@ -133,15 +140,17 @@ def _run(ctx: Any, n: int, rounds: int, command: str) -> list[Row]:
         spin_until(ex, lambda: pub.get_subscription_count() > 0, 10.0)
         spin_until(ex, lambda: False, 0.3)  # let discovery settle (bounded)
 
-    def make_relay(which: str) -> tuple[Any, list[int]]:
+    def make_relay(which: str, raw: bool = False) -> tuple[Any, list[int]]:
         """The bare rclpy hop a relay node does: its own node, one subscription, one publisher
         (the node's input and output QoS); the callback notes the time and publishes the
-        message it received, where a pcrc node decodes, computes and encodes."""
+        message it received, where a pcrc node decodes, computes and encodes. ``raw``: the
+        subscription is raw and the callback publishes the bytes it received."""
         kind_in, kind_out = kinds[which]
-        relay = Node(f"bench_bare_{which}", context=ctx)
+        name = "raw" if raw else "bare"
+        relay = Node(f"bench_{name}_{which}", context=ctx)
         box: list[int] = []
         out = relay.create_publisher(
-            JointState, f"bench/bare_{which}/out", qos_profile(topic(kind_out).qos)
+            JointState, f"bench/{name}_{which}/out", qos_profile(topic(kind_out).qos)
         )
 
         def relay_cb(msg: Any) -> None:
@@ -149,7 +158,11 @@ def _run(ctx: Any, n: int, rounds: int, command: str) -> list[Row]:
             out.publish(msg)
 
         relay.create_subscription(
-            JointState, f"bench/bare_{which}/in", relay_cb, qos_profile(topic(kind_in).qos)
+            JointState,
+            f"bench/{name}_{which}/in",
+            relay_cb,
+            qos_profile(topic(kind_in).qos),
+            raw=raw,
         )
         ex.add_node(relay)
         return relay, box
@@ -199,6 +212,7 @@ def _run(ctx: Any, n: int, rounds: int, command: str) -> list[Row]:
         "arbiter": "_on_confidence",
     }
     bare: dict[str, list[float]] = {w: [] for w in kinds}
+    floor: dict[str, list[float]] = {w: [] for w in kinds}
     hops: dict[str, list[float]] = {w: [] for w in kinds}
     arbiter_auth: list[float] = []
     work: dict[str, list[float]] = {w: [] for w in kinds}
@@ -209,8 +223,10 @@ def _run(ctx: Any, n: int, rounds: int, command: str) -> list[Row]:
             # message in turn: bare, node, bare, node ... so drift and the machine's noise (a
             # DDS thread moved to the other core, a frequency change) hit both alike
             relay, relay_box = make_relay(which)
+            raw_relay, raw_box = make_relay(which, raw=True)
             node, box, extra = make_node(which)
             wait_matched(bare_pubs[which])
+            wait_matched(raw_pubs[which])
             wait_matched(pubs[kind])
             # every node is new, so stamps start near the wall clock each round (within the
             # nodes' future_tolerance of 60 s for the whole round)
@@ -220,6 +236,7 @@ def _run(ctx: Any, n: int, rounds: int, command: str) -> list[Row]:
             sends: list[int] = []
             for k in range(per_round):
                 bare[which] += ping_one(bare_pub, payload(kind, clock_ns()), relay_box)
+                floor[which] += ping_one(raw_pubs[which], payload(kind, clock_ns()), raw_box)
                 msg = payload(kind, base + k * step)
                 sends.append(time.perf_counter_ns())
                 hops[which] += ping_one(node_pub, msg, box)
@@ -230,6 +247,7 @@ def _run(ctx: Any, n: int, rounds: int, command: str) -> list[Row]:
                     (a - t) / 1e6 for a, t in zip(auth[-len(sends) :], sends, strict=False)
                 ]
             drop(relay)
+            drop(raw_relay)
             # the node's own work per message: its subscription callback called directly
             # (decode, core, encode and publish), no DDS transit, no executor, given what its
             # subscription delivers (the serialized message on a raw subscription)
@@ -263,10 +281,28 @@ def _run(ctx: Any, n: int, rounds: int, command: str) -> list[Row]:
             ),
         )
     ]
+    every_raw = [x for lat in floor.values() for x in lat]
+    r50, r99 = percentiles(every_raw)
+    rows.append(
+        Row(
+            name="hop raw-bytes relay (JointState)",
+            values={"p50_ms": r50, "p99_ms": r99, "n": float(len(every_raw))},
+            unit="ms",
+            goal="baseline",
+            met=None,
+            command=command,
+            note=(
+                f"in-process, {type(ex).__name__}: driver publish -> a relay node's publish of"
+                " the serialized bytes its raw subscription received: the floor of a Python node"
+            ),
+        )
+    )
     for which, lat in hops.items():
         p50, p99 = percentiles(lat)
         m50, m99 = percentiles(bare[which])
         ratio = p50 / m50
+        f50, f99 = percentiles(floor[which])
+        raw_ratio = p50 / f50
         vals = {
             "p50_ms": p50,
             "p99_ms": p99,
@@ -275,6 +311,10 @@ def _run(ctx: Any, n: int, rounds: int, command: str) -> list[Row]:
             "ratio_p50": ratio,
             "ratio_p99": p99 / m99,
             "added_p50_ms": p50 - m50,
+            "raw_p50_ms": f50,
+            "raw_p99_ms": f99,
+            "ratio_raw_p50": raw_ratio,
+            "ratio_raw_p99": p99 / f99,
             "n": float(len(lat)),
         }
         w50, w99 = percentiles(work[which])
@@ -290,6 +330,7 @@ def _run(ctx: Any, n: int, rounds: int, command: str) -> list[Row]:
         note += (
             "; bare_* = the bare relay of this hop's input (same type, QoS, sizes), in the"
             " executor beside the node and measured in turn with it, message by message;"
+            " raw_* = the raw-bytes relay of this hop's input, measured in the same turns;"
             " callback_* = the node's callback alone (decode, core, encode, publish), given"
             " what its subscription takes (the serialized message: JointState inputs are"
             " subscribed raw and decoded from CDR)"
@@ -299,8 +340,8 @@ def _run(ctx: Any, n: int, rounds: int, command: str) -> list[Row]:
                 name=f"hop {which}",
                 values=vals,
                 unit="ms / x bare",
-                goal=f"ratio_p50 <= {GOAL_RATIO}",
-                met=ratio <= GOAL_RATIO and len(lat) >= 0.9 * n,
+                goal=f"ratio_p50 <= {GOAL_RATIO}, ratio_raw_p50 <= {GOAL_RAW_RATIO}",
+                met=ratio <= GOAL_RATIO and raw_ratio <= GOAL_RAW_RATIO and len(lat) >= 0.9 * n,
                 command=command,
                 note=note,
             )
