@@ -12,7 +12,7 @@ from pathlib import Path
 
 from rosbags.rosbag2 import Reader
 
-from pcrc_nodes.bags.compress import write_rows
+from pcrc_nodes.bags.io.compress import write_rows
 from pcrc_nodes.bags.reader import BagContents
 from pcrc_nodes.core.sim.faults import (
     FaultSpec,

@@ -41,6 +41,8 @@ __all__ = [
     "JexoInputs",
     "check",
     "compare",
+    "logged",
+    "messages",
     "read_inputs",
     "record",
     "recorded_changes",
@@ -95,23 +97,22 @@ def _stamp(msg: Any) -> int:
     return int(msg.header.stamp.sec) * _NS + int(msg.header.stamp.nanosec)
 
 
-def _messages(bag: Path, topics: tuple[str, ...]) -> Iterator[tuple[str, Any]]:
-    for name, _t, m in _logged(bag, topics):
+def messages(bag: Path, topics: tuple[str, ...]) -> Iterator[tuple[str, Any]]:
+    """(contract name, message built by rosbags) of ``topics``, in recorded order."""
+    for name, _t, m in logged(bag, topics):
         yield name, m
 
 
-def _logged(bag: Path, topics: tuple[str, ...]) -> Iterator[tuple[str, int, Any]]:
-    """(topic, log time ns, message) in log-time order."""
-    from rosbags.highlevel import AnyReader
-    from rosbags.typesys import Stores, get_typestore
+def logged(
+    bag: Path, topics: tuple[str, ...], *, prefer: str = "mcap"
+) -> Iterator[tuple[str, int, Any]]:
+    """(contract name, log time ns, message built by rosbags) of ``topics``, in recorded order
+    (``prefer``: :func:`~pcrc_nodes.bags.io.opener.open_bag`'s)."""
+    from pcrc_nodes.bags.io.opener import open_bag
 
-    with AnyReader([bag], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as r:
-        names = {c.id: contract_name(c.topic, topics) for c in r.connections}
-        conns = [c for c in r.connections if names[c.id] in topics]
-        if not conns:  # (rosbags reads every connection when given none)
-            return
-        for c, t, raw in r.messages(connections=conns):
-            yield names[c.id], int(t), r.deserialize(raw, c.msgtype)
+    opened = open_bag(bag, lambda t: contract_name(t, topics) in topics, prefer=prefer)
+    for rt, t, raw in opened.messages():
+        yield contract_name(rt.topic, topics), t, opened.deserialize(raw, rt.msgtype)
 
 
 def contract_name(recorded: str, topics: tuple[str, ...], namespace: str = NAMESPACE) -> str:
@@ -172,7 +173,7 @@ def _inputs(bag: Path) -> JexoInputs:
 
     inputs = AssistInputs()
     out: list[Event] = []
-    for name, _log, m in _logged(bag, _ORDER):
+    for name, _log, m in logged(bag, _ORDER, prefer="rosbags"):
         stamp = _stamp(m)
         code = _ORDER.index(name)
         value: Any
@@ -337,7 +338,7 @@ def recorded_changes(bag: Path) -> list[dict[str, Any]]:
     from pcrc_msgs_py.authority import STATUS_NAME
 
     ts, auth, reasons = [], [], []
-    for _, m in _messages(bag, ("pcrc/authority",)):
+    for _, m in messages(bag, ("pcrc/authority",)):
         st = m.status[0]
         if st.name != STATUS_NAME:
             continue

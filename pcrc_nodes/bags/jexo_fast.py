@@ -1,5 +1,5 @@
 """The Jexo replay's inputs read fast: the raw messages of the bag's MCAP file
-(:func:`~pcrc_nodes.bags.rawmcap.read_mcap`, no rosbags metadata parsing) and only the fields
+(:func:`~pcrc_nodes.bags.io.opener.open_bag`, no rosbags metadata parsing) and only the fields
 the assist pipeline reads, a whole topic at a time, straight from the CDR bytes
 (:mod:`pcrc_msgs_py.cdr.columns`), each message through the assist node's own checks (the
 contract's decoders' field-level checks in ``pcrc_msgs_py`` and
@@ -27,6 +27,8 @@ from pcrc_msgs_py.cdr import columns as cdr
 from pcrc_msgs_py.errors import MessageError
 from pcrc_msgs_py.grip import check_frame, reaction_from_values, reaction_time_ns
 from pcrc_msgs_py.values import checked_named_values
+from pcrc_nodes.bags.io.opener import mcap_files, open_bag
+from pcrc_nodes.bags.io.rawmcap import RawBag
 from pcrc_nodes.bags.jexo import (
     _ARBITER,
     _FRAME,
@@ -42,7 +44,6 @@ from pcrc_nodes.bags.jexo import (
     _kind,
     contract_name,
 )
-from pcrc_nodes.bags.rawmcap import McapError, RawBag, read_mcap
 from pcrc_nodes.core.act.jexo_inputs import CONFIDENCE, GRIP_FRAME, REACTION, AssistInputs
 from pcrc_nodes.errors import InputError
 
@@ -77,10 +78,7 @@ def fast_inputs(bag: Path) -> JexoInputs | None:
     :func:`pcrc_nodes.bags.jexo._inputs` gives them, or None when the bag is not one this
     reader handles (the caller then uses rosbags); InputError names a message that is not
     CDR (or a grip/sum without its values)."""
-    from pcrc_nodes.bags.reader import _mcap_files
-
-    files = _mcap_files(Path(bag))
-    if files is None:
+    if mcap_files(Path(bag)) is None:
         return None
     names: dict[str, int] = {}
 
@@ -91,10 +89,12 @@ def fast_inputs(bag: Path) -> JexoInputs | None:
         names[topic] = _ORDER.index(name)
         return True
 
+    opened = open_bag(bag, want)
+    if opened.reader != "mcap":  # pcrc's MCAP reader could not take it
+        return None
     try:
-        raw = read_mcap(files, want)
-        return _events(bag, raw, names)
-    except (McapError, _FallbackError):
+        return _events(bag, opened.raw, names)
+    except _FallbackError:
         return None
 
 

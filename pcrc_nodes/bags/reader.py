@@ -4,13 +4,15 @@ Topic names are matched by their contract name after stripping the recording's n
 (``/anbot/nozzle/pose`` -> ``nozzle/pose``). Driver samples carry the *header stamps*, so a
 replay does not depend on when the recorder received each message.
 
-Two decoders give the same samples. The fast one (the default, for MCAP bags) reads the raw
-messages itself (:mod:`pcrc_nodes.bags.rawmcap`) and decodes only the fields the extractors
-read, a whole topic at a time, straight from the CDR bytes (:mod:`pcrc_msgs_py.cdr.columns`),
-into :class:`~pcrc_nodes.core.stream.replay.Columns`. The full one builds every message with
-rosbags and picks the fields from it; it serves other storage, types and messages the fast one
-does not handle (big-endian CDR, non-empty struct sequences), and is the reference the fast
-one is tested against on every shipped bag.
+The bag is opened by :func:`pcrc_nodes.bags.io.opener.open_bag` (raw CDR per topic). Two
+decoders give the same samples. The fast one (the default) decodes only the fields the
+extractors read, a whole topic at a time, straight from the CDR bytes
+(:mod:`pcrc_msgs_py.cdr.columns`), into :class:`~pcrc_nodes.core.stream.replay.Columns`. The
+full one builds every message with rosbags and picks the fields from it; it serves storage,
+types and messages the fast one does not handle (big-endian CDR, non-empty struct sequences),
+and, on bags rosbags opens, is the reference the fast one is tested against on every shipped
+bag. Either way repeated or backward stamps are dropped by the live nodes' own
+:class:`~pcrc_nodes.core.stream.stamps.StampGuard`.
 """
 
 from __future__ import annotations
@@ -22,16 +24,15 @@ from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
-import yaml
 from numpy.typing import NDArray
 
 from pcrc_msgs_py.cdr import SCHEMAS
 from pcrc_msgs_py.cdr import columns as cdr
 from pcrc_msgs_py.contract import TOPICS
-from pcrc_nodes.bags.rawmcap import McapError, RawBag, read_mcap
+from pcrc_nodes.bags.io.opener import Bag, open_bag, typestore
 from pcrc_nodes.core.observe.kinematics import JOINT_NAMES
 from pcrc_nodes.core.stream.replay import Columns, DriverSample, held_samples
-from pcrc_nodes.errors import InputError
+from pcrc_nodes.core.stream.stamps import StampGuard
 
 __all__ = ["BagContents", "Decoder", "read_bag"]
 
@@ -154,93 +155,63 @@ def read_bag(path: str | Path, *, outputs: bool = True, decoder: Decoder = "fast
     ``pcrc/signals`` are only decoded for cells without driver streams (the maze), which
     together halve the decoding of an ANBOT bag. ``decoder`` picks the fast or the full
     decoder (module docstring); both give the same samples."""
-    p = Path(path)
-    if not p.exists():
-        raise InputError(f"{p}: no such bag")
-    if decoder == "fast":
-        files = _mcap_files(p)
-        if files is not None:
-            try:
-                return _read_fast(p, files, outputs)
-            except McapError:
-                pass  # rosbags reads what this reader cannot, or names what is wrong
-    return _read_full(p, outputs)
+    names: dict[str, tuple[str, str]] = {}
+
+    def want(topic: str) -> bool:  # what _wanted can pick: the rest is not even indexed
+        split = _split(topic)
+        if split is None or not (split[1] in _DRIVER or (outputs and split[1] in _OUTPUTS)):
+            return False
+        names[topic] = split
+        return True
+
+    bag = open_bag(path, want, prefer="mcap" if decoder == "fast" else "rosbags")
+    if bag.reader == "mcap":
+        return _read_fast(bag, names, outputs)
+    return _read_full(bag, names, outputs)
+
+
+def _replay_guard() -> StampGuard:
+    """The live nodes' stamp checks, as a replay applies them (each message at its stamp)."""
+    return StampGuard(0)
 
 
 # ----------------------------------------------------------------------------- full decoder
 
 
-def _read_full(p: Path, outputs: bool) -> BagContents:
+def _read_full(bag: Bag, names: dict[str, tuple[str, str]], outputs: bool) -> BagContents:
     """Every wanted message built by rosbags, its fields picked by :func:`_fields`."""
-    from rosbags.highlevel import AnyReader
-
-    try:
-        reader = AnyReader([p], default_typestore=_typestore())
-        reader.open()
-    except Exception as e:  # rosbags raises several types for unreadable bags
-        raise InputError(f"{p}: not a readable rosbag2 bag: {e}") from None
-    out = BagContents(path=p, namespace="")
-    try:
-        out.duration_ns = int(reader.duration)
-        conns = []
-        names = {s[1] for c in reader.connections if (s := _split(c.topic)) is not None}
-        wanted = _wanted(names, outputs)
-        for c in reader.connections:
-            split = _split(c.topic)
-            if split is None:
-                continue
-            ns, name = split
-            if name in wanted:
-                conns.append(c)
-                out.namespace = out.namespace or ns
-        lists: dict[str, list[tuple[int, dict[str, Any]]]] = {}
-        for conn, _t, raw in _checked(p, reader.messages(connections=conns)):
-            ns, name = _split(conn.topic)  # type: ignore[misc]
-            out.message_count += 1
-            try:
-                msg = reader.deserialize(raw, conn.msgtype)
-            except Exception:  # rosbags raises several types for bytes that are not CDR
-                _count(out.invalid, name, "undecodable")
-                continue
-            if name in _OUTPUTS:
-                out.outputs.setdefault(name, []).append(msg)
-                continue
-            try:
-                fields = _fields(name, msg)
-            except (KeyError, IndexError, ValueError):
-                _count(out.invalid, name, "missing_field")  # the live extractor rejects it too
-                continue
-            stream = lists.setdefault(name, [])
-            stamp = _stamp(msg)
-            if stream and stamp <= stream[-1][0] and name != "pcrc/signals":
-                out.rejected[name] = out.rejected.get(name, 0) + 1  # as the live node does
-                continue
-            stream.append((stamp, fields))
-        out.driver.update(lists)
-    finally:
-        reader.close()
-    return out
-
-
-def _checked(
-    p: Path, messages: Iterator[tuple[Any, int, bytes]]
-) -> Iterator[tuple[Any, int, bytes]]:
-    """``messages``, with rosbags' errors on a damaged file turned into an InputError."""
-    while True:
+    out = BagContents(path=bag.path, namespace="")
+    out.duration_ns = bag.duration_ns
+    wanted = _wanted({names[t][1] for t in bag.topics}, outputs)
+    chosen = [t for t, rt in bag.topics.items() if names[t][1] in wanted]
+    for t in sorted(chosen, key=lambda t: int(bag.topics[t].log_times[0])):
+        out.namespace = out.namespace or names[t][0]
+    guard = _replay_guard()
+    lists: dict[str, list[tuple[int, dict[str, Any]]]] = {}
+    for rt, _t, raw in bag.messages(chosen):
+        name = names[rt.topic][1]
+        out.message_count += 1
         try:
-            item = next(messages)
-        except StopIteration:
-            return
-        except Exception as e:  # rosbags raises several types for damaged files
-            raise InputError(f"{p}: not a readable rosbag2 bag: {e}") from None
-        yield item
-
-
-@functools.lru_cache(maxsize=1)
-def _typestore() -> Any:
-    from rosbags.typesys import Stores, get_typestore
-
-    return get_typestore(Stores.ROS2_JAZZY)
+            msg = bag.deserialize(raw, rt.msgtype)
+        except Exception:  # rosbags raises several types for bytes that are not CDR
+            _count(out.invalid, name, "undecodable")
+            continue
+        if name in _OUTPUTS:
+            out.outputs.setdefault(name, []).append(msg)
+            continue
+        try:
+            fields = _fields(name, msg)
+        except (KeyError, IndexError, ValueError):
+            _count(out.invalid, name, "missing_field")  # the live extractor rejects it too
+            continue
+        stream = lists.setdefault(name, [])
+        stamp = _stamp(msg)
+        if name != "pcrc/signals" and guard.check(name, stamp, max(stamp, 1)) is not None:
+            out.rejected[name] = out.rejected.get(name, 0) + 1
+            continue
+        stream.append((stamp, fields))
+    out.driver.update(lists)
+    return out
 
 
 def _count(counts: dict[str, int], stream: str, reason: str, n: int = 1) -> None:
@@ -252,48 +223,13 @@ def _count(counts: dict[str, int], stream: str, reason: str, n: int = 1) -> None
 # ----------------------------------------------------------------------------- fast decoder
 
 
-def _mcap_files(p: Path) -> list[Path] | None:
-    """The MCAP files of bag ``p`` (a directory, or one .mcap file), or None if it is not an
-    uncompressed-file MCAP rosbag2 bag (then rosbags reads it)."""
-    if p.is_file():  # one MCAP file opened alone
-        return [p] if p.suffix == ".mcap" else None
-    meta = p / "metadata.yaml"
-    if not meta.is_file():
-        return None
-    try:
-        loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
-        info = yaml.load(meta.read_text(encoding="utf-8"), Loader=loader)[
-            "rosbag2_bagfile_information"
-        ]
-        if info.get("storage_identifier") != "mcap" or info.get("compression_mode"):
-            return None
-        files = [p / str(f) for f in info["relative_file_paths"]]
-    except (yaml.YAMLError, KeyError, TypeError, AttributeError, UnicodeDecodeError):
-        return None  # rosbags names what is wrong
-    return files if files and all(f.is_file() for f in files) else None
-
-
-def _duration(raw: RawBag) -> int:
-    """The bag's duration as rosbags reports it: from its first message to just after its
-    last (0 for an empty bag)."""
-    return raw.end_ns + 1 - raw.start_ns if raw.end_ns >= raw.start_ns else 0
-
-
-def _read_fast(p: Path, files: list[Path], outputs: bool) -> BagContents:
-    """Raw messages from the MCAP files, driver fields decoded a topic at a time."""
-    names: dict[str, tuple[str, str]] = {}
-
-    def want(topic: str) -> bool:  # what _wanted can pick: the rest is not even indexed
-        split = _split(topic)
-        if split is None or not (split[1] in _DRIVER or (outputs and split[1] in _OUTPUTS)):
-            return False
-        names[topic] = split
-        return True
-
-    raw = read_mcap(files, want)
+def _read_fast(bag: Bag, names: dict[str, tuple[str, str]], outputs: bool) -> BagContents:
+    """Driver fields decoded a topic at a time, straight from the CDR bytes."""
+    raw = bag.raw
     wanted = _wanted({names[t][1] for t in raw.topics}, outputs)
-    out = BagContents(path=p, namespace="")
-    out.duration_ns = _duration(raw)
+    out = BagContents(path=bag.path, namespace="")
+    out.duration_ns = bag.duration_ns
+    guard = _replay_guard()
     # streams in the order their first messages came, as the full decoder meets them
     for topic, rt in sorted(raw.topics.items(), key=lambda kv: int(kv[1].log_times[0])):
         ns, name = names[topic]
@@ -302,20 +238,16 @@ def _read_fast(p: Path, files: list[Path], outputs: bool) -> BagContents:
         out.namespace = out.namespace or ns
         out.message_count += len(rt.log_times)
         if name in _OUTPUTS:
-            store = _typestore()
             msgs = out.outputs.setdefault(name, [])
             for s, e in zip(rt.starts.tolist(), rt.ends.tolist(), strict=True):
                 try:
-                    msgs.append(store.deserialize_cdr(raw.data[s:e], rt.msgtype))
+                    msgs.append(bag.deserialize(raw.data[s:e], rt.msgtype))
                 except Exception:  # rosbags raises several types for bytes that are not CDR
                     _count(out.invalid, name, "undecodable")
             continue
         stamps, samples = _decode_stream(name, rt.msgtype, raw.data, rt.starts, rt.ends, out)
         if name != "pcrc/signals" and len(stamps):
-            # as the live node does: drop repeated or backward stamps (against the newest kept)
-            newest = np.maximum.accumulate(stamps)
-            ok = np.ones(len(stamps), dtype=bool)
-            ok[1:] = stamps[1:] > newest[:-1]
+            ok = guard.replayed(name, stamps)
             if not ok.all():
                 out.rejected[name] = out.rejected.get(name, 0) + int((~ok).sum())
                 samples = (
@@ -453,7 +385,7 @@ def _decode_stream_full(
     out: BagContents,
 ) -> tuple[NDArray[np.int64], list[tuple[int, dict[str, Any]]]]:
     """:func:`_decode_stream` through rosbags, for types or messages the CDR reader leaves."""
-    store = _typestore()
+    store = typestore()
     samples: list[tuple[int, dict[str, Any]]] = []
     for s, e in zip(starts.tolist(), ends.tolist(), strict=True):
         try:

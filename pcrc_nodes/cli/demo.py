@@ -231,7 +231,7 @@ def _record(
     study ``config``, and print each of these with the report's summary."""
     import shutil
 
-    from pcrc_nodes.bags.compress import compress_bag
+    from pcrc_nodes.bags.io.compress import compress_bag
     from pcrc_nodes.report.build import build_report
 
     con.print(

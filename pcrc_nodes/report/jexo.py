@@ -15,7 +15,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from pcrc_nodes.bags.jexo import _changes, _messages, _stamp, replay_series
+from pcrc_nodes.bags.jexo import _changes, _stamp, messages, replay_series
 
 __all__ = ["build_jexo_report", "is_jexo_bag"]
 
@@ -25,11 +25,9 @@ _KIND = {1.0: ("unexpected", "#d62728"), -1.0: ("human-started", "#1f77b4")}
 
 def is_jexo_bag(bag: Path) -> bool:
     """True if the bag holds the Jexo driver's laser point."""
-    from rosbags.highlevel import AnyReader
-    from rosbags.typesys import Stores, get_typestore
+    from pcrc_nodes.bags.io.opener import list_topics
 
-    with AnyReader([bag], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as r:
-        return any(c.topic.endswith("jexo/laser/pose") for c in r.connections)
+    return any(t.endswith("jexo/laser/pose") for t in list_topics(bag))
 
 
 def build_jexo_report(bag: Path, out: Path) -> tuple[Path, list[Path], list[str]]:
@@ -38,10 +36,10 @@ def build_jexo_report(bag: Path, out: Path) -> tuple[Path, list[Path], list[str]
     t = np.asarray(s["t"])
     applied = [
         (_stamp(m) / _NS, np.hypot(m.wrench.force.x, m.wrench.force.y))
-        for _, m in _messages(bag, ("jexo/guidance/applied",))
+        for _, m in messages(bag, ("jexo/guidance/applied",))
     ]
     events = []
-    for _, m in _messages(bag, ("grip/reaction",)):
+    for _, m in messages(bag, ("grip/reaction",)):
         v = dict(zip(m.name, m.position, strict=True))
         lead = v.get("lead_s", 0.0) if v.get("has_force", 0.0) else 0.0
         events.append((_stamp(m) / _NS + min(0.0, lead), float(v.get("kind", 0.0))))

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from rosbags.rosbag2 import Reader
 
-from pcrc_nodes.bags.rawmcap import RawBag, _read, read_mcap
+from pcrc_nodes.bags.io.rawmcap import RawBag, _read, read_mcap
 from pcrc_nodes.bags.scenarios import BAGS
 
 SHIPPED = sorted(p.parent.name for p in BAGS.glob("*/metadata.yaml"))

@@ -19,7 +19,7 @@ from sensor_msgs.msg import JointState
 
 from pcrc_msgs_py.cdr.joint_state import encode_named_values
 from pcrc_msgs_py.values import NamedValues
-from pcrc_nodes.bags.rawmcap import read_mcap
+from pcrc_nodes.bags.io.rawmcap import read_mcap
 from pcrc_nodes.launch.cell import ROOT
 from pcrc_nodes.tools.types import get_message
 

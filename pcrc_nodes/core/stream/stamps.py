@@ -12,6 +12,9 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 
+import numpy as np
+from numpy.typing import NDArray
+
 __all__ = ["StampGuard", "future_limit"]
 
 
@@ -64,6 +67,25 @@ class StampGuard:
         elif self._unclocked:
             self._unclocked.discard(stream)
         return None
+
+    def replayed(self, stream: str, stamps: NDArray[np.int64]) -> NDArray[np.bool_]:
+        """Which of ``stamps``, one stream's messages in recorded order, :meth:`check` accepts
+        when each is taken at its own stamp as ROS time (a replay: nothing lies ahead of the
+        clock), all at once; the newest accepted one becomes the stream's newest."""
+        s = np.asarray(stamps, dtype=np.int64)
+        ok = s > 0
+        if not self.ordered or not len(s):
+            return ok
+        floor = np.iinfo(np.int64).min
+        last = self.last.get(stream, floor)
+        newest = np.maximum.accumulate(np.where(ok, s, floor))  # rejected ones never raise it
+        before = np.empty_like(newest)
+        before[0] = last
+        before[1:] = np.maximum(newest[:-1], last)
+        ok &= s > before
+        if ok.any():
+            self.last[stream] = max(last, int(s[ok].max()))
+        return ok
 
     def revalidate(self, now_ns: int) -> list[str]:
         """Forget newest stamps accepted before the clock started that lie ahead of it now;

@@ -4,6 +4,10 @@ was ahead."""
 
 from __future__ import annotations
 
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
 from pcrc_nodes.core.stream.stamps import StampGuard, future_limit
 
 S = 1_000_000_000
@@ -53,3 +57,22 @@ def test_unordered_topics_check_only_the_future() -> None:
     assert g.check("s", 10 * S, 10 * S) is None
     assert g.check("s", 9 * S, 10 * S) is None
     assert g.check("s", 20 * S, 10 * S) == "future_stamp"
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    stamps=st.lists(st.integers(-3, 40), max_size=30),
+    split=st.integers(0, 30),
+    ordered=st.booleans(),
+)
+def test_replayed_is_check_at_each_stamp(stamps: list[int], split: int, ordered: bool) -> None:
+    """The replay's drop rule, all at once, is check() message by message with ROS time at
+    each message's stamp (in two batches, so the newest carries over)."""
+    one, many = _guard(ordered), _guard(ordered)
+    want = [one.check("s", t, max(t, 1)) is None for t in stamps]
+    got = [
+        *many.replayed("s", np.array(stamps[:split], dtype=np.int64)).tolist(),
+        *many.replayed("s", np.array(stamps[split:], dtype=np.int64)).tolist(),
+    ]
+    assert got == want
+    assert many.last == one.last
