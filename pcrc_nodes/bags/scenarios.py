@@ -7,8 +7,8 @@ import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
-from pcrc_nodes.bags.io.compress import compress_bag
 from pcrc_nodes.bags.expect import check, expectations, load_expectations, write_expectations
+from pcrc_nodes.bags.io.compress import compress_bag
 from pcrc_nodes.bags.jexo import JEXO_SCENARIOS
 from pcrc_nodes.bags.live import SCENARIO_CELLS, SCENARIO_MODES, LiveResult, run_live
 from pcrc_nodes.bags.reader import BagContents, read_bag

@@ -500,8 +500,9 @@ def extract(
     output: Path | None,
 ) -> None:
     """Cut labelled frames from a recorded bag of grip/frame into an .npz (README schema)."""
-    from pcrc_nodes.core.grip.extract import extract as cut
-    from pcrc_nodes.core.grip.extract import read_frames, suggest_ranges
+    from pcrc_nodes.bags.grip import extract_bag as cut
+    from pcrc_nodes.bags.grip import read_frames
+    from pcrc_nodes.core.grip.extract import suggest_ranges
 
     if suggest:
         stamps, frames, _, name = read_frames(bag, topic)

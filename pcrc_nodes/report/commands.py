@@ -19,9 +19,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.patches import Rectangle
-from rosbags.highlevel import AnyReader
-from rosbags.typesys import Stores, get_typestore
 
+from pcrc_nodes.bags.io.opener import list_topics, open_bag
 from pcrc_nodes.bags.reader import BagContents
 from pcrc_nodes.core.observe.blasting import (
     ExpectedPath,
@@ -96,31 +95,26 @@ class CommandTrack:
 
 def command_track(bag: str | Path) -> CommandTrack | None:
     """The mux outputs of a closed-loop bag with their sources (None without a mux output)."""
-    reader = AnyReader([Path(bag)], default_typestore=get_typestore(Stores.ROS2_JAZZY))
-    reader.open()
-    try:
-        conns = [
-            (c, name)
-            for c in reader.connections
-            for name in (*COMMAND_TOPICS, _OUTPUT)
-            if c.topic.endswith("/" + name) or c.topic == "/" + name
-        ]
-        if _OUTPUT not in {name for _, name in conns}:
-            return None
-        by_id = {c.id: name for c, name in conns}
-        known: dict[tuple[float, ...], str] = {}
-        outputs: list[tuple[int, tuple[float, ...]]] = []
-        for conn, t, raw in reader.messages(connections=[c for c, _ in conns]):
-            # every command topic and the mux output carry Float64MultiArray
-            msg = cast("Float64MultiArray", reader.deserialize(raw, conn.msgtype))
-            data = tuple(float(x) for x in msg.data)
-            name = by_id[conn.id]
-            if name == _OUTPUT:
-                outputs.append((t, data))
-            else:
-                known.setdefault(data, COMMAND_TOPICS[name])
-    finally:
-        reader.close()
+    names = {
+        t: name
+        for t in list_topics(bag)
+        for name in (*COMMAND_TOPICS, _OUTPUT)
+        if t.endswith("/" + name) or t == "/" + name
+    }
+    if _OUTPUT not in names.values():
+        return None
+    opened = open_bag(bag, names.__contains__)
+    known: dict[tuple[float, ...], str] = {}
+    outputs: list[tuple[int, tuple[float, ...]]] = []
+    for rt, t, raw in opened.messages():
+        # every command topic and the mux output carry Float64MultiArray
+        msg = cast("Float64MultiArray", opened.deserialize(raw, rt.msgtype))
+        data = tuple(float(x) for x in msg.data)
+        name = names[rt.topic]
+        if name == _OUTPUT:
+            outputs.append((t, data))
+        else:
+            known.setdefault(data, COMMAND_TOPICS[name])
     times = np.array([t for t, _ in outputs], dtype=float) / _NS
     sources = ["stop" if not any(d) else known.get(d, "unknown") for _, d in outputs]
     segments: list[CommandSegment] = []

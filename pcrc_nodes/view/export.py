@@ -24,9 +24,8 @@ from typing import NamedTuple
 import foxglove
 from foxglove.channels import FrameTransformsChannel, SceneUpdateChannel
 from foxglove.mcap import MCAPWriteOptions
-from rosbags.highlevel import AnyReader
-from rosbags.typesys import Stores, get_typestore
 
+from pcrc_nodes.bags.io.opener import open_bag
 from pcrc_nodes.bags.reader import _split
 from pcrc_nodes.errors import InputError
 from pcrc_nodes.view.derive import (
@@ -83,12 +82,9 @@ def export_bag(
     copied = transforms = 0
     if out.exists() and not overwrite:
         raise InputError(f"{out}: exists; remove it or write elsewhere (-o)")
-    try:
-        reader = AnyReader([bag], default_typestore=get_typestore(Stores.ROS2_JAZZY))
-        reader.open()
-    except Exception as e:  # rosbags raises its own errors for a missing or broken bag
-        raise InputError(f"{bag}: cannot open as a rosbag2 bag: {e}") from None
-    topics = {c.topic for c in reader.connections}
+    # through rosbags: the copy keeps every connection's message definition
+    opened = open_bag(bag, prefer="rosbags")
+    topics = set(opened.definitions)
     ns = bag_namespace(topics, namespace)
     kind = kind_for_topics(topics, ns, geometry)
     deriver = Deriver(kind=kind)
@@ -98,67 +94,61 @@ def export_bag(
     from_pose = kind.pose_topic is None and joints not in topics
     grip = GripForce() if kind.name == "jexo" else None
     raw, tare = f"{ns}/grip/frame", f"{ns}/grip/tare_sum"
-    try:
-        options = MCAPWriteOptions(profile="ros2")
-        with foxglove.open_mcap(
-            out, allow_overwrite=overwrite, context=ctx, writer_options=options
-        ):
-            channels = {}
-            for conn in reader.connections:
-                text = conn.msgdef.data if conn.msgdef and conn.msgdef.data else None
-                channels[conn.id] = foxglove.Channel(
-                    conn.topic,
-                    message_encoding="cdr",
-                    schema=foxglove.Schema(
-                        name=conn.msgtype,
-                        encoding="ros2msg",
-                        data=(text or ros2msg_schema(conn.msgtype)).encode(),
-                    ),
-                    context=ctx,
-                )
-            tf = FrameTransformsChannel(f"{ns}/view/tf", context=ctx)
-            scene = SceneUpdateChannel(f"{ns}/view/scene", context=ctx)
-            grip_ch = None
-            if grip is not None:
-                grip_ch = foxglove.Channel(
-                    f"{ns}/view/grip_force",
-                    message_encoding="json",
-                    schema=foxglove.Schema(
-                        name="pcrc.GripForce",
-                        encoding="jsonschema",
-                        data=json.dumps(GRIP_FORCE_SCHEMA).encode(),
-                    ),
-                    context=ctx,
-                )
-            last = -period
-            for conn, t_ns, data in reader.messages():
-                channels[conn.id].log(bytes(data), log_time=t_ns)
-                copied += 1
-                if grip is not None and grip_ch is not None and conn.topic in (raw, tare):
-                    msg = reader.deserialize(data, conn.msgtype)
-                    if conn.topic == tare:
-                        grip.on_tare(msg)
-                    elif (value := grip.on_frame(msg)) is not None:
-                        grip_ch.log(json.dumps(value).encode(), log_time=t_ns)
-                if conn.topic == pose and (kind.pose_topic is not None or from_pose):
-                    msg = reader.deserialize(data, conn.msgtype)
-                    fresh = deriver.on_pose(msg) and t_ns - last >= period
-                    if fresh and from_pose and deriver.nozzle is not None:
-                        last = t_ns
-                        stamp = stamp_ns(msg)
-                        tf.log(frame_transforms(stamp, [deriver.nozzle]), log_time=t_ns)
-                        scene.log(deriver.scene(stamp), log_time=t_ns)
-                        transforms += 1
-                elif conn.topic == joints and t_ns - last >= period:
-                    msg = reader.deserialize(data, conn.msgtype)
-                    frames = deriver.frames(msg)
-                    if frames is None:
-                        continue
+    options = MCAPWriteOptions(profile="ros2")
+    with foxglove.open_mcap(out, allow_overwrite=overwrite, context=ctx, writer_options=options):
+        channels = {}
+        for name, (msgtype, text) in opened.definitions.items():
+            channels[name] = foxglove.Channel(
+                name,
+                message_encoding="cdr",
+                schema=foxglove.Schema(
+                    name=msgtype,
+                    encoding="ros2msg",
+                    data=(text or ros2msg_schema(msgtype)).encode(),
+                ),
+                context=ctx,
+            )
+        tf = FrameTransformsChannel(f"{ns}/view/tf", context=ctx)
+        scene = SceneUpdateChannel(f"{ns}/view/scene", context=ctx)
+        grip_ch = None
+        if grip is not None:
+            grip_ch = foxglove.Channel(
+                f"{ns}/view/grip_force",
+                message_encoding="json",
+                schema=foxglove.Schema(
+                    name="pcrc.GripForce",
+                    encoding="jsonschema",
+                    data=json.dumps(GRIP_FORCE_SCHEMA).encode(),
+                ),
+                context=ctx,
+            )
+        last = -period
+        for conn, t_ns, data in opened.messages():
+            channels[conn.topic].log(bytes(data), log_time=t_ns)
+            copied += 1
+            if grip is not None and grip_ch is not None and conn.topic in (raw, tare):
+                msg = opened.deserialize(data, conn.msgtype)
+                if conn.topic == tare:
+                    grip.on_tare(msg)
+                elif (value := grip.on_frame(msg)) is not None:
+                    grip_ch.log(json.dumps(value).encode(), log_time=t_ns)
+            if conn.topic == pose and (kind.pose_topic is not None or from_pose):
+                msg = opened.deserialize(data, conn.msgtype)
+                fresh = deriver.on_pose(msg) and t_ns - last >= period
+                if fresh and from_pose and deriver.nozzle is not None:
                     last = t_ns
                     stamp = stamp_ns(msg)
-                    tf.log(frame_transforms(stamp, frames), log_time=t_ns)
+                    tf.log(frame_transforms(stamp, [deriver.nozzle]), log_time=t_ns)
                     scene.log(deriver.scene(stamp), log_time=t_ns)
                     transforms += 1
-    finally:
-        reader.close()
+            elif conn.topic == joints and t_ns - last >= period:
+                msg = opened.deserialize(data, conn.msgtype)
+                frames = deriver.frames(msg)
+                if frames is None:
+                    continue
+                last = t_ns
+                stamp = stamp_ns(msg)
+                tf.log(frame_transforms(stamp, frames), log_time=t_ns)
+                scene.log(deriver.scene(stamp), log_time=t_ns)
+                transforms += 1
     return ExportResult(out, copied, transforms, transforms, dict(deriver.rejected))

@@ -23,9 +23,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection
-from rosbags.highlevel import AnyReader
-from rosbags.typesys import Stores, get_typestore
 
+from pcrc_nodes.bags.io.opener import list_topics, open_bag
 from pcrc_nodes.core.observe.blasting import blasting_point, matrix_from_quat_xyzw
 from pcrc_nodes.view.frames import RobotFrames
 from pcrc_nodes.view.scene import ARM_CHAIN, CellGeometry
@@ -57,10 +56,9 @@ def _t(msg: Any) -> float:
 
 
 def _messages(bag: Path, topics: set[str]) -> Iterator[tuple[str, Any]]:
-    with AnyReader([bag], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as reader:
-        conns = [c for c in reader.connections if c.topic in topics]
-        for conn, _t_ns, raw in reader.messages(connections=conns):
-            yield conn.topic, reader.deserialize(raw, conn.msgtype)
+    opened = open_bag(bag, topics.__contains__)
+    for rt, _t_ns, raw in opened.messages():
+        yield rt.topic, opened.deserialize(raw, rt.msgtype)
 
 
 def read_view(bag: Path, namespace: str = "/anbot") -> BagView:
@@ -227,8 +225,7 @@ def read_jexo_view(bag: Path, namespace: str = "/jexo") -> JexoView:
     from pcrc_nodes.view.derive import GripForce
     from pcrc_nodes.view.export import bag_namespace
 
-    with AnyReader([bag], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as reader:
-        ns = bag_namespace({c.topic for c in reader.connections}, namespace)
+    ns = bag_namespace(set(list_topics(bag)), namespace)
     rows: dict[str, list[Any]] = {}
     auth: list[tuple[float, str, str]] = []
     diag: dict[str, int] = {}
@@ -468,8 +465,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--namespace", default=None, help="default: /anbot, or /jexo for a Jexo bag")
     args = ap.parse_args(argv)
     title = f"{args.bag.name}: the Foxglove layout's panels, rendered with matplotlib (Foxglove cannot run here)"
-    with AnyReader([args.bag], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as reader:
-        jexo = any(c.topic.endswith("jexo/laser/pose") for c in reader.connections)
+    jexo = any(t.endswith("jexo/laser/pose") for t in list_topics(args.bag))
     if jexo:
         view_j = read_jexo_view(args.bag, args.namespace or "/jexo")
         print(render_jexo(view_j, args.output, args.at, title))

@@ -1,6 +1,7 @@
 """Digests of what every shipped bag gives today: the samples read from it, the signals and
 decisions of its replay, the CSV of `pcrc evaluate` with every case study that can read it, and
-for the Jexo bags the assist node's inputs and decisions. ``tests/bags/golden.json`` holds them,
+for the Jexo bags the assist node's inputs and decisions (``tests/bags/golden.json``), and what the
+view, the report and grip extract read (``golden_io.json``, ``--io``). They were
 written once from the code before the replay pipeline was rebuilt (issue 23); the rebuild must
 reproduce them bit for bit.
 
@@ -24,6 +25,8 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[2]
 GOLDEN = Path(__file__).with_name("golden.json")
+#: the other readers of a bag (view, report, export, grip extract), written the same way
+GOLDEN_IO = Path(__file__).with_name("golden_io.json")
 BAGS = ROOT / "bags"
 #: the case studies `pcrc evaluate` is run with over every non-Jexo bag (a bag whose signals a
 #: config does not have gives its one error line, digested too)
@@ -144,17 +147,59 @@ def compute(keys: list[str] | None = None) -> dict[str, dict[str, str]]:
     return result
 
 
+def _read_frames(path: Path) -> Any:
+    try:
+        from pcrc_nodes.bags.grip import read_frames
+    except ImportError:  # the code before issue 23
+        from pcrc_nodes.core.grip.extract import read_frames  # type: ignore[attr-defined,no-redef]
+    try:
+        return read_frames(path)
+    except Exception as e:  # the one error line is part of the outcome
+        return [type(e).__name__, str(e).replace(str(ROOT), "<root>")]
+
+
+def compute_io(keys: list[str] | None = None) -> dict[str, dict[str, str]]:
+    """Digests of what the view (its panels' series and the exported MCAP), the report's
+    command track and grip extract read from every shipped bag."""
+    import tempfile
+
+    from pcrc_nodes.bags import jexo
+    from pcrc_nodes.bags.scenarios import shipped_keys
+    from pcrc_nodes.report.commands import command_track
+    from pcrc_nodes.view.export import export_bag
+    from pcrc_nodes.view.render import read_jexo_view, read_view
+
+    result: dict[str, dict[str, str]] = {}
+    with tempfile.TemporaryDirectory() as tmpdir:
+        tmp = Path(tmpdir)
+        for key in keys or shipped_keys():
+            path = BAGS / key
+            d: dict[str, str] = {}
+            is_jexo = key in jexo.JEXO_SCENARIOS
+            d["view"] = digest(read_jexo_view(path) if is_jexo else read_view(path))
+            d["commands"] = digest(command_track(path))
+            out = tmp / f"{key}.mcap"
+            ex = export_bag(path, out, namespace="/jexo" if is_jexo else "/anbot")
+            d["export"] = digest([ex.copied, ex.transforms, ex.scenes, ex.rejected])
+            d["export.bytes"] = hashlib.sha256(out.read_bytes()).hexdigest()
+            d["frames"] = digest(_read_frames(path))
+            result[key] = d
+    return result
+
+
 def main(argv: list[str] | None = None) -> int:
     """Write (``--write``) or compare the digests."""
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--write", action="store_true")
+    ap.add_argument("--io", action="store_true", help="the view/report/export/grip digests")
     args = ap.parse_args(argv)
-    got = compute()
+    got = compute_io() if args.io else compute()
+    path = GOLDEN_IO if args.io else GOLDEN
     if args.write:
-        GOLDEN.write_text(json.dumps(got, indent=1, sort_keys=True) + "\n", encoding="utf-8")
-        print(f"wrote {GOLDEN} ({len(got)} bags)")
+        path.write_text(json.dumps(got, indent=1, sort_keys=True) + "\n", encoding="utf-8")
+        print(f"wrote {path} ({len(got)} bags)")
         return 0
-    want = json.loads(GOLDEN.read_text(encoding="utf-8"))
+    want = json.loads(path.read_text(encoding="utf-8"))
     bad = [f"{k}.{n}" for k in want for n in want[k] if got.get(k, {}).get(n) != want[k][n]]
     print("\n".join(bad) or "all equal")
     return 1 if bad else 0

@@ -7,7 +7,7 @@ import json
 
 import pytest
 
-from tests.bags.golden import GOLDEN, compute
+from tests.bags.golden import GOLDEN, GOLDEN_IO, compute, compute_io
 
 WANT: dict[str, dict[str, str]] = json.loads(GOLDEN.read_text(encoding="utf-8"))
 
@@ -25,3 +25,14 @@ def test_outputs_are_bit_identical(key: str) -> None:
     """Samples, signals, decisions, `pcrc evaluate` CSVs (every case study) and Jexo series."""
     got = compute([key])[key]
     assert {n: got.get(n) for n in WANT[key]} == WANT[key]
+
+
+WANT_IO: dict[str, dict[str, str]] = json.loads(GOLDEN_IO.read_text(encoding="utf-8"))
+
+
+@pytest.mark.parametrize("key", sorted(WANT_IO))
+def test_other_readers_are_bit_identical(key: str) -> None:
+    """The view's panel series and exported MCAP bytes, the report's command track and grip
+    extract's frames (digests written by the code before the one bag opener)."""
+    got = compute_io([key])[key]
+    assert {n: got.get(n) for n in WANT_IO[key]} == WANT_IO[key]

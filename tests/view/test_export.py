@@ -90,7 +90,7 @@ def test_export_copies_and_adds_frames(tmp_path: Path) -> None:
 
 def test_export_refuses_missing_bag_and_existing_output(tmp_path: Path) -> None:
     """A directory that is not a bag, or an output that exists, is a named InputError."""
-    with pytest.raises(InputError, match="cannot open as a rosbag2 bag"):
+    with pytest.raises(InputError, match=r"not a readable rosbag2 bag|no such bag"):
         export_bag(tmp_path, tmp_path / "x.mcap")
     (tmp_path / "y.mcap").write_bytes(b"")
     with pytest.raises(InputError, match="exists"):

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import functools
 from collections.abc import Callable, Collection, Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -52,6 +52,9 @@ class Bag:
     reader: str
     #: rosbags' duration (first message to just after the last), when rosbags read the bag
     rosbags_duration_ns: int | None = None
+    #: every wanted topic's (message type, message definition text: "" when pcrc's MCAP reader
+    #: read the bag), in the bag's connection order; with rosbags also topics without messages
+    definitions: dict[str, tuple[str, str]] = field(default_factory=dict)
 
     @property
     def topics(self) -> dict[str, RawTopic]:
@@ -155,7 +158,9 @@ def open_bag(
         files = mcap_files(p)
         if files is not None:
             try:
-                return Bag(p, read_mcap(files, want), "mcap")
+                raw = read_mcap(files, want)
+                defs = {t: (rt.msgtype, "") for t, rt in raw.topics.items()}
+                return Bag(p, raw, "mcap", definitions=defs)
             except McapError:
                 pass  # rosbags reads what this reader cannot, or names what is wrong
     return _through_rosbags(p, want)
@@ -194,6 +199,9 @@ def _through_rosbags(p: Path, want: Callable[[str], bool]) -> Bag:
     try:
         duration = int(reader.duration)
         conns = [c for c in reader.connections if want(c.topic)]
+        defs = {
+            c.topic: (c.msgtype, c.msgdef.data if c.msgdef and c.msgdef.data else "") for c in conns
+        }
         pieces: list[bytes] = []
         per: dict[str, tuple[str, list[int], list[int], list[int]]] = {}
         size = 0
@@ -228,4 +236,4 @@ def _through_rosbags(p: Path, want: Callable[[str], bool]) -> Bag:
     if per:
         raw.start_ns = min(int(rt.log_times.min()) for rt in raw.topics.values())
         raw.end_ns = max(int(rt.log_times.max()) for rt in raw.topics.values())
-    return Bag(p, raw, "rosbags", rosbags_duration_ns=duration)
+    return Bag(p, raw, "rosbags", rosbags_duration_ns=duration, definitions=defs)

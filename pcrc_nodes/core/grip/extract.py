@@ -1,4 +1,5 @@
-"""Labelled orientation data from a recorded bag of ``grip/frame`` and a labels CSV.
+"""Labelled orientation data from recorded ``grip/frame`` messages and a labels CSV (the bag
+is read by :mod:`pcrc_nodes.bags.grip`).
 
 Labels CSV (UTF-8, header required, ``#`` starts a comment line)::
 
@@ -22,6 +23,7 @@ from __future__ import annotations
 
 import csv
 import itertools
+from collections.abc import Iterable
 from pathlib import Path
 from typing import Any, NamedTuple
 
@@ -33,7 +35,7 @@ from pcrc_nodes.core.grip.dataset import OrientationSet
 from pcrc_nodes.core.grip.errors import DataError
 from pcrc_nodes.core.grip.sensor import COLS, N_POSITIONS, P_MAX, ROWS
 
-__all__ = ["Extracted", "LabelRow", "extract", "read_frames", "read_labels", "suggest_ranges"]
+__all__ = ["Extracted", "LabelRow", "accept_frames", "extract", "read_labels", "suggest_ranges"]
 
 _COLUMNS = ("start_s", "end_s", "position", "grasp", "subject")
 
@@ -131,73 +133,50 @@ def read_labels(path: str | Path) -> list[LabelRow]:
     return rows
 
 
-def read_frames(
-    bag: str | Path, topic: str | None = None
-) -> tuple[NDArray[np.int64], NDArray[np.uint8], dict[str, int], str]:
-    """(header stamps ns, frames (n, 10, 16), rejected by reason, topic) of a bag's frames.
+def accept_frames(
+    where: str, topic: str, messages: Iterable[Any]
+) -> tuple[NDArray[np.int64], NDArray[np.uint8], dict[str, int]]:
+    """(header stamps ns, frames (n, 10, 16), rejected by reason) of ``Image`` messages in
+    recorded order: mono8 10 x 16 frames within range, with increasing positive stamps;
+    ``where`` and ``topic`` name the source in the error when none is left."""
+    stamps: list[int] = []
+    frames: list[NDArray[np.uint8]] = []
+    rejected: dict[str, int] = {}
 
-    ``topic`` defaults to the one topic ending in ``grip/frame``."""
-    from rosbags.highlevel import AnyReader
-    from rosbags.typesys import Stores, get_typestore
+    def reject(reason: str) -> None:
+        rejected[reason] = rejected.get(reason, 0) + 1
 
-    p = Path(bag)
-    if not p.exists():
-        raise DataError(f"{p}: no such bag")
-    try:
-        reader = AnyReader([p], default_typestore=get_typestore(Stores.ROS2_JAZZY))
-        reader.open()
-    except Exception as e:  # rosbags raises several types for unreadable bags
-        raise DataError(f"{p}: not a readable rosbag2 bag: {e}") from None
-    try:
-        images = [c for c in reader.connections if c.msgtype == "sensor_msgs/msg/Image"]
-        if topic is None:
-            cands = sorted({c.topic for c in images if c.topic.endswith("grip/frame")})
-            if len(cands) != 1:
-                found = ", ".join(sorted({c.topic for c in images})) or "none"
-                raise DataError(
-                    f"{p}: {len(cands)} topics end in grip/frame (Image topics: {found});"
-                    " name one with --topic"
-                )
-            topic = cands[0]
-        conns = [c for c in images if c.topic == topic]
-        if not conns:
-            raise DataError(f"{p}: no sensor_msgs/msg/Image topic {topic!r}")
-        stamps: list[int] = []
-        frames: list[NDArray[np.uint8]] = []
-        rejected: dict[str, int] = {}
-
-        def reject(reason: str) -> None:
-            rejected[reason] = rejected.get(reason, 0) + 1
-
-        for conn, _t, raw in reader.messages(connections=conns):
-            msg: Any = reader.deserialize(raw, conn.msgtype)
-            if msg.encoding != "mono8":
-                reject("bad_encoding")
-                continue
-            if (msg.height, msg.width) != (ROWS, COLS) or len(msg.data) != ROWS * COLS:
-                reject("bad_shape")
-                continue
-            f = np.asarray(msg.data, dtype=np.uint8).reshape(ROWS, COLS)
-            if int(f.max()) > P_MAX:
-                reject("out_of_range")
-                continue
-            ns = int(msg.header.stamp.sec) * 1_000_000_000 + int(msg.header.stamp.nanosec)
-            if ns <= 0 or (stamps and ns <= stamps[-1]):
-                reject("bad_stamp")
-                continue
-            stamps.append(ns)
-            frames.append(f.copy())
-    finally:
-        reader.close()
+    for msg in messages:
+        if msg.encoding != "mono8":
+            reject("bad_encoding")
+            continue
+        if (msg.height, msg.width) != (ROWS, COLS) or len(msg.data) != ROWS * COLS:
+            reject("bad_shape")
+            continue
+        f = np.asarray(msg.data, dtype=np.uint8).reshape(ROWS, COLS)
+        if int(f.max()) > P_MAX:
+            reject("out_of_range")
+            continue
+        ns = int(msg.header.stamp.sec) * 1_000_000_000 + int(msg.header.stamp.nanosec)
+        if ns <= 0 or (stamps and ns <= stamps[-1]):
+            reject("bad_stamp")
+            continue
+        stamps.append(ns)
+        frames.append(f.copy())
     if not frames:
-        raise DataError(f"{p}: no valid frames on {topic} (rejected: {rejected or 'none'})")
-    return np.asarray(stamps, dtype=np.int64), np.stack(frames), rejected, topic
+        raise DataError(f"{where}: no valid frames on {topic} (rejected: {rejected or 'none'})")
+    return np.asarray(stamps, dtype=np.int64), np.stack(frames), rejected
 
 
-def extract(bag: str | Path, labels: str | Path, topic: str | None = None) -> Extracted:
-    """Cut the labelled frames of ``bag`` by the time ranges of ``labels``."""
+def extract(
+    stamps: NDArray[np.int64],
+    frames: NDArray[np.uint8],
+    rejected: dict[str, int],
+    labels: str | Path,
+) -> Extracted:
+    """Cut the labelled ``frames`` (header ``stamps``; ``rejected``: what
+    :func:`accept_frames` left out) by the time ranges of ``labels``."""
     rows = read_labels(labels)
-    stamps, frames, rejected, _ = read_frames(bag, topic)
     t = (stamps - stamps[0]) * 1e-9
     xs, ys, gs, ss, sets, counts = [], [], [], [], [], []
     for r in rows:

@@ -7,8 +7,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from pcrc_nodes.bags.grip import extract_bag as extract
 from pcrc_nodes.core.grip.errors import DataError
-from pcrc_nodes.core.grip.extract import extract, read_labels
+from pcrc_nodes.core.grip.extract import read_labels
 from tests.helpers.grip_lab import record_session
 
 
@@ -62,7 +63,8 @@ def test_range_without_frames_and_missing_topic(tmp_path: Path) -> None:
 
 def test_suggest_ranges_finds_each_grasp(tmp_path: Path) -> None:
     """--suggest's ranges: one per recorded grasp, each covering that grasp's frames only."""
-    from pcrc_nodes.core.grip.extract import read_frames, suggest_ranges
+    from pcrc_nodes.bags.grip import read_frames
+    from pcrc_nodes.core.grip.extract import suggest_ranges
 
     bag, labels, _, _ = record_session(tmp_path, subjects=1, frames=6, gap=6)
     stamps, frames, _, _ = read_frames(bag)
