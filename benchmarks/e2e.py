@@ -182,10 +182,10 @@ def run(level: Level, command: str) -> list[Row]:
     n = pick(level, 20, 150, 400)
     logs = logs_dir("pcrc-bench-e2e-")
     res = measure(n, logs)
-    return [_row("e2e signals->authority (1 host)", res, n, command, "separate processes")]
+    return [e2e_row("e2e signals->authority (1 host)", res, n, command, "separate processes")]
 
 
-def _row(name: str, res: dict[str, Any], n: int, command: str, how: str) -> Row:
+def e2e_row(name: str, res: dict[str, Any], n: int, command: str, how: str) -> Row:
     a50, a99 = percentiles(res["auth_ms"])
     c50, c99 = percentiles(res["cv_ms"])
     return Row(

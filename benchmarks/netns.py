@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from benchmarks.dds import Procs, claim_domain, logs_dir
-from benchmarks.e2e import _row, measure, node_commands
+from benchmarks.e2e import e2e_row, measure, node_commands
 from benchmarks.table import Level, Row, percentiles, pick
 
 __all__ = ["run"]
@@ -93,7 +93,7 @@ def run(level: Level, command: str) -> list[Row]:
     n *= rounds
     left = _ip("netns", "list").stdout
     cleaned = a not in left and b not in left
-    rows = [_row("e2e 1 host, UDPv4 only", one, n, command, "separate processes, one host")]
+    rows = [e2e_row("e2e 1 host, UDPv4 only", one, n, command, "separate processes, one host")]
     if two is None:
         rows.append(
             Row(
@@ -107,7 +107,9 @@ def run(level: Level, command: str) -> list[Row]:
             )
         )
         return rows
-    r2 = _row("e2e 2 hosts (netns + veth)", two, n, command, "probe in netns A, nodes in netns B")
+    r2 = e2e_row(
+        "e2e 2 hosts (netns + veth)", two, n, command, "probe in netns A, nodes in netns B"
+    )
     o50, o99 = percentiles(one["auth_ms"])
     t50, t99 = percentiles(two["auth_ms"])
     r2.values |= {"added_p50_ms": t50 - o50, "added_p99_ms": t99 - o99}

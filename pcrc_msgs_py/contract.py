@@ -33,6 +33,7 @@ from pcrc_msgs_py.values import (
 )
 
 __all__ = [
+    "MATCHED_KEY",
     "TOPICS",
     "Decoder",
     "QosKind",
@@ -43,6 +44,9 @@ __all__ = [
     "topic",
 ]
 
+#: Diagnostics key prefix for a publisher's matched subscriptions (``matched:<resolved topic>``):
+#: each node reports them on ``/diagnostics``, and the launcher's readiness reads them.
+MATCHED_KEY = "matched:"
 #: A contract decoder: message -> (stamp ns, domain value); raises MessageError with a reason.
 Decoder = Callable[[Any], tuple[int, Any]]
 #: A raw decoder: serialized CDR bytes -> the same (stamp ns, domain value) as the topic's

@@ -2,7 +2,11 @@
 
 from __future__ import annotations
 
-__all__ = ["ConfigError", "InputError", "PcrcError"]
+__all__ = ["CONFIG_EXIT_CODE", "ConfigError", "InputError", "PcrcError"]
+
+#: The exit status of a process stopped by a configuration error (one line naming the
+#: parameter): the supervisor never restarts it, and a CLI exits with it (click's usage code).
+CONFIG_EXIT_CODE = 2
 
 
 class PcrcError(Exception):

@@ -25,12 +25,29 @@ from __future__ import annotations
 import time
 from collections.abc import Iterator
 from pathlib import Path
-from typing import Any, Literal, NamedTuple
+from typing import Any, Literal
 
 import numpy as np
 import yaml
 
-from pcrc_nodes.core.safety.health import HealthCounts
+from pcrc_nodes.bags.jexo_events import (
+    EV_ARBITER,
+    EV_FRAME,
+    EV_POSE,
+    EV_REACTION,
+    EV_SUM,
+    EV_WRENCH,
+    FRAME_SHAPE,
+    FRAME_SIZE,
+    INPUTS,
+    NAMESPACE,
+    ORDER,
+    Event,
+    JexoInputs,
+    contract_name,
+    event_kind,
+    header_stamp,
+)
 
 __all__ = [
     "INPUTS",
@@ -39,8 +56,11 @@ __all__ = [
     "Decoder",
     "Event",
     "JexoInputs",
+    "authority_changes",
     "check",
     "compare",
+    "contract_name",
+    "header_stamp",
     "logged",
     "messages",
     "read_inputs",
@@ -59,14 +79,6 @@ JEXO_SCENARIOS: dict[str, tuple[str, int, float]] = {
     "jexo_path_change": ("path_change", 5, 20.0),
     "jexo_mixed": ("mixed", 15, 22.0),
 }
-#: the assist node's inputs the replay reads
-INPUTS = (
-    "grip/frame",
-    "grip/reaction",
-    "pcrc/arbiter/authority",
-    "jexo/laser/pose",
-    "handlebar/wrench",
-)
 RECORDED = (
     *INPUTS,
     "grip/sum",
@@ -85,16 +97,10 @@ SLACK_S = 0.05
 #: ``fast``: the fields the replay reads, straight from the MCAP file's CDR bytes;
 #: ``full``: every message built by rosbags (the reference)
 Decoder = Literal["fast", "full"]
-#: the cell's namespace, kept in the recordings (``/jexo/grip/frame``)
-NAMESPACE = "/jexo"
 #: x real time the bags are recorded at: the cell's ten processes keep up on a loaded
 #: two-core machine (the stamps are model time, so the bag does not depend on it)
 RECORD_RATE = 0.5
 _NS = 1_000_000_000
-
-
-def _stamp(msg: Any) -> int:
-    return int(msg.header.stamp.sec) * _NS + int(msg.header.stamp.nanosec)
 
 
 def messages(bag: Path, topics: tuple[str, ...]) -> Iterator[tuple[str, Any]]:
@@ -115,56 +121,11 @@ def logged(
         yield contract_name(rt.topic, topics), t, opened.deserialize(raw, rt.msgtype)
 
 
-def contract_name(recorded: str, topics: tuple[str, ...], namespace: str = NAMESPACE) -> str:
-    """A recorded topic's contract name: the cell's namespace stripped when what is left is
-    one of ``topics`` (``/jexo/grip/frame`` -> ``grip/frame``; ``/jexo/jexo/laser/pose`` ->
-    ``jexo/laser/pose``; a bag recorded without the namespace keeps ``jexo/laser/pose``)."""
-    name = recorded.lstrip("/")
-    prefix = namespace.strip("/") + "/"
-    if name.startswith(prefix) and name[len(prefix) :] in topics:
-        return name[len(prefix) :]
-    return name
-
-
-def _kind(kind: str) -> Any:
-    """A decoded reaction's kind (``Reaction.kind``: from its ``kind`` value) as the assist
-    node hands it to the pipeline: None for ``unclassified``."""
-    from pcrc_nodes.core.grip.jexo import EventKind
-
-    return None if kind == "unclassified" else EventKind(kind)
-
-
-#: at equal stamps: grip first, then the decisions, the pose, and F_H (the tick) last
-_ORDER = ("grip/sum", "grip/frame", "grip/reaction", "pcrc/arbiter/authority", *INPUTS[3:])
-_SUM, _FRAME, _REACTION, _ARBITER, _POSE, _WRENCH = range(len(_ORDER))
-_FRAME_SHAPE = (10, 16)  # the frame contract's (pcrc_msgs_py.grip)
-_FRAME_SIZE = _FRAME_SHAPE[0] * _FRAME_SHAPE[1]
-
-#: One replay input: (model-time stamp ns, its topic's index in ``_ORDER``, its values):
-#: grip/sum F_G (None: the message has none), a frame (10 x 16 uint8), a reaction (its kind
-#: as ``_kind`` gives it), an arbiter decision (authority, reason), a pose (x, y), a wrench
-#: (F_x, F_y, F_z, |F_xy|).
-Event = tuple[int, int, Any]
-
-
-class JexoInputs(NamedTuple):
-    """A bag's replay inputs: the events the assist node accepts, sorted, and its counters
-    (accepted and rejected messages by ``input.reason``, as the live node counts them)."""
-
-    events: list[Event]
-    counts: HealthCounts
-
-    @property
-    def rejected(self) -> dict[str, int]:
-        """Rejected messages by ``input.reason`` (``grip_frame.old_stamp``)."""
-        return dict(sorted(self.counts.rejected.items()))
-
-
 def _inputs(bag: Path) -> JexoInputs:
     """The assist node's inputs decoded by rosbags, each through the node's checks
     (:class:`~pcrc_nodes.core.act.jexo_inputs.AssistInputs`, in log-time order per topic),
     the accepted ones sorted: a reaction by the time it was decided, everything else by its
-    header stamp; at equal stamps by ``_ORDER``, then as the recorder logged them."""
+    header stamp; at equal stamps by ``ORDER``, then as the recorder logged them."""
     from pcrc_msgs_py.authority import authority_from_fields
     from pcrc_msgs_py.errors import MessageError
     from pcrc_msgs_py.grip import check_frame, reaction_from_values, reaction_time_ns
@@ -173,26 +134,26 @@ def _inputs(bag: Path) -> JexoInputs:
 
     inputs = AssistInputs()
     out: list[Event] = []
-    for name, _log, m in logged(bag, _ORDER, prefer="rosbags"):
-        stamp = _stamp(m)
-        code = _ORDER.index(name)
+    for name, _log, m in logged(bag, ORDER, prefer="rosbags"):
+        stamp = header_stamp(m)
+        code = ORDER.index(name)
         value: Any
-        if code == _SUM:
+        if code == EV_SUM:
             vals = dict(zip(m.name, m.position, strict=True))
             value = float(vals["F_G"]) if "F_G" in vals else None
-        elif code == _FRAME:
+        elif code == EV_FRAME:
             data = m.data
             size = len(data)
             try:
-                peak = int(data.max()) if size == _FRAME_SIZE else 0
+                peak = int(data.max()) if size == FRAME_SIZE else 0
                 check_frame(stamp, m.encoding, m.height, m.width, m.step, size, peak)
             except MessageError as e:
                 inputs.reject(GRIP_FRAME, e.reason, e.detail)
                 continue
             if not inputs.frame(stamp):
                 continue
-            value = np.frombuffer(bytes(data), dtype=np.uint8).reshape(_FRAME_SHAPE)
-        elif code == _REACTION:
+            value = np.frombuffer(bytes(data), dtype=np.uint8).reshape(FRAME_SHAPE)
+        elif code == EV_REACTION:
             try:
                 r = reaction_from_values(
                     checked_named_values(
@@ -209,8 +170,8 @@ def _inputs(bag: Path) -> JexoInputs:
                 continue
             inputs.reaction()
             stamp = reaction_time_ns(r)
-            value = _kind(r.kind)
-        elif code == _ARBITER:
+            value = event_kind(r.kind)
+        elif code == EV_ARBITER:
             st = m.status[0] if len(m.status) == 1 else None
             try:
                 a = authority_from_fields(
@@ -226,7 +187,7 @@ def _inputs(bag: Path) -> JexoInputs:
                 continue
             inputs.confidence()
             value = (a.authority, a.reason)
-        elif code == _POSE:
+        elif code == EV_POSE:
             value = (float(m.pose.position.x), float(m.pose.position.y))
             if not inputs.pose(*value):
                 continue
@@ -275,8 +236,8 @@ def run_inputs(events: list[Event]) -> dict[str, Any]:
 
     cell = AssistPipeline()
     # every laser point's |D| to each path at once (the same values the ticks would compute)
-    xs = [v[0] for _, c, v in events if c == _POSE]
-    ys = [v[1] for _, c, v in events if c == _POSE]
+    xs = [v[0] for _, c, v in events if c == EV_POSE]
+    ys = [v[1] for _, c, v in events if c == EV_POSE]
     near = iter(
         list(
             zip(
@@ -295,7 +256,7 @@ def run_inputs(events: list[Event]) -> dict[str, Any]:
     fg = 0.0
     for stamp, code, v in events:
         t = stamp / _NS
-        if code == _WRENCH:
+        if code == EV_WRENCH:
             tick = cell.on_force(t, v[:3])
             if tick is None:
                 continue
@@ -304,20 +265,20 @@ def run_inputs(events: list[Event]) -> dict[str, Any]:
             reason.append(tick.decision.reason)
             f_h.append(v[3])
             f_g.append(fg)
-        elif code == _POSE:
+        elif code == EV_POSE:
             cell.on_pose(v[0], v[1], next(near))
-        elif code == _FRAME:
+        elif code == EV_FRAME:
             cell.on_frame(t, v)
-        elif code == _SUM:
+        elif code == EV_SUM:
             fg = fg if v is None else v
-        elif code == _REACTION:
+        elif code == EV_REACTION:
             cell.on_reaction(v, t)
         else:
             cell.on_confidence(t, confidence_decision(v[0], v[1]))
     return {"t": ts, "authority": authority, "reason": reason, "f_h": f_h, "f_g": f_g}
 
 
-def _changes(ts: list[float], auth: list[str], reasons: list[str]) -> list[dict[str, Any]]:
+def authority_changes(ts: list[float], auth: list[str], reasons: list[str]) -> list[dict[str, Any]]:
     out = []
     prev = None
     for t, a, r in zip(ts, auth, reasons, strict=True):
@@ -330,7 +291,7 @@ def _changes(ts: list[float], auth: list[str], reasons: list[str]) -> list[dict[
 def replay(bag: Path) -> list[dict[str, Any]]:
     """The authority changes a replay of the bag's inputs gives."""
     s = replay_series(bag)
-    return _changes(s["t"], s["authority"], s["reason"])
+    return authority_changes(s["t"], s["authority"], s["reason"])
 
 
 def recorded_changes(bag: Path) -> list[dict[str, Any]]:
@@ -343,11 +304,13 @@ def recorded_changes(bag: Path) -> list[dict[str, Any]]:
         if st.name != STATUS_NAME:
             continue
         kv = {v.key: v.value for v in st.values}
-        ts.append(_stamp(m) / _NS)
+        ts.append(header_stamp(m) / _NS)
         auth.append(str(st.message))
         reasons.append(kv.get("reason", ""))
     order = np.argsort(ts, kind="stable")
-    return _changes([ts[i] for i in order], [auth[i] for i in order], [reasons[i] for i in order])
+    return authority_changes(
+        [ts[i] for i in order], [auth[i] for i in order], [reasons[i] for i in order]
+    )
 
 
 def check(bag: Path, expected: dict[str, Any]) -> list[str]:
@@ -357,7 +320,7 @@ def check(bag: Path, expected: dict[str, Any]) -> list[str]:
 
 def compare(series: dict[str, Any], expected: dict[str, Any]) -> list[str]:
     """Differences between a replayed series and ``expected`` (empty when they agree)."""
-    got = _changes(series["t"], series["authority"], series["reason"])
+    got = authority_changes(series["t"], series["authority"], series["reason"])
     exp = expected["authority_changes"]
     if len(got) != len(exp):
         return [f"{len(got)} authority changes, expected {len(exp)}: got {got}, expected {exp}"]
@@ -397,8 +360,7 @@ def start_when_matched(
     from diagnostic_msgs.msg import DiagnosticArray
     from std_srvs.srv import Trigger
 
-    from pcrc_msgs_py.contract import qos_profile, topic
-    from pcrc_nodes.nodes.common import MATCHED_KEY
+    from pcrc_msgs_py.contract import MATCHED_KEY, qos_profile, topic
     from pcrc_nodes.tools.graph import ros_session
 
     ns = namespace.rstrip("/")

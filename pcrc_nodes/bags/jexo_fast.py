@@ -29,43 +29,44 @@ from pcrc_msgs_py.grip import check_frame, reaction_from_values, reaction_time_n
 from pcrc_msgs_py.values import checked_named_values
 from pcrc_nodes.bags.io.opener import mcap_files, open_bag
 from pcrc_nodes.bags.io.rawmcap import RawBag
-from pcrc_nodes.bags.jexo import (
-    _ARBITER,
-    _FRAME,
-    _FRAME_SHAPE,
-    _FRAME_SIZE,
-    _NS,
-    _ORDER,
-    _POSE,
-    _REACTION,
-    _SUM,
-    _WRENCH,
+from pcrc_nodes.bags.jexo_events import (
+    EV_ARBITER,
+    EV_FRAME,
+    EV_POSE,
+    EV_REACTION,
+    EV_SUM,
+    EV_WRENCH,
+    FRAME_SHAPE,
+    FRAME_SIZE,
+    ORDER,
     JexoInputs,
-    _kind,
     contract_name,
+    event_kind,
 )
 from pcrc_nodes.core.act.jexo_inputs import CONFIDENCE, GRIP_FRAME, REACTION, AssistInputs
 from pcrc_nodes.errors import InputError
+
+_NS = 1_000_000_000
 
 __all__ = ["fast_inputs"]
 
 _STAMP = ("header.stamp.sec", "header.stamp.nanosec")
 #: the numeric fields read per input (strings come with every group)
 _FIELDS = {
-    _SUM: ("position",),
-    _FRAME: ("height", "width", "step", "data"),
-    _REACTION: ("position", "velocity", "effort"),
-    _POSE: ("pose.position.x", "pose.position.y"),
-    _WRENCH: ("wrench.force.x", "wrench.force.y", "wrench.force.z"),
+    EV_SUM: ("position",),
+    EV_FRAME: ("height", "width", "step", "data"),
+    EV_REACTION: ("position", "velocity", "effort"),
+    EV_POSE: ("pose.position.x", "pose.position.y"),
+    EV_WRENCH: ("wrench.force.x", "wrench.force.y", "wrench.force.z"),
 }
 #: the message type each input must have
 _TYPES = {
-    _SUM: "sensor_msgs/msg/JointState",
-    _FRAME: "sensor_msgs/msg/Image",
-    _REACTION: "sensor_msgs/msg/JointState",
-    _ARBITER: "diagnostic_msgs/msg/DiagnosticArray",
-    _POSE: "geometry_msgs/msg/PoseStamped",
-    _WRENCH: "geometry_msgs/msg/WrenchStamped",
+    EV_SUM: "sensor_msgs/msg/JointState",
+    EV_FRAME: "sensor_msgs/msg/Image",
+    EV_REACTION: "sensor_msgs/msg/JointState",
+    EV_ARBITER: "diagnostic_msgs/msg/DiagnosticArray",
+    EV_POSE: "geometry_msgs/msg/PoseStamped",
+    EV_WRENCH: "geometry_msgs/msg/WrenchStamped",
 }
 
 
@@ -83,10 +84,10 @@ def fast_inputs(bag: Path) -> JexoInputs | None:
     names: dict[str, int] = {}
 
     def want(topic: str) -> bool:
-        name = contract_name(topic, _ORDER)
-        if name not in _ORDER:
+        name = contract_name(topic, ORDER)
+        if name not in ORDER:
             return False
-        names[topic] = _ORDER.index(name)
+        names[topic] = ORDER.index(name)
         return True
 
     opened = open_bag(bag, want)
@@ -108,7 +109,7 @@ def _events(bag: Path, raw: RawBag, names: dict[str, int]) -> JexoInputs:
         # (the values of a pose or F_H topic: a float array, one row per message)
         decoded = (
             _decisions(where, raw.data, rt.starts, rt.ends)
-            if key == _ARBITER
+            if key == EV_ARBITER
             else _decode(where, key, raw.data, rt.starts, rt.ends)
         )
         per_code.setdefault(key, []).append((decoded[0], rt.log_times, decoded[1]))
@@ -121,7 +122,7 @@ def _events(bag: Path, raw: RawBag, names: dict[str, int]) -> JexoInputs:
         parts = per_code[key]
         stamp = np.concatenate([p[0] for p in parts])
         log = np.concatenate([p[1] for p in parts])
-        rows = key in (_POSE, _WRENCH)
+        rows = key in (EV_POSE, EV_WRENCH)
         vals: Any = (
             np.concatenate([p[2] for p in parts]) if rows else [v for p in parts for v in p[2]]
         )
@@ -156,27 +157,27 @@ def _events(bag: Path, raw: RawBag, names: dict[str, int]) -> JexoInputs:
 def _accept(inputs: AssistInputs, code: int, stamp: NDArray[np.int64], vals: Any) -> Any:
     """Which messages of one input the assist node accepts, in arrival order (its checks
     count the rest); a reaction's value becomes its kind, its stamp when it was decided."""
-    if code == _SUM:
+    if code == EV_SUM:
         return np.ones(len(vals), dtype=bool)
-    if code == _POSE:
+    if code == EV_POSE:
         return inputs.poses(vals[:, :2])
-    if code == _WRENCH:
+    if code == EV_WRENCH:
         return inputs.forces(stamp, vals[:, :3])
-    what = {_FRAME: GRIP_FRAME, _REACTION: REACTION, _ARBITER: CONFIDENCE}[code]
+    what = {EV_FRAME: GRIP_FRAME, EV_REACTION: REACTION, EV_ARBITER: CONFIDENCE}[code]
     keep = np.array([not isinstance(v, MessageError) for v in vals], dtype=bool)
     for v in vals:
         if isinstance(v, MessageError):  # the decoder's rejections: no stamp state
             inputs.reject(what, v.reason, v.detail)
-    if code == _FRAME:
+    if code == EV_FRAME:
         ok = np.flatnonzero(keep)
         keep[ok] = inputs.frames(stamp[ok])
         return keep
     for i in np.flatnonzero(keep).tolist():
         v = vals[i]
-        if code == _REACTION:
+        if code == EV_REACTION:
             inputs.reaction()
             stamp[i] = reaction_time_ns(v)
-            vals[i] = _kind(v.kind)
+            vals[i] = event_kind(v.kind)
         else:
             inputs.confidence()
             vals[i] = (v.authority, v.reason)
@@ -200,7 +201,7 @@ def _decode(
         raise _fail(where, i, detail)
     n = len(starts)
     stamp = np.zeros(n, dtype=np.int64)
-    if code in (_POSE, _WRENCH):
+    if code in (EV_POSE, EV_WRENCH):
         return stamp, _floats(code, out.groups, stamp, n)
     vals: list[Any] = [None] * n
     for g in out.groups:
@@ -210,9 +211,9 @@ def _decode(
         ][:, 0].astype(np.int64)
         idx = g.index.tolist()
         rows: list[Any]
-        if code == _FRAME:
+        if code == EV_FRAME:
             rows = _frames(g, stamp[g.index])
-        elif code == _SUM:
+        elif code == EV_SUM:
             rows = _sums(where, g)
         else:
             rows = _reactions(g, stamp[g.index])
@@ -226,13 +227,13 @@ def _floats(
 ) -> NDArray[np.float64]:
     """Stamps (into ``stamp``) and values of a pose topic (rows x, y) or an F_H topic (rows
     F_x, F_y, F_z, |F_xy|), one row per message."""
-    out = np.zeros((n, 2 if code == _POSE else 4))
+    out = np.zeros((n, 2 if code == EV_POSE else 4))
     for g in groups:
         v = g.numbers
         stamp[g.index] = v["header.stamp.sec"][:, 0].astype(np.int64) * _NS + v[
             "header.stamp.nanosec"
         ][:, 0].astype(np.int64)
-        if code == _POSE:
+        if code == EV_POSE:
             out[g.index, 0] = v["pose.position.x"][:, 0]
             out[g.index, 1] = v["pose.position.y"][:, 0]
         else:
@@ -251,9 +252,9 @@ def _frames(g: cdr.Group, stamp: NDArray[np.int64]) -> list[Any]:
     step = g.numbers["step"][:, 0].tolist()
     encoding = str(g.strings["encoding"])
     size = data.shape[1]
-    sized = size == _FRAME_SIZE
+    sized = size == FRAME_SIZE
     peaks = data.max(axis=1).tolist() if sized and len(data) else [0] * len(data)
-    frames = list(data.reshape(len(data), *_FRAME_SHAPE)) if sized else [None] * len(data)
+    frames = list(data.reshape(len(data), *FRAME_SHAPE)) if sized else [None] * len(data)
     if len(data) and len(set(h)) == len(set(w)) == len(set(step)) == 1:
         # one call for the group: its largest cell and earliest stamp pass iff every one does
         try:
@@ -333,7 +334,7 @@ def _decisions(
     lockstep (:func:`~pcrc_msgs_py.cdr.columns.read_all`: their strings differ from one
     message to the next, so no template groups them), each through the node's decoder's
     checks (:func:`~pcrc_msgs_py.authority.authority_from_fields`)."""
-    rows = cdr.read_all(data, starts, ends, SCHEMAS[_TYPES[_ARBITER]], _decision_field)
+    rows = cdr.read_all(data, starts, ends, SCHEMAS[_TYPES[EV_ARBITER]], _decision_field)
     if rows.fallback:
         raise _FallbackError(where)
     if rows.errors:

@@ -128,7 +128,7 @@ class BagContents:
 
 
 @functools.lru_cache(maxsize=256)
-def _split(topic: str) -> tuple[str, str] | None:
+def split_topic(topic: str) -> tuple[str, str] | None:
     """(namespace, contract name) for a recorded topic, or None if it is not pcrc's."""
     for name in sorted(TOPICS, key=len, reverse=True):
         if name.startswith("/"):
@@ -158,7 +158,7 @@ def read_bag(path: str | Path, *, outputs: bool = True, decoder: Decoder = "fast
     names: dict[str, tuple[str, str]] = {}
 
     def want(topic: str) -> bool:  # what _wanted can pick: the rest is not even indexed
-        split = _split(topic)
+        split = split_topic(topic)
         if split is None or not (split[1] in _DRIVER or (outputs and split[1] in _OUTPUTS)):
             return False
         names[topic] = split

@@ -19,6 +19,7 @@ from pcrc_nodes.core.config.cell import (
 )
 from pcrc_nodes.core.model.casestudy import load_case_study
 from pcrc_nodes.errors import ConfigError
+from pcrc_nodes.nodes.registry import COMPOSABLE
 
 __all__ = [
     "ARBITER",
@@ -40,22 +41,6 @@ __all__ = [
 #: current directory first, then here.
 ROOT = Path(__file__).resolve().parents[2]
 
-#: Executables whose node can run in a composed group (``pcrc-container``): executable ->
-#: ``module:NodeClass``. The players (``pcrc-sim``, ``pcrc-signal-player``) are not: they shut
-#: their context down when their stream ends, which would stop the whole group.
-COMPOSABLE: dict[str, str] = {
-    "pcrc-tracker": "pcrc_nodes.nodes.tracker_node:TrackerNode",
-    "pcrc-aggregator": "pcrc_nodes.nodes.aggregator_node:AggregatorNode",
-    "pcrc-arbiter": "pcrc_nodes.nodes.arbiter_node:ArbiterNode",
-    "pcrc-manipulability": "pcrc_nodes.nodes.manipulability_node:ManipulabilityNode",
-    "pcrc-force": "pcrc_nodes.nodes.force_node:ForceNode",
-    "pcrc-blasting": "pcrc_nodes.nodes.blasting_node:BlastingNode",
-    "pcrc-switches": "pcrc_nodes.nodes.switch_node:SwitchNode",
-    "pcrc-hoist": "pcrc_nodes.nodes.hoist_node:HoistNode",
-    "pcrc-grip-publisher": "pcrc_nodes.nodes.grip_publisher:GripPublisher",
-    "pcrc-orientation": "pcrc_nodes.nodes.orientation_node:OrientationNode",
-    "pcrc-grip-reaction": "pcrc_nodes.nodes.reaction_node:ReactionNode",
-}
 #: The executable that keeps its own process under the default grouping (``compose: true``)
 ARBITER = "pcrc-arbiter"
 

@@ -6,13 +6,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from pcrc_nodes.errors import PcrcError
+from pcrc_nodes.errors import CONFIG_EXIT_CODE, PcrcError
 
-__all__ = ["CONFIG_EXIT_CODE", "CellTimeoutError", "LaunchError", "NodeDiedError"]
-
-#: A node exits with this code when its configuration (parameters, files it names) is invalid:
-#: restarting it cannot help, so the supervisor never does.
-CONFIG_EXIT_CODE = 2
+__all__ = ["CellTimeoutError", "LaunchError", "NodeDiedError"]
 
 
 class LaunchError(PcrcError):

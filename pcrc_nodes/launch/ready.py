@@ -17,9 +17,8 @@ import time
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.node import Node
 
-from pcrc_msgs_py.contract import QosKind, qos_profile
+from pcrc_msgs_py.contract import MATCHED_KEY, QosKind, qos_profile
 from pcrc_nodes.launch.cell import Cell
-from pcrc_nodes.nodes.common import MATCHED_KEY
 
 __all__ = ["ChainReadiness", "expected_publishers", "expected_subscriptions"]
 

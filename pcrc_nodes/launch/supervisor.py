@@ -13,9 +13,10 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from pcrc_nodes.errors import CONFIG_EXIT_CODE
 from pcrc_nodes.launch.cell import Cell, RestartPolicy
 from pcrc_nodes.launch.compose import units
-from pcrc_nodes.launch.errors import CONFIG_EXIT_CODE, NodeDiedError
+from pcrc_nodes.launch.errors import NodeDiedError
 
 __all__ = ["NodeDiedError", "Proc", "Supervisor"]
 

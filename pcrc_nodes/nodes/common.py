@@ -26,18 +26,16 @@ from rclpy.publisher import Publisher
 from rclpy.subscription import Subscription
 
 from pcrc_msgs_py.cdr.joint_state import encode_named_values
-from pcrc_msgs_py.contract import QosKind, qos_profile, topic
+from pcrc_msgs_py.contract import MATCHED_KEY, QosKind, qos_profile, topic
 from pcrc_msgs_py.errors import MessageError
 from pcrc_msgs_py.values import NamedValues, ns_to_stamp
 from pcrc_nodes.core.safety.health import LAST_REJECTED_KEY, HealthCounts
 from pcrc_nodes.core.stream.stamps import StampGuard
-from pcrc_nodes.errors import ConfigError, PcrcError
-from pcrc_nodes.launch.errors import CONFIG_EXIT_CODE
+from pcrc_nodes.errors import CONFIG_EXIT_CODE, ConfigError, PcrcError
 
 __all__ = [
     "FUTURE_TOLERANCE_S",
     "LAST_REJECTED_KEY",
-    "MATCHED_KEY",
     "Health",
     "NodeOptions",
     "SignalPublisher",
@@ -138,8 +136,6 @@ def _parameter_error(
     )
 
 
-#: Diagnostics key prefix for a publisher's matched subscriptions (``matched:<resolved topic>``).
-MATCHED_KEY = "matched:"
 #: Default tolerance (s) for stamps ahead of the clock (the tracker's ``future_tolerance``).
 FUTURE_TOLERANCE_S = 1.0
 #: At most one rejection is logged per this many ns (all are counted).

@@ -5,7 +5,7 @@ files, overrides), remappings and ``/diagnostics`` status.
 
     pcrc-container --group NAME --node NODE EXECUTABLE --ros-args ... [--node ...]
 
-``EXECUTABLE`` names the node's class through :data:`pcrc_nodes.launch.compose.COMPOSABLE`;
+``EXECUTABLE`` names the node's class through :data:`pcrc_nodes.nodes.registry.COMPOSABLE`;
 the ``--ros-args`` after it are that node's alone (``use_global_arguments=False``), exactly
 the ones its own process would get (``pcrc_nodes.launch.cell.node_command``).
 
@@ -27,10 +27,9 @@ from typing import Any
 from rclpy.context import Context
 from rclpy.node import Node
 
-from pcrc_nodes.errors import ConfigError
-from pcrc_nodes.launch.compose import COMPOSABLE
-from pcrc_nodes.launch.errors import CONFIG_EXIT_CODE
+from pcrc_nodes.errors import CONFIG_EXIT_CODE, ConfigError
 from pcrc_nodes.nodes.common import run_nodes, share_inputs
+from pcrc_nodes.nodes.registry import COMPOSABLE
 
 __all__ = ["Member", "main", "parse_members", "share_clock"]
 

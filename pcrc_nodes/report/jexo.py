@@ -15,7 +15,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from pcrc_nodes.bags.jexo import _changes, _stamp, messages, replay_series
+from pcrc_nodes.bags.jexo import authority_changes, header_stamp, messages, replay_series
 
 __all__ = ["build_jexo_report", "is_jexo_bag"]
 
@@ -35,14 +35,14 @@ def build_jexo_report(bag: Path, out: Path) -> tuple[Path, list[Path], list[str]
     s = replay_series(bag)
     t = np.asarray(s["t"])
     applied = [
-        (_stamp(m) / _NS, np.hypot(m.wrench.force.x, m.wrench.force.y))
+        (header_stamp(m) / _NS, np.hypot(m.wrench.force.x, m.wrench.force.y))
         for _, m in messages(bag, ("jexo/guidance/applied",))
     ]
     events = []
     for _, m in messages(bag, ("grip/reaction",)):
         v = dict(zip(m.name, m.position, strict=True))
         lead = v.get("lead_s", 0.0) if v.get("has_force", 0.0) else 0.0
-        events.append((_stamp(m) / _NS + min(0.0, lead), float(v.get("kind", 0.0))))
+        events.append((header_stamp(m) / _NS + min(0.0, lead), float(v.get("kind", 0.0))))
     out.mkdir(parents=True, exist_ok=True)
     fig, ax = plt.subplots(4, 1, sharex=True, figsize=(10, 7.5))
     ax[0].plot(t, s["f_h"], lw=0.8, color="k")
@@ -76,7 +76,7 @@ def build_jexo_report(bag: Path, out: Path) -> tuple[Path, list[Path], list[str]
     png = out / "jexo.png"
     fig.savefig(png, dpi=110)
     plt.close(fig)
-    changes = _changes(s["t"], s["authority"], s["reason"])
+    changes = authority_changes(s["t"], s["authority"], s["reason"])
     lines = [f"{len(t)} ticks, {len(events)} detected events, {len(changes)} authority changes"]
     rejected = s["rejected"]
     if rejected:  # left out of the replay, as the live assist node leaves them out

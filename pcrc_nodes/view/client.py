@@ -123,10 +123,15 @@ def decoder_for(channel: dict[str, Any]) -> Callable[[bytes], Any]:
     """A function decoding this channel's payloads with the schema it was advertised with."""
     encoding, schema_encoding = channel["encoding"], channel.get("schemaEncoding")
     if encoding == "cdr" and schema_encoding == "ros2msg":
-        from mcap_ros2._dynamic import generate_dynamic
+        from mcap.records import Schema
+        from mcap_ros2.decoder import DecoderFactory
 
-        decoders = generate_dynamic(channel["schemaName"], channel["schema"])
-        return decoders[channel["schemaName"]]
+        text = str(channel["schema"]).encode()
+        schema = Schema(id=1, name=channel["schemaName"], encoding="ros2msg", data=text)
+        decode = DecoderFactory().decoder_for("cdr", schema)
+        if decode is None:
+            raise ValueError(f"no ROS 2 decoder for schema {channel['schemaName']!r}")
+        return decode
     if encoding == "protobuf" and schema_encoding == "protobuf":
         from google.protobuf import descriptor_pb2, descriptor_pool, message_factory
 

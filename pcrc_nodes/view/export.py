@@ -26,7 +26,7 @@ from foxglove.channels import FrameTransformsChannel, SceneUpdateChannel
 from foxglove.mcap import MCAPWriteOptions
 
 from pcrc_nodes.bags.io.opener import open_bag
-from pcrc_nodes.bags.reader import _split
+from pcrc_nodes.bags.reader import split_topic
 from pcrc_nodes.errors import InputError
 from pcrc_nodes.view.derive import (
     GRIP_FORCE_SCHEMA,
@@ -60,7 +60,7 @@ def bag_namespace(topics: Iterable[str], preferred: str = "") -> str:
     if {f"{ns}/joint_states", f"{ns}/pcrc/authority"} & names:
         return ns
     for t in sorted(names):
-        split = _split(t)
+        split = split_topic(t)
         if split is not None and split[1] in ("joint_states", "pcrc/authority"):
             return split[0]
     return ns

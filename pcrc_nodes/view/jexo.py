@@ -22,9 +22,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from pcrc_nodes.core.sim.jexo import _FOREARM as FOREARM
-from pcrc_nodes.core.sim.jexo import _UPPER_ARM as UPPER_ARM
-from pcrc_nodes.core.sim.jexo import JOINT_NAMES
+from pcrc_nodes.core.sim.jexo import FOREARM, JOINT_NAMES, UPPER_ARM
 from pcrc_nodes.launch.cell import ROOT
 from pcrc_nodes.view.frames import WORLD_FRAME, LinkFrames, named_positions
 

@@ -37,7 +37,7 @@ from pcrc_nodes.core.config.geometry import load_blasting
 from pcrc_nodes.core.observe.blasting import ExpectedPath, WallPlane
 from pcrc_nodes.core.observe.kinematics import quat_xyzw_from_matrix
 from pcrc_nodes.core.sim.anbot import BASE, EXPECTED_LOOP, WALL, WALL_SIZE
-from pcrc_nodes.core.sim.jexo import _AIM0, PATHS
+from pcrc_nodes.core.sim.jexo import AIM0, PATHS
 from pcrc_nodes.view.frames import BASE_FRAME, WORLD_FRAME
 from pcrc_nodes.view.jexo import BASE_FRAME as JEXO_BASE_FRAME
 
@@ -98,7 +98,7 @@ class CellGeometry(NamedTuple):
         wall = WallPlane(np.zeros(3), np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0]))
         loops = [ExpectedPath(np.vstack([p, p[:1]])) for p in PATHS]
         base = np.eye(4)
-        base[:2, 3] = _AIM0
+        base[:2, 3] = AIM0
         lo = np.min(np.vstack(PATHS), axis=0) - 0.15
         hi = np.max(np.vstack(PATHS), axis=0) + 0.15
         size = (float(hi[0] - lo[0]), float(hi[1] - lo[1]))

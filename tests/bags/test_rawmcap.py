@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 from rosbags.rosbag2 import Reader
 
-from pcrc_nodes.bags.io.rawmcap import RawBag, _read, read_mcap
+from pcrc_nodes.bags.io import rawmcap
+from pcrc_nodes.bags.io.rawmcap import RawBag, read_mcap
 from pcrc_nodes.bags.scenarios import BAGS
 
 SHIPPED = sorted(p.parent.name for p in BAGS.glob("*/metadata.yaml"))
@@ -31,8 +32,8 @@ def test_both_ways_give_rosbags_messages(key: str) -> None:
     """Indexed and walked reads give every topic's messages (log time, bytes) exactly as
     rosbags' reader yields them, and the same first and last log times."""
     files = sorted((BAGS / key).glob("*.mcap"))
-    indexed = _read(files, lambda t: True, indexed=True)
-    walked = _read(files, lambda t: True, indexed=False)
+    indexed = rawmcap._read(files, lambda t: True, indexed=True)
+    walked = rawmcap._read(files, lambda t: True, indexed=False)
     with Reader(BAGS / key) as r:
         ref: dict[str, list[tuple[int, bytes]]] = {}
         for c, t, data in r.messages():
@@ -61,7 +62,7 @@ def test_a_wrong_index_or_no_summary_falls_back_to_the_walk(tmp_path: Path) -> N
     """An index entry pointing off its record, or a file cut before its summary, still reads
     every message right (by walking); a cut file reads what it holds."""
     src = next((BAGS / "hoist_hurried").glob("*.mcap"))
-    ref = _messages(_read([src], lambda t: True, indexed=False))
+    ref = _messages(rawmcap._read([src], lambda t: True, indexed=False))
     bad = tmp_path / "bad.mcap"
     _with_damaged_index(src, bad)
     assert _messages(read_mcap([bad], lambda t: True)) == ref

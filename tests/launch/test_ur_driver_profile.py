@@ -24,7 +24,7 @@ from pcrc_msgs_py.contract import QosKind, qos_profile
 from pcrc_nodes.core.observe.blasting import blasting_point, pose_from_xyz_quat
 from pcrc_nodes.core.observe.kinematics import JOINT_NAMES, quat_xyzw_from_matrix
 from pcrc_nodes.core.sim.anbot import EXPECTED_LOOP, WALL, arm
-from pcrc_nodes.core.sim.closed_loop import ClosedLoopConfig, _aim_pose
+from pcrc_nodes.core.sim.closed_loop import ClosedLoopConfig, aim_pose
 from pcrc_nodes.launch.cell import NodeSpec, load_cell
 from pcrc_nodes.launch.driver import apply_driver, load_driver
 from pcrc_nodes.launch.ready import ChainReadiness
@@ -56,7 +56,7 @@ def test_closed_loop_cell_with_the_ur_profile_against_a_simulated_driver(tmp_pat
     robot = arm()
     aim = EXPECTED_LOOP.at(0.4)  # on the expected loop, section 1
     q = robot.ik(
-        _aim_pose(aim, ClosedLoopConfig()), np.array([-0.218, -1.08, 1.742, -0.661, 1.353, -3.142])
+        aim_pose(aim, ClosedLoopConfig()), np.array([-0.218, -1.08, 1.742, -0.661, 1.353, -3.142])
     ).q
     T_wall_nozzle = robot.fk(q)
     T_base_tcp = np.linalg.inv(base) @ T_wall_nozzle

@@ -14,10 +14,10 @@ import pytest
 
 from pcrc_nodes.core.observe.blasting import matrix_from_quat_xyzw
 from pcrc_nodes.core.sim.jexo import (
-    _AIM0,
-    _FOREARM,
-    _UPPER_ARM,
+    AIM0,
+    FOREARM,
     JOINT_NAMES,
+    UPPER_ARM,
     JexoSim,
     joint_positions,
 )
@@ -65,7 +65,7 @@ def test_laser_point_and_hand_equal_the_simulators_kinematics(
     beam = np.array(
         [math.sin(pan) * math.cos(tilt), math.sin(tilt), -math.cos(pan) * math.cos(tilt)]
     )
-    shoulder = np.array([_AIM0[0], _AIM0[1], standoff])
+    shoulder = np.array([AIM0[0], AIM0[1], standoff])
     placed_hand = _matrix(by_child["jexo_aim"]) @ _matrix(by_child["jexo_hand"])
     assert np.abs(placed_hand[:3, 3] - (shoulder + standoff * beam)).max() <= 1e-9
     assert np.abs(laser[:3, 2] - beam).max() <= 1e-9
@@ -91,14 +91,14 @@ def test_urdf_numbers_are_the_simulators() -> None:
     root = ET.parse(JEXO_URDF).getroot()
     joints = {j.attrib["name"]: j for j in root.iter("joint")}
     mount = [float(x) for x in joints["jexo_mount"].find("origin").attrib["xyz"].split()]
-    assert mount == [float(_AIM0[0]), float(_AIM0[1]), 0.0]
+    assert mount == [float(AIM0[0]), float(AIM0[1]), 0.0]
     elbow = [float(x) for x in joints["jexo_elbow"].find("origin").attrib["xyz"].split()]
     wrist = [float(x) for x in joints["jexo_wrist"].find("origin").attrib["xyz"].split()]
-    assert (-elbow[2], -wrist[2]) == (_UPPER_ARM, _FOREARM)
-    assert _UPPER_ARM == _FOREARM
+    assert (-elbow[2], -wrist[2]) == (UPPER_ARM, FOREARM)
+    assert UPPER_ARM == FOREARM
     mimic = joints["jexo_upper_arm_offset"].find("mimic").attrib
     assert (mimic["joint"], float(mimic["multiplier"])) == ("jexo_elbow", -0.5)
-    assert np.array_equal(JexoFrames().base[:2, 3], _AIM0)
+    assert np.array_equal(JexoFrames().base[:2, 3], AIM0)
 
 
 def test_jexo_joint_state_refusals() -> None:

@@ -23,7 +23,7 @@ from visualization_msgs.msg import MarkerArray
 
 from pcrc_msgs_py.contract import qos_profile, topic
 from pcrc_nodes.core.observe.blasting import matrix_from_quat_xyzw
-from pcrc_nodes.core.sim.jexo import _AIM0, PATHS
+from pcrc_nodes.core.sim.jexo import AIM0, PATHS
 from pcrc_nodes.launch.cell import load_cell
 from pcrc_nodes.launch.supervisor import Supervisor
 from pcrc_nodes.view.client import FoxgloveClient, decoder_for
@@ -225,7 +225,7 @@ def test_client_decodes_the_jexo_cell(tmp_path: Path) -> None:
     for ft in got[TF]:
         by_child = {t.child_frame_id: t for t in ft.transforms}
         assert by_child["jexo_aim"].parent_frame_id == "wall"
-        assert np.allclose(_vec(by_child["jexo_aim"].translation)[:2], _AIM0, atol=1e-12)
+        assert np.allclose(_vec(by_child["jexo_aim"].translation)[:2], AIM0, atol=1e-12)
         laser, hand = by_child["laser_point"], by_child["jexo_hand"]
         assert (laser.parent_frame_id, hand.parent_frame_id) == ("wall", "jexo_aim")
         stamp = laser.timestamp.seconds * 1_000_000_000 + laser.timestamp.nanos

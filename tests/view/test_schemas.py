@@ -3,8 +3,9 @@ Foxglove's own mcap_ros2 reader, which then decodes rclpy's CDR of every contrac
 
 from __future__ import annotations
 
+from typing import Any
+
 import pytest
-from mcap_ros2._dynamic import generate_dynamic
 from rclpy.serialization import serialize_message
 
 from pcrc_msgs_py.contract import TOPICS
@@ -18,7 +19,7 @@ TYPES = sorted({t.type for t in TOPICS.values()} | {"visualization_msgs/msg/Mark
 def test_schema_decodes_rclpy_cdr(type_name: str) -> None:
     """A default message of each type, serialised by rclpy, decodes through the schema."""
     schema = ros2msg_schema(type_name)
-    decode = generate_dynamic(type_name, schema)[type_name]
+    decode = _decoder(type_name, schema)
     cls = get_message(type_name)
     msg = cls()
     decoded = decode(serialize_message(msg))
@@ -48,12 +49,25 @@ def test_decoded_values_equal_the_message() -> None:
 
     m = JointState(name=["C", "Omega"], position=[0.25, -1.5])
     m.header.stamp.sec, m.header.stamp.nanosec = 12, 345
-    d = generate_dynamic(
-        "sensor_msgs/msg/JointState", ros2msg_schema("sensor_msgs/msg/JointState")
-    )["sensor_msgs/msg/JointState"](serialize_message(m))
+    d = _decoder("sensor_msgs/msg/JointState", ros2msg_schema("sensor_msgs/msg/JointState"))(
+        serialize_message(m)
+    )
     assert (d.name, d.position, d.header.stamp.sec, d.header.stamp.nanosec) == (
         ["C", "Omega"],
         [0.25, -1.5],
         12,
         345,
     )
+
+
+def _decoder(type_name: str, schema: str) -> Any:
+    """The Foxglove test client's decoder of a channel advertised with ``schema``."""
+    from pcrc_nodes.view.client import decoder_for
+
+    channel = {
+        "encoding": "cdr",
+        "schemaEncoding": "ros2msg",
+        "schemaName": type_name,
+        "schema": schema,
+    }
+    return decoder_for(channel)

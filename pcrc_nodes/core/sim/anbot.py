@@ -81,7 +81,7 @@ SCENARIOS = ("normal", "singularity", "exp1", "exp2")
 WALL = WallPlane()
 #: Width (x) and height (z) of the wall section, m.
 WALL_SIZE = (1.2, 1.8)
-_CENTRE = np.array([0.6, 0.9])
+CENTRE = np.array([0.6, 0.9])
 #: The UR-10 base_link pose in the wall frame.
 BASE = pose_matrix(
     [[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]],
@@ -100,8 +100,8 @@ _POSE_RATE = 50.0
 _WRENCH_RATE = 100.0
 _SWITCH_RATE = 20.0
 _STANDOFF = 0.4  # perpendicular nozzle distance from the wall, m
-_YAW_GAIN = 0.8  # rad of nozzle yaw per m of aim point from the centre (reach)
-_PITCH_GAIN = 0.9  # rad of nozzle pitch per m of aim height from the centre
+YAW_GAIN = 0.8  # rad of nozzle yaw per m of aim point from the centre (reach)
+PITCH_GAIN = 0.9  # rad of nozzle pitch per m of aim height from the centre
 _ADMITTANCE = 35.0  # N s/m: handlebar force per nozzle speed
 _ROT_ADMITTANCE = 4.0  # N m s/rad
 _SINGULAR_W = 0.03  # w of the pose the operator pushes towards when stretching the arm
@@ -182,7 +182,7 @@ class _Builder:
         )
 
 
-def _react(rng: np.random.Generator) -> float:
+def react(rng: np.random.Generator) -> float:
     """An operator's reaction delay (s)."""
     return float(rng.uniform(0.2, 0.45))
 
@@ -190,13 +190,13 @@ def _react(rng: np.random.Generator) -> float:
 def _raster_plan(rng: np.random.Generator, rows: int, *, singular: bool) -> _Plan:
     """Horizontal passes over the section, stepping down between passes, the nozzle panned
     against the direction of travel (it swings through perpendicular at each turn-around)."""
-    b = _Builder(rng, _CENTRE + np.array([0.0, -0.3]))
+    b = _Builder(rng, CENTRE + np.array([0.0, -0.3]))
     b.hold(1.5)
-    bm_on = b.now + _react(rng)
+    bm_on = b.now + react(rng)
     b.hold(bm_on - b.now + 0.3)
     top, step = 1.65, 0.19
     b.move(np.array([0.1, top]), 0.3, pan=-20.0)
-    bb_on = b.now + _react(rng)
+    bb_on = b.now + react(rng)
     b.hold(bb_on - b.now + 0.2)
     x_lo, x_hi = 0.1, 1.1
     for r in range(rows):
@@ -209,16 +209,16 @@ def _raster_plan(rng: np.random.Generator, rows: int, *, singular: bool) -> _Pla
             b.move(np.array([b.p[-1][0], z - step]), 0.2, pan=turn)
     if singular:
         # go to the centre, then stretch the arm far beyond the section's right edge
-        b.move(_CENTRE, 0.25, pan=0.0)
+        b.move(CENTRE, 0.25, pan=0.0)
         b.move(_singular_aim(), 0.15)
         b.hold(4.0)
-        bb_off = b.now + _react(rng)
-        b.move(_CENTRE, 0.25)
+        bb_off = b.now + react(rng)
+        b.move(CENTRE, 0.25)
     else:
-        bb_off = b.now + _react(rng)
+        bb_off = b.now + react(rng)
         b.hold(bb_off - b.now + 0.3)
-        b.move(_CENTRE + np.array([0.0, -0.3]), 0.3, pan=0.0)
-    bm_off = b.now + _react(rng)
+        b.move(CENTRE + np.array([0.0, -0.3]), 0.3, pan=0.0)
+    bm_off = b.now + react(rng)
     return b.plan((bm_on, bm_off), (bb_on, bb_off), tail=bm_off - b.now + 2.0)
 
 
@@ -226,16 +226,16 @@ def _loop_plan(rng: np.random.Generator, path: ExpectedPath, speed: float) -> _P
     """Follow ``path`` from its start at about ``speed`` m/s with both switches held."""
     b = _Builder(rng, path.at(0.0) + np.array([0.05, -0.08]))
     b.hold(1.0)
-    bm_on = b.now + _react(rng)
+    bm_on = b.now + react(rng)
     b.hold(bm_on - b.now + 0.2)
     b.move(path.at(0.0), 0.1, pan=20.0)
-    bb_on = b.now + _react(rng)
+    bb_on = b.now + react(rng)
     b.hold(bb_on - b.now + 0.3)
     for v in path.vertices[1:]:
         b.move(v, speed)
-    bb_off = b.now + _react(rng)
+    bb_off = b.now + react(rng)
     b.hold(bb_off - b.now + 0.3)
-    bm_off = b.now + _react(rng)
+    bm_off = b.now + react(rng)
     return b.plan((bm_on, bm_off), (bb_on, bb_off), tail=bm_off - b.now + 1.5)
 
 
@@ -347,7 +347,7 @@ def _aim_poses(
     return T
 
 
-def _aim_to_pose(aim: FloatArray, yaw: float, pitch: float, standoff: float) -> FloatArray:
+def aim_to_pose(aim: FloatArray, yaw: float, pitch: float, standoff: float) -> FloatArray:
     """One nozzle pose (4 x 4) aiming at ``aim``."""
     poses = _aim_poses(
         np.asarray(aim)[None], np.array([yaw]), np.array([pitch]), np.array([standoff])
@@ -358,13 +358,13 @@ def _aim_to_pose(aim: FloatArray, yaw: float, pitch: float, standoff: float) -> 
 def _reach(aim: FloatArray) -> tuple[FloatArray, FloatArray]:
     """Yaw and pitch (rad) the operator adds to reach an aim point (N x 2) away from the
     centre; beyond the section they stop turning the nozzle and stretch the arm instead."""
-    d = np.asarray(aim, dtype=float) - _CENTRE
-    yaw = _YAW_GAIN * np.clip(d[..., 0], -0.5, 0.5)
-    pitch = -_PITCH_GAIN * np.clip(d[..., 1], -0.85, 0.85)
+    d = np.asarray(aim, dtype=float) - CENTRE
+    yaw = YAW_GAIN * np.clip(d[..., 0], -0.5, 0.5)
+    pitch = -PITCH_GAIN * np.clip(d[..., 1], -0.85, 0.85)
     return yaw, pitch
 
 
-def _aim_angles(aim: FloatArray, pan: float) -> tuple[float, float]:
+def aim_angles(aim: FloatArray, pan: float) -> tuple[float, float]:
     yaw, pitch = _reach(aim)
     return pan + float(yaw), float(pitch)
 
@@ -376,11 +376,11 @@ def _singular_aim() -> FloatArray:
     robot = arm()
     direction = np.array([1.0, 0.0])
     q = Q_SEED.copy()
-    aim = _CENTRE.copy()
+    aim = CENTRE.copy()
     for r in np.arange(0.0, 2.5, 0.005):
-        cand = _CENTRE + r * direction
-        yaw, pitch = _aim_angles(cand, 0.0)
-        res = robot.ik(_aim_to_pose(cand, yaw, pitch, _STANDOFF), q)
+        cand = CENTRE + r * direction
+        yaw, pitch = aim_angles(cand, 0.0)
+        res = robot.ik(aim_to_pose(cand, yaw, pitch, _STANDOFF), q)
         if not res.converged:
             break
         q, aim = res.q, cand
@@ -406,7 +406,7 @@ def _simulate_plan(name: str, seed: int, plan: _Plan, wander_sd: float) -> Scena
 
     tremor = ou_noise(rng, len(t), dt, 0.35, 0.05, 2)  # hand tremor, m/s^2
     aim, _ = second_order_follow(
-        ref, t, plan.points[0], delay=_react(rng), wn=4.0, zeta=0.8, disturbance=tremor
+        ref, t, plan.points[0], delay=react(rng), wn=4.0, zeta=0.8, disturbance=tremor
     )
     aim = aim + smooth_noise(rng, len(t), dt, wander_sd, 2.0, 2)  # slow wander, corrected
     pan = np.radians(np.interp(t, plan.t, plan.pan_deg))

@@ -41,17 +41,17 @@ from pcrc_nodes.core.model.pipeline import Pipeline
 from pcrc_nodes.core.observe.blasting import ExpectedPath, blasting_point
 from pcrc_nodes.core.observe.kinematics import UR10
 from pcrc_nodes.core.sim.anbot import (
-    _CENTRE,
-    _PITCH_GAIN,
-    _YAW_GAIN,
+    CENTRE,
     EXPECTED_LOOP,
+    PITCH_GAIN,
     Q_SEED,
     WALL,
-    _aim_angles,
-    _aim_to_pose,
-    _react,
+    YAW_GAIN,
+    aim_angles,
+    aim_to_pose,
     arm,
     exp2_intent,
+    react,
 )
 from pcrc_nodes.core.sim.common import FloatArray
 
@@ -127,12 +127,12 @@ def limit_joint_velocities(qdot: ArrayLike, limits: ArrayLike) -> FloatArray:
     return v / worst if worst > 1.0 else v
 
 
-def _aim_pose(point: FloatArray, cfg: ClosedLoopConfig) -> FloatArray:
+def aim_pose(point: FloatArray, cfg: ClosedLoopConfig) -> FloatArray:
     """The nozzle pose aiming at wall ``point`` as the operator aims (the open-loop
-    simulator's :func:`_aim_to_pose`, written out for one pose: it runs every step)."""
+    simulator's :func:`aim_to_pose`, written out for one pose: it runs every step)."""
     u, v = float(point[0]), float(point[1])
-    yaw = math.radians(cfg.pan_deg) + _YAW_GAIN * min(max(u - _CENTRE[0], -0.5), 0.5)
-    pitch = -_PITCH_GAIN * min(max(v - _CENTRE[1], -0.85), 0.85)
+    yaw = math.radians(cfg.pan_deg) + YAW_GAIN * min(max(u - CENTRE[0], -0.5), 0.5)
+    pitch = -PITCH_GAIN * min(max(v - CENTRE[1], -0.85), 0.85)
     cy, sy, cp, sp = math.cos(yaw), math.sin(yaw), math.cos(pitch), math.sin(pitch)
     z = (sy * cp, cy * cp, -sp)
     x = (cy, -sy, 0.0)
@@ -150,9 +150,9 @@ def _aim_pose(point: FloatArray, cfg: ClosedLoopConfig) -> FloatArray:
 
 
 def _aim_pose_reference(point: FloatArray, cfg: ClosedLoopConfig) -> FloatArray:
-    """:func:`_aim_pose` through the open-loop simulator's own functions (for the tests)."""
-    yaw, pitch = _aim_angles(point, math.radians(cfg.pan_deg))
-    return _aim_to_pose(point, yaw, pitch, cfg.standoff)
+    """:func:`aim_pose` through the open-loop simulator's own functions (for the tests)."""
+    yaw, pitch = aim_angles(point, math.radians(cfg.pan_deg))
+    return aim_to_pose(point, yaw, pitch, cfg.standoff)
 
 
 @dataclass(frozen=True, slots=True)
@@ -171,7 +171,7 @@ class Planner:
     def twist(self, pose: FloatArray, here: float) -> FloatArray:
         """Tool twist (world axes) from ``pose`` towards the target pose."""
         cfg = self.cfg
-        tw = cfg.planner_gain * pose_error(pose, _aim_pose(self.target(here), cfg))
+        tw = cfg.planner_gain * pose_error(pose, aim_pose(self.target(here), cfg))
         lin, rot = float(np.linalg.norm(tw[:3])), float(np.linalg.norm(tw[3:]))
         if lin > cfg.planner_max_speed:
             tw[:3] *= cfg.planner_max_speed / lin
@@ -205,11 +205,11 @@ class ClosedLoopAnbot:
         self._rng = rng
         # the operator's timeline (s): hold, press Bm, approach the path start, press Bb
         self.start_point = self.path.at(0.0) + np.array([0.05, -0.08])
-        self.t_bm_on = 1.0 + _react(rng)
+        self.t_bm_on = 1.0 + react(rng)
         approach = float(np.linalg.norm(self.path.at(0.0) - self.start_point)) / 0.1
         self.t_reach = self.t_bm_on + 0.2 + approach
-        self.t_bb_on = self.t_reach + _react(rng) + 0.3
-        self._react_off = (_react(rng), _react(rng))
+        self.t_bb_on = self.t_reach + react(rng) + 0.3
+        self._react_off = (react(rng), react(rng))
         path_len = float(np.sum(np.linalg.norm(np.diff(self._ipts, axis=0), axis=1)))
         #: the longest the run can take (s): the operator's whole intended path at its pace,
         #: with a margin for being held back by the nozzle, then releasing both switches
@@ -220,7 +220,7 @@ class ClosedLoopAnbot:
         # state
         self.t = 0.0
         self.s = 0.0  # operator's progress along the loop (arc length, m)
-        res = self.robot.ik(_aim_pose(self.start_point, cfg), Q_SEED)
+        res = self.robot.ik(aim_pose(self.start_point, cfg), Q_SEED)
         self.q = res.q
         self.qdot = np.zeros(6)
         self._cmd: FloatArray | None = None
@@ -361,7 +361,7 @@ class ClosedLoopAnbot:
             self.force = np.zeros(3)
             self.torque = np.zeros(3)
             return
-        err = pose_error(self._pose, _aim_pose(aim, cfg))
+        err = pose_error(self._pose, aim_pose(aim, cfg))
         self.force = cfg.hand_stiffness * err[:3] + self._tremor[:3]
         self.torque = cfg.hand_rot_stiffness * err[3:] + 0.1 * self._tremor[3:]
 

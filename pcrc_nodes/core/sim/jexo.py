@@ -86,21 +86,21 @@ PATHS: tuple[F64, F64] = (PATH_A, PATH_B)
 #: aims at the wall ``standoff`` away; pan and tilt turn it, the elbow sets the stand-off.
 JOINT_NAMES = ("jexo_shoulder_pan", "jexo_shoulder_tilt", "jexo_elbow")
 #: Where the shoulder faces on the wall (m): the middle of both loops.
-_AIM0 = np.array([0.5, -0.36])
-_UPPER_ARM = 0.30  # m
+AIM0 = np.array([0.5, -0.36])
+UPPER_ARM = 0.30  # m
 #: The human's own path keeping (injected): a weak spring toward their path, capped.
 _KEEP_N_PER_M = 20.0
 _KEEP_MAX_N = 3.0
-_FOREARM = 0.30  # m
+FOREARM = 0.30  # m
 
 
 def joint_positions(point: F64, standoff: float) -> F64:
     """Joint angles (rad) of the pointing model aiming the laser at ``point`` (2,)."""
-    d = np.asarray(point, dtype=float) - _AIM0
+    d = np.asarray(point, dtype=float) - AIM0
     pan = math.atan2(float(d[0]), standoff)
     tilt = math.atan2(float(d[1]), math.hypot(standoff, float(d[0])))
-    reach = float(np.clip(standoff, 0.05, _UPPER_ARM + _FOREARM - 1e-6))
-    c = (reach**2 - _UPPER_ARM**2 - _FOREARM**2) / (2 * _UPPER_ARM * _FOREARM)
+    reach = float(np.clip(standoff, 0.05, UPPER_ARM + FOREARM - 1e-6))
+    c = (reach**2 - UPPER_ARM**2 - FOREARM**2) / (2 * UPPER_ARM * FOREARM)
     elbow = math.acos(float(np.clip(c, -1.0, 1.0)))
     return np.array([pan, tilt, elbow])
 

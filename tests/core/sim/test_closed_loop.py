@@ -93,7 +93,7 @@ def test_planner_brings_the_nozzle_back_and_along_the_path() -> None:
     sim = cl.ClosedLoopAnbot("exp2", 0)
     robot = arm()
     start = EXPECTED_LOOP.at(0.3) + np.array([0.0, 0.15])  # above the top edge: outside
-    sim.q = robot.ik(cl._aim_pose(start, sim.cfg), sim.q).q
+    sim.q = robot.ik(cl.aim_pose(start, sim.cfg), sim.q).q
     sim.t_bm_on = 0.0  # Bm held: the planner may move
     sim.advance(0.0)
     sim._observe()
@@ -171,4 +171,4 @@ def test_aim_pose_is_the_open_loop_simulators(point: tuple[float, float]) -> Non
     """The per-step aim pose, written out for speed, is the open-loop simulator's exactly."""
     cfg = cl.ClosedLoopConfig()
     p = np.array(point)
-    np.testing.assert_array_equal(cl._aim_pose(p, cfg), cl._aim_pose_reference(p, cfg))
+    np.testing.assert_array_equal(cl.aim_pose(p, cfg), cl._aim_pose_reference(p, cfg))
