@@ -27,7 +27,7 @@ from typing import Any
 from rclpy.context import Context
 from rclpy.node import Node
 
-from pcrc_nodes.errors import CONFIG_EXIT_CODE, ConfigError
+from pcrc_nodes.errors import CONFIG_EXIT_CODE, ConfigError, PcrcError
 from pcrc_nodes.nodes.common import run_nodes, share_inputs
 from pcrc_nodes.nodes.registry import COMPOSABLE
 
@@ -48,7 +48,17 @@ class Member:
         module, cls_name = COMPOSABLE[self.executable].split(":")
         cls: Callable[..., Node] = getattr(importlib.import_module(module), cls_name)
         args = list(self.ros_args)
-        return lambda: cls(context=context, cli_args=args, use_global_arguments=False)
+        name = self.name
+
+        def build() -> Node:
+            try:
+                return cls(context=context, cli_args=args, use_global_arguments=False)
+            except PcrcError as e:  # in a group, the one error line says whose it is
+                if name in str(e):
+                    raise
+                raise ConfigError(f"{name}: {e}") from None
+
+        return build
 
 
 def parse_members(argv: Sequence[str]) -> tuple[str, list[Member]]:
