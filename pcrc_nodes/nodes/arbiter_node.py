@@ -71,6 +71,9 @@ class ArbiterConfig:
     panic_button: int
     watchdog_period: float
     future_tolerance: float
+    authority_key_file: str
+    authenticate_switches: bool
+    min_release: float
 
 
 class ArbiterNode(Node):
@@ -126,26 +129,32 @@ class ArbiterNode(Node):
                 high=1.0,
             ),
             future_tolerance=declare_future_tolerance(self),
+            authority_key_file=declare(
+                self,
+                "authority_key_file",
+                "",
+                "file with the HMAC key that signs pcrc/authority (chmod 600);"
+                " empty: $PCRC_AUTHORITY_KEY_FILE, else unsigned",
+            ),
+            authenticate_switches=declare(
+                self,
+                "authenticate_switches",
+                False,
+                "accept only switch messages signed with the key",
+            ),
+            min_release=declare(
+                self,
+                "min_release",
+                0.1,
+                "s a release must last (two messages at least) to re-arm: one forged 'released'"
+                " message cannot",
+                low=0.0,
+                high=5.0,
+            ),
         )
-        key_file = declare(
-            self,
-            "authority_key_file",
-            "",
-            "file with the HMAC key that signs pcrc/authority (chmod 600);"
-            " empty: $PCRC_AUTHORITY_KEY_FILE, else unsigned",
-        )
-        signed_switches = declare(
-            self, "authenticate_switches", False, "accept only switch messages signed with the key"
-        )
-        min_release = declare(
-            self,
-            "min_release",
-            0.1,
-            "s a release must last (two messages at least) to re-arm: one forged 'released'"
-            " message cannot",
-            low=0.0,
-            high=5.0,
-        )
+        key_file = self.cfg.authority_key_file
+        signed_switches = self.cfg.authenticate_switches
+        min_release = self.cfg.min_release
         try:
             case = load_case_study(self.cfg.case_study)
             self.key = load_key_from(key_file)

@@ -67,6 +67,7 @@ class MuxConfig:
     joint_names: tuple[str, ...]
     frame_id: str
     joint_states_topic: str
+    authority_key_file: str
 
     @property
     def timing(self) -> MuxTiming:
@@ -258,19 +259,20 @@ class MuxNode(Node):
                 "joint_states",
                 "JointState topic a JointTrajectory stop holds the measured positions of",
             ),
+            authority_key_file=declare(
+                self,
+                "authority_key_file",
+                "",
+                "file with the HMAC key pcrc/authority is signed with (chmod 600); empty:"
+                " $PCRC_AUTHORITY_KEY_FILE, else unsigned messages are accepted",
+            ),
         )
         if msg_type == "joint_trajectory" and not self.cfg.joint_names:
             raise ConfigError(
                 "parameter joint_names: a joint_trajectory mux needs the joints, got []"
             )
         self.mux = CommandMux(self.cfg.sources, self.cfg.timing)
-        key_file = declare(
-            self,
-            "authority_key_file",
-            "",
-            "file with the HMAC key pcrc/authority is signed with (chmod 600); empty:"
-            " $PCRC_AUTHORITY_KEY_FILE, else unsigned messages are accepted",
-        )
+        key_file = self.cfg.authority_key_file
         try:
             key = load_key_from(key_file)
         except KeyFileError as e:
