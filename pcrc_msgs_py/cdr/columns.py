@@ -31,7 +31,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pcrc_msgs_py.cdr.schemas import PRIMITIVES, Schema
-from pcrc_msgs_py.cdr.wire import MessageError, decode_text, is_other_cdr, read_string
+from pcrc_msgs_py.cdr.wire import MessageError, is_other_cdr, read_string
 
 __all__ = [
     "Decoded",
@@ -382,10 +382,14 @@ class _Lockstep:
                     check = np.flatnonzero(odd.any(axis=1))
                     idx, start, length = idx[check], start[check], length[check]
                 for i, a, m in zip(idx.tolist(), start.tolist(), length.tolist(), strict=True):
-                    try:
-                        text = decode_text(data[a : a + m], path, a)
-                    except MessageError:
+                    raw = data[a : a + m]  # decode_text's rules, inlined: this runs per string
+                    if 0 in raw:
                         bad[i] = True  # walked alone, it says why
+                        continue
+                    try:
+                        text = raw.decode("utf-8")
+                    except UnicodeDecodeError:
+                        bad[i] = True
                         continue
                     if not wanted:
                         continue

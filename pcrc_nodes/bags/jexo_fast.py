@@ -27,7 +27,7 @@ from pcrc_msgs_py.cdr import columns as cdr
 from pcrc_msgs_py.errors import MessageError
 from pcrc_msgs_py.grip import check_frame, reaction_from_values, reaction_time_ns
 from pcrc_msgs_py.values import checked_named_values
-from pcrc_nodes.bags.io.opener import mcap_files, open_bag
+from pcrc_nodes.bags.io.opener import open_mcap
 from pcrc_nodes.bags.io.rawmcap import RawBag
 from pcrc_nodes.bags.jexo_events import (
     EV_ARBITER,
@@ -79,8 +79,6 @@ def fast_inputs(bag: Path) -> JexoInputs | None:
     :func:`pcrc_nodes.bags.jexo._inputs` gives them, or None when the bag is not one this
     reader handles (the caller then uses rosbags); InputError names a message that is not
     CDR (or a grip/sum without its values)."""
-    if mcap_files(Path(bag)) is None:
-        return None
     names: dict[str, int] = {}
 
     def want(topic: str) -> bool:
@@ -90,8 +88,8 @@ def fast_inputs(bag: Path) -> JexoInputs | None:
         names[topic] = ORDER.index(name)
         return True
 
-    opened = open_bag(bag, want)
-    if opened.reader != "mcap":  # pcrc's MCAP reader could not take it
+    opened = open_mcap(bag, want)
+    if opened is None:  # not a bag pcrc's MCAP reader takes: rosbags reads it (the caller)
         return None
     try:
         return _events(bag, opened.raw, names)

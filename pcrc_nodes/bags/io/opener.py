@@ -29,7 +29,7 @@ from pcrc_msgs_py.cdr import columns as cdr
 from pcrc_nodes.bags.io.rawmcap import McapError, RawBag, RawTopic, read_mcap
 from pcrc_nodes.errors import InputError
 
-__all__ = ["Bag", "list_topics", "mcap_files", "open_bag", "typestore"]
+__all__ = ["Bag", "list_topics", "mcap_files", "open_bag", "open_mcap", "typestore"]
 
 _NS = 1_000_000_000
 
@@ -155,15 +155,25 @@ def open_bag(
         raise InputError(f"{p}: no such bag")
     want = wanted or _everything
     if prefer == "mcap":
-        files = mcap_files(p)
-        if files is not None:
-            try:
-                raw = read_mcap(files, want)
-                defs = {t: (rt.msgtype, "") for t, rt in raw.topics.items()}
-                return Bag(p, raw, "mcap", definitions=defs)
-            except McapError:
-                pass  # rosbags reads what this reader cannot, or names what is wrong
+        bag = open_mcap(p, want)
+        if bag is not None:
+            return bag
     return _through_rosbags(p, want)
+
+
+def open_mcap(path: str | Path, wanted: Callable[[str], bool] | None = None) -> Bag | None:
+    """:func:`open_bag` through pcrc's MCAP reader only: None for a bag it cannot read (not
+    uncompressed-file MCAP, or a file it cannot take), which rosbags then reads or names."""
+    p = Path(path)
+    files = mcap_files(p)
+    if files is None:
+        return None
+    try:
+        raw = read_mcap(files, wanted or _everything)
+    except McapError:
+        return None
+    defs = {t: (rt.msgtype, "") for t, rt in raw.topics.items()}
+    return Bag(p, raw, "mcap", definitions=defs)
 
 
 def list_topics(path: str | Path) -> dict[str, str]:
