@@ -12,30 +12,47 @@ EXTRAS := --extra dev --extra ray
 
 .PHONY: demo test check docs lock upgrade-latest lint bench clean
 
+# Bytecode is compiled once and kept (the venv at install, pcrc's own modules on first import):
+# with PYTHONDONTWRITEBYTECODE set, every node process the tests start would compile rclpy,
+# numpy, scipy and pcrc again, about 2 s of CPU each
+unexport PYTHONDONTWRITEBYTECODE
+
 # The venv is rebuilt from scratch whenever the lock or pyproject changes, so it holds exactly
 # the lock's versions (hash-checked) and pcrc itself, editable.
 $(STAMP): $(LOCK) pyproject.toml
 	rm -rf $(VENV)
 	$(PY) -m venv $(VENV)
 	$(BIN)/pip install -q "uv==$(UV_VERSION)"
-	$(UV) pip install -q --python $(BIN)/python --require-hashes -r $(LOCK)
+	$(UV) pip install -q --python $(BIN)/python --require-hashes --compile-bytecode -r $(LOCK)
 	$(UV) pip install -q --python $(BIN)/python --no-deps -e .
 	touch $(STAMP)
 
 demo: $(STAMP)
 	$(BIN)/pcrc demo
 
-# everything, as CI runs it: lint, types, the docs build and the whole suite
+# pytest: the 25 slowest tests printed, JUnit XML under out/test-results/
+PYTEST := $(BIN)/pytest -q --durations=25
+# the tests that start no DDS participant run on every core; the live ones one at a time,
+# since their timing bounds are measured against a machine that is not also running the rest
+UNIT := -n auto -m "not dds"
+
+# everything, as CI runs it: lint, types and the whole suite
 test: $(STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/mypy
-	$(BIN)/pytest -q
+	$(MAKE) docs
+	$(PYTEST) $(UNIT) --junitxml=out/test-results/unit.xml
+	$(PYTEST) -m dds --junitxml=out/test-results/dds.xml
 
-# for iterating: lint, types and the tests that start no DDS participant (under 3 minutes)
+# the manual (mkdocs.yml, docs/), strict: a broken link or a missing page is an error
+docs: $(STAMP)
+	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict -d out/site
+
+# for iterating: lint, types and the tests that need no DDS and are not slow (under 3 minutes)
 check: $(STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/mypy
-	$(BIN)/pytest -q -m "not dds and not slow" -p no:cacheprovider
+	$(PYTEST) -n auto -m "not dds and not slow" --junitxml=out/test-results/check.xml
 
 # refresh the lock to the newest releases pyproject's ranges allow (commit the result)
 lock: $(STAMP)

@@ -32,7 +32,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from sensor_msgs.msg import Joy
 
 from pcrc_msgs_py.errors import MessageError
-from pcrc_msgs_py.values import ns_to_stamp, stamp_to_ns
+from pcrc_msgs_py.values import MAX_WIRE_INT, ns_to_stamp, stamp_to_ns
 
 __all__ = [
     "BOOL_CDR",
@@ -201,8 +201,11 @@ def authority_from_fields(
         epoch = int(kv.get("epoch", "0"))
     except (KeyError, ValueError) as e:
         raise MessageError("bad_fields", str(e)) from None
-    if math.isnan(omega):
+    if not math.isfinite(omega):
         raise MessageError("non_finite", "Omega")
+    for what, n in (("stamp", stamp_ns), ("seq", seq), ("epoch", epoch)):
+        if not 0 <= n <= MAX_WIRE_INT:  # checked before any arithmetic on it
+            raise MessageError("out_of_range", f"{what} = {n}")
     return AuthorityMsg(
         stamp_ns=stamp_ns,
         seq=seq,
@@ -366,12 +369,19 @@ class AuthorityConsumer:
     _rival: tuple[int, int, int, int, int] | None = field(default=None, kw_only=True, repr=False)
 
     def offer(self, arr: DiagnosticArray, now_ns: int) -> AuthorityMsg | None:
-        """Check a received message at local steady time ``now_ns``; returns it if accepted."""
+        """Check a message that arrived at local steady time ``now_ns``; returns it if
+        accepted. ``now_ns`` is the arrival (the middleware's receive time where the node has
+        it), not when the callback ran: freshness is counted from arrival."""
         try:
             m = from_diagnostic_array(arr)
         except MessageError as e:
             self._reject(e.reason)
             return None
+        return self.offer_msg(m, now_ns)
+
+    def offer_msg(self, m: AuthorityMsg, now_ns: int) -> AuthorityMsg | None:
+        """:meth:`offer` of a decoded message (what a decoder reading the fields itself, or a
+        model of the consumer, calls)."""
         if self.source is not None and m.source != self.source:
             self._reject("wrong_source")
             return None

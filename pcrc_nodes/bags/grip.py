@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
+from pcrc_nodes.bags.damaged import damaged_bag
 from pcrc_nodes.bags.io.opener import list_topics, open_bag
 from pcrc_nodes.core.grip.errors import DataError
 from pcrc_nodes.core.grip.extract import Extracted, accept_frames, extract
@@ -43,7 +44,8 @@ def read_frames(
         raise DataError(f"{p}: no sensor_msgs/msg/Image topic {topic!r}")
     opened = open_bag(p, {topic}.__contains__)
     messages = (opened.deserialize(raw, rt.msgtype) for rt, _t, raw in opened.messages())
-    stamps, frames, rejected = accept_frames(str(p), topic, messages)
+    with damaged_bag(p):  # a message rosbags cannot build: one line naming the bag
+        stamps, frames, rejected = accept_frames(str(p), topic, messages)
     return stamps, frames, rejected, topic
 
 

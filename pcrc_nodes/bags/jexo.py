@@ -114,11 +114,13 @@ def logged(
 ) -> Iterator[tuple[str, int, Any]]:
     """(contract name, log time ns, message built by rosbags) of ``topics``, in recorded order
     (``prefer``: :func:`~pcrc_nodes.bags.io.opener.open_bag`'s)."""
+    from pcrc_nodes.bags.damaged import damaged_bag
     from pcrc_nodes.bags.io.opener import open_bag
 
     opened = open_bag(bag, lambda t: contract_name(t, topics) in topics, prefer=prefer)
-    for rt, t, raw in opened.messages():
-        yield contract_name(rt.topic, topics), t, opened.deserialize(raw, rt.msgtype)
+    with damaged_bag(bag):  # a message rosbags cannot build: one line naming the bag
+        for rt, t, raw in opened.messages():
+            yield contract_name(rt.topic, topics), t, opened.deserialize(raw, rt.msgtype)
 
 
 def _inputs(bag: Path) -> JexoInputs:
@@ -487,7 +489,9 @@ def main(argv: list[str] | None = None) -> int:
         print("usage: python -m pcrc_nodes.bags.jexo record|check [KEY ...]", file=sys.stderr)
         return 2
     keys = args[1:] or list(JEXO_SCENARIOS)
-    root = Path(__file__).resolve().parents[2] / "bags"
+    from pcrc_nodes.resources import bags_dir, share_dir
+
+    root = bags_dir() or share_dir() / "bags"  # pcrc_nodes.bags.scenarios.BAGS (which imports this)
     bad = 0
     for key in keys:
         if args[0] == "record":

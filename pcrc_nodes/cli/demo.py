@@ -32,7 +32,7 @@ __all__ = ["demo"]
     "-o",
     "--output",
     type=click.Path(file_okay=False, path_type=Path),
-    default=ROOT / "out" / "demo",
+    default=Path("out") / "demo",
     show_default=True,
 )
 @click.option(
@@ -194,7 +194,8 @@ def _closed_loop(output: Path, rate: float, seed: int) -> None:
         (
             "the live arbiter followed the model until the switch release"
             + (
-                f" (NO: fail-safe at t = {trip[0]:.1f} s, {trip[1]}: see README, Under load)"
+                f" (NO: fail-safe at t = {trip[0]:.1f} s, {trip[1]}:"
+                " see docs/guides/closed-loop.md, Under load)"
                 if trip
                 else ""
             ),

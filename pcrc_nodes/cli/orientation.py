@@ -1,6 +1,6 @@
 """`pcrc orientation`: hand-orientation classifiers on TMMAS frames (thesis 3.2), and grip reactions.
 
-Every command runs on your own frames (``--data FILE.npz``, the README's schema, cut from a bag
+Every command runs on your own frames (``--data FILE.npz``, the manual's schema, cut from a bag
 with ``extract``) or, without it, on the synthetic TMMAS sensor model's seeded subjects, which
 each output says.
 """
@@ -64,7 +64,7 @@ def orientation() -> None:
 
 
 def _read_lab(path: Path, scale: float | None) -> LabDataset:
-    """A lab's .npz (README schema), validated; warnings go to stderr."""
+    """A lab's .npz (the manual's schema), validated; warnings go to stderr."""
     ds = read_npz(path, scale)
     for w in ds.warnings:
         click.echo(f"warning: {w}", err=True)
@@ -74,7 +74,7 @@ def _read_lab(path: Path, scale: float | None) -> LabDataset:
 _DATA = click.option(
     "--data",
     type=click.Path(exists=True, dir_okay=False, path_type=Path),
-    help="Your frames: an .npz with X, y, grasp, subject[, set] (README schema).",
+    help="Your frames: an .npz with X, y, grasp, subject[, set] (the manual's schema).",
 )
 _SCALE = click.option(
     "--scale",
@@ -225,11 +225,11 @@ def test(
     X = te.X.astype(np.float64)
     y = m.predict_sequence(X, te.grasp) if isinstance(m, OrientationBayes) else m.predict_fast(X)
     click.echo(
-        f"{meta['variant']} ({meta['source']}) on {what}, {te.n} frames: exact"
+        f"{meta.get('variant', '?')} ({meta.get('source', '?')}) on {what}, {te.n} frames: exact"
         f" {exact_accuracy(te.y, y):.2%}, within-1 {within1_accuracy(te.y, y):.2%}"
     )
     console = Console()
-    console.print(_class_table([(str(meta["variant"]), te.y, y)], "Per class (true mark)"))
+    console.print(_class_table([(str(meta.get("variant", "?")), te.y, y)], "Per class (true mark)"))
     t = Table(title="Per subject")
     for col in ("subject", "frames", "exact %", "within-1 %"):
         t.add_column(col, justify="right")
@@ -242,7 +242,7 @@ def test(
             f"{within1_accuracy(te.y[k], y[k]) * 100:.1f}",
         )
     console.print(t)
-    _confusion_png(confusion_png, [[(f"{meta['variant']} on {what}", te.y, y)]])
+    _confusion_png(confusion_png, [[(f"{meta.get('variant', '?')} on {what}", te.y, y)]])
     click.echo(f"confusion matrix -> {confusion_png}")
 
 
@@ -499,7 +499,7 @@ def extract(
     trim_s: float,
     output: Path | None,
 ) -> None:
-    """Cut labelled frames from a recorded bag of grip/frame into an .npz (README schema)."""
+    """Cut labelled frames from a recorded bag of grip/frame into an .npz (the manual's schema)."""
     from pcrc_nodes.bags.grip import extract_bag as cut
     from pcrc_nodes.bags.grip import read_frames
     from pcrc_nodes.core.grip.extract import suggest_ranges
@@ -545,7 +545,7 @@ def extract(
 @click.option("--seed", default=0, show_default=True)
 @click.option("-o", "--output", type=click.Path(dir_okay=False, path_type=Path), required=True)
 def generate(n_subjects: int, frames: int, seed: int, output: Path) -> None:
-    """Write a synthetic study (sensor model) in the README's .npz schema, LF and LR sets."""
+    """Write a synthetic study (sensor model) in the manual's .npz schema, LF and LR sets."""
     from pcrc_nodes.core.grip.dataset import concat
 
     study = make_study(n_subjects, seed, frames=frames)

@@ -12,6 +12,8 @@ from typing import Any
 
 import click
 
+from pcrc_nodes.cli.types import ShippedFile
+
 __all__ = ["view"]
 
 
@@ -58,7 +60,7 @@ def _executor(context: Any) -> Any:
 )
 @click.option(
     "--params-file",
-    type=click.Path(exists=True, dir_okay=False, path_type=Path),
+    type=ShippedFile("params"),
     default=None,
     help="Parameter file whose 'blasting' node gives the wall and path "
     "(default: the ANBOT cell's, as config/params/anbot.yaml).",
@@ -120,7 +122,7 @@ def view(
             " hosts, with no authentication (the default 127.0.0.1 keeps it on this machine)",
             err=True,
         )
-    ServerLog.install(lambda line: click.echo(f"pcrc view: {line}", err=True))
+    server_log = ServerLog.install(lambda line: click.echo(f"pcrc view: {line}", err=True))
     requests: queue.SimpleQueue[tuple[str, int, int]] = queue.SimpleQueue()
     server = start_server(config, RequestListener(requests))  # BindError -> exit 2, graph untouched
     stop = threading.Event()
@@ -129,11 +131,11 @@ def view(
             stop_on_signals(stop),
             ros_session(f"_pcrc_view_{os.getpid()}") as session,
         ):
-            # the C++ events executor halves rclpy's cost per received message (see README)
+            # the C++ events executor halves rclpy's cost per received message (docs/guides/composing.md)
             session.executor.remove_node(session.node)
             executor = _executor(session.context)
             executor.add_node(session.node)
-            bridge = Bridge(session.node, config, requests)
+            bridge = Bridge(session.node, config, requests, server_log=server_log)
             click.echo(
                 f"pcrc view: serving {namespace or 'every topic'} on "
                 f"ws://{host}:{server.port} (Foxglove: open connection, then a layout from "

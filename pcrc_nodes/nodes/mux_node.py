@@ -1,6 +1,6 @@
 """command_mux (``pcrc-mux``): forwards commands only from the source whose role holds authority.
 
-Subscribes ``pcrc/authority`` (judged by ``AuthorityConsumer``: source, sequence, epoch) and N
+Subscribes ``pcrc/authority`` (judged by ``AuthorityConsumer``, whose verdict the core obeys) and N
 command topics of one type, each with a role (HUMAN or ROBOT); publishes ``output_topic``: the
 authorised source's fresh commands as they arrive, or a stop at ``output_rate`` whenever nothing
 may be forwarded. The rules live in :mod:`pcrc_nodes.core.act.mux`; this node converts and publishes.
@@ -9,7 +9,7 @@ may be forwarded. The rules live in :mod:`pcrc_nodes.core.act.mux`; this node co
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from functools import partial
 from typing import Any, Unpack
@@ -27,12 +27,20 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from pcrc_msgs_py.authority import AuthorityConsumer, KeyFileError, load_key_from
+from pcrc_msgs_py.authority import AuthorityConsumer, AuthorityMsg, KeyFileError, load_key_from
 from pcrc_msgs_py.contract import QosKind, qos_profile, topic
 from pcrc_nodes.core.act.mux import CommandMux, MuxSource, MuxTiming, Verdict
 from pcrc_nodes.core.model.control import Authority
 from pcrc_nodes.errors import ConfigError
-from pcrc_nodes.nodes.common import Health, NodeOptions, declare, run_node, steady_ns
+from pcrc_nodes.nodes.common import (
+    Health,
+    NodeOptions,
+    arrival_ns,
+    declare,
+    run_node,
+    steady_ns,
+)
+from pcrc_nodes.nodes.mux_shared import MODES, SharedModes, check_mode
 
 __all__ = ["MSG_TYPES", "MuxConfig", "MuxNode", "build_consumer", "main", "offer_authority"]
 
@@ -145,13 +153,34 @@ def build_consumer(
 
 
 def offer_authority(
-    consumer: AuthorityConsumer, mux: CommandMux, arr: DiagnosticArray, now_ns: int
+    consumer: AuthorityConsumer,
+    mux: CommandMux,
+    arr: DiagnosticArray | AuthorityMsg,
+    now_ns: int,
+    rx_ns: int | None = None,
 ) -> bool:
-    """An authority message through the consumer into the mux; True: publish a stop now."""
-    m = consumer.offer(arr, now_ns)
-    if m is None:
-        return mux.take_stop()
-    return mux.authority(Authority.HUMAN if not m.robot_in_control else Authority.ROBOT, now_ns)
+    """An authority message (or one already decoded), received at ``rx_ns`` (default
+    ``now_ns``) and read at ``now_ns``, through the consumer (its freshness counts from the
+    arrival); the mux then obeys the consumer's verdict (accepted or not, the message may have
+    changed it: a contradiction is a conflict). True: publish a stop now."""
+    mux.refresh(now_ns)  # a lapse before this message is a switch too
+    rx = now_ns if rx_ns is None else min(rx_ns, now_ns)
+    if isinstance(arr, AuthorityMsg):
+        consumer.offer_msg(arr, rx)
+    else:
+        consumer.offer(arr, rx)
+    mux.refresh(now_ns)
+    return mux.take_stop()
+
+
+def _with_info(fn: Callable[[Any, Mapping[str, Any] | None], None]) -> Any:
+    """``fn`` as a callback of exactly two parameters, which rclpy calls with the message and
+    its MessageInfo (a callback that can take one gets the message alone)."""
+
+    def callback(msg: Any, info: Mapping[str, Any]) -> None:
+        fn(msg, info)
+
+    return callback
 
 
 def _finite(values: Sequence[float]) -> bool:
@@ -271,7 +300,6 @@ class MuxNode(Node):
             raise ConfigError(
                 "parameter joint_names: a joint_trajectory mux needs the joints, got []"
             )
-        self.mux = CommandMux(self.cfg.sources, self.cfg.timing)
         key_file = self.cfg.authority_key_file
         try:
             key = load_key_from(key_file)
@@ -280,23 +308,27 @@ class MuxNode(Node):
         self.consumer = build_consumer(
             self, self.cfg.authority_source, self.cfg.authority_timeout, key
         )
+        self.mux = CommandMux(self.cfg.sources, self.cfg.timing, self.consumer)
         self.health = Health(self)
+        self.shared = self._shared_modes()
         self._type = MSG_TYPES[msg_type]
         self._check = _check(msg_type, self.cfg.stop_size)
         self._hold: dict[str, float] = {}  # measured joint positions (JointTrajectory stops)
         self._last_state_ns = 0
         self.pub = self.create_publisher(self._type, self.cfg.output_topic, OUTPUT_QOS)
+        # two-argument callbacks: rclpy hands them the MessageInfo with the middleware's
+        # receive time (a wait-set executor does; see main())
         self.create_subscription(
             DiagnosticArray,
             topic("pcrc/authority").name,
-            self._on_authority,
+            _with_info(self._on_authority),
             qos_profile(topic("pcrc/authority").qos),
         )
         for i, (src, name) in enumerate(zip(self.cfg.sources, topics, strict=True)):
             self.create_subscription(
                 self._type,
                 name,
-                partial(self._on_command, i, src.name),
+                _with_info(partial(self._on_command, i, src.name)),
                 qos_profile(QosKind.SENSOR),  # best effort: matches any command publisher
             )
         if msg_type == "joint_trajectory":
@@ -313,10 +345,13 @@ class MuxNode(Node):
 
     # -- callbacks ---------------------------------------------------------------------------
 
-    def _on_authority(self, arr: DiagnosticArray) -> None:
+    def _on_authority(self, arr: DiagnosticArray, info: Mapping[str, Any] | None = None) -> None:
         now = steady_ns()
         before = dict(self.consumer.rejected)
-        if offer_authority(self.consumer, self.mux, arr, now):
+        if self.shared is not None and self.shared.blend is not None:  # blend: the verdicts
+            if self.shared.authority(arr, now):
+                self._stop(now)
+        elif offer_authority(self.consumer, self.mux, arr, now, arrival_ns(info, now)):
             self._stop(now)
         grew = [k for k, v in self.consumer.rejected.items() if v != before.get(k, 0)]
         if grew:
@@ -324,13 +359,18 @@ class MuxNode(Node):
         else:
             self.health.accept("authority")
 
-    def _on_command(self, index: int, name: str, msg: Any) -> None:
+    def _on_command(
+        self, index: int, name: str, msg: Any, info: Mapping[str, Any] | None = None
+    ) -> None:
         reason = self._check(msg)
         if reason is not None:
             self.health.reject(f"command.{name}", reason)
             return
         now = steady_ns()
-        verdict = self.mux.command(index, now)
+        if self.shared is not None:  # blend or scale
+            self.shared.command(index, msg, now, arrival_ns(info, now))
+            return
+        verdict = self.mux.command(index, now, arrival_ns(info, now))
         if self.mux.take_stop():
             self._stop(now)
         if verdict is Verdict.FORWARDED:
@@ -344,6 +384,11 @@ class MuxNode(Node):
 
     def _tick(self) -> None:
         now = steady_ns()
+        if self.shared is not None:  # blend or scale
+            self.shared.tick(now)
+            if now - self._last_state_ns > _NS // 2:
+                self._refresh_state(now)
+            return
         switched = self.mux.switching(now)
         if self.mux.tick(now):
             self._publish_stop()
@@ -352,6 +397,45 @@ class MuxNode(Node):
             self.health.publish()
         if now - self._last_state_ns > _NS // 2:
             self._refresh_state(now)
+
+    # -- shared control (blend, scale) -------------------------------------------------------
+
+    def _shared_modes(self) -> SharedModes | None:
+        """The ``mode`` parameter: None for switch mode (today's), else blend or scale."""
+        mode = declare(self, "mode", "switch", f"one of {', '.join(MODES)}")
+        interface = declare(
+            self,
+            "command_interface",
+            "velocity",
+            "what a float64_multi_array command sets (velocity, position, effort);"
+            " blend and scale take velocity only",
+        )
+        v_max = declare(
+            self,
+            "v_max",
+            math.inf,
+            "scale mode: the largest command norm (HUMAN: times g), inf: no limit",
+        )
+        jump = declare(
+            self,
+            "blend_jump",
+            0.5,
+            "blend mode: an alpha change larger than this at once is a switch (stop and hold)",
+            low=0.01,
+            high=0.99,
+        )
+        check_mode(mode, self.cfg.msg_type, interface)
+        if not v_max > 0:
+            raise ConfigError(f"parameter v_max: {v_max}, expected > 0 (inf: no limit)")
+        return None if mode == "switch" else SharedModes(self, mode, v_max, jump)
+
+    def now_ns(self) -> int:
+        """The mux's steady clock (ns)."""
+        return steady_ns()
+
+    def publish_stop_now(self, now: int) -> None:
+        """A stop outside the output timer (a switch), reported at once."""
+        self._stop(now)
 
     # -- output ------------------------------------------------------------------------------
 
@@ -414,11 +498,18 @@ class MuxNode(Node):
         st["authority_seq"] = "" if last is None else str(last.seq)
         for why, n in self.consumer.rejected.items():
             st[f"authority_rejected.{why}"] = str(n)
+        if self.shared is not None:
+            self.shared.report(st, now)
 
 
 def main(args: list[str] | None = None) -> int:
-    """Console script ``pcrc-mux``."""
-    return run_node(MuxNode, args)
+    """Console script ``pcrc-mux``: spun by the wait-set executor, not the events executor.
+    It serves the output timer and every subscription once per wait, so a flood on one command
+    topic cannot queue ahead of the authority or the stops (the events executor's one FIFO
+    queue let a flood delay the first stop to 753 ms after the last authority against a 508 ms
+    bound), and it hands the callbacks the receive time (rclpy 7.1's events executor fails
+    on two-argument callbacks)."""
+    return run_node(MuxNode, args, executor="single")
 
 
 if __name__ == "__main__":

@@ -20,6 +20,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.patches import Rectangle
 
+from pcrc_nodes.bags.damaged import damaged_bag
 from pcrc_nodes.bags.io.opener import list_topics, open_bag
 from pcrc_nodes.bags.reader import BagContents
 from pcrc_nodes.core.observe.blasting import (
@@ -106,15 +107,16 @@ def command_track(bag: str | Path) -> CommandTrack | None:
     opened = open_bag(bag, names.__contains__)
     known: dict[tuple[float, ...], str] = {}
     outputs: list[tuple[int, tuple[float, ...]]] = []
-    for rt, t, raw in opened.messages():
-        # every command topic and the mux output carry Float64MultiArray
-        msg = cast("Float64MultiArray", opened.deserialize(raw, rt.msgtype))
-        data = tuple(float(x) for x in msg.data)
-        name = names[rt.topic]
-        if name == _OUTPUT:
-            outputs.append((t, data))
-        else:
-            known.setdefault(data, COMMAND_TOPICS[name])
+    with damaged_bag(bag):  # a message rosbags cannot build: one line naming the bag
+        for rt, t, raw in opened.messages():
+            # every command topic and the mux output carry Float64MultiArray
+            msg = cast("Float64MultiArray", opened.deserialize(raw, rt.msgtype))
+            data = tuple(float(x) for x in msg.data)
+            name = names[rt.topic]
+            if name == _OUTPUT:
+                outputs.append((t, data))
+            else:
+                known.setdefault(data, COMMAND_TOPICS[name])
     times = np.array([t for t, _ in outputs], dtype=float) / _NS
     sources = ["stop" if not any(d) else known.get(d, "unknown") for _, d in outputs]
     segments: list[CommandSegment] = []

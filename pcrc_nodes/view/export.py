@@ -25,6 +25,7 @@ import foxglove
 from foxglove.channels import FrameTransformsChannel, SceneUpdateChannel
 from foxglove.mcap import MCAPWriteOptions
 
+from pcrc_nodes.bags.damaged import damaged_bag
 from pcrc_nodes.bags.io.opener import open_bag
 from pcrc_nodes.bags.reader import split_topic
 from pcrc_nodes.errors import InputError
@@ -94,61 +95,68 @@ def export_bag(
     from_pose = kind.pose_topic is None and joints not in topics
     grip = GripForce() if kind.name == "jexo" else None
     raw, tare = f"{ns}/grip/frame", f"{ns}/grip/tare_sum"
-    options = MCAPWriteOptions(profile="ros2")
-    with foxglove.open_mcap(out, allow_overwrite=overwrite, context=ctx, writer_options=options):
-        channels = {}
-        for name, (msgtype, text) in opened.definitions.items():
-            channels[name] = foxglove.Channel(
-                name,
-                message_encoding="cdr",
-                schema=foxglove.Schema(
-                    name=msgtype,
-                    encoding="ros2msg",
-                    data=(text or ros2msg_schema(msgtype)).encode(),
-                ),
-                context=ctx,
-            )
-        tf = FrameTransformsChannel(f"{ns}/view/tf", context=ctx)
-        scene = SceneUpdateChannel(f"{ns}/view/scene", context=ctx)
-        grip_ch = None
-        if grip is not None:
-            grip_ch = foxglove.Channel(
-                f"{ns}/view/grip_force",
-                message_encoding="json",
-                schema=foxglove.Schema(
-                    name="pcrc.GripForce",
-                    encoding="jsonschema",
-                    data=json.dumps(GRIP_FORCE_SCHEMA).encode(),
-                ),
-                context=ctx,
-            )
-        last = -period
-        for conn, t_ns, data in opened.messages():
-            channels[conn.topic].log(bytes(data), log_time=t_ns)
-            copied += 1
-            if grip is not None and grip_ch is not None and conn.topic in (raw, tare):
-                msg = opened.deserialize(data, conn.msgtype)
-                if conn.topic == tare:
-                    grip.on_tare(msg)
-                elif (value := grip.on_frame(msg)) is not None:
-                    grip_ch.log(json.dumps(value).encode(), log_time=t_ns)
-            if conn.topic == pose and (kind.pose_topic is not None or from_pose):
-                msg = opened.deserialize(data, conn.msgtype)
-                fresh = deriver.on_pose(msg) and t_ns - last >= period
-                if fresh and from_pose and deriver.nozzle is not None:
-                    last = t_ns
-                    stamp = stamp_ns(msg)
-                    tf.log(frame_transforms(stamp, [deriver.nozzle]), log_time=t_ns)
-                    scene.log(deriver.scene(stamp), log_time=t_ns)
-                    transforms += 1
-            elif conn.topic == joints and t_ns - last >= period:
-                msg = opened.deserialize(data, conn.msgtype)
-                frames = deriver.frames(msg)
-                if frames is None:
-                    continue
-                last = t_ns
-                stamp = stamp_ns(msg)
-                tf.log(frame_transforms(stamp, frames), log_time=t_ns)
-                scene.log(deriver.scene(stamp), log_time=t_ns)
-                transforms += 1
+    try:
+        with damaged_bag(bag):
+            options = MCAPWriteOptions(profile="ros2")
+            with foxglove.open_mcap(
+                out, allow_overwrite=overwrite, context=ctx, writer_options=options
+            ):
+                channels = {}
+                for name, (msgtype, text) in opened.definitions.items():
+                    channels[name] = foxglove.Channel(
+                        name,
+                        message_encoding="cdr",
+                        schema=foxglove.Schema(
+                            name=msgtype,
+                            encoding="ros2msg",
+                            data=(text or ros2msg_schema(msgtype)).encode(),
+                        ),
+                        context=ctx,
+                    )
+                tf = FrameTransformsChannel(f"{ns}/view/tf", context=ctx)
+                scene = SceneUpdateChannel(f"{ns}/view/scene", context=ctx)
+                grip_ch = None
+                if grip is not None:
+                    grip_ch = foxglove.Channel(
+                        f"{ns}/view/grip_force",
+                        message_encoding="json",
+                        schema=foxglove.Schema(
+                            name="pcrc.GripForce",
+                            encoding="jsonschema",
+                            data=json.dumps(GRIP_FORCE_SCHEMA).encode(),
+                        ),
+                        context=ctx,
+                    )
+                last = -period
+                for conn, t_ns, data in opened.messages():
+                    channels[conn.topic].log(bytes(data), log_time=t_ns)
+                    copied += 1
+                    if grip is not None and grip_ch is not None and conn.topic in (raw, tare):
+                        msg = opened.deserialize(data, conn.msgtype)
+                        if conn.topic == tare:
+                            grip.on_tare(msg)
+                        elif (value := grip.on_frame(msg)) is not None:
+                            grip_ch.log(json.dumps(value).encode(), log_time=t_ns)
+                    if conn.topic == pose and (kind.pose_topic is not None or from_pose):
+                        msg = opened.deserialize(data, conn.msgtype)
+                        fresh = deriver.on_pose(msg) and t_ns - last >= period
+                        if fresh and from_pose and deriver.nozzle is not None:
+                            last = t_ns
+                            stamp = stamp_ns(msg)
+                            tf.log(frame_transforms(stamp, [deriver.nozzle]), log_time=t_ns)
+                            scene.log(deriver.scene(stamp), log_time=t_ns)
+                            transforms += 1
+                    elif conn.topic == joints and t_ns - last >= period:
+                        msg = opened.deserialize(data, conn.msgtype)
+                        frames = deriver.frames(msg)
+                        if frames is None:
+                            continue
+                        last = t_ns
+                        stamp = stamp_ns(msg)
+                        tf.log(frame_transforms(stamp, frames), log_time=t_ns)
+                        scene.log(deriver.scene(stamp), log_time=t_ns)
+                        transforms += 1
+    except InputError:
+        out.unlink(missing_ok=True)  # a half-written copy is no copy
+        raise
     return ExportResult(out, copied, transforms, transforms, dict(deriver.rejected))

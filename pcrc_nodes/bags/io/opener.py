@@ -10,6 +10,12 @@ offsets into one buffer, and :meth:`Bag.messages` merging topics in recorded ord
 ties in file order, as rosbags orders them). Decoding is the caller's: the codec
 (:mod:`pcrc_msgs_py.cdr`) a topic at a time, or :meth:`Bag.deserialize` (rosbags) a message at
 a time. A bag that cannot be read is an :class:`~pcrc_nodes.errors.InputError` naming it.
+
+Every path is bounded: :func:`open_bag` and :func:`list_topics` call
+:func:`~pcrc_nodes.bags.inflate.check_bag` (chunk sizes checked against the file, rosbags'
+decompressors bounded) before either reader touches the bag, and pcrc's MCAP reader inflates each chunk through the same bounded
+:func:`~pcrc_nodes.bags.inflate.inflate`. A library's error on a damaged bag becomes one line
+(:func:`~pcrc_nodes.bags.damaged.damaged_bag`).
 """
 
 from __future__ import annotations
@@ -26,8 +32,10 @@ from numpy.typing import NDArray
 
 from pcrc_msgs_py.cdr import SCHEMAS
 from pcrc_msgs_py.cdr import columns as cdr
+from pcrc_nodes.bags.damaged import damaged_bag, reason
+from pcrc_nodes.bags.inflate import check_bag
 from pcrc_nodes.bags.io.rawmcap import McapError, RawBag, RawTopic, read_mcap
-from pcrc_nodes.errors import InputError
+from pcrc_nodes.errors import InputError, PcrcError
 
 __all__ = ["Bag", "list_topics", "mcap_files", "open_bag", "open_mcap", "typestore"]
 
@@ -150,15 +158,14 @@ def open_bag(
     """The topics ``wanted`` accepts (recorded names; all when None) of the bag at ``path``
     (a directory, or one .mcap / .db3 file). ``prefer="rosbags"`` reads it through rosbags
     even where pcrc's MCAP reader could (the reference the fast decoders are tested against)."""
-    p = Path(path)
-    if not p.exists():
-        raise InputError(f"{p}: no such bag")
+    p = _checked(path)
     want = wanted or _everything
     if prefer == "mcap":
         bag = open_mcap(p, want)
         if bag is not None:
             return bag
-    return _through_rosbags(p, want)
+    with damaged_bag(p):  # names the bag in a bounded decompressor's refusal
+        return _through_rosbags(p, want)
 
 
 def open_mcap(path: str | Path, wanted: Callable[[str], bool] | None = None) -> Bag | None:
@@ -178,14 +185,23 @@ def open_mcap(path: str | Path, wanted: Callable[[str], bool] | None = None) -> 
 
 def list_topics(path: str | Path) -> dict[str, str]:
     """Every topic of the bag at ``path`` and its message type, without reading messages."""
-    p = Path(path)
-    if not p.exists():
-        raise InputError(f"{p}: no such bag")
+    p = _checked(path)
     reader = _rosbags_reader(p)
     try:
         return {c.topic: c.msgtype for c in reader.connections}
     finally:
         reader.close()
+
+
+def _checked(path: str | Path) -> Path:
+    """The bag at ``path``, checked before any reader touches it: it exists, and
+    :func:`~pcrc_nodes.bags.inflate.check_bag` (no chunk claims more than the limits,
+    rosbags' decompressors bounded) passes."""
+    p = Path(path)
+    if not p.exists():
+        raise InputError(f"{p}: no such bag")
+    check_bag(p)
+    return p
 
 
 def _everything(_topic: str) -> bool:
@@ -195,11 +211,14 @@ def _everything(_topic: str) -> bool:
 def _rosbags_reader(p: Path) -> Any:
     from rosbags.highlevel import AnyReader
 
-    try:
-        reader = AnyReader([p], default_typestore=typestore())
-        reader.open()
-    except Exception as e:  # rosbags raises several types for unreadable bags
-        raise InputError(f"{p}: not a readable rosbag2 bag: {e}") from None
+    with damaged_bag(p):
+        try:
+            reader = AnyReader([p], default_typestore=typestore())
+            reader.open()
+        except PcrcError:
+            raise  # a bounded decompressor's refusal
+        except Exception as e:  # rosbags raises several types for unreadable bags
+            raise InputError(f"{p}: not a readable rosbag2 bag: {reason(e)}") from None
     return reader
 
 
@@ -222,8 +241,10 @@ def _through_rosbags(p: Path, want: Callable[[str], bool]) -> Bag:
                     conn, t, data = next(messages)
                 except StopIteration:
                     break
+                except PcrcError:
+                    raise  # a bounded decompressor's refusal (InflateError)
                 except Exception as e:  # rosbags raises several types for damaged files
-                    raise InputError(f"{p}: not a readable rosbag2 bag: {e}") from None
+                    raise InputError(f"{p}: not a readable rosbag2 bag: {reason(e)}") from None
                 entry = per.setdefault(conn.topic, (conn.msgtype, [], [], []))
                 if entry[0] != conn.msgtype:
                     raise InputError(f"{p}: topic {conn.topic} has two types")
