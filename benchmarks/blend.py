@@ -15,7 +15,7 @@ import time
 from typing import Any
 
 from benchmarks.dds import context, grown, ros_env, spin_until
-from benchmarks.mux import SOURCE, _Arbiter
+from benchmarks.mux import SOURCE, Arbiter
 from benchmarks.table import Level, Row, percentiles, pick
 
 __all__ = ["run"]
@@ -56,7 +56,7 @@ def run(level: Level, command: str) -> list[Row]:
 class _Share:
     """Robot-share messages beside the authority (same seq and epoch as ``arb``'s)."""
 
-    def __init__(self, node: Any, arb: _Arbiter) -> None:
+    def __init__(self, node: Any, arb: Arbiter) -> None:
         from diagnostic_msgs.msg import DiagnosticArray
 
         from pcrc_msgs_py.contract import qos_profile, topic
@@ -118,7 +118,7 @@ def _hops(ctx: Any, n: int) -> tuple[list[float], list[float]]:
         # each mux in its own namespace: its pcrc/authority and pcrc/robot_share too
         ns_drv = Node(f"bench_blend_{mode}_arbiter", context=ctx, namespace=f"/{mode}_ns")
         ex.add_node(ns_drv)
-        arb = _Arbiter(ns_drv)
+        arb = Arbiter(ns_drv)
         arb.who = "HUMAN"
         shares[mode] = _Share(ns_drv, arb)
         pubs[mode] = {

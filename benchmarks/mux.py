@@ -23,7 +23,7 @@ from typing import Any
 from benchmarks.dds import Procs, context, grown, ros_env, spin_until
 from benchmarks.table import Level, Row, percentiles, pick
 
-__all__ = ["run"]
+__all__ = ["Arbiter", "run"]
 
 NAME = "mux"
 RATE_HZ = 125.0
@@ -81,7 +81,7 @@ def run(level: Level, command: str) -> list[Row]:
     ]
 
 
-class _Arbiter:
+class Arbiter:
     """Authority messages as the arbiter sends them: a sequence per epoch, 10 Hz + on change."""
 
     def __init__(self, node: Any) -> None:
@@ -145,7 +145,7 @@ def _switch_latency(ctx: Any, changes: int) -> tuple[list[float], list[float]]:
     ex = SingleThreadedExecutor(context=ctx)
     node = Node("bench_mux_driver", context=ctx)
     ex.add_node(node)
-    arb = _Arbiter(node)
+    arb = Arbiter(node)
     pubs = {
         src: node.create_publisher(Float64MultiArray, f"cmd/{name}", OUTPUT_QOS)
         for src, name in ((OPERATOR, "operator"), (PLANNER, "planner"))
@@ -225,7 +225,7 @@ def _hop_cost(ctx: Any, n: int) -> tuple[float, float, float, float]:
     ex = SingleThreadedExecutor(context=ctx)
     drv = Node("bench_mux_hop", context=ctx)
     ex.add_node(drv)
-    arb = _Arbiter(drv)
+    arb = Arbiter(drv)
     q = qos_profile(QosKind.SENSOR)  # what the mux subscribes with
     src = drv.create_publisher(Float64MultiArray, "hop/operator", q)
     bare_pub = drv.create_publisher(Float64MultiArray, "hop/bare", q)

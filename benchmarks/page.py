@@ -63,9 +63,9 @@ def _cell(text: object) -> str:
 
 
 def _values(values: dict[str, float]) -> str:
-    from benchmarks.table import _fmt
+    from benchmarks.table import fmt_value
 
-    return "<br>".join(f"{k} {_fmt(float(v))}" for k, v in values.items())
+    return "<br>".join(f"{k} {fmt_value(float(v))}" for k, v in values.items())
 
 
 def _met(met: bool | None) -> str:

@@ -15,7 +15,7 @@ if TYPE_CHECKING:
     import numpy as np
     from numpy.typing import NDArray
 
-__all__ = ["Level", "Row", "Table", "machine", "percentiles", "pick"]
+__all__ = ["Level", "Row", "Table", "fmt_value", "machine", "percentiles", "pick"]
 
 _T = TypeVar("_T")
 
@@ -34,12 +34,13 @@ class Row:
 
     def cells(self) -> list[str]:
         """The row as printed strings."""
-        vals = ", ".join(f"{k} {_fmt(v)}" for k, v in self.values.items())
+        vals = ", ".join(f"{k} {fmt_value(v)}" for k, v in self.values.items())
         met = "-" if self.met is None else ("yes" if self.met else "NO")
         return [self.name, vals, self.unit, self.goal, met]
 
 
-def _fmt(v: float) -> str:
+def fmt_value(v: float) -> str:
+    """A value in a table cell: plain in [0.01, 1e5), else in exponent form; nan as "nan"."""
     if v != v:
         return "nan"
     a = abs(v)

@@ -21,7 +21,7 @@ from sensor_msgs.msg import Image, JointState, Joy, Range
 from std_msgs.msg import Bool, Float64MultiArray
 
 from pcrc_msgs_py.authority import from_diagnostic_array
-from pcrc_msgs_py.cdr_joint_state import decode_joint_state_cdr, decode_named_values_cdr
+from pcrc_msgs_py.cdr.joint_state import decode_joint_state_cdr, decode_named_values_cdr
 from pcrc_msgs_py.grip import frame_from_image
 from pcrc_msgs_py.share import share_from_diagnostic_array
 from pcrc_msgs_py.values import (
@@ -35,6 +35,7 @@ from pcrc_msgs_py.values import (
 )
 
 __all__ = [
+    "MATCHED_KEY",
     "TOPICS",
     "Decoder",
     "QosKind",
@@ -45,6 +46,9 @@ __all__ = [
     "topic",
 ]
 
+#: Diagnostics key prefix for a publisher's matched subscriptions (``matched:<resolved topic>``):
+#: each node reports them on ``/diagnostics``, and the launcher's readiness reads them.
+MATCHED_KEY = "matched:"
 #: A contract decoder: message -> (stamp ns, domain value); raises MessageError with a reason.
 Decoder = Callable[[Any], tuple[int, Any]]
 #: A raw decoder: serialized CDR bytes -> the same (stamp ns, domain value) as the topic's

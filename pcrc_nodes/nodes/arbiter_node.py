@@ -30,7 +30,7 @@ from pcrc_msgs_py.authority import (
     authority_cdr,
     load_key_from,
 )
-from pcrc_msgs_py.cdr_joint_state import CdrNamedValuesEncoder
+from pcrc_msgs_py.cdr.joint_state import CdrNamedValuesEncoder
 from pcrc_msgs_py.contract import qos_profile, topic
 from pcrc_msgs_py.share import ShareMsg, share_to_diagnostic_array
 from pcrc_msgs_py.values import NamedValues
@@ -73,6 +73,9 @@ class ArbiterConfig:
     panic_button: int
     watchdog_period: float
     future_tolerance: float
+    authority_key_file: str
+    authenticate_switches: bool
+    min_release: float
 
 
 class ArbiterNode(Node):
@@ -128,26 +131,32 @@ class ArbiterNode(Node):
                 high=1.0,
             ),
             future_tolerance=declare_future_tolerance(self),
+            authority_key_file=declare(
+                self,
+                "authority_key_file",
+                "",
+                "file with the HMAC key that signs pcrc/authority (chmod 600);"
+                " empty: $PCRC_AUTHORITY_KEY_FILE, else unsigned",
+            ),
+            authenticate_switches=declare(
+                self,
+                "authenticate_switches",
+                False,
+                "accept only switch messages signed with the key",
+            ),
+            min_release=declare(
+                self,
+                "min_release",
+                0.1,
+                "s a release must last (two messages at least) to re-arm: one forged 'released'"
+                " message cannot",
+                low=0.0,
+                high=5.0,
+            ),
         )
-        key_file = declare(
-            self,
-            "authority_key_file",
-            "",
-            "file with the HMAC key that signs pcrc/authority (chmod 600);"
-            " empty: $PCRC_AUTHORITY_KEY_FILE, else unsigned",
-        )
-        signed_switches = declare(
-            self, "authenticate_switches", False, "accept only switch messages signed with the key"
-        )
-        min_release = declare(
-            self,
-            "min_release",
-            0.1,
-            "s a release must last (two messages at least) to re-arm: one forged 'released'"
-            " message cannot",
-            low=0.0,
-            high=5.0,
-        )
+        key_file = self.cfg.authority_key_file
+        signed_switches = self.cfg.authenticate_switches
+        min_release = self.cfg.min_release
         try:
             case = load_case_study(self.cfg.case_study)
             self.key = load_key_from(key_file)

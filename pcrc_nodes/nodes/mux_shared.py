@@ -18,23 +18,24 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from typing import TYPE_CHECKING, Any
+from typing import Any, Protocol
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Twist, TwistStamped
+from rclpy.clock import Clock
+from rclpy.publisher import Publisher
 from std_msgs.msg import Float64MultiArray
 
+from pcrc_msgs_py.authority import AuthorityConsumer
 from pcrc_msgs_py.contract import qos_profile, topic
 from pcrc_msgs_py.share import ShareConsumer
 from pcrc_nodes.core.act.blend import BlendMux, OutputKind, effective_alpha, scale_to
-from pcrc_nodes.core.act.mux import Verdict
+from pcrc_nodes.core.act.mux import CommandMux, MuxSource, MuxTiming, Verdict
 from pcrc_nodes.core.model.control import Authority
 from pcrc_nodes.errors import ConfigError
+from pcrc_nodes.nodes.common import Health
 
-if TYPE_CHECKING:
-    from pcrc_nodes.nodes.mux_node import MuxNode
-
-__all__ = ["MODES", "VELOCITY_TYPES", "SharedModes", "check_mode"]
+__all__ = ["MODES", "VELOCITY_TYPES", "MuxHost", "MuxHostConfig", "SharedModes", "check_mode"]
 
 #: the mux's modes: ``switch`` (the default, today's), ``blend`` and ``scale``
 MODES = ("switch", "blend", "scale")
@@ -67,10 +68,45 @@ def _set_twist(t: Twist, v: Sequence[float]) -> None:
     )
 
 
-class SharedModes:
-    """``blend`` or ``scale`` for a :class:`MuxNode` (which keeps switch mode's own code)."""
+class MuxHostConfig(Protocol):
+    """What the shared modes read of the mux's :class:`~pcrc_nodes.nodes.mux_node.MuxConfig`."""
 
-    def __init__(self, node: MuxNode, mode: str, v_max: float, jump: float) -> None:
+    @property
+    def msg_type(self) -> str: ...
+    @property
+    def sources(self) -> tuple[MuxSource, ...]: ...
+    @property
+    def frame_id(self) -> str: ...
+    @property
+    def timing(self) -> MuxTiming: ...
+
+
+class MuxHost(Protocol):
+    """What the shared modes use of their :class:`~pcrc_nodes.nodes.mux_node.MuxNode` (a
+    protocol: the node's module imports this one, and an import back would be a circle)."""
+
+    @property
+    def cfg(self) -> MuxHostConfig: ...
+
+    consumer: AuthorityConsumer
+    health: Health
+    mux: CommandMux
+    pub: Publisher
+
+    def now_ns(self) -> int: ...
+    def publish_stop_now(self, now: int) -> None: ...
+    def stop_message(self) -> Any: ...
+    def get_clock(self) -> Clock: ...
+    def create_subscription(
+        self, msg_type: Any, topic: str, callback: Any, qos_profile: Any
+    ) -> Any: ...
+
+
+class SharedModes:
+    """``blend`` or ``scale`` for a :class:`~pcrc_nodes.nodes.mux_node.MuxNode` (which keeps
+    switch mode's own code)."""
+
+    def __init__(self, node: MuxHost, mode: str, v_max: float, jump: float) -> None:
         self.node = node
         self.mode = mode
         self.v_max = v_max
@@ -213,6 +249,6 @@ class SharedModes:
             st["scale.stops"] = str(self.unscaled_stops)
 
 
-def node_sources(node: MuxNode) -> tuple[str, ...]:
+def node_sources(node: MuxHost) -> tuple[str, ...]:
     """The mux's source names."""
     return tuple(s.name for s in node.cfg.sources)

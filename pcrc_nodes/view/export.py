@@ -24,12 +24,10 @@ from typing import NamedTuple
 import foxglove
 from foxglove.channels import FrameTransformsChannel, SceneUpdateChannel
 from foxglove.mcap import MCAPWriteOptions
-from rosbags.highlevel import AnyReader
-from rosbags.typesys import Stores, get_typestore
 
-from pcrc_nodes.bags.damaged import damaged_bag, reason
-from pcrc_nodes.bags.inflate import check_bag
-from pcrc_nodes.bags.reader import _split
+from pcrc_nodes.bags.damaged import damaged_bag
+from pcrc_nodes.bags.io.opener import open_bag
+from pcrc_nodes.bags.reader import split_topic
 from pcrc_nodes.errors import InputError
 from pcrc_nodes.view.derive import (
     GRIP_FORCE_SCHEMA,
@@ -63,7 +61,7 @@ def bag_namespace(topics: Iterable[str], preferred: str = "") -> str:
     if {f"{ns}/joint_states", f"{ns}/pcrc/authority"} & names:
         return ns
     for t in sorted(names):
-        split = _split(t)
+        split = split_topic(t)
         if split is not None and split[1] in ("joint_states", "pcrc/authority"):
             return split[0]
     return ns
@@ -85,13 +83,9 @@ def export_bag(
     copied = transforms = 0
     if out.exists() and not overwrite:
         raise InputError(f"{out}: exists; remove it or write elsewhere (-o)")
-    check_bag(bag)
-    try:
-        reader = AnyReader([bag], default_typestore=get_typestore(Stores.ROS2_JAZZY))
-        reader.open()
-    except Exception as e:  # rosbags raises its own errors for a missing or broken bag
-        raise InputError(f"{bag}: cannot open as a rosbag2 bag: {reason(e)}") from None
-    topics = {c.topic for c in reader.connections}
+    # through rosbags: the copy keeps every connection's message definition
+    opened = open_bag(bag, prefer="rosbags")
+    topics = set(opened.definitions)
     ns = bag_namespace(topics, namespace)
     kind = kind_for_topics(topics, ns, geometry)
     deriver = Deriver(kind=kind)
@@ -108,15 +102,14 @@ def export_bag(
                 out, allow_overwrite=overwrite, context=ctx, writer_options=options
             ):
                 channels = {}
-                for conn in reader.connections:
-                    text = conn.msgdef.data if conn.msgdef and conn.msgdef.data else None
-                    channels[conn.id] = foxglove.Channel(
-                        conn.topic,
+                for name, (msgtype, text) in opened.definitions.items():
+                    channels[name] = foxglove.Channel(
+                        name,
                         message_encoding="cdr",
                         schema=foxglove.Schema(
-                            name=conn.msgtype,
+                            name=msgtype,
                             encoding="ros2msg",
-                            data=(text or ros2msg_schema(conn.msgtype)).encode(),
+                            data=(text or ros2msg_schema(msgtype)).encode(),
                         ),
                         context=ctx,
                     )
@@ -135,17 +128,17 @@ def export_bag(
                         context=ctx,
                     )
                 last = -period
-                for conn, t_ns, data in reader.messages():
-                    channels[conn.id].log(bytes(data), log_time=t_ns)
+                for conn, t_ns, data in opened.messages():
+                    channels[conn.topic].log(bytes(data), log_time=t_ns)
                     copied += 1
                     if grip is not None and grip_ch is not None and conn.topic in (raw, tare):
-                        msg = reader.deserialize(data, conn.msgtype)
+                        msg = opened.deserialize(data, conn.msgtype)
                         if conn.topic == tare:
                             grip.on_tare(msg)
                         elif (value := grip.on_frame(msg)) is not None:
                             grip_ch.log(json.dumps(value).encode(), log_time=t_ns)
                     if conn.topic == pose and (kind.pose_topic is not None or from_pose):
-                        msg = reader.deserialize(data, conn.msgtype)
+                        msg = opened.deserialize(data, conn.msgtype)
                         fresh = deriver.on_pose(msg) and t_ns - last >= period
                         if fresh and from_pose and deriver.nozzle is not None:
                             last = t_ns
@@ -154,7 +147,7 @@ def export_bag(
                             scene.log(deriver.scene(stamp), log_time=t_ns)
                             transforms += 1
                     elif conn.topic == joints and t_ns - last >= period:
-                        msg = reader.deserialize(data, conn.msgtype)
+                        msg = opened.deserialize(data, conn.msgtype)
                         frames = deriver.frames(msg)
                         if frames is None:
                             continue
@@ -166,6 +159,4 @@ def export_bag(
     except InputError:
         out.unlink(missing_ok=True)  # a half-written copy is no copy
         raise
-    finally:
-        reader.close()
     return ExportResult(out, copied, transforms, transforms, dict(deriver.rejected))

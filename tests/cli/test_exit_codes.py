@@ -215,7 +215,7 @@ CASES = [
     Case("evaluate on a bag cut off by a killed recorder", lambda d: ["evaluate", C4, truncated_bag(EXP2, d / "cut"), "-o", d / "o.csv"],
          2, r"cut.*not a readable rosbag2 bag"),
     Case("report on a CDR sequence length of 2**32-1", lambda d: ["report", _lying_commands(d), "-o", d / "rep"],
-         2, r"seq: not a readable rosbag2 bag: AnyReaderError: Invalid sequence length 4294967295"),
+         2, r"seq: not a readable rosbag2 bag: SerdeError: Invalid sequence length 4294967295"),
     Case("view --bag on a CDR string length of 2**32-1", lambda d: ["view", "--bag", lying_string_bag(EXP2, d / "str"), "-o", d / "v.mcap"],
          2, r"str: not a readable rosbag2 bag: \w+"),
     Case("view --bag on a message record of 2**40 bytes", lambda d: ["view", "--bag", lying_record_bag(JEXO, d / "rec"), "-o", d / "v.mcap"],

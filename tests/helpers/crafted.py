@@ -230,7 +230,7 @@ def lying_string_bag(
     only (``every``: all of them, not only the first of each topic)."""
     from rosbags.rosbag2 import Reader
 
-    from pcrc_nodes.bags.compress import write_rows
+    from pcrc_nodes.bags.io.compress import write_rows
 
     def rows(r: Reader) -> Iterator[tuple[int, int, bytes]]:
         seen: set[int] = set()

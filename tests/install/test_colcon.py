@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pytest
 
-from pcrc_nodes.launch.cell import COMPOSABLE
+from pcrc_nodes.nodes.registry import COMPOSABLE
 from tests.helpers.dds import ros_domain, subprocess_env
 from tests.install.common import clean_env, copy_source, tool
 

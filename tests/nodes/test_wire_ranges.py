@@ -23,7 +23,8 @@ from sensor_msgs.msg import JointState
 
 from pcrc_msgs_py.errors import MessageError
 from pcrc_msgs_py.grip import reaction_from_msg
-from pcrc_nodes.launch.cell import COMPOSABLE, ROOT
+from pcrc_nodes.launch.cell import ROOT
+from pcrc_nodes.nodes.registry import COMPOSABLE
 
 pytestmark = pytest.mark.dds  # builds every node in a context of its own
 
