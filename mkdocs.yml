@@ -35,9 +35,7 @@ validation:
   unrecognized_links: warn
   anchors: warn
   nav:
-    # pages other branches add (the lead merges them): listed here already, so a missing one
-    # is reported, not fatal, until they are merged; set back to warn after that
-    not_found: info
+    not_found: warn  # a page in the nav that does not exist fails the strict build
 
 markdown_extensions:
   - admonition
