@@ -61,6 +61,11 @@ BASE = {
         ({"parameter_files": ["config/anbot_role_change.yaml"]}, "not a ROS 2 parameter file"),
         ({"restart": {"policy": "sometimes"}}, "restart.policy"),
         ({"extra": 1}, "extra"),
+        # the cell's name names its log folder: no path out of out/logs, no name too long
+        ({"cell": "../../outside"}, "cell: expected a string matching"),
+        ({"cell": "x" * 65}, "cell: expected a string matching"),
+        ({"nodes": [{"name": "a" * 65, "executable": "pcrc-arbiter"}]}, "nodes[0].name: expected"),
+        ({"namespace": "/" + "n" * 200}, "namespace: expected at most 200 characters, got 201"),
     ],
 )
 def test_broken_cell_is_rejected_naming_file_and_key(

@@ -87,6 +87,12 @@ def test_group_command_passes_each_node_its_own_arguments() -> None:
         ([{"name": "arbiter", "nodes": ["aggregator"]}], "group name 'arbiter' is also a node"),
         ([{"name": "g", "nodes": []}], r"compose\[0\]\.nodes: expected at least 1 item, got 0"),
         ("yes please", "compose: expected a valid boolean, got 'yes please' \\(str\\)"),
+        # a group's name names its process's log file: a name past the file system's limit
+        # would fail only at start
+        ([{"name": "g" * 65, "nodes": ["aggregator"]}], r"compose\[0\]\.name: expected a string"),
+        ([{"name": "g", "nodes": ["aggregator"], "restart": {"policy": "never", "x": 1}}], "x"),
+        ([{"name": "g", "nodes": "aggregator"}], r"compose\[0\]\.nodes: expected a valid list"),
+        ([5], r"compose\[0\]: expected a valid dictionary"),
     ],
 )
 def test_bad_groups_are_refused_before_start(tmp_path: Path, compose: object, match: str) -> None:

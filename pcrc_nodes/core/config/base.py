@@ -168,6 +168,12 @@ def _describe(err: ErrorDetails, model: type[BaseModel], loc: tuple[int | str, .
         bound = "at least" if kind == "too_short" else "at most"
         n = ctx.get("min_length" if kind == "too_short" else "max_length")
         return f"expected {bound} {n} item{'' if n == 1 else 's'}, got {ctx.get('actual_length')}"
+    if kind in ("string_too_short", "string_too_long"):
+        bound = "at least" if kind == "string_too_short" else "at most"
+        n = ctx.get("min_length" if kind == "string_too_short" else "max_length")
+        got = err.get("input")
+        size = f", got {len(got)}" if isinstance(got, str) else ""
+        return f"expected {bound} {n} character{'' if n == 1 else 's'}{size}"
     for p in ("Value error, ", "Assertion failed, "):
         msg = msg.removeprefix(p)
     if kind == "string_pattern_mismatch":

@@ -41,7 +41,12 @@ __all__ = [
     "RestartPolicy",
 ]
 
-_NAME = r"^[A-Za-z][A-Za-z0-9_]*$"
+#: a node or group name: a ROS 2 name token, at most 64 characters (it names a process's log
+#: file too, and a name past the file system's limit would fail only at start)
+_NAME = r"^[A-Za-z][A-Za-z0-9_]{0,63}$"
+#: a cell's name: it names the log folder (``out/logs/<cell>-<time>``), so no ``/`` and no
+#: leading dot (a crafted name cannot put logs outside that folder), at most 64 characters
+_CELL = r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$"
 #: a topic name a remapping may name: ROS 2 name tokens (letters, digits, ``_``) separated by
 #: ``/``, optionally absolute (``/``) or private (``~/``), or ``__node`` / ``__ns``
 _TOPIC = re.compile(r"^(~/|/)?[A-Za-z_][A-Za-z0-9_]*(/[A-Za-z_][A-Za-z0-9_]*)*$")
@@ -161,9 +166,9 @@ class NodeSpec(StrictModel):
 class Cell(StrictModel):
     """A whole cell: namespace, case study, nodes."""
 
-    cell: str
+    cell: Annotated[str, Field(pattern=_CELL)]
     description: str = ""
-    namespace: Annotated[str, Field(pattern=r"^(/[A-Za-z][A-Za-z0-9_]*)*$")] = ""
+    namespace: Annotated[str, Field(pattern=r"^(/[A-Za-z][A-Za-z0-9_]*)*$", max_length=200)] = ""
     case_study: str
     use_sim_time: bool = True
     parameter_files: list[str] = Field(default_factory=list)
