@@ -107,3 +107,34 @@ def test_no_import_runs_back_up_a_floor(low: str, high: str) -> None:
         if module == high or module.startswith(high + ".")
     ]
     assert bad == []
+
+
+#: the one module that opens a bag for reading (rosbags' readers or pcrc's MCAP reader)
+OPENER = "pcrc_nodes.bags.io.opener"
+#: ... and the one deliberate exception: the repair tool reads the raw records of a recording
+#: that no reader can open (a cut-off file, a hot SQLite journal), to rebuild its index
+REPAIR = "pcrc_nodes.tools.bag_reindex"
+
+
+def test_exactly_one_module_opens_bags() -> None:
+    """No module but the opener builds a rosbags ``Reader`` / ``AnyReader`` or calls pcrc's
+    MCAP reader (``read_mcap``); every other reader of a bag goes through the opener, so its
+    checks (bounded decompression, one line for a damaged file) cannot be skipped."""
+    readers = {"Reader", "AnyReader", "read_mcap"}
+    found = []
+    for name, path in _modules().items():
+        if name in (OPENER, REPAIR) or name.startswith("pcrc_nodes.bags.io.rawmcap"):
+            continue
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.Call):
+                f = node.func
+                called = (
+                    f.id
+                    if isinstance(f, ast.Name)
+                    else f.attr
+                    if isinstance(f, ast.Attribute)
+                    else ""
+                )
+                if called in readers:
+                    found.append(f"{name}:{node.lineno} {called}(...)")
+    assert found == []

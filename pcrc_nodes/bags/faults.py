@@ -10,9 +10,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
-from rosbags.rosbag2 import Reader
-
 from pcrc_nodes.bags.io.compress import write_rows
+from pcrc_nodes.bags.io.opener import open_reader
 from pcrc_nodes.bags.reader import BagContents
 from pcrc_nodes.core.sim.faults import (
     FaultSpec,
@@ -71,7 +70,7 @@ def write_faulted_bag(
     """Write a copy of bag ``src`` to ``dst`` (MCAP, zstd) with ``spec`` applied to ``topics``
     (default: every topic) in log time; other topics are copied unchanged. Returns the faults
     per topic."""
-    with Reader(src) as r:
+    with open_reader(src) as r:
         wanted = {c.topic for c in r.connections} if topics is None else set(topics)
         missing = wanted - {c.topic for c in r.connections}
         if missing:

@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
 from datetime import UTC, datetime
 from pathlib import Path
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
-from rosbags.rosbag2 import Reader, ReaderError
-
-from pcrc_nodes.bags.inflate import check_bag
+from pcrc_nodes.bags.io.opener import open_reader
+from pcrc_nodes.errors import InputError
 from pcrc_nodes.tools.errors import BagError
 
 __all__ = ["BagInfo", "TopicSummary", "format_bag_info", "open_bag", "read_bag_info"]
@@ -42,18 +43,18 @@ class BagInfo(NamedTuple):
         return max(0, self.end - self.start) if self.messages else 0
 
 
-def open_bag(path: Path | str) -> Reader:
-    """An opened rosbags `Reader`, or `BagError` naming the path and what is wrong."""
-    check_bag(Path(path))
+@contextmanager
+def open_bag(path: Path | str) -> Iterator[Any]:
+    """The bag's rosbags ``Reader`` (through the one opener,
+    :func:`pcrc_nodes.bags.io.opener.open_reader`), closed on exit; a bag that cannot be
+    opened is a `BagError` naming the path and what is wrong."""
     try:
-        reader = Reader(Path(path))
-        reader.open()
-    except (FileNotFoundError, ReaderError) as e:
-        raise BagError(f"cannot open bag {path}: {e}") from None
-    except Exception as e:  # rosbags raises several types for damaged metadata or files
-        hint = "; 'pcrc bag reindex' rebuilds a cut-off recording" if Path(path).is_dir() else ""
-        raise BagError(f"cannot open bag {path}: {type(e).__name__}: {e}{hint}") from None
-    return reader
+        with open_reader(path) as reader:
+            yield reader
+    except InputError as e:
+        if not str(e).startswith("cannot open bag"):
+            raise BagError(f"cannot open bag {path}: {e}") from None
+        raise BagError(str(e)) from None
 
 
 def _storage_id(path: Path) -> str:
@@ -64,8 +65,7 @@ def _storage_id(path: Path) -> str:
 def read_bag_info(path: Path | str) -> BagInfo:
     """Summarise the bag at ``path`` (a rosbag2 directory or a single .mcap / .db3 file)."""
     path = Path(path)
-    reader = open_bag(path)
-    try:
+    with open_bag(path) as reader:
         files = (
             sorted(p.name for p in path.iterdir() if p.suffix in (".mcap", ".db3"))
             if path.is_dir()
@@ -94,8 +94,6 @@ def read_bag_info(path: Path | str) -> BagInfo:
             messages=count,
             topics=topics,
         )
-    finally:
-        reader.close()
 
 
 def _size(n: int) -> str:

@@ -17,7 +17,6 @@ from rclpy.context import Context
 from rclpy.publisher import Publisher
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosbags.interfaces import Connection
-from rosbags.rosbag2 import Reader
 from rosgraph_msgs.msg import Clock
 from std_srvs.srv import Trigger
 
@@ -85,7 +84,7 @@ class BagPlayer:
         self._bag_now = 0
         self._wall_anchor = 0
         self._last_clock_wall = 0
-        self._reader: Reader | None = None
+        self._reader: Any = None  # the bag's rosbags Reader, open while playing
         self._stack: ExitStack | None = None
         self._session: RosSession | None = None
         self._publishers: dict[str, Publisher] = {}
@@ -98,9 +97,8 @@ class BagPlayer:
         """Open the bag, create the publishers and services, and begin (or wait, if paused)."""
         if self._threads:
             raise BagError("player already started")
-        self._reader = open_bag(self.bag)
         self._stack = ExitStack()
-        self._stack.callback(self._reader.close)
+        self._reader = self._stack.enter_context(open_bag(self.bag))
         names = {c.topic for c in self._reader.connections}
         wanted = names if self.topics is None else {self._norm(t) for t in self.topics}
         unknown = sorted(wanted - names)

@@ -5,8 +5,14 @@ from __future__ import annotations
 import shutil
 from collections.abc import Iterable
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from rosbags.rosbag2 import CompressionFormat, CompressionMode, Reader, StoragePlugin, Writer
+from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer
+
+from pcrc_nodes.bags.io.opener import open_reader
+
+if TYPE_CHECKING:
+    from rosbags.rosbag2 import Reader
 
 __all__ = ["compress_bag", "write_rows"]
 
@@ -41,5 +47,5 @@ def write_rows(r: Reader, dst: Path, rows: Iterable[tuple[int, int, bytes]]) -> 
 
 def compress_bag(src: Path, dst: Path) -> int:
     """Copy bag ``src`` to ``dst`` (MCAP, zstd-compressed chunks); returns messages copied."""
-    with Reader(src) as r:
+    with open_reader(src) as r:
         return write_rows(r, dst, ((t, c.id, raw) for c, t, raw in r.messages()))

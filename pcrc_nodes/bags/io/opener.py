@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import functools
 from collections.abc import Callable, Collection, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -37,7 +38,7 @@ from pcrc_nodes.bags.inflate import check_bag
 from pcrc_nodes.bags.io.rawmcap import McapError, RawBag, RawTopic, read_mcap
 from pcrc_nodes.errors import InputError, PcrcError
 
-__all__ = ["Bag", "list_topics", "mcap_files", "open_bag", "open_mcap", "typestore"]
+__all__ = ["Bag", "list_topics", "mcap_files", "open_bag", "open_mcap", "open_reader", "typestore"]
 
 _NS = 1_000_000_000
 
@@ -189,6 +190,31 @@ def list_topics(path: str | Path) -> dict[str, str]:
     reader = _rosbags_reader(p)
     try:
         return {c.topic: c.msgtype for c in reader.connections}
+    finally:
+        reader.close()
+
+
+@contextmanager
+def open_reader(path: str | Path) -> Iterator[Any]:
+    """rosbags' rosbag2 ``Reader`` on the bag at ``path``, opened after the same checks as
+    :func:`open_bag`, for what needs the recording itself rather than its messages in one
+    buffer: the metadata (counts, recorded QoS, distro) and a stream of messages too large to
+    hold (``bag info``, ``bag play``, ``bag fault``, ``bag compress``). Closed on exit. A bag
+    that cannot be opened is one :class:`~pcrc_nodes.errors.InputError` naming it."""
+    from rosbags.rosbag2 import Reader
+
+    p = _checked(path)
+    with damaged_bag(p):
+        try:
+            reader = Reader(p)
+            reader.open()
+        except PcrcError:
+            raise  # a bounded decompressor's refusal
+        except Exception as e:  # rosbags raises several types for damaged metadata or files
+            hint = "; 'pcrc bag reindex' rebuilds a cut-off recording" if p.is_dir() else ""
+            raise InputError(f"cannot open bag {p}: {reason(e)}{hint}") from None
+    try:
+        yield reader
     finally:
         reader.close()
 
