@@ -100,13 +100,18 @@ def path(kind: str | None) -> None:
         return
     click.echo(config_dir())
     for what, found, ok in where():
-        state = "used" if ok and found is not None and found / "config" == config_dir() else (
-            "has config/" if ok else "-"
+        state = (
+            "used"
+            if ok and found is not None and found / "config" == config_dir()
+            else ("has config/" if ok else "-")
         )
         click.echo(f"  {what:<22} {found if found is not None else '(none)'}  [{state}]", err=True)
     for k, (folder, suffix) in SHIPPED_KINDS.items():
         names = shipped_names(k)
-        click.echo(f"  {k:<11} config/{folder + '/' if folder else ''}*{suffix}: {', '.join(names)}", err=True)
+        click.echo(
+            f"  {k:<11} config/{folder + '/' if folder else ''}*{suffix}: {', '.join(names)}",
+            err=True,
+        )
 
 
 def _guess(path: Path, data: object) -> str:
