@@ -98,6 +98,17 @@ def arrival_ns(info: Mapping[str, Any] | None, now_ns: int) -> int:
     return now_ns - min(max(waited, 0), _MAX_QUEUED_NS)
 
 
+def with_info(fn: Callable[[Any, Mapping[str, Any] | None], None]) -> Any:
+    """``fn`` as a subscription callback of exactly two parameters, which rclpy calls with the
+    message and its MessageInfo (for :func:`arrival_ns`; a callback that can take one
+    parameter gets the message alone)."""
+
+    def callback(msg: Any, info: Mapping[str, Any]) -> None:
+        fn(msg, info)
+
+    return callback
+
+
 def now_ns(clock: Clock) -> int:
     """A clock's time in ns, read without building an rclpy ``Time`` (about 0.5 against
     4.5 µs: this is read once per received message)."""

@@ -39,6 +39,7 @@ from pcrc_nodes.nodes.common import (
     declare,
     run_node,
     steady_ns,
+    with_info,
 )
 from pcrc_nodes.nodes.mux_shared import MODES, SharedModes, check_mode
 
@@ -76,6 +77,11 @@ class MuxConfig:
     frame_id: str
     joint_states_topic: str
     authority_key_file: str
+    #: ``switch`` (today's), ``blend`` or ``scale`` (:mod:`pcrc_nodes.nodes.mux_shared`)
+    mode: str
+    command_interface: str
+    v_max: float
+    blend_jump: float
 
     @property
     def timing(self) -> MuxTiming:
@@ -171,16 +177,6 @@ def offer_authority(
         consumer.offer(arr, rx)
     mux.refresh(now_ns)
     return mux.take_stop()
-
-
-def _with_info(fn: Callable[[Any, Mapping[str, Any] | None], None]) -> Any:
-    """``fn`` as a callback of exactly two parameters, which rclpy calls with the message and
-    its MessageInfo (a callback that can take one gets the message alone)."""
-
-    def callback(msg: Any, info: Mapping[str, Any]) -> None:
-        fn(msg, info)
-
-    return callback
 
 
 def _finite(values: Sequence[float]) -> bool:
@@ -295,6 +291,28 @@ class MuxNode(Node):
                 "file with the HMAC key pcrc/authority is signed with (chmod 600); empty:"
                 " $PCRC_AUTHORITY_KEY_FILE, else unsigned messages are accepted",
             ),
+            mode=declare(self, "mode", "switch", f"one of {', '.join(MODES)}"),
+            command_interface=declare(
+                self,
+                "command_interface",
+                "velocity",
+                "what a float64_multi_array command sets (velocity, position, effort);"
+                " blend and scale take velocity only",
+            ),
+            v_max=declare(
+                self,
+                "v_max",
+                math.inf,
+                "scale mode: the largest command norm (HUMAN: times g), inf: no limit",
+            ),
+            blend_jump=declare(
+                self,
+                "blend_jump",
+                0.5,
+                "blend mode: an alpha change larger than this at once is a switch (stop and hold)",
+                low=0.01,
+                high=0.99,
+            ),
         )
         if msg_type == "joint_trajectory" and not self.cfg.joint_names:
             raise ConfigError(
@@ -321,14 +339,14 @@ class MuxNode(Node):
         self.create_subscription(
             DiagnosticArray,
             topic("pcrc/authority").name,
-            _with_info(self._on_authority),
+            with_info(self._on_authority),
             qos_profile(topic("pcrc/authority").qos),
         )
         for i, (src, name) in enumerate(zip(self.cfg.sources, topics, strict=True)):
             self.create_subscription(
                 self._type,
                 name,
-                _with_info(partial(self._on_command, i, src.name)),
+                with_info(partial(self._on_command, i, src.name)),
                 qos_profile(QosKind.SENSOR),  # best effort: matches any command publisher
             )
         if msg_type == "joint_trajectory":
@@ -349,7 +367,7 @@ class MuxNode(Node):
         now = steady_ns()
         before = dict(self.consumer.rejected)
         if self.shared is not None and self.shared.blend is not None:  # blend: the verdicts
-            if self.shared.authority(arr, now):
+            if self.shared.authority(arr, now, arrival_ns(info, now)):
                 self._stop(now)
         elif offer_authority(self.consumer, self.mux, arr, now, arrival_ns(info, now)):
             self._stop(now)
@@ -402,32 +420,13 @@ class MuxNode(Node):
 
     def _shared_modes(self) -> SharedModes | None:
         """The ``mode`` parameter: None for switch mode (today's), else blend or scale."""
-        mode = declare(self, "mode", "switch", f"one of {', '.join(MODES)}")
-        interface = declare(
-            self,
-            "command_interface",
-            "velocity",
-            "what a float64_multi_array command sets (velocity, position, effort);"
-            " blend and scale take velocity only",
-        )
-        v_max = declare(
-            self,
-            "v_max",
-            math.inf,
-            "scale mode: the largest command norm (HUMAN: times g), inf: no limit",
-        )
-        jump = declare(
-            self,
-            "blend_jump",
-            0.5,
-            "blend mode: an alpha change larger than this at once is a switch (stop and hold)",
-            low=0.01,
-            high=0.99,
-        )
-        check_mode(mode, self.cfg.msg_type, interface)
-        if not v_max > 0:
-            raise ConfigError(f"parameter v_max: {v_max}, expected > 0 (inf: no limit)")
-        return None if mode == "switch" else SharedModes(self, mode, v_max, jump)
+        cfg = self.cfg
+        check_mode(cfg.mode, cfg.msg_type, cfg.command_interface)
+        if not cfg.v_max > 0:
+            raise ConfigError(f"parameter v_max: {cfg.v_max}, expected > 0 (inf: no limit)")
+        if cfg.mode == "switch":
+            return None
+        return SharedModes(self, cfg.mode, cfg.v_max, cfg.blend_jump)
 
     def now_ns(self) -> int:
         """The mux's steady clock (ns)."""

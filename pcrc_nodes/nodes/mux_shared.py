@@ -17,7 +17,7 @@ Velocity commands only (``twist``, ``twist_stamped``, ``float64_multi_array`` wi
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any, Protocol
 
 from diagnostic_msgs.msg import DiagnosticArray
@@ -33,7 +33,7 @@ from pcrc_nodes.core.act.blend import BlendMux, OutputKind, effective_alpha, sca
 from pcrc_nodes.core.act.mux import CommandMux, MuxSource, MuxTiming, Verdict
 from pcrc_nodes.core.model.control import Authority
 from pcrc_nodes.errors import ConfigError
-from pcrc_nodes.nodes.common import Health
+from pcrc_nodes.nodes.common import Health, arrival_ns, with_info
 
 __all__ = ["MODES", "VELOCITY_TYPES", "MuxHost", "MuxHostConfig", "SharedModes", "check_mode"]
 
@@ -129,7 +129,7 @@ class SharedModes:
         node.create_subscription(
             DiagnosticArray,
             topic("pcrc/robot_share").name,
-            self._on_share,
+            with_info(self._on_share),
             qos_profile(topic("pcrc/robot_share").qos),
         )
 
@@ -140,10 +140,10 @@ class SharedModes:
         v = self.share.verdict(now_ns)
         return effective_alpha(v.state, v.alpha, self.node.consumer.state(now_ns))
 
-    def _on_share(self, arr: DiagnosticArray) -> None:
+    def _on_share(self, arr: DiagnosticArray, info: Mapping[str, Any] | None = None) -> None:
         now = self.node.now_ns()
         before = dict(self.share.rejected)
-        self.share.offer(arr, now)
+        self.share.offer(arr, min(arrival_ns(info, now), now))  # fresh from its arrival
         grew = [k for k, n in self.share.rejected.items() if n != before.get(k, 0)]
         if grew:
             self.node.health.reject("robot_share", grew[0])
@@ -152,10 +152,11 @@ class SharedModes:
         if self.blend is not None and self.blend.share(self.alpha(now), now):
             self.node.publish_stop_now(now)
 
-    def authority(self, arr: DiagnosticArray, now_ns: int) -> bool:
-        """Blend mode: an authority message through the mux's consumer, then the verdict
-        re-judged; True: publish a stop now (a switch)."""
-        self.node.consumer.offer(arr, now_ns)
+    def authority(self, arr: DiagnosticArray, now_ns: int, rx_ns: int | None = None) -> bool:
+        """Blend mode: an authority message received at ``rx_ns`` (default ``now_ns``; its
+        freshness counts from the arrival) through the mux's consumer, then the verdict
+        re-judged at ``now_ns``; True: publish a stop now (a switch)."""
+        self.node.consumer.offer(arr, now_ns if rx_ns is None else min(rx_ns, now_ns))
         assert self.blend is not None
         return self.blend.share(self.alpha(now_ns), now_ns)
 
@@ -166,7 +167,7 @@ class SharedModes:
         receive time on the steady clock, when known)."""
         node = self.node
         if self.blend is not None:
-            out = self.blend.command(index, self.values(msg), self.alpha(now_ns), now_ns)
+            out = self.blend.command(index, self.values(msg), self.alpha(now_ns), now_ns, rx_ns)
             if self.blend.take_stop():
                 node.publish_stop_now(now_ns)
             if out.kind is OutputKind.BLEND:

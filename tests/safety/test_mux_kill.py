@@ -6,8 +6,10 @@ from __future__ import annotations
 
 import os
 import signal
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import pytest
 from diagnostic_msgs.msg import DiagnosticArray
@@ -18,7 +20,7 @@ from pcrc_msgs_py.contract import QosKind, qos_profile
 from pcrc_nodes.launch.cell import NodeSpec
 from pcrc_nodes.launch.ready import ChainReadiness
 from pcrc_nodes.launch.supervisor import Supervisor
-from pcrc_nodes.nodes.common import steady_ns
+from pcrc_nodes.nodes.common import arrival_ns, steady_ns, with_info
 from pcrc_nodes.nodes.mux_node import OUTPUT_QOS
 from tests.helpers.dds import claim_domain, subprocess_env
 from tests.nodes.graph import collector
@@ -56,6 +58,11 @@ class Commands:
     out: list[tuple[int, float, float]] = field(default_factory=list)  # (rx, source, counter)
     sent: int = 0
     epochs: list[tuple[int, str]] = field(default_factory=list)  # the mux's report: (rx, epoch)
+
+    def on_out(self, m: Float64MultiArray, info: Mapping[str, Any] | None = None) -> None:
+        """The mux's output, stamped with the middleware's receive time (a stall of this
+        process's spin does not make a command look later than it came)."""
+        self.out.append((arrival_ns(info, steady_ns()), m.data[0], m.data[1]))
 
     def on_diagnostics(self, arr: DiagnosticArray, name: str) -> None:
         for st in arr.status:
@@ -101,7 +108,7 @@ def test_killed_arbiter_stops_the_mux_until_a_new_epoch(tmp_path: Path) -> None:
             node.create_subscription(
                 Float64MultiArray,
                 f"{ns}/cmd_out",
-                lambda m: cmds.out.append((steady_ns(), m.data[0], m.data[1])),
+                with_info(cmds.on_out),
                 OUTPUT_QOS,
             )
             node.create_subscription(

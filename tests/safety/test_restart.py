@@ -7,8 +7,10 @@ from __future__ import annotations
 
 import os
 import signal
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import pytest
 from diagnostic_msgs.msg import DiagnosticArray
@@ -29,7 +31,7 @@ from pcrc_msgs_py.values import NamedValues, ns_to_stamp, to_named_values
 from pcrc_nodes.launch.cell import Cell, NodeSpec, load_cell
 from pcrc_nodes.launch.ready import ChainReadiness
 from pcrc_nodes.launch.supervisor import Supervisor
-from pcrc_nodes.nodes.common import steady_ns
+from pcrc_nodes.nodes.common import arrival_ns, steady_ns, with_info
 from tests.helpers.dds import claim_domain, subprocess_env
 from tests.nodes.graph import Collector, collector
 
@@ -78,7 +80,10 @@ class Feed:
     signals_paused: bool = False  # /clock (and the switch) go on, pcrc/signals stop
     acks: int = 0
     sim_ns: int = 100 * NS
+    #: (steady time, ns) of every spin-loop gap over 100 ms: this process did not run
+    gaps: list[tuple[int, int]] = field(default_factory=list)
     _next: int = 0
+    _last_step: int = 0
 
     def __post_init__(self) -> None:
         node = self.col.node
@@ -95,18 +100,27 @@ class Feed:
         node.create_subscription(
             DiagnosticArray,
             f"{self.ns}/pcrc/authority",
-            self._on_auth,
+            with_info(self._on_auth),
             qos_profile(topic("pcrc/authority").qos),
         )
 
-    def _on_auth(self, arr: DiagnosticArray) -> None:
-        now = steady_ns()
+    def _on_auth(self, arr: DiagnosticArray, info: Mapping[str, Any] | None = None) -> None:
+        # stamped with the middleware's receive time: a stall of this process's spin does not
+        # make a message look later than it came
+        now = arrival_ns(info, steady_ns())
         self.auth.append((now, from_diagnostic_array(arr)))
         self.consumer.offer(arr, now)
+
+    def stalled(self, t0: int, t1: int) -> int:
+        """The longest spin-loop gap (ns) overlapping ``[t0, t1]``: 0 if none over 100 ms."""
+        return max((g for t, g in self.gaps if t >= t0 and t - g <= t1), default=0)
 
     def step(self) -> None:
         """Publish the next 10 Hz sample when due (call from the spin loop)."""
         now = steady_ns()
+        if self._last_step and now - self._last_step > 100 * MS:
+            self.gaps.append((now, now - self._last_step))
+        self._last_step = now
         if now < self._next:
             return
         self._next = max(self._next + 100 * MS, now - 100 * MS)

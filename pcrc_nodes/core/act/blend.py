@@ -140,13 +140,22 @@ class BlendMux:
     # -- inputs ------------------------------------------------------------------------------
 
     def command(
-        self, index: int, values: Sequence[float], alpha: float | None, now_ns: int
+        self,
+        index: int,
+        values: Sequence[float],
+        alpha: float | None,
+        now_ns: int,
+        rx_ns: int | None = None,
     ) -> BlendOutput:
-        """A valid command from source ``index`` arrived with verdict ``alpha`` in force: the
-        blend to publish now, or NONE. Afterwards :meth:`take_stop` says whether the verdict
-        changed into a switch meanwhile (publish a stop now)."""
+        """A valid command from source ``index``, received at ``rx_ns`` (default ``now_ns``;
+        its freshness counts from the arrival, as switch mode's) and read at ``now_ns`` with
+        verdict ``alpha`` in force: the blend to publish now, or NONE. Afterwards
+        :meth:`take_stop` says whether the verdict changed into a switch meanwhile (publish a
+        stop now)."""
         self._apply(alpha, now_ns)
-        self._rx[index] = now_ns
+        rx = now_ns if rx_ns is None else min(rx_ns, now_ns)
+        prev = self._rx[index]
+        self._rx[index] = rx if prev is None else max(prev, rx)
         self._cmd[index] = tuple(values)
         self._used[index] = False
         a = self._alpha

@@ -61,6 +61,23 @@ def test_blend_tick_by_tick() -> None:
     assert m.status.used == [2, 2] and m.status.outputs == 2
 
 
+def test_a_queued_command_is_as_old_as_its_arrival() -> None:
+    """Freshness counts from the middleware's receive time, as in switch mode: a command read
+    120 ms after it arrived is stale (no blend, the tick stops); a later read of an older
+    arrival never makes a source look fresher."""
+    m = bmux(hold_ms=0)
+    m.share(0.5, 0)
+    assert m.command(OP, (1.0,), 0.5, 200 * MS, rx_ns=200 * MS).kind is NONE
+    assert m.command(PL, (3.0,), 0.5, 205 * MS, rx_ns=205 * MS).kind is BLEND  # fresh
+    m.command(OP, (1.0,), 0.5, 330 * MS, rx_ns=215 * MS)  # queued 115 ms
+    assert m.command(PL, (3.0,), 0.5, 331 * MS, rx_ns=210 * MS).kind is NONE  # both stale
+    assert m.tick(0.5, 332 * MS).kind is STOP
+    m.command(PL, (3.0,), 0.5, 342 * MS, rx_ns=100 * MS)  # an older arrival read later
+    assert m.active(Authority.ROBOT, 343 * MS) is None  # its newest arrival is 210 ms
+    m.command(PL, (3.0,), 0.5, 350 * MS, rx_ns=349 * MS)
+    assert m.active(Authority.ROBOT, 351 * MS) == PL
+
+
 def test_at_alpha_one_only_the_robot_matters() -> None:
     """alpha 1: a silent operator does not stop the planner's commands, passed exactly."""
     m = bmux(hold_ms=0)
