@@ -48,12 +48,15 @@ def _study(tmp: Path, sessions: int, duration: float) -> tuple[Any, list[Any], f
     return case, list(zip(st.signals, st.labels, strict=True)), extract_s
 
 
-def _time_trials(engine: Any, case: Any, n: int, rounds: int) -> float:
+def _time_trials(engine: Any, case: Any, n: int, rounds: int) -> list[float]:
+    """Each round's time (s) for one trial over ``n`` sessions, after a warm-up."""
     engine.run(case, list(range(n)))  # warm: workers started, signals sent
-    t0 = time.perf_counter()
+    out = []
     for _ in range(rounds):
+        t0 = time.perf_counter()
         engine.run(case, list(range(n)))
-    return (time.perf_counter() - t0) / rounds
+        out.append(time.perf_counter() - t0)
+    return out
 
 
 def run(level: Level, command: str) -> list[Row]:
@@ -112,21 +115,26 @@ def run(level: Level, command: str) -> list[Row]:
         one = LocalEngine(work, 0.5, 1)
         two = LocalEngine(work, 0.5, 2)
         try:
-            t1 = t2 = 0.0
-            for _ in range(2):  # rounds alternated
-                t1 += _time_trials(one, case, len(work), rounds)
-                t2 += _time_trials(two, case, len(work), rounds)
+            r1: list[float] = []
+            r2: list[float] = []
+            for _ in range(3):  # rounds alternated
+                r1 += _time_trials(one, case, len(work), rounds)
+                r2 += _time_trials(two, case, len(work), rounds)
         finally:
             one.close()
+        # the fastest round of each, as timeit reports: another process taking a core for a
+        # while (these machines are shared) only ever slows a round down
+        t1, t2 = min(r1), min(r2)
         speedup = t1 / t2
         load = os.getloadavg()[0]
         rows.append(
             Row(
                 name="fit local workers 1 -> 2",
                 values={
-                    "trial_s_1": t1 / 2,
-                    "trial_s_2": t2 / 2,
+                    "trial_s_1": t1,
+                    "trial_s_2": t2,
                     "speedup": speedup,
+                    "speedup_of_means": (sum(r1) / len(r1)) / (sum(r2) / len(r2)),
                     "load_1min": load,
                     "cores": float(os.cpu_count() or 1),
                 },
@@ -134,17 +142,20 @@ def run(level: Level, command: str) -> list[Row]:
                 goal=f"speed-up >= {GOAL_SPEEDUP:g}x",
                 met=speedup >= GOAL_SPEEDUP,
                 command=command,
-                note=f"1-min load average {load:.1f} on {os.cpu_count()} cores during the run",
+                note=f"fastest of {len(r1)} rounds each, 1 and 2 workers alternated;"
+                f" 1-min load average {load:.1f} on {os.cpu_count()} cores during the run",
             )
         )
         t0 = time.perf_counter()
         ray = RayEngine(work, 0.5, 2)
         start_s = time.perf_counter() - t0
         try:
-            tr = tl = 0.0
+            rr: list[float] = []
+            rl: list[float] = []
             for _ in range(2):
-                tr += _time_trials(ray, case, len(work), rounds)
-                tl += _time_trials(two, case, len(work), rounds)
+                rr += _time_trials(ray, case, len(work), rounds)
+                rl += _time_trials(two, case, len(work), rounds)
+            tr, tl = min(rr), min(rl)
         finally:
             ray.close()
             two.close()
@@ -152,8 +163,8 @@ def run(level: Level, command: str) -> list[Row]:
             Row(
                 name="fit Ray (local, 2 workers) vs local engine (2 workers)",
                 values={
-                    "ray_trial_s": tr / 2,
-                    "local_trial_s": tl / 2,
+                    "ray_trial_s": tr,
+                    "local_trial_s": tl,
                     "ray_over_local": tr / tl,
                     "ray_start_s": start_s,
                 },
