@@ -17,9 +17,11 @@ from __future__ import annotations
 
 import io
 import mmap
+import os
 import struct
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 from pcrc_nodes.errors import InputError
 
@@ -43,6 +45,7 @@ MAX_CHUNK_BYTES = 256 * 2**20
 MAX_INFLATION = 200
 
 _MAGIC = b"\x89MCAP0\r\n"
+_ROS1_MAGIC = b"#ROSBAG V2.0\n"
 _OP_CHUNK, _OP_DATA_END, _OP_FOOTER = 0x06, 0x0F, 0x02
 _REC = struct.Struct("<BQ")
 _CHUNK = struct.Struct("<QQQI")  # message start, message end, uncompressed size, crc
@@ -124,16 +127,90 @@ def _rosbags_decompressor(compression: str) -> object:
     return run
 
 
+class _BoundedFile(io.RawIOBase):
+    """A zstd stream of a rosbag2 file-compressed bag file, read with a bound on the bytes it
+    may give (:data:`MAX_INFLATION` times the compressed file, plus one chunk's cap)."""
+
+    def __init__(self, fobj: io.BufferedReader) -> None:
+        import zstandard
+
+        self._size = os.fstat(fobj.fileno()).st_size
+        self._limit = MAX_INFLATION * self._size + MAX_CHUNK_BYTES
+        self._given = 0
+        self._where = getattr(fobj, "name", "file")
+        self._reader = zstandard.ZstdDecompressor().stream_reader(fobj, read_across_frames=True)
+
+    def readable(self) -> bool:
+        return True
+
+    def readinto(self, buffer: Any) -> int:
+        out = self._bounded_read(len(buffer))
+        buffer[: len(out)] = out
+        return len(out)
+
+    def _bounded_read(self, want: int) -> bytes:
+        import zstandard
+
+        try:
+            out: bytes = self._reader.read(min(want, self._limit + 1 - self._given))
+        except zstandard.ZstdError as e:
+            raise InflateError(f"{self._where}: not valid zstd data ({e})") from None
+        self._given += len(out)
+        if self._given > self._limit:
+            raise InflateError(
+                f"{self._where}: a file-compressed bag file decompresses to more than"
+                f" {MAX_INFLATION} times its {self._size} bytes (MAX_INFLATION): refused as a"
+                " decompression bomb"
+            )
+        return out
+
+    def close(self) -> None:
+        self._reader.close()  # type: ignore[no-untyped-call]
+        super().close()
+
+
+class _BoundedZstd:
+    """What rosbags' rosbag2 reader uses of its ``zstd`` module, bounded: ``decompress`` (a
+    message of a message-compressed bag: at most :data:`MAX_CHUNK_BYTES`) and ``open`` (a
+    file of a file-compressed bag, decompressed to a temporary file: :class:`_BoundedFile`).
+    rosbags' own calls trust the frame and grow without bound, in memory or on disk."""
+
+    def decompress(self, data: bytes) -> bytes:
+        import zstandard
+
+        try:
+            with zstandard.ZstdDecompressor().stream_reader(
+                io.BytesIO(data), read_across_frames=True
+            ) as r:
+                out: bytes = r.read(MAX_CHUNK_BYTES + 1)
+        except zstandard.ZstdError as e:
+            raise InflateError(f"message: not valid zstd data ({e})") from None
+        if len(out) > MAX_CHUNK_BYTES:
+            raise InflateError(
+                f"message: a compressed message decompresses to more than {MAX_CHUNK_BYTES}"
+                " bytes (MAX_CHUNK_BYTES): refused as a decompression bomb"
+            )
+        return out
+
+    def open(self, fobj: io.BufferedReader, mode: str = "rb") -> io.BufferedReader:
+        if mode != "rb":
+            raise ValueError(f"read only, got mode {mode!r}")
+        return io.BufferedReader(_BoundedFile(fobj))
+
+
 def bound_rosbags() -> None:
-    """Make rosbags decompress MCAP chunks through :func:`inflate` (its own decompressors
-    trust the frame and grow without bound). Idempotent; every rosbags reader in this
-    process is then bounded."""
-    from rosbags.rosbag2 import storage_mcap
+    """Make rosbags decompress through bounded code: MCAP chunks through :func:`inflate`, and
+    rosbag2's message and file compression through :class:`_BoundedZstd` (its own
+    decompressors trust the frame and grow without bound). Idempotent; every rosbags reader in
+    this process is then bounded."""
+    from rosbags.rosbag2 import reader, storage_mcap
 
     table = storage_mcap.DECOMPRESSORS
     for name in ("", "zstd", "lz4"):
         if getattr(table.get(name), "__module__", None) != __name__:
             table[name] = _rosbags_decompressor(name)  # type: ignore[assignment]
+    if not isinstance(getattr(reader, "zstd", None), _BoundedZstd):
+        reader.zstd = _BoundedZstd()  # type: ignore[assignment,attr-defined]
 
 
 def chunk_sizes(blob: bytes | mmap.mmap) -> Iterator[tuple[int, int]]:
@@ -187,8 +264,21 @@ def check_mcap_file(path: Path) -> None:
 
 def check_bag(path: Path) -> None:
     """:func:`bound_rosbags`, then :func:`check_mcap_file` on each MCAP file of bag ``path``
-    (a directory or one ``.mcap`` file): call before handing a bag to rosbags."""
+    (a directory or one ``.mcap`` file): call before handing a bag to rosbags. A ROS 1 bag
+    is refused: rosbags would read it (its bz2 and lz4 chunks unbounded), and pcrc's contract is
+    rosbag2's."""
     bound_rosbags()
+    if path.is_file():
+        try:
+            with path.open("rb") as fh:
+                head = fh.read(len(_ROS1_MAGIC))
+        except OSError:
+            head = b""
+        if head == _ROS1_MAGIC:
+            raise InputError(
+                f"{path}: a ROS 1 bag; pcrc reads rosbag2 bags (MCAP or SQLite 3): convert it"
+                f" first, e.g. rosbags-convert --src {path.name} --dst {path.stem}"
+            )
     files = [path] if path.is_file() else sorted(path.glob("*.mcap")) if path.is_dir() else []
     for f in files:
         if f.suffix == ".mcap":

@@ -1,7 +1,8 @@
 """Decompression bombs (issue 22, finding 4): every reader refuses a crafted file under a 1 GiB
 address-space cap with exit 2 and one line, and its peak RSS stays under 1 GiB. The files are
 built here: the shipped anbot_exp2 bag with chunks that inflate to 3 GiB (claiming their old
-size, or 3 GiB), or six chunks that honestly inflate to 200 MiB each; model and data files
+size, or 3 GiB), or six chunks that honestly inflate to 200 MiB each; bags that use rosbag2's
+own zstd compression (per message, or per file) to inflate to 3 GiB; model and data files
 with a deflated member of 1.25 GiB of zeros."""
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ from tests.helpers.crafted import (
     deflated_zeros,
     model_file,
     npz_members,
+    rosbag2_compressed_bomb,
     run_limited,
     write_zip,
 )
@@ -30,7 +32,7 @@ ROOT = Path(__file__).resolve().parents[2]
 EXP2 = ROOT / "bags" / "anbot_exp2"
 C4 = ROOT / "config" / "anbot_role_change.yaml"
 _ERROR = re.compile(r"^pcrc: error: ")
-pytestmark = pytest.mark.timeout(1200)  # twelve commands, two at a time, on a busy machine
+pytestmark = pytest.mark.timeout(1200)  # sixteen commands, two at a time, on a busy machine
 _BOMB = 5 * GIB // 4  # more than the whole address space the command may use
 
 
@@ -39,6 +41,10 @@ def _bags(d: Path) -> dict[str, Path]:
         "bomb": bomb_bag(EXP2, d / "bomb", 3 * GIB),
         "liar": bomb_bag(EXP2, d / "liar", 3 * GIB, claim=3 * GIB),
         "filler": bomb_bag(EXP2, d / "filler", 200 * 2**20, claim=200 * 2**20, which=tuple(range(6))),
+        # rosbag2's own compression (not MCAP chunks): rosbags inflates a message in memory,
+        # and a file-compressed bag file to a temporary file on disk, trusting the frame
+        "r2_message": rosbag2_compressed_bomb(d / "r2_message", "message", 3 * GIB),
+        "r2_file": rosbag2_compressed_bomb(d / "r2_file", "file", 3 * GIB),
     }  # fmt: skip
 
 
@@ -91,6 +97,15 @@ def _test(model: str, data: str | None = None) -> Callable[[dict[str, Path], Pat
 _MORE = r"decompresses to more than the \d+ bytes it claims"
 _CAP = r"claims 3221225472 bytes decompressed, more than the limit of 268435456"
 _RATIO = r"more than 200 times the file's \d+ bytes \(MAX_INFLATION\)"
+MAZE = ROOT / "config" / "teleop_maze.yaml"
+_MESSAGE = r"a compressed message decompresses to more than 268435456 bytes \(MAX_CHUNK_BYTES\)"
+_FILE = r"a file-compressed bag file decompresses to more than 200 times its \d+ bytes"
+
+
+def _evaluate_maze(bag: str) -> Callable[[dict[str, Path], Path], list[str]]:
+    return lambda f, d: ["evaluate", str(MAZE), str(f[bag]), "-o", str(d / f"{bag}.csv")]
+
+
 BOMBS = [
     Bomb("evaluate: chunk inflates to 3 GiB", _evaluate("bomb"), _MORE),
     Bomb("evaluate: chunk claims 3 GiB", _evaluate("liar"), _CAP),
@@ -101,6 +116,10 @@ BOMBS = [
     Bomb("view --bag: chunk inflates to 3 GiB", _view("bomb"), _MORE),
     Bomb("view --bag: chunk claims 3 GiB", _view("liar"), _CAP),
     Bomb("view --bag: six chunks of 200 MiB", _view("filler"), _RATIO),
+    Bomb("evaluate: rosbag2 message compression, 3 GiB", _evaluate_maze("r2_message"), _MESSAGE),
+    Bomb("evaluate: rosbag2 file compression, 3 GiB", _evaluate_maze("r2_file"), _FILE),
+    Bomb("report: rosbag2 message compression, 3 GiB", _report("r2_message"), _MESSAGE),
+    Bomb("report: rosbag2 file compression, 3 GiB", _report("r2_file"), _FILE),
     Bomb("orientation test: model with a 1.25 GiB extra member", _test("model_extra"),
          r"model_extra\.npz: refused, members pcrc does not write: extra"),
     Bomb("orientation test: model array of 1.25 GiB", _test("model_member"),

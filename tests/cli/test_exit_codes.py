@@ -177,6 +177,8 @@ CASES = [
          2, r"Invalid value for '--clock'"),
     Case("play --topics not in the bag", lambda d: ["bag", "play", _bag(d), "--topics", "/nope"],
          1, r"no topic /nope in the bag; it has .*/maze/pcrc/signals", dds=True),
+    Case("report on a ROS 1 bag", lambda d: ["report", _ros1_bag(d), "-o", d / "rep_ros1"],
+         2, r"old\.bag: a ROS 1 bag; pcrc reads rosbag2 bags .* rosbags-convert"),
     Case("info on a directory that is no bag", lambda d: ["bag", "info", _empty_dir(d)],
          1, r"cannot open bag"),
     Case("reindex a directory without a bag file", lambda d: ["bag", "reindex", _empty_dir(d)],
@@ -291,6 +293,12 @@ def _hardlink(d: Path, name: str) -> Path:
 def _latin_yaml(d: Path) -> Path:
     p = d / "latin.yaml"
     p.write_bytes(b"name: caf\xe9\n")
+    return p
+
+
+def _ros1_bag(d: Path) -> Path:
+    p = d / "old.bag"  # rosbags would read its bz2 / lz4 chunks without a bound
+    p.write_bytes(b"#ROSBAG V2.0\n" + b"\x00" * 64)
     return p
 
 

@@ -407,3 +407,31 @@ def data_file(path: Path, **replace: bytes) -> Path:
         members = npz_members(p)
     members.update({f"{k}.npy": v for k, v in replace.items()})
     return write_zip(path, members)
+
+
+def rosbag2_compressed_bomb(dst: Path, mode: str, inflate_to: int) -> Path:
+    """A rosbag2 bag at ``dst`` that uses rosbag2's own zstd compression (``mode``:
+    ``message`` or ``file``, not MCAP chunk compression) to inflate to ``inflate_to`` bytes:
+    with ``message``, one ``pcrc/signals`` message whose payload is :func:`rle_zstd`; with
+    ``file``, a bag file ``bomb.mcap.zstd`` that is that frame alone."""
+    import yaml
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    from rosbags.typesys import Stores, get_typestore
+
+    store = get_typestore(Stores.ROS2_JAZZY)
+    with Writer(dst, version=8, storage_plugin=StoragePlugin.MCAP) as w:
+        conn = w.add_connection("/maze/pcrc/signals", "sensor_msgs/msg/JointState", typestore=store)
+        w.write(conn, 10**9, rle_zstd(inflate_to) if mode == "message" else b"\x00\x01\x00\x00")
+    meta_path = dst / "metadata.yaml"
+    meta = yaml.safe_load(meta_path.read_text(encoding="utf-8"))
+    info = meta["rosbag2_bagfile_information"]
+    info["compression_mode"], info["compression_format"] = mode, "zstd"
+    if mode == "file":
+        (mcap,) = dst.glob("*.mcap")
+        mcap.unlink()
+        (dst / "bomb.mcap.zstd").write_bytes(rle_zstd(inflate_to))
+        info["relative_file_paths"] = ["bomb.mcap.zstd"]
+        for f in info.get("files") or []:
+            f["path"] = "bomb.mcap.zstd"
+    meta_path.write_text(yaml.safe_dump(meta), encoding="utf-8")
+    return dst

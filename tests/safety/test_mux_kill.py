@@ -6,7 +6,8 @@ from __future__ import annotations
 
 import os
 import signal
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -77,12 +78,42 @@ class Commands:
         return [(t, src) for t, src, _ in self.out if t0 <= t < t1 and src != 0.0]
 
 
-@pytest.mark.dds
-@pytest.mark.slow
-def test_killed_arbiter_stops_the_mux_until_a_new_epoch(tmp_path: Path) -> None:
-    """C4 cell + pcrc-mux: operator forwarded under HUMAN, never the planner; SIGKILL of the
-    arbiter: a stop within 0.5 s + one period of the last authority message, stops only, until
-    the restarted arbiter (new epoch, ROBOT) is heard; then the planner after switch_hold."""
+@dataclass
+class MuxCell:
+    """The live C4 cell with the mux, the test's feed and sources, as the tests use them."""
+
+    sup: Supervisor
+    feed: Feed
+    cmds: Commands
+    consumer: AuthorityConsumer
+    col: Any
+    names: set[str]
+    codes: dict[str, int | None] = field(default_factory=dict)  # exit codes, after the stop
+
+    def up(self, logs: Path) -> None:
+        """Start the cell; return once the chain is matched, every node is in the graph, the
+        mux hears the planner topic and has published (explicit readiness, bounded)."""
+        ns = self.sup.cell.namespace
+        ready = ChainReadiness(self.col.node, ns, 1)
+        node = self.col.node
+        self.sup.start()
+        assert self.feed.spin_until(
+            lambda: (
+                ready.ready()
+                and self.names <= set(node.get_node_names())
+                and node.count_subscribers(f"{ns}/cmd/planner") > 0
+                and bool(self.cmds.out)
+            ),
+            60.0,
+            self.sup,
+        ), f"cell not up; logs {logs}"
+
+
+@contextmanager
+def mux_cell(tmp_path: Path) -> Iterator[MuxCell]:
+    """The C4 cell's tracker, aggregator and arbiter plus pcrc-mux as processes (restart
+    policy from the cell file), both sources at 125 Hz from this process, the mux's output and
+    its /diagnostics recorded; stopped on exit."""
     cell, path = _cell(switch=False)
     cell = cell.model_copy(update={"nodes": [*cell.nodes, MUX]})
     ns = cell.namespace
@@ -106,10 +137,7 @@ def test_killed_arbiter_stops_the_mux_until_a_new_epoch(tmp_path: Path) -> None:
 
             node.create_timer(PERIOD_NS / 1e9, send)
             node.create_subscription(
-                Float64MultiArray,
-                f"{ns}/cmd_out",
-                with_info(cmds.on_out),
-                OUTPUT_QOS,
+                Float64MultiArray, f"{ns}/cmd_out", with_info(cmds.on_out), OUTPUT_QOS
             )
             node.create_subscription(
                 DiagnosticArray,
@@ -117,43 +145,44 @@ def test_killed_arbiter_stops_the_mux_until_a_new_epoch(tmp_path: Path) -> None:
                 lambda a: cmds.on_diagnostics(a, f"{ns}/mux"),
                 qos_profile(QosKind.STREAM),
             )
-            ready = ChainReadiness(col.node, ns, 1)
-            sup.start()
+            mc = MuxCell(sup, feed, cmds, consumer, col, {n.name for n in cell.nodes})
             try:
-                names = {n.name for n in cell.nodes}
-                assert feed.spin_until(
-                    lambda: (
-                        ready.ready()
-                        and names <= set(col.node.get_node_names())
-                        and node.count_subscribers(f"{ns}/cmd/planner") > 0
-                        and bool(cmds.out)
-                    ),
-                    60.0,
-                    sup,
-                ), f"cell not up; logs {tmp_path / 'logs'}"
-                assert feed.until_human(30.0, sup), feed.auth[-3:]
-                t_human = steady_ns()
-                assert feed.spin_until(
-                    lambda: bool(cmds.forwarded_between(t_human, steady_ns())), 5.0, sup
-                ), cmds.out[-5:]
-                feed.spin_until(lambda: False, 1.0, sup)
-                old_pid, old_epoch = sup.pid("arbiter"), consumer.last.epoch  # type: ignore[union-attr]
-                # after the hold, under HUMAN: the operator only, never the planner
-                steady = cmds.forwarded_between(t_human + 300 * MS, steady_ns())
-                assert steady and {src for _, src in steady} == {OPERATOR}, steady[-5:]
-
-                feed.signals_paused = True  # as in test_restart: no fresh data until heard
-                t_kill = steady_ns()
-                os.kill(old_pid, signal.SIGKILL)
-                # the mux's own report of the restarted arbiter's epoch (published at the switch)
-                new = lambda: [t for t, e in cmds.epochs if e and int(e) > old_epoch]  # noqa: E731
-                assert feed.spin_until(lambda: bool(new()), 30.0, sup), sup.events
-                t_new = new()[0]
-                feed.spin_until(lambda: False, 1.0, sup)
-                feed.signals_paused = False
-                t_end = steady_ns()
+                yield mc
             finally:
-                codes = sup.stop()
+                mc.codes = sup.stop()
+
+
+@pytest.mark.dds
+@pytest.mark.slow
+def test_killed_arbiter_stops_the_mux_until_a_new_epoch(tmp_path: Path) -> None:
+    """C4 cell + pcrc-mux: operator forwarded under HUMAN, never the planner; SIGKILL of the
+    arbiter: a stop within 0.5 s + one period of the last authority message, stops only, until
+    the restarted arbiter (new epoch, ROBOT) is heard; then the planner after switch_hold."""
+    with mux_cell(tmp_path) as mc:
+        sup, feed, cmds, consumer = mc.sup, mc.feed, mc.cmds, mc.consumer
+        mc.up(tmp_path / "logs")
+        assert feed.until_human(30.0, sup), feed.auth[-3:]
+        t_human = steady_ns()
+        assert feed.spin_until(
+            lambda: bool(cmds.forwarded_between(t_human, steady_ns())), 5.0, sup
+        ), cmds.out[-5:]
+        feed.spin_until(lambda: False, 1.0, sup)
+        old_pid, old_epoch = sup.pid("arbiter"), consumer.last.epoch  # type: ignore[union-attr]
+        # after the hold, under HUMAN: the operator only, never the planner
+        steady = cmds.forwarded_between(t_human + 300 * MS, steady_ns())
+        assert steady and {src for _, src in steady} == {OPERATOR}, steady[-5:]
+
+        feed.signals_paused = True  # as in test_restart: no fresh data until heard
+        t_kill = steady_ns()
+        os.kill(old_pid, signal.SIGKILL)
+        # the mux's own report of the restarted arbiter's epoch (published at the switch)
+        new = lambda: [t for t, e in cmds.epochs if e and int(e) > old_epoch]  # noqa: E731
+        assert feed.spin_until(lambda: bool(new()), 30.0, sup), sup.events
+        t_new = new()[0]
+        feed.spin_until(lambda: False, 1.0, sup)
+        feed.signals_paused = False
+        t_end = steady_ns()
+    codes = mc.codes
     last_auth = max(t for t, m in feed.auth if m.epoch == old_epoch)
     assert last_auth <= t_kill + 20 * MS  # messages in flight at the kill
     stops = cmds.stops_between(last_auth + TIMEOUT_NS, t_new)
@@ -176,4 +205,53 @@ def test_killed_arbiter_stops_the_mux_until_a_new_epoch(tmp_path: Path) -> None:
         f" ({(t_new - t_kill) / MS:.0f} ms after the kill); planner forwarded"
         f" {(resumed[0][0] - t_new) / MS:.0f} ms after the new epoch (switch_hold 200 ms);"
         f" exit codes {codes}"
+    )
+
+
+@pytest.mark.dds
+@pytest.mark.slow
+def test_killed_mux_restarts_with_stops_and_holds_before_forwarding(tmp_path: Path) -> None:
+    """SIGKILL of the mux itself while it forwards the operator under HUMAN: its output falls
+    silent (the robot's own command timeout must then stop it, as the closed-loop guide says);
+    the supervisor restarts it; the restarted mux's first output is a stop, and it forwards the
+    operator again only after switch_hold from its first stop, never the planner."""
+    with mux_cell(tmp_path) as mc:
+        sup, feed, cmds = mc.sup, mc.feed, mc.cmds
+        mc.up(tmp_path / "logs")
+        assert feed.until_human(30.0, sup), feed.auth[-3:]
+        t_human = steady_ns()
+        assert feed.spin_until(
+            lambda: bool(cmds.forwarded_between(t_human + 300 * MS, steady_ns())), 5.0, sup
+        ), cmds.out[-5:]
+        old_pid = sup.pid("mux")
+        t_kill = steady_ns()
+        os.kill(old_pid, signal.SIGKILL)
+        # the restarted mux (a new process) publishing again, and forwarding again
+        assert feed.spin_until(
+            lambda: (
+                sup.pid("mux") != old_pid and bool(cmds.out) and cmds.out[-1][0] > t_kill + 50 * MS
+            ),
+            30.0,
+            sup,
+        ), sup.events
+        t_back = next(t for t, _, _ in cmds.out if t > t_kill + 20 * MS)
+        assert feed.spin_until(
+            lambda: bool(cmds.forwarded_between(t_back, steady_ns())), 10.0, sup
+        ), cmds.out[-5:]
+        feed.spin_until(lambda: False, 0.5, sup)
+        events = list(sup.events)
+    codes = mc.codes
+    before = [t for t, _, _ in cmds.out if t_kill + 20 * MS < t < t_back]
+    assert before == []  # silent while dead (in flight at the kill: within 20 ms)
+    assert any("mux" in e and "restart 1/" in e for e in events), events
+    after = [(t, src) for t, src, _ in cmds.out if t >= t_back]
+    assert after[0][1] == 0.0, after[:3]  # the restarted mux begins with a stop
+    forwarded = [(t, src) for t, src in after if src != 0.0]
+    assert {src for _, src in forwarded} == {OPERATOR}, forwarded[:5]  # never the planner
+    held = forwarded[0][0] - after[0][0]
+    assert held >= 200 * MS - 10 * MS, f"forwarded {held / MS:.0f} ms after its first stop"
+    print(
+        f"killed mux: silent {(t_back - t_kill) / MS:.0f} ms (restart and start-up); first"
+        f" output a stop; the operator forwarded {held / MS:.0f} ms after it (switch_hold"
+        f" 200 ms); exit codes {codes}"
     )
