@@ -176,15 +176,7 @@ class _BoundedZstd:
     rosbags' own calls trust the frame and grow without bound, in memory or on disk."""
 
     def decompress(self, data: bytes) -> bytes:
-        import zstandard
-
-        try:
-            with zstandard.ZstdDecompressor().stream_reader(
-                io.BytesIO(data), read_across_frames=True
-            ) as r:
-                out: bytes = r.read(MAX_CHUNK_BYTES + 1)
-        except zstandard.ZstdError as e:
-            raise InflateError(f"message: not valid zstd data ({e})") from None
+        out = _zstd(data, MAX_CHUNK_BYTES, "message")  # at most one byte over the cap
         if len(out) > MAX_CHUNK_BYTES:
             raise InflateError(
                 f"message: a compressed message decompresses to more than {MAX_CHUNK_BYTES}"
