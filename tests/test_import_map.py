@@ -111,9 +111,10 @@ def test_no_import_runs_back_up_a_floor(low: str, high: str) -> None:
 
 #: the one module that opens a bag for reading (rosbags' readers or pcrc's MCAP reader)
 OPENER = "pcrc_nodes.bags.io.opener"
-#: ... and the one deliberate exception: the repair tool reads the raw records of a recording
-#: that no reader can open (a cut-off file, a hot SQLite journal), to rebuild its index
-REPAIR = "pcrc_nodes.tools.bag_reindex"
+#: ... and the one deliberate exception, beside it in bag I/O: the repair reads the raw records
+#: of a recording that no reader can open (a cut-off file, a hot SQLite journal) to rebuild its
+#: index
+REPAIR = "pcrc_nodes.bags.io.reindex"
 
 
 def test_exactly_one_module_opens_bags() -> None:

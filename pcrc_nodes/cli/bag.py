@@ -237,7 +237,7 @@ def info(bag_path: Path) -> None:
 def reindex(bag_path: Path) -> None:
     """Rebuild DIR's metadata.yaml (and the MCAP summary) from what is on disk, e.g. after a
     recorder was killed; the damaged MCAP file is kept as <file>.orig."""
-    from pcrc_nodes.tools.bag_reindex import reindex as rebuild
+    from pcrc_nodes.bags.io.reindex import reindex as rebuild
 
     try:
         s = rebuild(bag_path)

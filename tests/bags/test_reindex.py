@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 from rosbags.rosbag2 import Reader
 
-from pcrc_nodes.tools.bag_reindex import reindex
+from pcrc_nodes.bags.io.reindex import reindex
 from pcrc_nodes.tools.errors import BagError
 
 ROOT = Path(__file__).resolve().parents[2]
