@@ -132,7 +132,7 @@ def _session(
 def _live_scores(events: list[Any], injected: list[Any]) -> dict[str, float]:
     """Precision and recall per kind of the live detections against the injected events (the
     simulator's ``jexo/sim/injected``: disturbances are injected only while it actuates)."""
-    from pcrc_nodes.core.grip.jexo import EventKind
+    from pcrc_nodes.core.jexo.events import EventKind
 
     truth = [_Truth(r.stamp_ns * _S, EventKind(r.kind)) for r in injected]
     det = [(e.stamp_ns * _S + min(0.0, e.lead_s or 0.0), e.kind) for e in events]

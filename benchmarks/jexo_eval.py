@@ -14,8 +14,9 @@ from typing import Literal
 
 import numpy as np
 
-from pcrc_nodes.core.grip.jexo import EventKind, JexoParams, preset
-from pcrc_nodes.core.sim.jexo_session import SessionLog, outcomes, run_session, summarise
+from pcrc_nodes.core.jexo.events import EventKind
+from pcrc_nodes.core.jexo.params import JexoParams, preset
+from pcrc_nodes.core.jexo.session import SessionLog, outcomes, run_session, summarise
 
 __all__ = ["confusion", "main", "score_table", "sweep_rows"]
 

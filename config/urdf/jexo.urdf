@@ -1,11 +1,11 @@
 <?xml version="1.0"?>
 <!--
-  The Jexo exoskeleton of pcrc's simulator (pcrc_nodes/core/sim/jexo.py), as a URDF, so pcrc view
-  derives its frames through Pinocchio as it does the UR-10's. It is the simulator's pointing
-  model, exactly (tests/view/test_jexo.py checks every number against the simulator):
+  The Jexo exoskeleton of pcrc's simulator (pcrc_nodes/core/jexo/pointing.py), as a URDF, so pcrc
+  view derives its frames through Pinocchio as it does the UR-10's. It is the simulator's
+  pointing model, exactly (tests/view/test_jexo.py checks every number against the simulator):
 
   * `wall` is the wall frame of jexo/laser/pose (x right, y up, z out of the wall toward the
-    operator); `jexo_aim` is the point of the wall the shoulder faces (the simulator's _AIM0).
+    operator); `jexo_aim` is the point of the wall the shoulder faces (the simulator's AIM0).
   * `jexo_standoff` (prismatic, along z) puts the shoulder the stand-off s away from the wall.
     It is not in joint_states: the simulator's elbow sets the stand-off (the reach of the two-link
     arm equals s), so pcrc view fills it from jexo_elbow: s = sqrt(U^2 + F^2 + 2 U F cos(elbow)).

@@ -1,11 +1,11 @@
 """Shipped Jexo bags (the exoskeleton cell, an extension): record a seeded scenario through the
 live cell ``jexo_assist`` (all its nodes), and replay the assist node's recorded inputs through
-the same :class:`~pcrc_nodes.core.act.jexo_assist.AssistPipeline` the assist node runs.
+the same :class:`~pcrc_nodes.core.jexo.assist.AssistPipeline` the assist node runs.
 
 Each input message first goes through the assist node's own checks, per topic in the order
 the recorder received them: the contract decoders' field-level checks (``check_frame``,
 ``checked_named_values`` + ``reaction_from_values``, ``authority_from_fields`` in
-``pcrc_msgs_py``) and :class:`~pcrc_nodes.core.act.jexo_inputs.AssistInputs` (old or repeated
+``pcrc_msgs_py``) and :class:`~pcrc_nodes.core.jexo.inputs.AssistInputs` (old or repeated
 stamps, non-finite poses and forces), the very functions the node calls; what they reject is
 left out and counted by ``input.reason`` as the node counts it (:class:`JexoInputs`,
 ``replay_series(...)["rejected"]``, ``pcrc report``). A reaction's kind is its ``kind`` value,
@@ -125,14 +125,14 @@ def logged(
 
 def _inputs(bag: Path) -> JexoInputs:
     """The assist node's inputs decoded by rosbags, each through the node's checks
-    (:class:`~pcrc_nodes.core.act.jexo_inputs.AssistInputs`, in log-time order per topic),
+    (:class:`~pcrc_nodes.core.jexo.inputs.AssistInputs`, in log-time order per topic),
     the accepted ones sorted: a reaction by the time it was decided, everything else by its
     header stamp; at equal stamps by ``ORDER``, then as the recorder logged them."""
     from pcrc_msgs_py.authority import authority_from_fields
     from pcrc_msgs_py.errors import MessageError
     from pcrc_msgs_py.grip import check_frame, reaction_from_values, reaction_time_ns
     from pcrc_msgs_py.values import checked_named_values
-    from pcrc_nodes.core.act.jexo_inputs import CONFIDENCE, GRIP_FRAME, REACTION, AssistInputs
+    from pcrc_nodes.core.jexo.inputs import CONFIDENCE, GRIP_FRAME, REACTION, AssistInputs
 
     inputs = AssistInputs()
     out: list[Event] = []
@@ -234,7 +234,7 @@ def replay_series(bag: Path, *, decoder: Decoder = "fast") -> dict[str, Any]:
 
 def run_inputs(events: list[Event]) -> dict[str, Any]:
     """The inputs through one :class:`AssistPipeline`, as the assist node feeds it."""
-    from pcrc_nodes.core.act.jexo_assist import AssistPipeline, confidence_decision
+    from pcrc_nodes.core.jexo.assist import AssistPipeline, confidence_decision
 
     cell = AssistPipeline()
     # every laser point's |D| to each path at once (the same values the ticks would compute)

@@ -60,7 +60,7 @@ def contract_name(recorded: str, topics: tuple[str, ...], namespace: str = NAMES
 def event_kind(kind: str) -> Any:
     """A decoded reaction's kind (``Reaction.kind``: from its ``kind`` value) as the assist
     node hands it to the pipeline: None for ``unclassified``."""
-    from pcrc_nodes.core.grip.jexo import EventKind
+    from pcrc_nodes.core.jexo.events import EventKind
 
     return None if kind == "unclassified" else EventKind(kind)
 

@@ -3,7 +3,7 @@
 the assist pipeline reads, a whole topic at a time, straight from the CDR bytes
 (:mod:`pcrc_msgs_py.cdr.columns`), each message through the assist node's own checks (the
 contract's decoders' field-level checks in ``pcrc_msgs_py`` and
-:class:`~pcrc_nodes.core.act.jexo_inputs.AssistInputs`). It gives the events and rejections
+:class:`~pcrc_nodes.core.jexo.inputs.AssistInputs`). It gives the events and rejections
 :func:`pcrc_nodes.bags.jexo._inputs` gives through rosbags, in the same order (a test pins it
 on every shipped bag and on bags with bad messages).
 
@@ -43,7 +43,7 @@ from pcrc_nodes.bags.jexo_events import (
     contract_name,
     event_kind,
 )
-from pcrc_nodes.core.act.jexo_inputs import CONFIDENCE, GRIP_FRAME, REACTION, AssistInputs
+from pcrc_nodes.core.jexo.inputs import CONFIDENCE, GRIP_FRAME, REACTION, AssistInputs
 from pcrc_nodes.errors import InputError
 
 _NS = 1_000_000_000

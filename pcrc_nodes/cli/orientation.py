@@ -36,8 +36,8 @@ from pcrc_nodes.core.grip.evaluate import (
     time_per_classification,
 )
 from pcrc_nodes.core.grip.evaluate import evaluate as run_protocol
-from pcrc_nodes.core.grip.jexo import PRESETS, JexoParams, preset
 from pcrc_nodes.core.grip.persist import load_model, save_model
+from pcrc_nodes.core.jexo.params import PRESETS, JexoParams, preset
 
 if TYPE_CHECKING:
     from click.decorators import FC
@@ -627,8 +627,8 @@ def _subject_table(sc: Scenario, results: list[Result]) -> Table:
 )
 def reactions(sessions: int, duration: float, kind: str, preset_name: str, do_sweep: bool) -> None:
     """Grip-reaction detection on simulated Jexo sessions, scored against what was injected."""
-    from pcrc_nodes.core.grip.jexo import EventKind
     from pcrc_nodes.core.grip.reaction import evaluate_sessions, recover, summarise_recovery
+    from pcrc_nodes.core.jexo.events import EventKind
 
     console = Console()
     params = preset(preset_name)
@@ -706,8 +706,8 @@ def _scaled(pct: tuple[float, float, float, float], k: float) -> tuple[float, fl
 
 
 def _sweep(console: Console, base: JexoParams, sessions: int, duration: float) -> None:
-    from pcrc_nodes.core.grip.jexo import EventKind
     from pcrc_nodes.core.grip.reaction import RecoverySummary, sweep
+    from pcrc_nodes.core.jexo.events import EventKind
 
     settings = []
     for lead, lag, scale in SWEEP:

@@ -5,7 +5,7 @@ Inputs (model time from their stamps): ``grip/frame`` (the grip publisher's chec
 frames: A4's dead, saturated and stale checks), ``grip/reaction`` (the reaction node's decided
 events), the arbiter's authority on ``confidence_topic`` (the confidence decision, an input of
 A1), ``handlebar/wrench`` (F_H: the tick) and ``jexo/laser/pose``. Runs
-:class:`pcrc_nodes.core.act.jexo_assist.AssistPipeline` once per F_H sample and publishes
+:class:`pcrc_nodes.core.jexo.assist.AssistPipeline` once per F_H sample and publishes
 ``pcrc/authority`` and ``pcrc/robot_in_control`` (the cell's authority, as an arbiter does:
 source, sequence, epoch), while
 ROBOT the guide's F_R on ``jexo/guidance/robot`` for ``pcrc-mux`` to gate, and the path-accuracy
@@ -35,9 +35,9 @@ from pcrc_msgs_py.contract import qos_profile, topic
 from pcrc_msgs_py.errors import MessageError
 from pcrc_msgs_py.grip import frame_from_image, reaction_from_msg, reaction_time_ns
 from pcrc_msgs_py.values import stamp_to_ns
-from pcrc_nodes.core.act.jexo_assist import AssistParams, AssistPipeline, confidence_decision
-from pcrc_nodes.core.act.jexo_inputs import CONFIDENCE, GRIP_FRAME, REACTION, AssistInputs
-from pcrc_nodes.core.grip.jexo import EventKind
+from pcrc_nodes.core.jexo.assist import AssistParams, AssistPipeline, confidence_decision
+from pcrc_nodes.core.jexo.events import EventKind
+from pcrc_nodes.core.jexo.inputs import CONFIDENCE, GRIP_FRAME, REACTION, AssistInputs
 from pcrc_nodes.core.model.control import Authority
 from pcrc_nodes.nodes.common import (
     Health,

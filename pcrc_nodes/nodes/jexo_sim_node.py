@@ -1,7 +1,7 @@
 """jexo_simulator (``pcrc sim jexo --scenario NAME``): the closed-loop Jexo exoskeleton as its
 driver would appear, an extension beyond the thesis.
 
-Steps :class:`pcrc_nodes.core.sim.jexo.JexoSim` every 10 ms of model time, paced at ``rate`` x
+Steps :class:`pcrc_nodes.core.jexo.plant.JexoSim` every 10 ms of model time, paced at ``rate`` x
 real time, and publishes ``/clock``, ``joint_states`` (the Jexo joints), ``handlebar/wrench``
 (F_H), ``grip/tare_sum`` (the bare bar's tare, latched), ``jexo/laser/pose`` (the laser point on the wall), ``jexo/guidance/applied`` (the F_R it
 applied) and ``jexo/grip/raw`` (raw TMMAS frames at 50 Hz, as a hardware driver delivers them). At most one step per
@@ -29,7 +29,8 @@ from pcrc_msgs_py import drivers
 from pcrc_msgs_py.contract import QosKind, qos_profile
 from pcrc_msgs_py.grip import Reaction, Tare, frame_to_image, reaction_to_msg, tare_to_msg
 from pcrc_msgs_py.values import ns_to_stamp
-from pcrc_nodes.core.sim.jexo import JOINT_NAMES, SCENARIOS, TARE_FRAMES, JexoSim
+from pcrc_nodes.core.jexo.plant import SCENARIOS, TARE_FRAMES, JexoSim
+from pcrc_nodes.core.jexo.pointing import JOINT_NAMES
 from pcrc_nodes.errors import ConfigError
 from pcrc_nodes.nodes.common import Health, NodeOptions, declare, run_node, steady_ns
 

@@ -1,6 +1,6 @@
 """The Jexo exoskeleton's frames: its joint states through Pinocchio and the shipped URDF.
 
-``config/urdf/jexo.urdf`` is the simulator's pointing model (`pcrc_nodes.core.sim.jexo`)
+``config/urdf/jexo.urdf`` is the simulator's pointing model (`pcrc_nodes.core.jexo.pointing`)
 written as a URDF: the shoulder faces the wall's aim point a stand-off s away, pan and tilt
 turn the laser beam, and the two-link arm (upper arm U, forearm F) reaches s along it. A
 JointState names only ``jexo_shoulder_pan``, ``jexo_shoulder_tilt`` and ``jexo_elbow``; the two
@@ -22,7 +22,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from pcrc_nodes.core.sim.jexo import FOREARM, JOINT_NAMES, UPPER_ARM
+from pcrc_nodes.core.jexo.pointing import FOREARM, JOINT_NAMES, UPPER_ARM
 from pcrc_nodes.launch.cell import ROOT
 from pcrc_nodes.view.frames import WORLD_FRAME, LinkFrames, named_positions
 

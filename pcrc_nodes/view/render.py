@@ -304,8 +304,8 @@ def render_jexo(view: JexoView, out: Path, at: float | None = None, title: str =
     """Draw the Jexo layout's panels from ``view`` into ``out`` (PNG); scene and grip frame at
     time ``at``. Without joint states in the bag, the arm is the simulator's own
     `joint_positions` of the recorded laser point at the nominal stand-off (said in the title)."""
-    from pcrc_nodes.core.grip.jexo import JexoParams
-    from pcrc_nodes.core.sim.jexo import JOINT_NAMES, joint_positions
+    from pcrc_nodes.core.jexo.params import JexoParams
+    from pcrc_nodes.core.jexo.pointing import JOINT_NAMES, joint_positions
     from pcrc_nodes.view.derive import CellKind, Deriver
 
     kind = CellKind.jexo()

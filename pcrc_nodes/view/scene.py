@@ -3,11 +3,11 @@
 `CellGeometry` is plain data (the wall plane and its drawn extent, the expected paths, where the
 robot stands, which links its drawn skeleton runs through): `CellGeometry.anbot` is the
 simulated ANBOT cell's (`pcrc_nodes.core.sim.anbot`), `CellGeometry.jexo` the Jexo
-exoskeleton cell's (`pcrc_nodes.core.sim.jexo`: both loops, the shoulder's aim point); the
-ANBOT's is optionally read
-from the ``blasting`` section of a standard ROS 2 parameter file (``config/params/anbot.yaml``),
-the same values the blasting extractor uses. `scene_update` turns it, with the link poses and
-the current blasting point, into a Foxglove ``SceneUpdate``.
+exoskeleton cell's (`pcrc_nodes.core.jexo`: both loops from `guidance`, the shoulder's aim
+point from `pointing`); the ANBOT's is optionally read from the ``blasting`` section of a
+standard ROS 2 parameter file (``config/params/anbot.yaml``), the same values the blasting
+extractor uses. `scene_update` turns it, with the link poses and the current blasting point,
+into a Foxglove ``SceneUpdate``.
 """
 
 from __future__ import annotations
@@ -34,10 +34,11 @@ from foxglove.messages import (
 from numpy.typing import NDArray
 
 from pcrc_nodes.core.config.geometry import load_blasting
+from pcrc_nodes.core.jexo.guidance import PATHS
+from pcrc_nodes.core.jexo.pointing import AIM0
 from pcrc_nodes.core.observe.blasting import ExpectedPath, WallPlane
 from pcrc_nodes.core.observe.kinematics import quat_xyzw_from_matrix
 from pcrc_nodes.core.sim.anbot import BASE, EXPECTED_LOOP, WALL, WALL_SIZE
-from pcrc_nodes.core.sim.jexo import AIM0, PATHS
 from pcrc_nodes.view.frames import BASE_FRAME, WORLD_FRAME
 from pcrc_nodes.view.jexo import BASE_FRAME as JEXO_BASE_FRAME
 

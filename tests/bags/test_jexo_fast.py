@@ -14,8 +14,9 @@ from rosbags.typesys import Stores, get_typestore
 
 from pcrc_nodes.bags.io.rawmcap import read_mcap
 from pcrc_nodes.bags.jexo import JEXO_SCENARIOS, read_inputs, replay_series, run_inputs
-from pcrc_nodes.core.grip.jexo import ClosedPath, JexoParams, guidance_force
-from pcrc_nodes.core.sim.jexo import Guide
+from pcrc_nodes.core.jexo.controller import Guide
+from pcrc_nodes.core.jexo.guidance import ClosedPath, guidance_force
+from pcrc_nodes.core.jexo.params import JexoParams
 from pcrc_nodes.errors import InputError
 
 BAGS = Path(__file__).resolve().parents[2] / "bags"

@@ -32,7 +32,7 @@ from pcrc_msgs_py.grip import (
 from pcrc_msgs_py.values import ns_to_stamp
 from pcrc_nodes.core.grip.classify import OrientationSVM
 from pcrc_nodes.core.grip.dataset import make_study
-from pcrc_nodes.core.grip.jexo import simulate
+from pcrc_nodes.core.jexo.plant import simulate
 from pcrc_nodes.nodes.grip_publisher import GripPublisher, load_tare
 from pcrc_nodes.nodes.orientation_node import OrientationNode
 from pcrc_nodes.nodes.reaction_node import ReactionNode

@@ -12,15 +12,9 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
+from pcrc_nodes.core.jexo.plant import JexoSim
+from pcrc_nodes.core.jexo.pointing import AIM0, FOREARM, JOINT_NAMES, UPPER_ARM, joint_positions
 from pcrc_nodes.core.observe.blasting import matrix_from_quat_xyzw
-from pcrc_nodes.core.sim.jexo import (
-    AIM0,
-    FOREARM,
-    JOINT_NAMES,
-    UPPER_ARM,
-    JexoSim,
-    joint_positions,
-)
 from pcrc_nodes.view.derive import CellKind, Deriver
 from pcrc_nodes.view.jexo import JEXO_URDF, JexoFrames, standoff_from_elbow
 

@@ -22,8 +22,9 @@ from sensor_msgs.msg import Image, JointState
 from visualization_msgs.msg import MarkerArray
 
 from pcrc_msgs_py.contract import qos_profile, topic
+from pcrc_nodes.core.jexo.guidance import PATHS
+from pcrc_nodes.core.jexo.pointing import AIM0
 from pcrc_nodes.core.observe.blasting import matrix_from_quat_xyzw
-from pcrc_nodes.core.sim.jexo import AIM0, PATHS
 from pcrc_nodes.launch.cell import load_cell
 from pcrc_nodes.launch.supervisor import Supervisor
 from pcrc_nodes.view.client import FoxgloveClient, decoder_for

@@ -82,7 +82,8 @@ def test_jexo_scene_and_markers_carry_both_loops_arm_and_laser_point() -> None:
     """The Jexo's SceneUpdate (same code as ANBOT's): the wall, both loops closed on the wall
     plane, the arm from the shoulder to the hand in jexo_aim, the laser point where the
     beam meets the wall; its MarkerArray holds the wall and both loops."""
-    from pcrc_nodes.core.sim.jexo import JOINT_NAMES, PATHS, joint_positions
+    from pcrc_nodes.core.jexo.guidance import PATHS
+    from pcrc_nodes.core.jexo.pointing import JOINT_NAMES, joint_positions
     from pcrc_nodes.view.derive import CellKind, Deriver
 
     deriver = Deriver(kind=CellKind.jexo())

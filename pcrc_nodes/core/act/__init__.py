@@ -1,1 +1,1 @@
-"""Acting on the decision: the command mux and the Jexo assist rules."""
+"""Acting on the decision: the command mux and its blend and scale modes."""

@@ -18,7 +18,8 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from pcrc_nodes.core.grip.jexo import EventKind, JexoParams, TrueEvent
+from pcrc_nodes.core.jexo.events import EventKind, TrueEvent
+from pcrc_nodes.core.jexo.params import JexoParams
 
 __all__ = [
     "DetectorConfig",
@@ -310,7 +311,7 @@ def evaluate_sessions(
     Sessions are laid end to end (each shifted by its index x (duration + 100 s)), so events
     of different sessions can never match each other.
     """
-    from pcrc_nodes.core.grip.jexo import simulate
+    from pcrc_nodes.core.jexo.plant import simulate
 
     found: list[ReactionEvent] = []
     truth: list[TrueEvent] = []

@@ -19,9 +19,9 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
-from pcrc_nodes.core.grip.jexo import EventKind
 from pcrc_nodes.core.grip.reaction import ReactionEvent
 from pcrc_nodes.core.grip.sensor import GRASP_LEVEL
+from pcrc_nodes.core.jexo.events import EventKind
 
 __all__ = [
     "GraspDetector",

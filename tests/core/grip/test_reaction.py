@@ -5,8 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pcrc_nodes.core.grip.jexo import PATH_A, EventKind, JexoParams, guidance_force, simulate
 from pcrc_nodes.core.grip.reaction import ReactionDetector, detect, evaluate_sessions
+from pcrc_nodes.core.jexo.events import EventKind
+from pcrc_nodes.core.jexo.guidance import PATH_A, guidance_force
+from pcrc_nodes.core.jexo.params import JexoParams
+from pcrc_nodes.core.jexo.plant import simulate
 
 
 def test_guidance_force_is_5n_on_the_path():

@@ -6,7 +6,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pcrc_nodes.core.grip.jexo import PRESETS, EventKind, preset, simulate
 from pcrc_nodes.core.grip.reaction import (
     detect,
     recover,
@@ -14,6 +13,9 @@ from pcrc_nodes.core.grip.reaction import (
     summarise_recovery,
     sweep,
 )
+from pcrc_nodes.core.jexo.events import EventKind
+from pcrc_nodes.core.jexo.params import PRESETS, preset
+from pcrc_nodes.core.jexo.plant import simulate
 
 
 def test_thesis_preset_is_named_and_recorded_in_the_truth() -> None:

@@ -7,10 +7,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pcrc_nodes.core.grip.jexo import EventKind
 from pcrc_nodes.core.grip.reaction import ReactionEvent
 from pcrc_nodes.core.grip.sensor import Grasp, Hand, Sensor, force_profile
 from pcrc_nodes.core.grip.signal import GraspDetector, GripSignals
+from pcrc_nodes.core.jexo.events import EventKind
 from pcrc_nodes.core.model.casestudy import load_case_study
 from pcrc_nodes.core.model.pipeline import Pipeline
 

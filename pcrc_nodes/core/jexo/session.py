@@ -1,6 +1,6 @@
 """The exoskeleton cell closed in one process: simulator, grip checks, reaction detector, the
 confidence chain (``config/jexo_assist.yaml``: trackers, aggregator, control value), the cell's
-rules (A1-A4, :mod:`pcrc_nodes.core.act.jexo_assist`) and the guide, ticked every control step.
+rules (A1-A4, :mod:`pcrc_nodes.core.jexo.assist`) and the guide, ticked every control step.
 The live graph runs the same pieces as nodes (grip publisher, reaction node, trackers,
 aggregator, arbiter, assist node, mux); this runner is for the statistics that do not need DDS
 (precision and recall over many events, the sensitivity sweep) and for tests.
@@ -22,14 +22,17 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
-from pcrc_nodes.core.act.jexo_assist import AssistParams, AssistPipeline, AssistRules
-from pcrc_nodes.core.grip.jexo import EventKind, JexoParams, TrueEvent, guidance_force
 from pcrc_nodes.core.grip.reaction import DetectorConfig, ReactionDetector, ReactionEvent
 from pcrc_nodes.core.grip.signal import GripSignals
+from pcrc_nodes.core.jexo.assist import AssistParams, AssistPipeline, AssistRules
+from pcrc_nodes.core.jexo.controller import Guide
+from pcrc_nodes.core.jexo.events import EventKind, TrueEvent
+from pcrc_nodes.core.jexo.guidance import guidance_force
+from pcrc_nodes.core.jexo.params import JexoParams
+from pcrc_nodes.core.jexo.plant import JexoSim
 from pcrc_nodes.core.model.casestudy import CaseStudy, load_case_study
 from pcrc_nodes.core.model.control import Authority
 from pcrc_nodes.core.model.pipeline import Pipeline
-from pcrc_nodes.core.sim.jexo import Guide, JexoSim
 
 __all__ = [
     "LIVE_DETECTOR",

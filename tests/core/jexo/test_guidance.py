@@ -8,8 +8,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from pcrc_nodes.core.grip.jexo import PATH_A, PATH_B, ClosedPath, JexoParams, guidance_force
-from pcrc_nodes.core.sim.jexo import Guide
+from pcrc_nodes.core.jexo.controller import Guide
+from pcrc_nodes.core.jexo.guidance import PATH_A, PATH_B, ClosedPath, guidance_force
+from pcrc_nodes.core.jexo.params import JexoParams
 
 PARAMS = JexoParams()
 _COORD = st.one_of(

@@ -5,8 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pcrc_nodes.core.grip.jexo import guidance_force
-from pcrc_nodes.core.sim.jexo import JOINT_NAMES, PATHS, SCENARIOS, Guide, JexoSim
+from pcrc_nodes.core.jexo.controller import Guide
+from pcrc_nodes.core.jexo.guidance import PATHS, guidance_force
+from pcrc_nodes.core.jexo.plant import SCENARIOS, JexoSim
+from pcrc_nodes.core.jexo.pointing import JOINT_NAMES
 
 
 def _run(sim: JexoSim, active: bool = True) -> list:  # type: ignore[type-arg]

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 from numpy.typing import NDArray
 
-from pcrc_nodes.core.grip.jexo import EventKind
+from pcrc_nodes.core.jexo.events import EventKind
+from pcrc_nodes.core.jexo.session import outcomes, run_session, summarise
 from pcrc_nodes.core.model.control import Authority
-from pcrc_nodes.core.sim.jexo_session import outcomes, run_session, summarise
 
 #: Stated bound: the handover comes before the human pushes this hard against the guidance.
 OPPOSING_BOUND_N = 20.0
@@ -48,7 +48,7 @@ def test_guidance_resumes_on_the_path_the_human_chose(mixed: list) -> None:  # t
     """A1 after A2's yield: the guide locks the path nearest the settled point; in these
     sessions that is the path the human chose in all but at most one resume (the simulated
     human can still sit on the old loop's edge when the hold ends)."""
-    from pcrc_nodes.core.sim.jexo import Guide
+    from pcrc_nodes.core.jexo.controller import Guide
 
     checked, chose = 0, 0
     for lg in mixed:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pcrc_nodes.core.act.jexo_assist import (
+from pcrc_nodes.core.jexo.assist import (
     SAFE_AUTHORITY,
     AssistParams,
     AssistRules,
@@ -14,7 +14,7 @@ from pcrc_nodes.core.act.jexo_assist import (
     GripHealth,
     confidence_decision,
 )
-from pcrc_nodes.core.grip.jexo import EventKind
+from pcrc_nodes.core.jexo.events import EventKind
 from pcrc_nodes.core.model.control import Authority
 
 H, R = Authority.HUMAN, Authority.ROBOT

@@ -10,7 +10,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from pcrc_nodes.core.act.jexo_inputs import AssistInputs
+from pcrc_nodes.core.jexo.inputs import AssistInputs
 
 
 def test_each_rule_step_by_step() -> None:

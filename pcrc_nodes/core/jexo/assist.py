@@ -38,8 +38,12 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
-from pcrc_nodes.core.grip.jexo import EventKind
 from pcrc_nodes.core.grip.sensor import P_MAX
+from pcrc_nodes.core.grip.signal import SensorWatch
+from pcrc_nodes.core.jexo.controller import Guide
+from pcrc_nodes.core.jexo.events import EventKind
+from pcrc_nodes.core.jexo.guidance import PATHS
+from pcrc_nodes.core.jexo.params import JexoParams
 from pcrc_nodes.core.model.control import Authority
 
 __all__ = [
@@ -314,10 +318,6 @@ class AssistPipeline:
     next tick; one rules tick and one guide command per F_H sample."""
 
     def __init__(self, params: AssistParams = AssistParams(), dead_budget_s: float = 0.5) -> None:
-        from pcrc_nodes.core.grip.jexo import JexoParams
-        from pcrc_nodes.core.grip.signal import SensorWatch
-        from pcrc_nodes.core.sim.jexo import PATHS, Guide
-
         self.params = params
         self.jexo = JexoParams()
         self.paths = PATHS
