@@ -118,6 +118,8 @@ def _run_stage(
         env = dict(os.environ)
         env["PYTHONPATH"] = os.pathsep.join(p for p in (str(REPO), env.get("PYTHONPATH", "")) if p)
         env[LOGS_ENV] = str(logs)
+        token = f"{name}-{os.getpid()}-{time.monotonic_ns()}"
+        env[STAGE_ENV] = token
         proc = subprocess.Popen(
             [
                 sys.executable,
@@ -138,6 +140,9 @@ def _run_stage(
         except subprocess.TimeoutExpired:
             code = None
             _kill_tree(proc, psutil)
+        # what the stage left running (it leaves with os._exit) would take CPU from every
+        # later stage: it is ended here and named in the notes
+        leftover = _end_session(proc.pid, token, psutil)
         if code is None:
             return [
                 _failed(name, command, f"timed out after {deadline:g} s (killed)", deadline)
@@ -148,7 +153,10 @@ def _run_stage(
             ], {}
         data = json.loads(result.read_text(encoding="utf-8"))
     rows = [Row(**r) for r in data["rows"]]
-    return rows, dict(data["notes"])
+    notes = dict(data["notes"])
+    if leftover:
+        notes[f"{name}_leftover_processes"] = leftover
+    return rows, notes
 
 
 def _failed(name: str, command: str, note: str, deadline: float) -> Row:
@@ -163,20 +171,44 @@ def _failed(name: str, command: str, note: str, deadline: float) -> Row:
     )
 
 
+#: set in a stage's environment to its own token: every process it starts inherits it (a
+#: launched node in a session of its own included), so what outlives the stage can be found
+STAGE_ENV = "PCRC_BENCH_STAGE"
+
+
+def _end_session(sid: int, token: str, psutil: Any) -> list[str]:
+    """End every process the stage left: in its session ``sid`` (it was started with
+    ``start_new_session``) or with its ``token`` in the environment; returns their names."""
+    left = []
+    for p in psutil.process_iter(["pid", "name"]):
+        if p.pid == os.getpid():
+            continue
+        with contextlib.suppress(psutil.Error, OSError):
+            if os.getsid(p.pid) == sid or p.environ().get(STAGE_ENV) == token:
+                left.append(p)
+    _end(left, psutil)
+    return sorted(str(p.info["name"]) for p in left)
+
+
+def _end(procs: list[Any], psutil: Any) -> None:
+    """SIGTERM ``procs``, SIGKILL those still alive after 5 s."""
+    for p in procs:
+        with contextlib.suppress(psutil.Error):
+            p.terminate()
+    _gone, alive = psutil.wait_procs(procs, timeout=5.0)
+    for p in alive:
+        with contextlib.suppress(psutil.Error):
+            p.kill()
+    psutil.wait_procs(alive, timeout=5.0)
+
+
 def _kill_tree(proc: subprocess.Popen[bytes], psutil: Any) -> None:
     """SIGTERM the stage and everything it started (own sessions included), SIGKILL after 5 s."""
     try:
         tree = [psutil.Process(proc.pid), *psutil.Process(proc.pid).children(recursive=True)]
     except psutil.Error:
         tree = []
-    for p in tree:
-        with contextlib.suppress(psutil.Error):
-            p.terminate()
-    _gone, alive = psutil.wait_procs(tree, timeout=5.0)
-    for p in alive:
-        with contextlib.suppress(psutil.Error):
-            p.kill()
-    psutil.wait_procs(alive, timeout=5.0)
+    _end(tree, psutil)
     proc.wait()
 
 

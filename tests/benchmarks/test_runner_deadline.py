@@ -41,6 +41,24 @@ def test_stage_rows_come_back_from_their_process() -> None:
     assert "orientation_seconds" in table.notes
 
 
+def test_what_a_stage_leaves_running_is_ended_and_named(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A process a stage left behind (in its session, or in a session of its own) would take
+    CPU from every later stage: the runner ends it and names it in the notes."""
+    import psutil
+
+    where = tmp_path / "pids"
+    monkeypatch.setenv("PCRC_TEST_PIDFILE", str(where))
+    rows, notes = run_stage(
+        "leaving", Level.SMOKE, "cmd", 60.0, module="tests.benchmarks.leaving_stage"
+    )
+    assert [r.name for r in rows] == ["leaving"]
+    assert notes["leaving_leftover_processes"] == ["sleep", "sleep"]
+    for pid in map(int, where.read_text(encoding="utf-8").split()):
+        assert not psutil.pid_exists(pid) or psutil.Process(pid).status() == psutil.STATUS_ZOMBIE
+
+
 def test_a_stage_logs_go_after_it_ran_and_stay_named_when_it_failed(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
