@@ -179,14 +179,20 @@ def test_every_type_reads_what_rclpy_reads(msgtype: str) -> None:
 def test_empty_float_sequences_leave_rclpy_bytes_after_the_message() -> None:
     """rclpy's JointState with empty position/velocity/effort carries 8 bytes after its last
     field; every reader ignores them, and the writer (which does not write them) gives the
-    same fields."""
+    same fields. rclpy leaves its padding unset (whatever its buffer held: seen as b"osi" after
+    the empty frame_id in one process, zeros in another), so it is compared all but that."""
     from sensor_msgs.msg import JointState
 
     raw = serialize_message(JointState())
     lay = cdr.walk(raw, 0, len(raw), SCHEMAS["sensor_msgs/msg/JointState"])
     assert len(raw) - lay.end == 8
     ours = encode_named_values(NamedValues(0, (), ()))
-    assert ours == raw[: lay.end]
+    assert len(ours) == lay.end
+    # every field's bytes (the stamp's sec and nanosec at 4..12), the encapsulation's options
+    spans = [*lay.structure, (4, 8), (2, 2)]
+    covered = sorted({i for a, n in spans for i in range(a, a + n)})
+    assert [raw[i] for i in covered] == [ours[i] for i in covered]
+    assert all(ours[i] == 0 for i in set(range(len(ours))) - set(covered))  # padding: 0
     assert read_joint_state(raw) == read_joint_state(ours) == (0, "", (), (), (), ())
 
 
