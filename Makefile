@@ -32,9 +32,13 @@ demo: $(STAMP)
 
 # pytest: the 25 slowest tests printed, JUnit XML under out/test-results/
 PYTEST := $(BIN)/pytest -q --durations=25
-# the tests that start no DDS participant run on every core; the live ones one at a time,
-# since their timing bounds are measured against a machine that is not also running the rest
+# the tests that start no DDS participant run on every core; the live ones two at a time (each
+# on a DDS domain it claims; a file's tests stay in one worker, so a file's live cell starts once),
+# but those marked solo one at a time: they measure a bound on the wall clock, or need the CPU a
+# cell was sized for, against a machine that is not also running the rest (the file says which)
 UNIT := -n auto -m "not dds"
+LIVE := -n 2 --dist loadfile -m "dds and not solo"
+SOLO := -m "dds and solo"
 
 # everything, as CI runs it: lint, types and the whole suite
 test: $(STAMP)
@@ -42,7 +46,8 @@ test: $(STAMP)
 	$(BIN)/mypy
 	$(MAKE) docs
 	$(PYTEST) $(UNIT) --junitxml=out/test-results/unit.xml
-	$(PYTEST) -m dds --junitxml=out/test-results/dds.xml
+	$(PYTEST) $(LIVE) --junitxml=out/test-results/dds.xml
+	$(PYTEST) $(SOLO) --junitxml=out/test-results/dds-solo.xml
 
 # the manual (mkdocs.yml, docs/), strict: a broken link or a missing page is an error
 docs: $(STAMP)

@@ -20,8 +20,8 @@ def _release_dds_domains() -> Iterator[None]:
 @pytest.fixture(autouse=True)
 def _dds_tests_are_marked(request: pytest.FixtureRequest) -> Iterator[None]:
     """A test that starts an rclpy context must be marked ``dds``: `make test` runs the
-    unmarked tests on every core at once and the live ones one at a time, and `make check`
-    leaves the live ones out."""
+    unmarked tests on every core at once and the live ones apart (two at a time, those marked
+    ``solo`` one at a time), and `make check` leaves the live ones out."""
     if request.node.get_closest_marker("dds") is not None:
         yield
         return

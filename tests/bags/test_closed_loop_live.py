@@ -22,7 +22,9 @@ from pcrc_nodes.core.model.casestudy import load_case_study
 from pcrc_nodes.launch.cell import ROOT
 from pcrc_nodes.report.commands import command_track, path_error_track
 
-pytestmark = [pytest.mark.dds, pytest.mark.slow]
+# solo: `make test` runs this file alone, not beside other live tests:
+# the closed loop runs at real rate: a starved loop would steer differently
+pytestmark = [pytest.mark.dds, pytest.mark.slow, pytest.mark.solo]
 
 DWELL = load_case_study(ROOT / "config" / "anbot_closed_loop.yaml").role_change.min_dwell
 #: open-loop exp2's model role changes (its shipped expectations): the share of the same

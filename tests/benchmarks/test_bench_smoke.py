@@ -13,6 +13,10 @@ import pytest
 from benchmarks.runner import BENCHMARKS, run_all
 from benchmarks.table import Level, Row
 
+# solo: `make test` runs this file alone, not beside other live tests:
+# it runs two benchmark stages at a time itself; the Jexo stage needs its CPU
+pytestmark = pytest.mark.solo
+
 #: the rows each benchmark must give (name prefixes), whatever the machine measured
 EXPECTED: dict[str, list[str]] = {
     "orientation": [

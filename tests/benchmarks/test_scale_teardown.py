@@ -11,7 +11,9 @@ import pytest
 
 from benchmarks.scale import TEARDOWN_S, cells_at
 
-pytestmark = [pytest.mark.dds, pytest.mark.slow]
+# solo: `make test` runs this file alone, not beside other live tests:
+# it starts 2 x 4 cells: most of the machine
+pytestmark = [pytest.mark.dds, pytest.mark.slow, pytest.mark.solo]
 
 
 @pytest.mark.timeout(240)

@@ -25,6 +25,10 @@ from pcrc_nodes.launch.supervisor import Supervisor
 from tests.helpers.dds import claim_domain, subprocess_env
 from tests.nodes.graph import collector
 
+# solo: `make test` runs this file alone, not beside other live tests:
+# the live cell's detections need the CPU the cell was sized for
+pytestmark = pytest.mark.solo
+
 SEED, DURATION, RATE = 21, 26.0, 0.5
 #: (kind, start s, length s, budget s): each fault's A4 budget (dead: the dead-sensor budget;
 #: saturated: saturated_s; stop: stale_s), spaced by more than recover_s + resume_settle_s

@@ -24,7 +24,9 @@ from pcrc_nodes.nodes.sim_node import SimNode, encoders, simulate
 from tests.helpers.dds import claim_domain, ros_ctx, ros_domain_id, subprocess_env, wait_for
 from tests.helpers.processes import PCRC, child
 
-pytestmark = pytest.mark.dds
+# solo: `make test` runs this file alone, not beside other live tests:
+# it checks the simulator's /clock rate by arrival time
+pytestmark = [pytest.mark.dds, pytest.mark.solo]
 
 __all__ = ["ros_ctx", "ros_domain_id"]  # the fixtures
 

@@ -50,6 +50,10 @@ from pcrc_nodes.tools.bag_play import BagPlayer
 from tests.helpers.dds import claim_domain, subprocess_env
 from tests.nodes.graph import collector
 
+# solo: `make test` runs this file alone, not beside other live tests:
+# its faulted replay and bounds run at real rate on the wall clock
+pytestmark = pytest.mark.solo
+
 MS = 1_000_000
 NS = 1_000_000_000
 TICK = 0.1

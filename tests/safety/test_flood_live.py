@@ -27,6 +27,10 @@ from pcrc_nodes.nodes.common import steady_ns
 from tests.helpers.dds import claim_domain, subprocess_env
 from tests.helpers.processes import child
 
+# solo: `make test` runs this file alone, not beside other live tests:
+# it floods the node at a set rate and bounds its latency
+pytestmark = pytest.mark.solo
+
 MS = 1_000_000
 S = 1_000_000_000
 TIMEOUT_MS, PERIOD_MS, MARGIN_MS = 500, 8, 20

@@ -29,6 +29,10 @@ from pcrc_nodes.nodes.mux_node import OUTPUT_QOS
 from tests.helpers.dds import claim_domain, subprocess_env
 from tests.helpers.processes import child
 
+# solo: `make test` runs this file alone, not beside other live tests:
+# it sends forged and genuine messages at set rates for set times
+pytestmark = pytest.mark.solo
+
 MS = 1_000_000
 S = 1_000_000_000
 OPERATOR, PLANNER = 1.0, 2.0  # data[0] of each source's commands; a stop is all zeros

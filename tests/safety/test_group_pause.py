@@ -27,6 +27,10 @@ from tests.helpers.dds import claim_domain, subprocess_env
 from tests.nodes.graph import collector
 from tests.safety.test_restart import MS, TIMEOUT_NS, Feed, _cell
 
+# solo: `make test` runs this file alone, not beside other live tests:
+# it measures the watchdog's lapse on the wall clock
+pytestmark = pytest.mark.solo
+
 #: the arbiter's confidence budget (its default, 0.5 s on the steady clock)
 BUDGET_NS = 500 * MS
 #: the arbiter's deadline timer and this process's receipt: one 10 Hz tick and delivery

@@ -35,6 +35,10 @@ from pcrc_nodes.nodes.common import arrival_ns, steady_ns, with_info
 from tests.helpers.dds import claim_domain, subprocess_env
 from tests.nodes.graph import Collector, collector
 
+# solo: `make test` runs this file alone, not beside other live tests:
+# it measures the restart's lapse on the wall clock
+pytestmark = pytest.mark.solo
+
 MS = 1_000_000
 NS = 1_000_000_000
 TIMEOUT_NS = 500 * MS  # AuthorityConsumer's default

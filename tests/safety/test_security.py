@@ -30,6 +30,10 @@ from pcrc_nodes.nodes.common import steady_ns
 from tests.helpers.dds import claim_domain, subprocess_env
 from tests.helpers.processes import child
 
+# solo: `make test` runs this file alone, not beside other live tests:
+# it sends at set rates for set times and counts what arrives
+pytestmark = pytest.mark.solo
+
 #: rclpy creates a node (so the middleware is loaded) and reports the outcome and which Fast
 #: DDS and rmw libraries the process mapped
 _PROBE = r"""

@@ -25,7 +25,9 @@ from pcrc_nodes.launch.cell import ROOT
 from pcrc_nodes.nodes.arbiter_node import ArbiterNode
 from tests.nodes.graph import isolated_env
 
-pytestmark = pytest.mark.dds
+# solo: `make test` runs this file alone, not beside other live tests:
+# it measures the stale bound on the wall clock
+pytestmark = [pytest.mark.dds, pytest.mark.solo]
 
 C4 = str(ROOT / "config" / "anbot_role_change.yaml")
 BUDGET = 0.5  # s, the arbiter's default confidence budget (5 missed 10 Hz ticks)

@@ -24,7 +24,9 @@ from pcrc_nodes.tools.types import qos_to_bag
 from tests.helpers.bags import Stamped, read_bag, write_bag
 from tests.helpers.dds import spinning, wait_for
 
-pytestmark = pytest.mark.dds
+# solo: `make test` runs this file alone, not beside other live tests:
+# it checks the player's pacing by arrival time
+pytestmark = [pytest.mark.dds, pytest.mark.solo]
 
 T0 = 1_000_000_000_000  # bag start, ns (1000 s)
 RELIABLE = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)

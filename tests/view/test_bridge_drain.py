@@ -14,7 +14,9 @@ from pcrc_nodes.view.client import FoxgloveClient, decoder_for
 from tests.helpers.processes import PCRC, child
 from tests.nodes.graph import collector, isolated_env
 
-pytestmark = [pytest.mark.dds, pytest.mark.slow]
+# solo: `make test` runs this file alone, not beside other live tests:
+# it counts every message of a burst through the bridge
+pytestmark = [pytest.mark.dds, pytest.mark.slow, pytest.mark.solo]
 
 NS = "/drain"
 N = 300
