@@ -27,6 +27,10 @@ from tests.helpers.dds import claim_domain, subprocess_env
 from tests.nodes.graph import collector
 from tests.safety.test_restart import TIMEOUT_NS, Feed, _cell
 
+# solo: `make test` runs this file alone, not beside other live tests:
+# it measures the mux's stop after a kill on the wall clock
+pytestmark = pytest.mark.solo
+
 MS = 1_000_000
 PERIOD_NS = 8 * MS  # 125 Hz output and commands
 OPERATOR, PLANNER = 1.0, 2.0  # data[0] of each source's commands; a stop is all zeros
@@ -59,6 +63,7 @@ class Commands:
     out: list[tuple[int, float, float]] = field(default_factory=list)  # (rx, source, counter)
     sent: int = 0
     epochs: list[tuple[int, str]] = field(default_factory=list)  # the mux's report: (rx, epoch)
+    reports: list[tuple[int, dict[str, str]]] = field(default_factory=list)  # (rx, its values)
 
     def on_out(self, m: Float64MultiArray, info: Mapping[str, Any] | None = None) -> None:
         """The mux's output, stamped with the middleware's receive time (a stall of this
@@ -70,6 +75,7 @@ class Commands:
             if st.name == name:
                 kv = {v.key: v.value for v in st.values}
                 self.epochs.append((steady_ns(), kv.get("authority_epoch", "")))
+                self.reports.append((steady_ns(), kv))
 
     def stops_between(self, t0: int, t1: int) -> list[int]:
         return [t for t, src, _ in self.out if t0 <= t < t1 and src == 0.0]
@@ -213,8 +219,11 @@ def test_killed_arbiter_stops_the_mux_until_a_new_epoch(tmp_path: Path) -> None:
 def test_killed_mux_restarts_with_stops_and_holds_before_forwarding(tmp_path: Path) -> None:
     """SIGKILL of the mux itself while it forwards the operator under HUMAN: its output falls
     silent (the robot's own command timeout must then stop it, as the closed-loop guide says);
-    the supervisor restarts it; the restarted mux's first output is a stop, and it forwards the
-    operator again only after switch_hold from its first stop, never the planner."""
+    the supervisor restarts it; the restarted mux stops for switch_hold before it forwards the
+    operator again, never the planner. The hold is read from the restarted mux's own count of
+    the stops it published before its first forward (its /diagnostics): this test's subscription
+    may match the new publisher only after some of them (seen: the first stop it heard came
+    27 us before the first forward), so their arrival cannot date the mux's first stop."""
     with mux_cell(tmp_path) as mc:
         sup, feed, cmds = mc.sup, mc.feed, mc.cmds
         mc.up(tmp_path / "logs")
@@ -238,6 +247,14 @@ def test_killed_mux_restarts_with_stops_and_holds_before_forwarding(tmp_path: Pa
         assert feed.spin_until(
             lambda: bool(cmds.forwarded_between(t_back, steady_ns())), 10.0, sup
         ), cmds.out[-5:]
+        t_fwd = cmds.forwarded_between(t_back, steady_ns())[0][0]
+
+        def counted() -> list[dict[str, str]]:  # the restarted mux's reports since it forwards
+            return [
+                kv for rx, kv in cmds.reports if rx > t_fwd and int(kv["forwarded.operator"]) > 0
+            ]
+
+        assert feed.spin_until(lambda: bool(counted()), 5.0, sup), cmds.reports[-2:]
         feed.spin_until(lambda: False, 0.5, sup)
         events = list(sup.events)
     codes = mc.codes
@@ -245,13 +262,17 @@ def test_killed_mux_restarts_with_stops_and_holds_before_forwarding(tmp_path: Pa
     assert before == []  # silent while dead (in flight at the kill: within 20 ms)
     assert any("mux" in e and "restart 1/" in e for e in events), events
     after = [(t, src) for t, src, _ in cmds.out if t >= t_back]
-    assert after[0][1] == 0.0, after[:3]  # the restarted mux begins with a stop
     forwarded = [(t, src) for t, src in after if src != 0.0]
     assert {src for _, src in forwarded} == {OPERATOR}, forwarded[:5]  # never the planner
-    held = forwarded[0][0] - after[0][0]
-    assert held >= 200 * MS - 10 * MS, f"forwarded {held / MS:.0f} ms after its first stop"
+    # its first report after it forwards: every stop it published before (one per 8 ms tick
+    # while it may not forward, from its start), at least switch_hold's worth less one tick
+    first = counted()[0]
+    stops = int(first["stops"])
+    assert stops >= round((200 * MS - 10 * MS) / PERIOD_NS), first
+    heard = forwarded[0][0] - after[0][0]
     print(
-        f"killed mux: silent {(t_back - t_kill) / MS:.0f} ms (restart and start-up); first"
-        f" output a stop; the operator forwarded {held / MS:.0f} ms after it (switch_hold"
-        f" 200 ms); exit codes {codes}"
+        f"killed mux: silent {(t_back - t_kill) / MS:.0f} ms (restart and start-up); the"
+        f" restarted mux published {stops} stops ({stops * PERIOD_NS / MS:.0f} ms at 125 Hz,"
+        f" switch_hold 200 ms) before it forwarded the operator; this test heard its first"
+        f" output {heard / MS:.0f} ms before that forward; exit codes {codes}"
     )
