@@ -35,6 +35,10 @@ TICK = 0.1
 #: s without the test's spin loop running that voids a trial (a stalled process or machine;
 #: the loop itself runs every 5 ms)
 STALL_S = 0.25
+#: valid trials per executor: the bound is pinned tick by tick on the core with a fake clock
+#: (tests/core/chain/test_arbiter.py); live, a few trials show the timer in each executor
+#: trips at the budget (10 trials took 19 s per executor, 4 take 8 s)
+TRIALS = 4
 
 
 class Rig:
@@ -130,7 +134,7 @@ def ctx() -> Iterator[Context]:
 @pytest.mark.parametrize("executor", ["events", "single"])
 def test_fail_safe_start_then_stale_bound_over_trials(ctx: Context, executor: str) -> None:
     """Robot at start; HUMAN once data flows; after the input goes silent, ROBOT within the
-    budget plus one tick, in every one of 10 trials; control returns only after rearm."""
+    budget plus one tick, in every one of TRIALS trials; control returns only after rearm."""
     rig = Rig(ctx, require_switch=False, executor=executor)
     try:
         rig.spin_for(0.3)
@@ -139,7 +143,7 @@ def test_fail_safe_start_then_stale_bound_over_trials(ctx: Context, executor: st
         woke: list[int] = []
         stalls = 0
         trial = 0
-        while len(latencies) < 10:
+        while len(latencies) < TRIALS:
             if trial:
                 rig.arbiter.gate.rearm()  # the operator's acknowledgement (~/rearm)
             trial += 1
