@@ -32,11 +32,13 @@ demo: $(STAMP)
 
 # pytest: the 25 slowest tests printed, JUnit XML under out/test-results/
 PYTEST := $(BIN)/pytest -q --durations=25
-# the tests that start no DDS participant run on every core; the live ones two at a time (each
-# on a DDS domain it claims; a file's tests stay in one worker, so a file's live cell starts once),
-# but those marked solo one at a time: they measure a bound on the wall clock, or need the CPU a
-# cell was sized for, against a machine that is not also running the rest (the file says which)
-UNIT := -n auto -m "not dds"
+# the tests that start no DDS participant run on every core (a module's tests that share a
+# module-scoped fixture in one worker, so it is built once: tests/conftest.py); the live ones two
+# at a time (each on a DDS domain it claims; a file's tests stay in one worker, so a file's live
+# cell starts once), but those marked solo one at a time: they measure a bound on the wall clock,
+# or need the CPU a cell was sized for, against a machine that is not also running the rest (the
+# file says which)
+UNIT := -n auto --dist loadgroup -m "not dds"
 LIVE := -n 2 --dist loadfile -m "dds and not solo"
 SOLO := -m "dds and solo"
 
@@ -57,7 +59,7 @@ docs: $(STAMP)
 check: $(STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/mypy
-	$(PYTEST) -n auto -m "not dds and not slow" --junitxml=out/test-results/check.xml
+	$(PYTEST) -n auto --dist loadgroup -m "not dds and not slow" --junitxml=out/test-results/check.xml
 
 # refresh the lock to the newest releases pyproject's ranges allow (commit the result)
 lock: $(STAMP)

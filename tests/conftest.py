@@ -9,6 +9,19 @@ import pytest
 from tests.nodes import graph
 
 
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """The tests of a module that share a module-scoped fixture run in one xdist worker
+    (``--dist loadgroup``, as `make test` runs the unit tests): spread over two workers, each
+    built the fixture once, so the exit-code table ran its 55 commands twice (41 s and 33 s)."""
+    for item in items:
+        info = getattr(item, "_fixtureinfo", None)
+        if info is None:
+            continue
+        defs = (d for ds in info.name2fixturedefs.values() for d in ds)
+        if any(d.scope == "module" for d in defs):
+            item.add_marker(pytest.mark.xdist_group(item.nodeid.split("::", 1)[0]))
+
+
 @pytest.fixture(autouse=True)
 def _release_dds_domains() -> Iterator[None]:
     """DDS domains claimed with ``isolated_env`` during a test are released after it."""
