@@ -5,17 +5,12 @@ from __future__ import annotations
 
 import json
 import math
-from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
 
 from benchmarks.runner import BENCHMARKS, run_all
 from benchmarks.table import Level, Row
-
-# solo: `make test` runs this file alone, not beside other live tests:
-# it runs two benchmark stages at a time itself; the Jexo stage needs its CPU
-pytestmark = pytest.mark.solo
 
 #: the rows each benchmark must give (name prefixes), whatever the machine measured
 EXPECTED: dict[str, list[str]] = {
@@ -103,36 +98,34 @@ def test_core_benchmark_rows(name: str) -> None:
     _check_rows(name, table.rows)
 
 
-#: the benchmarks over DDS, longest smoke run first (so the lanes end about together)
+#: the benchmarks over DDS, longest smoke run first
 DDS_BENCHMARKS = ["load", "view", "jexo", "scale", "hops", "netns", "e2e", "mux", "blend"]
-#: run alone, before the others: its live session must detect the injected reactions, and a
-#: stage started beside it took the CPU it needs (seen: no onset detected, p50 nan)
+#: solo: `make test` runs this stage's row alone, not beside other live tests: its live session
+#: must detect the injected reactions, and a stage started beside it took the CPU it needs (seen:
+#: no onset detected, p50 nan). The others assert no timing: `make test` runs them one after
+#: another beside one other live test file (each stage is its own process tree on a DDS domain
+#: it claims itself, with its own deadline from the runner)
 SOLO = {"jexo"}
-#: the other stages run this many at once: each is its own process tree on a DDS domain it
-#: claims itself (pcrc_nodes.tools.domains), with its own deadline from the runner; the smoke
-#: run asserts no timing, so running them side by side only shortens this module's wall time
-LANES = 2
 
 
 @pytest.fixture(scope="module")
 def dds_rows(request: pytest.FixtureRequest) -> dict[str, list[Row]]:
-    """The smoke rows of every DDS benchmark selected in this session (``-k NAME`` runs one)."""
+    """The smoke rows of every DDS benchmark selected in this session (``-k NAME`` runs one;
+    ``-m solo`` the Jexo stage, ``-m "not solo"`` the others), the solo one first."""
     wanted = {
         item.callspec.params["name"]
         for item in request.session.items
         if item.originalname == "test_dds_benchmark_rows" and hasattr(item, "callspec")
     }
-    rows = {n: run_all([n], Level.SMOKE).rows for n in DDS_BENCHMARKS if n in wanted & SOLO}
-    rest = [n for n in DDS_BENCHMARKS if n in wanted - SOLO]
-    with ThreadPoolExecutor(max_workers=LANES, thread_name_prefix="bench-lane") as pool:
-        tables = pool.map(lambda n: run_all([n], Level.SMOKE), rest)
-        rows |= {n: t.rows for n, t in zip(rest, tables, strict=True)}
-    return rows
+    order = sorted(wanted, key=lambda n: (n not in SOLO, DDS_BENCHMARKS.index(n)))
+    return {n: run_all([n], Level.SMOKE).rows for n in order}
 
 
 @pytest.mark.dds
 @pytest.mark.slow
-@pytest.mark.parametrize("name", DDS_BENCHMARKS)
+@pytest.mark.parametrize(
+    "name", [pytest.param(n, marks=pytest.mark.solo) if n in SOLO else n for n in DDS_BENCHMARKS]
+)
 def test_dds_benchmark_rows(name: str, dds_rows: dict[str, list[Row]]) -> None:
     """The benchmarks over DDS (own domain, processes stopped) give every row with numbers."""
     _check_rows(name, dds_rows[name])
