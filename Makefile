@@ -33,13 +33,13 @@ demo: $(STAMP)
 # pytest: the 25 slowest tests printed, JUnit XML under out/test-results/
 PYTEST := $(BIN)/pytest -q --durations=25
 # the tests that start no DDS participant run on every core (a module's tests that share a
-# module-scoped fixture in one worker, so it is built once: tests/conftest.py); the live ones two
+# module-scoped fixture in one worker, so it is built once: tests/conftest.py); the live ones three
 # at a time (each on a DDS domain it claims; a file's tests stay in one worker, so a file's live
-# cell starts once), but those marked solo one at a time: they measure a bound on the wall clock,
-# or need the CPU a cell was sized for, against a machine that is not also running the rest (the
-# file says which)
+# cell starts once; the benchmark smoke's DDS stages spread one by one), but those marked solo one
+# at a time: they measure a bound on the wall clock, or need the CPU a cell was sized for, against
+# a machine that is not also running the rest (the file says which)
 UNIT := -n auto --dist loadgroup -m "not dds"
-LIVE := -n 2 --dist loadfile -m "dds and not solo"
+LIVE := -n 3 --dist loadgroup -m "dds and not solo"
 SOLO := -m "dds and solo"
 
 # everything, as CI runs it: lint, types and the whole suite

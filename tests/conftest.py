@@ -10,16 +10,25 @@ from tests.nodes import graph
 
 
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
-    """The tests of a module that share a module-scoped fixture run in one xdist worker
-    (``--dist loadgroup``, as `make test` runs the unit tests): spread over two workers, each
-    built the fixture once, so the exit-code table ran its 55 commands twice (41 s and 33 s)."""
+    """Which tests share an xdist worker (``--dist loadgroup``, as `make test` runs both
+    halves): a live test (``dds``) runs in its file's worker, so a file's live cell starts
+    once, unless it names its own group (the benchmark smoke's DDS stages, one group each);
+    a unit test that shares a module-scoped fixture runs in its module's worker: spread over
+    two workers, each built the fixture once, so the exit-code table ran its 55 commands twice
+    (41 s and 33 s)."""
     for item in items:
+        if item.get_closest_marker("xdist_group") is not None:
+            continue
+        module = item.nodeid.split("::", 1)[0]
+        if item.get_closest_marker("dds") is not None:
+            item.add_marker(pytest.mark.xdist_group(module))
+            continue
         info = getattr(item, "_fixtureinfo", None)
         if info is None:
             continue
         defs = (d for ds in info.name2fixturedefs.values() for d in ds)
         if any(d.scope == "module" for d in defs):
-            item.add_marker(pytest.mark.xdist_group(item.nodeid.split("::", 1)[0]))
+            item.add_marker(pytest.mark.xdist_group(module))
 
 
 @pytest.fixture(autouse=True)
@@ -33,7 +42,7 @@ def _release_dds_domains() -> Iterator[None]:
 @pytest.fixture(autouse=True)
 def _dds_tests_are_marked(request: pytest.FixtureRequest) -> Iterator[None]:
     """A test that starts an rclpy context must be marked ``dds``: `make test` runs the
-    unmarked tests on every core at once and the live ones apart (two at a time, those marked
+    unmarked tests on every core at once and the live ones apart (three at a time, those marked
     ``solo`` one at a time), and `make check` leaves the live ones out."""
     if request.node.get_closest_marker("dds") is not None:
         yield

@@ -98,37 +98,29 @@ def test_core_benchmark_rows(name: str) -> None:
     _check_rows(name, table.rows)
 
 
-#: the benchmarks over DDS, longest smoke run first
+#: the benchmarks over DDS, longest smoke run first (alone, smoke level: load 58 s, view 49 s,
+#: scale 20 s, hops 11 s, netns 8 s, e2e 5 s, mux 2 s, blend 1 s)
 DDS_BENCHMARKS = ["load", "view", "jexo", "scale", "hops", "netns", "e2e", "mux", "blend"]
 #: solo: `make test` runs this stage's row alone, not beside other live tests: its live session
 #: must detect the injected reactions, and a stage started beside it took the CPU it needs (seen:
-#: no onset detected, p50 nan). The others assert no timing: `make test` runs them one after
-#: another beside one other live test file (each stage is its own process tree on a DDS domain
-#: it claims itself, with its own deadline from the runner)
+#: no onset detected, p50 nan). The others assert no timing: each is its own test (its own
+#: process tree on a DDS domain it claims itself, with its own deadline from the runner), so
+#: `make test` spreads them over its live workers beside the other live tests
 SOLO = {"jexo"}
-
-
-@pytest.fixture(scope="module")
-def dds_rows(request: pytest.FixtureRequest) -> dict[str, list[Row]]:
-    """The smoke rows of every DDS benchmark selected in this session (``-k NAME`` runs one;
-    ``-m solo`` the Jexo stage, ``-m "not solo"`` the others), the solo one first."""
-    wanted = {
-        item.callspec.params["name"]
-        for item in request.session.items
-        if item.originalname == "test_dds_benchmark_rows" and hasattr(item, "callspec")
-    }
-    order = sorted(wanted, key=lambda n: (n not in SOLO, DDS_BENCHMARKS.index(n)))
-    return {n: run_all([n], Level.SMOKE).rows for n in order}
 
 
 @pytest.mark.dds
 @pytest.mark.slow
 @pytest.mark.parametrize(
-    "name", [pytest.param(n, marks=pytest.mark.solo) if n in SOLO else n for n in DDS_BENCHMARKS]
+    "name",
+    [
+        pytest.param(n, marks=[pytest.mark.solo] if n in SOLO else [pytest.mark.xdist_group(n)])
+        for n in DDS_BENCHMARKS
+    ],
 )
-def test_dds_benchmark_rows(name: str, dds_rows: dict[str, list[Row]]) -> None:
+def test_dds_benchmark_rows(name: str) -> None:
     """The benchmarks over DDS (own domain, processes stopped) give every row with numbers."""
-    _check_rows(name, dds_rows[name])
+    _check_rows(name, run_all([name], Level.SMOKE).rows)
 
 
 def test_table_json_and_markdown(tmp_path: Path) -> None:
