@@ -36,9 +36,9 @@ def _keys(level: Level) -> list[str]:
 
 
 def _is_jexo(key: str) -> bool:
-    from pcrc_nodes.bags.jexo import JEXO_SCENARIOS
+    from pcrc_nodes import cell_kinds
 
-    return key in JEXO_SCENARIOS
+    return cell_kinds.for_scenario(key) is cell_kinds.JEXO
 
 
 def replay_once(key: str, *, fast: bool = True) -> dict[str, float]:

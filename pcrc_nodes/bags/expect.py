@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -15,12 +16,24 @@ from pcrc_nodes.core.model.pipeline import TickResult, summarise
 from pcrc_nodes.errors import ConfigError
 
 __all__ = [
+    "CheckResult",
     "check",
     "expectations",
     "load_authority_expectations",
     "load_expectations",
     "write_expectations",
 ]
+
+
+@dataclass(frozen=True)
+class CheckResult:
+    """The in-process replay of one shipped bag against its expectations."""
+
+    key: str
+    ticks: int
+    duration: float
+    seconds: float
+    problems: list[str]
 
 
 def expectations(results: Sequence[TickResult], **meta: Any) -> dict[str, Any]:

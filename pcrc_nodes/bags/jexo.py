@@ -25,11 +25,12 @@ from __future__ import annotations
 import time
 from collections.abc import Iterator
 from pathlib import Path
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 import yaml
 
+from pcrc_nodes.bags.expect import CheckResult
 from pcrc_nodes.bags.jexo_events import (
     EV_ARBITER,
     EV_FRAME,
@@ -49,6 +50,9 @@ from pcrc_nodes.bags.jexo_events import (
     header_stamp,
 )
 
+if TYPE_CHECKING:
+    from pcrc_nodes.bags.live import LiveResult
+
 __all__ = [
     "INPUTS",
     "JEXO_SCENARIOS",
@@ -58,6 +62,7 @@ __all__ = [
     "JexoInputs",
     "authority_changes",
     "check",
+    "check_bag",
     "compare",
     "contract_name",
     "header_stamp",
@@ -65,10 +70,12 @@ __all__ = [
     "messages",
     "read_inputs",
     "record",
+    "record_scenario",
     "recorded_changes",
     "replay",
     "replay_series",
     "run_inputs",
+    "scenario_table",
     "start_when_matched",
 ]
 
@@ -475,6 +482,45 @@ def record(key: str, out_dir: Path, logs: Path) -> Path:
     )
     (out_dir / f"{key}.expect.yaml").write_text(header + yaml.safe_dump(expect, sort_keys=False))
     return bag
+
+
+def scenario_table() -> dict[str, str]:
+    """The Jexo scenarios (`pcrc_nodes.cell_kinds.JEXO`): key -> cell and simulator."""
+    return {
+        key: f"cell {'jexo_assist':22s} simulator jexo/{name} (seed {seed}, {duration} s)"
+        for key, (name, seed, duration) in JEXO_SCENARIOS.items()
+    }
+
+
+def record_scenario(
+    key: str, out: Path, _rate: float = RECORD_RATE, _seed: int = 0
+) -> tuple[Path, LiveResult]:
+    """`pcrc scenarios record` of a Jexo key: through the live cell at `RECORD_RATE` with its
+    scenario's own seed (``rate`` and ``seed`` are the role-change scenarios')."""
+    import tempfile
+
+    from pcrc_nodes.bags.live import LiveResult
+    from pcrc_nodes.launch.status import CellStatus
+
+    t0 = time.monotonic()
+    out.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory() as tmp:
+        bag = record(key, out, Path(tmp))
+    changes = [(c["t"], c["to"], c["rule"]) for c in recorded_changes(bag)]
+    return bag, LiveResult(bag, CellStatus(), changes, time.monotonic() - t0)
+
+
+def check_bag(key: str, bags: Path) -> CheckResult:
+    """A Jexo bag's replay against its expectations: its authority changes within `SLACK_S`."""
+    from pcrc_nodes.core.config.safe_yaml import load_yaml
+
+    t0 = time.perf_counter()
+    exp = load_yaml(bags / f"{key}.expect.yaml", "expectations file")
+    series = replay_series(bags / key)
+    t = series["t"]
+    return CheckResult(
+        key, len(t), t[-1] - t[0] if t else 0.0, time.perf_counter() - t0, compare(series, exp)
+    )
 
 
 def main(argv: list[str] | None = None) -> int:

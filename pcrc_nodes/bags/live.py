@@ -21,7 +21,7 @@ from pcrc_nodes.tools.domains import claim_domain
 if TYPE_CHECKING:
     from pcrc_nodes.tools.bag_record import BagRecorder
 
-__all__ = ["SCENARIO_CELLS", "SCENARIO_MODES", "LiveResult", "run_live"]
+__all__ = ["SCENARIO_CELLS", "SCENARIO_MODES", "LiveResult", "run_live", "scenario_table"]
 
 #: scenario key -> (pcrc cell, simulator cell, scenario)
 SCENARIO_CELLS: dict[str, tuple[str, str, str]] = {
@@ -39,6 +39,15 @@ SCENARIO_CELLS: dict[str, tuple[str, str, str]] = {
 
 #: scenario key -> simulator mode (default open_loop: the scripted scenario)
 SCENARIO_MODES: dict[str, str] = {"anbot_closed_loop": "closed_loop"}
+
+
+def scenario_table() -> dict[str, str]:
+    """The role-change scenarios (`pcrc_nodes.cell_kinds.ROLE_CHANGE`): key -> cell and simulator."""
+    out = {}
+    for key, (cell, sim, name) in SCENARIO_CELLS.items():
+        mode = f" ({SCENARIO_MODES[key]})" if key in SCENARIO_MODES else ""
+        out[key] = f"cell {cell:22s} simulator {sim}/{name}{mode}"
+    return out
 
 
 @dataclass

@@ -4,12 +4,17 @@ from __future__ import annotations
 
 import shutil
 import tempfile
-from dataclasses import dataclass
 from pathlib import Path
 
-from pcrc_nodes.bags.expect import check, expectations, load_expectations, write_expectations
+from pcrc_nodes import cell_kinds
+from pcrc_nodes.bags.expect import (
+    CheckResult,
+    check,
+    expectations,
+    load_expectations,
+    write_expectations,
+)
 from pcrc_nodes.bags.io.compress import compress_bag
-from pcrc_nodes.bags.jexo import JEXO_SCENARIOS
 from pcrc_nodes.bags.live import SCENARIO_CELLS, SCENARIO_MODES, LiveResult, run_live
 from pcrc_nodes.bags.reader import BagContents, read_bag
 from pcrc_nodes.bags.replay import replay
@@ -23,7 +28,9 @@ __all__ = [
     "CheckResult",
     "case_for",
     "check_bag",
+    "check_chain_bag",
     "live_agreement",
+    "record_chain_scenario",
     "record_scenario",
     "shipped_keys",
 ]
@@ -56,11 +63,23 @@ def record_scenario(
     key: str, *, rate: float = 2.0, seed: int = 0, out: Path = BAGS
 ) -> tuple[Path, LiveResult]:
     """Record scenario ``key`` live into ``out/<key>`` (compressed MCAP) with its expectations
-    beside it; refuses to write them if the live run and the in-process replay disagree. The
-    Jexo keys (``JEXO_SCENARIOS``) record through their own cell and simulator
-    (:func:`pcrc_nodes.bags.jexo.record`, at its own rate)."""
-    if key in JEXO_SCENARIOS:
-        return _record_jexo(key, out)
+    beside it, through its cell kind's recorder (`pcrc_nodes.cell_kinds`): a role-change scenario
+    by `record_chain_scenario`, a Jexo one through its own cell and simulator (at its own
+    rate)."""
+    kind = cell_kinds.for_scenario(key)
+    if kind is None:
+        raise KeyError(
+            f"unknown scenario {key!r}; shipped: {', '.join(cell_kinds.scenario_keys())}"
+        )
+    recorded: tuple[Path, LiveResult] = kind.part("record")(key, out, rate, seed)
+    return recorded
+
+
+def record_chain_scenario(
+    key: str, out: Path = BAGS, rate: float = 2.0, seed: int = 0
+) -> tuple[Path, LiveResult]:
+    """Record role-change scenario ``key`` (`pcrc_nodes.cell_kinds.ROLE_CHANGE`); refuses to write
+    its expectations if the live run and the in-process replay disagree."""
     out.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f"pcrc-{key}-"))
     live = run_live(key, bag=tmp / "raw", logs=tmp / "logs", rate=rate, seed=seed)
@@ -94,37 +113,19 @@ def record_scenario(
     return dst, live
 
 
-@dataclass(frozen=True)
-class CheckResult:
-    """The in-process replay of one shipped bag against its expectations."""
-
-    key: str
-    ticks: int
-    duration: float
-    seconds: float
-    problems: list[str]
-
-
 def check_bag(key: str, bags: Path = BAGS) -> CheckResult:
-    """Replay ``bags/<key>`` in process and compare with its expectations (exactly; a Jexo
-    bag: its authority changes within the slack of :mod:`pcrc_nodes.bags.jexo`)."""
+    """Replay ``bags/<key>`` in process and compare with its expectations, through its cell
+    kind's check (`pcrc_nodes.cell_kinds`; a key of no kind is taken as a role-change bag)."""
+    kind = cell_kinds.for_scenario(key) or cell_kinds.default()
+    result: CheckResult = kind.part("check")(key, bags)
+    return result
+
+
+def check_chain_bag(key: str, bags: Path = BAGS) -> CheckResult:
+    """A role-change bag's replay against its expectations, exactly."""
     import time
 
     t0 = time.perf_counter()
-    if key in JEXO_SCENARIOS:
-        from pcrc_nodes.bags import jexo
-        from pcrc_nodes.core.config.safe_yaml import load_yaml
-
-        exp = load_yaml(bags / f"{key}.expect.yaml", "expectations file")
-        series = jexo.replay_series(bags / key)
-        t = series["t"]
-        return CheckResult(
-            key,
-            len(t),
-            t[-1] - t[0] if t else 0.0,
-            time.perf_counter() - t0,
-            jexo.compare(series, exp),
-        )
     expected = load_expectations(bags / f"{key}.expect.yaml")
     case = load_case_study(ROOT / expected["case_study"])
     results = replay(read_bag(bags / key, outputs=False), case)
@@ -139,21 +140,5 @@ def check_bag(key: str, bags: Path = BAGS) -> CheckResult:
 
 
 def shipped_keys(bags: Path = BAGS) -> list[str]:
-    """Every scenario with a bag and expectations in ``bags``: the generic simulators' and
-    the Jexo cell's."""
-    keys = [*SCENARIO_CELLS, *JEXO_SCENARIOS]
-    return [k for k in keys if (bags / f"{k}.expect.yaml").exists()]
-
-
-def _record_jexo(key: str, out: Path) -> tuple[Path, LiveResult]:
-    import time
-
-    from pcrc_nodes.bags import jexo
-    from pcrc_nodes.launch.status import CellStatus
-
-    t0 = time.monotonic()
-    out.mkdir(parents=True, exist_ok=True)
-    with tempfile.TemporaryDirectory() as tmp:
-        bag = jexo.record(key, out, Path(tmp))
-    changes = [(c["t"], c["to"], c["rule"]) for c in jexo.recorded_changes(bag)]
-    return bag, LiveResult(bag, CellStatus(), changes, time.monotonic() - t0)
+    """Every scenario of every cell kind with a bag and expectations in ``bags``."""
+    return [k for k in cell_kinds.scenario_keys() if (bags / f"{k}.expect.yaml").exists()]

@@ -22,19 +22,11 @@ __all__ = ["report"]
 )
 def report(bag: Path, output: Path, config: Path | None) -> None:
     """Write figures (PNG) and an HTML page for BAG into DIR."""
-    from pcrc_nodes.report.build import build_report
-    from pcrc_nodes.report.jexo import build_jexo_report, is_jexo_bag
+    from pcrc_nodes import cell_kinds
+    from pcrc_nodes.bags.io.opener import list_topics
 
-    if is_jexo_bag(bag):  # the Jexo cell (extension): its own one-axis figure
-        index, figs, lines = build_jexo_report(bag, output)
-        click.echo(f"figures: {', '.join(f.name for f in figs)}")
-        for line in lines:
-            click.echo(line)
-        click.echo(f"open {index}")
-        return
-
-    r = build_report(bag, output, config)
-    click.echo(f"{r.ticks} ticks; figures: {', '.join(f.name for f in r.figures)}")
-    for line in r.summary.lines():
+    kind = cell_kinds.for_topics(list_topics(bag))  # the Jexo's: its own one-axis figure
+    index, lines = kind.part("report")(bag, output, config)
+    for line in lines:
         click.echo(line)
-    click.echo(f"open {r.index}")
+    click.echo(f"open {index}")

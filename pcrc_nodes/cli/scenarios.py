@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import click
 
-from pcrc_nodes.bags.live import SCENARIO_CELLS, SCENARIO_MODES
 from pcrc_nodes.cli.types import RATE
 
 __all__ = ["scenarios"]
@@ -18,15 +17,11 @@ def scenarios() -> None:
 @scenarios.command("list")
 def list_() -> None:
     """The scenarios and the cells they run."""
-    for key, (cell, sim, name) in SCENARIO_CELLS.items():
-        mode = f" ({SCENARIO_MODES[key]})" if key in SCENARIO_MODES else ""
-        click.echo(f"{key:20s} cell {cell:22s} simulator {sim}/{name}{mode}")
-    from pcrc_nodes.bags.jexo import JEXO_SCENARIOS
+    from pcrc_nodes import cell_kinds
 
-    for key, (name, seed, duration) in JEXO_SCENARIOS.items():
-        click.echo(
-            f"{key:20s} cell {'jexo_assist':22s} simulator jexo/{name} (seed {seed}, {duration} s)"
-        )
+    for kind in reversed(cell_kinds.KINDS):
+        for key, what in kind.scenario_table().items():
+            click.echo(f"{key:20s} {what}")
 
 
 @scenarios.command()
@@ -40,11 +35,12 @@ def list_() -> None:
 )
 def record(keys: tuple[str, ...], rate: float) -> None:
     """Record KEYS (default: all) into bags/ with their expectations."""
-    from pcrc_nodes.bags.jexo import JEXO_SCENARIOS
+    from pcrc_nodes import cell_kinds
     from pcrc_nodes.bags.scenarios import record_scenario
 
-    for key in keys or (*SCENARIO_CELLS, *JEXO_SCENARIOS):
-        if key not in SCENARIO_CELLS and key not in JEXO_SCENARIOS:
+    known = cell_kinds.scenario_keys()
+    for key in keys or known:
+        if key not in known:
             raise click.BadParameter(f"unknown scenario {key!r}; see `pcrc scenarios list`")
         click.echo(f"recording {key} ...")
         path, live = record_scenario(key, rate=rate)

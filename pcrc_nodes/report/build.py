@@ -23,7 +23,7 @@ from pcrc_nodes.report.commands import (
 )
 from pcrc_nodes.report.figures import components_figure, control_figure, wall_figure
 
-__all__ = ["Report", "build_report", "guess_case_study", "wall_track"]
+__all__ = ["Report", "build_report", "guess_case_study", "report_bag", "wall_track"]
 
 _NS = 1_000_000_000
 _WALL_SIZE = (1.2, 1.8)
@@ -149,6 +149,14 @@ def build_report(bag: str | Path, out: str | Path, config: str | Path | None = N
     index = out_dir / "index.html"
     index.write_text(_html(bag_path, case, summary, figs, contents, track), encoding="utf-8")
     return Report(index, figs, summary, len(results), track)
+
+
+def report_bag(bag: Path, out: Path, config: Path | None = None) -> tuple[Path, list[str]]:
+    """`pcrc report` of a role-change cell's bag (`pcrc_nodes.cell_kinds.ROLE_CHANGE`): the page
+    and the lines to print."""
+    r = build_report(bag, out, config)
+    head = f"{r.ticks} ticks; figures: {', '.join(f.name for f in r.figures)}"
+    return r.index, [head, *r.summary.lines()]
 
 
 def _commands_html(track: CommandTrack | None) -> str:

@@ -17,17 +17,10 @@ import numpy as np
 
 from pcrc_nodes.bags.jexo import authority_changes, header_stamp, messages, replay_series
 
-__all__ = ["build_jexo_report", "is_jexo_bag"]
+__all__ = ["build_jexo_report", "report_bag"]
 
 _NS = 1_000_000_000
 _KIND = {1.0: ("unexpected", "#d62728"), -1.0: ("human-started", "#1f77b4")}
-
-
-def is_jexo_bag(bag: Path) -> bool:
-    """True if the bag holds the Jexo driver's laser point."""
-    from pcrc_nodes.bags.io.opener import list_topics
-
-    return any(t.endswith("jexo/laser/pose") for t in list_topics(bag))
 
 
 def build_jexo_report(bag: Path, out: Path) -> tuple[Path, list[Path], list[str]]:
@@ -93,3 +86,10 @@ def build_jexo_report(bag: Path, out: Path) -> tuple[Path, list[Path], list[str]
         encoding="utf-8",
     )
     return index, [png], lines
+
+
+def report_bag(bag: Path, out: Path, _config: Path | None = None) -> tuple[Path, list[str]]:
+    """`pcrc report` of a Jexo bag (`pcrc_nodes.cell_kinds.JEXO`; its own rules, no case study):
+    the page and the lines to print."""
+    index, figs, lines = build_jexo_report(bag, out)
+    return index, [f"figures: {', '.join(f.name for f in figs)}", *lines]

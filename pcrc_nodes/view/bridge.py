@@ -358,7 +358,7 @@ class Bridge:
         if robot_present and self._tf_channel is None:
             self._tf_channel = FrameTransformsChannel(f"{self._ns}/view/tf")
             self._scene_channel = SceneUpdateChannel(f"{self._ns}/view/scene")
-            if self.deriver.kind.name == "jexo":
+            if self.deriver.kind.grip_force:
                 self._grip_channel = foxglove.Channel(
                     f"{self._ns}/view/grip_force",
                     message_encoding="json",

@@ -21,6 +21,7 @@ import numpy as np
 from foxglove.messages import FrameTransform, FrameTransforms, Quaternion, SceneUpdate, Vector3
 from numpy.typing import NDArray
 
+from pcrc_nodes import cell_kinds
 from pcrc_nodes.core.observe.blasting import blasting_point, matrix_from_quat_xyzw
 from pcrc_nodes.view.frames import (
     WORLD_FRAME,
@@ -82,6 +83,8 @@ class CellKind(NamedTuple):
     beam_link: str | None = None
     #: a topic (relative) only this kind of cell has, to recognise it in a graph or a bag
     marker_topic: str | None = None
+    #: whether its raw grip frames give F_G (``view/grip_force``: the Jexo's tared grip sum)
+    grip_force: bool = False
 
     @classmethod
     def anbot(cls, geometry: CellGeometry | None = None) -> CellKind:
@@ -95,8 +98,9 @@ class CellKind(NamedTuple):
         )
 
     @classmethod
-    def jexo(cls) -> CellKind:
-        """The Jexo exoskeleton cell: its URDF, the laser beam and point from its joints."""
+    def jexo(cls, _geometry: CellGeometry | None = None) -> CellKind:
+        """The Jexo exoskeleton cell: its URDF, the laser beam and point from its joints (its
+        geometry is its own: an ANBOT ``geometry`` does not apply)."""
         from pcrc_nodes.view.jexo import LASER_FRAME, JexoFrames
 
         return cls(
@@ -106,20 +110,19 @@ class CellKind(NamedTuple):
             None,
             "laser_point",
             beam_link=LASER_FRAME,
-            marker_topic="jexo/laser/pose",
+            marker_topic=cell_kinds.JEXO.marker_topic,
+            grip_force=True,
         )
 
 
 def kind_for_topics(
     topics: Collection[str], namespace: str, geometry: CellGeometry | None = None
 ) -> CellKind:
-    """The Jexo kind if the graph (or bag) under ``namespace`` has the Jexo's laser pose,
-    else the ANBOT kind (with ``geometry``)."""
-    ns = namespace.rstrip("/")
-    jexo = CellKind.jexo()
-    if f"{ns}/{jexo.marker_topic}" in topics:
-        return jexo
-    return CellKind.anbot(geometry)
+    """The frames and scene of the cell kind (`pcrc_nodes.cell_kinds`) of the graph (or bag) under
+    ``namespace``: the Jexo's if it has the Jexo's laser pose, else the ANBOT's (with
+    ``geometry``)."""
+    kind: CellKind = cell_kinds.for_topics(topics, namespace).part("view")(geometry)
+    return kind
 
 
 class Deriver:

@@ -93,7 +93,7 @@ def export_bag(
     pose = f"{ns}/{kind.pose_topic or kind.marker_topic}"
     # a Jexo bag without joint states: the scene from the recorded laser point alone
     from_pose = kind.pose_topic is None and joints not in topics
-    grip = GripForce() if kind.name == "jexo" else None
+    grip = GripForce() if kind.grip_force else None
     raw, tare = f"{ns}/grip/frame", f"{ns}/grip/tare_sum"
     try:
         with damaged_bag(bag):

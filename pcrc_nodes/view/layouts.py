@@ -24,15 +24,18 @@ from typing import Any, Literal
 
 import foxglove.layouts as fl
 
+from pcrc_nodes import cell_kinds
 from pcrc_nodes.core.chain.arbiter import CONTROL_NAMES
+from pcrc_nodes.core.config.cell import Cell
 from pcrc_nodes.core.model.casestudy import load_case_study
 from pcrc_nodes.launch.cell import ROOT, load_cell, resolve
 
 __all__ = [
     "CONTROL_VALUE_NAMES",
     "LAYOUT_DIR",
+    "chain_layout",
     "chain_topics",
-    "is_jexo",
+    "jexo_layout",
     "layout_for_cell",
     "message_paths",
     "panels",
@@ -90,12 +93,6 @@ def _plot(
             right_y_axis=right,
         ),
     )
-
-
-def is_jexo(cell_name: str) -> bool:
-    """True for an exoskeleton cell: one that runs the Jexo's rules or its simulator."""
-    cell, _ = load_cell(cell_name)
-    return any(n.executable in ("pcrc-jexo-assist", "pcrc-jexo-sim") for n in cell.nodes)
 
 
 def chain_topics(cell_name: str) -> set[str]:
@@ -213,9 +210,18 @@ def layout_for_cell(cell_name: str) -> fl.Layout:
             topic_to_render="/diagnostics", min_level=0, sort_by_level=True
         ),
     )
+    kind = cell_kinds.for_cell(n.executable for n in cell.nodes) or cell_kinds.default()
+    layout: fl.Layout = kind.part("layout")(ns, plots, states, diagnostics, cell)
+    return layout
+
+
+def chain_layout(
+    ns: str, plots: fl.SplitContainer, states: fl.Content, diagnostics: fl.Content, cell: Cell
+) -> fl.Layout:
+    """A role-change cell's layout: the chain's plots, states and diagnostics; the ANBOT's 3-D
+    scene where the cell derives the blasting point; the grip frame where it has a grip
+    publisher (`pcrc_nodes.cell_kinds.ROLE_CHANGE`)."""
     right: fl.Content = _split("column", (1.5, states), (2.0, diagnostics))
-    if is_jexo(cell_name):
-        return _jexo_layout(ns, plots, states, diagnostics)
     if any(n.executable in ("pcrc-blasting", "pcrc-manipulability") for n in cell.nodes):
         scene = _scene(
             ns,
@@ -232,10 +238,11 @@ def layout_for_cell(cell_name: str) -> fl.Layout:
     return fl.Layout(content=_split("row", (1.2, plots), (1.0, right)))
 
 
-def _jexo_layout(
-    ns: str, plots: fl.SplitContainer, states: fl.Content, diagnostics: fl.Content
+def jexo_layout(
+    ns: str, plots: fl.SplitContainer, states: fl.Content, diagnostics: fl.Content, _cell: Cell
 ) -> fl.Layout:
-    """The Jexo cell's layout: the chain's plots, its forces, the scene, grip frame, states."""
+    """The Jexo cell's layout: the chain's plots, its forces, the scene, grip frame, states
+    (`pcrc_nodes.cell_kinds.JEXO`)."""
     fh, fr = f"{ns}/handlebar/wrench.wrench.force", f"{ns}/jexo/guidance/applied.wrench.force"
     forces = _plot(
         "F_H (handlebar), F_R (guidance applied), N; F_G (grip, tared sum) on the right axis",
@@ -342,13 +349,12 @@ def message_paths(layout: fl.Layout) -> list[tuple[str, str]]:
 
 
 def shipped_cells() -> list[str]:
-    """The names of the shipped cells that have a layout: those with a role-change arbiter
-    (confidence, control value, authority), and the Jexo exoskeleton cell."""
+    """The names of the shipped cells that have a layout: those of a cell kind
+    (`pcrc_nodes.cell_kinds`: a role-change arbiter, or the Jexo exoskeleton's rules)."""
     return sorted(
         p.stem
         for p in (ROOT / "config" / "cells").glob("*.yaml")
-        if any(n.executable == "pcrc-arbiter" for n in load_cell(p.stem)[0].nodes)
-        or is_jexo(p.stem)
+        if cell_kinds.for_cell(n.executable for n in load_cell(p.stem)[0].nodes) is not None
     )
 
 

@@ -24,6 +24,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
+from pcrc_nodes import cell_kinds
 from pcrc_nodes.bags.io.opener import list_topics, open_bag
 from pcrc_nodes.core.observe.blasting import blasting_point, matrix_from_quat_xyzw
 from pcrc_nodes.view.frames import RobotFrames
@@ -36,7 +37,9 @@ __all__ = [
     "read_jexo_view",
     "read_view",
     "render",
+    "render_bag",
     "render_jexo",
+    "render_jexo_bag",
 ]
 
 
@@ -456,22 +459,33 @@ def render_jexo(view: JexoView, out: Path, at: float | None = None, title: str =
     return out
 
 
+def render_bag(
+    bag: Path, out: Path, at: float | None = None, title: str = "", namespace: str | None = None
+) -> Path:
+    """A role-change cell's bag drawn as its layout (`pcrc_nodes.cell_kinds.ROLE_CHANGE`)."""
+    return render(read_view(bag, namespace or "/anbot"), out, at, title)
+
+
+def render_jexo_bag(
+    bag: Path, out: Path, at: float | None = None, title: str = "", namespace: str | None = None
+) -> Path:
+    """A Jexo bag drawn as the Jexo layout (`pcrc_nodes.cell_kinds.JEXO`)."""
+    return render_jexo(read_jexo_view(bag, namespace or "/jexo"), out, at, title)
+
+
 def main(argv: list[str] | None = None) -> int:
     """``python -m pcrc_nodes.view.render BAG -o PNG [--at T] [--namespace NS]``."""
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("bag", type=Path)
     ap.add_argument("-o", "--output", type=Path, required=True)
     ap.add_argument("--at", type=float, default=None, help="scene instant (s, header stamp)")
-    ap.add_argument("--namespace", default=None, help="default: /anbot, or /jexo for a Jexo bag")
+    ap.add_argument(
+        "--namespace", default=None, help="default: the cell kind's (/anbot, /jexo for a Jexo bag)"
+    )
     args = ap.parse_args(argv)
     title = f"{args.bag.name}: the Foxglove layout's panels, rendered with matplotlib (Foxglove cannot run here)"
-    jexo = any(t.endswith("jexo/laser/pose") for t in list_topics(args.bag))
-    if jexo:
-        view_j = read_jexo_view(args.bag, args.namespace or "/jexo")
-        print(render_jexo(view_j, args.output, args.at, title))
-        return 0
-    view = read_view(args.bag, args.namespace or "/anbot")
-    print(render(view, args.output, args.at, title))
+    kind = cell_kinds.for_topics(list_topics(args.bag))
+    print(kind.part("render")(args.bag, args.output, args.at, title, args.namespace))
     return 0
 
 

@@ -14,13 +14,13 @@ import yaml
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 
+from pcrc_nodes import cell_kinds
 from pcrc_nodes.launch.cell import load_cell
 from pcrc_nodes.view.client import decoder_for
 from pcrc_nodes.view.export import bag_namespace, export_bag
 from pcrc_nodes.view.layouts import (
     LAYOUT_DIR,
     chain_topics,
-    is_jexo,
     layout_for_cell,
     message_paths,
     panels,
@@ -36,6 +36,12 @@ BAGS = sorted(
     if p.is_dir()
     and yaml.safe_load(p.with_suffix(".expect.yaml").read_text())["cell"] in shipped_cells()
 )
+
+
+def _kind(cell: str) -> cell_kinds.Kind | None:
+    return cell_kinds.for_cell(n.executable for n in load_cell(cell)[0].nodes)
+
+
 _PATH = re.compile(r"^(?P<topic>/[\w/]+)\.(?P<rest>.+)$")
 _INDEX = re.compile(r"^position\[(\d+)\]$")
 _TOKEN = re.compile(r"\[:\]\{[^}]*\}|\[\d+\]|\w+")
@@ -182,7 +188,9 @@ def test_layout_paths_resolve_in_shipped_bag(bag: Path, tmp_path: Path) -> None:
         (here(_topic(p)), p[len(_topic(p)) + 1 :], label) for p, label in message_paths(layout)
     ]
     wanted = {t for t, _, _ in paths}
-    if is_jexo(cell):  # its 3-D scene and grip image too (the ANBOT's: tests/view/test_export)
+    if (
+        _kind(cell) is cell_kinds.JEXO
+    ):  # its 3-D scene and grip image too (the ANBOT's: tests/view/test_export)
         wanted |= {here(t) for t in _layout_topics(layout) if not t.endswith("/view/markers")}
     if any("/view/" in t for t in wanted):
         mcap_file = export_bag(bag, tmp_path / "export.mcap", namespace=ns).path
