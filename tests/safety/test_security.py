@@ -30,9 +30,10 @@ from pcrc_nodes.nodes.common import steady_ns
 from tests.helpers.dds import claim_domain, subprocess_env
 from tests.helpers.processes import child
 
-# solo: `make test` runs this file alone, not beside other live tests:
-# it sends at set rates for set times and counts what arrives
-pytestmark = pytest.mark.solo
+#: solo: `make test` runs these tests alone, not beside other live tests: they send at set
+#: rates for set times and count what arrives. The mutual TLS test is not solo: it waits for
+#: 30 messages of the certified publisher, however long they take, and counts none of the others
+solo = pytest.mark.solo
 
 #: rclpy creates a node (so the middleware is loaded) and reports the outcome and which Fast
 #: DDS and rmw libraries the process mapped
@@ -115,6 +116,7 @@ def test_the_loaded_fast_dds_has_no_security_plugins(loaded: dict[str, object]) 
 
 
 @pytest.mark.dds
+@solo
 def test_enforce_mode_fails_closed(tmp_path: Path) -> None:
     """ROS_SECURITY_ENABLE + Enforce with an enclave in place: rcl finds the enclave, the
     middleware refuses to create the participant, so no node starts unsecured."""
@@ -130,6 +132,7 @@ def test_enforce_mode_fails_closed(tmp_path: Path) -> None:
 
 
 @pytest.mark.dds
+@solo
 def test_permissive_mode_without_keystore_runs_unsecured(tmp_path: Path) -> None:
     """The trap: Permissive with no enclave found starts the node without any security."""
     out = _probe(
@@ -143,6 +146,7 @@ def test_permissive_mode_without_keystore_runs_unsecured(tmp_path: Path) -> None
 
 
 @pytest.mark.dds
+@solo
 def test_an_unauthenticated_participant_can_impersonate_the_arbiter() -> None:
     """Without DDS-Security and without an authority key, a second participant on the domain
     publishing under the arbiter's name, with a newer (plausible) epoch, is accepted by the
@@ -191,6 +195,7 @@ def test_an_unauthenticated_participant_can_impersonate_the_arbiter() -> None:
 
 
 @pytest.mark.dds
+@solo
 def test_a_signing_arbiter_defeats_the_probes_forgery_over_dds(tmp_path: Path) -> None:
     """A real arbiter signing with a key file; a rogue participant publishes the probe's
     forgery (HUMAN, epoch 2**62, the arbiter's name) and a believable unsigned one. A keyed
@@ -261,6 +266,7 @@ def test_a_signing_arbiter_defeats_the_probes_forgery_over_dds(tmp_path: Path) -
 
 
 @pytest.mark.dds
+@solo
 def test_an_arbiter_authenticating_switches_obeys_only_signed_ones(tmp_path: Path) -> None:
     """authenticate_switches: unsigned (forged) switch messages, however many, are rejected and
     counted and never hand control over; the signed operator stream then does."""
