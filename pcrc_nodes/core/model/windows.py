@@ -82,8 +82,22 @@ def path_variation_deg(v_now: ArrayLike, v_prev: ArrayLike) -> float:
     """Path variation p (4.31): angle in degrees between successive velocity vectors.
 
     ``acos(|v_t . v_{t-1}| / (|v_t| |v_{t-1}|))``; 0 when either vector is (near) zero,
-    since a still blasting point has no direction to vary.
+    since a still blasting point has no direction to vary. Two 2-tuples of floats (the
+    blasting point's velocities) are taken in plain floats, with numpy's sums for them.
     """
+    if (
+        isinstance(v_now, tuple)
+        and isinstance(v_prev, tuple)
+        and type(v_now) is type(v_prev) is tuple
+        and len(v_now) == len(v_prev) == 2
+    ):
+        (ax, ay), (bx, by) = v_now, v_prev
+        na = math.sqrt(ax * ax + ay * ay)
+        nb = math.sqrt(bx * bx + by * by)
+        if na < 1e-12 or nb < 1e-12:
+            return 0.0
+        cos = min(1.0, abs(ax * bx + ay * by) / (na * nb))
+        return math.degrees(math.acos(cos))
     a = np.asarray(v_now, dtype=float)
     b = np.asarray(v_prev, dtype=float)
     na = float(np.linalg.norm(a))

@@ -27,9 +27,11 @@ __all__ = [
     "WallPlane",
     "blasting_angle_deg",
     "blasting_point",
+    "blasting_uv",
     "matrix_from_quat_xyzw",
     "nozzle_axis",
     "pose_from_xyz_quat",
+    "quat_axis_z",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -45,6 +47,45 @@ def _vec(x: ArrayLike, n: int, what: str) -> FloatArray:
     return a
 
 
+def _floats(x: ArrayLike, n: int, what: str) -> list[float]:
+    """``x`` as ``n`` finite Python floats, with the checks and errors of `_vec`. A 1-D float
+    array, a list or a tuple of floats is read without building an array: the geometry of every
+    pose sample is computed in plain floats, each sum in the order numpy's dot and norm take it
+    for these lengths (a left-to-right sum, no fused multiply-add), so the results are the
+    same bit for bit, at a fraction of the cost of numpy's per-call overhead on 2- and
+    3-vectors."""
+    vals: list[float] | None = None
+    if isinstance(x, np.ndarray):
+        if type(x) is np.ndarray and x.shape == (n,) and x.dtype == np.float64:
+            vals = x.tolist()
+    elif (
+        isinstance(x, (list, tuple))
+        and type(x) in (list, tuple)
+        and len(x) == n
+        and all(isinstance(v, float) for v in x)
+    ):
+        vals = [float(v) for v in x]
+    if vals is None or not all(map(math.isfinite, vals)):
+        out: list[float] = _vec(x, n, what).tolist()  # (or its error)
+        return out
+    return vals
+
+
+def _two_floats(x: object) -> tuple[float, float] | None:
+    """``x`` as 2 Python floats if it is a 2-vector of floats (a tuple or a float array),
+    checked for nothing else; None otherwise."""
+    if type(x) is tuple and len(x) == 2 and all(isinstance(v, float) for v in x):
+        return float(x[0]), float(x[1])
+    if type(x) is np.ndarray and x.shape == (2,) and x.dtype == np.float64:
+        a, b = x.tolist()
+        return a, b
+    return None
+
+
+def _dot3(a: Sequence[float], b: Sequence[float]) -> float:
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
 @dataclass(frozen=True, slots=True, eq=False)
 class WallPlane:
     """A wall plane through ``origin`` spanned by the unit axes ``u`` (along) and ``v`` (up)."""
@@ -53,6 +94,8 @@ class WallPlane:
     u: FloatArray = field(default_factory=lambda: np.array([1.0, 0.0, 0.0]))
     v: FloatArray = field(default_factory=lambda: np.array([0.0, 0.0, 1.0]))
     _normal: FloatArray = field(init=False, repr=False, default_factory=lambda: np.zeros(3))
+    #: origin, u, v and the normal as Python floats (the per-sample geometry reads these)
+    _f: tuple[tuple[float, ...], ...] = field(init=False, repr=False, default=())
 
     def __post_init__(self) -> None:
         o, u, v = (
@@ -69,6 +112,7 @@ class WallPlane:
             [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]]
         )
         object.__setattr__(self, "_normal", n)
+        object.__setattr__(self, "_f", tuple(tuple(a.tolist()) for a in (o, u, v, n)))
 
     @property
     def normal(self) -> FloatArray:
@@ -81,6 +125,12 @@ class WallPlane:
         d = np.asarray(p, dtype=float) - self.origin
         return np.array([d @ self.u, d @ self.v])
 
+    def wall_uv(self, p: Sequence[float]) -> tuple[float, float]:
+        """`to_wall` of a point given as 3 floats, in plain floats (the same values)."""
+        o, u, v, _n = self._f
+        d = (p[0] - o[0], p[1] - o[1], p[2] - o[2])
+        return _dot3(d, u), _dot3(d, v)
+
     def to_world(self, uv: ArrayLike) -> FloatArray:
         """3-D point of the wall at 2-D coordinates ``uv``."""
         a = np.asarray(uv, dtype=float)
@@ -91,13 +141,17 @@ class WallPlane:
         return float((np.asarray(p, dtype=float) - self.origin) @ self.normal)
 
 
-def matrix_from_quat_xyzw(q: ArrayLike) -> FloatArray:
-    """Rotation matrix of a quaternion (x, y, z, w); it is normalised first."""
-    x, y, z, w = _vec(q, 4, "quaternion")
+def _unit_quat(q: ArrayLike) -> tuple[float, float, float, float]:
+    x, y, z, w = _floats(q, 4, "quaternion")
     n = math.sqrt(x * x + y * y + z * z + w * w)
     if n < 1e-9:
         raise ValueError("quaternion has zero norm")
-    x, y, z, w = x / n, y / n, z / n, w / n
+    return x / n, y / n, z / n, w / n
+
+
+def matrix_from_quat_xyzw(q: ArrayLike) -> FloatArray:
+    """Rotation matrix of a quaternion (x, y, z, w); it is normalised first."""
+    x, y, z, w = _unit_quat(q)
     return np.array(
         [
             [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
@@ -105,6 +159,12 @@ def matrix_from_quat_xyzw(q: ArrayLike) -> FloatArray:
             [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
         ]
     )
+
+
+def quat_axis_z(q: ArrayLike) -> tuple[float, float, float]:
+    """The third column of `matrix_from_quat_xyzw` (the +z axis), as 3 floats."""
+    x, y, z, w = _unit_quat(q)
+    return 2 * (x * z + y * w), 2 * (y * z - x * w), 1 - 2 * (x * x + y * y)
 
 
 def pose_from_xyz_quat(values: Sequence[float], what: str = "pose") -> FloatArray:
@@ -173,25 +233,33 @@ def nozzle_axis(orientation_xyzw: ArrayLike) -> FloatArray:
 def blasting_point(position: ArrayLike, axis: ArrayLike, wall: WallPlane) -> FloatArray | None:
     """Wall coordinates where the ray ``position + t axis`` (t >= 0) meets the wall, or None
     when the axis is parallel to the wall or points away from it."""
-    p = _vec(position, 3, "nozzle position")
-    d = _vec(axis, 3, "nozzle axis")
-    n = wall.normal
-    denom = float(d @ n)
-    if abs(denom) < _PARALLEL * max(1.0, float(np.linalg.norm(d))):
+    uv = blasting_uv(position, axis, wall)
+    return None if uv is None else np.array(uv)
+
+
+def blasting_uv(
+    position: ArrayLike, axis: ArrayLike, wall: WallPlane
+) -> tuple[float, float] | None:
+    """`blasting_point` as 2 floats (or None)."""
+    p = _floats(position, 3, "nozzle position")
+    d = _floats(axis, 3, "nozzle axis")
+    o, _u, _v, n = wall._f
+    denom = _dot3(d, n)
+    if abs(denom) < _PARALLEL * max(1.0, math.sqrt(_dot3(d, d))):
         return None
-    t = float((wall.origin - p) @ n) / denom
+    t = _dot3((o[0] - p[0], o[1] - p[1], o[2] - p[2]), n) / denom
     if t < 0:
         return None
-    return wall.to_wall(p + t * d)
+    return wall.wall_uv((p[0] + t * d[0], p[1] + t * d[1], p[2] + t * d[2]))
 
 
 def blasting_angle_deg(axis: ArrayLike, wall: WallPlane) -> float:
     """Angle (deg) between the nozzle axis and the wall: 0 parallel, 90 perpendicular."""
-    d = _vec(axis, 3, "nozzle axis")
-    nd = float(np.linalg.norm(d))
+    d = _floats(axis, 3, "nozzle axis")
+    nd = math.sqrt(_dot3(d, d))
     if nd < 1e-12:
         raise ValueError("nozzle axis has zero length")
-    s = min(1.0, abs(float(d @ wall.normal)) / nd)
+    s = min(1.0, abs(_dot3(d, wall._f[3])) / nd)
     return math.degrees(math.asin(s))
 
 
@@ -213,18 +281,34 @@ class PathVariation:
     def reset(self) -> None:
         """Forget the previous point and velocity."""
         self._t: float | None = None
-        self._point: FloatArray | None = None
-        self._velocity: FloatArray | None = None
+        self._point: Sequence[float] | FloatArray | None = None
+        self._velocity: Sequence[float] | FloatArray | None = None
 
     def update(self, t: float, point: ArrayLike | None) -> float:
         """Add the blasting point at time ``t`` (None: no point) and return p in degrees."""
         if point is None:
             self.reset()
             return 0.0
-        b = np.asarray(point, dtype=float)
+        b = _two_floats(point)
+        if b is None:
+            return self._update_array(t, np.asarray(point, dtype=float))
+        p = 0.0
+        last = self._point
+        if self._t is not None and last is not None and t > self._t:
+            dt = t - self._t
+            v = ((b[0] - last[0]) / dt, (b[1] - last[1]) / dt)
+            if math.sqrt(v[0] * v[0] + v[1] * v[1]) >= self.min_speed:
+                if self._velocity is not None:
+                    p = path_variation_deg(v, self._velocity)
+                self._velocity = v
+        self._t, self._point = t, b
+        return p
+
+    def _update_array(self, t: float, b: FloatArray) -> float:
+        """`update` of a point that is not two numbers (numpy's rules, as before)."""
         p = 0.0
         if self._t is not None and self._point is not None and t > self._t:
-            v = (b - self._point) / (t - self._t)
+            v = (b - np.asarray(self._point, dtype=float)) / (t - self._t)
             if float(np.linalg.norm(v)) >= self.min_speed:
                 if self._velocity is not None:
                     p = path_variation_deg(v, self._velocity)
@@ -268,6 +352,13 @@ class ExpectedPath:
             raise ValueError("an expected path has a zero-length segment")
         seg_len = np.sqrt(self._len2)
         self._s0 = np.concatenate([[0.0], np.cumsum(seg_len)[:-1]])
+        #: (a_x, a_y, d_x, d_y, |d|^2) of each segment, as Python floats
+        self._segments = [
+            (*a, *d, n2)
+            for a, d, n2 in zip(
+                self._a.tolist(), self._d.tolist(), self._len2.tolist(), strict=True
+            )
+        ]
         self.length = float(seg_len.sum())
 
     @classmethod
@@ -281,13 +372,23 @@ class ExpectedPath:
 
     def nearest(self, point: ArrayLike) -> Nearest:
         """The nearest point of the path to a 2-D point."""
-        p = _vec(point, 2, "point")
-        t = np.clip(np.einsum("ij,ij->i", p - self._a, self._d) / self._len2, 0.0, 1.0)
-        proj = self._a + t[:, None] * self._d
-        dist = np.linalg.norm(proj - p, axis=1)
-        i = int(np.argmin(dist))
-        s = float(self._s0[i] + t[i] * math.sqrt(float(self._len2[i])))
-        return Nearest(float(dist[i]), int(self.sections[i]), s, proj[i])
+        px, py = _floats(point, 2, "point")
+        best = math.inf
+        i = 0
+        t_i = 0.0
+        proj = (0.0, 0.0)
+        # per segment, the terms numpy's einsum, clip and norm take, in their order
+        for k, (ax, ay, dx, dy, len2) in enumerate(self._segments):
+            t = ((px - ax) * dx + (py - ay) * dy) / len2
+            t = t if t > 0.0 else 0.0
+            t = t if t < 1.0 else 1.0
+            qx, qy = ax + t * dx, ay + t * dy
+            ex, ey = qx - px, qy - py
+            dist = math.sqrt(ex * ex + ey * ey)
+            if k == 0 or dist < best:  # the first of equal distances, as argmin
+                best, i, t_i, proj = dist, k, t, (qx, qy)
+        s = float(self._s0[i] + t_i * math.sqrt(float(self._len2[i])))
+        return Nearest(best, int(self.sections[i]), s, np.array(proj))
 
     def distance(self, point: ArrayLike) -> float:
         """Distance (m) from a 2-D point to the path."""

@@ -23,8 +23,8 @@ from pcrc_nodes.core.observe.blasting import (
     PoseFrames,
     WallPlane,
     blasting_angle_deg,
-    blasting_point,
-    matrix_from_quat_xyzw,
+    blasting_uv,
+    quat_axis_z,
 )
 from pcrc_nodes.core.observe.kinematics import UR10
 from pcrc_nodes.core.safety.gate import SwitchPosition, switch_position
@@ -122,18 +122,25 @@ class BlastingExtractor:
     ) -> tuple[np.ndarray | None, float]:
         """(blasting point on the wall or None, blasting angle in degrees) of one incoming
         pose, through :attr:`frames` if set."""
+        uv, angle = self._point(position, orientation_xyzw)
+        return (None if uv is None else np.array(uv)), angle
+
+    def _point(
+        self, position: ArrayLike, orientation_xyzw: ArrayLike
+    ) -> tuple[tuple[float, float] | None, float]:
+        axis: ArrayLike
         if self.frames is not None:
             position, R = self.frames.nozzle_in_wall(position, orientation_xyzw)
             axis = R[:, 2]
         else:
-            axis = matrix_from_quat_xyzw(orientation_xyzw)[:, 2]
-        return blasting_point(position, axis, self.wall), blasting_angle_deg(axis, self.wall)
+            axis = quat_axis_z(orientation_xyzw)
+        return blasting_uv(position, axis, self.wall), blasting_angle_deg(axis, self.wall)
 
     def feed(
         self, stamp_ns: int, position: ArrayLike, orientation_xyzw: ArrayLike
     ) -> list[SignalSample]:
         """One nozzle-pose sample."""
-        b, angle = self.point(position, orientation_xyzw)
+        b, angle = self._point(position, orientation_xyzw)
         out: list[SignalSample] = []
         for tick, held in self.hold.feed(stamp_ns, b):
             out.append((tick, "path_variation", self.pv.update(tick / _NS, held)))  # type: ignore[arg-type]
