@@ -357,6 +357,7 @@ def subscribe(
     future_tolerance: float = FUTURE_TOLERANCE_S,
     check: Callable[[Any], None] | None = None,
     wants: Collection[str] | None = None,
+    name: str | None = None,
 ) -> Subscription:
     """Subscribe contract topic ``key`` the same way for every node: decode with the
     contract's decoder, reject far-future stamps (against the ROS clock, or the system clock
@@ -369,12 +370,14 @@ def subscribe(
     (unless ``check`` is given): the serialized bytes are decoded straight from CDR, with
     malformed bytes rejected and counted like any other bad message.
     ``wants`` (named-values topics): the names this node reads; a message with none of them
-    is checked and counted the same, but not given to ``on_value``."""
+    is checked and counted the same, but not given to ``on_value``. ``name``: the topic's
+    name when it is not the contract's (a driver's own topic for the contract's message, e.g.
+    a grip publisher's raw frames), with the contract topic's type, decoder and QoS."""
     inp = _Input(node, key, on_value, health, what, future_tolerance, check, wants)
     t = inp.topic
     inp.sub = node.create_subscription(
         t.msg_type,
-        t.name,
+        name or t.name,
         inp.on_message,
         qos_profile(t.qos),
         raw=inp.raw_decode is not None,

@@ -29,15 +29,14 @@ from sensor_msgs.msg import Image, JointState
 from std_srvs.srv import Trigger
 
 from pcrc_msgs_py.contract import qos_profile, topic
-from pcrc_msgs_py.errors import MessageError
 from pcrc_msgs_py.grip import (
     Tare,
-    frame_from_image,
     frame_to_image,
     grip_sum_to_msg,
-    tare_from_msg,
+    tare_from_values,
     tare_to_msg,
 )
+from pcrc_msgs_py.values import NamedValues
 from pcrc_nodes.core.grip.errors import DataError, PluginError
 from pcrc_nodes.core.grip.sensor import GRASP_LEVEL
 from pcrc_nodes.core.grip.signal import GraspDetector, SensorWatch, sensor_health
@@ -50,7 +49,7 @@ from pcrc_nodes.core.grip.source import (
     load_plugin,
 )
 from pcrc_nodes.errors import ConfigError
-from pcrc_nodes.nodes.common import Health, NodeOptions, declare, run_node
+from pcrc_nodes.nodes.common import Health, NodeOptions, declare, run_node, subscribe
 
 __all__ = ["GripPublisher", "GripPublisherConfig", "load_tare", "main", "save_tare"]
 
@@ -198,15 +197,15 @@ class GripPublisher(Node):
         self.pub_tare = self.health.publisher(JointState, "grip/tare_sum")
         self.create_service(Trigger, "grip/tare", self._on_tare)
         if c.source == "topic" and source is None:
-            from pcrc_msgs_py.contract import QosKind
-
-            self.create_subscription(Image, c.raw_topic, self._on_raw, qos_profile(QosKind.SENSOR))
-            self._last_raw = -1
+            # the driver's frames: the contract's raw-frame decoder and stamp checks (a stamp
+            # not after the last one is counted as source.stamp_not_increasing), on its topic
+            subscribe(
+                self, "jexo/grip/raw", self._on_raw, self.health, what="source", name=c.raw_topic
+            )
         else:
             self.create_timer(1.0 / c.rate_hz, self._tick)
         if c.adopt_tare:
-            tt = topic("grip/tare_sum")
-            self.create_subscription(JointState, tt.name, self._on_driver_tare, qos_profile(tt.qos))
+            subscribe(self, "grip/tare_sum", self._on_driver_tare, self.health, what="driver_tare")
         if self.tare is not None:
             self._share_tare(c.tare_frames)
         self._update_health()
@@ -223,30 +222,18 @@ class GripPublisher(Node):
         stamp = max(1, self.get_clock().now().nanoseconds)
         self.pub_tare.publish(tare_to_msg(Tare(stamp, self.tare_sum, frames, self.tare_how)))
 
-    def _on_driver_tare(self, msg: JointState) -> None:
-        try:
-            tare = tare_from_msg(msg)
-        except MessageError as e:
-            self.health.reject("driver_tare", e.reason, e.detail)
-            return
+    def _on_driver_tare(self, _stamp: int, values: NamedValues, _now: int) -> None:
+        tare = tare_from_values(values)  # a MessageError is counted as driver_tare.<reason>
         self.tare = np.full((10, 16), tare.tare_sum / 160.0)
         self.tare_sum, self.tare_how = float(tare.tare_sum), "adopted"
         self._update_health()
 
-    def _on_raw(self, msg: Image) -> None:
+    def _on_raw(self, stamp: int, raw_frame: NDArray[np.uint8], _now: int) -> None:
         try:
-            stamp, raw_frame = frame_from_image(msg)
             frame = check_frame(raw_frame)
-        except MessageError as e:
-            self.health.reject("source", e.reason, e.detail)
-            return
         except FrameError as e:
             self.health.reject("source", e.reason, e.detail)
             return
-        if stamp <= self._last_raw:
-            self.health.reject("source", "old_stamp")
-            return
-        self._last_raw = stamp
         self._process(frame, stamp)
 
     def _tick(self) -> None:

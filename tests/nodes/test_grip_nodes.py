@@ -21,6 +21,7 @@ from pcrc_msgs_py.errors import MessageError
 from pcrc_msgs_py.grip import (
     Orientation,
     Reaction,
+    Tare,
     frame_from_image,
     frame_to_image,
     grip_sum_to_msg,
@@ -28,6 +29,7 @@ from pcrc_msgs_py.grip import (
     orientation_to_msg,
     reaction_from_msg,
     reaction_to_msg,
+    tare_to_msg,
 )
 from pcrc_msgs_py.values import ns_to_stamp
 from pcrc_nodes.core.grip.classify import OrientationSVM
@@ -242,3 +244,48 @@ def test_bad_input_is_counted_not_fatal(context: Context) -> None:
     finally:
         orient.destroy_node()
         react.destroy_node()
+
+
+def test_topic_source_takes_the_drivers_frames_and_tare_through_subscribe(
+    context: Context,
+) -> None:
+    """source = topic: the driver's raw frames come through the shared subscribe() on
+    ``raw_topic`` (the contract's frame decoder and stamp checks: a repeated or older stamp is
+    ``source.stamp_not_increasing``, a frame off the contract its reason), each accepted one
+    published as grip/frame; the driver's tare on grip/tare_sum is adopted, a bad one
+    counted as ``driver_tare.<reason>``."""
+    node = GripPublisher(
+        context=context,
+        parameter_overrides=[
+            Parameter("source", value="topic"),
+            Parameter("raw_topic", value="/drv/grip_raw"),
+            Parameter("adopt_tare", value=True),
+            Parameter("auto_tare", value=False),
+        ],
+    )
+    try:
+        callbacks = {s.topic_name: s.callback for s in node.subscriptions}
+        raw = callbacks["/drv/grip_raw"]
+        tare = callbacks["/grip/tare_sum"]
+        published: list[Image] = []
+        node.pub_frame.publish = published.append  # type: ignore[method-assign]
+        f = (np.arange(160, dtype=np.uint8) % 40).reshape(10, 16)
+        hot = frame_to_image(25, f)
+        hot.data = bytes([200] * 160)
+        for m in (frame_to_image(10, f), frame_to_image(10, f), frame_to_image(5, f), hot):
+            raw(m)
+        raw(frame_to_image(30, f))
+        assert [frame_from_image(m)[0] for m in published] == [10, 30]
+        assert dict(node.health.rejected) == {
+            "source.stamp_not_increasing": 2,
+            "source.out_of_range": 1,
+        }
+        tare(tare_to_msg(Tare(40, 800.0, 50, "file")))
+        assert (node.tare_how, node.tare_sum) == ("adopted", 800.0)
+        bad = tare_to_msg(Tare(50, 900.0, 50, "file"))
+        bad.name = ["not_tare_sum", *bad.name[1:]]
+        tare(bad)
+        assert node.health.rejected["driver_tare.missing_name"] == 1
+        assert node.tare_sum == 800.0
+    finally:
+        node.destroy_node()
