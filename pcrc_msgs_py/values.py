@@ -34,11 +34,13 @@ __all__ = [
     "decode_joint_state",
     "decode_joy",
     "decode_named_values",
+    "force_from_fields",
     "from_named_values",
     "joint_positions",
     "joy_buttons",
     "ns_to_stamp",
     "odometry_velocity",
+    "pose_from_fields",
     "pose_from_msg",
     "range_value",
     "stamp_to_ns",
@@ -250,9 +252,16 @@ def joint_positions(msg: JointState, joints: Sequence[str]) -> tuple[int, np.nda
 def wrench_force(msg: WrenchStamped) -> tuple[int, np.ndarray]:
     """(stamp ns, force vector N) from a load cell's WrenchStamped."""
     f = msg.wrench.force
-    v = np.array([f.x, f.y, f.z], dtype=float)
+    return force_from_fields(stamp_to_ns(msg.header.stamp), (f.x, f.y, f.z))
+
+
+def force_from_fields(stamp_ns: int, force: Sequence[float]) -> tuple[int, np.ndarray]:
+    """:func:`wrench_force` of the fields read from a message (a replay's decoder): every
+    component finite and within `MAX_WIRE_FLOAT` (``non_finite``, ``out_of_range``), then the
+    stamp (``zero_or_negative_stamp``)."""
+    v = np.array(force, dtype=float)
     _finite(v.tolist(), "force")
-    return _check_stamp(stamp_to_ns(msg.header.stamp)), v
+    return _check_stamp(stamp_ns), v
 
 
 @dataclass(frozen=True, slots=True)
@@ -266,13 +275,24 @@ class Pose:
 def pose_from_msg(msg: PoseStamped) -> tuple[int, Pose]:
     """(stamp ns, pose) from a PoseStamped; rejects a non-unit quaternion."""
     p, o = msg.pose.position, msg.pose.orientation
-    pos = (float(p.x), float(p.y), float(p.z))
-    quat = (float(o.x), float(o.y), float(o.z), float(o.w))
+    return pose_from_fields(stamp_to_ns(msg.header.stamp), (p.x, p.y, p.z), (o.x, o.y, o.z, o.w))
+
+
+def pose_from_fields(
+    stamp_ns: int, position: Sequence[float], orientation: Sequence[float]
+) -> tuple[int, Pose]:
+    """:func:`pose_from_msg` of the fields read from a message (a replay's decoder): position
+    and quaternion finite and within `MAX_WIRE_FLOAT`, the quaternion unit within 1e-3
+    (``bad_quaternion``), then the stamp."""
+    x, y, z = position
+    qx, qy, qz, qw = orientation
+    pos = (float(x), float(y), float(z))
+    quat = (float(qx), float(qy), float(qz), float(qw))
     _finite(pos + quat, "pose")
     norm = math.sqrt(sum(q * q for q in quat))
     if abs(norm - 1.0) > 1e-3:
         raise MessageError("bad_quaternion", f"|q| = {norm:.4f}")
-    return _check_stamp(stamp_to_ns(msg.header.stamp)), Pose(pos, quat)
+    return _check_stamp(stamp_ns), Pose(pos, quat)
 
 
 def joy_buttons(msg: Joy) -> tuple[int, tuple[int, ...], tuple[float, ...]]:

@@ -3,10 +3,11 @@ live cell ``jexo_assist`` (all its nodes), and replay the assist node's recorded
 the same :class:`~pcrc_nodes.core.jexo.assist.AssistPipeline` the assist node runs.
 
 Each input message first goes through the assist node's own checks, per topic in the order
-the recorder received them: the contract decoders' field-level checks (``check_frame``,
-``checked_named_values`` + ``reaction_from_values``, ``authority_from_fields`` in
-``pcrc_msgs_py``) and :class:`~pcrc_nodes.core.jexo.inputs.AssistInputs` (old or repeated
-stamps, non-finite poses and forces), the very functions the node calls; what they reject is
+the recorder received them, as the node's subscriptions take them: the contract decoders'
+field-level checks (``check_frame``, ``checked_named_values`` + ``reaction_from_values``,
+``force_from_fields``, ``pose_from_fields``, ``authority_from_fields`` in ``pcrc_msgs_py``) and
+the stamp checks every node applies (:class:`~pcrc_nodes.core.jexo.inputs.AssistInputs`: a
+stamp not after the topic's last accepted one), the very functions the node calls; what they reject is
 left out and counted by ``input.reason`` as the node counts it (:class:`JexoInputs`,
 ``replay_series(...)["rejected"]``, ``pcrc report``). A reaction's kind is its ``kind`` value,
 as the node reads it (``header.frame_id`` only names it for a reader).
@@ -138,8 +139,15 @@ def _inputs(bag: Path) -> JexoInputs:
     from pcrc_msgs_py.authority import authority_from_fields
     from pcrc_msgs_py.errors import MessageError
     from pcrc_msgs_py.grip import check_frame, reaction_from_values, reaction_time_ns
-    from pcrc_msgs_py.values import checked_named_values
-    from pcrc_nodes.core.jexo.inputs import CONFIDENCE, GRIP_FRAME, REACTION, AssistInputs
+    from pcrc_msgs_py.values import checked_named_values, force_from_fields, pose_from_fields
+    from pcrc_nodes.core.jexo.inputs import (
+        CONFIDENCE,
+        GRIP_FRAME,
+        HANDLEBAR,
+        LASER_POSE,
+        REACTION,
+        AssistInputs,
+    )
 
     inputs = AssistInputs()
     out: list[Event] = []
@@ -159,21 +167,27 @@ def _inputs(bag: Path) -> JexoInputs:
             except MessageError as e:
                 inputs.reject(GRIP_FRAME, e.reason, e.detail)
                 continue
-            if not inputs.frame(stamp):
+            if not inputs.stamp(GRIP_FRAME, stamp):
                 continue
+            inputs.frame(stamp)
             value = np.frombuffer(bytes(data), dtype=np.uint8).reshape(FRAME_SHAPE)
         elif code == EV_REACTION:
             try:
-                r = reaction_from_values(
-                    checked_named_values(
-                        stamp,
-                        tuple(m.name),
-                        tuple(m.position.tolist()),
-                        tuple(m.velocity.tolist()),
-                        tuple(m.effort.tolist()),
-                        str(m.header.frame_id),
-                    )
+                values = checked_named_values(
+                    stamp,
+                    tuple(m.name),
+                    tuple(m.position.tolist()),
+                    tuple(m.velocity.tolist()),
+                    tuple(m.effort.tolist()),
+                    str(m.header.frame_id),
                 )
+            except MessageError as e:
+                inputs.reject(REACTION, e.reason, e.detail)
+                continue
+            if not inputs.stamp(REACTION, stamp):
+                continue
+            try:
+                r = reaction_from_values(values)
             except MessageError as e:
                 inputs.reject(REACTION, e.reason, e.detail)
                 continue
@@ -197,14 +211,26 @@ def _inputs(bag: Path) -> JexoInputs:
             inputs.confidence()
             value = (a.authority, a.reason)
         elif code == EV_POSE:
-            value = (float(m.pose.position.x), float(m.pose.position.y))
-            if not inputs.pose(*value):
+            p, o = m.pose.position, m.pose.orientation
+            try:
+                pose_from_fields(stamp, (p.x, p.y, p.z), (o.x, o.y, o.z, o.w))
+            except MessageError as e:
+                inputs.reject(LASER_POSE, e.reason, e.detail)
                 continue
+            if not inputs.stamp(LASER_POSE, stamp):
+                continue
+            value = (float(p.x), float(p.y))
         else:
             f = m.wrench.force
-            value = (float(f.x), float(f.y), float(f.z), float(np.hypot(f.x, f.y)))
-            if not inputs.force(stamp, *value[:3]):
+            try:
+                force_from_fields(stamp, (f.x, f.y, f.z))
+            except MessageError as e:
+                inputs.reject(HANDLEBAR, e.reason, e.detail)
                 continue
+            if not inputs.stamp(HANDLEBAR, stamp):
+                continue
+            inputs.force(stamp)
+            value = (float(f.x), float(f.y), float(f.z), float(np.hypot(f.x, f.y)))
         out.append((stamp, code, value))
     out.sort(key=lambda x: (x[0], x[1]))
     return JexoInputs(out, inputs.counts)

@@ -87,5 +87,5 @@ class JexoInputs(NamedTuple):
 
     @property
     def rejected(self) -> dict[str, int]:
-        """Rejected messages by ``input.reason`` (``grip_frame.old_stamp``)."""
+        """Rejected messages by ``input.reason`` (``grip_frame.stamp_not_increasing``)."""
         return dict(sorted(self.counts.rejected.items()))

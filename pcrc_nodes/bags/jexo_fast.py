@@ -2,7 +2,7 @@
 (:func:`~pcrc_nodes.bags.io.opener.open_bag`, no rosbags metadata parsing) and only the fields
 the assist pipeline reads, a whole topic at a time, straight from the CDR bytes
 (:mod:`pcrc_msgs_py.cdr.columns`), each message through the assist node's own checks (the
-contract's decoders' field-level checks in ``pcrc_msgs_py`` and
+contract's decoders' field-level checks in ``pcrc_msgs_py``, then the stamp checks of
 :class:`~pcrc_nodes.core.jexo.inputs.AssistInputs`). It gives the events and rejections
 :func:`pcrc_nodes.bags.jexo._inputs` gives through rosbags, in the same order (a test pins it
 on every shipped bag and on bags with bad messages).
@@ -26,7 +26,12 @@ from pcrc_msgs_py.cdr import SCHEMAS
 from pcrc_msgs_py.cdr import columns as cdr
 from pcrc_msgs_py.errors import MessageError
 from pcrc_msgs_py.grip import check_frame, reaction_from_values, reaction_time_ns
-from pcrc_msgs_py.values import checked_named_values
+from pcrc_msgs_py.values import (
+    MAX_WIRE_FLOAT,
+    checked_named_values,
+    force_from_fields,
+    pose_from_fields,
+)
 from pcrc_nodes.bags.io.opener import open_mcap
 from pcrc_nodes.bags.io.rawmcap import RawBag
 from pcrc_nodes.bags.jexo_events import (
@@ -43,7 +48,14 @@ from pcrc_nodes.bags.jexo_events import (
     contract_name,
     event_kind,
 )
-from pcrc_nodes.core.jexo.inputs import CONFIDENCE, GRIP_FRAME, REACTION, AssistInputs
+from pcrc_nodes.core.jexo.inputs import (
+    CONFIDENCE,
+    GRIP_FRAME,
+    HANDLEBAR,
+    LASER_POSE,
+    REACTION,
+    AssistInputs,
+)
 from pcrc_nodes.errors import InputError
 
 _NS = 1_000_000_000
@@ -56,7 +68,15 @@ _FIELDS = {
     EV_SUM: ("position",),
     EV_FRAME: ("height", "width", "step", "data"),
     EV_REACTION: ("position", "velocity", "effort"),
-    EV_POSE: ("pose.position.x", "pose.position.y"),
+    EV_POSE: (
+        "pose.position.x",
+        "pose.position.y",
+        "pose.position.z",
+        "pose.orientation.x",
+        "pose.orientation.y",
+        "pose.orientation.z",
+        "pose.orientation.w",
+    ),
     EV_WRENCH: ("wrench.force.x", "wrench.force.y", "wrench.force.z"),
 }
 #: the message type each input must have
@@ -136,6 +156,8 @@ def _events(bag: Path, raw: RawBag, names: dict[str, int]) -> JexoInputs:
             vals = (
                 vals[keep] if rows else [v for v, k in zip(vals, keep.tolist(), strict=True) if k]
             )
+        if key == EV_POSE:
+            vals = vals[:, :2]
         if rows:  # pose (x, y), F_H (F_x, F_y, F_z, |F_xy|) tuples
             vals = list(zip(*np.asarray(vals).T.tolist(), strict=True)) if len(vals) else []
         stamps.append(stamp)
@@ -153,33 +175,76 @@ def _events(bag: Path, raw: RawBag, names: dict[str, int]) -> JexoInputs:
 
 
 def _accept(inputs: AssistInputs, code: int, stamp: NDArray[np.int64], vals: Any) -> Any:
-    """Which messages of one input the assist node accepts, in arrival order (its checks
-    count the rest); a reaction's value becomes its kind, its stamp when it was decided."""
+    """Which messages of one input the assist node accepts, in arrival order, as its
+    subscriptions take them: the contract decoder's checks, then the stamp checks (the rest
+    counted); a reaction's value becomes its kind, its stamp when it was decided."""
     if code == EV_SUM:
         return np.ones(len(vals), dtype=bool)
-    if code == EV_POSE:
-        return inputs.poses(vals[:, :2])
-    if code == EV_WRENCH:
-        return inputs.forces(stamp, vals[:, :3])
+    if code in (EV_POSE, EV_WRENCH):
+        what = LASER_POSE if code == EV_POSE else HANDLEBAR
+        keep = _decoded_rows(inputs, code, stamp, vals)
+        ok = np.flatnonzero(keep)
+        keep[ok] = inputs.stamps(what, stamp[ok])
+        if code == EV_WRENCH:
+            inputs.forces(stamp[keep])
+        return keep
     what = {EV_FRAME: GRIP_FRAME, EV_REACTION: REACTION, EV_ARBITER: CONFIDENCE}[code]
     keep = np.array([not isinstance(v, MessageError) for v in vals], dtype=bool)
     for v in vals:
         if isinstance(v, MessageError):  # the decoder's rejections: no stamp state
             inputs.reject(what, v.reason, v.detail)
-    if code == EV_FRAME:
+    if code in (EV_FRAME, EV_REACTION):
         ok = np.flatnonzero(keep)
-        keep[ok] = inputs.frames(stamp[ok])
+        keep[ok] = inputs.stamps(what, stamp[ok])
+    if code == EV_FRAME:
+        inputs.frames(stamp[keep])
         return keep
     for i in np.flatnonzero(keep).tolist():
         v = vals[i]
         if code == EV_REACTION:
+            try:
+                r = reaction_from_values(v)
+            except MessageError as e:
+                inputs.reject(REACTION, e.reason, e.detail)
+                keep[i] = False
+                continue
             inputs.reaction()
-            stamp[i] = reaction_time_ns(v)
-            vals[i] = event_kind(v.kind)
+            stamp[i] = reaction_time_ns(r)
+            vals[i] = event_kind(r.kind)
         else:
             inputs.confidence()
             vals[i] = (v.authority, v.reason)
     return keep
+
+
+def _decoded_rows(
+    inputs: AssistInputs, code: int, stamp: NDArray[np.int64], vals: NDArray[np.float64]
+) -> NDArray[np.bool_]:
+    """Which pose or F_H rows the contract's decoder accepts (``pose_from_fields``,
+    ``force_from_fields``): all at once when every row is finite, in range, of a unit
+    quaternion and stamped after 0; a row that is not is handed to the decoder itself, which
+    names why (counted)."""
+    fields = vals if code == EV_POSE else vals[:, :3]
+    good = (np.isfinite(fields) & (np.abs(fields) <= MAX_WIRE_FLOAT)).all(axis=1) & (stamp > 0)
+    if code == EV_POSE:
+        q = vals[:, 3:7]
+        norm = np.sqrt(
+            q[:, 0] * q[:, 0] + q[:, 1] * q[:, 1] + q[:, 2] * q[:, 2] + q[:, 3] * q[:, 3]
+        )
+        good &= ~(np.abs(norm - 1.0) > 1e-3)
+    what = LASER_POSE if code == EV_POSE else HANDLEBAR
+    for i in np.flatnonzero(~good).tolist():
+        row = fields[i].tolist()
+        try:
+            if code == EV_POSE:
+                pose_from_fields(int(stamp[i]), row[:3], row[3:])
+            else:
+                force_from_fields(int(stamp[i]), row)
+        except MessageError as e:
+            inputs.reject(what, e.reason, e.detail)
+            continue
+        good[i] = True  # (the decoder takes it after all)
+    return good
 
 
 def _fail(where: str, index: int, reason: str) -> InputError:
@@ -223,17 +288,17 @@ def _decode(
 def _floats(
     code: int, groups: list[cdr.Group], stamp: NDArray[np.int64], n: int
 ) -> NDArray[np.float64]:
-    """Stamps (into ``stamp``) and values of a pose topic (rows x, y) or an F_H topic (rows
-    F_x, F_y, F_z, |F_xy|), one row per message."""
-    out = np.zeros((n, 2 if code == EV_POSE else 4))
+    """Stamps (into ``stamp``) and values of a pose topic (rows x, y, z, q_x, q_y, q_z, q_w)
+    or an F_H topic (rows F_x, F_y, F_z, |F_xy|), one row per message."""
+    out = np.zeros((n, 7 if code == EV_POSE else 4))
     for g in groups:
         v = g.numbers
         stamp[g.index] = v["header.stamp.sec"][:, 0].astype(np.int64) * _NS + v[
             "header.stamp.nanosec"
         ][:, 0].astype(np.int64)
         if code == EV_POSE:
-            out[g.index, 0] = v["pose.position.x"][:, 0]
-            out[g.index, 1] = v["pose.position.y"][:, 0]
+            for k, f in enumerate(_FIELDS[EV_POSE]):
+                out[g.index, k] = v[f][:, 0]
         else:
             fx, fy, fz = (v[f"wrench.force.{a}"][:, 0] for a in "xyz")
             out[g.index, 0], out[g.index, 1], out[g.index, 2] = fx, fy, fz
@@ -287,8 +352,8 @@ def _sums(where: str, g: cdr.Group) -> list[Any]:
 
 
 def _reactions(g: cdr.Group, stamp: NDArray[np.int64]) -> list[Any]:
-    """Each reaction as the node decodes it (:func:`~pcrc_msgs_py.grip.reaction_from_values`
-    of the checked named values), or the MessageError it raises."""
+    """Each reaction's checked named values as the node's subscription decodes them (its
+    kind is read after the stamp checks: :func:`_accept`), or the MessageError raised."""
     names = tuple(g.strings["name"])
     frame = str(g.strings["header.frame_id"])
     unique = len(set(names)) == len(names)
@@ -301,8 +366,7 @@ def _reactions(g: cdr.Group, stamp: NDArray[np.int64]) -> list[Any]:
         strict=True,
     ):
         try:
-            v = checked_named_values(ns, names, pos, vel, eff, frame, unique=unique)
-            out.append(reaction_from_values(v))
+            out.append(checked_named_values(ns, names, pos, vel, eff, frame, unique=unique))
         except MessageError as e:
             out.append(e)
     return out

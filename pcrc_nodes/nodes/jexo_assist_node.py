@@ -20,9 +20,8 @@ from typing import Unpack
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import PoseStamped, WrenchStamped
+from numpy.typing import NDArray
 from rclpy.node import Node
-from sensor_msgs.msg import Image, JointState
 from std_msgs.msg import Bool, Float64MultiArray
 
 from pcrc_msgs_py.authority import (
@@ -33,19 +32,28 @@ from pcrc_msgs_py.authority import (
 )
 from pcrc_msgs_py.contract import qos_profile, topic
 from pcrc_msgs_py.errors import MessageError
-from pcrc_msgs_py.grip import frame_from_image, reaction_from_msg, reaction_time_ns
-from pcrc_msgs_py.values import stamp_to_ns
+from pcrc_msgs_py.grip import reaction_from_values, reaction_time_ns
+from pcrc_msgs_py.values import NamedValues, Pose
 from pcrc_nodes.core.jexo.assist import AssistParams, AssistPipeline, confidence_decision
 from pcrc_nodes.core.jexo.events import EventKind
-from pcrc_nodes.core.jexo.inputs import CONFIDENCE, GRIP_FRAME, REACTION, AssistInputs
+from pcrc_nodes.core.jexo.inputs import (
+    CONFIDENCE,
+    GRIP_FRAME,
+    HANDLEBAR,
+    LASER_POSE,
+    REACTION,
+    AssistInputs,
+)
 from pcrc_nodes.core.model.control import Authority
 from pcrc_nodes.nodes.common import (
     Health,
     NodeOptions,
     SignalPublisher,
     declare,
+    declare_future_tolerance,
     run_node,
     steady_ns,
+    subscribe,
 )
 
 __all__ = ["JexoAssistNode", "main"]
@@ -181,14 +189,17 @@ class JexoAssistNode(Node):
         lock = topic("pcrc/robot_in_control")  # as an arbiter does: True unless HUMAN
         self.pub_lock = self.create_publisher(Bool, lock.name, qos_profile(lock.qos))
         self.signals = SignalPublisher(self.health)
-        for key, mtype, cb in (
-            ("grip/frame", Image, self._on_frame),
-            ("grip/reaction", JointState, self._on_reaction),
-            ("handlebar/wrench", WrenchStamped, self._on_wrench),
-            ("jexo/laser/pose", PoseStamped, self._on_pose),
+        # the contract's decoders and the stamp checks every node applies (the Jexo bag replay
+        # applies the same: pcrc_nodes.core.jexo.inputs), counted under the inputs' names
+        tolerance = declare_future_tolerance(self)
+        for key, what, on_value in (
+            ("grip/frame", GRIP_FRAME, self._on_frame),
+            ("grip/reaction", REACTION, self._on_reaction),
+            ("handlebar/wrench", HANDLEBAR, self._on_wrench),
+            ("jexo/laser/pose", LASER_POSE, self._on_pose),
         ):
-            t = topic(key)
-            self.create_subscription(mtype, t.name, cb, qos_profile(t.qos))
+            subscribe(self, key, on_value, self.health, what=what, future_tolerance=tolerance)
+        # the confidence decision: judged by the consumer (source, sequence, epoch) on arrival
         self.create_subscription(
             DiagnosticArray,
             confidence_topic,
@@ -206,21 +217,12 @@ class JexoAssistNode(Node):
         last = self.inputs.last_force_ns
         return -np.inf if last is None else last * _S
 
-    def _on_frame(self, msg: Image) -> None:
-        try:
-            stamp, frame = frame_from_image(msg)
-        except MessageError as e:
-            self.inputs.reject(GRIP_FRAME, e.reason, e.detail)
-            return
-        if self.inputs.frame(stamp):
-            self.cell.on_frame(stamp * _S, frame)
+    def _on_frame(self, stamp: int, frame: NDArray[np.uint8], _now: int) -> None:
+        self.inputs.frame(stamp)
+        self.cell.on_frame(stamp * _S, frame)
 
-    def _on_reaction(self, msg: JointState) -> None:
-        try:
-            r = reaction_from_msg(msg)
-        except MessageError as e:
-            self.inputs.reject(REACTION, e.reason, e.detail)
-            return
+    def _on_reaction(self, _stamp: int, values: NamedValues, _now: int) -> None:
+        r = reaction_from_values(values)  # a MessageError is counted as reaction.<reason>
         kind = None if r.kind == "unclassified" else EventKind(r.kind)
         self.inputs.reaction()
         decided = reaction_time_ns(r) * _S
@@ -247,17 +249,14 @@ class JexoAssistNode(Node):
             self.health.state["late_confidence"] = str(n)  # acted on later than the replay
         self.cell.on_confidence(m.stamp_ns * _S, confidence_decision(m.authority, m.reason))
 
-    def _on_pose(self, msg: PoseStamped) -> None:
-        p = msg.pose.position
-        if self.inputs.pose(p.x, p.y):
-            self.cell.on_pose(p.x, p.y)
+    def _on_pose(self, _stamp: int, pose: Pose, _now: int) -> None:
+        x, y, _ = pose.position
+        self.cell.on_pose(x, y)
 
-    def _on_wrench(self, msg: WrenchStamped) -> None:
-        f = msg.wrench.force
-        v = (float(f.x), float(f.y), float(f.z))
-        stamp = stamp_to_ns(msg.header.stamp)
-        if not self.inputs.force(stamp, *v):
-            return
+    def _on_wrench(self, stamp: int, force: NDArray[np.float64], _now: int) -> None:
+        fx, fy, fz = force.tolist()
+        v = (float(fx), float(fy), float(fz))
+        self.inputs.force(stamp)
         clean = self.consumer.state(steady_ns()) in ("HUMAN", "ROBOT")
         tick = self.cell.on_force(stamp * _S, v, confidence_clean=clean)
         if tick is None:

@@ -126,6 +126,15 @@ def _value(name: str, v: float) -> Callable[[Any], Any]:
     return change
 
 
+def _restamped(change: Callable[[Any], Any], ns: int) -> Callable[[Any], Any]:
+    def restamp(m: Any) -> Any:
+        m = change(m)
+        m.header.stamp.sec, m.header.stamp.nanosec = divmod(ns, _NS)
+        return m
+
+    return restamp
+
+
 def _status(**fields: Any) -> Callable[[Any], Any]:
     def change(m: Any) -> Any:
         st = m.status[0]
@@ -156,15 +165,19 @@ def _stamp_zero(m: Any) -> Any:
 #: after the next message of that topic (so a copy left unchanged is a repeated stamp, and
 #: arrives after a newer one).
 FAULTS: list[Fault] = [
-    ("grip_frame.old_stamp", "grip/frame", 3.0, lambda m: m),
+    ("grip_frame.stamp_not_increasing", "grip/frame", 3.0, lambda m: m),
     ("grip_frame.out_of_range", "grip/frame", 3.2, _cell(200)),
     ("grip_frame.bad_encoding", "grip/frame", 3.4, _set(encoding="rgb8")),
     ("grip_frame.bad_shape", "grip/frame", 3.6, _set(height=16, width=10)),
     ("grip_frame.zero_or_negative_stamp", "grip/frame", 3.8, _stamp_zero),
-    ("handlebar.bad_sample", "handlebar/wrench", 4.0, lambda m: m),
-    ("handlebar.bad_sample", "handlebar/wrench", 4.5, _force(math.nan)),
+    ("handlebar.stamp_not_increasing", "handlebar/wrench", 4.0, lambda m: m),
+    ("handlebar.non_finite", "handlebar/wrench", 4.5, _force(math.nan)),
     ("laser_pose.non_finite", "jexo/laser/pose", 4.6, _pose_x(math.inf)),
-    ("reaction.bad_kind", "grip/reaction", 5.0, _value("kind", 0.5)),
+    ("laser_pose.stamp_not_increasing", "jexo/laser/pose", 4.7, lambda m: m),
+    ("reaction.stamp_not_increasing", "grip/reaction", 5.0, lambda m: m),
+    # (restamped after the last reaction: a copy's own stamp is not after it, so the stamp
+    # checks, which come first, would reject it before its kind is read)
+    ("reaction.bad_kind", "grip/reaction", 5.0, _restamped(_value("kind", 0.5), END_NS - 1)),
     ("reaction.non_finite", "grip/reaction", 5.0, _value("peak", math.nan)),
     ("confidence.bad_authority", "pcrc/arbiter/authority", 6.0, _status(message="MAYBE")),
     ("confidence.non_finite", "pcrc/arbiter/authority", 7.0, _status(Omega="nan")),

@@ -27,23 +27,26 @@ def test_assist_rejects_bad_frames_and_samples_and_stays_safe(context: Context) 
     are counted; without a confidence decision the cell stays SAFE (HUMAN), sends no guidance
     and publishes its path signals."""
     n = JexoAssistNode(context=context)
+    on = {s.topic_name: s.callback for s in n.subscriptions}  # subscribe()'s callbacks
     try:
         bad = Image()
         bad.height, bad.width, bad.encoding = 3, 3, "mono8"
         bad.data = bytes(9)
-        n._on_frame(bad)
+        on["/grip/frame"](bad)
         good = frame_to_image(20_000_000, np.full((10, 16), 10, dtype=np.uint8))
-        n._on_frame(good)
-        n._on_frame(good)  # same stamp again
-        n._on_reaction(JointState())  # no names: not a reaction
-        n._on_confidence(DiagnosticArray())  # no status: not an authority
-        n._on_pose(drivers.pose_msg(10_000_000, "wall", (0.5, 0.0, 0.0), (0, 0, 0, 1)))
-        n._on_wrench(drivers.wrench_msg(30_000_000, "handlebar", (float("nan"), 0.0, 0.0)))
+        on["/grip/frame"](good)
+        on["/grip/frame"](good)  # same stamp again
+        on["/grip/reaction"](JointState())  # no names: not a reaction
+        on["/pcrc/arbiter/authority"](DiagnosticArray())  # no status: not an authority
+        on["/jexo/laser/pose"](drivers.pose_msg(10_000_000, "wall", (0.5, 0.0, 0.0), (0, 0, 0, 1)))
+        on["/handlebar/wrench"](
+            drivers.wrench_msg(30_000_000, "handlebar", (float("nan"), 0.0, 0.0))
+        )
         w: WrenchStamped = drivers.wrench_msg(40_000_000, "handlebar", (1.0, 0.0, 0.0))
-        n._on_wrench(w)
+        on["/handlebar/wrench"](w)
         rej = dict(n.health.rejected)
         assert sum(v for k, v in rej.items() if k.startswith("grip_frame.")) == 2
-        assert rej.get("handlebar.bad_sample") == 1
+        assert rej.get("handlebar.non_finite") == 1
         assert sum(v for k, v in rej.items() if k.startswith("reaction.")) == 1
         assert sum(v for k, v in rej.items() if k.startswith("confidence.")) == 1
         assert n.cell.rules.state.value == "safe"  # recovering, and no confidence decision
@@ -99,19 +102,20 @@ def test_assist_drops_the_confidence_decision_on_a_forged_contradiction(
         return real(t, f, confidence_clean)
 
     n.cell.on_force = spy  # type: ignore[method-assign]
+    on = {s.topic_name: s.callback for s in n.subscriptions}  # subscribe()'s callbacks
     src, epoch = "/jexo/arbiter", 1_000
     try:
-        n._on_pose(drivers.pose_msg(10_000_000, "wall", (0.5, 0.0, 0.0), (0, 0, 0, 1)))
+        on["/jexo/laser/pose"](drivers.pose_msg(10_000_000, "wall", (0.5, 0.0, 0.0), (0, 0, 0, 1)))
         n._on_confidence(
             to_diagnostic_array(AuthorityMsg(1, 1, src, "HUMAN", 1.0, "HUMAN", "model: x", epoch))
         )
-        n._on_wrench(drivers.wrench_msg(20_000_000, "handlebar", (1.0, 0.0, 0.0)))
+        on["/handlebar/wrench"](drivers.wrench_msg(20_000_000, "handlebar", (1.0, 0.0, 0.0)))
         forged = AuthorityMsg(2, 1, src, "ROBOT", -9.0, "ROBOT", "model: forged", epoch + 1)
         n._on_confidence(to_diagnostic_array(forged))  # a newer epoch: accepted, for now
         n._on_confidence(  # the genuine arbiter goes on: older epoch, a contradiction
             to_diagnostic_array(AuthorityMsg(3, 2, src, "HUMAN", 1.0, "HUMAN", "model: x", epoch))
         )
-        n._on_wrench(drivers.wrench_msg(30_000_000, "handlebar", (1.0, 0.0, 0.0)))
+        on["/handlebar/wrench"](drivers.wrench_msg(30_000_000, "handlebar", (1.0, 0.0, 0.0)))
         assert seen == [True, False]
         assert n.health.rejected.get("confidence.old_epoch") == 1
         assert n.cell.rules.state.value == "safe"

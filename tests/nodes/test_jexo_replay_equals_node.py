@@ -35,12 +35,17 @@ def _through_node(bag: Path, context: Context) -> tuple[list[tuple[int, str, str
         published.append((m.stamp_ns, m.authority, m.reason))
 
     n.pub_auth.publish = capture  # type: ignore[method-assign]
+    # the node's subscription callbacks (subscribe()'s decode and stamp checks included)
+    callbacks = {s.topic_name: s.callback for s in n.subscriptions}
     handlers = {
-        "/jexo/grip/frame": n._on_frame,
-        "/jexo/grip/reaction": n._on_reaction,
-        "/jexo/pcrc/arbiter/authority": n._on_confidence,
-        "/jexo/jexo/laser/pose": n._on_pose,
-        "/jexo/handlebar/wrench": n._on_wrench,
+        f"/jexo{t}": callbacks[t]
+        for t in (
+            "/grip/frame",
+            "/grip/reaction",
+            "/pcrc/arbiter/authority",
+            "/jexo/laser/pose",
+            "/handlebar/wrench",
+        )
     }
     try:
         for e in read_bag(bag):
