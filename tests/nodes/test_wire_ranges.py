@@ -240,8 +240,9 @@ def test_a_reaction_decided_at_1e300_is_a_counted_rejection(context: Context) ->
         reaction_from_msg(later)
     node = _build(context, "pcrc-jexo-assist")
     try:
-        node._on_reaction(m)  # type: ignore[attr-defined]
-        node._on_reaction(later)  # type: ignore[attr-defined]
+        on_reaction = {s.topic_name: s.callback for s in node.subscriptions}["/grip/reaction"]
+        on_reaction(m)  # through subscribe(), as the node takes it
+        on_reaction(later)
         assert node.health.rejected == {"reaction.out_of_range": 2}  # type: ignore[attr-defined]
     finally:
         node.destroy_node()

@@ -49,12 +49,19 @@ NO_POINT_ERROR = 1.0
 
 class TickHold:
     """Finds, for each tick ``k * step_ns``, the last sample at or before it, as samples
-    arrive in stamp order."""
+    arrive in stamp order. Across a gap of more than ``max_catch_up`` ticks only the newest
+    ``max_catch_up`` are given (the tick engine's rule,
+    `~pcrc_nodes.core.stream.ticks.TickGrid`): a stamp that jumps days ahead costs bounded
+    work, not a tick per step of the gap; ``skipped`` counts the rest."""
 
-    def __init__(self, step_ns: int) -> None:
+    def __init__(self, step_ns: int, max_catch_up: int = 100) -> None:
         if step_ns <= 0:
             raise ValueError(f"tick step must be > 0 ns, got {step_ns}")
+        if max_catch_up < 1:
+            raise ValueError(f"max_catch_up must be >= 1, got {max_catch_up}")
         self.step_ns = step_ns
+        self.max_catch_up = max_catch_up
+        self.skipped = 0
         self._prev: tuple[int, object] | None = None
 
     def feed(self, stamp_ns: int, value: object) -> list[tuple[int, object]]:
@@ -62,11 +69,16 @@ class TickHold:
         out: list[tuple[int, object]] = []
         if self._prev is not None:
             p_stamp, p_value = self._prev
-            first = -(-p_stamp // self.step_ns) * self.step_ns  # first tick >= previous stamp
+            step = self.step_ns
+            first = -(-p_stamp // step) * step  # first tick >= previous stamp
+            n = (stamp_ns - 1 - first) // step + 1  # ticks in [first, stamp_ns)
+            if n > self.max_catch_up:
+                first += (n - self.max_catch_up) * step
+                self.skipped += n - self.max_catch_up
             tick = first
             while tick < stamp_ns:
                 out.append((tick, p_value))
-                tick += self.step_ns
+                tick += step
         if stamp_ns % self.step_ns == 0:
             out.append((stamp_ns, value))  # this sample is itself the held one of its tick
             self._prev = (stamp_ns + 1, value)  # do not emit its tick again

@@ -123,3 +123,20 @@ def test_bad_vectors_keep_their_errors(bad: object) -> None:
     wall = _wall(0.0, (0.0, 0.0, 0.0))
     with pytest.raises(ValueError, match="nozzle position: expected 3 finite numbers"):
         blasting_uv(bad, (0.0, 1.0, 0.0), wall)  # type: ignore[arg-type]
+
+
+def test_a_stamp_days_ahead_costs_bounded_work() -> None:
+    """A pose stamped days after the last one (a stamp the wire-range probe drew: sec
+    12 310 934) gives at most ``max_catch_up`` path-variation ticks, the newest, not one per
+    0.1 s of the gap (10^8 of them stalled the blasting node for minutes)."""
+    from pcrc_nodes.core.observe.extract import BlastingExtractor
+
+    wall = _wall(0.0, (0.0, 0.0, 0.0))
+    ex = BlastingExtractor(wall, ExpectedPath.rectangle_loop(0.2, 0.3, 1.1, 0.7), 100_000_000)
+    q = (0.7071067811865476, 0.0, 0.0, 0.7071067811865476)  # the nozzle along +y: at the wall
+    ex.feed(1_000_000_000, np.array([0.5, -1.0, 0.6]), np.array(q))
+    late = 12_310_934 * 1_000_000_000 + 12_310_934
+    out = ex.feed(late, np.array([0.5, -1.0, 0.7]), np.array(q))
+    ticks = [t for t, name, _ in out if name == "path_variation"]
+    assert len(ticks) == 100 and ticks[-1] == late // 100_000_000 * 100_000_000
+    assert ex.hold.skipped == (late - 1_000_000_000) // 100_000_000 - 100
