@@ -7,6 +7,7 @@ import json
 
 import pytest
 
+from pcrc_nodes.numerics import blas_pin
 from tests.bags.golden import GOLDEN, GOLDEN_IO, compute, compute_io
 
 WANT: dict[str, dict[str, str]] = json.loads(GOLDEN.read_text(encoding="utf-8"))
@@ -18,6 +19,13 @@ def test_every_shipped_bag_has_digests() -> None:
 
     assert sorted(WANT) == sorted(shipped_keys())
     assert len(WANT) == 14
+
+
+def test_the_blas_kernels_are_pinned() -> None:
+    """The digests hold for OpenBLAS's Haswell kernels (pcrc_nodes.numerics); its AVX-512
+    kernels differ in the last bit of a 3-vector's norm, so a run that did not pin them says why
+    here rather than in 10 digest mismatches."""
+    assert "pinned by pcrc" in blas_pin() or "set by the user" in blas_pin(), blas_pin()
 
 
 @pytest.mark.parametrize("key", sorted(WANT))
