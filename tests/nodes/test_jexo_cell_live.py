@@ -29,17 +29,22 @@ from tests.nodes.graph import collector
 # the live cell's detections need the CPU the cell was sized for
 pytestmark = pytest.mark.solo
 
-SEED, DURATION, RATE = 21, 26.0, 0.5
+#: real time: the cell keeps up on two cores (it ran at 0.5x before, 61 s against 37 s now).
+#: The two live allowances below are in model time, so at 1x they are twice the model time
+#: they were at 0.5x: the same wall time (60 ms, 0.2 s) for the same DDS hops. Measured at 1x
+#: (`pytest -s`, three runs): dead A4 0.57-0.58 s after the fault (0.52 s at 0.5x; bound 0.7),
+#: saturated 0.20 s, stopped 0.08 s, no guidance applied after a handover
+SEED, DURATION, RATE = 21, 26.0, 1.0
 #: (kind, start s, length s, budget s): each fault's A4 budget (dead: the dead-sensor budget;
 #: saturated: saturated_s; stop: stale_s), spaced by more than recover_s + resume_settle_s
 FAULTS = (("dead", 14.0, 1.5, 0.5), ("saturated", 18.5, 1.5, 0.2), ("stop", 23.0, 1.5, 0.1))
 #: Control steps (10 ms model time) the applied F_R may stay on after a handover tick: the DDS
-#: hops rules -> mux -> simulator at RATE x real time (3 steps = 60 ms of wall time).
-STEPS_AFTER = 3
+#: hops rules -> mux -> simulator at RATE x real time (6 steps = 60 ms of wall time; 3 at 0.5x).
+STEPS_AFTER = 6
 #: Model time (s) a fault's verdict may take beyond its budget live: the frame period (20 ms)
 #: and the grip publisher's hop (the assist ticks on F_H straight from the driver, frames come
-#: one hop later), both in model time at RATE x real time.
-TRANSPORT_S = 0.1
+#: one hop later), both in model time at RATE x real time (0.2 s of wall time; 0.1 s at 0.5x).
+TRANSPORT_S = 0.2
 _NS = 1_000_000_000
 _LISTEN = ("jexo/guidance/applied", "handlebar/wrench", "pcrc/authority", "grip/reaction")
 
