@@ -23,6 +23,7 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.publisher import Publisher
+from rclpy.qos import QoSProfile
 from rclpy.subscription import Subscription
 
 from pcrc_msgs_py.cdr.joint_state import encode_named_values
@@ -343,6 +344,36 @@ class _Input:
             self.counts.reject(self.label, e.reason, e.detail)
 
 
+class _ArrivalInput:
+    """One node's input judged on its arrival, not on a stamp (:func:`subscribe` with
+    ``arrival=True``): ``check`` first (a MessageError it raises is a counted rejection), then
+    ``on_value(arrival_ns, message, now_ns)`` on the steady clock, the arrival from the
+    middleware's receive time (:func:`arrival_ns`)."""
+
+    def __init__(
+        self,
+        health: Health,
+        label: str,
+        on_value: Callable[[int, Any, int], None],
+        check: Callable[[Any], None] | None,
+    ) -> None:
+        self.counts = health.counts
+        self.label = label
+        self.on_value = on_value
+        self.check = check
+
+    def on_message(self, msg: Any, info: Mapping[str, Any] | None = None) -> None:
+        """The subscription callback (``info``: the MessageInfo, where :func:`with_info`
+        asks rclpy for it; else the arrival is now)."""
+        try:
+            if self.check is not None:
+                self.check(msg)
+            now = steady_ns()
+            self.on_value(arrival_ns(info, now), msg, now)
+        except MessageError as e:
+            self.counts.reject(self.label, e.reason, e.detail)
+
+
 #: every node's inputs made by subscribe(), for share_inputs
 _INPUTS: weakref.WeakKeyDictionary[Node, list[_Input]] = weakref.WeakKeyDictionary()
 
@@ -358,6 +389,10 @@ def subscribe(
     check: Callable[[Any], None] | None = None,
     wants: Collection[str] | None = None,
     name: str | None = None,
+    arrival: bool = False,
+    receive_time: bool = False,
+    msg_type: Any = None,
+    qos: QoSProfile | None = None,
 ) -> Subscription:
     """Subscribe contract topic ``key`` the same way for every node: decode with the
     contract's decoder, reject far-future stamps (against the ROS clock, or the system clock
@@ -372,7 +407,32 @@ def subscribe(
     ``wants`` (named-values topics): the names this node reads; a message with none of them
     is checked and counted the same, but not given to ``on_value``. ``name``: the topic's
     name when it is not the contract's (a driver's own topic for the contract's message, e.g.
-    a grip publisher's raw frames), with the contract topic's type, decoder and QoS."""
+    a grip publisher's raw frames), with the contract topic's type, decoder and QoS.
+
+    ``arrival=True``: the input is judged on its arrival, not on a stamp: unstamped commands
+    (the mux's candidates, a simulator's command) and decisions a consumer judges by source,
+    sequence and epoch (``pcrc/authority``, ``pcrc/robot_share``). The message goes, as
+    received, through ``check`` (a MessageError it raises is counted under ``what``) to
+    ``on_value(arrival_ns, message, now_ns)``, both on the steady clock; a MessageError
+    ``on_value`` raises is counted too. The arrival is the callback's time, or, with
+    ``receive_time=True``, the middleware's receive time from the MessageInfo (only a
+    wait-set executor hands it over: the mux spins one; rclpy's events executor fails on such
+    a callback). Here ``msg_type`` and ``qos`` may stand in for the contract row's: a mux
+    forwards the one message type it is configured for, and takes its candidates best effort
+    so that it matches any publisher."""
+    if arrival:
+        if wants is not None:
+            raise ValueError("subscribe(arrival=True) takes the whole message: no wants")
+        row = topic(key)
+        judged = _ArrivalInput(health, what or key.rsplit("/", 1)[-1], on_value, check)
+        return node.create_subscription(
+            row.msg_type if msg_type is None else msg_type,
+            name or row.name,
+            with_info(judged.on_message) if receive_time else judged.on_message,
+            qos_profile(row.qos) if qos is None else qos,
+        )
+    if msg_type is not None or qos is not None:
+        raise ValueError("subscribe(): msg_type and qos are the contract's for stamped inputs")
     inp = _Input(node, key, on_value, health, what, future_tolerance, check, wants)
     t = inp.topic
     inp.sub = node.create_subscription(

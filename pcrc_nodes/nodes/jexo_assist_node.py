@@ -200,11 +200,14 @@ class JexoAssistNode(Node):
         ):
             subscribe(self, key, on_value, self.health, what=what, future_tolerance=tolerance)
         # the confidence decision: judged by the consumer (source, sequence, epoch) on arrival
-        self.create_subscription(
-            DiagnosticArray,
-            confidence_topic,
+        subscribe(
+            self,
+            "pcrc/authority",
             self._on_confidence,
-            qos_profile(topic("pcrc/authority").qos),
+            self.health,
+            arrival=True,
+            what=CONFIDENCE,
+            name=confidence_topic,
         )
         self._seq = 0
         self._epoch = time.time_ns()
@@ -232,14 +235,14 @@ class JexoAssistNode(Node):
             )
         self.cell.on_reaction(kind, decided)
 
-    def _on_confidence(self, msg: DiagnosticArray) -> None:
+    def _on_confidence(self, _arrival: int, msg: DiagnosticArray, now: int) -> None:
         try:
             m = from_diagnostic_array(msg)
         except MessageError as e:
             self.inputs.reject(CONFIDENCE, e.reason, e.detail)
             return
         before = dict(self.consumer.rejected)
-        if self.consumer.offer_msg(m, steady_ns()) is None:
+        if self.consumer.offer_msg(m, now) is None:
             grew = [k for k, v in self.consumer.rejected.items() if v != before.get(k, 0)]
             self.inputs.reject(CONFIDENCE, grew[0] if grew else "rejected")
             return

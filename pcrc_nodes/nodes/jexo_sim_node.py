@@ -32,7 +32,7 @@ from pcrc_msgs_py.values import ns_to_stamp
 from pcrc_nodes.core.jexo.plant import SCENARIOS, TARE_FRAMES, JexoSim
 from pcrc_nodes.core.jexo.pointing import JOINT_NAMES
 from pcrc_nodes.errors import ConfigError
-from pcrc_nodes.nodes.common import Health, NodeOptions, declare, run_node, steady_ns
+from pcrc_nodes.nodes.common import Health, NodeOptions, declare, run_node, steady_ns, subscribe
 
 __all__ = ["JexoSimNode", "main", "parse_fault_plan"]
 
@@ -127,11 +127,15 @@ class JexoSimNode(Node):
         # Taken on the bare bar before the session; stamped at the first step (stamps > 0).
         tare_stamp = round(self.sim.params.dt * _NS)
         self.pub_tare.publish(tare_to_msg(Tare(tare_stamp, self.sim.tare, TARE_FRAMES, "auto")))
-        self.sub_cmd = self.create_subscription(
-            Float64MultiArray,
-            self.guidance_topic,
+        self.sub_cmd = subscribe(
+            self,
+            "jexo/guidance",
             self._on_command,
-            qos_profile(QosKind.SENSOR),  # best effort: matches the mux's reliable writer
+            h,
+            arrival=True,
+            what="guidance",
+            name=self.guidance_topic,
+            qos=qos_profile(QosKind.SENSOR),  # best effort: matches the mux's reliable writer
         )
         from std_srvs.srv import Trigger
 
@@ -155,14 +159,14 @@ class JexoSimNode(Node):
         response.message = "started"
         return response
 
-    def _on_command(self, msg: Float64MultiArray) -> None:
+    def _on_command(self, _arrival: int, msg: Float64MultiArray, now: int) -> None:
         v = list(msg.data)
         if len(v) != 3 or not all(math.isfinite(x) for x in v):
             self.health.reject("guidance", "bad_command", f"{len(v)} values")
             return
         self.health.accept("guidance")
         self._cmd = None if all(x == 0.0 for x in v) else np.array(v, dtype=float)
-        self._cmd_rx = steady_ns()
+        self._cmd_rx = now
 
     def _tick(self) -> None:
         now = steady_ns()

@@ -9,7 +9,7 @@ may be forwarded. The rules live in :mod:`pcrc_nodes.core.act.mux`; this node co
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from functools import partial
 from typing import Any, Unpack
@@ -28,18 +28,18 @@ from std_msgs.msg import Float64MultiArray
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from pcrc_msgs_py.authority import AuthorityConsumer, AuthorityMsg, KeyFileError, load_key_from
-from pcrc_msgs_py.contract import QosKind, qos_profile, topic
+from pcrc_msgs_py.contract import QosKind, qos_profile
+from pcrc_msgs_py.errors import MessageError
 from pcrc_nodes.core.act.mux import CommandMux, MuxSource, MuxTiming, Verdict
 from pcrc_nodes.core.model.control import Authority
 from pcrc_nodes.errors import ConfigError
 from pcrc_nodes.nodes.common import (
     Health,
     NodeOptions,
-    arrival_ns,
     declare,
     run_node,
     steady_ns,
-    with_info,
+    subscribe,
 )
 from pcrc_nodes.nodes.mux_shared import MODES, SharedModes, check_mode
 
@@ -215,6 +215,22 @@ def _check(msg_type: str, stop_size: int) -> Callable[[Any], str | None]:
     return array if msg_type == "float64_multi_array" else trajectory
 
 
+def _rejecting(check: Callable[[Any], str | None]) -> Callable[[Any], None]:
+    """``check`` as subscribe() takes it: a reason becomes a MessageError (counted there)."""
+
+    def run(msg: Any) -> None:
+        reason = check(msg)
+        if reason is not None:
+            raise MessageError(reason)
+
+    return run
+
+
+def _joint_state_ok(msg: JointState) -> None:
+    if len(msg.name) != len(msg.position) or not _finite(msg.position):
+        raise MessageError("bad_message")
+
+
 class MuxNode(Node):
     """Authority-gated command mux: N sources with roles, one output, a stop when in doubt."""
 
@@ -330,31 +346,53 @@ class MuxNode(Node):
         self.health = Health(self)
         self.shared = self._shared_modes()
         self._type = MSG_TYPES[msg_type]
-        self._check = _check(msg_type, self.cfg.stop_size)
         self._hold: dict[str, float] = {}  # measured joint positions (JointTrajectory stops)
         self._last_state_ns = 0
         self.pub = self.create_publisher(self._type, self.cfg.output_topic, OUTPUT_QOS)
-        # two-argument callbacks: rclpy hands them the MessageInfo with the middleware's
-        # receive time (a wait-set executor does; see main())
-        self.create_subscription(
-            DiagnosticArray,
-            topic("pcrc/authority").name,
-            with_info(self._on_authority),
-            qos_profile(topic("pcrc/authority").qos),
+        # every input judged on arrival (subscribe's arrival mode: the middleware's receive
+        # time, from the MessageInfo a wait-set executor hands the callback; see main())
+        self.authority_sub = subscribe(
+            self, "pcrc/authority", self._on_authority, self.health, arrival=True, receive_time=True
         )
-        for i, (src, name) in enumerate(zip(self.cfg.sources, topics, strict=True)):
-            self.create_subscription(
-                self._type,
-                name,
-                with_info(partial(self._on_command, i, src.name)),
-                qos_profile(QosKind.SENSOR),  # best effort: matches any command publisher
+        if self.shared is not None:  # blend or scale: the robot's share too
+            self.share_sub = subscribe(
+                self,
+                "pcrc/robot_share",
+                self.shared.on_share,
+                self.health,
+                arrival=True,
+                receive_time=True,
             )
+        check = _rejecting(_check(msg_type, self.cfg.stop_size))
+        self.command_subs = [
+            subscribe(
+                self,
+                "commands/operator" if src.role is Authority.HUMAN else "commands/planner",
+                partial(self._on_command, i),
+                self.health,
+                arrival=True,
+                receive_time=True,
+                what=f"command.{src.name}",
+                name=name,
+                msg_type=self._type,
+                qos=qos_profile(QosKind.SENSOR),  # best effort: matches any command publisher
+                check=check,
+            )
+            for i, (src, name) in enumerate(zip(self.cfg.sources, topics, strict=True))
+        ]
+        self.joint_states_sub = None
         if msg_type == "joint_trajectory":
-            self.create_subscription(
-                JointState,
-                self.cfg.joint_states_topic,
+            self.joint_states_sub = subscribe(
+                self,
+                "joint_states",
                 self._on_joint_states,
-                qos_profile(QosKind.SENSOR),
+                self.health,
+                arrival=True,
+                receive_time=True,
+                name=self.cfg.joint_states_topic,
+                msg_type=JointState,
+                qos=qos_profile(QosKind.SENSOR),
+                check=_joint_state_ok,
             )
         self.create_timer(
             1.0 / self.cfg.output_rate, self._tick, clock=Clock(clock_type=ClockType.STEADY_TIME)
@@ -363,13 +401,12 @@ class MuxNode(Node):
 
     # -- callbacks ---------------------------------------------------------------------------
 
-    def _on_authority(self, arr: DiagnosticArray, info: Mapping[str, Any] | None = None) -> None:
-        now = steady_ns()
+    def _on_authority(self, arrival: int, arr: DiagnosticArray, now: int) -> None:
         before = dict(self.consumer.rejected)
         if self.shared is not None and self.shared.blend is not None:  # blend: the verdicts
-            if self.shared.authority(arr, now, arrival_ns(info, now)):
+            if self.shared.authority(arr, now, arrival):
                 self._stop(now)
-        elif offer_authority(self.consumer, self.mux, arr, now, arrival_ns(info, now)):
+        elif offer_authority(self.consumer, self.mux, arr, now, arrival):
             self._stop(now)
         grew = [k for k, v in self.consumer.rejected.items() if v != before.get(k, 0)]
         if grew:
@@ -377,27 +414,19 @@ class MuxNode(Node):
         else:
             self.health.accept("authority")
 
-    def _on_command(
-        self, index: int, name: str, msg: Any, info: Mapping[str, Any] | None = None
-    ) -> None:
-        reason = self._check(msg)
-        if reason is not None:
-            self.health.reject(f"command.{name}", reason)
-            return
-        now = steady_ns()
+    def _on_command(self, index: int, arrival: int, msg: Any, now: int) -> None:
+        # checked by subscribe() (a bad command is counted as command.<source>.<reason>)
         if self.shared is not None:  # blend or scale
-            self.shared.command(index, msg, now, arrival_ns(info, now))
+            self.shared.command(index, msg, now, arrival)
             return
-        verdict = self.mux.command(index, now, arrival_ns(info, now))
+        verdict = self.mux.command(index, now, arrival)
         if self.mux.take_stop():
             self._stop(now)
         if verdict is Verdict.FORWARDED:
             self.pub.publish(msg)
 
-    def _on_joint_states(self, msg: JointState) -> None:
-        if len(msg.name) != len(msg.position) or not _finite(msg.position):
-            self.health.reject("joint_states", "bad_message")
-            return
+    def _on_joint_states(self, _arrival: int, msg: JointState, _now: int) -> None:
+        # checked by subscribe() (_joint_state_ok)
         self._hold.update(zip(msg.name, msg.position, strict=True))
 
     def _tick(self) -> None:

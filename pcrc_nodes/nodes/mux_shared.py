@@ -17,7 +17,7 @@ Velocity commands only (``twist``, ``twist_stamped``, ``float64_multi_array`` wi
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Sequence
 from typing import Any, Protocol
 
 from diagnostic_msgs.msg import DiagnosticArray
@@ -27,13 +27,12 @@ from rclpy.publisher import Publisher
 from std_msgs.msg import Float64MultiArray
 
 from pcrc_msgs_py.authority import AuthorityConsumer
-from pcrc_msgs_py.contract import qos_profile, topic
 from pcrc_msgs_py.share import ShareConsumer
 from pcrc_nodes.core.act.blend import BlendMux, OutputKind, effective_alpha, scale_to
 from pcrc_nodes.core.act.mux import CommandMux, MuxSource, MuxTiming, Verdict
 from pcrc_nodes.core.model.control import Authority
 from pcrc_nodes.errors import ConfigError
-from pcrc_nodes.nodes.common import Health, arrival_ns, with_info
+from pcrc_nodes.nodes.common import Health
 
 __all__ = ["MODES", "VELOCITY_TYPES", "MuxHost", "MuxHostConfig", "SharedModes", "check_mode"]
 
@@ -97,9 +96,6 @@ class MuxHost(Protocol):
     def publish_stop_now(self, now: int) -> None: ...
     def stop_message(self) -> Any: ...
     def get_clock(self) -> Clock: ...
-    def create_subscription(
-        self, msg_type: Any, topic: str, callback: Any, qos_profile: Any
-    ) -> Any: ...
 
 
 class SharedModes:
@@ -126,12 +122,6 @@ class SharedModes:
         )
         self.scaled_human = 0
         self.unscaled_stops = 0
-        node.create_subscription(
-            DiagnosticArray,
-            topic("pcrc/robot_share").name,
-            with_info(self._on_share),
-            qos_profile(topic("pcrc/robot_share").qos),
-        )
 
     # -- verdicts ----------------------------------------------------------------------------
 
@@ -140,10 +130,11 @@ class SharedModes:
         v = self.share.verdict(now_ns)
         return effective_alpha(v.state, v.alpha, self.node.consumer.state(now_ns))
 
-    def _on_share(self, arr: DiagnosticArray, info: Mapping[str, Any] | None = None) -> None:
-        now = self.node.now_ns()
+    def on_share(self, arrival: int, arr: DiagnosticArray, now: int) -> None:
+        """A ``pcrc/robot_share`` message (the node subscribes it, judged on arrival),
+        ``arrival`` and ``now`` on the steady clock."""
         before = dict(self.share.rejected)
-        self.share.offer(arr, min(arrival_ns(info, now), now))  # fresh from its arrival
+        self.share.offer(arr, min(arrival, now))  # fresh from its arrival
         grew = [k for k, n in self.share.rejected.items() if n != before.get(k, 0)]
         if grew:
             self.node.health.reject("robot_share", grew[0])

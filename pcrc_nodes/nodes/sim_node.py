@@ -276,7 +276,7 @@ class ClosedLoop:
         from std_msgs.msg import Float64MultiArray
 
         from pcrc_nodes.core.sim.closed_loop import ClosedLoopAnbot, ClosedLoopConfig
-        from pcrc_nodes.nodes.common import Health
+        from pcrc_nodes.nodes.common import Health, subscribe
 
         self.node = node
         timeout = declare(
@@ -331,7 +331,16 @@ class ClosedLoop:
         # best effort: matches a mux publishing reliable or best effort, and a robot wants the
         # newest command, never a queue of old ones
         cmd_qos = qos_profile(QosKind.SENSOR)
-        node.create_subscription(Float64MultiArray, cmd_topic, self._on_command, cmd_qos)
+        self.sub_cmd = subscribe(
+            node,
+            "forward_velocity_controller/commands",
+            self._on_command,
+            self.health,
+            arrival=True,
+            what="command",
+            name=cmd_topic,
+            qos=cmd_qos,
+        )
         self.ended = False
         #: the model is advanced by the player thread and commanded by the executor's
         self.lock = threading.Lock()
@@ -344,7 +353,7 @@ class ClosedLoop:
         t = topic(key)
         return self.node.create_publisher(mtype, t.name, qos_profile(t.qos))
 
-    def _on_command(self, msg: Any) -> None:
+    def _on_command(self, _arrival: int, msg: Any, _now: int) -> None:
         try:
             with self.lock:  # the player thread advances the same model (emit)
                 self.sim.forwarded(self.sim.t, msg.data)

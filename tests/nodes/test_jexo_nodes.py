@@ -37,7 +37,7 @@ def test_assist_rejects_bad_frames_and_samples_and_stays_safe(context: Context) 
         on["/grip/frame"](good)
         on["/grip/frame"](good)  # same stamp again
         on["/grip/reaction"](JointState())  # no names: not a reaction
-        on["/pcrc/arbiter/authority"](DiagnosticArray())  # no status: not an authority
+        on["/pcrc/arbiter/authority"](DiagnosticArray(), None)  # no status: not an authority
         on["/jexo/laser/pose"](drivers.pose_msg(10_000_000, "wall", (0.5, 0.0, 0.0), (0, 0, 0, 1)))
         on["/handlebar/wrench"](
             drivers.wrench_msg(30_000_000, "handlebar", (float("nan"), 0.0, 0.0))
@@ -65,12 +65,12 @@ def test_sim_rejects_bad_guidance_and_a_stop_is_transparent(context: Context) ->
         ],
     )
     try:
-        n._on_command(Float64MultiArray(data=[1.0, 2.0]))
-        n._on_command(Float64MultiArray(data=[float("inf"), 0.0, 0.0]))
+        n.sub_cmd.callback(Float64MultiArray(data=[1.0, 2.0]), None)
+        n.sub_cmd.callback(Float64MultiArray(data=[float("inf"), 0.0, 0.0]), None)
         assert n.health.rejected["guidance.bad_command"] == 2 and n._cmd is None
-        n._on_command(Float64MultiArray(data=[1.0, 0.0, 0.0]))
+        n.sub_cmd.callback(Float64MultiArray(data=[1.0, 0.0, 0.0]), None)
         assert n._cmd is not None
-        n._on_command(Float64MultiArray(data=[0.0, 0.0, 0.0]))
+        n.sub_cmd.callback(Float64MultiArray(data=[0.0, 0.0, 0.0]), None)
         assert n._cmd is None
     finally:
         n.destroy_node()
@@ -103,17 +103,20 @@ def test_assist_drops_the_confidence_decision_on_a_forged_contradiction(
 
     n.cell.on_force = spy  # type: ignore[method-assign]
     on = {s.topic_name: s.callback for s in n.subscriptions}  # subscribe()'s callbacks
+    (confidence,) = (s.callback for s in n.subscriptions if s.msg_type is DiagnosticArray)
     src, epoch = "/jexo/arbiter", 1_000
     try:
         on["/jexo/laser/pose"](drivers.pose_msg(10_000_000, "wall", (0.5, 0.0, 0.0), (0, 0, 0, 1)))
-        n._on_confidence(
-            to_diagnostic_array(AuthorityMsg(1, 1, src, "HUMAN", 1.0, "HUMAN", "model: x", epoch))
+        confidence(
+            to_diagnostic_array(AuthorityMsg(1, 1, src, "HUMAN", 1.0, "HUMAN", "model: x", epoch)),
+            None,
         )
         on["/handlebar/wrench"](drivers.wrench_msg(20_000_000, "handlebar", (1.0, 0.0, 0.0)))
         forged = AuthorityMsg(2, 1, src, "ROBOT", -9.0, "ROBOT", "model: forged", epoch + 1)
-        n._on_confidence(to_diagnostic_array(forged))  # a newer epoch: accepted, for now
-        n._on_confidence(  # the genuine arbiter goes on: older epoch, a contradiction
-            to_diagnostic_array(AuthorityMsg(3, 2, src, "HUMAN", 1.0, "HUMAN", "model: x", epoch))
+        confidence(to_diagnostic_array(forged), None)  # a newer epoch: accepted, for now
+        confidence(  # the genuine arbiter goes on: older epoch, a contradiction
+            to_diagnostic_array(AuthorityMsg(3, 2, src, "HUMAN", 1.0, "HUMAN", "model: x", epoch)),
+            None,
         )
         on["/handlebar/wrench"](drivers.wrench_msg(30_000_000, "handlebar", (1.0, 0.0, 0.0)))
         assert seen == [True, False]

@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 import pytest
 from rclpy.context import Context
+from rclpy.subscription import Subscription
 
 from pcrc_msgs_py.authority import from_diagnostic_array
 from pcrc_nodes.bags.jexo import JexoInputs, read_inputs, replay_series
@@ -36,9 +37,9 @@ def _through_node(bag: Path, context: Context) -> tuple[list[tuple[int, str, str
 
     n.pub_auth.publish = capture  # type: ignore[method-assign]
     # the node's subscription callbacks (subscribe()'s decode and stamp checks included)
-    callbacks = {s.topic_name: s.callback for s in n.subscriptions}
+    subs = {s.topic_name: s for s in n.subscriptions}
     handlers = {
-        f"/jexo{t}": callbacks[t]
+        f"/jexo{t}": subs[t]
         for t in (
             "/grip/frame",
             "/grip/reaction",
@@ -49,8 +50,12 @@ def _through_node(bag: Path, context: Context) -> tuple[list[tuple[int, str, str
     }
     try:
         for e in read_bag(bag):
-            if e.topic in handlers:
-                handlers[e.topic](e.msg)
+            if (sub := handlers.get(e.topic)) is None:
+                continue
+            if sub._callback_type is Subscription.CallbackType.WithMessageInfo:
+                sub.callback(e.msg, None)  # judged on arrival (the confidence decision)
+            else:
+                sub.callback(e.msg)
         return published, n.health.counts
     finally:
         n.destroy_node()

@@ -48,13 +48,13 @@ def test_blend_mode_publishes_the_weighted_sum(context: Context) -> None:
     node._tick()
     assert sent[-1].data.tolist() == [0.0, 0.0]  # nothing valid yet: a stop
     a, s = _pair(1, 0.25)
-    node._on_authority(a)
+    node.authority_sub.callback(a, None)
     assert node.shared is not None
-    node.shared._on_share(s)  # the first valid alpha: a switch, a stop at once
+    node.share_sub.callback(s, None)  # the first valid alpha: a switch, a stop at once
     n = len(sent)
-    node._on_command(0, "operator", Float64MultiArray(data=[1.0, 0.0]))
+    node.command_subs[0].callback(Float64MultiArray(data=[1.0, 0.0]), None)
     assert len(sent) == n  # the operator's alone: nothing (the planner's is needed)
-    node._on_command(1, "planner", Float64MultiArray(data=[5.0, 4.0]))
+    node.command_subs[1].callback(Float64MultiArray(data=[5.0, 4.0]), None)
     assert list(sent[-1].data) == [2.0, 1.0] and len(sent) == n + 1
     node._refresh_state(node.now_ns())
     st = node.health.state
@@ -69,11 +69,11 @@ def test_scale_mode_limits_the_human_by_g(context: Context) -> None:
     sent: list[Any] = []
     node.pub.publish = sent.append  # type: ignore[method-assign]
     a, s = _pair(1, 0.0, scale=0.5, who="HUMAN")
-    node._on_authority(a)
+    node.authority_sub.callback(a, None)
     assert node.shared is not None
-    node.shared._on_share(s)
+    node.share_sub.callback(s, None)
     cmd = Twist()
     cmd.linear.x = 4.0
-    node._on_command(0, "operator", cmd)
+    node.command_subs[0].callback(cmd, None)
     assert sent[-1].linear.x == pytest.approx(0.5)
     node.destroy_node()

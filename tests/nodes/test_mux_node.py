@@ -70,8 +70,10 @@ def test_trajectory_stop_holds_the_measured_positions(context: Context) -> None:
     node = make(context, msg_type="joint_trajectory", joint_names=JOINTS)
     first = node.stop_message()
     assert list(first.joint_names) == JOINTS and list(first.points) == []
-    node._on_joint_states(
-        JointState(name=[*reversed(JOINTS), "wrist_1_joint"], position=[3.0, 2.0, 1.0, 9.0])
+    assert node.joint_states_sub is not None
+    node.joint_states_sub.callback(
+        JointState(name=[*reversed(JOINTS), "wrist_1_joint"], position=[3.0, 2.0, 1.0, 9.0]),
+        None,
     )
     stop = node.stop_message()
     assert (stop.header.stamp.sec, stop.header.stamp.nanosec) == (0, 0)
@@ -96,8 +98,8 @@ def test_bad_commands_are_counted_and_never_forwarded(context: Context) -> None:
     """NaN, wrong size, bad joints: rejected by reason on /diagnostics, the core never sees
     them (so garbage alone cannot keep a source fresh)."""
     node = make(context, msg_type="float64_multi_array", stop_size=3)
-    node._on_command(0, "operator", Float64MultiArray(data=[0.0, math.nan, 0.0]))
-    node._on_command(0, "operator", Float64MultiArray(data=[0.0, 0.0]))
+    node.command_subs[0].callback(Float64MultiArray(data=[0.0, math.nan, 0.0]), None)
+    node.command_subs[0].callback(Float64MultiArray(data=[0.0, 0.0]), None)
     assert node.health.rejected == {
         "command.operator.non_finite": 1,
         "command.operator.wrong_size": 1,
@@ -106,8 +108,8 @@ def test_bad_commands_are_counted_and_never_forwarded(context: Context) -> None:
     node.destroy_node()
     node = make(context, msg_type="joint_trajectory", joint_names=JOINTS)
     bad = JointTrajectory(joint_names=JOINTS, points=[JointTrajectoryPoint(positions=[0.0])])
-    node._on_command(1, "planner", bad)
-    node._on_command(1, "planner", JointTrajectory(joint_names=["a", "a"]))
+    node.command_subs[1].callback(bad, None)
+    node.command_subs[1].callback(JointTrajectory(joint_names=["a", "a"]), None)
     assert node.health.rejected == {
         "command.planner.wrong_size": 1,
         "command.planner.bad_joint_names": 1,
@@ -121,16 +123,17 @@ def test_authority_through_the_consumer_and_counters(context: Context) -> None:
     node = make(context, msg_type="twist", authority_source="arbiter")
     sent: list[Any] = []
     node.pub.publish = sent.append  # type: ignore[method-assign]
-    node._on_authority(authority(1, "HUMAN", source="/intruder"))
+    node.authority_sub.callback(authority(1, "HUMAN", source="/intruder"), None)
     assert node.mux.valid_authority(steady_ns()) is None
-    node._on_authority(authority(1, "HUMAN"))  # '/arbiter': 'arbiter' in the root namespace
-    node._on_authority(authority(1, "HUMAN"))  # repeated
+    # '/arbiter': 'arbiter' in the root namespace
+    node.authority_sub.callback(authority(1, "HUMAN"), None)
+    node.authority_sub.callback(authority(1, "HUMAN"), None)  # repeated
     assert node.health.rejected == {"authority.wrong_source": 1, "authority.repeated": 1}
     assert sent == [Twist()]  # the switch to HUMAN: a stop at once
     cmd = Twist()
     cmd.linear.x = 0.1
-    node._on_command(0, "operator", cmd)
-    node._on_command(1, "planner", cmd)
+    node.command_subs[0].callback(cmd, None)
+    node.command_subs[1].callback(cmd, None)
     assert sent[-1] is cmd and len(sent) == 2
     node._refresh_state(steady_ns())
     st = node.health.state
