@@ -27,6 +27,8 @@ __all__ = ["SUBPROTOCOLS", "FoxgloveClient", "Message", "decoder_for"]
 
 SUBPROTOCOLS = ("foxglove.websocket.v1", "foxglove.sdk.v1")
 _MESSAGE_DATA = 0x01
+#: frames read at most between two checks of a poll_until condition
+_BATCH = 50
 
 
 class Message(NamedTuple):
@@ -48,6 +50,13 @@ class FoxgloveClient:
                 subprotocols=[Subprotocol(p) for p in SUBPROTOCOLS],
                 open_timeout=timeout,
                 max_size=None,
+                # No keepalive pings, and a deep receive queue: a test's reader that falls
+                # behind on a full machine let websockets' 16-frame queue fill, which stops its
+                # reading thread, so the server's pong sat unread and the ping timeout closed the
+                # connection ("keepalive ping failed"). The server is local; a dead one closes
+                # the socket.
+                ping_interval=None,
+                max_queue=4096,
             )
         )
         self.subprotocol = self.ws.subprotocol
@@ -92,7 +101,12 @@ class FoxgloveClient:
             if done():
                 return True
             try:
-                self.poll(min(0.1, max(0.0, deadline - time.monotonic())))
+                # every frame already here, then ``done()`` again: a check per frame let a
+                # reader on a full machine fall behind the server for good
+                if self.poll(min(0.1, max(0.0, deadline - time.monotonic()))):
+                    for _ in range(_BATCH):
+                        if not self.poll(0.0):
+                            break
             except ConnectionClosed as e:
                 self.closed = e
                 return done()

@@ -20,7 +20,8 @@ from pcrc_nodes.core.sim.anbot import BASE
 from pcrc_nodes.launch.cell import ROOT, load_cell
 from pcrc_nodes.launch.supervisor import Supervisor
 from pcrc_nodes.view.client import FoxgloveClient, decoder_for
-from tests.helpers.processes import PCRC, child, run_pcrc
+from tests.helpers.echoed import echo_heard_by_client
+from tests.helpers.processes import PCRC, child
 from tests.nodes.graph import collector, isolated_env
 
 pytestmark = [pytest.mark.dds, pytest.mark.slow]
@@ -130,21 +131,13 @@ def test_client_decodes_what_the_graph_carries(tmp_path: Path) -> None:
                     sim.err,
                 )
                 # `pcrc topic echo` of the latched authority names a seq the client also decoded
-                echo = run_pcrc(["topic", "echo", f"{NS}/pcrc/authority", "--once"], env=env)
-                assert echo.returncode == 0, echo.stderr
-                echoed = yaml.safe_load(echo.stdout.split("---")[0])
-                e_status = echoed["status"][0]
-                e_seq = next(kv["value"] for kv in e_status["values"] if kv["key"] == "seq")
-                decode_auth = decoder_for(chans[f"{NS}/pcrc/authority"])
-
-                def heard_echoed() -> bool:
-                    drain()
-                    return any(
-                        _seq(decode_auth(m.payload).status[0]) == e_seq
-                        for m in client.messages[chans[f"{NS}/pcrc/authority"]["id"]][-50:]
-                    )
-
-                assert client.poll_until(heard_echoed, 30.0), e_seq
+                # (tests/helpers/echoed.py: the SDK drops a slow client's oldest messages, so
+                # it may echo up to three times)
+                auth_ch = chans[f"{NS}/pcrc/authority"]
+                e_status, tried = echo_heard_by_client(
+                    f"{NS}/pcrc/authority", client, auth_ch["id"], decoder_for(auth_ch), env, drain
+                )
+                e_seq = str(tried[-1])
                 client.close()
         finally:
             sup.stop()

@@ -14,7 +14,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -29,7 +28,8 @@ from pcrc_nodes.launch.cell import load_cell
 from pcrc_nodes.launch.supervisor import Supervisor
 from pcrc_nodes.view.client import FoxgloveClient, decoder_for
 from pcrc_nodes.view.jexo import standoff_from_elbow
-from tests.helpers.processes import PCRC, child, run_pcrc
+from tests.helpers.echoed import echo_heard_by_client
+from tests.helpers.processes import PCRC, child
 from tests.nodes.graph import collector, isolated_env
 
 pytestmark = [pytest.mark.dds, pytest.mark.slow]
@@ -145,21 +145,14 @@ def test_client_decodes_the_jexo_cell(tmp_path: Path) -> None:
                     view.err,
                     sup.poll(),
                 )
-                echo = run_pcrc(["topic", "echo", AUTH, "--once"], env=env)
-                assert echo.returncode == 0, echo.stderr
-                e_status = yaml.safe_load(echo.stdout.split("---")[0])["status"][0]
-                e_seq = next(kv["value"] for kv in e_status["values"] if kv["key"] == "seq")
                 decode_auth = decoder_for(chans[AUTH])
-
-                seen = [0]
-
-                def heard_echoed() -> bool:
-                    drain()
-                    new = client.messages[chans[AUTH]["id"]][seen[0] :]
-                    seen[0] += len(new)
-                    return any(_seq(decode_auth(x.payload).status[0]) == e_seq for x in new)
-
-                assert client.poll_until(heard_echoed, 30.0), e_seq
+                # the echoed message, heard by the client too (tests/helpers/echoed.py: the
+                # SDK drops a slow client's oldest messages, so it may echo up to three times)
+                e_status, tried = echo_heard_by_client(
+                    AUTH, client, chans[AUTH]["id"], decode_auth, env, drain
+                )
+                e_seq = str(tried[-1])
+                print(f"echoed seqs {tried}")
                 drain()
                 client.close()
             finally:
