@@ -347,8 +347,9 @@ class _Input:
 class _ArrivalInput:
     """One node's input judged on its arrival, not on a stamp (:func:`subscribe` with
     ``arrival=True``): ``check`` first (a MessageError it raises is a counted rejection), then
-    ``on_value(arrival_ns, message, now_ns)`` on the steady clock, the arrival from the
-    middleware's receive time (:func:`arrival_ns`)."""
+    ``on_value(arrival_ns, message, now_ns)`` on the steady clock: the arrival is the
+    callback's time, or the middleware's receive time (:func:`arrival_ns`) where the callback
+    is given the MessageInfo (``receive_time=True``)."""
 
     def __init__(
         self,
