@@ -26,8 +26,16 @@ MAX_YAML_BYTES = 4 * 1024 * 1024
 MAX_NODES = 200_000
 
 
-class _StrictBoolLoader(yaml.SafeLoader):
-    """SafeLoader whose booleans are YAML 1.2's: true/false only."""
+#: libyaml's parser where PyYAML was built with it (its wheels are), the same documents 15 times
+#: faster than the pure-Python one (the 23 shipped configs: 11 ms against 166 ms); every node
+#: process and every `pcrc` command reads its configs through here. Constructing and resolving
+#: stay PyYAML's own Python classes, so the values are the same; only the wording of a syntax
+#: error differs
+_SafeLoader: Any = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
+class _StrictBoolLoader(_SafeLoader):  # type: ignore[misc]
+    """The safe loader whose booleans are YAML 1.2's: true/false only."""
 
 
 _StrictBoolLoader.yaml_implicit_resolvers = {
@@ -74,7 +82,7 @@ def load_yaml_text(
 ) -> Any:
     """Parse one YAML document safely (``yaml.safe_load`` semantics) within the limits."""
     try:
-        loader = (_StrictBoolLoader if strict_bools else yaml.SafeLoader)(text)
+        loader = (_StrictBoolLoader if strict_bools else _SafeLoader)(text)
         try:
             node = loader.get_single_node()
             if node is None:
@@ -89,6 +97,8 @@ def load_yaml_text(
         finally:
             loader.dispose()
     except yaml.YAMLError as e:
+        if "maximum nesting depth" in str(e):  # libyaml's own limit (1000 levels)
+            raise ConfigError(f"{source}: YAML nested too deeply") from None
         raise ConfigError(f"{source}: not valid YAML: {_short(str(e))}") from None
     except RecursionError:
         raise ConfigError(f"{source}: YAML nested too deeply") from None

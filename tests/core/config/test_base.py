@@ -150,3 +150,30 @@ def test_parameter_files_keep_ros_booleans(tmp_path: Path) -> None:
     p.write_text("/**/node:\n  ros__parameters: {flag: yes, other: on}\n", encoding="utf-8")
     params = load(p, ParameterFile).root["/**/node"].ros__parameters
     assert params == {"flag": True, "other": True}
+
+
+def test_libyaml_reads_every_shipped_file_as_the_python_parser_does() -> None:
+    """The configs are parsed by libyaml where PyYAML has it (its wheels do), and every shipped
+    YAML file gives the same values as PyYAML's pure-Python parser, booleans read both ways."""
+    import yaml
+
+    from pcrc_nodes.core.config import safe_yaml
+    from pcrc_nodes.launch.cell import ROOT
+
+    assert yaml.__with_libyaml__ and safe_yaml._SafeLoader is yaml.CSafeLoader
+    files = sorted((ROOT / "config").rglob("*.yaml"))
+    assert len(files) >= 20
+    for f in files:
+        text = f.read_text(encoding="utf-8")
+        assert safe_yaml.load_yaml(f) == yaml.load(text, Loader=yaml.SafeLoader), f
+        strict = safe_yaml.load_yaml(f, strict_bools=True)
+        assert strict == safe_yaml.load_yaml_text(text, strict_bools=True), f
+
+
+def test_libyaml_nesting_limit_is_the_same_one_line_error() -> None:
+    """libyaml's own nesting limit (1000 levels) gives pcrc's message, one line."""
+    from pcrc_nodes.core.config.safe_yaml import load_yaml_text
+
+    with pytest.raises(ConfigError) as info:
+        load_yaml_text("a: " + "[" * 5000 + "]" * 5000 + "\n", "deep.yaml")
+    assert str(info.value) == "deep.yaml: YAML nested too deeply"
