@@ -38,6 +38,11 @@ __all__ = ["JexoSimNode", "main", "parse_fault_plan"]
 
 _NS = 1_000_000_000
 _FAULTS = ("none", "dead", "saturated", "stop")
+#: the largest guidance force component (N) the simulated actuators take. pcrc's guidance is
+#: tens of newtons (5 N along the path, 120 N/m back onto it); a command past this is refused
+#: and counted (``guidance.out_of_range``): applied, 1e300 N overflowed the admittance state to
+#: inf for the rest of the session
+MAX_COMMAND_N = 1000.0
 
 
 class JexoSimNode(Node):
@@ -163,6 +168,11 @@ class JexoSimNode(Node):
         v = list(msg.data)
         if len(v) != 3 or not all(math.isfinite(x) for x in v):
             self.health.reject("guidance", "bad_command", f"{len(v)} values")
+            return
+        if any(abs(x) > MAX_COMMAND_N for x in v):
+            self.health.reject(
+                "guidance", "out_of_range", f"|F_R| component over {MAX_COMMAND_N:g} N"
+            )
             return
         self.health.accept("guidance")
         self._cmd = None if all(x == 0.0 for x in v) else np.array(v, dtype=float)

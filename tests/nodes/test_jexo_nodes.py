@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import warnings
 from typing import Any
 
 import numpy as np
@@ -17,7 +18,7 @@ from pcrc_msgs_py import drivers
 from pcrc_msgs_py.grip import frame_to_image
 from pcrc_nodes.errors import ConfigError
 from pcrc_nodes.nodes.jexo_assist_node import JexoAssistNode
-from pcrc_nodes.nodes.jexo_sim_node import JexoSimNode
+from pcrc_nodes.nodes.jexo_sim_node import MAX_COMMAND_N, JexoSimNode
 
 pytestmark = pytest.mark.dds  # starts DDS participants (a node in an executor)
 
@@ -72,6 +73,32 @@ def test_sim_rejects_bad_guidance_and_a_stop_is_transparent(context: Context) ->
         assert n._cmd is not None
         n.sub_cmd.callback(Float64MultiArray(data=[0.0, 0.0, 0.0]), None)
         assert n._cmd is None
+    finally:
+        n.destroy_node()
+
+
+def test_sim_refuses_a_force_past_its_actuators_and_stays_finite(context: Context) -> None:
+    """A finite command past MAX_COMMAND_N (the wire-range probe's 1e300 N) is counted and
+    never applied: the plant's state stays finite (applied, it overflowed to inf)."""
+    n = JexoSimNode(
+        context=context,
+        parameter_overrides=[
+            Parameter("scenario", value="guided"),
+            Parameter("duration", value=8.0),
+        ],
+    )
+    try:
+        for bad in ([1e300, 0.0, 0.0], [0.0, -MAX_COMMAND_N * 1.01, 0.0]):
+            n.sub_cmd.callback(Float64MultiArray(data=bad), None)
+        assert n.health.rejected["guidance.out_of_range"] == 2 and n._cmd is None
+        n.sub_cmd.callback(Float64MultiArray(data=[MAX_COMMAND_N, 0.0, 0.0]), None)
+        assert n._cmd is not None  # the limit itself is taken
+        n.sub_cmd.callback(Float64MultiArray(data=[1e300, 0.0, 0.0]), None)
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", RuntimeWarning)
+            for _ in range(50):
+                st = n.sim.step(n._cmd)
+        assert np.isfinite(st.point).all() and np.isfinite(st.f_h).all()
     finally:
         n.destroy_node()
 
