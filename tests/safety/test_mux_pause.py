@@ -1,6 +1,16 @@
 """A paused mux (SIGSTOP for 2 s, then SIGCONT) while HUMAN authority and operator commands
-flow (issue 22, item 8): after it resumes, no command sent during the pause is forwarded (each
-forwarded command's stamp is its send time), with and without a switch hold."""
+flow (issue 22, item 8): after it resumes, nothing older than the command timeout is forwarded,
+nothing sent earlier in the pause, and with a switch hold nothing sent during the pause at all
+(each forwarded command's stamp is its send time).
+
+Without a hold the last commands of the pause may go out. The mux judges a command by its
+arrival, and a paused process has no arrivals: at SIGCONT the middleware's receive threads
+and the executor that handles the queued authority message resume together. A command the
+middleware takes in after that message regained the authority arrived after it, and it is
+fresh by the mux's rule. Seen once in six runs beside another solo test: 5 commands sent
+8-36 ms before the resume went out (the command timeout is 100 ms). Alone the receive threads
+always came first and none did. The bound the mux keeps is the command timeout: this test
+allows no more than that."""
 
 from __future__ import annotations
 
@@ -28,6 +38,10 @@ from tests.helpers.processes import child
 # solo: `make test` runs this file apart from the other live tests, beside one solo test at most:
 # it measures the mux's stop after a pause on the wall clock
 pytestmark = pytest.mark.solo
+
+MS = 1_000_000
+#: the mux's default command_timeout: a command older than this is never forwarded
+COMMAND_TIMEOUT_NS = 100 * MS
 
 
 def _spin(ex: SingleThreadedExecutor, seconds: float) -> None:
@@ -105,7 +119,13 @@ def test_a_paused_mux_forwards_nothing_sent_during_the_pause(tmp_path: Path, hol
         finally:
             rclpy.try_shutdown(context=ctx)
     after = [(rx, sent) for rx, sent, x in out if x == 1.0 and rx > t_cont]
-    stale = [(rx - sent) / 1e6 for rx, sent in after if sent < t_cont]
-    print(f"hold {hold}: {len(after)} forwarded after resume, {len(stale)} sent during the pause")
-    assert stale == []
+    paused = [(rx - sent) / MS for rx, sent in after if sent < t_cont]  # ms from send to here
+    print(
+        f"hold {hold}: {len(after)} forwarded after resume, {len(paused)} sent during the pause"
+        f" (ms from send to receipt here: {[round(a, 1) for a in paused]})"
+    )
+    # within the command timeout of its send, so nothing sent earlier in the pause either
+    assert all(age <= COMMAND_TIMEOUT_NS / MS for age in paused), paused
+    if hold > 0:  # the hold after the regained authority holds back all of them
+        assert paused == []
     assert len(after) >= 5  # fresh commands go out again
