@@ -35,14 +35,12 @@ PYTEST := $(BIN)/pytest -q --durations=25
 # the tests that start no DDS participant run on every core (a module's tests that share a
 # module-scoped fixture in one worker, so it is built once: tests/conftest.py); the live ones three
 # at a time (each on a DDS domain it claims; a file's tests stay in one worker, so a file's live
-# cell starts once; the benchmark smoke's DDS stages spread one by one), but those marked solo
-# apart from the rest, two at a time: they measure a bound on the wall clock, or need the CPU a
-# cell was sized for (the file says which). Those that need the CPU (xdist group "solo-cpu") run
-# one after another in one worker; the other worker runs the bound-measuring ones beside them,
-# which mostly wait (the solo phase alone kept the two cores 28 % busy)
+# cell starts once; the benchmark smoke's DDS stages spread one by one), but those marked solo one
+# at a time: they measure a bound on the wall clock, or need the CPU a cell was sized for, against
+# a machine that is not also running the rest (the file says which)
 UNIT := -n auto --dist loadgroup -m "not dds"
 LIVE := -n 3 --dist loadgroup -m "dds and not solo"
-SOLO := -n 2 --dist loadgroup -m "dds and solo"
+SOLO := -m "dds and solo"
 
 # everything, as CI runs it: lint, types and the whole suite
 test: $(STAMP)

@@ -43,7 +43,7 @@ def _release_dds_domains() -> Iterator[None]:
 def _dds_tests_are_marked(request: pytest.FixtureRequest) -> Iterator[None]:
     """A test that starts an rclpy context must be marked ``dds``: `make test` runs the
     unmarked tests on every core at once and the live ones apart (three at a time, those marked
-    ``solo`` apart, two at a time), and `make check` leaves the live ones out."""
+    ``solo`` one at a time), and `make check` leaves the live ones out."""
     if request.node.get_closest_marker("dds") is not None:
         yield
         return

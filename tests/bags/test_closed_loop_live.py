@@ -21,11 +21,10 @@ from pcrc_nodes.bags.scenarios import BAGS
 from pcrc_nodes.core.model.casestudy import load_case_study
 from pcrc_nodes.launch.cell import ROOT
 from pcrc_nodes.report.commands import command_track, path_error_track
-from tests.helpers.marks import NEEDS_CPU
 
-# solo, in the CPU lane (`make test` runs it beside no other test that needs the CPU):
+# solo: `make test` runs this file alone, not beside other live tests:
 # the closed loop runs at real rate: a starved loop would steer differently
-pytestmark = [pytest.mark.dds, pytest.mark.slow, *NEEDS_CPU]
+pytestmark = [pytest.mark.dds, pytest.mark.slow, pytest.mark.solo]
 
 DWELL = load_case_study(ROOT / "config" / "anbot_closed_loop.yaml").role_change.min_dwell
 #: open-loop exp2's model role changes (its shipped expectations): the share of the same

@@ -11,7 +11,6 @@ import pytest
 
 from benchmarks.runner import BENCHMARKS, run_all
 from benchmarks.table import Level, Row
-from tests.helpers.marks import NEEDS_CPU
 
 #: the rows each benchmark must give (name prefixes), whatever the machine measured
 EXPECTED: dict[str, list[str]] = {
@@ -102,9 +101,9 @@ def test_core_benchmark_rows(name: str) -> None:
 #: the benchmarks over DDS, longest smoke run first (alone, smoke level: load 58 s, view 49 s,
 #: scale 20 s, hops 11 s, netns 8 s, e2e 5 s, mux 2 s, blend 1 s)
 DDS_BENCHMARKS = ["load", "view", "jexo", "scale", "hops", "netns", "e2e", "mux", "blend"]
-#: solo, in the CPU lane: `make test` runs this stage's row beside no other test that needs the
-#: CPU: its live session must detect the injected reactions, and a stage started beside it took
-#: the CPU it needs (seen: no onset detected, p50 nan). The others assert no timing: each is its own test (its own
+#: solo: `make test` runs this stage's row alone, not beside other live tests: its live session
+#: must detect the injected reactions, and a stage started beside it took the CPU it needs (seen:
+#: no onset detected, p50 nan). The others assert no timing: each is its own test (its own
 #: process tree on a DDS domain it claims itself, with its own deadline from the runner), so
 #: `make test` spreads them over its live workers beside the other live tests
 SOLO = {"jexo"}
@@ -115,7 +114,7 @@ SOLO = {"jexo"}
 @pytest.mark.parametrize(
     "name",
     [
-        pytest.param(n, marks=NEEDS_CPU if n in SOLO else [pytest.mark.xdist_group(n)])
+        pytest.param(n, marks=[pytest.mark.solo] if n in SOLO else [pytest.mark.xdist_group(n)])
         for n in DDS_BENCHMARKS
     ],
 )

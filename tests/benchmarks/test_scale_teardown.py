@@ -10,11 +10,10 @@ import psutil
 import pytest
 
 from benchmarks.scale import TEARDOWN_S, cells_at
-from tests.helpers.marks import NEEDS_CPU
 
-# solo, in the CPU lane (`make test` runs it beside no other test that needs the CPU):
+# solo: `make test` runs this file alone, not beside other live tests:
 # it starts 2 x 4 cells: most of the machine
-pytestmark = [pytest.mark.dds, pytest.mark.slow, *NEEDS_CPU]
+pytestmark = [pytest.mark.dds, pytest.mark.slow, pytest.mark.solo]
 
 
 @pytest.mark.timeout(240)

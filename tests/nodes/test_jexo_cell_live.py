@@ -23,12 +23,11 @@ from pcrc_nodes.bags.jexo import start_when_matched
 from pcrc_nodes.launch.cell import load_cell
 from pcrc_nodes.launch.supervisor import Supervisor
 from tests.helpers.dds import claim_domain, subprocess_env
-from tests.helpers.marks import NEEDS_CPU
 from tests.nodes.graph import collector
 
-# solo, in the CPU lane (`make test` runs it beside no other test that needs the CPU):
+# solo: `make test` runs this file alone, not beside other live tests:
 # the live cell's detections need the CPU the cell was sized for
-pytestmark = NEEDS_CPU
+pytestmark = pytest.mark.solo
 
 #: real time: the cell keeps up on two cores (it ran at 0.5x before, 61 s against 37 s now).
 #: The two live allowances below are in model time, so at 1x they are twice the model time

@@ -24,7 +24,7 @@ from pcrc_nodes.nodes.sim_node import SimNode, encoders, simulate
 from tests.helpers.dds import claim_domain, ros_ctx, ros_domain_id, subprocess_env, wait_for
 from tests.helpers.processes import PCRC, child
 
-# solo: `make test` runs this file apart from the other live tests, beside one solo test at most:
+# solo: `make test` runs this file alone, not beside other live tests:
 # it checks the simulator's /clock rate by arrival time
 pytestmark = [pytest.mark.dds, pytest.mark.solo]
 

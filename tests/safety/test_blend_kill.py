@@ -30,7 +30,7 @@ from tests.nodes.graph import collector
 from tests.safety.test_mux_kill import MUX, PERIOD_NS, PLANNER, SLACK_NS, Commands
 from tests.safety.test_restart import MS, TIMEOUT_NS, Feed, _cell
 
-# solo: `make test` runs this file apart from the other live tests, beside one solo test at most:
+# solo: `make test` runs this file alone, not beside other live tests:
 # it measures the blend's stop after a kill on the wall clock
 pytestmark = pytest.mark.solo
 

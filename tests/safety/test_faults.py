@@ -50,7 +50,7 @@ from pcrc_nodes.tools.bag_play import BagPlayer
 from tests.helpers.dds import claim_domain, subprocess_env
 from tests.nodes.graph import collector
 
-# solo: `make test` runs this file apart from the other live tests, beside one solo test at most:
+# solo: `make test` runs this file alone, not beside other live tests:
 # its faulted replay and bounds run at real rate on the wall clock
 pytestmark = pytest.mark.solo
 
@@ -269,7 +269,6 @@ def test_profile_at_real_time_trips_the_gate_only_past_its_budget() -> None:
 
 @pytest.mark.dds
 @pytest.mark.slow
-@pytest.mark.xdist_group("solo-cpu")  # the CPU lane: it plays the bag into the cell at real rate
 def test_faulted_bag_live_over_dds_keeps_the_role_changes(tmp_path: Path) -> None:
     """A fault-injected copy of exp2 played into the live C4 cell (real processes): role
     changes within one tick of the expectations, none extra; the blasting node counted the

@@ -27,7 +27,7 @@ from pcrc_nodes.nodes.common import steady_ns
 from tests.helpers.dds import claim_domain, subprocess_env
 from tests.helpers.processes import child
 
-# solo: `make test` runs this file apart from the other live tests, beside one solo test at most:
+# solo: `make test` runs this file alone, not beside other live tests:
 # it floods the node at a set rate and bounds its latency
 pytestmark = pytest.mark.solo
 

@@ -29,7 +29,7 @@ from pcrc_nodes.nodes.mux_node import OUTPUT_QOS
 from tests.helpers.dds import claim_domain, subprocess_env
 from tests.helpers.processes import child
 
-# solo: `make test` runs this file apart from the other live tests, beside one solo test at most:
+# solo: `make test` runs this file alone, not beside other live tests:
 # it sends forged and genuine messages at set rates for set times
 pytestmark = pytest.mark.solo
 

@@ -27,7 +27,7 @@ from tests.helpers.dds import claim_domain, subprocess_env
 from tests.nodes.graph import collector
 from tests.safety.test_restart import MS, TIMEOUT_NS, Feed, _cell
 
-# solo: `make test` runs this file apart from the other live tests, beside one solo test at most:
+# solo: `make test` runs this file alone, not beside other live tests:
 # it measures the watchdog's lapse on the wall clock
 pytestmark = pytest.mark.solo
 

@@ -27,7 +27,7 @@ from tests.helpers.dds import claim_domain, subprocess_env
 from tests.nodes.graph import collector
 from tests.safety.test_restart import TIMEOUT_NS, Feed, _cell
 
-# solo: `make test` runs this file apart from the other live tests, beside one solo test at most:
+# solo: `make test` runs this file alone, not beside other live tests:
 # it measures the mux's stop after a kill on the wall clock
 pytestmark = pytest.mark.solo
 
@@ -195,7 +195,6 @@ def test_killed_arbiter_stops_the_mux_until_a_new_epoch(tmp_path: Path) -> None:
     assert stops, "no stop after the authority lapsed"
     first_stop = stops[0]
     lapse = first_stop - last_auth
-    print(f"killed arbiter: first stop {lapse / MS:.1f} ms after the last authority message")
     assert lapse <= TIMEOUT_NS + PERIOD_NS + SLACK_NS, f"{lapse / MS:.1f} ms"
     # between the lapse and the new epoch: stops only, at the output rate
     assert not cmds.forwarded_between(first_stop, t_new)

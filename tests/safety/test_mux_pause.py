@@ -35,7 +35,7 @@ from pcrc_msgs_py.values import ns_to_stamp, stamp_to_ns
 from tests.helpers.dds import claim_domain, subprocess_env
 from tests.helpers.processes import child
 
-# solo: `make test` runs this file apart from the other live tests, beside one solo test at most:
+# solo: `make test` runs this file alone, not beside other live tests:
 # it measures the mux's stop after a pause on the wall clock
 pytestmark = pytest.mark.solo
 

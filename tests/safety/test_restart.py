@@ -35,7 +35,7 @@ from pcrc_nodes.nodes.common import arrival_ns, steady_ns, with_info
 from tests.helpers.dds import claim_domain, subprocess_env
 from tests.nodes.graph import Collector, collector
 
-# solo: `make test` runs this file apart from the other live tests, beside one solo test at most:
+# solo: `make test` runs this file alone, not beside other live tests:
 # it measures the restart's lapse on the wall clock
 pytestmark = pytest.mark.solo
 

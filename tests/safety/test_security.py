@@ -30,10 +30,9 @@ from pcrc_nodes.nodes.common import steady_ns
 from tests.helpers.dds import claim_domain, subprocess_env
 from tests.helpers.processes import child
 
-#: solo: `make test` runs these apart from the other live tests, beside one solo test at most:
-#: they send at set rates for set times and count what arrives. The mutual TLS test is not solo:
-#: it waits for 30 messages of the certified publisher, however long they take, and counts none
-#: of the others
+#: solo: `make test` runs these tests alone, not beside other live tests: they send at set
+#: rates for set times and count what arrives. The mutual TLS test is not solo: it waits for
+#: 30 messages of the certified publisher, however long they take, and counts none of the others
 solo = pytest.mark.solo
 
 #: rclpy creates a node (so the middleware is loaded) and reports the outcome and which Fast

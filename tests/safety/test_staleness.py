@@ -25,7 +25,7 @@ from pcrc_nodes.launch.cell import ROOT
 from pcrc_nodes.nodes.arbiter_node import ArbiterNode
 from tests.nodes.graph import isolated_env
 
-# solo: `make test` runs this file apart from the other live tests, beside one solo test at most:
+# solo: `make test` runs this file alone, not beside other live tests:
 # it measures the stale bound on the wall clock
 pytestmark = [pytest.mark.dds, pytest.mark.solo]
 

@@ -24,7 +24,7 @@ from pcrc_nodes.tools.types import qos_to_bag
 from tests.helpers.bags import Stamped, read_bag, write_bag
 from tests.helpers.dds import spinning, wait_for
 
-# solo: `make test` runs this file apart from the other live tests, beside one solo test at most:
+# solo: `make test` runs this file alone, not beside other live tests:
 # it checks the player's pacing by arrival time
 pytestmark = [pytest.mark.dds, pytest.mark.solo]
 

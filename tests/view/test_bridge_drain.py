@@ -14,7 +14,7 @@ from pcrc_nodes.view.client import FoxgloveClient, decoder_for
 from tests.helpers.processes import PCRC, child
 from tests.nodes.graph import collector, isolated_env
 
-# solo: `make test` runs this file apart from the other live tests, beside one solo test at most:
+# solo: `make test` runs this file alone, not beside other live tests:
 # it counts every message of a burst through the bridge
 pytestmark = [pytest.mark.dds, pytest.mark.slow, pytest.mark.solo]
 
