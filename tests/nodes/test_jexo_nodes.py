@@ -56,15 +56,20 @@ def test_assist_rejects_bad_frames_and_samples_and_stays_safe(context: Context) 
         n.destroy_node()
 
 
-def test_sim_rejects_bad_guidance_and_a_stop_is_transparent(context: Context) -> None:
-    """A command of the wrong size or non-finite is counted and ignored; all zeros is None."""
-    n = JexoSimNode(
+def _guided_sim(context: Context) -> JexoSimNode:
+    """A Jexo simulator of the 8 s guided scenario, for feeding its command callback."""
+    return JexoSimNode(
         context=context,
         parameter_overrides=[
             Parameter("scenario", value="guided"),
             Parameter("duration", value=8.0),
         ],
     )
+
+
+def test_sim_rejects_bad_guidance_and_a_stop_is_transparent(context: Context) -> None:
+    """A command of the wrong size or non-finite is counted and ignored; all zeros is None."""
+    n = _guided_sim(context)
     try:
         n.sub_cmd.callback(Float64MultiArray(data=[1.0, 2.0]), None)
         n.sub_cmd.callback(Float64MultiArray(data=[float("inf"), 0.0, 0.0]), None)
@@ -80,13 +85,7 @@ def test_sim_rejects_bad_guidance_and_a_stop_is_transparent(context: Context) ->
 def test_sim_refuses_a_force_past_its_actuators_and_stays_finite(context: Context) -> None:
     """A finite command past MAX_COMMAND_N (the wire-range probe's 1e300 N) is counted and
     never applied: the plant's state stays finite (applied, it overflowed to inf)."""
-    n = JexoSimNode(
-        context=context,
-        parameter_overrides=[
-            Parameter("scenario", value="guided"),
-            Parameter("duration", value=8.0),
-        ],
-    )
+    n = _guided_sim(context)
     try:
         for bad in ([1e300, 0.0, 0.0], [0.0, -MAX_COMMAND_N * 1.01, 0.0]):
             n.sub_cmd.callback(Float64MultiArray(data=bad), None)
