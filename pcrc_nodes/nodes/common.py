@@ -5,7 +5,6 @@ and a clean ``main``."""
 from __future__ import annotations
 
 import os
-import signal
 import sys
 import time
 import weakref
@@ -553,7 +552,9 @@ def run_nodes(
     rclpy.init(args=argv)
     nodes: list[Node] = []
     try:
-        signal.signal(signal.SIGTERM, lambda *_: rclpy.try_shutdown())
+        # SIGTERM is rclpy's (rclpy.init installs it): it shuts the context down from its own
+        # thread. A Python handler runs in the main thread, and one calling try_shutdown()
+        # deadlocked when it landed inside rclpy.ok(), which holds the same lock
         for factory in factories:
             nodes.append(factory())
         if setup is not None:

@@ -5,6 +5,7 @@ Everything here works against any ROS 2 node (pcrc's or not): it only reads the 
 
 from __future__ import annotations
 
+import os
 import signal
 import threading
 import time
@@ -105,14 +106,30 @@ def stop_on_signals(
 ) -> Iterator[threading.Event]:
     """Set ``stop`` on SIGINT/SIGTERM instead of raising, restoring the old handlers after.
 
-    Only possible from the main thread; elsewhere it is a no-op (the caller owns signals).
+    The Python handlers do nothing: the interpreter's C handler writes the signal's number to
+    a wakeup pipe and a watcher thread sets ``stop``. A Python handler runs in the main thread
+    wherever it is, and ``stop.set()`` there deadlocked if it landed inside ``stop.wait()``,
+    which holds the same lock. Only possible from the main thread; elsewhere it is a no-op
+    (the caller owns signals).
     """
     if threading.current_thread() is not threading.main_thread():
         yield stop
         return
+    wanted = {int(s) for s in signals}
+    read_fd, write_fd = os.pipe()
+    os.set_blocking(write_fd, False)
+
+    def _watch() -> None:
+        while data := os.read(read_fd, 64):  # b"" once the write end is closed
+            if wanted.intersection(data):
+                stop.set()
+
+    watcher = threading.Thread(target=_watch, name="pcrc-signals", daemon=True)
+    watcher.start()
+    old_fd = signal.set_wakeup_fd(write_fd, warn_on_full_buffer=False)
 
     def _handler(signum: int, frame: FrameType | None) -> None:
-        stop.set()
+        pass
 
     previous = {s: signal.signal(s, _handler) for s in signals}
     try:
@@ -120,6 +137,10 @@ def stop_on_signals(
     finally:
         for s, h in previous.items():
             signal.signal(s, h)
+        signal.set_wakeup_fd(old_fd)
+        os.close(write_fd)
+        watcher.join(5.0)
+        os.close(read_fd)
 
 
 def spin_until(
