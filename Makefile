@@ -10,7 +10,7 @@ UV_VERSION := 0.13.15
 UV := $(BIN)/uv
 EXTRAS := --extra dev --extra ray
 
-.PHONY: demo test check docs lock upgrade-latest lint bench clean
+.PHONY: demo test _unit check docs lock upgrade-latest lint bench clean
 
 # Bytecode is compiled once and kept (the venv at install, pcrc's own modules on first import):
 # with PYTHONDONTWRITEBYTECODE set, every node process the tests start would compile rclpy,
@@ -37,19 +37,37 @@ PYTEST := $(BIN)/pytest -q --durations=25
 # at a time (each on a DDS domain it claims; a file's tests stay in one worker, so a file's live
 # cell starts once; the benchmark smoke's DDS stages spread one by one), but those marked solo one
 # at a time: they measure a bound on the wall clock, or need the CPU a cell was sized for, against
-# a machine that is not also running the rest (the file says which)
+# a machine that is not also running other live tests (the file says which)
 UNIT := -n auto --dist loadgroup -m "not dds"
 LIVE := -n 3 --dist loadgroup -m "dds and not solo"
 SOLO := -m "dds and solo"
 
+# The solo phase mostly waits (its cells run at real rate: about a quarter of one core), so
+# types, the manual and the unit phase run beside it at the lowest CPU priority (nice 19, in a
+# session of their own, stopped with the solo phase on Ctrl-C): they take only the CPU the solo
+# tests leave idle, and the solo tests see the machine they were sized for. The unit phase's
+# output is printed after; the solo phase has a temporary folder of its own (per checkout,
+# outside it, wiped by the next run).
+SOLO_TMP = $${TMPDIR:-/tmp}/pcrc-solo-$$(echo "$(CURDIR)" | cksum | cut -d' ' -f1)
+UNIT_LOG := out/test-results/unit.log
+
 # everything, as CI runs it: lint, types and the whole suite
 test: $(STAMP)
 	$(BIN)/ruff check .
-	$(BIN)/mypy
-	$(MAKE) docs
-	$(PYTEST) $(UNIT) --junitxml=out/test-results/unit.xml
+	@mkdir -p out/test-results
+	@setsid nice -n 19 $(MAKE) --no-print-directory _unit > $(UNIT_LOG) 2>&1 & unit=$$!; \
+	trap 'kill -TERM -$$unit 2>/dev/null; exit 130' INT TERM HUP; \
+	echo "types, manual and unit phase beside the solo phase (output: $(UNIT_LOG))"; \
+	$(PYTEST) $(SOLO) --basetemp=$(SOLO_TMP) --junitxml=out/test-results/dds-solo.xml; solo=$$?; \
+	wait $$unit; rc=$$?; echo "--- types, manual and unit phase (exit $$rc)"; cat $(UNIT_LOG); \
+	test $$solo -eq 0 && test $$rc -eq 0
 	$(PYTEST) $(LIVE) --junitxml=out/test-results/dds.xml
-	$(PYTEST) $(SOLO) --junitxml=out/test-results/dds-solo.xml
+
+# types, the manual and the tests without DDS (the part of `make test` beside the solo phase)
+_unit: $(STAMP)
+	$(BIN)/mypy
+	$(MAKE) --no-print-directory docs
+	$(PYTEST) $(UNIT) --junitxml=out/test-results/unit.xml
 
 # the manual (mkdocs.yml, docs/), strict: a broken link or a missing page is an error
 docs: $(STAMP)
