@@ -43,10 +43,11 @@ LIVE := -n 3 --dist loadgroup -m "dds and not solo"
 SOLO := -m "dds and solo"
 
 # The solo phase mostly waits (its cells run at real rate: about a quarter of one core), so
-# types, the manual and the unit phase run beside it at the lowest CPU priority (nice 19, in a
-# session of their own, stopped with the solo phase on Ctrl-C): they take only the CPU the solo
-# tests leave idle, and the solo tests see the machine they were sized for. The unit phase's
-# output is printed after; the solo phase has a temporary folder of its own (per checkout,
+# types, the manual and the unit phase run beside it at the lowest CPU priority (nice 19): they
+# take only the CPU the solo tests leave idle, and the solo tests see the machine they were sized
+# for. That side runs in a session of its own, stopped with the solo phase on Ctrl-C, and with
+# SIGINT at its default (a shell's background job ignores it, and tests stop commands with it).
+# Its output is printed after; the solo phase has a temporary folder of its own (per checkout,
 # outside it, wiped by the next run).
 SOLO_TMP = $${TMPDIR:-/tmp}/pcrc-solo-$$(echo "$(CURDIR)" | cksum | cut -d' ' -f1)
 UNIT_LOG := out/test-results/unit.log
@@ -55,7 +56,7 @@ UNIT_LOG := out/test-results/unit.log
 test: $(STAMP)
 	$(BIN)/ruff check .
 	@mkdir -p out/test-results
-	@setsid nice -n 19 $(MAKE) --no-print-directory _unit > $(UNIT_LOG) 2>&1 & unit=$$!; \
+	@setsid env --default-signal=INT nice -n 19 $(MAKE) --no-print-directory _unit > $(UNIT_LOG) 2>&1 & unit=$$!; \
 	trap 'kill -TERM -$$unit 2>/dev/null; exit 130' INT TERM HUP; \
 	echo "types, manual and unit phase beside the solo phase (output: $(UNIT_LOG))"; \
 	$(PYTEST) $(SOLO) --basetemp=$(SOLO_TMP) --junitxml=out/test-results/dds-solo.xml; solo=$$?; \

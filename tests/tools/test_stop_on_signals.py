@@ -15,6 +15,7 @@ _SCRIPT = """
 import signal, sys, threading
 from pcrc_nodes.tools.graph import stop_on_signals
 
+before = signal.getsignal(signal.SIG{name})  # SIG_IGN when started in the background
 stop = threading.Event()
 with stop_on_signals(stop):
     with stop._cond:
@@ -22,16 +23,16 @@ with stop_on_signals(stop):
         for _ in range(1000):  # bytecode boundaries for a Python handler to run at
             pass
     print("set" if stop.wait(10.0) else "not set", flush=True)
-print("restored" if signal.getsignal(signal.SIG{name}) is signal.{default} else "not restored")
+print("restored" if signal.getsignal(signal.SIG{name}) is before else "not restored")
 """
 
 
-@pytest.mark.parametrize(("name", "default"), [("INT", "default_int_handler"), ("TERM", "SIG_DFL")])
-def test_a_signal_inside_the_events_lock_sets_it_without_deadlock(name: str, default: str) -> None:
+@pytest.mark.parametrize("name", ["INT", "TERM"])
+def test_a_signal_inside_the_events_lock_sets_it_without_deadlock(name: str) -> None:
     """Stop set within the wait, handlers restored, exit 0: not a hang."""
     try:
         done = subprocess.run(
-            [sys.executable, "-c", _SCRIPT.format(name=name, default=default)],
+            [sys.executable, "-c", _SCRIPT.format(name=name)],
             capture_output=True,
             text=True,
             timeout=30,
