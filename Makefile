@@ -38,8 +38,8 @@ PYTEST := $(BIN)/pytest -q --durations=25
 # cell starts once; the benchmark smoke's DDS stages spread one by one), but those marked solo one
 # at a time: they measure a bound on the wall clock, or need the CPU a cell was sized for, against
 # a machine that is not also running other live tests (the file says which)
-UNIT := -n auto --dist loadgroup -m "not dds"
-LIVE := -n 3 --dist loadgroup -m "dds and not solo"
+UNIT := -n auto --dist loadgroup --no-loadscope-reorder -m "not dds"
+LIVE := -n 3 --dist loadgroup --no-loadscope-reorder -m "dds and not solo"
 SOLO := -m "dds and solo"
 
 # The solo phase mostly waits (its cells run at real rate: about a quarter of one core), so

@@ -29,6 +29,36 @@ def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
         defs = (d for ds in info.name2fixturedefs.values() for d in ds)
         if any(d.scope == "module" for d in defs):
             item.add_marker(pytest.mark.xdist_group(module))
+    items[:] = _long_first(items)
+
+
+def _group(item: pytest.Item) -> str:
+    """The work unit xdist's loadgroup gives ``item``: its groups' names, else its node id."""
+    names = sorted(
+        str(m.args[0] if m.args else m.kwargs.get("name", "default"))
+        for m in item.iter_markers("xdist_group")
+    )
+    return "_".join(names) or item.nodeid
+
+
+def _seconds(item: pytest.Item) -> float:
+    """What ``item`` is expected to take, for ordering only: its ``slow`` marker's
+    ``seconds`` if it gives one, 5 s for another slow test, 0.5 s for the rest."""
+    slow = list(item.iter_markers("slow"))
+    given = [float(m.kwargs["seconds"]) for m in slow if "seconds" in m.kwargs]
+    return max(given) if given else 5.0 if slow else 0.5
+
+
+def _long_first(items: list[pytest.Item]) -> list[pytest.Item]:
+    """Work units by their expected time, longest first, each unit's tests in their order
+    (`make test` passes ``--no-loadscope-reorder``, so xdist keeps it), so that no worker is
+    left with a long one at the end. xdist's own order (by test count) put the benchmark
+    smoke's one-test stages of 60-80 s last in the live phase."""
+    units: dict[str, list[pytest.Item]] = {}
+    for item in items:
+        units.setdefault(_group(item), []).append(item)
+    ordered = sorted(units.values(), key=lambda unit: -sum(map(_seconds, unit)))
+    return [item for unit in ordered for item in unit]
 
 
 @pytest.fixture(autouse=True)

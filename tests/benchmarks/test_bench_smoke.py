@@ -98,9 +98,20 @@ def test_core_benchmark_rows(name: str) -> None:
     _check_rows(name, table.rows)
 
 
-#: the benchmarks over DDS, longest smoke run first (alone, smoke level: load 58 s, view 49 s,
-#: scale 20 s, hops 11 s, netns 8 s, e2e 5 s, mux 2 s, blend 1 s)
-DDS_BENCHMARKS = ["load", "view", "jexo", "scale", "hops", "netns", "e2e", "mux", "blend"]
+#: the benchmarks over DDS and what each smoke run takes beside the other live tests (s, which
+#: only orders the run: longest first, see tests/conftest.py)
+DDS_SECONDS = {
+    "load": 75,
+    "view": 70,
+    "jexo": 28,
+    "scale": 20,
+    "hops": 11,
+    "netns": 10,
+    "mux": 8,
+    "e2e": 6,
+    "blend": 2,
+}
+DDS_BENCHMARKS = list(DDS_SECONDS)
 #: solo: `make test` runs this stage's row alone, not beside other live tests: its live session
 #: must detect the injected reactions, and a stage started beside it took the CPU it needs (seen:
 #: no onset detected, p50 nan). The others assert no timing: each is its own test (its own
@@ -110,11 +121,16 @@ SOLO = {"jexo"}
 
 
 @pytest.mark.dds
-@pytest.mark.slow
 @pytest.mark.parametrize(
     "name",
     [
-        pytest.param(n, marks=[pytest.mark.solo] if n in SOLO else [pytest.mark.xdist_group(n)])
+        pytest.param(
+            n,
+            marks=[
+                pytest.mark.slow(seconds=DDS_SECONDS[n]),
+                pytest.mark.solo if n in SOLO else pytest.mark.xdist_group(n),
+            ],
+        )
         for n in DDS_BENCHMARKS
     ],
 )
