@@ -131,11 +131,26 @@ def test_client_decodes_the_jexo_cell(tmp_path: Path) -> None:
                     ids = client.messages.get(chans[RAW]["id"], [])
                     return sum(_stamp(decode_raw(x.payload).header) in ros for x in ids)
 
+                decode_tf = decoder_for(chans[TF])
+                tf_stamps: list[int] = []  # the laser point's stamp of each transform, in order
+
+                def tf_in_both() -> int:
+                    # the collector may drop joint states or poses on a loaded machine (its
+                    # queue is the contract's depth): wait until three transforms have both
+                    for x in client.messages.get(chans[TF]["id"], [])[len(tf_stamps) :]:
+                        ts = decode_tf(x.payload).transforms
+                        laser = next(t.timestamp for t in ts if t.child_frame_id == "laser_point")
+                        tf_stamps.append(laser.seconds * 1_000_000_000 + laser.nanos)
+                    q = {_stamp(j.header) for j in joints}
+                    p = {_stamp(m.header) for m in poses}
+                    return sum(s in q and s in p for s in tf_stamps)
+
                 def enough() -> bool:
                     drain()
                     return (
                         all(len(client.messages.get(c["id"], [])) >= 5 for c in chans.values())
                         and frames_in_both() >= 3
+                        and tf_in_both() >= 3
                         and bool(tares)
                         and bool(markers)
                     )
