@@ -297,7 +297,10 @@ class Bridge:
             present[name] = types[0]
         for name in list(self._bridged):
             b = self._bridged[name]
-            if present.get(name) != b.type:
+            now = present.get(name)
+            if now != b.type:
+                why = "no publisher left" if now is None else f"its type is now {now}"
+                self._log(f"stopped bridging {name} [{b.type}]: {why}")
                 self._close(b)
         for name, type_name in present.items():
             if name not in self._bridged:

@@ -68,6 +68,7 @@ class Rig:
     seq: int = 0
     out: list[tuple[int, float]] = field(default_factory=list)  # (arrival, data[0])
     conflict_reports: int = 0
+    mux_reports: int = 0  # every command_mux status heard on /diagnostics
     genuine_on: bool = True
     forged: int = 0
     env: dict[str, str] = field(default_factory=dict)  # the domain's, for child processes
@@ -89,6 +90,7 @@ class Rig:
     def _on_diag(self, arr: DiagnosticArray) -> None:
         for st in arr.status:
             if st.name.endswith("command_mux"):
+                self.mux_reports += 1
                 kv = {v.key: v.value for v in st.values}
                 self.conflict_reports += "conflict" in kv.get("reason", "")
 
@@ -154,6 +156,10 @@ def live_mux(tmp_path: Path, **extra: object) -> Iterator[tuple[Rig, Node, Singl
                 rex.add_node(rogue)
                 ready = rig.spin_until(lambda: rig.planner_between(0, 2**63) >= 5, 30.0)
                 assert ready, f"the mux never forwarded the planner: {proc.err[-2000:]}"
+                # its /diagnostics reach the rig (a report heard), so a conflict report
+                # published the moment a forgery lands cannot go out before they match
+                heard = rig.spin_until(lambda: rig.mux_reports >= 1, 30.0)
+                assert heard, f"the mux's /diagnostics never reached the rig: {proc.err[-2000:]}"
                 try:
                     yield rig, rogue, rex
                 finally:

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import re
 import time
+from typing import Any
 
 import pytest
 from rclpy.qos import QoSProfile, ReliabilityPolicy
@@ -20,6 +21,24 @@ pytestmark = [pytest.mark.dds, pytest.mark.slow, pytest.mark.solo]
 
 NS = "/drain"
 N = 300
+
+
+def _subscribed(client: FoxgloveClient, col: Any, pub: Any, name: str, view: Any) -> Any:
+    """Subscribe to ``name``'s channel until the bridge's reliable reader has matched ``pub``
+    (from then on nothing published is missed); its channel. A channel the bridge closed and
+    advertised again under a new id (it logs why) is subscribed again, as Foxglove does."""
+    subscribed: dict[str, Any] = {}
+
+    def matched() -> bool:
+        client.poll(0.0)
+        ch = client.channel(name)
+        if ch is not None and ch["id"] != subscribed.get("id"):
+            client.subscribe([ch["id"]])
+            subscribed.update(ch)
+        return bool(pub.get_subscription_count() > 0)
+
+    assert col.spin_until(matched, 30.0), view.err
+    return client.channel(name) or subscribed
 
 
 def test_every_message_of_a_100_hz_stream_arrives_once_in_order() -> None:
@@ -38,10 +57,7 @@ def test_every_message_of_a_100_hz_stream_arrives_once_in_order() -> None:
         client = FoxgloveClient(f"ws://127.0.0.1:{m[1]}")
         try:
             assert client.poll_until(lambda: client.channel(name) is not None, 30.0), view.err
-            channel = client.channel(name)
-            client.subscribe([channel["id"]])
-            # the bridge's reliable reader is matched: from here on nothing published is missed
-            assert col.spin_until(lambda: pub.get_subscription_count() > 0, 30.0), view.err
+            channel = _subscribed(client, col, pub, name, view)
             for i in range(N):
                 pub.publish(JointState(name=["seq"], position=[float(i)]))
                 client.poll(0.0)
