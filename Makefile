@@ -12,9 +12,10 @@ EXTRAS := --extra dev --extra ray
 
 .PHONY: demo test _unit check docs lock upgrade-latest lint bench clean
 
-# Bytecode is compiled once and kept (the venv at install, pcrc's own modules on first import):
-# with PYTHONDONTWRITEBYTECODE set, every node process the tests start would compile rclpy,
-# numpy, scipy and pcrc again, about 2 s of CPU each
+# Bytecode is compiled on first import and kept: with PYTHONDONTWRITEBYTECODE set, every node
+# process the tests start would compile rclpy, numpy, scipy and pcrc again, about 2 s of CPU
+# each. The install does not compile the whole venv (about 30 s of CPU, most of it for modules
+# pcrc never imports); the first imports compile what is used (about 4 s of CPU)
 unexport PYTHONDONTWRITEBYTECODE
 
 # The venv is rebuilt from scratch whenever the lock or pyproject changes, so it holds exactly
@@ -23,7 +24,7 @@ $(STAMP): $(LOCK) pyproject.toml
 	rm -rf $(VENV)
 	$(PY) -m venv $(VENV)
 	$(BIN)/pip install -q "uv==$(UV_VERSION)"
-	$(UV) pip install -q --python $(BIN)/python --require-hashes --compile-bytecode -r $(LOCK)
+	$(UV) pip install -q --python $(BIN)/python --require-hashes -r $(LOCK)
 	$(UV) pip install -q --python $(BIN)/python --no-deps -e .
 	touch $(STAMP)
 
@@ -64,11 +65,18 @@ test: $(STAMP)
 	test $$solo -eq 0 && test $$rc -eq 0
 	$(PYTEST) $(LIVE) --junitxml=out/test-results/dds.xml
 
-# types, the manual and the tests without DDS (the part of `make test` beside the solo phase)
+# types, the manual and the tests without DDS (the part of `make test` beside the solo phase):
+# mypy and mkdocs run on one core each, so they run beside the unit tests, not before them;
+# their output is printed after the tests'
 _unit: $(STAMP)
-	$(BIN)/mypy
-	$(MAKE) --no-print-directory docs
-	$(PYTEST) $(UNIT) --junitxml=out/test-results/unit.xml
+	@mkdir -p out/test-results
+	@$(BIN)/mypy > out/test-results/types.log 2>&1 & types=$$!; \
+	$(MAKE) --no-print-directory docs > out/test-results/docs.log 2>&1 & docs=$$!; \
+	$(PYTEST) $(UNIT) --junitxml=out/test-results/unit.xml; rc=$$?; \
+	wait $$types; t=$$?; wait $$docs; d=$$?; \
+	echo "--- types (exit $$t)"; cat out/test-results/types.log; \
+	echo "--- manual (exit $$d)"; cat out/test-results/docs.log; \
+	test $$rc -eq 0 && test $$t -eq 0 && test $$d -eq 0
 
 # the manual (mkdocs.yml, docs/), strict: a broken link or a missing page is an error
 docs: $(STAMP)
