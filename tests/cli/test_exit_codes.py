@@ -1,5 +1,6 @@
 """Exit codes that tell the truth: every bad-input case the adversarial probe found (issue 14)
-runs as a subprocess of `pcrc` and must exit with the status in the table, one clear error
+runs as a `pcrc` process (forked from one that imported pcrc once; a few rows also as a
+`pcrc` process of its own, which must agree) and must exit with the status in the table, one clear error
 line and no traceback (0 success, 1 a tool could not do it, 2 bad input / configuration /
 usage). Inputs are left untouched."""
 
@@ -9,6 +10,7 @@ import hashlib
 import os
 import re
 import shutil
+import subprocess
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
@@ -28,6 +30,7 @@ from tests.helpers.crafted import (
     truncated_bag,
 )
 from tests.helpers.dds import claim_domain, subprocess_env
+from tests.helpers.forkserver import ForkServer
 from tests.helpers.processes import run_pcrc
 
 pytestmark = pytest.mark.slow  # about 40 CLI subprocesses
@@ -341,23 +344,47 @@ class Outcome:
     after: dict[str, str]
 
 
-def _run(case: Case, d: Path) -> Outcome:
+#: what the rows' commands import, loaded once by the fork server before it forks them
+PRELOAD = (
+    "numpy",
+    "yaml",
+    "pydantic",
+    "rclpy",
+    "rclpy.node",
+    "rosbags.rosbag2",
+    "pcrc_nodes.core.model.casestudy",
+    "pcrc_nodes.core.stream.evaluate",
+    "pcrc_nodes.core.grip.classify",  # scikit-learn, about 1.1 s
+    "pcrc_nodes.report.commands",  # matplotlib
+    "pcrc_nodes.view.export",
+)
+#: rows also run as a ``pcrc`` process of its own (interpreter start included), which must
+#: give the forked child's outcome
+SCRIPT_ROWS = ("t in nanoseconds", "record -e '['")
+
+Runner = Callable[..., subprocess.CompletedProcess[str]]
+
+
+def _run(case: Case, d: Path, run: Runner) -> Outcome:
     args = [str(a) for a in case.args(d)]
     before = _digests(d)
     if case.dds:
         with claim_domain() as domain:
-            res = run_pcrc(args, timeout=120.0, env=subprocess_env(domain, dict(os.environ)))
+            res = run(args, timeout=120.0, env=subprocess_env(domain, dict(os.environ)))
     else:
         env = {**os.environ, "ROS_DOMAIN_ID": "0", "ROS_AUTOMATIC_DISCOVERY_RANGE": "OFF"}
-        res = run_pcrc(args, timeout=120.0, env=env)
+        res = run(args, timeout=120.0, env=env)
     return Outcome(res.returncode, res.stdout, res.stderr, before, _digests(d))
 
 
 @pytest.fixture(scope="module")
 def outcomes(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Outcome]:
-    """Every row run once, six subprocesses at a time (each mostly waits on its imports)."""
-    with ThreadPoolExecutor(max_workers=6) as pool:
-        futures = {c.name: pool.submit(_run, c, tmp_path_factory.mktemp("case")) for c in CASES}
+    """Every row run once, in a child forked from one process that imported pcrc once (each
+    ``pcrc`` process spends about 0.5 s of CPU on its imports), four at a time."""
+    with ForkServer(PRELOAD) as server, ThreadPoolExecutor(max_workers=4) as pool:
+        futures = {
+            c.name: pool.submit(_run, c, tmp_path_factory.mktemp("case"), server.run) for c in CASES
+        }
         return {name: f.result() for name, f in futures.items()}
 
 
@@ -373,3 +400,18 @@ def test_exit_code_table(case: Case, outcomes: dict[str, Outcome]) -> None:
     assert re.search(case.message, lines[0]), lines[0]
     assert {k: v for k, v in o.after.items() if k in o.before} == o.before  # inputs untouched
     print(f"{case.name}: exit {o.code}: {lines[0]}")
+
+
+@pytest.mark.parametrize("name", SCRIPT_ROWS)
+def test_the_script_gives_the_forked_outcome(
+    name: str, outcomes: dict[str, Outcome], tmp_path: Path
+) -> None:
+    """A row run by the ``pcrc`` entry point in a fresh interpreter exits with the forked
+    child's status and prints its error line."""
+    case = next(c for c in CASES if c.name == name)
+    o = _run(case, tmp_path, run_pcrc)
+    forked = outcomes[name]
+    assert "Traceback" not in o.stderr + o.stdout, o.stderr[-3000:]
+    assert o.code == forked.code == case.code, o.stderr[-2000:]
+    lines = [x for x in o.stderr.splitlines() if _ERROR.match(x)]
+    assert len(lines) == 1 and re.search(case.message, lines[0]), o.stderr[-2000:]
