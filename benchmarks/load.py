@@ -31,11 +31,21 @@ def run(level: Level, command: str) -> list[Row]:
     window = pick(level, 4.0, 12.0, 40.0)
     rows = [_suite(compose, window, command) for compose in (False, True)]
     # the composed suite again with every member keeping its own subscriptions: what one
-    # decoding subscription per topic in the container saves (every tracker decoded every signal)
-    rows.append(_suite(True, window, command, share=False))
+    # decoding subscription per topic in the container saves (every tracker decoded every
+    # signal); not in the smoke run, whose third suite start-up was a fifth of the stage
+    if level is not Level.SMOKE:
+        rows.append(_suite(True, window, command, share=False))
     by = {r.name: r for r in rows}
     per, comp = by[_NAME + " (process per node)"], by[_NAME + " (composed)"]
-    unshared = by[_NAME + " (composed, inputs not shared)"]
+    unshared = by.get(_NAME + " (composed, inputs not shared)")
+    shared_inputs = (
+        {}
+        if unshared is None
+        else {
+            "cpu_ratio_shared_inputs": comp.values["cpu_pct_one_core"]
+            / max(1e-9, unshared.values["cpu_pct_one_core"])
+        }
+    )
     rows.append(
         Row(
             name="live ANBOT C1 suite composed / process per node",
@@ -44,8 +54,7 @@ def run(level: Level, command: str) -> list[Row]:
                 / max(1e-9, per.values["cpu_pct_one_core"]),
                 "rss_ratio": comp.values["rss_mb"] / max(1e-9, per.values["rss_mb"]),
                 "pss_ratio": comp.values["pss_mb"] / max(1e-9, per.values["pss_mb"]),
-                "cpu_ratio_shared_inputs": comp.values["cpu_pct_one_core"]
-                / max(1e-9, unshared.values["cpu_pct_one_core"]),
+                **shared_inputs,
             },
             unit="ratio (same run)",
             goal="report",
