@@ -32,7 +32,8 @@ ROOT = Path(__file__).resolve().parents[2]
 EXP2 = ROOT / "bags" / "anbot_exp2"
 C4 = ROOT / "config" / "anbot_role_change.yaml"
 _ERROR = re.compile(r"^pcrc: error: ")
-pytestmark = pytest.mark.timeout(1200)  # sixteen commands, two at a time, on a busy machine
+# sixteen commands, two at a time, on a busy machine (about 20 s of CPU: not in make check)
+pytestmark = [pytest.mark.timeout(1200), pytest.mark.slow]
 _BOMB = 5 * GIB // 4  # more than the whole address space the command may use
 
 

@@ -101,7 +101,9 @@ class WallPlane:
         o, u, v = (
             _vec(x, 3, n) for x, n in ((self.origin, "origin"), (self.u, "u"), (self.v, "v"))
         )
-        if abs(np.linalg.norm(u) - 1) > 1e-6 or abs(np.linalg.norm(v) - 1) > 1e-6:
+        with np.errstate(over="ignore"):  # a huge axis has an infinite norm: not a unit one
+            unit = abs(np.linalg.norm(u) - 1) <= 1e-6 and abs(np.linalg.norm(v) - 1) <= 1e-6
+        if not unit:
             raise ValueError("wall axes u and v must be unit vectors")
         if abs(float(u @ v)) > 1e-6:
             raise ValueError("wall axes u and v must be orthogonal")

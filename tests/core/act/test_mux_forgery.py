@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -267,6 +268,7 @@ def play(cell: Cell, plan: list[tuple[str, tuple[object, ...]]]) -> None:
     cell.until(cell.t + 600 * MS)
 
 
+@pytest.mark.slow(seconds=40)  # 10 000 examples on one core: not in make check
 @PROPERTY
 @given(st.sampled_from([0, 200]), st.sampled_from([None, KEY]), PLAN)
 def test_no_operator_command_while_the_verdict_is_not_clean_human(

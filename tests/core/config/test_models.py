@@ -3,6 +3,7 @@ located line: file, dotted key, what was expected and what was found."""
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -198,6 +199,12 @@ CASES: list[tuple[str, str, Edit, str]] = [
         f"{B}: wall: wall axes u and v must be unit vectors",
     ),
     (
+        "blasting-huge-axis",  # its norm overflows: refused the same way, without a warning
+        "blasting",
+        _set("/**/blasting.ros__parameters.wall_u", [1e200, 0.0, 0.0]),
+        f"{B}: wall: wall axes u and v must be unit vectors",
+    ),
+    (
         "blasting-sections",
         "blasting",
         _set("/**/blasting.ros__parameters.path_sections", [1, 2, 3]),
@@ -265,10 +272,13 @@ def _broken(tmp_path: Path, kind: str, edit: Edit) -> Path:
 def test_broken_file_gives_one_located_line(
     tmp_path: Path, kind: str, edit: Edit, line: str
 ) -> None:
-    """The error has the expected line: file, dotted key, expected and found."""
+    """The error has the expected line: file, dotted key, expected and found (and nothing
+    on the way, such as a numpy warning)."""
     path = _broken(tmp_path, kind, edit)
-    with pytest.raises(ConfigError) as info:
-        FILES[kind][1](path)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(ConfigError) as info:
+            FILES[kind][1](path)
     lines = str(info.value).splitlines()
     assert f"{path}: {line}" in lines, lines
 
