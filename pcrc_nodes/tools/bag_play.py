@@ -84,6 +84,7 @@ class BagPlayer:
         self._bag_now = 0
         self._wall_anchor = 0
         self._last_clock_wall = 0
+        self._last_clock_stamp = 0  # bag time of the last /clock published
         self._reader: Any = None  # the bag's rosbags Reader, open while playing
         self._stack: ExitStack | None = None
         self._session: RosSession | None = None
@@ -322,6 +323,12 @@ class BagPlayer:
                 if not self._paused and now >= stamp:
                     if period_ns is not None:
                         self._tick_clock(now, period_ns)
+                        # behind (a stall, then a burst of what fell due): /clock is brought
+                        # up to this message first, so no message goes out more than one clock
+                        # period of bag time ahead of the last /clock (its consumers reject a
+                        # stamp too far in their future)
+                        if stamp - self._last_clock_stamp > period_ns * self.rate:
+                            self._publish_clock(stamp)
                     return True
                 wait_ns = 100_000_000 if self._paused else int((stamp - now) / self.rate)
                 if period_ns is not None:
@@ -341,3 +348,4 @@ class BagPlayer:
         msg.clock.sec, msg.clock.nanosec = divmod(stamp, 1_000_000_000)
         self._clock_pub.publish(msg)
         self._last_clock_wall = time.monotonic_ns()
+        self._last_clock_stamp = stamp

@@ -144,6 +144,46 @@ def test_clock_covers_the_bag_and_rate_scales(ros_ctx: Context, tmp_path: Path) 
     assert lis.got["/joints"] == [e.msg for e in entries if e.topic == "/joints"]
 
 
+def test_clock_keeps_up_with_a_burst_after_a_stall(ros_ctx: Context, tmp_path: Path) -> None:
+    """The player stalls for 0.3 s of wall time (1.2 s of bag time at rate 4: here the test
+    holds its lock; on a loaded machine the scheduler does it), then sends what fell due: every
+    message still goes out at most one clock period of bag time (10 ms x 4) after a /clock.
+    Before, /clock moved only every 10 ms of wall time, so the burst ran up to the whole stall
+    ahead of it and the nodes rejected those stamps as from the future (a CI run: 1.0 s)."""
+    bag = write_bag(tmp_path / "bag", _entries(81, 2.0))
+    sent: list[tuple[str, int]] = []
+    player = BagPlayer(bag, rate=4.0, clock_hz=100.0, start_paused=True, context=ros_ctx)
+
+    def clock(stamp: int) -> None:
+        sent.append(("clock", stamp))
+        BagPlayer._publish_clock(player, stamp)
+
+    def due(stamp: int) -> bool:
+        ok = BagPlayer._wait_until(player, stamp)
+        if ok:
+            sent.append(("message", stamp))
+        return ok
+
+    player._publish_clock = clock  # type: ignore[method-assign]
+    player._wait_until = due  # type: ignore[method-assign]
+    with player:
+        player.resume()
+        assert wait_for(lambda: sum(k == "message" for k, _ in sent) >= 10, 10.0)
+        with player._cond:  # the stall
+            time.sleep(0.3)
+        assert player.wait(30.0)
+    lags, last = [], None
+    for kind, stamp in sent:
+        if kind == "clock":
+            last = stamp
+        else:
+            assert last is not None
+            lags.append(stamp - last)
+    print(f"largest lag of a message behind /clock: {max(lags) / 1e6:.1f} ms of bag time")
+    assert len(lags) == 81 + 21
+    assert max(lags) <= 40_000_000
+
+
 def _ns(c: Clock) -> int:
     return int(c.clock.sec) * 1_000_000_000 + int(c.clock.nanosec)
 
