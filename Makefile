@@ -44,11 +44,15 @@ LIVE := -n 3 --dist loadgroup --no-loadscope-reorder -m "dds and not solo"
 SOLO := -m "dds and solo"
 
 # The solo phase mostly waits (its cells run at real rate: about a quarter of one core), so
-# types, the manual and the unit phase run beside it at the lowest CPU priority (nice 19): they
-# take only the CPU the solo tests leave idle, and the solo tests see the machine they were sized
-# for. That side runs in a session of its own, stopped with the solo phase on Ctrl-C, and with
-# SIGINT at its default (a shell's background job ignores it, and tests stop commands with it).
-# Its output is printed after; the solo phase has a temporary folder of its own (per checkout,
+# types, the manual and the unit phase run beside it, at nice 19. That side runs in a session of
+# its own, stopped with the solo phase on Ctrl-C, and with SIGINT at its default (a shell's
+# background job ignores it, and tests stop commands with it). Where the kernel groups each
+# session for the scheduler (autogroup, /proc/self/autogroup, as here), nice counts only inside
+# a session's group, and that side's group shares the CPU with the solo phase's as an equal: a
+# busy loop on the solo side had 0.73 of a core beside it, not all of one. Setting that group to
+# nice 19 as well gave the busy loop 0.95, but the unit side then took 465 s instead of about
+# 316, well past the solo phase's 313, so the group is left at nice 0: the solo tests' budgets
+# are sized for a machine shared this way. Its output is printed after; the solo phase has a temporary folder of its own (per checkout,
 # outside it, wiped by the next run).
 SOLO_TMP = $${TMPDIR:-/tmp}/pcrc-solo-$$(echo "$(CURDIR)" | cksum | cut -d' ' -f1)
 UNIT_LOG := out/test-results/unit.log

@@ -249,6 +249,20 @@ class ArbiterNode(Node):
             self.get_logger().info(
                 f"role change -> {d.authority.value} at t = {d.stamp_ns / _NS:.2f} s ({d.reason})"
             )
+            if d.authority is not Authority.HUMAN:
+                self._log_stale(steady_ns())
+
+    def _log_stale(self, now_ns: int) -> None:
+        """For a restriction: each input past its staleness budget, and how long ago it was last
+        taken (a figure well past the budget says this process ran late, not its input)."""
+        gate = self.core.gate
+        for name, budget in gate.budgets_ns.items():
+            rx = gate.last_arrival_ns(name)
+            if rx is not None and now_ns - rx > budget:
+                self.get_logger().info(
+                    f"stale {name}: last taken {(now_ns - rx) / _NS:.3f} s ago"
+                    f" (budget {budget / _NS:.3f} s)"
+                )
 
     def _publish_share(self, d: Decision) -> None:
         """alpha and g beside the authority (same seq, epoch and key), after it: the authority's

@@ -10,6 +10,7 @@ the composed path."""
 from __future__ import annotations
 
 import os
+import re
 import signal
 from collections.abc import Mapping
 from pathlib import Path
@@ -55,9 +56,11 @@ def test_a_frozen_group_starves_the_arbiter_to_robot_and_latches(tmp_path: Path)
             consumer = AuthorityConsumer(source=f"{ns}/arbiter", timeout_ns=TIMEOUT_NS)
             feed = Feed(col, ns, False, consumer)
             conf: list[int] = []  # arrival of each confidence sample
+            stamps: list[int] = []  # and its stamp (ns)
 
-            def on_conf(_m: Any, info: Mapping[str, Any] | None = None) -> None:
+            def on_conf(m: Any, info: Mapping[str, Any] | None = None) -> None:
                 conf.append(arrival_ns(info, steady_ns()))
+                stamps.append(m.header.stamp.sec * 1_000_000_000 + m.header.stamp.nanosec)
 
             col.node.create_subscription(
                 JointState,
@@ -90,7 +93,9 @@ def test_a_frozen_group_starves_the_arbiter_to_robot_and_latches(tmp_path: Path)
                     os.kill(pid, signal.SIGCONT)
                 t_cont = steady_ns()
                 last_conf = max(t for t in conf if t <= t_stop + 20 * MS)
+                last_stamp = stamps[conf.index(last_conf)]
                 first_robot = robot()[0]
+                robot_msg = next(m for t, m in feed.auth if t == first_robot)
                 stalled = feed.stalled(last_conf, first_robot)
                 # fresh data flows again: the arbiter stays latched, the robot in control
                 # (a backlog queued while frozen can arrive in one burst: watch 1.5 s at least)
@@ -114,9 +119,17 @@ def test_a_frozen_group_starves_the_arbiter_to_robot_and_latches(tmp_path: Path)
     lapse = first_robot - last_conf
     assert frozen_events == [], frozen_events  # a frozen process is not a dead one
     assert same and sup.events == [], sup.events  # nothing was restarted
+    # on failure, the stamps of the last sample this process saw and of the ROBOT decision (the
+    # last sample the arbiter accepted), and the arbiter's log: with each restriction it logs
+    # how long ago it took each stale input, so a lapse with that figure near the budget means
+    # the arbiter took its last sample late, and one far past it that its watchdog ran late
+    arbiter_log = (tmp_path / "logs" / "arbiter.log").read_text(errors="replace")
     assert lapse <= BUDGET_NS + SLACK_NS or stalled, (
-        f"ROBOT {lapse / MS:.0f} ms after the last confidence sample"
+        f"ROBOT {lapse / MS:.0f} ms after the last confidence sample (stamp"
+        f" {last_stamp / 1e9:.3f} s); the ROBOT decision's stamp {robot_msg.stamp_ns / 1e9:.3f}"
+        f" s ({robot_msg.reason!r}); arbiter log:\n{arbiter_log[-1500:]}"
     )
+    assert re.search(r"stale confidence: last taken [\d.]+ s ago \(budget 0\.500 s\)", arbiter_log)
     assert len(resumed) >= 10, "the group did not resume publishing after SIGCONT"
     assert after and all(m.authority == "ROBOT" for m in after), after[-3:]
     assert any("latched" in m.reason for m in after), after[-1]
