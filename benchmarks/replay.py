@@ -83,21 +83,24 @@ def _replay_jexo(key: str) -> dict[str, float]:
     """A Jexo bag through its own replay (`pcrc_nodes.bags.jexo`): the inputs read from the
     CDR bytes through the assist node's checks (``decode_s``), then fed to the assist pipeline (``model_s``); the duration is
     the span of the replayed force samples."""
-    from pcrc_nodes.bags.jexo import read_inputs, run_inputs
+    from pcrc_nodes.bags.jexo import read_inputs, run_batch, run_inputs
     from pcrc_nodes.bags.scenarios import BAGS
 
     c0 = time.process_time()
     t0 = time.perf_counter()
     events = read_inputs(BAGS / key).events
     t1 = time.perf_counter()
-    s = run_inputs(events)
+    s = run_batch(events)
     t2 = time.perf_counter()
     c2 = time.process_time()
+    run_inputs(events)  # the per-message reference, for its figure beside the batch's
+    t3 = time.perf_counter()
     ts = s["t"]
     return {
         "decode_s": t1 - t0,
         "extract_s": 0.0,
         "model_s": t2 - t1,
+        "model_per_message_s": t3 - t2,
         "cpu_s": c2 - c0,
         "duration_s": (ts[-1] - ts[0]) if ts else 0.0,
         "ticks": float(len(ts)),
@@ -168,8 +171,9 @@ def run(level: Level, command: str, notes: dict[str, Any] | None = None) -> list
             "model_s": r["model_s"],
             "duration_s": r["duration_s"],
         }
-        if "messages" in r:
-            values["messages"] = r["messages"]
+        for extra in ("model_per_message_s", "messages"):
+            if extra in r:
+                values[extra] = r[extra]
         jexo = _is_jexo(key)
         if jexo:
             full_total = _replay_jexo_full(key)
@@ -187,8 +191,9 @@ def run(level: Level, command: str, notes: dict[str, Any] | None = None) -> list
                 met=x >= GOAL_X,
                 command=command,
                 note=(
-                    "pcrc_nodes.bags.jexo: fast_inputs (CDR fields, decode_s) + AssistPipeline"
-                    " (model_s); full path: rosbags decode"
+                    "pcrc_nodes.bags.jexo: fast_inputs (CDR fields, decode_s) + run_batch, the"
+                    " AssistPipeline at once (model_s; model_per_message_s: the per-message"
+                    " reference); full path: rosbags decode"
                     if jexo
                     else "read_bag (CDR fields) + replay_signals (held samples: extractors,"
                     " tick grid) + Pipeline.step; full path: rosbags decode, every sample"

@@ -75,6 +75,7 @@ __all__ = [
     "recorded_changes",
     "replay",
     "replay_series",
+    "run_batch",
     "run_inputs",
     "scenario_table",
     "start_when_matched",
@@ -260,13 +261,68 @@ def replay_series(bag: Path, *, decoder: Decoder = "fast") -> dict[str, Any]:
     model-time order (events and decisions take effect by their stamps plus the rules'
     delays, so this is what the live node did whenever they reached it in time); per tick t,
     authority, reason, and the recorded F_H and F_G (grip/sum) for figures; ``rejected``:
-    the inputs the node's checks rejected, by ``input.reason``."""
+    the inputs the node's checks rejected, by ``input.reason``. Computed at once
+    (:func:`run_batch`), which gives :func:`run_inputs`' values."""
     inputs = read_inputs(bag, decoder=decoder)
-    return {**run_inputs(inputs.events), "rejected": inputs.rejected}
+    return {**run_batch(inputs.events), "rejected": inputs.rejected}
+
+
+def run_batch(events: list[Event]) -> dict[str, Any]:
+    """:func:`run_inputs`' series, the same values computed at once
+    (:func:`~pcrc_nodes.core.jexo.batch.replay_decisions`: only the rules' state machine runs
+    tick by tick); a test pins it equal to :func:`run_inputs`, the reference, on every shipped
+    bag. Frames that are not uint8 go the reference's way."""
+    from pcrc_nodes.core.jexo.assist import AssistPipeline, confidence_decision
+    from pcrc_nodes.core.jexo.batch import Column, Frames, replay_decisions
+
+    if not events:
+        return run_inputs(events)
+    stamps, codes, values = zip(*events, strict=True)
+    code = np.array(codes, dtype=np.int64)
+    at = {c: np.flatnonzero(code == c) for c in range(len(ORDER))}
+    vals = {c: [values[i] for i in at[c].tolist()] for c in at}
+    times = {c: [stamps[i] / _NS for i in at[c].tolist()] for c in at}
+    frames = vals[EV_FRAME]
+    if any(not isinstance(f, np.ndarray) or f.dtype != np.uint8 for f in frames):
+        return run_inputs(events)
+    cells = (
+        np.stack(frames).reshape(len(frames), -1) if frames else np.zeros((0, 1), dtype=np.uint8)
+    )
+    lines = AssistPipeline().guide.lines
+    poses = vals[EV_POSE]
+    xs = np.array([v[0] for v in poses], dtype=np.float64)
+    ys = np.array([v[1] for v in poses], dtype=np.float64)
+    near = list(zip(*(line.distances(xs, ys) for line in lines), strict=True)) if poses else []
+    decided = replay_decisions(
+        Column(at[EV_WRENCH], times[EV_WRENCH], vals[EV_WRENCH]),
+        Column(at[EV_POSE], times[EV_POSE], near),
+        Frames(at[EV_FRAME], times[EV_FRAME], cells),
+        Column(at[EV_REACTION], times[EV_REACTION], vals[EV_REACTION]),
+        Column(
+            at[EV_ARBITER],
+            times[EV_ARBITER],
+            [confidence_decision(v[0], v[1]) for v in vals[EV_ARBITER]],
+        ),
+    )
+    # F_G: the newest grip/sum value before each tick (0 before the first)
+    sums = [k for k, v in enumerate(vals[EV_SUM]) if v is not None]
+    sum_at = at[EV_SUM][sums]
+    sum_v = [0.0, *(vals[EV_SUM][k] for k in sums)]
+    ticks = [i for i, _ in decided]
+    newest = (np.searchsorted(sum_at, at[EV_WRENCH][ticks])).tolist()
+    t_w, v_w = times[EV_WRENCH], vals[EV_WRENCH]
+    return {
+        "t": [t_w[i] for i in ticks],
+        "authority": [d.authority.value for _, d in decided],
+        "reason": [d.reason for _, d in decided],
+        "f_h": [v_w[i][3] for i in ticks],
+        "f_g": [sum_v[k] for k in newest],
+    }
 
 
 def run_inputs(events: list[Event]) -> dict[str, Any]:
-    """The inputs through one :class:`AssistPipeline`, as the assist node feeds it."""
+    """The inputs through one :class:`AssistPipeline`, one message at a time, as the assist
+    node feeds it: the reference :func:`run_batch` is pinned to."""
     from pcrc_nodes.core.jexo.assist import AssistPipeline, confidence_decision
 
     cell = AssistPipeline()

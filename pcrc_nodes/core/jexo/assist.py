@@ -47,6 +47,7 @@ from pcrc_nodes.core.jexo.params import JexoParams
 from pcrc_nodes.core.model.control import Authority
 
 __all__ = [
+    "EPS_S",
     "SAFE_AUTHORITY",
     "AssistCounts",
     "AssistParams",
@@ -61,7 +62,7 @@ __all__ = [
 ]
 
 #: Model-time slack (s) of the duration comparisons, so 0.1 s tick grids compare exactly.
-_EPS = 1e-9
+EPS_S = 1e-9
 
 #: A4: what the cell falls back to. HUMAN here means "no guidance force" (the mux's stop).
 SAFE_AUTHORITY = Authority.HUMAN
@@ -149,11 +150,11 @@ class GripHealth:
         """The grip input's verdict at ``t``."""
         if self._last_rx is None:
             return GripFault.NONE_YET
-        if t - self._last_rx >= self.params.stale_s - _EPS:
+        if t - self._last_rx >= self.params.stale_s - EPS_S:
             return GripFault.STALE
         if not self._alive:
             return GripFault.DEAD
-        if self._sat_since is not None and t - self._sat_since >= self.params.saturated_s - _EPS:
+        if self._sat_since is not None and t - self._sat_since >= self.params.saturated_s - EPS_S:
             return GripFault.SATURATED
         return GripFault.OK
 
@@ -218,7 +219,7 @@ class AssistRules:
             return self._out(t, f"A4: grip input {fault.value}")
         if self._healthy_since is None:
             self._healthy_since = t
-        recovering = t - self._healthy_since < p.recover_s - _EPS
+        recovering = t - self._healthy_since < p.recover_s - EPS_S
         if recovering:
             self._discard(events, "recovering")
             events = ()
@@ -250,10 +251,10 @@ class AssistRules:
                 return self._out(t, "A1: no confidence decision")
             self._follow(t, confidence)
             return self._out(t, f"A1: confidence gives {confidence.value}")
-        settled = self._near_since is not None and t - self._near_since >= p.resume_settle_s - _EPS
+        settled = self._near_since is not None and t - self._near_since >= p.resume_settle_s - EPS_S
         if recovering:
             reason = "A4: recovering"
-        elif t < self._hold_until - _EPS:
+        elif t < self._hold_until - EPS_S:
             reason = f"{self.state.value}: hold"
         elif not settled:
             reason = f"{self.state.value}: point not settled on a path"
@@ -356,11 +357,11 @@ class AssistPipeline:
 
     def confidence(self, t: float) -> Authority | None:
         """The fresh confidence decision heard at ``t``, or None."""
-        due = t + _EPS - self.params.confidence_delay_s
+        due = t + EPS_S - self.params.confidence_delay_s
         while self._decisions and self._decisions[0][0] <= due:
             self._confidence = self._decisions.pop(0)
         c = self._confidence
-        if c is None or c[1] is None or t - c[0] > self.params.arbiter_timeout_s + _EPS:
+        if c is None or c[1] is None or t - c[0] > self.params.arbiter_timeout_s + EPS_S:
             return None
         return c[1]
 
@@ -377,8 +378,8 @@ class AssistPipeline:
         # |D| to each path, once per tick: the nearest (A1's band, the lock) and the locked one
         dists = self.guide.distances(self.point) if self._dists is None else self._dists
         if self._pending:
-            kinds = tuple(k for due, k in self._pending if due <= t + _EPS)
-            self._pending = [(due, k) for due, k in self._pending if due > t + _EPS]
+            kinds = tuple(k for due, k in self._pending if due <= t + EPS_S)
+            self._pending = [(due, k) for due, k in self._pending if due > t + EPS_S]
         else:
             kinds = ()
         fault = self.grip.fault(t)
