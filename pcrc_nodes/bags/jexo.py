@@ -274,6 +274,7 @@ def run_batch(events: list[Event]) -> dict[str, Any]:
     bag. Frames that are not uint8 go the reference's way."""
     from pcrc_nodes.core.jexo.assist import AssistPipeline, confidence_decision
     from pcrc_nodes.core.jexo.batch import Column, Frames, replay_decisions
+    from pcrc_nodes.core.jexo.guidance import nearest_distances
 
     if not events:
         return run_inputs(events)
@@ -292,7 +293,7 @@ def run_batch(events: list[Event]) -> dict[str, Any]:
     poses = vals[EV_POSE]
     xs = np.array([v[0] for v in poses], dtype=np.float64)
     ys = np.array([v[1] for v in poses], dtype=np.float64)
-    near = list(zip(*(line.distances(xs, ys) for line in lines), strict=True)) if poses else []
+    near = nearest_distances(lines, xs, ys)
     decided = replay_decisions(
         Column(at[EV_WRENCH], times[EV_WRENCH], vals[EV_WRENCH]),
         Column(at[EV_POSE], times[EV_POSE], near),

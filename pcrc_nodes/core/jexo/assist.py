@@ -210,13 +210,13 @@ class AssistRules:
         the confidence model's fresh decision (None: none)."""
         p = self.params
         # A4: bad grip input -> SAFE; events now are discarded.
-        if fault is not GripFault.OK:
+        if fault is not _OK:
             self._healthy_since = None
             self._discard(events, fault.value)
-            if self.state is not AssistState.SAFE:
+            if self.state is not _SAFE:
                 self.counts.faults += 1
-                self._enter(AssistState.SAFE, t)
-            return self._out(t, f"A4: grip input {fault.value}")
+                self._enter(_SAFE, t)
+            return self._out(_FAULT_REASON[fault])
         if self._healthy_since is None:
             self._healthy_since = t
         recovering = t - self._healthy_since < p.recover_s - EPS_S
@@ -228,46 +228,45 @@ class AssistRules:
             self._near_since = t if self._near_since is None else self._near_since
         else:
             self._near_since = None
-        kinds = [k for k in events if k is not None]
-        following = (AssistState.GUIDING, AssistState.HUMAN_LEADS)
-        if EventKind.UNEXPECTED in kinds:  # A3 wins over A2 (it also cuts the disturbance)
-            if self.state is not AssistState.YIELD_UNEXPECTED:
+        kinds = [k for k in events if k is not None] if events else ()
+        if _UNEXPECTED in kinds:  # A3 wins over A2 (it also cuts the disturbance)
+            if self.state is not _YIELD_UNEXPECTED:
                 self.counts.handovers_unexpected += 1
-            self._enter(AssistState.YIELD_UNEXPECTED, t)
+            self._enter(_YIELD_UNEXPECTED, t)
             self._hold(t + p.unexpected_hold_s)
-            if EventKind.HUMAN in kinds:
+            if _HUMAN_STARTED in kinds:
                 self._hold(t + p.human_hold_s)
-            return self._out(t, "A3: unexpected event")
-        if EventKind.HUMAN in kinds:
+            return self._out("A3: unexpected event")
+        if _HUMAN_STARTED in kinds:
             # Whatever the state, no guidance for human_hold_s from the report.
             self._hold(t + p.human_hold_s)
-            if self.state in following:
+            if self.state in _FOLLOWING:
                 self.counts.handovers_human += 1
-                self._enter(AssistState.YIELD_HUMAN, t)
-                return self._out(t, "A2: human-started change")
-        if self.state in following:
+                self._enter(_YIELD_HUMAN, t)
+                return self._out("A2: human-started change")
+        if self.state in _FOLLOWING:
             if confidence is None:
-                self._enter(AssistState.SAFE, t)
-                return self._out(t, "A1: no confidence decision")
+                self._enter(_SAFE, t)
+                return self._out("A1: no confidence decision")
             self._follow(t, confidence)
-            return self._out(t, f"A1: confidence gives {confidence.value}")
+            return self._out(_GIVES[confidence])
         settled = self._near_since is not None and t - self._near_since >= p.resume_settle_s - EPS_S
         if recovering:
             reason = "A4: recovering"
         elif t < self._hold_until - EPS_S:
-            reason = f"{self.state.value}: hold"
+            reason = _HOLD[self.state]
         elif not settled:
-            reason = f"{self.state.value}: point not settled on a path"
+            reason = _NOT_SETTLED[self.state]
         elif confidence is None:
-            reason = f"{self.state.value}: no confidence decision"
+            reason = _NO_DECISION[self.state]
         else:
             self.counts.resumes += 1
             self._follow(t, confidence)
-            return self._out(t, f"A1: resume, confidence gives {confidence.value}")
-        return self._out(t, reason)
+            return self._out(_RESUME_GIVES[confidence])
+        return self._out(reason)
 
     def _follow(self, t: float, confidence: Authority) -> None:
-        want = AssistState.GUIDING if confidence is Authority.ROBOT else AssistState.HUMAN_LEADS
+        want = _GUIDING if confidence is _ROBOT else _HUMAN_LEADS
         if want is not self.state:
             self._enter(want, t)
 
@@ -283,11 +282,27 @@ class AssistRules:
         self.state = state
         self._since = t
 
-    def _out(self, t: float, reason: str) -> Decision:
-        a = Authority.ROBOT if self.state is AssistState.GUIDING else Authority.HUMAN
+    def _out(self, reason: str) -> Decision:
+        state = self.state
+        a = _ROBOT if state is _GUIDING else _HUMAN
         changed = a is not self._authority
         self._authority = a
-        return Decision(a, self.state, reason, changed)
+        return Decision(a, state, reason, changed)
+
+
+# The members and reasons one tick uses, looked up once (a tick runs per F_H sample).
+_OK, _SAFE, _GUIDING = GripFault.OK, AssistState.SAFE, AssistState.GUIDING
+_HUMAN_LEADS, _YIELD_HUMAN = AssistState.HUMAN_LEADS, AssistState.YIELD_HUMAN
+_YIELD_UNEXPECTED = AssistState.YIELD_UNEXPECTED
+_FOLLOWING = (_GUIDING, _HUMAN_LEADS)
+_UNEXPECTED, _HUMAN_STARTED = EventKind.UNEXPECTED, EventKind.HUMAN
+_ROBOT, _HUMAN = Authority.ROBOT, Authority.HUMAN
+_FAULT_REASON = {f: f"A4: grip input {f.value}" for f in GripFault}
+_GIVES = {a: f"A1: confidence gives {a.value}" for a in Authority}
+_RESUME_GIVES = {a: f"A1: resume, confidence gives {a.value}" for a in Authority}
+_HOLD = {s: f"{s.value}: hold" for s in AssistState}
+_NOT_SETTLED = {s: f"{s.value}: point not settled on a path" for s in AssistState}
+_NO_DECISION = {s: f"{s.value}: no confidence decision" for s in AssistState}
 
 
 class AssistTick(NamedTuple):

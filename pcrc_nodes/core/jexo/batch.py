@@ -167,7 +167,7 @@ def _heard(
 
 def replay_decisions(
     ticks: Column,
-    distances: Column,
+    nearest: Column,
     frames: Frames,
     reactions: Column,
     decisions: Column,
@@ -176,14 +176,15 @@ def replay_decisions(
 ) -> list[tuple[int, Decision]]:
     """(index in ``ticks``, decision) of each tick a fresh ``AssistPipeline(params,
     dead_budget_s)`` (default parameters when None) decides (a tick before the first laser pose decides nothing), fed in
-    merged order: ``ticks`` the F_H samples (values unused), ``distances`` each laser pose's
-    |D| to each path, ``frames`` the grip frames, ``reactions`` each event's decision time and
+    merged order: ``ticks`` the F_H samples (values unused), ``nearest`` each laser pose's
+    |D| to the nearest path (``min`` of its distances, :func:`~pcrc_nodes.core.jexo.guidance.
+    nearest_distances`), ``frames`` the grip frames, ``reactions`` each event's decision time and
     kind, ``decisions`` the confidence decisions (an ``Authority`` or None). The confidence
     stream is taken as clean throughout (``on_force``'s ``confidence_clean``), and the guide's
     path lock, which decides no authority, is left out."""
     params = params or AssistParams()
     rules = AssistRules(params)
-    pose = np.searchsorted(distances.at, ticks.at) - 1
+    pose = np.searchsorted(nearest.at, ticks.at) - 1
     run = np.flatnonzero(pose >= 0)
     if not len(run):
         return []
@@ -192,10 +193,10 @@ def replay_decisions(
     faults = _faults(params, dead_budget_s, at, t, frames)
     conf = _confidences(params, at, t, decisions)
     heard = _heard(params, at, t, reactions)
-    dists = distances.values
-    nearest = [min(d) for d in dists]  # type: ignore[call-overload]
+    near = nearest.values
     rules_tick = rules.tick
     out: list[tuple[int, Decision]] = []
     for k, (i, p, ti) in enumerate(zip(run.tolist(), pose[run].tolist(), t.tolist(), strict=True)):
-        out.append((i, rules_tick(ti, faults[k], nearest[p], heard.get(k, ()), conf[k])))
+        d = rules_tick(ti, faults[k], near[p], heard.get(k, ()), conf[k])
+        out.append((i, d))
     return out

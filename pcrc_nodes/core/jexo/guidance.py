@@ -9,6 +9,7 @@ K_T = 5 N, so |F_R| = 5 N on the path. :func:`guidance_force` computes it with n
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 from numpy.typing import NDArray
@@ -22,6 +23,7 @@ __all__ = [
     "ClosedPath",
     "guidance_force",
     "guidance_with_corner",
+    "nearest_distances",
     "nearest_on_path",
 ]
 
@@ -99,16 +101,23 @@ class ClosedPath:
     def distance(self, x: float, y: float) -> float:
         """|D|, the distance from (x, y) to the path (``norm(guidance_force(...)[1])``)."""
         qx, qy, _ = self.nearest(x, y)
-        return self._norm(qx - x, qy - y)
+        return self.norm(qx - x, qy - y)
 
     def distances(self, xs: F64, ys: F64) -> list[float]:
         """:meth:`distance` of many points, bit for bit: the nearest points with numpy
         (elementwise, the same operations in the same order, the first nearest segment on a
         tie, a NaN one first), the norms one by one (BLAS's dot)."""
+        dx, dy = self.offsets(xs, ys)
+        norm = self.norm
+        return [norm(a, b) for a, b in zip(dx.tolist(), dy.tolist(), strict=True)]
+
+    def offsets(self, xs: F64, ys: F64) -> tuple[F64, F64]:
+        """D, the vectors from many points (x, y) to their nearest points on the path, as
+        :meth:`nearest` gives them (elementwise, the same operations in the same order)."""
         x = np.asarray(xs, dtype=np.float64)
         y = np.asarray(ys, dtype=np.float64)
         if not len(x):
-            return []
+            return np.zeros(0), np.zeros(0)
         qxs, qys, ds = [], [], []
         for ax, ay, abx, aby, abab, _ in self._segments:
             s = ((x - ax) * abx + (y - ay) * aby) / abab
@@ -120,12 +129,10 @@ class ClosedPath:
             ds.append((qx - x) * (qx - x) + (qy - y) * (qy - y))
         k = np.argmin(np.stack(ds, axis=1), axis=1)
         rows = np.arange(len(x))
-        dx = (np.stack(qxs, axis=1)[rows, k] - x).tolist()
-        dy = (np.stack(qys, axis=1)[rows, k] - y).tolist()
-        norm = self._norm
-        return [norm(a, b) for a, b in zip(dx, dy, strict=True)]
+        return np.stack(qxs, axis=1)[rows, k] - x, np.stack(qys, axis=1)[rows, k] - y
 
-    def _norm(self, x: float, y: float) -> float:
+    def norm(self, x: float, y: float) -> float:
+        """|(x, y)| as ``np.linalg.norm`` computes it, bit for bit (BLAS's dot)."""
         v = self._v
         v[0] = x
         v[1] = y
@@ -138,7 +145,7 @@ class ClosedPath:
         qx, qy, nxt = self.nearest(x, y)
         cx, cy = self.corners[nxt]
         lx, ly = cx - x, cy - y
-        n = self._norm(lx, ly)
+        n = self.norm(lx, ly)
         if n > 1e-9:
             lx, ly = lx / n, ly / n
         else:
@@ -149,6 +156,31 @@ class ClosedPath:
             params.k_n * (qy - y) + params.k_t * ly,
             params.k_p * dz,
         )
+
+
+def nearest_distances(paths: Sequence[ClosedPath], xs: F64, ys: F64) -> list[float]:
+    """``min(path.distance(x, y) for path in paths)`` for many points, bit for bit. A path's
+    |D| is a norm by BLAS's dot (:meth:`ClosedPath.distance`), whose last bit plain
+    arithmetic cannot promise, so the squared lengths in plain floats only rule out the paths
+    clearly farther (by a relative 1e-9, a million times the rounding of either); the norms
+    are taken of the others, one by one, and the least kept as ``min`` keeps it."""
+    if not paths:
+        raise ValueError("nearest_distances needs one path or more")
+    offsets = [p.offsets(xs, ys) for p in paths]
+    sq = np.stack([dx * dx + dy * dy for dx, dy in offsets])
+    near = sq <= sq.min(axis=0) * (1.0 + 1e-9)
+    near |= np.isnan(sq).any(axis=0)  # a NaN point: every path, as min would see them
+    norm = paths[0].norm
+    cols = [(dx.tolist(), dy.tolist()) for dx, dy in offsets]
+    single = near.sum(axis=0) == 1
+    first = np.argmax(near, axis=0).tolist()
+    out: list[float] = []
+    for i, (one, k) in enumerate(zip(single.tolist(), first, strict=True)):
+        if one:
+            out.append(norm(cols[k][0][i], cols[k][1][i]))
+        else:
+            out.append(min(norm(cols[j][0][i], cols[j][1][i]) for j in np.flatnonzero(near[:, i])))
+    return out
 
 
 def guidance_force(

@@ -103,7 +103,7 @@ def _batch(events: list[tuple[int, str, Any]]) -> list[tuple[int, Any]]:
         return Column(np.array(at, dtype=np.int64), t, v if values is None else values)
 
     poses = cols["pose"][2]
-    near = [tuple(line.distance(x, y) for line in lines) for x, y in poses]
+    near = [min(line.distance(x, y) for line in lines) for x, y in poses]
     at, t, frames = cols["frame"]
     return replay_decisions(
         col("force"),

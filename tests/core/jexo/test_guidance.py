@@ -9,7 +9,14 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from pcrc_nodes.core.jexo.controller import Guide
-from pcrc_nodes.core.jexo.guidance import PATH_A, PATH_B, ClosedPath, guidance_force
+from pcrc_nodes.core.jexo.guidance import (
+    PATH_A,
+    PATH_B,
+    PATHS,
+    ClosedPath,
+    guidance_force,
+    nearest_distances,
+)
 from pcrc_nodes.core.jexo.params import JexoParams
 
 PARAMS = JexoParams()
@@ -82,3 +89,20 @@ def test_a_degenerate_path_is_refused() -> None:
         ClosedPath(np.array([[0.0, 0.0], [0.0, 0.0], [1.0, 0.0]]))
     with pytest.raises(ValueError, match="finite"):
         ClosedPath(np.array([[0.0, np.nan], [1.0, 0.0]]))
+
+
+def test_nearest_distances_are_the_least_distance_bit_for_bit() -> None:
+    """``nearest_distances`` gives ``min`` of each path's ``distance``, float for float, for
+    points near and far, on a path, midway between the two loops (a tie) and NaN."""
+    rng = np.random.default_rng(11)
+    xs = np.concatenate(
+        [rng.uniform(-0.5, 1.5, 3000), [0.5, 0.25, 0.7, 0.0, np.nan, 0.3], rng.uniform(0, 1, 200)]
+    )
+    ys = np.concatenate(
+        [rng.uniform(-1.0, 0.5, 3000), [-0.36, -0.3, 0.0, -0.42, 0.1, np.nan], np.full(200, -0.36)]
+    )
+    lines = [ClosedPath(p) for p in PATHS]
+    want = [min(line.distance(x, y) for line in lines) for x, y in zip(xs, ys, strict=True)]
+    got = nearest_distances(lines, xs, ys)
+    assert [repr(v) for v in got] == [repr(v) for v in want]
+    assert nearest_distances(lines, np.zeros(0), np.zeros(0)) == []
