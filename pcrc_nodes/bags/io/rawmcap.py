@@ -224,25 +224,31 @@ class _Scan:
         if not self.unchecked:
             return
         parts = self.unchecked
-        cids = np.concatenate([np.full(len(e), c, dtype=np.int64) for c, e, _, _ in parts])
+        sizes = [len(e) for _, e, _, _ in parts]
+        cids = np.repeat(np.array([c for c, _, _, _ in parts], dtype=np.int64), sizes)
         table = np.concatenate([e for _, e, _, _ in parts])
-        base = np.concatenate([np.full(len(e), b, dtype=np.int64) for _, e, b, _ in parts])
-        limit = np.concatenate([np.full(len(e), b + n, dtype=np.int64) for _, e, b, n in parts])
+        base = np.repeat(np.array([b for _, _, b, _ in parts], dtype=np.int64), sizes)
+        size = np.repeat(np.array([n for _, _, _, n in parts], dtype=np.int64), sizes)
         rel = table[:, 1].astype(np.int64)  # an offset past 2**63 turns negative: refused
-        # each channel in file order: by chunk, then by offset in it
-        order = np.lexsort((rel, base, cids))
-        cids, times, base, limit = cids[order], table[order, 0], base[order], limit[order]
-        off = offset + base + rel[order]
-        if (off < offset + base).any() or (off + 31 > offset + limit).any():
+        if (rel < 0).any() or (rel > size - 31).any():  # (no sum that could overflow)
             raise _IndexMismatchError("an index offset past its chunk")
-        head = data[off[:, None] + np.arange(31)]
+        limit = base + size
+        # each channel in file order: by chunk, then by offset in it (chunks lie one after
+        # another, an offset within its own: by where it is in the joined data)
+        at = base + rel
+        order = np.lexsort((at, cids))
+        cids, times, limit = cids[order], table[order, 0], limit[order]
+        off = offset + at[order]
+        limit = offset + limit
+        # the 31 bytes of each record's header (rows of a strided view: no index array)
+        head = np.lib.stride_tricks.sliding_window_view(data, 31)[off]
         length = head[:, 1:9].copy().view("<u8")[:, 0].astype(np.int64)
         ok = (
             (head[:, 0] == _OP_MESSAGE)
             & (head[:, 9:11].copy().view("<u2")[:, 0] == cids)
             & (head[:, 15:23].copy().view("<u8")[:, 0] == times)
             & (length >= 22)
-            & (off + 9 + length <= offset + limit)
+            & (off + 9 + length <= limit)
         )
         if not ok.all():
             raise _IndexMismatchError("an index entry disagrees with its record")
