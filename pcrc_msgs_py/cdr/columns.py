@@ -364,7 +364,7 @@ class _Lockstep:
         for path, chunks in self.numbers.items():
             for idx, pos, dtype, count in chunks:
                 width = count * np.dtype(dtype).itemsize
-                rows = self.arr[pos[:, None] + np.arange(width, dtype=np.int64)]
+                rows = _gather(self.arr, pos, width)
                 vals = np.ascontiguousarray(rows).view(dtype).reshape(len(idx), count).tolist()
                 for i, v in zip(idx.tolist(), vals, strict=True):
                     out[i][path] = tuple(v)
@@ -444,10 +444,18 @@ class Decoded:
         return sum(len(g.index) for g in self.groups)
 
 
+#: rows at least this wide are gathered through a strided view
+_WIDE = 32
+
+
 def _gather(data: NDArray[np.uint8], starts: NDArray[np.int64], length: int) -> NDArray[np.uint8]:
-    """Rows ``data[s : s + length]`` for every start ``s``."""
-    rows: NDArray[np.uint8] = data[starts[:, None] + np.arange(length, dtype=np.int64)]
-    return rows
+    """Rows ``data[s : s + length]`` for every start ``s`` (a copy); wide ones picked as rows
+    of a strided view of ``data`` (no index array of ``len(starts) * length`` offsets to
+    build: a 999 x 160 frame topic in 42 us instead of 224 us; the view costs about 17 us)."""
+    if not _WIDE <= length <= len(data):
+        rows: NDArray[np.uint8] = data[starts[:, None] + np.arange(length, dtype=np.int64)]
+        return rows
+    return np.lib.stride_tricks.sliding_window_view(data, length)[starts]
 
 
 def decode(

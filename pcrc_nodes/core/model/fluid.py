@@ -142,7 +142,10 @@ class FluidPlace:
         self._plan = tuple(
             (
                 t.name or f"term{i}",
-                t.observation,
+                t.observation.signal,
+                t.observation.absolute,
+                t.observation.feature,
+                t.observation.key,
                 tuple((_OPS[c.op], c.signal, c.value) for c in t.enable),
                 1.0 if t.kind is TermKind.REWARD else -1.0,
                 isinstance(t.shape, OneShot),
@@ -182,13 +185,19 @@ class FluidPlace:
         once = 0.0  # one-shot rewards paid this step, not scaled by dt
         any_enabled = False
         observations: dict[str, float] = {}
-        # Term.enabled and Condition.holds inlined over the plan built in __init__
-        # (the same calls in the same order: per tick this is the tracker's main cost)
-        for i, (label, obs, conditions, sign, one_shot, shape) in enumerate(self._plan):
-            if obs.feature is None:
-                o = obs.raw(signals)
+        # Observation.raw, Term.enabled and Condition.holds inlined over the plan built in
+        # __init__ (the same calls in the same order: per tick this is the tracker's main cost)
+        windows = self._windows
+        for i, plan in enumerate(self._plan):
+            label, signal, absolute, feature, window, conditions, sign, one_shot, shape = plan
+            if feature is not None:
+                o = windows[window].feature(feature)
+            elif signal is None:
+                o = 0.0
             else:
-                o = self._windows[obs.key].feature(obs.feature)
+                o = signals[signal]
+                if absolute:
+                    o = abs(o)
             observations[label] = o
             enabled = True
             for op, name, value in conditions:

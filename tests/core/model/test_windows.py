@@ -5,6 +5,7 @@ from __future__ import annotations
 import itertools
 import math
 
+import numpy as np
 import pytest
 
 from pcrc_nodes.core.model.windows import Feature, Window, path_variation_deg
@@ -122,3 +123,18 @@ def test_path_variation_is_at_most_ninety_degrees() -> None:
     for a in range(0, 360, 7):
         v = (math.cos(math.radians(a)), math.sin(math.radians(a)))
         assert 0.0 <= path_variation_deg(v, (1.0, 0.0)) <= 90.0 + 1e-9
+
+
+def test_mean_abs_change_is_numpys_mean_bit_for_bit() -> None:
+    """The feature is ``np.abs(np.diff(v)).mean()`` (per t_ref) to the last bit, for windows of
+    2 to 300 samples of any scale (numpy's pairwise sum, not a Python loop's)."""
+    rng = np.random.default_rng(5)
+    for _ in range(3000):
+        n = int(rng.integers(2, 300))
+        v = (rng.standard_normal(n) * rng.choice([1e-6, 1.0, 1e6])).tolist()
+        w = Window(1e9, 0.1)
+        for k, x in enumerate(v):
+            w.push(k * 0.1, x)
+        per_step = 0.1 / (((n - 1) * 0.1 - 0.0) / (n - 1))  # t_ref / the mean sample spacing
+        want = float(np.abs(np.diff(np.array(v))).mean()) * per_step
+        assert repr(w.feature(Feature.MEAN_ABS_CHANGE)) == repr(want)
