@@ -31,7 +31,7 @@ from pcrc_msgs_py.cdr import columns as cdr
 from pcrc_msgs_py.contract import TOPICS
 from pcrc_nodes.bags.io.opener import Bag, open_bag, typestore
 from pcrc_nodes.core.observe.kinematics import JOINT_NAMES
-from pcrc_nodes.core.stream.replay import Columns, DriverSample, held_samples
+from pcrc_nodes.core.stream.replay import Columns, DriverSample, Samples, held_streams
 from pcrc_nodes.core.stream.stamps import StampGuard
 
 __all__ = ["BagContents", "Decoder", "read_bag"]
@@ -117,14 +117,18 @@ class BagContents:
     ) -> Iterator[DriverSample]:
         """Driver samples of every stream (``pcrc/signals`` only if ``signals``), each stream in
         stamp order; streams are independent, so their interleaving does not matter. With
-        ``held_ns``, only those a replay on that tick step needs (:func:`held_samples`)."""
-        streams = {s: v for s, v in self.driver.items() if signals or s != "pcrc/signals"}
-        if held_ns is not None:
-            yield from held_samples(streams, held_ns)
-            return
-        for stream, samples in streams.items():
+        ``held_ns``, only those a replay on that tick step needs (:func:`held_streams`)."""
+        for stream, samples in self.driver_streams(signals=signals, held_ns=held_ns).items():
             for stamp, f in samples:
                 yield stamp, stream, f
+
+    def driver_streams(self, *, signals: bool, held_ns: int | None = None) -> dict[str, Samples]:
+        """:meth:`driver_samples` per stream (each a sequence of ``(stamp, fields)``, a
+        :class:`~pcrc_nodes.core.stream.replay.Columns` where the decoder gave one)."""
+        streams: dict[str, Samples] = {
+            s: v for s, v in self.driver.items() if signals or s != "pcrc/signals"
+        }
+        return streams if held_ns is None else held_streams(streams, held_ns)
 
 
 @functools.lru_cache(maxsize=256)

@@ -53,13 +53,13 @@ def replay_signals(
 ) -> tuple[list[float], list[dict[str, float]]]:
     """The case study's signals extracted from the bag's driver data, on the live tick grid.
 
-    ``held_only`` extracts only the driver samples some tick holds (``held_samples``), which
+    ``held_only`` extracts only the driver samples some tick holds (``held_streams``), which
     gives the same ticks as extracting every sample, as the live nodes do (``False``)."""
     step_ns = round(case.role_change.t_step * _NS)
     extractors, signals = extractors_for(bag, step_ns)
     names = sorted(Pipeline(case).signals)
-    samples = bag.driver_samples(signals=signals, held_ns=step_ns if held_only else None)
-    return grid_signals(extractors.run(samples), names, step_ns)
+    streams = bag.driver_streams(signals=signals, held_ns=step_ns if held_only else None)
+    return grid_signals(extractors.run_streams(streams), names, step_ns)
 
 
 def replay(bag: BagContents, case: CaseStudy, *, held_only: bool = True) -> list[TickResult]:

@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -24,6 +25,7 @@ __all__ = [
     "Nearest",
     "PathVariation",
     "PoseFrames",
+    "PoseGeometry",
     "WallPlane",
     "blasting_angle_deg",
     "blasting_point",
@@ -31,6 +33,7 @@ __all__ = [
     "matrix_from_quat_xyzw",
     "nozzle_axis",
     "pose_from_xyz_quat",
+    "pose_geometry",
     "quat_axis_z",
 ]
 
@@ -265,6 +268,62 @@ def blasting_angle_deg(axis: ArrayLike, wall: WallPlane) -> float:
     return math.degrees(math.asin(s))
 
 
+class PoseGeometry(NamedTuple):
+    """Per nozzle pose of many: whether the axis meets the wall, the blasting point there
+    (u, v; NaN where it does not) and the blasting angle (deg)."""
+
+    hits: NDArray[np.bool_]
+    u: FloatArray
+    v: FloatArray
+    angle: list[float]
+
+
+def pose_geometry(
+    positions: FloatArray, orientations: FloatArray, wall: WallPlane
+) -> PoseGeometry | None:
+    """:func:`quat_axis_z`, :func:`blasting_uv` and :func:`blasting_angle_deg` of many poses
+    (rows x, y, z and x, y, z, w) at once, bit for bit: the same float operations in the same
+    order, elementwise (asin per value, by ``math`` as the one-pose code). None when a pose is
+    one the one-pose code refuses (a value not finite, a zero quaternion or axis): the caller
+    then takes them one at a time, which says why."""
+    pos = np.asarray(positions, dtype=np.float64)
+    q = np.asarray(orientations, dtype=np.float64)
+    if (
+        pos.ndim != 2
+        or pos.shape[1:] != (3,)
+        or q.shape != (len(pos), 4)
+        or not (np.isfinite(pos).all() and np.isfinite(q).all())
+    ):
+        return None
+    x, y, z, w = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
+    n = np.sqrt(x * x + y * y + z * z + w * w)
+    if not (n >= 1e-9).all():
+        return None
+    x, y, z, w = x / n, y / n, z / n, w / n
+    d0 = 2 * (x * z + y * w)
+    d1 = 2 * (y * z - x * w)
+    d2 = 1 - 2 * (x * x + y * y)
+    o, u_ax, v_ax, nrm = wall._f
+    dd = np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+    if not (np.isfinite(dd).all() and (dd >= 1e-12).all()):
+        return None
+    denom = d0 * nrm[0] + d1 * nrm[1] + d2 * nrm[2]
+    p0, p1, p2 = pos[:, 0], pos[:, 1], pos[:, 2]
+    with np.errstate(divide="ignore", invalid="ignore"):  # (where the axis misses the wall)
+        t = ((o[0] - p0) * nrm[0] + (o[1] - p1) * nrm[1] + (o[2] - p2) * nrm[2]) / denom
+    big = np.where(dd > 1.0, dd, 1.0)  # max(1.0, |d|)
+    hits = ~(np.abs(denom) < _PARALLEL * big) & ~(t < 0)
+    e0 = p0 + t * d0 - o[0]
+    e1 = p1 + t * d1 - o[1]
+    e2 = p2 + t * d2 - o[2]
+    u = np.where(hits, e0 * u_ax[0] + e1 * u_ax[1] + e2 * u_ax[2], np.nan)
+    v = np.where(hits, e0 * v_ax[0] + e1 * v_ax[1] + e2 * v_ax[2], np.nan)
+    sin = np.abs(denom) / dd
+    sin = np.where(sin < 1.0, sin, 1.0)  # min(1.0, ...)
+    angle = [math.degrees(math.asin(a)) for a in sin.tolist()]
+    return PoseGeometry(hits, u, v, angle)
+
+
 class PathVariation:
     """Path variation p (4.31) from successive blasting points, fed one sample at a time.
 
@@ -391,6 +450,24 @@ class ExpectedPath:
                 best, i, t_i, proj = dist, k, t, (qx, qy)
         s = float(self._s0[i] + t_i * math.sqrt(float(self._len2[i])))
         return Nearest(best, int(self.sections[i]), s, np.array(proj))
+
+    def nearest_many(self, u: FloatArray, v: FloatArray) -> tuple[list[float], list[int]]:
+        """:meth:`nearest`'s distance and section of many finite points at once, bit for bit
+        (the same operations per segment, elementwise; the first of equal distances)."""
+        px = np.asarray(u, dtype=np.float64)
+        py = np.asarray(v, dtype=np.float64)
+        dists = []
+        for ax, ay, dx, dy, len2 in self._segments:
+            t = ((px - ax) * dx + (py - ay) * dy) / len2
+            t = np.where(t > 0.0, t, 0.0)
+            t = np.where(t < 1.0, t, 1.0)
+            ex = ax + t * dx - px
+            ey = ay + t * dy - py
+            dists.append(np.sqrt(ex * ex + ey * ey))
+        stacked = np.stack(dists, axis=1)
+        k = np.argmin(stacked, axis=1)
+        best = stacked[np.arange(len(px)), k]
+        return best.tolist(), self.sections[k].tolist()
 
     def distance(self, point: ArrayLike) -> float:
         """Distance (m) from a 2-D point to the path."""

@@ -24,6 +24,7 @@ from pcrc_nodes.core.observe.blasting import (
     WallPlane,
     blasting_angle_deg,
     blasting_uv,
+    pose_geometry,
     quat_axis_z,
 )
 from pcrc_nodes.core.observe.kinematics import UR10
@@ -166,6 +167,49 @@ class BlastingExtractor:
             (stamp_ns, "path_error", err),
             (stamp_ns, "section", float(section)),
         ]
+        return out
+
+    def feed_many(
+        self, stamps: Sequence[int], positions: ArrayLike, orientations: ArrayLike
+    ) -> list[SignalSample]:
+        """:meth:`feed` of each of many nozzle-pose samples in turn (rows x, y, z and x, y, z,
+        w), the same samples in the same order: the pointwise geometry computed for all at
+        once (:func:`~pcrc_nodes.core.observe.blasting.pose_geometry`,
+        :meth:`~pcrc_nodes.core.observe.blasting.ExpectedPath.nearest_many`), the tick hold
+        and the path variation sample by sample. Poses through :attr:`frames`, or ones the
+        one-pose code refuses, are fed one at a time."""
+        pos = np.asarray(positions, dtype=np.float64)
+        ori = np.asarray(orientations, dtype=np.float64)
+        geo = None if self.frames is not None else pose_geometry(pos, ori, self.wall)
+        if geo is not None and not (
+            np.isfinite(geo.u[geo.hits]).all() and np.isfinite(geo.v[geo.hits]).all()
+        ):
+            geo = None  # (a point nearest() would refuse)
+        if geo is None:
+            out: list[SignalSample] = []
+            for k, stamp in enumerate(stamps):
+                out += self.feed(int(stamp), pos[k], ori[k])
+            return out
+        hits = geo.hits.tolist()
+        us, vs = geo.u.tolist(), geo.v.tolist()
+        dist, section = self.path.nearest_many(
+            np.where(geo.hits, geo.u, 0.0), np.where(geo.hits, geo.v, 0.0)
+        )
+        hold, pv = self.hold.feed, self.pv.update
+        out = []
+        for k, stamp in enumerate(stamps):
+            b = (us[k], vs[k]) if hits[k] else None
+            for tick, held in hold(stamp, b):
+                out.append((tick, "path_variation", pv(tick / _NS, held)))  # type: ignore[arg-type]
+            if b is None:
+                err, sec = NO_POINT_ERROR, 0
+            else:
+                err, sec = dist[k], section[k]
+            out += [
+                (stamp, "blasting_angle", geo.angle[k]),
+                (stamp, "path_error", err),
+                (stamp, "section", float(sec)),
+            ]
         return out
 
 

@@ -34,8 +34,10 @@ __all__ = [
     "Columns",
     "DriverSample",
     "Extractors",
+    "Samples",
     "grid_signals",
     "held_samples",
+    "held_streams",
     "scenario_samples",
 ]
 
@@ -114,14 +116,16 @@ class Columns(Sequence[tuple[int, dict[str, Any]]]):
         return f"Columns({len(self)} samples, fields {sorted(self.values)})"
 
 
-def held_samples(
-    streams: Mapping[str, Sequence[tuple[int, Mapping[str, Any]]]], step_ns: int
-) -> Iterator[DriverSample]:
-    """The driver samples of ``streams`` a replay on the grid ``k * step_ns`` needs: for the
-    :data:`HOLD_SAFE` streams only those some tick holds (:meth:`TickGrid.held_mask`; a stream
-    whose stamps do not increase strictly is passed whole), every sample of the others. The
-    extractors and the tick engine fed these give exactly the ticks they give fed all."""
+Samples = Sequence[tuple[int, Mapping[str, Any]]]
+
+
+def held_streams(streams: Mapping[str, Samples], step_ns: int) -> dict[str, Samples]:
+    """The samples of ``streams`` a replay on the grid ``k * step_ns`` needs, per stream: for
+    the :data:`HOLD_SAFE` streams only those some tick holds (:meth:`TickGrid.held_mask`; a
+    stream whose stamps do not increase strictly is kept whole), every sample of the others.
+    The extractors and the tick engine fed these give exactly the ticks they give fed all."""
     grid = TickGrid(step_ns)
+    out: dict[str, Samples] = {}
     for stream, samples in streams.items():
         if stream in HOLD_SAFE and len(samples) > 1:
             cols = samples if isinstance(samples, Columns) else None
@@ -129,6 +133,13 @@ def held_samples(
             if np.all(stamps[1:] > stamps[:-1]):
                 keep = np.flatnonzero(grid.held_mask(stamps))
                 samples = cols.take(keep) if cols is not None else [samples[int(i)] for i in keep]
+        out[stream] = samples
+    return out
+
+
+def held_samples(streams: Mapping[str, Samples], step_ns: int) -> Iterator[DriverSample]:
+    """:func:`held_streams` as driver samples, stream after stream."""
+    for stream, samples in held_streams(streams, step_ns).items():
         for stamp, f in samples:
             yield stamp, stream, f
 
@@ -201,6 +212,25 @@ class Extractors:
         """Signal samples of a whole driver stream, in order."""
         for stamp, stream, f in samples:
             yield from self.feed(stamp, stream, f)
+
+    def run_streams(self, streams: Mapping[str, Samples]) -> Iterator[SignalSample]:
+        """:meth:`run` of the streams' samples, stream after stream: the same signal samples
+        in the same order (a test pins it on every shipped bag). A nozzle-pose stream held
+        as :class:`Columns` goes through the blasting extractor at once
+        (:meth:`~pcrc_nodes.core.observe.extract.BlastingExtractor.feed_many`)."""
+        for stream, samples in streams.items():
+            b = self.blasting
+            if (
+                stream == "nozzle/pose"
+                and b is not None
+                and isinstance(samples, Columns)
+                and {"position", "orientation"} <= samples.values.keys()
+            ):
+                v = samples.values
+                yield from b.feed_many(samples.stamps.tolist(), v["position"], v["orientation"])
+                continue
+            for stamp, f in samples:
+                yield from self.feed(stamp, stream, f)
 
 
 def grid_signals(

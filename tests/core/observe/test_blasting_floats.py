@@ -18,8 +18,10 @@ from pcrc_nodes.core.observe.blasting import (
     WallPlane,
     blasting_angle_deg,
     blasting_uv,
+    pose_geometry,
     quat_axis_z,
 )
+from pcrc_nodes.core.observe.extract import BlastingExtractor
 
 _F = st.floats(-10.0, 10.0, allow_nan=False, allow_infinity=False)
 VEC3 = st.tuples(_F, _F, _F)
@@ -140,3 +142,50 @@ def test_a_stamp_days_ahead_costs_bounded_work() -> None:
     ticks = [t for t, name, _ in out if name == "path_variation"]
     assert len(ticks) == 100 and ticks[-1] == late // 100_000_000 * 100_000_000
     assert ex.hold.skipped == (late - 1_000_000_000) // 100_000_000 - 100
+
+
+# --- many poses at once (a replay's batch form) -------------------------------------------------
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.lists(st.tuples(VEC3, QUAT), min_size=1, max_size=40),
+    st.floats(-math.pi, math.pi),
+    VEC3,
+)
+def test_pose_geometry_is_the_one_pose_geometry(
+    poses: list[tuple[tuple[float, ...], tuple[float, ...]]],
+    angle: float,
+    origin: tuple[float, float, float],
+) -> None:
+    """pose_geometry gives, pose by pose, quat_axis_z + blasting_uv + blasting_angle_deg, and
+    nearest_many the nearest distance and section, to the last bit (misses included)."""
+    wall = _wall(angle, origin)
+    path = ExpectedPath.rectangle_loop(-1.0, -0.5, 2.0, 1.0)
+    pos = np.array([p for p, _ in poses])
+    ori = np.array([q for _, q in poses])
+    geo = pose_geometry(pos, ori, wall)
+    assert geo is not None
+    dist, sec = path.nearest_many(np.where(geo.hits, geo.u, 0.0), np.where(geo.hits, geo.v, 0.0))
+    for k, (p, q) in enumerate(poses):
+        axis = quat_axis_z(q)
+        uv = blasting_uv(p, axis, wall)
+        assert repr(geo.angle[k]) == repr(blasting_angle_deg(axis, wall))
+        assert bool(geo.hits[k]) is (uv is not None)
+        if uv is not None and all(map(math.isfinite, uv)):
+            assert (repr(float(geo.u[k])), repr(float(geo.v[k]))) == (repr(uv[0]), repr(uv[1]))
+            near = path.nearest(uv)
+            assert (repr(dist[k]), sec[k]) == (repr(near.distance), near.section)
+
+
+def test_pose_geometry_refuses_what_one_pose_refuses() -> None:
+    """A pose the one-pose code raises on (not finite, a zero quaternion) gives None: the
+    extractor then feeds the poses one at a time, which raise as before."""
+    wall = _wall(0.3, (0.0, 1.0, 0.0))
+    good = ([0.1, 0.0, 0.2], [0.0, 0.7071067811865476, 0.0, 0.7071067811865476])
+    for bad in (([np.nan, 0.0, 0.0], good[1]), (good[0], [0.0, 0.0, 0.0, 0.0])):
+        pos, ori = np.array([good[0], bad[0]]), np.array([good[1], bad[1]])
+        assert pose_geometry(pos, ori, wall) is None
+        ex = BlastingExtractor(wall, ExpectedPath.rectangle_loop(0, 0, 1, 1), 100_000_000)
+        with pytest.raises(ValueError):
+            ex.feed_many([1, 2], pos, ori)
