@@ -381,9 +381,17 @@ class _Lockstep:
                     odd = ((byte >= 0x80) | (byte == 0)) & (cols < length[:, None])
                     check = np.flatnonzero(odd.any(axis=1))
                     idx, start, length = idx[check], start[check], length[check]
-                for i, a, m in zip(idx.tolist(), start.tolist(), length.tolist(), strict=True):
-                    raw = data[a : a + m]  # decode_text's rules, inlined: this runs per string
-                    if 0 in raw:
+                rows = idx.tolist()
+                raws = [
+                    data[a : a + m] for a, m in zip(start.tolist(), length.tolist(), strict=True)
+                ]
+                decoded = _texts(raws) if wanted and elem == -1 else None
+                if decoded is not None:  # every one NUL-free UTF-8: decoded in one go
+                    for i, text in zip(rows, decoded, strict=True):
+                        out[i][path] = text
+                    continue
+                for i, raw in zip(rows, raws, strict=True):
+                    if 0 in raw:  # decode_text's rules, inlined: this runs per string
                         bad[i] = True  # walked alone, it says why
                         continue
                     try:
@@ -402,6 +410,19 @@ class _Lockstep:
         for (i, path), texts in seqs.items():
             out[i][path] = tuple(texts[k] for k in range(len(texts)))
         return [*out]
+
+
+def _texts(raws: list[bytes]) -> list[str] | None:
+    """Each of ``raws`` decoded as UTF-8, or None if one holds a NUL or is not UTF-8 (then
+    each is judged alone). Joined by NULs and decoded once: a NUL is no part of a multi-byte
+    sequence, so the whole decodes iff each one does, and splits back into them."""
+    joined = b"\x00".join(raws)
+    if joined.count(0) != len(raws) - 1:
+        return None
+    try:
+        return joined.decode("utf-8").split("\x00")
+    except UnicodeDecodeError:
+        return None
 
 
 #: numpy dtype -> struct format character

@@ -50,6 +50,7 @@ from pcrc_nodes.bags.jexo_events import (
     event_kind,
     header_stamp,
 )
+from pcrc_nodes.core.model.control import Authority
 
 if TYPE_CHECKING:
     from pcrc_nodes.bags.live import LiveResult
@@ -279,10 +280,14 @@ def run_batch(events: list[Event]) -> dict[str, Any]:
     if not events:
         return run_inputs(events)
     stamps, codes, values = zip(*events, strict=True)
-    code = np.array(codes, dtype=np.int64)
+    code = np.fromiter(codes, dtype=np.int64, count=len(codes))
     at = {c: np.flatnonzero(code == c) for c in range(len(ORDER))}
-    vals = {c: [values[i] for i in at[c].tolist()] for c in at}
-    times = {c: [stamps[i] / _NS for i in at[c].tolist()] for c in at}
+    rows = {c: at[c].tolist() for c in at}
+    vals = {c: list(map(values.__getitem__, rows[c])) for c in at}
+    times = {  # model time as the pipeline takes it (stamp / 1e9 in Python: correctly rounded)
+        c: [stamps[i] / _NS for i in rows[c]]
+        for c in (EV_WRENCH, EV_FRAME, EV_REACTION, EV_ARBITER)
+    }
     frames = vals[EV_FRAME]
     if any(not isinstance(f, np.ndarray) or f.dtype != np.uint8 for f in frames):
         return run_inputs(events)
@@ -290,13 +295,11 @@ def run_batch(events: list[Event]) -> dict[str, Any]:
         np.stack(frames).reshape(len(frames), -1) if frames else np.zeros((0, 1), dtype=np.uint8)
     )
     lines = AssistPipeline().guide.lines
-    poses = vals[EV_POSE]
-    xs = np.array([v[0] for v in poses], dtype=np.float64)
-    ys = np.array([v[1] for v in poses], dtype=np.float64)
-    near = nearest_distances(lines, xs, ys)
+    poses = np.array(vals[EV_POSE], dtype=np.float64).reshape(-1, 2)
+    near = nearest_distances(lines, poses[:, 0], poses[:, 1])
     decided = replay_decisions(
         Column(at[EV_WRENCH], times[EV_WRENCH], vals[EV_WRENCH]),
-        Column(at[EV_POSE], times[EV_POSE], near),
+        Column(at[EV_POSE], [], near),
         Frames(at[EV_FRAME], times[EV_FRAME], cells),
         Column(at[EV_REACTION], times[EV_REACTION], vals[EV_REACTION]),
         Column(
@@ -314,11 +317,15 @@ def run_batch(events: list[Event]) -> dict[str, Any]:
     t_w, v_w = times[EV_WRENCH], vals[EV_WRENCH]
     return {
         "t": [t_w[i] for i in ticks],
-        "authority": [d.authority.value for _, d in decided],
+        "authority": [_VALUE[d.authority] for _, d in decided],
         "reason": [d.reason for _, d in decided],
         "f_h": [v_w[i][3] for i in ticks],
         "f_g": [sum_v[k] for k in newest],
     }
+
+
+#: an authority's value by member (a dict lookup: cheaper than ``.value`` per tick)
+_VALUE = {a: a.value for a in Authority}
 
 
 def run_inputs(events: list[Event]) -> dict[str, Any]:

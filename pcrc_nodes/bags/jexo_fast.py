@@ -170,8 +170,9 @@ def _events(bag: Path, raw: RawBag, names: dict[str, int]) -> JexoInputs:
     code = np.concatenate(codes)
     # ties: by topic, then in log-time order
     order = np.lexsort((np.concatenate(logged), code, stamp))
-    s, c = stamp.tolist(), code.tolist()
-    return JexoInputs([(s[i], c[i], values[i]) for i in order.tolist()], inputs.counts)
+    picked = list(map(values.__getitem__, order.tolist()))
+    events = list(zip(stamp[order].tolist(), code[order].tolist(), picked, strict=True))
+    return JexoInputs(events, inputs.counts)
 
 
 def _accept(inputs: AssistInputs, code: int, stamp: NDArray[np.int64], vals: Any) -> Any:

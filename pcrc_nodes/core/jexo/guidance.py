@@ -15,6 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pcrc_nodes.core.jexo.params import JexoParams
+from pcrc_nodes.core.observe.norms import row_norms
 
 __all__ = [
     "PATHS",
@@ -159,28 +160,18 @@ class ClosedPath:
 
 
 def nearest_distances(paths: Sequence[ClosedPath], xs: F64, ys: F64) -> list[float]:
-    """``min(path.distance(x, y) for path in paths)`` for many points, bit for bit. A path's
-    |D| is a norm by BLAS's dot (:meth:`ClosedPath.distance`), whose last bit plain
-    arithmetic cannot promise, so the squared lengths in plain floats only rule out the paths
-    clearly farther (by a relative 1e-9, a million times the rounding of either); the norms
-    are taken of the others, one by one, and the least kept as ``min`` keeps it."""
+    """``min(path.distance(x, y) for path in paths)`` for many points, bit for bit: each
+    path's offsets D as :meth:`ClosedPath.offsets` gives them, their norms by
+    :func:`~pcrc_nodes.core.observe.norms.row_norms` (BLAS's dot, as ``distance``), and the least kept as ``min`` keeps it (the first of equal ones; a
+    NaN first stays)."""
     if not paths:
         raise ValueError("nearest_distances needs one path or more")
-    offsets = [p.offsets(xs, ys) for p in paths]
-    sq = np.stack([dx * dx + dy * dy for dx, dy in offsets])
-    near = sq <= sq.min(axis=0) * (1.0 + 1e-9)
-    near |= np.isnan(sq).any(axis=0)  # a NaN point: every path, as min would see them
-    norm = paths[0].norm
-    cols = [(dx.tolist(), dy.tolist()) for dx, dy in offsets]
-    single = near.sum(axis=0) == 1
-    first = np.argmax(near, axis=0).tolist()
-    out: list[float] = []
-    for i, (one, k) in enumerate(zip(single.tolist(), first, strict=True)):
-        if one:
-            out.append(norm(cols[k][0][i], cols[k][1][i]))
-        else:
-            out.append(min(norm(cols[j][0][i], cols[j][1][i]) for j in np.flatnonzero(near[:, i])))
-    return out
+    best: F64 | None = None
+    for p in paths:
+        d = row_norms(np.stack(p.offsets(xs, ys), axis=1))
+        best = d if best is None else np.where(d < best, d, best)
+    assert best is not None
+    return best.tolist()  # type: ignore[no-any-return]
 
 
 def guidance_force(

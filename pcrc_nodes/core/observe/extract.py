@@ -28,6 +28,7 @@ from pcrc_nodes.core.observe.blasting import (
     quat_axis_z,
 )
 from pcrc_nodes.core.observe.kinematics import UR10
+from pcrc_nodes.core.observe.norms import row_norms
 from pcrc_nodes.core.safety.gate import SwitchPosition, switch_position
 
 __all__ = [
@@ -109,6 +110,12 @@ class ForceExtractor:
     def feed(self, stamp_ns: int, force: ArrayLike) -> list[SignalSample]:
         """One wrench sample."""
         return [(stamp_ns, self.name, float(np.linalg.norm(np.asarray(force, dtype=float))))]
+
+    def feed_many(self, stamps: Sequence[int], forces: ArrayLike) -> list[SignalSample]:
+        """:meth:`feed` of each of many wrench samples (rows F_x, F_y, F_z), the norms at once
+        (:func:`~pcrc_nodes.core.observe.norms.row_norms`: the same bits)."""
+        name = self.name
+        return [(s, name, f) for s, f in zip(stamps, row_norms(forces).tolist(), strict=True)]
 
 
 class BlastingExtractor:
@@ -262,3 +269,9 @@ class HoistExtractor:
     def handle(stamp_ns: int, force: ArrayLike) -> list[SignalSample]:
         """Handlebar force magnitude."""
         return [(stamp_ns, "handle_force", float(np.linalg.norm(np.asarray(force, dtype=float))))]
+
+    @staticmethod
+    def handle_many(stamps: Sequence[int], forces: ArrayLike) -> list[SignalSample]:
+        """:meth:`handle` of each of many samples (rows F_x, F_y, F_z), the norms at once."""
+        norms = row_norms(forces).tolist()
+        return [(s, "handle_force", f) for s, f in zip(stamps, norms, strict=True)]

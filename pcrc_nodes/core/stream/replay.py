@@ -215,22 +215,34 @@ class Extractors:
 
     def run_streams(self, streams: Mapping[str, Samples]) -> Iterator[SignalSample]:
         """:meth:`run` of the streams' samples, stream after stream: the same signal samples
-        in the same order (a test pins it on every shipped bag). A nozzle-pose stream held
-        as :class:`Columns` goes through the blasting extractor at once
-        (:meth:`~pcrc_nodes.core.observe.extract.BlastingExtractor.feed_many`)."""
+        in the same order (a test pins it on every shipped bag). Streams held as
+        :class:`Columns` go through their extractor at once where it has a batch form: the
+        nozzle poses' geometry
+        (:meth:`~pcrc_nodes.core.observe.extract.BlastingExtractor.feed_many`) and the force
+        norms (``ForceExtractor.feed_many``, ``HoistExtractor.handle_many``)."""
         for stream, samples in streams.items():
-            b = self.blasting
-            if (
-                stream == "nozzle/pose"
-                and b is not None
-                and isinstance(samples, Columns)
-                and {"position", "orientation"} <= samples.values.keys()
-            ):
-                v = samples.values
-                yield from b.feed_many(samples.stamps.tolist(), v["position"], v["orientation"])
+            many = self._many(stream, samples) if isinstance(samples, Columns) else None
+            if many is not None:
+                yield from many
                 continue
             for stamp, f in samples:
                 yield from self.feed(stamp, stream, f)
+
+    def _many(self, stream: str, cols: Columns) -> list[SignalSample] | None:
+        """The signal samples of a whole stream by its extractor's batch form, or None."""
+        v = cols.values
+        force = v.get("force")
+        rows = force is not None and force.ndim == 2
+        if stream == "nozzle/pose" and self.blasting is not None:
+            if {"position", "orientation"} <= v.keys():
+                return self.blasting.feed_many(
+                    cols.stamps.tolist(), v["position"], v["orientation"]
+                )
+        elif stream == "handlebar/wrench" and self.force is not None and rows:
+            return self.force.feed_many(cols.stamps.tolist(), v["force"])
+        elif stream == "hoist/handle_wrench" and self.hoist is not None and rows:
+            return self.hoist.handle_many(cols.stamps.tolist(), v["force"])
+        return None
 
 
 def grid_signals(
