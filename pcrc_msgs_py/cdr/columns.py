@@ -520,15 +520,35 @@ def decode(
         cand = np.flatnonzero(todo & (lengths == length))
         members = np.array([i], dtype=np.int64)
         if len(cand):
-            base = int(s[i])
-            cols = np.concatenate(
-                [np.arange(off - base, off - base + size) for off, size in lay.structure]
-            )
-            same = (arr[s[cand][:, None] + cols] == arr[base + cols]).all(axis=1)
+            same = _same_structure(arr, s[cand], int(s[i]), lay.structure)
             members = np.concatenate([members, cand[same]])
             todo[cand[same]] = False
         out.groups.append(_group(arr, members, s[members], lay, int(s[i]), fields))
     return out
+
+
+def _same_structure(
+    arr: NDArray[np.uint8], starts: NDArray[np.int64], base: int, structure: list[tuple[int, int]]
+) -> NDArray[np.bool_]:
+    """Which messages starting at ``starts`` have the template's (at ``base``) bytes at every
+    structure range. Ranges a few bytes apart are first compared as one block, padding
+    included (wide blocks as rows of a strided view); a message whose blocks differ is then
+    compared range by range, so padding that differs never splits a layout."""
+    ranges = sorted((off - base, size) for off, size in structure)
+    blocks: list[list[int]] = []
+    for off, size in ranges:
+        if blocks and off - blocks[-1][1] <= 3:
+            blocks[-1][1] = max(blocks[-1][1], off + size)
+        else:
+            blocks.append([off, off + size])
+    same = np.ones(len(starts), dtype=bool)
+    for lo, hi in blocks:
+        same &= (_gather(arr, starts + lo, hi - lo) == arr[base + lo : base + hi]).all(axis=1)
+    if not same.all():
+        cols = np.concatenate([np.arange(off, off + size) for off, size in ranges])
+        r = np.flatnonzero(~same)
+        same[r] = (arr[starts[r][:, None] + cols] == arr[base + cols]).all(axis=1)
+    return same
 
 
 def _group(

@@ -223,7 +223,10 @@ class _Scan:
             self.last = max(self.last, int(every.max()))
         if not self.unchecked:
             return
-        parts = self.unchecked
+        # each channel in file order: by chunk, then by offset in it (chunks lie one after
+        # another in the joined data, an offset within its own chunk); the parts (one per
+        # chunk and channel) put in that order first, usually leave nothing to sort
+        parts = sorted(self.unchecked, key=lambda p: (p[0], p[2]))
         sizes = [len(e) for _, e, _, _ in parts]
         cids = np.repeat(np.array([c for c, _, _, _ in parts], dtype=np.int64), sizes)
         table = np.concatenate([e for _, e, _, _ in parts])
@@ -233,12 +236,14 @@ class _Scan:
         if (rel < 0).any() or (rel > size - 31).any():  # (no sum that could overflow)
             raise _IndexMismatchError("an index offset past its chunk")
         limit = base + size
-        # each channel in file order: by chunk, then by offset in it (chunks lie one after
-        # another, an offset within its own: by where it is in the joined data)
         at = base + rel
-        order = np.lexsort((at, cids))
-        cids, times, limit = cids[order], table[order, 0], limit[order]
-        off = offset + at[order]
+        same = cids[1:] == cids[:-1]
+        if (at[1:][same] > at[:-1][same]).all():  # already in order
+            times = table[:, 0]
+        else:
+            order = np.lexsort((at, cids))
+            cids, times, limit, at = cids[order], table[order, 0], limit[order], at[order]
+        off = offset + at
         limit = offset + limit
         # the 31 bytes of each record's header (rows of a strided view: no index array)
         head = np.lib.stride_tricks.sliding_window_view(data, 31)[off]

@@ -489,3 +489,44 @@ def test_lockstep_garbage_is_what_reading_one_by_one_says(
     blob, starts, ends = _concat(payloads)
     schema = SCHEMAS[msgtype]
     assert _lockstep(blob, starts, ends, schema) == _one_by_one(blob, starts, ends, schema)
+
+
+def test_padding_that_differs_does_not_split_a_layout_but_a_string_does() -> None:
+    """Messages equal but for their padding bytes (a writer may leave them unset) share one
+    group; one of the same length whose name differs by a byte gets a group of its own."""
+    msg = STORE.types["sensor_msgs/msg/JointState"]
+    header = STORE.types["std_msgs/msg/Header"]
+    stamp = STORE.types["builtin_interfaces/msg/Time"]
+
+    def raw(names: list[str], sec: int) -> bytes:
+        m = msg(
+            header=header(stamp=stamp(sec=sec, nanosec=0), frame_id="f"),
+            name=names,
+            position=np.arange(len(names), dtype=float),
+            velocity=np.zeros(0),
+            effort=np.zeros(0),
+        )
+        return bytes(STORE.serialize_cdr(m, "sensor_msgs/msg/JointState"))
+
+    names = ["ab", "cdef", "g"]  # 3 + 5 + 2 bytes with their NULs: padding after each
+    base = raw(names, 1)
+    lay = cdr.walk(base, 0, len(base), SCHEMAS["sensor_msgs/msg/JointState"])
+    covered = {p for off, size in lay.structure for p in range(off, off + size)}
+    numbers = {
+        p
+        for off, dtype, count in lay.numbers.values()
+        for p in range(off, off + count * np.dtype(dtype).itemsize)
+    }
+    padding = [p for p in range(len(base)) if p not in covered and p not in numbers and p >= 4]
+    assert padding  # the layout has padding bytes to dirty
+    dirty = bytearray(raw(names, 2))
+    for p in padding:
+        dirty[p] = 0xAB
+    other = raw(["ab", "cdeX", "g"], 3)
+    assert len(other) == len(base)
+    blob = base + bytes(dirty) + other
+    n = len(base)
+    starts = np.array([0, n, 2 * n], dtype=np.int64)
+    out = cdr.decode(blob, starts, starts + n, SCHEMAS["sensor_msgs/msg/JointState"])
+    assert sorted(sorted(g.index.tolist()) for g in out.groups) == [[0, 1], [2]]
+    assert {g.strings["name"] for g in out.groups} == {tuple(names), ("ab", "cdeX", "g")}
