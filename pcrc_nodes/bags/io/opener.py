@@ -138,16 +138,61 @@ def mcap_files(p: Path) -> list[Path] | None:
     if not meta.is_file():
         return None
     try:
-        loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
-        info = yaml.load(meta.read_text(encoding="utf-8"), Loader=loader)[
-            "rosbag2_bagfile_information"
-        ]
+        info = _bag_information(meta.read_text(encoding="utf-8"))
         if info.get("storage_identifier") != "mcap" or info.get("compression_mode"):
             return None
         files = [p / str(f) for f in info["relative_file_paths"]]
     except (yaml.YAMLError, KeyError, TypeError, AttributeError, UnicodeDecodeError):
         return None  # rosbags names what is wrong
     return files if files and all(f.is_file() for f in files) else None
+
+
+#: the metadata keys the MCAP reader needs
+_INFO_KEYS = frozenset(("storage_identifier", "compression_mode", "relative_file_paths"))
+
+
+def _bag_information(text: str) -> Any:
+    """``yaml.safe_load(text)["rosbag2_bagfile_information"]`` as far as :func:`mcap_files`
+    reads it: the document composed in full (every syntax error raised), its nodes resolved
+    by the safe loader, but only the keys it reads constructed, which halves the cost on the
+    shipped bags (most of a metadata file is the topics' QoS). A document with tags, anchors
+    or aliases, or a key that is not a plain string, is loaded in full."""
+    loader_type = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+    if "!" in text or "&" in text or "*" in text:
+        return yaml.load(text, Loader=loader_type)["rosbag2_bagfile_information"]
+    loader = loader_type(text)
+    try:
+        root = loader.get_single_node()
+        info = _mapping_value(root, "rosbag2_bagfile_information")
+        if info is None or not _plain_keys(info):  # the whole document, as safe_load
+            return loader.construct_document(root)["rosbag2_bagfile_information"]
+        out: dict[str, Any] = {}
+        for k, v in info.value:
+            if k.value in _INFO_KEYS:
+                out[k.value] = loader.construct_object(v, deep=True)
+        return out
+    finally:
+        loader.dispose()
+
+
+def _plain_keys(node: yaml.Node) -> bool:
+    """``node`` is a mapping whose keys are all string scalars (no merge key)."""
+    return isinstance(node, yaml.MappingNode) and all(
+        isinstance(k, yaml.ScalarNode) and k.tag == "tag:yaml.org,2002:str" and k.value != "<<"
+        for k, _ in node.value
+    )
+
+
+def _mapping_value(node: yaml.Node | None, key: str) -> yaml.Node | None:
+    """The node under ``key`` of a mapping of plain keys (the last one, as a dict keeps it),
+    or None if ``node`` is not such a mapping or has no ``key``."""
+    if node is None or not _plain_keys(node):
+        return None
+    found: yaml.Node | None = None
+    for k, v in node.value:
+        if k.value == key:
+            found = v
+    return found
 
 
 def open_bag(
