@@ -100,6 +100,13 @@ class ManipulabilityExtractor:
         """One joint-state sample (positions in JOINT_NAMES order)."""
         return [(stamp_ns, self.name, self.robot.manipulability(q))]
 
+    def feed_many(self, stamps: Sequence[int], qs: ArrayLike) -> list[SignalSample]:
+        """:meth:`feed` of each of many joint-state samples (one row of positions each),
+        the same values (``UR10.manipulability_many``)."""
+        name = self.name
+        w = self.robot.manipulability_many(qs)
+        return [(s, name, v) for s, v in zip(stamps, w, strict=True)]
+
 
 @dataclass
 class ForceExtractor:
@@ -236,6 +243,26 @@ class SwitchExtractor:
                 1.0 if switch_position(buttons, e, p) is SwitchPosition.ENABLE else 0.0,
             )
             for name, (e, p) in self.mapping.items()
+        ]
+
+    def feed_many(self, stamps: Sequence[int], buttons: ArrayLike) -> list[SignalSample]:
+        """:meth:`feed` of each of many Joy samples (one row of buttons each), the same
+        samples in the same order, each switch's position for all rows at once; rows too
+        short for a switch are fed one at a time (which raises as before)."""
+        b = np.asarray(buttons)
+        if b.ndim != 2 or any(b.shape[1] <= max(e, p) for e, p in self.mapping.values()):
+            out: list[SignalSample] = []
+            for k, stamp in enumerate(stamps):
+                out += self.feed(stamp, [int(x) for x in b[k]])
+            return out
+        columns = []
+        for name, (e, p) in self.mapping.items():
+            on = b[:, e] != 0
+            if p >= 0:
+                on &= b[:, p] == 0  # the panic contact wins
+            columns.append((name, np.where(on, 1.0, 0.0).tolist()))
+        return [
+            (stamp, name, values[k]) for k, stamp in enumerate(stamps) for name, values in columns
         ]
 
 

@@ -135,6 +135,17 @@ class UR10:
         J = self.jacobian(q)
         return math.sqrt(max(0.0, float(np.linalg.det(J @ J.T))))
 
+    def manipulability_many(self, qs: ArrayLike) -> list[float]:
+        """:meth:`manipulability` of each row of joint positions, bit for bit: the Jacobians
+        one by one, J J^T and the determinants for all at once (numpy hands each matrix of
+        the stack to the same BLAS and LAPACK calls as one; a test pins it)."""
+        rows = np.asarray(qs, dtype=float)
+        if not len(rows):
+            return []
+        J = np.stack([self.jacobian(q) for q in rows])
+        det = np.linalg.det(np.matmul(J, J.transpose(0, 2, 1)))
+        return [math.sqrt(max(0.0, d)) for d in det.tolist()]
+
     def ik(
         self,
         target: ArrayLike,

@@ -218,8 +218,9 @@ class Extractors:
         in the same order (a test pins it on every shipped bag). Streams held as
         :class:`Columns` go through their extractor at once where it has a batch form: the
         nozzle poses' geometry
-        (:meth:`~pcrc_nodes.core.observe.extract.BlastingExtractor.feed_many`) and the force
-        norms (``ForceExtractor.feed_many``, ``HoistExtractor.handle_many``)."""
+        (:meth:`~pcrc_nodes.core.observe.extract.BlastingExtractor.feed_many`), the
+        manipulability's J J^T and determinants (``ManipulabilityExtractor.feed_many``), the
+        switches (``SwitchExtractor.feed_many``) and the force norms (``ForceExtractor.feed_many``, ``HoistExtractor.handle_many``)."""
         for stream, samples in streams.items():
             many = self._many(stream, samples) if isinstance(samples, Columns) else None
             if many is not None:
@@ -238,6 +239,14 @@ class Extractors:
                 return self.blasting.feed_many(
                     cols.stamps.tolist(), v["position"], v["orientation"]
                 )
+        elif stream == "joint_states" and self.manipulability is not None:
+            q = v.get("position")
+            if q is not None and q.ndim == 2:
+                return self.manipulability.feed_many(cols.stamps.tolist(), q)
+        elif stream == "switches" and self.switches is not None:
+            b = v.get("buttons")
+            if b is not None and b.ndim == 2:
+                return self.switches.feed_many(cols.stamps.tolist(), b)
         elif stream == "handlebar/wrench" and self.force is not None and rows:
             return self.force.feed_many(cols.stamps.tolist(), v["force"])
         elif stream == "hoist/handle_wrench" and self.hoist is not None and rows:
