@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
+from operator import mul as _mul
 
 __all__ = ["ConfidenceModel"]
 
@@ -27,6 +28,8 @@ class ConfidenceModel:
         self.critical = tuple(critical)
         self.weights = dict(weights)
         self.c_min = float(c_min)
+        self._keys = tuple(self.weights)
+        self._gains = tuple(self.weights.values())
         if not self.critical and not self.weights:
             raise ValueError("confidence needs at least one component")
         if overlap := set(self.critical) & set(self.weights):
@@ -50,8 +53,9 @@ class ConfidenceModel:
 
     def __call__(self, phi: Mapping[str, float]) -> float:
         """Confidence (4.5) from the current levels; KeyError names a missing component."""
-        crit = math.prod(phi[c] for c in self.critical)
+        crit = math.prod(map(phi.__getitem__, self.critical))
         if not self.weights:
             return crit
-        weighted = math.fsum(g * phi[k] for k, g in self.weights.items())
+        # g * phi[k] in the weights' order, as a generator over them gives it
+        weighted = math.fsum(map(_mul, self._gains, map(phi.__getitem__, self._keys)))
         return (self.c_min + (1.0 - self.c_min) * weighted) * crit

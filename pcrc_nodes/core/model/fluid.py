@@ -137,8 +137,10 @@ class FluidPlace:
             for t in self.terms
             if t.observation.feature is not None
         }
-        # what step() reads per term and window, looked up once (terms are frozen)
-        self._window_obs = {key: Observation(key[0], key[1]) for key in self._windows}
+        # what step() reads per term and window, looked up once (terms are frozen); the
+        # signals in the order a set of them iterates (the first non-finite one is named)
+        self._signal_order = tuple(self.signals)
+        self._window_keys = tuple(self._windows)
         self._plan = tuple(
             (
                 t.name or f"term{i}",
@@ -173,21 +175,26 @@ class FluidPlace:
         one update scaled by dt / t_ref. Raises KeyError for a missing signal, ValueError for a
         stamp that does not increase or a non-finite signal.
         """
-        for s in self.signals:
-            if not math.isfinite(signals[s]):
-                raise ValueError(f"component {self.name!r}: signal {s!r} is {signals[s]}")
+        if not all(map(math.isfinite, map(signals.__getitem__, self._signal_order))):
+            for s in self._signal_order:  # (which one, as the check one by one names it)
+                if not math.isfinite(signals[s]):
+                    raise ValueError(f"component {self.name!r}: signal {s!r} is {signals[s]}")
         if self.t_last is not None and t <= self.t_last:
             raise ValueError(f"component {self.name!r}: tick {t} does not follow {self.t_last}")
-        window_obs = self._window_obs
-        for key, w in self._windows.items():
-            w.push(t, window_obs[key].raw(signals))
+        windows = self._windows
+        for key in self._window_keys:  # Observation.raw inlined: (signal, absolute, horizon)
+            signal = key[0]
+            if signal is None:
+                windows[key].push(t, 0.0)
+            else:
+                v = signals[signal]
+                windows[key].push(t, abs(v) if key[1] else v)
         rate = 0.0  # continuous terms, per t_ref step
         once = 0.0  # one-shot rewards paid this step, not scaled by dt
         any_enabled = False
         observations: dict[str, float] = {}
         # Observation.raw, Term.enabled and Condition.holds inlined over the plan built in
         # __init__ (the same calls in the same order: per tick this is the tracker's main cost)
-        windows = self._windows
         for i, plan in enumerate(self._plan):
             label, signal, absolute, feature, window, conditions, sign, one_shot, shape = plan
             if feature is not None:

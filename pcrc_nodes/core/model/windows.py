@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 from collections import deque
 from enum import StrEnum
+from itertools import islice
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -70,9 +71,8 @@ class Window:
             return 0.0
         if kind is _MEAN_CHANGE:
             return (self._v[-1] - self._v[0]) / n * self._per_step()
-        if kind is _DEVIATION:
-            older = list(self._v)[:-1]
-            return abs(self._v[-1] - math.fsum(older) / len(older))
+        if kind is _DEVIATION:  # (fsum of the older ones without copying them twice)
+            return abs(self._v[-1] - math.fsum(islice(self._v, n - 1)) / (n - 1))
         if kind is _MEAN_ABS_CHANGE:
             # float(np.abs(np.diff(v)).mean()) by the ufuncs those call, without their Python
             # wrappers (9.6 -> 3.7 us on a 2 s window): the same pairwise sum, divided by n - 1

@@ -282,6 +282,20 @@ class HoistExtractor:
         self._last = (stamp_ns, v)
         return [(stamp_ns, "velocity", v), (stamp_ns, "acceleration", a)]
 
+    def odometry_many(
+        self, stamps: Sequence[int], vx: Sequence[float], vy: Sequence[float]
+    ) -> list[SignalSample]:
+        """:meth:`odometry` of each of many samples in turn, the same samples."""
+        out: list[SignalSample] = []
+        for stamp, v in zip(stamps, map(math.hypot, vx, vy), strict=True):
+            a = 0.0
+            last = self._last
+            if last is not None and stamp > last[0]:
+                a = (v - last[1]) / ((stamp - last[0]) / _NS)
+            self._last = (stamp, v)
+            out += ((stamp, "velocity", v), (stamp, "acceleration", a))
+        return out
+
     @staticmethod
     def range(stamp_ns: int, side: str, metres: float) -> list[SignalSample]:
         """A leg range (side = 'left' or 'right')."""

@@ -251,7 +251,22 @@ class Extractors:
             return self.force.feed_many(cols.stamps.tolist(), v["force"])
         elif stream == "hoist/handle_wrench" and self.hoist is not None and rows:
             return self.hoist.handle_many(cols.stamps.tolist(), v["force"])
+        elif stream == "hoist/odom" and self.hoist is not None and _flat(v, "vx", "vy"):
+            vx, vy = (np.asarray(v[k], dtype=float) for k in ("vx", "vy"))
+            return self.hoist.odometry_many(cols.stamps.tolist(), vx.tolist(), vy.tolist())
+        elif stream in _RANGES and self.hoist is not None and _flat(v, "range"):
+            name = f"distance_{stream.rsplit('_', 1)[1]}"  # HoistExtractor.range's
+            metres = np.asarray(v["range"], dtype=float).tolist()
+            return [(s, name, m) for s, m in zip(cols.stamps.tolist(), metres, strict=True)]
         return None
+
+
+_RANGES = ("hoist/range_left", "hoist/range_right")
+
+
+def _flat(values: Mapping[str, np.ndarray], *names: str) -> bool:
+    """Each of ``names`` is a field of one number per sample."""
+    return all(n in values and np.ndim(values[n]) == 1 for n in names)
 
 
 def grid_signals(

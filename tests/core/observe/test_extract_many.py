@@ -61,3 +61,16 @@ def test_switches_many_are_one_by_one() -> None:
     assert _bits(ex.feed_many(stamps, rows)) == _bits(want)
     with pytest.raises(ValueError):
         ex.feed_many([0], np.zeros((1, 4), dtype=np.int64))
+
+
+def test_odometry_many_is_one_by_one() -> None:
+    """Speed and acceleration of each odometry sample, repeated and backward stamps included
+    (no acceleration across them), as one at a time gives them."""
+    rng = np.random.default_rng(6)
+    vx, vy = rng.standard_normal(300).tolist(), rng.standard_normal(300).tolist()
+    stamps = sorted(rng.integers(0, 10**9, 300).tolist())
+    stamps[10] = stamps[9]
+    stamps[20] = stamps[19] - 5
+    one, many = HoistExtractor(), HoistExtractor()
+    want = [x for s, a, b in zip(stamps, vx, vy, strict=True) for x in one.odometry(s, a, b)]
+    assert _bits(many.odometry_many(stamps, vx, vy)) == _bits(want)
