@@ -83,7 +83,7 @@ def _replay_jexo(key: str) -> dict[str, float]:
     """A Jexo bag through its own replay (`pcrc_nodes.bags.jexo`): the inputs read from the
     CDR bytes through the assist node's checks (``decode_s``), then fed to the assist pipeline (``model_s``); the duration is
     the span of the replayed force samples."""
-    from pcrc_nodes.bags.jexo import read_inputs, run_batch, run_inputs
+    from pcrc_nodes.bags.jexo import read_inputs, run_batch
     from pcrc_nodes.bags.scenarios import BAGS
 
     c0 = time.process_time()
@@ -93,19 +93,31 @@ def _replay_jexo(key: str) -> dict[str, float]:
     s = run_batch(events)
     t2 = time.perf_counter()
     c2 = time.process_time()
-    run_inputs(events)  # the per-message reference, for its figure beside the batch's
-    t3 = time.perf_counter()
     ts = s["t"]
     return {
         "decode_s": t1 - t0,
         "extract_s": 0.0,
         "model_s": t2 - t1,
-        "model_per_message_s": t3 - t2,
         "cpu_s": c2 - c0,
         "duration_s": (ts[-1] - ts[0]) if ts else 0.0,
         "ticks": float(len(ts)),
         "messages": float(len(events)),
     }
+
+
+def _jexo_per_message(key: str, repeats: int) -> float:
+    """Seconds of the per-message reference (``run_inputs``, what ``run_batch`` is pinned to)
+    on Jexo bag ``key``'s inputs, the quickest of ``repeats``."""
+    from pcrc_nodes.bags.jexo import read_inputs, run_inputs
+    from pcrc_nodes.bags.scenarios import BAGS
+
+    events = read_inputs(BAGS / key).events
+    best = float("inf")
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        run_inputs(events)
+        best = min(best, time.perf_counter() - t0)
+    return best
 
 
 def _replay_jexo_full(key: str) -> float:
@@ -171,11 +183,11 @@ def run(level: Level, command: str, notes: dict[str, Any] | None = None) -> list
             "model_s": r["model_s"],
             "duration_s": r["duration_s"],
         }
-        for extra in ("model_per_message_s", "messages"):
-            if extra in r:
-                values[extra] = r[extra]
+        if "messages" in r:
+            values["messages"] = r["messages"]
         jexo = _is_jexo(key)
         if jexo:
+            values["model_per_message_s"] = _jexo_per_message(key, repeats)
             full_total = _replay_jexo_full(key)
         else:
             full = replay_once(key, fast=False)
