@@ -83,14 +83,14 @@ def _replay_jexo(key: str) -> dict[str, float]:
     """A Jexo bag through its own replay (`pcrc_nodes.bags.jexo`): the inputs read from the
     CDR bytes through the assist node's checks (``decode_s``), then fed to the assist pipeline (``model_s``); the duration is
     the span of the replayed force samples."""
-    from pcrc_nodes.bags.jexo import read_inputs, run_inputs
+    from pcrc_nodes.bags.jexo import read_inputs, run_batch
     from pcrc_nodes.bags.scenarios import BAGS
 
     c0 = time.process_time()
     t0 = time.perf_counter()
     events = read_inputs(BAGS / key).events
     t1 = time.perf_counter()
-    s = run_inputs(events)
+    s = run_batch(events)
     t2 = time.perf_counter()
     c2 = time.process_time()
     ts = s["t"]
@@ -103,6 +103,21 @@ def _replay_jexo(key: str) -> dict[str, float]:
         "ticks": float(len(ts)),
         "messages": float(len(events)),
     }
+
+
+def _jexo_per_message(key: str, repeats: int) -> float:
+    """Seconds of the per-message reference (``run_inputs``, what ``run_batch`` is pinned to)
+    on Jexo bag ``key``'s inputs, the quickest of ``repeats``."""
+    from pcrc_nodes.bags.jexo import read_inputs, run_inputs
+    from pcrc_nodes.bags.scenarios import BAGS
+
+    events = read_inputs(BAGS / key).events
+    best = float("inf")
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        run_inputs(events)
+        best = min(best, time.perf_counter() - t0)
+    return best
 
 
 def _replay_jexo_full(key: str) -> float:
@@ -172,6 +187,7 @@ def run(level: Level, command: str, notes: dict[str, Any] | None = None) -> list
             values["messages"] = r["messages"]
         jexo = _is_jexo(key)
         if jexo:
+            values["model_per_message_s"] = _jexo_per_message(key, repeats)
             full_total = _replay_jexo_full(key)
         else:
             full = replay_once(key, fast=False)
@@ -187,8 +203,9 @@ def run(level: Level, command: str, notes: dict[str, Any] | None = None) -> list
                 met=x >= GOAL_X,
                 command=command,
                 note=(
-                    "pcrc_nodes.bags.jexo: fast_inputs (CDR fields, decode_s) + AssistPipeline"
-                    " (model_s); full path: rosbags decode"
+                    "pcrc_nodes.bags.jexo: fast_inputs (CDR fields, decode_s) + run_batch, the"
+                    " AssistPipeline at once (model_s; model_per_message_s: the per-message"
+                    " reference); full path: rosbags decode"
                     if jexo
                     else "read_bag (CDR fields) + replay_signals (held samples: extractors,"
                     " tick grid) + Pipeline.step; full path: rosbags decode, every sample"

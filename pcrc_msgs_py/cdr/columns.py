@@ -364,7 +364,7 @@ class _Lockstep:
         for path, chunks in self.numbers.items():
             for idx, pos, dtype, count in chunks:
                 width = count * np.dtype(dtype).itemsize
-                rows = self.arr[pos[:, None] + np.arange(width, dtype=np.int64)]
+                rows = _gather(self.arr, pos, width)
                 vals = np.ascontiguousarray(rows).view(dtype).reshape(len(idx), count).tolist()
                 for i, v in zip(idx.tolist(), vals, strict=True):
                     out[i][path] = tuple(v)
@@ -381,9 +381,17 @@ class _Lockstep:
                     odd = ((byte >= 0x80) | (byte == 0)) & (cols < length[:, None])
                     check = np.flatnonzero(odd.any(axis=1))
                     idx, start, length = idx[check], start[check], length[check]
-                for i, a, m in zip(idx.tolist(), start.tolist(), length.tolist(), strict=True):
-                    raw = data[a : a + m]  # decode_text's rules, inlined: this runs per string
-                    if 0 in raw:
+                rows = idx.tolist()
+                raws = [
+                    data[a : a + m] for a, m in zip(start.tolist(), length.tolist(), strict=True)
+                ]
+                decoded = _texts(raws) if wanted and elem == -1 else None
+                if decoded is not None:  # every one NUL-free UTF-8: decoded in one go
+                    for i, text in zip(rows, decoded, strict=True):
+                        out[i][path] = text
+                    continue
+                for i, raw in zip(rows, raws, strict=True):
+                    if 0 in raw:  # decode_text's rules, inlined: this runs per string
                         bad[i] = True  # walked alone, it says why
                         continue
                     try:
@@ -402,6 +410,19 @@ class _Lockstep:
         for (i, path), texts in seqs.items():
             out[i][path] = tuple(texts[k] for k in range(len(texts)))
         return [*out]
+
+
+def _texts(raws: list[bytes]) -> list[str] | None:
+    """Each of ``raws`` decoded as UTF-8, or None if one holds a NUL or is not UTF-8 (then
+    each is judged alone). Joined by NULs and decoded once: a NUL is no part of a multi-byte
+    sequence, so the whole decodes iff each one does, and splits back into them."""
+    joined = b"\x00".join(raws)
+    if joined.count(0) != len(raws) - 1:
+        return None
+    try:
+        return joined.decode("utf-8").split("\x00")
+    except UnicodeDecodeError:
+        return None
 
 
 #: numpy dtype -> struct format character
@@ -444,10 +465,18 @@ class Decoded:
         return sum(len(g.index) for g in self.groups)
 
 
+#: rows at least this wide are gathered through a strided view
+_WIDE = 32
+
+
 def _gather(data: NDArray[np.uint8], starts: NDArray[np.int64], length: int) -> NDArray[np.uint8]:
-    """Rows ``data[s : s + length]`` for every start ``s``."""
-    rows: NDArray[np.uint8] = data[starts[:, None] + np.arange(length, dtype=np.int64)]
-    return rows
+    """Rows ``data[s : s + length]`` for every start ``s`` (a copy); wide ones picked as rows
+    of a strided view of ``data`` (no index array of ``len(starts) * length`` offsets to
+    build: a 999 x 160 frame topic in 42 us instead of 224 us; the view costs about 17 us)."""
+    if not _WIDE <= length <= len(data):
+        rows: NDArray[np.uint8] = data[starts[:, None] + np.arange(length, dtype=np.int64)]
+        return rows
+    return np.lib.stride_tricks.sliding_window_view(data, length)[starts]
 
 
 def decode(
@@ -491,15 +520,35 @@ def decode(
         cand = np.flatnonzero(todo & (lengths == length))
         members = np.array([i], dtype=np.int64)
         if len(cand):
-            base = int(s[i])
-            cols = np.concatenate(
-                [np.arange(off - base, off - base + size) for off, size in lay.structure]
-            )
-            same = (arr[s[cand][:, None] + cols] == arr[base + cols]).all(axis=1)
+            same = _same_structure(arr, s[cand], int(s[i]), lay.structure)
             members = np.concatenate([members, cand[same]])
             todo[cand[same]] = False
         out.groups.append(_group(arr, members, s[members], lay, int(s[i]), fields))
     return out
+
+
+def _same_structure(
+    arr: NDArray[np.uint8], starts: NDArray[np.int64], base: int, structure: list[tuple[int, int]]
+) -> NDArray[np.bool_]:
+    """Which messages starting at ``starts`` have the template's (at ``base``) bytes at every
+    structure range. Ranges a few bytes apart are first compared as one block, padding
+    included (wide blocks as rows of a strided view); a message whose blocks differ is then
+    compared range by range, so padding that differs never splits a layout."""
+    ranges = sorted((off - base, size) for off, size in structure)
+    blocks: list[list[int]] = []
+    for off, size in ranges:
+        if blocks and off - blocks[-1][1] <= 3:
+            blocks[-1][1] = max(blocks[-1][1], off + size)
+        else:
+            blocks.append([off, off + size])
+    same = np.ones(len(starts), dtype=bool)
+    for lo, hi in blocks:
+        same &= (_gather(arr, starts + lo, hi - lo) == arr[base + lo : base + hi]).all(axis=1)
+    if not same.all():
+        cols = np.concatenate([np.arange(off, off + size) for off, size in ranges])
+        r = np.flatnonzero(~same)
+        same[r] = (arr[starts[r][:, None] + cols] == arr[base + cols]).all(axis=1)
+    return same
 
 
 def _group(

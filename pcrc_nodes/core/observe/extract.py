@@ -24,9 +24,11 @@ from pcrc_nodes.core.observe.blasting import (
     WallPlane,
     blasting_angle_deg,
     blasting_uv,
+    pose_geometry,
     quat_axis_z,
 )
 from pcrc_nodes.core.observe.kinematics import UR10
+from pcrc_nodes.core.observe.norms import row_norms
 from pcrc_nodes.core.safety.gate import SwitchPosition, switch_position
 
 __all__ = [
@@ -98,6 +100,13 @@ class ManipulabilityExtractor:
         """One joint-state sample (positions in JOINT_NAMES order)."""
         return [(stamp_ns, self.name, self.robot.manipulability(q))]
 
+    def feed_many(self, stamps: Sequence[int], qs: ArrayLike) -> list[SignalSample]:
+        """:meth:`feed` of each of many joint-state samples (one row of positions each),
+        the same values (``UR10.manipulability_many``)."""
+        name = self.name
+        w = self.robot.manipulability_many(qs)
+        return [(s, name, v) for s, v in zip(stamps, w, strict=True)]
+
 
 @dataclass
 class ForceExtractor:
@@ -108,6 +117,12 @@ class ForceExtractor:
     def feed(self, stamp_ns: int, force: ArrayLike) -> list[SignalSample]:
         """One wrench sample."""
         return [(stamp_ns, self.name, float(np.linalg.norm(np.asarray(force, dtype=float))))]
+
+    def feed_many(self, stamps: Sequence[int], forces: ArrayLike) -> list[SignalSample]:
+        """:meth:`feed` of each of many wrench samples (rows F_x, F_y, F_z), the norms at once
+        (:func:`~pcrc_nodes.core.observe.norms.row_norms`: the same bits)."""
+        name = self.name
+        return [(s, name, f) for s, f in zip(stamps, row_norms(forces).tolist(), strict=True)]
 
 
 class BlastingExtractor:
@@ -168,6 +183,49 @@ class BlastingExtractor:
         ]
         return out
 
+    def feed_many(
+        self, stamps: Sequence[int], positions: ArrayLike, orientations: ArrayLike
+    ) -> list[SignalSample]:
+        """:meth:`feed` of each of many nozzle-pose samples in turn (rows x, y, z and x, y, z,
+        w), the same samples in the same order: the pointwise geometry computed for all at
+        once (:func:`~pcrc_nodes.core.observe.blasting.pose_geometry`,
+        :meth:`~pcrc_nodes.core.observe.blasting.ExpectedPath.nearest_many`), the tick hold
+        and the path variation sample by sample. Poses through :attr:`frames`, or ones the
+        one-pose code refuses, are fed one at a time."""
+        pos = np.asarray(positions, dtype=np.float64)
+        ori = np.asarray(orientations, dtype=np.float64)
+        geo = None if self.frames is not None else pose_geometry(pos, ori, self.wall)
+        if geo is not None and not (
+            np.isfinite(geo.u[geo.hits]).all() and np.isfinite(geo.v[geo.hits]).all()
+        ):
+            geo = None  # (a point nearest() would refuse)
+        if geo is None:
+            out: list[SignalSample] = []
+            for k, stamp in enumerate(stamps):
+                out += self.feed(int(stamp), pos[k], ori[k])
+            return out
+        hits = geo.hits.tolist()
+        us, vs = geo.u.tolist(), geo.v.tolist()
+        dist, section = self.path.nearest_many(
+            np.where(geo.hits, geo.u, 0.0), np.where(geo.hits, geo.v, 0.0)
+        )
+        hold, pv = self.hold.feed, self.pv.update
+        out = []
+        for k, stamp in enumerate(stamps):
+            b = (us[k], vs[k]) if hits[k] else None
+            for tick, held in hold(stamp, b):
+                out.append((tick, "path_variation", pv(tick / _NS, held)))  # type: ignore[arg-type]
+            if b is None:
+                err, sec = NO_POINT_ERROR, 0
+            else:
+                err, sec = dist[k], section[k]
+            out += [
+                (stamp, "blasting_angle", geo.angle[k]),
+                (stamp, "path_error", err),
+                (stamp, "section", float(sec)),
+            ]
+        return out
+
 
 @dataclass
 class SwitchExtractor:
@@ -187,6 +245,26 @@ class SwitchExtractor:
             for name, (e, p) in self.mapping.items()
         ]
 
+    def feed_many(self, stamps: Sequence[int], buttons: ArrayLike) -> list[SignalSample]:
+        """:meth:`feed` of each of many Joy samples (one row of buttons each), the same
+        samples in the same order, each switch's position for all rows at once; rows too
+        short for a switch are fed one at a time (which raises as before)."""
+        b = np.asarray(buttons)
+        if b.ndim != 2 or any(b.shape[1] <= max(e, p) for e, p in self.mapping.values()):
+            out: list[SignalSample] = []
+            for k, stamp in enumerate(stamps):
+                out += self.feed(stamp, [int(x) for x in b[k]])
+            return out
+        columns = []
+        for name, (e, p) in self.mapping.items():
+            on = b[:, e] != 0
+            if p >= 0:
+                on &= b[:, p] == 0  # the panic contact wins
+            columns.append((name, np.where(on, 1.0, 0.0).tolist()))
+        return [
+            (stamp, name, values[k]) for k, stamp in enumerate(stamps) for name, values in columns
+        ]
+
 
 class HoistExtractor:
     """Hoist signals: speed and acceleration magnitude from odometry, leg ranges, impact and
@@ -204,6 +282,20 @@ class HoistExtractor:
         self._last = (stamp_ns, v)
         return [(stamp_ns, "velocity", v), (stamp_ns, "acceleration", a)]
 
+    def odometry_many(
+        self, stamps: Sequence[int], vx: Sequence[float], vy: Sequence[float]
+    ) -> list[SignalSample]:
+        """:meth:`odometry` of each of many samples in turn, the same samples."""
+        out: list[SignalSample] = []
+        for stamp, v in zip(stamps, map(math.hypot, vx, vy), strict=True):
+            a = 0.0
+            last = self._last
+            if last is not None and stamp > last[0]:
+                a = (v - last[1]) / ((stamp - last[0]) / _NS)
+            self._last = (stamp, v)
+            out += ((stamp, "velocity", v), (stamp, "acceleration", a))
+        return out
+
     @staticmethod
     def range(stamp_ns: int, side: str, metres: float) -> list[SignalSample]:
         """A leg range (side = 'left' or 'right')."""
@@ -218,3 +310,9 @@ class HoistExtractor:
     def handle(stamp_ns: int, force: ArrayLike) -> list[SignalSample]:
         """Handlebar force magnitude."""
         return [(stamp_ns, "handle_force", float(np.linalg.norm(np.asarray(force, dtype=float))))]
+
+    @staticmethod
+    def handle_many(stamps: Sequence[int], forces: ArrayLike) -> list[SignalSample]:
+        """:meth:`handle` of each of many samples (rows F_x, F_y, F_z), the norms at once."""
+        norms = row_norms(forces).tolist()
+        return [(s, "handle_force", f) for s, f in zip(stamps, norms, strict=True)]

@@ -34,8 +34,10 @@ __all__ = [
     "Columns",
     "DriverSample",
     "Extractors",
+    "Samples",
     "grid_signals",
     "held_samples",
+    "held_streams",
     "scenario_samples",
 ]
 
@@ -114,14 +116,16 @@ class Columns(Sequence[tuple[int, dict[str, Any]]]):
         return f"Columns({len(self)} samples, fields {sorted(self.values)})"
 
 
-def held_samples(
-    streams: Mapping[str, Sequence[tuple[int, Mapping[str, Any]]]], step_ns: int
-) -> Iterator[DriverSample]:
-    """The driver samples of ``streams`` a replay on the grid ``k * step_ns`` needs: for the
-    :data:`HOLD_SAFE` streams only those some tick holds (:meth:`TickGrid.held_mask`; a stream
-    whose stamps do not increase strictly is passed whole), every sample of the others. The
-    extractors and the tick engine fed these give exactly the ticks they give fed all."""
+Samples = Sequence[tuple[int, Mapping[str, Any]]]
+
+
+def held_streams(streams: Mapping[str, Samples], step_ns: int) -> dict[str, Samples]:
+    """The samples of ``streams`` a replay on the grid ``k * step_ns`` needs, per stream: for
+    the :data:`HOLD_SAFE` streams only those some tick holds (:meth:`TickGrid.held_mask`; a
+    stream whose stamps do not increase strictly is kept whole), every sample of the others.
+    The extractors and the tick engine fed these give exactly the ticks they give fed all."""
     grid = TickGrid(step_ns)
+    out: dict[str, Samples] = {}
     for stream, samples in streams.items():
         if stream in HOLD_SAFE and len(samples) > 1:
             cols = samples if isinstance(samples, Columns) else None
@@ -129,6 +133,13 @@ def held_samples(
             if np.all(stamps[1:] > stamps[:-1]):
                 keep = np.flatnonzero(grid.held_mask(stamps))
                 samples = cols.take(keep) if cols is not None else [samples[int(i)] for i in keep]
+        out[stream] = samples
+    return out
+
+
+def held_samples(streams: Mapping[str, Samples], step_ns: int) -> Iterator[DriverSample]:
+    """:func:`held_streams` as driver samples, stream after stream."""
+    for stream, samples in held_streams(streams, step_ns).items():
         for stamp, f in samples:
             yield stamp, stream, f
 
@@ -201,6 +212,61 @@ class Extractors:
         """Signal samples of a whole driver stream, in order."""
         for stamp, stream, f in samples:
             yield from self.feed(stamp, stream, f)
+
+    def run_streams(self, streams: Mapping[str, Samples]) -> Iterator[SignalSample]:
+        """:meth:`run` of the streams' samples, stream after stream: the same signal samples
+        in the same order (a test pins it on every shipped bag). Streams held as
+        :class:`Columns` go through their extractor at once where it has a batch form: the
+        nozzle poses' geometry
+        (:meth:`~pcrc_nodes.core.observe.extract.BlastingExtractor.feed_many`), the
+        manipulability's J J^T and determinants (``ManipulabilityExtractor.feed_many``), the
+        switches (``SwitchExtractor.feed_many``) and the force norms (``ForceExtractor.feed_many``, ``HoistExtractor.handle_many``)."""
+        for stream, samples in streams.items():
+            many = self._many(stream, samples) if isinstance(samples, Columns) else None
+            if many is not None:
+                yield from many
+                continue
+            for stamp, f in samples:
+                yield from self.feed(stamp, stream, f)
+
+    def _many(self, stream: str, cols: Columns) -> list[SignalSample] | None:
+        """The signal samples of a whole stream by its extractor's batch form, or None."""
+        v = cols.values
+        force = v.get("force")
+        rows = force is not None and force.ndim == 2
+        if stream == "nozzle/pose" and self.blasting is not None:
+            if {"position", "orientation"} <= v.keys():
+                return self.blasting.feed_many(
+                    cols.stamps.tolist(), v["position"], v["orientation"]
+                )
+        elif stream == "joint_states" and self.manipulability is not None:
+            q = v.get("position")
+            if q is not None and q.ndim == 2:
+                return self.manipulability.feed_many(cols.stamps.tolist(), q)
+        elif stream == "switches" and self.switches is not None:
+            b = v.get("buttons")
+            if b is not None and b.ndim == 2:
+                return self.switches.feed_many(cols.stamps.tolist(), b)
+        elif stream == "handlebar/wrench" and self.force is not None and rows:
+            return self.force.feed_many(cols.stamps.tolist(), v["force"])
+        elif stream == "hoist/handle_wrench" and self.hoist is not None and rows:
+            return self.hoist.handle_many(cols.stamps.tolist(), v["force"])
+        elif stream == "hoist/odom" and self.hoist is not None and _flat(v, "vx", "vy"):
+            vx, vy = (np.asarray(v[k], dtype=float) for k in ("vx", "vy"))
+            return self.hoist.odometry_many(cols.stamps.tolist(), vx.tolist(), vy.tolist())
+        elif stream in _RANGES and self.hoist is not None and _flat(v, "range"):
+            name = f"distance_{stream.rsplit('_', 1)[1]}"  # HoistExtractor.range's
+            metres = np.asarray(v["range"], dtype=float).tolist()
+            return [(s, name, m) for s, m in zip(cols.stamps.tolist(), metres, strict=True)]
+        return None
+
+
+_RANGES = ("hoist/range_left", "hoist/range_right")
+
+
+def _flat(values: Mapping[str, np.ndarray], *names: str) -> bool:
+    """Each of ``names`` is a field of one number per sample."""
+    return all(n in values and np.ndim(values[n]) == 1 for n in names)
 
 
 def grid_signals(
