@@ -18,7 +18,7 @@ from benchmarks.table import Level, Row, pick
 __all__ = ["run"]
 
 NAME = "replay"
-GOAL_X = 200.0
+GOAL_X = 1000.0  # every bag at least 1000x real time (issue 23)
 _NS = 1_000_000_000
 
 
